@@ -478,6 +478,21 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
                     worst = st;
             }
             rs->has_alpha = s->params.alpha < 1.0f || rs->texture[SP_PARAM_ALPHA] != NULL;
+            rs->effects = s->effects;
+            rs->effect_count = s->effect_count;
+        }
+        if (ro->model) { /* the world z range of the model's box, for effects */
+            const sp__mesh *m = &ro->model->mesh;
+            ro->world_zmin = INFINITY;
+            ro->world_zmax = -INFINITY;
+            for (int c = 0; c < 8; c++) {
+                sp__v3 q = sp__v3_make(c & 1 ? m->bounds_max[0] : m->bounds_min[0],
+                                       c & 2 ? m->bounds_max[1] : m->bounds_min[1],
+                                       c & 4 ? m->bounds_max[2] : m->bounds_min[2]);
+                float z = sp__xform_point(&ro->to_world, q).z;
+                ro->world_zmin = fminf(ro->world_zmin, z);
+                ro->world_zmax = fmaxf(ro->world_zmax, z);
+            }
         }
     }
     if (d->has_environment) {
@@ -616,6 +631,7 @@ uint32_t sp_frame_target_samples(const sp_frame *f) { return f ? f->target_spp :
 typedef struct hitinfo {
     sp__v3 p, ng, ns;       /* world; ng faces the side the ray came from? no: outward */
     sp__v3 dpdu;
+    sp__v3 p_obj, n_obj;    /* object space: position, shading normal (effects) */
     float uv[2];
     const sp__robject *obj;
     const sp__rslot *slot;
@@ -639,11 +655,34 @@ static void surface_at(const sp_frame *f, const sp__hit *hit, hitinfo *h)
     h->dpdu = sp__xform_vector(&o->to_world, s.dpdu);
     h->uv[0] = s.uv[0];
     h->uv[1] = s.uv[1];
+    h->p_obj = s.p;
+    h->n_obj = s.n;
 }
 
-/* Material parameters at the hit, textures applied. */
-static void material_at(const hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns,
-                        int *mapped)
+/* The slot's surface effects (effects.h), after the textures: they read the
+ * textured material and the (normal-mapped) shading normal. */
+static float apply_effects(const hitinfo *h, sp__bsdf_params *bp, sp__v3 *ns, int *mapped)
+{
+    const sp__robject *o = h->obj;
+    const sp__mesh *m = &o->model->mesh;
+    sp__effect_hit eh;
+    eh.p_object = h->p_obj;
+    eh.p_world = h->p;
+    eh.n_object = sp__v3_normalize(h->n_obj);
+    eh.ng_world = h->ng;
+    eh.ns_world = *ns;
+    eh.height_object = sp__effect_height(h->p_obj.z, m->bounds_min[2], m->bounds_max[2]);
+    eh.height_world = sp__effect_height(h->p.z, o->world_zmin, o->world_zmax);
+    eh.uv[0] = h->uv[0];
+    eh.uv[1] = h->uv[1];
+    eh.to_world = &o->to_world;
+    eh.to_object = &o->to_object;
+    return sp__effects_apply(h->slot->effects, h->slot->effect_count, &eh, bp, ns, mapped);
+}
+
+/* Material parameters at the hit, textures applied (not the effects). */
+static void material_textured(const hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission,
+                              sp__v3 *ns, int *mapped)
 {
     *mapped = 0;
     const sp__rslot *s = h->slot;
@@ -688,6 +727,15 @@ static void material_at(const hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission,
         else
             *mapped = 1;
     }
+}
+
+/* Material parameters at the hit: textures, then the slot's effects. */
+static void material_at(const hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns,
+                        int *mapped)
+{
+    material_textured(h, bp, emission, ns, mapped);
+    if (h->slot->effect_count)
+        apply_effects(h, bp, ns, mapped);
 }
 
 /* Alpha cut-out at 0.5: a surface point with alpha below it is not there. */
@@ -1000,6 +1048,24 @@ static void pixel_aovs(sp_frame *f, uint32_t x, uint32_t y)
     f->instance[i] = (float)h.obj->instance;
     f->class_id[i] = (float)h.obj->class_id;
     f->material[i] = (float)h.slot->material_id;
+}
+
+float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
+{
+    sp__v3 org, dir;
+    camera_ray(f, px, py, &org, &dir);
+    sp__hit hit;
+    if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit))
+        return 0.0f;
+    hitinfo h;
+    surface_at(f, &hit, &h);
+    if (!h.slot->effect_count)
+        return 0.0f;
+    sp__bsdf_params bp;
+    sp__v3 emission, ns;
+    int mapped;
+    material_textured(&h, &bp, &emission, &ns, &mapped);
+    return apply_effects(&h, &bp, &ns, &mapped);
 }
 
 typedef struct work {

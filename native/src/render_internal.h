@@ -8,6 +8,7 @@
 #include "accel.h"
 #include "bsdf.h"
 #include "cache.h"
+#include "effects.h"
 #include "envmap.h"
 #include "mesh.h"
 #include "pixel_sampler.h"
@@ -39,6 +40,9 @@ typedef struct sp__rslot {
     const sp__texture *texture[SP_PARAM_COUNT];   /* NULL: constant */
     uint32_t material_id;                         /* 1 + database index */
     int has_alpha;                                /* alpha < 1 or an alpha texture */
+    const sp__effect_params *effects;             /* into the frame's desc; applied
+                                                     after textures, in order */
+    size_t effect_count;
 } sp__rslot;
 
 typedef struct sp__robject {
@@ -47,6 +51,7 @@ typedef struct sp__robject {
     sp__rslot *slots;
     size_t slot_count;
     uint32_t instance, class_id;
+    float world_zmin, world_zmax;  /* world z range of the model's box (effects) */
 } sp__robject;
 
 typedef struct sp__rlight {
@@ -88,6 +93,12 @@ struct sp_frame {
     float *depth, *normal, *albedo, *instance, *class_id, *material;
     int aovs_done;
 };
+
+/* The combined coverage (sp__effects_apply) of the surface effects at the
+ * first hit of the camera ray through pixel position (px, py) (pixel units,
+ * (0,0) the top-left corner of the image); 0 when the ray misses or the slot
+ * has none.  For tests and docs: which pixels an effect can touch. */
+float sp__frame_effect_coverage(const sp_frame *f, double px, double py);
 
 /* outputs.c */
 sp_status sp__frame_write_outputs(const sp_frame *frame, const char *out_dir,

@@ -1,6 +1,7 @@
 /*
  * scene_desc.c - read a scene description (docs/format-scene.md).
  */
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -91,6 +92,103 @@ static void read_texture(reader *r, xmlNodePtr param, sp_texture_ref *t)
     t->rotation = (float)num(r, tex, "rotation");
 }
 
+/* One <effect>: defaults of its type for missing attributes, every value
+ * checked against the ranges of effects.h (the schema checks the lexical
+ * form, not the ranges). */
+static void read_effect(reader *r, xmlNodePtr n, sp__effect_params *e)
+{
+    char *type = sp__xml_attr(n, "type");
+    sp__effect_type t = SP__EFFECT_DIRT;
+    if (!type) {
+        bad(r, n, "<effect>: the type attribute is required (dirt, rust, scratches or icing)");
+    } else if (sp__effect_type_parse(type, &t) != 0) {
+        char *m = sp__asprintf("<effect type>: '%s' is not an effect (dirt, rust, scratches, icing)",
+                               type);
+        bad(r, n, m ? m : "<effect type>: not an effect");
+        free(m);
+    }
+    free(type);
+    sp__effect_params_default(t, e);
+    static const struct { const char *name; size_t off; double lo, hi; int lo_open; } unit[] = {
+        {"amount", offsetof(sp__effect_params, amount), 0, 1, 0},
+        {"scale", offsetof(sp__effect_params, scale), 0, 1e6, 1},
+        {"contrast", offsetof(sp__effect_params, contrast), 0, 1, 0},
+        {"color-variation", offsetof(sp__effect_params, color_variation), 0, 1, 0},
+        {"extent-min", offsetof(sp__effect_params, extent), 0, 1, 0},
+        {"extent-max", offsetof(sp__effect_params, extent) + sizeof(float), 0, 1, 0},
+        {"angle", offsetof(sp__effect_params, angle), -1e6, 1e6, 0},
+    };
+    for (size_t k = 0; k < sizeof unit / sizeof *unit; k++) {
+        if (!xmlHasProp(n, (const xmlChar *)unit[k].name))
+            continue;
+        char *v = sp__xml_attr(n, unit[k].name);
+        double d = 0;
+        char *m = NULL;
+        if (!v || sp__parse_double(v, &d) != 0)
+            m = sp__asprintf("<effect %s>: '%s' is not a number", unit[k].name, v ? v : "");
+        else if (unit[k].lo_open ? !(d > unit[k].lo && d <= unit[k].hi)
+                                 : !(d >= unit[k].lo && d <= unit[k].hi))
+            m = sp__asprintf(k == 1 ? "<effect %s>: %s must be greater than 0 (metres)"
+                             : k == 6 ? "<effect %s>: %s is out of range (|angle| <= 1e6 degrees)"
+                                      : "<effect %s>: %s is outside [0, 1]",
+                             unit[k].name, v);
+        else
+            *(float *)((char *)e + unit[k].off) = (float)d;
+        if (m || !v) {
+            bad(r, n, m ? m : "<effect>: a bad value");
+            free(m);
+        }
+        free(v);
+    }
+    if (e->extent[0] > e->extent[1]) {
+        char *m = sp__asprintf("<effect>: extent-min %g is above extent-max %g",
+                               (double)e->extent[0], (double)e->extent[1]);
+        bad(r, n, m ? m : "<effect>: extent-min is above extent-max");
+        free(m);
+    }
+    if (xmlHasProp(n, (const xmlChar *)"seed")) {
+        char *v = sp__xml_attr(n, "seed");
+        int64_t s = -1;
+        if (!v || sp__parse_int64(v, &s) != 0 || s < 0 || s > 4294967295LL) {
+            char *m = sp__asprintf("<effect seed>: '%s' is not an integer in [0, 4294967295]",
+                                   v ? v : "");
+            bad(r, n, m ? m : "<effect seed>: not a 32-bit unsigned integer");
+            free(m);
+        } else {
+            e->seed = (uint32_t)s;
+        }
+        free(v);
+    }
+    if (xmlHasProp(n, (const xmlChar *)"space")) {
+        char *v = sp__xml_attr(n, "space");
+        if (v && strcmp(v, "object") == 0) {
+            e->space = SP__EFFECT_SPACE_OBJECT;
+        } else if (v && strcmp(v, "world") == 0) {
+            e->space = SP__EFFECT_SPACE_WORLD;
+        } else {
+            char *m = sp__asprintf("<effect space>: '%s' is neither object nor world", v ? v : "");
+            bad(r, n, m ? m : "<effect space>: neither object nor world");
+            free(m);
+        }
+        free(v);
+    }
+    if (xmlHasProp(n, (const xmlChar *)"color")) {
+        char *v = sp__xml_attr(n, "color");
+        double c[3];
+        if (!v || sp__parse_doubles(v, c, 3) != 0 || !(c[0] >= 0 && c[1] >= 0 && c[2] >= 0) ||
+            c[0] > 1e6 || c[1] > 1e6 || c[2] > 1e6) {
+            char *m = sp__asprintf("<effect color>: '%s' is not 3 numbers >= 0 (linear RGB)",
+                                   v ? v : "");
+            bad(r, n, m ? m : "<effect color>: 3 numbers >= 0 are required");
+            free(m);
+        } else {
+            for (int k = 0; k < 3; k++)
+                e->color[k] = (float)c[k];
+        }
+        free(v);
+    }
+}
+
 static void read_slot(reader *r, xmlNodePtr n, sp__desc_slot *s)
 {
     s->name = str(r, n, "name");
@@ -104,9 +202,21 @@ static void read_slot(reader *r, xmlNodePtr n, sp__desc_slot *s)
     };
     float *dst[] = {&p->metallic, &p->roughness, &p->specular, &p->ior, &p->transmission,
                     &p->alpha};
+    size_t neffects = 0;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c))
+        neffects += sp__xml_is(c, "effect");
+    if (neffects) {
+        s->effects = calloc(neffects, sizeof *s->effects);
+        if (!s->effects) {
+            r->oom = 1;
+            return;
+        }
+    }
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
         double v[3];
-        if (sp__xml_is(c, "base_color")) {
+        if (sp__xml_is(c, "effect")) {
+            read_effect(r, c, &s->effects[s->effect_count++]);
+        } else if (sp__xml_is(c, "base_color")) {
             nums_attr(r, c, "value", v, 3);
             for (int k = 0; k < 3; k++)
                 p->base_color[k] = (float)v[k];
@@ -285,6 +395,7 @@ void sp__scene_desc_free(sp__scene_desc *d)
         for (size_t k = 0; k < o->slot_count; k++) {
             free(o->slots[k].name);
             free(o->slots[k].material);
+            free(o->slots[k].effects);
             for (int t = 0; t < SP_PARAM_COUNT; t++)
                 free((char *)o->slots[k].params.texture[t].file);
         }

@@ -15,6 +15,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "effects.h"
 #include "synthpipe/database.h"
 #include "synthpipe/status.h"
 
@@ -22,6 +23,10 @@ typedef struct sp__desc_slot {
     char *name;
     char *material;                 /* material id */
     sp_material_params params;      /* texture[].file point into owned strings */
+    sp__effect_params *effects;     /* the slot's <effect>s in document order, every
+                                       attribute resolved (defaults for the missing
+                                       ones) and checked; NULL when none */
+    size_t effect_count;
 } sp__desc_slot;
 
 typedef struct sp__desc_object {
