@@ -218,6 +218,7 @@ static void eval_scratches(const sp__effect_params *e, const sp__effect_hit *h, 
     double ang_d = (double)e->angle * (3.14159265358979323846 / 180.0);
     float ca = (float)cos(ang_d), sa = (float)sin(ang_d);
     const float L = 2.0f, H = 0.5f;
+    const uint32_t s0 = salt(e, 0), s1 = salt(e, 1), s2 = salt(e, 2);
     float mask = 0;
     sp__v3 tilt = sp__v3_make(0, 0, 0);
     for (int k = 0; k < 3; k++) {
@@ -233,12 +234,12 @@ static void eval_scratches(const sp__effect_params *e, const sp__effect_hit *h, 
         float best = 0, best_across = 0, best_cos = 1, best_sin = 0;
         for (int di = -1; di <= 1; di++)
             for (int dj = -1; dj <= 1; dj++) {
-                uint32_t hh = sp__noise_hash3(ci + di, cj + dj, k, salt(e, 0));
+                uint32_t hh = sp__noise_hash3(ci + di, cj + dj, k, s0);
                 float present = (float)(hh >> 8) * (1.0f / 16777216.0f);
                 if (!(present < e->amount))
                     continue;
-                uint32_t h2 = sp__noise_hash3(ci + di, cj + dj, k, salt(e, 1));
-                uint32_t h3 = sp__noise_hash3(ci + di, cj + dj, k, salt(e, 2));
+                uint32_t h2 = sp__noise_hash3(ci + di, cj + dj, k, s1);
+                uint32_t h3 = sp__noise_hash3(ci + di, cj + dj, k, s2);
                 float u1 = (float)(h2 >> 24) * (1.0f / 256.0f);
                 float u2 = (float)((h2 >> 16) & 0xffu) * (1.0f / 256.0f);
                 float u3 = (float)((h2 >> 8) & 0xffu) * (1.0f / 256.0f);
