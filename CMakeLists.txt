@@ -84,6 +84,9 @@ set_target_properties(synthpipe_cli PROPERTIES OUTPUT_NAME synthpipe)
 target_include_directories(synthpipe_cli PRIVATE ${CMAKE_SOURCE_DIR}/native/src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(synthpipe_cli PRIVATE synthpipe)
 
+# The Python module _synthpipe and the build tree's add-on (native/python).
+add_subdirectory(native/python)
+
 if(SP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

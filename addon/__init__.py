@@ -7,8 +7,9 @@ assignments (the randomizer check, addon/preview.py) and export everything as
 a synthpipe database folder (docs/format-database.md).
 
 Installation and the headless command line: addon/README.md.  The compiled
-native module (upcoming) is imported lazily by the code that needs it, never
-here.
+native module _synthpipe (native/python, docs/python-module.md) is imported
+lazily by native_preview.py when a preview render starts, never here: without
+it the add-on loads and its "Render preview" panel says how to build it.
 """
 
 bl_info = {
@@ -29,7 +30,7 @@ import traceback
 
 import bpy
 
-from . import properties, validate, nodes, meshio, export, ui  # noqa: E402
+from . import properties, validate, nodes, meshio, export, ui, native_preview  # noqa: E402
 
 # Modules of the preview engineer: optional, a failure to import or register
 # them is reported in the console and does not stop the add-on.
@@ -40,7 +41,12 @@ _optional_errors = []  # (module, message) of the last register()
 
 
 def _core_classes():
-    return properties.classes + nodes.classes + export.classes + ui.classes
+    return (properties.classes + nodes.classes + export.classes + ui.classes
+            + native_preview.classes)
+
+
+def _pointers():
+    return properties.POINTERS + native_preview.POINTERS
 
 
 def _optional_classes():
@@ -68,7 +74,7 @@ def register():
     for cls in _core_classes():
         bpy.utils.register_class(cls)
         _registered.append(cls)
-    for id_type, attr, group in properties.POINTERS:
+    for id_type, attr, group in _pointers():
         setattr(id_type, attr, bpy.props.PointerProperty(type=group))
     for name, group in _optional_classes():
         done = []
@@ -91,7 +97,8 @@ def register():
 
 
 def unregister():
-    for id_type, attr, _ in reversed(properties.POINTERS):
+    native_preview.shutdown()  # a preview render still running: cancel and wait
+    for id_type, attr, _ in reversed(_pointers()):
         if hasattr(id_type, attr):
             try:
                 delattr(id_type, attr)

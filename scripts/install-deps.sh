@@ -13,6 +13,9 @@ packages=(
     libxml2-dev libxml2-utils libcmocka-dev
     # Python: reference implementations in the tests, table generators
     python3 python3-numpy python3-scipy
+    # the _synthpipe module (native/python) for Blender's Python, and its
+    # tests reading the command line's EXR files
+    python3-dev python3-openimageio
     # CC0 studio-light HDRIs used by the bundled database
     blender-data
     # the renderer (upcoming): ray tracing kernels, EXR passes, image I/O

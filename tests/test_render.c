@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <pthread.h>
+#include <time.h>
 
 #include "bsdf.h"
 #include "exr.h"
@@ -493,6 +495,95 @@ static void test_cancel(void **state)
     free(xml);
 }
 
+typedef struct render_job {
+    sp_frame *f;
+    uint32_t samples;
+    sp_status st;
+} render_job;
+
+static void *render_thread(void *arg)
+{
+    render_job *j = arg;
+    j->st = sp_frame_render(j->f, j->samples, NULL, NULL);
+    return NULL;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* sp_frame_cancel() from another thread: the render stops within a row of
+ * work (well within 0.5 s, a functional bound), interrupted passes are
+ * completed by the next render, and the final pixels (every pass) are those
+ * of an uninterrupted render, wherever the cancellations landed. */
+static void test_cancel_from_thread(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, SCENARIO_HEAD
+        "  <image width=\"96\" height=\"64\" spp=\"12\"/>\n"
+        "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
+        "  <object name=\"w\"><model ids=\"wall\"/><z><fixed value=\"-1\"/></z></object>\n"
+        "  <environment ids=\"white\"/>\n"
+        "  <camera><distance><fixed value=\"5\"/></distance><elevation><fixed value=\"30\"/></elevation></camera>\n"
+        "</scenario>\n");
+    sp_renderer *r;
+    sp_frame *ref = render(c, xml, 2, 12, &r);
+    /* a long render, cancelled after 50 ms */
+    sp_frame *f;
+    sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
+    assert_int_equal(sp_frame_load_memory(r, xml, strlen(xml), "s.xml", c->diag, &f), SP_OK);
+    fs.spp = 1u << 20;
+    assert_int_equal(sp_frame_configure(f, &fs), SP_OK);
+    render_job j = {f, 0, SP_OK};
+    pthread_t th;
+    assert_int_equal(pthread_create(&th, NULL, render_thread, &j), 0);
+    struct timespec wait = {0, 50 * 1000000};
+    nanosleep(&wait, NULL);
+    double t0 = now_s();
+    sp_frame_cancel(f);
+    pthread_join(th, NULL);
+    double took = now_s() - t0;
+    assert_int_equal(j.st, SP_ERROR_CANCELLED);
+    assert_true(took < 0.5);
+    assert_true(sp_frame_samples(f) < fs.spp);
+    sp_frame_free(f);
+    /* a request made before a render stops it at once, taking no sample */
+    assert_int_equal(sp_frame_load_memory(r, xml, strlen(xml), "s.xml", c->diag, &f), SP_OK);
+    fs.spp = 12;
+    assert_int_equal(sp_frame_configure(f, &fs), SP_OK);
+    sp_frame_cancel(f);
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_ERROR_CANCELLED);
+    assert_int_equal(sp_frame_samples(f), 0);
+    /* cancellations at varying moments, then the rest: the same pixels */
+    for (int k = 0; k < 20 && sp_frame_samples(f) < 12; k++) {
+        j.f = f;
+        j.samples = 0;
+        assert_int_equal(pthread_create(&th, NULL, render_thread, &j), 0);
+        struct timespec w = {0, (k % 5) * 2 * 1000000};
+        nanosleep(&w, NULL);
+        sp_frame_cancel(f);
+        pthread_join(th, NULL);
+        assert_true(j.st == SP_OK || j.st == SP_ERROR_CANCELLED);
+    }
+    while (sp_frame_samples(f) < 12)
+        assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK); /* a used-up request */
+    static const size_t ch[SP_PASS_COUNT] = {4, 1, 3, 3, 1, 1, 1};
+    for (int p = 0; p < SP_PASS_COUNT; p++) {
+        const float *pa, *pb;
+        assert_int_equal(sp_frame_pass(ref, (sp_pass)p, &pa, NULL), SP_OK);
+        assert_int_equal(sp_frame_pass(f, (sp_pass)p, &pb, NULL), SP_OK);
+        assert_memory_equal(pa, pb, 96 * 64 * ch[p] * sizeof(float));
+    }
+    sp_frame_free(f);
+    sp_frame_free(ref);
+    sp_renderer_free(r);
+    free(xml);
+}
+
 /* A missing environment map, a corrupt one, a missing mesh: a clear
  * file: message and SP_ERROR_INVALID_INPUT. */
 static void test_bad_resources(void **state)
@@ -730,6 +821,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_furnace_diffuse, setup, teardown),
         cmocka_unit_test_setup_teardown(test_determinism, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cancel, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cancel_from_thread, setup, teardown),
         cmocka_unit_test_setup_teardown(test_bad_resources, setup, teardown),
         cmocka_unit_test_setup_teardown(test_emission, setup, teardown),
         cmocka_unit_test_setup_teardown(test_alpha_cutout, setup, teardown),

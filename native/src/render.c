@@ -397,6 +397,9 @@ static sp_status film_alloc(sp_frame *f)
     }
     f->samples = 0;
     f->aovs_done = 0;
+    f->pending = 0;
+    f->pending_rows = 0;
+    f->pending_count = 0;
     return SP_OK;
 }
 
@@ -558,6 +561,7 @@ static sp_status frame_load(sp_renderer *r, sp_frame **out, sp_diagnostics *diag
         return SP_ERROR_OUT_OF_MEMORY;
     }
     f->renderer = r;
+    atomic_init(&f->cancel, 0);
     f->desc = *desc;
     sp_status st = frame_build(f, diag);
     if (st != SP_OK) {
@@ -1079,6 +1083,10 @@ static void *worker(void *arg)
     work *w = arg;
     sp_frame *f = w->f;
     for (;;) {
+        /* sp_frame_cancel(): stop claiming rows; the claimed ones finish, so
+         * the rows done are always a prefix of the pass */
+        if (atomic_load_explicit(&f->cancel, memory_order_relaxed))
+            break;
         unsigned y = atomic_fetch_add(&w->next_row, 1);
         if (y >= f->height)
             break;
@@ -1106,13 +1114,15 @@ static void *worker(void *arg)
     return NULL;
 }
 
-static void run_pass(sp_frame *f, uint32_t first, uint32_t count)
+/* Samples first .. first + count - 1 for rows first_row .. height - 1.
+ * Returns the end of the rows done: height, or less when cancelled. */
+static uint32_t run_pass(sp_frame *f, uint32_t first, uint32_t count, uint32_t first_row)
 {
     work w;
     w.f = f;
     w.first = first;
     w.count = count;
-    atomic_init(&w.next_row, 0);
+    atomic_init(&w.next_row, first_row);
     uint32_t nt = f->renderer->threads;
     if (nt > f->height)
         nt = f->height ? f->height : 1;
@@ -1127,43 +1137,95 @@ static void run_pass(sp_frame *f, uint32_t first, uint32_t count)
     for (uint32_t t = 0; t < started; t++)
         pthread_join(th[t], NULL);
     free(th);
-    f->aovs_done = 1;
+    unsigned end = atomic_load(&w.next_row);
+    if (end >= f->height) {
+        f->aovs_done = 1;
+        return f->height;
+    }
+    return end;
+}
+
+/* Run a pass; a cancelled one is kept pending (rows done: a prefix) and
+ * completed first by the next sp_frame_render().  Returns 0 when cancelled. */
+static int pass(sp_frame *f, uint32_t count, uint32_t first_row)
+{
+    uint32_t end = run_pass(f, f->samples, count, first_row);
+    if (end < f->height) {
+        f->pending = 1;
+        f->pending_rows = end;
+        f->pending_count = count;
+        return 0;
+    }
+    f->pending = 0;
+    f->pending_rows = 0;
+    f->pending_count = 0;
+    f->samples += count;
+    return 1;
+}
+
+static void normalize(sp_frame *f)
+{
+    /* rows of a pending pass hold its samples too */
+    size_t row = 4 * (size_t)f->width;
+    for (uint32_t y = 0; y < f->height; y++) {
+        uint32_t n = f->samples + (f->pending && y < f->pending_rows ? f->pending_count : 0);
+        double inv = n ? 1.0 / n : 0;
+        for (size_t i = row * y; i < row * (y + 1); i++)
+            f->beauty[i] = (float)(f->sum[i] * inv);
+    }
+}
+
+void sp_frame_cancel(sp_frame *f)
+{
+    if (f)
+        atomic_store(&f->cancel, 1);
 }
 
 sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress, void *user)
 {
     if (!f)
         return SP_ERROR_INVALID_ARGUMENT;
-    if (samples == 0)
-        samples = f->target_spp > f->samples ? f->target_spp - f->samples : 0;
-    if (samples == 0 && f->aovs_done)
-        return SP_OK;
     /* the cut-out filter costs every hit: only where some slot has alpha */
     int any_alpha = 0;
     for (size_t i = 0; i < f->object_count; i++)
         for (size_t k = 0; k < f->objects[i].slot_count; k++)
             any_alpha |= f->objects[i].slots[k].has_alpha;
     sp__tlas_set_alpha(f->tlas, any_alpha ? alpha_test : NULL, any_alpha ? f : NULL);
-    /* passes of a few samples, so progress and cancellation come often */
+    sp_status st = SP_OK;
+    /* first the rest of a pass that sp_frame_cancel() interrupted */
+    if (f->pending && !pass(f, f->pending_count, f->pending_rows))
+        st = SP_ERROR_CANCELLED;
+    if (samples == 0)
+        samples = f->target_spp > f->samples ? f->target_spp - f->samples : 0;
+    if (st == SP_OK && samples == 0 && f->aovs_done) {
+        atomic_store(&f->cancel, 0);
+        normalize(f);
+        return SP_OK;
+    }
+    /* passes of a few samples (at most 16, so that a row of a pass, the
+     * unit of sp_frame_cancel(), stays short), so progress and cancellation
+     * come often */
     uint32_t done = 0;
     uint32_t chunk = samples / 8 ? samples / 8 : 1;
-    sp_status st = SP_OK;
-    if (samples == 0)
-        run_pass(f, f->samples, 0);
-    while (done < samples) {
+    if (chunk > 16)
+        chunk = 16;
+    if (st == SP_OK && samples == 0 && !pass(f, 0, 0))
+        st = SP_ERROR_CANCELLED;
+    while (st == SP_OK && done < samples) {
         uint32_t n = samples - done < chunk ? samples - done : chunk;
-        run_pass(f, f->samples, n);
-        f->samples += n;
+        if (!pass(f, n, 0)) {
+            st = SP_ERROR_CANCELLED;
+            break;
+        }
         done += n;
         if (progress && progress(user, (double)done / samples) && done < samples) {
             st = SP_ERROR_CANCELLED;
             break;
         }
     }
-    size_t np = (size_t)f->width * f->height;
-    double inv = f->samples ? 1.0 / f->samples : 0;
-    for (size_t i = 0; i < 4 * np; i++)
-        f->beauty[i] = (float)(f->sum[i] * inv);
+    /* a cancel request is used up by the call it stopped (or by this one) */
+    atomic_store(&f->cancel, 0);
+    normalize(f);
     return st;
 }
 

@@ -5,6 +5,8 @@
 #ifndef SP_RENDER_INTERNAL_H
 #define SP_RENDER_INTERNAL_H
 
+#include <stdatomic.h>
+
 #include "accel.h"
 #include "bsdf.h"
 #include "cache.h"
@@ -85,7 +87,12 @@ struct sp_frame {
     double fx, fy, cx, cy, skew;
     /* settings */
     uint32_t width, height, target_spp, max_bounces;
-    uint32_t samples;        /* taken so far */
+    uint32_t samples;        /* taken so far (by every pixel) */
+    /* a pass interrupted by sp_frame_cancel(): rows 0 .. pending_rows - 1
+     * hold its pending_count samples too; the next render completes it */
+    int pending;
+    uint32_t pending_rows, pending_count;
+    atomic_int cancel;       /* sp_frame_cancel(), from any thread */
     sp__pixel_sampler sampler;
     /* film */
     double *sum;             /* 4 per pixel */

@@ -2,7 +2,7 @@
 """Run the Blender tests of the add-on (ctest: blender_addon, tests/blender.cmake).
 
     blender -b --factory-startup --python-exit-code 1 -P tests/blender/run.py -- \
-        [--synthpipe PATH] [--work DIR] [-k PATTERN]... [-q]
+        [--synthpipe PATH] [--work DIR] [--tests DIR] [-k PATTERN]... [-q]
 
 Loads addon/ from the source tree as the module ``synthpipe``, registers it,
 runs unittest discovery over tests/blender/test_*.py and exits with status 0
@@ -12,6 +12,8 @@ when every test passed, 1 otherwise (also for import errors of a test file).
                    default: $SYNTHPIPE_CLI, else synthpipe on PATH, else build/synthpipe)
 --work DIR         keep the tests' files in DIR (SYNTHPIPE_TEST_WORK; default: a
                    temporary folder, removed)
+--tests DIR        run the test_*.py of tests/blender/DIR instead (ctest
+                   blender_native: --tests native, the native module's tests)
 -k PATTERN         run only tests whose name matches (unittest -k)
 """
 
@@ -42,6 +44,7 @@ def main(argv):
     ap = argparse.ArgumentParser(prog="blender -b -P tests/blender/run.py --")
     ap.add_argument("--synthpipe", help="the synthpipe program")
     ap.add_argument("--work", help="folder for the tests' files (kept)")
+    ap.add_argument("--tests", help="a folder of tests under tests/blender")
     ap.add_argument("-k", dest="patterns", action="append", default=[])
     ap.add_argument("-q", "--quiet", action="store_true")
     args = ap.parse_args(argv)
@@ -55,11 +58,12 @@ def main(argv):
     addon = load_addon()
     addon.register()
 
-    sys.path.insert(0, HERE)
+    tests = os.path.join(HERE, args.tests) if args.tests else HERE
+    sys.path.insert(0, tests)
     loader = unittest.TestLoader()
     if args.patterns:
         loader.testNamePatterns = ["*%s*" % p if "*" not in p else p for p in args.patterns]
-    suite = loader.discover(HERE, pattern="test_*.py", top_level_dir=HERE)
+    suite = loader.discover(tests, pattern="test_*.py", top_level_dir=tests)
     runner = unittest.TextTestRunner(stream=sys.stdout, verbosity=1 if args.quiet else 2)
     result = runner.run(suite)
     sys.stdout.flush()

@@ -100,9 +100,21 @@ uint32_t sp_frame_target_samples(const sp_frame *frame);
 typedef int (*sp_progress_fn)(void *user, double fraction);
 
 /* Add `samples` samples per pixel (0: up to the target count).  Returns
- * SP_OK, or SP_ERROR_CANCELLED when the callback asked to stop. */
+ * SP_OK, or SP_ERROR_CANCELLED when the callback or sp_frame_cancel() asked
+ * to stop. */
 sp_status sp_frame_render(sp_frame *frame, uint32_t samples, sp_progress_fn progress,
                           void *user);
+
+/* Ask the sp_frame_render() running on `frame` to stop; callable from any
+ * thread (the only call that is).  Every render thread finishes the image
+ * row it is on and takes no other, so the render returns
+ * SP_ERROR_CANCELLED within one row of work, not one pass.  The rows done
+ * keep the interrupted pass's samples (the beauty then mixes two sample
+ * counts between rows); the next sp_frame_render() first completes that
+ * pass, so the pixels end up as those of an uninterrupted render.  A
+ * request made while no render runs stops the next one at once; a request
+ * is used up by the sp_frame_render() call that returns after it. */
+void sp_frame_cancel(sp_frame *frame);
 
 typedef enum sp_pass {
     SP_PASS_BEAUTY = 0,   /* 4 channels: linear RGB radiance, A = object coverage */

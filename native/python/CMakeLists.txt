@@ -1,0 +1,64 @@
+# The CPython extension module _synthpipe (native/python/synthpipe_module.c,
+# docs/python-module.md): the library inside Blender's Python.
+#
+#   SP_BUILD_PYTHON   build it (default ON when Python 3 development files
+#                     are found: Debian python3-dev; OFF under SP_SANITIZE,
+#                     since a sanitized module cannot be loaded by Blender
+#                     or /usr/bin/python3)
+#
+# The Python is the one Blender runs: /usr/bin/python3 (Debian's 3.11) unless
+# -DPython3_EXECUTABLE=... says otherwise.  Outputs:
+#   build/python/_synthpipe.cpython-*.so    the module
+#   build/addon/synthpipe/                  a copy of addon/ with the module in
+#                                           _native/, ready to link or copy into
+#                                           Blender's add-ons folder
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python of Blender (for _synthpipe)")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(SP_SANITIZE)
+  set(sp_python_default OFF)
+else()
+  set(sp_python_default ${Python3_Development.Module_FOUND})
+endif()
+option(SP_BUILD_PYTHON "Build the _synthpipe Python module (needs python3-dev)" ${sp_python_default})
+if(NOT SP_BUILD_PYTHON)
+  message(STATUS "_synthpipe Python module: not built (SP_BUILD_PYTHON=OFF)")
+  return()
+endif()
+if(NOT Python3_Development.Module_FOUND)
+  message(FATAL_ERROR "SP_BUILD_PYTHON is ON but the Python 3 development files were not found: "
+          "install python3-dev (scripts/install-deps.sh) or configure with -DSP_BUILD_PYTHON=OFF")
+endif()
+message(STATUS "_synthpipe Python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+
+Python3_add_library(synthpipe_python MODULE WITH_SOABI ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe_module.c)
+set_target_properties(synthpipe_python PROPERTIES
+  OUTPUT_NAME _synthpipe
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
+  C_VISIBILITY_PRESET hidden)
+target_include_directories(synthpipe_python PRIVATE ${CMAKE_SOURCE_DIR}/native/src
+  ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(synthpipe_python PRIVATE synthpipe)
+# only PyInit__synthpipe is exported: the static library's symbols stay inside
+target_link_options(synthpipe_python PRIVATE -Wl,--exclude-libs,ALL)
+target_link_libraries(synthpipe_python PRIVATE Python3::Module)
+
+# The build tree's add-on: addon/ plus the module in _native/.
+file(GLOB SP_ADDON_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/addon/*.py
+     ${CMAKE_SOURCE_DIR}/addon/*.md ${CMAKE_SOURCE_DIR}/addon/*.toml
+     ${CMAKE_SOURCE_DIR}/addon/_native/*.py)
+set(SP_ADDON_BUILD ${CMAKE_BINARY_DIR}/addon/synthpipe)
+set(SP_ADDON_STAMP ${CMAKE_BINARY_DIR}/addon/synthpipe.stamp)
+add_custom_command(
+  OUTPUT ${SP_ADDON_STAMP}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${SP_ADDON_BUILD}
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/addon ${SP_ADDON_BUILD}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${SP_ADDON_BUILD}/__pycache__ ${SP_ADDON_BUILD}/_native/__pycache__
+  COMMAND ${CMAKE_COMMAND} -E remove -f ${SP_ADDON_BUILD}/_native/_synthpipe.so
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:synthpipe_python> ${SP_ADDON_BUILD}/_native/
+  COMMAND ${CMAKE_COMMAND} -E touch ${SP_ADDON_STAMP}
+  DEPENDS ${SP_ADDON_FILES} synthpipe_python
+  COMMENT "Add-on with the native module: ${SP_ADDON_BUILD}"
+  VERBATIM)
+add_custom_target(synthpipe_addon ALL DEPENDS ${SP_ADDON_STAMP})
