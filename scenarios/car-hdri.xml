@@ -8,6 +8,7 @@
        x3      the environment map
        x4      the environment's rotation about the vertical axis
        x5      the car model
+       x7...   the car's other parts (windows, tires, trim), slot="*"
      Samples are grouped by (x3, x5) so that consecutive frames share the
      loaded environment map and model.  The training split sees the vertical
      angles 25, 50 and 70 degrees only; the test split checks 10, 30 and 60. -->
@@ -30,6 +31,7 @@
         <color name="blue" rgb="0.02 0.06 0.3" weight="1"/>
       </palette>
     </material>
+  <material slot="*"/>
   </object>
 
   <environment coord="3" tags="outdoor">

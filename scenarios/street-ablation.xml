@@ -14,6 +14,7 @@
     <model classes="car"/>
     <yaw><uniform min="0" max="360"/></yaw>
     <material slot="paint" tags="car_paint"/>
+  <material slot="*"/>
   </object>
   <object name="sign">
     <model classes="road_sign"/>

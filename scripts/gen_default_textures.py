@@ -12,8 +12,11 @@ images can be checked against it.  The images are 8-bit sRGB PNGs:
     road_sign_face.png      128 x 128  "no entry" face: red disc, white bar
     book_cover.png          128 x 192  dark blue cloth with a gold frame
 
-They are referenced from materials_db/materials/*.xml; the database loader
-only checks that they exist, the renderer decodes them.
+scripts/gen_materials_db.py (the generator of the bundled database) runs these
+functions and loads the images into its materials, and the add-on's export
+copies them to materials_db/textures; running this script alone writes the
+same bytes there.  The database loader only checks that they exist, the
+renderer decodes them.
 """
 
 import math

@@ -5,6 +5,13 @@
 #                   source tree and runs tests/blender/test_*.py
 #                   (tests/blender/run.py); the exports are checked with the
 #                   synthpipe program built here.  Label `blender`.
+#   materials_db_regenerate
+#                   scripts/gen_materials_db.py regenerates the bundled
+#                   database into a temporary folder, which must be
+#                   byte-identical to the committed materials_db/ (README.md
+#                   aside) and up to date for a second run
+#                   (tests/materials_db_regenerate.sh; about 15 s).  Label
+#                   `blender`; not in sanitizer builds.
 #
 # Needs Debian's blender package (scripts/install-deps.sh installs it).
 # Configure with -DSP_BLENDER_TESTS=OFF to leave the test out.
@@ -27,4 +34,10 @@ if(SP_BLENDER_TESTS)
     LABELS blender
     TIMEOUT 1200
     ENVIRONMENT "SYNTHPIPE_CLI=$<TARGET_FILE:synthpipe_cli>")
+  if(NOT SP_SANITIZE)  # the files do not depend on the sanitizers
+    add_test(NAME materials_db_regenerate
+             COMMAND sh ${CMAKE_SOURCE_DIR}/tests/materials_db_regenerate.sh ${BLENDER}
+                     $<TARGET_FILE:synthpipe_cli> ${CMAKE_CURRENT_BINARY_DIR}/materials_db_regenerate)
+    set_tests_properties(materials_db_regenerate PROPERTIES LABELS blender TIMEOUT 300)
+  endif()
 endif()

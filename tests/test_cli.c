@@ -89,7 +89,7 @@ static void test_check_bundled(void **state)
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "materials_db: "));
     assert_non_null(strstr(out, "car-hdri.xml: 256 samples"));
-    assert_non_null(strstr(out, "pose-restart.xml: 320 samples"));
+    assert_non_null(strstr(out, "pose-restart.xml: 384 samples"));
     free(out);
 }
 

@@ -10,6 +10,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@
 #include <unistd.h>
 
 #include "synthpipe/database.h"
+#include "mesh.h"
 #include "testutil.h"
 
 /* ---------------------------------------------------------------------- */
@@ -169,7 +171,8 @@ static void test_bundled_counts_and_order(void **state)
     assert_string_equal(sp_database_dir(db), dir);
     assert_string_equal(sp_database_name(db), "synthpipe default");
     assert_true(sp_database_material_count(db) >= 20);
-    assert_int_equal(sp_database_model_count(db), 11);
+    assert_true(sp_database_material_count(db) >= 28);
+    assert_int_equal(sp_database_model_count(db), 15);
     assert_int_equal(sp_database_environment_count(db), 8);
     assert_int_equal(sp_database_class_count(db), 11);
 
@@ -196,11 +199,34 @@ static void test_bundled_counts_and_order(void **state)
         assert_true(strcmp(sp_database_class(db, i - 1)->name,
                            sp_database_class(db, i)->name) < 0);
 
-    /* Every slot of every model has a candidate in every pool. */
+    /* Every model is a mesh written by the add-on (scripts/gen_materials_db.py)
+     * whose every slot holds triangles and has a candidate in every pool. */
     for (size_t i = 0; i < sp_database_model_count(db); i++) {
         const sp_model_info *m = sp_database_model(db, i);
-        assert_int_equal(m->geometry, SP_GEOMETRY_PRIMITIVE);
+        assert_int_equal(m->geometry, SP_GEOMETRY_MESH);
+        char rel[128];
+        snprintf(rel, sizeof rel, "materials_db/meshes/%s.spm", m->id);
+        assert_string_equal(m->mesh_file, rel + strlen("materials_db/"));
         assert_true(m->slot_count >= 1);
+        char *path = tu_src(rel);
+        sp__mesh mesh;
+        char *err = NULL;
+        assert_int_equal(sp__mesh_load(path, (uint32_t)m->slot_count, &mesh, &err), SP_OK);
+        assert_non_null(mesh.normals);
+        assert_non_null(mesh.uvs);
+        assert_true(mesh.triangle_count >= 2);
+        assert_int_equal(mesh.slot_count, m->slot_count);
+        unsigned used[16] = {0};
+        assert_true(m->slot_count <= N(used));
+        for (uint32_t t = 0; t < mesh.triangle_count; t++)
+            used[mesh.slots[t]]++;
+        for (size_t s = 0; s < m->slot_count; s++)
+            assert_true(used[s] > 0);
+        /* centred on the bounding box, like the primitives */
+        for (int k = 0; k < 3; k++)
+            assert_true(fabsf(mesh.bounds_min[k] + mesh.bounds_max[k]) < 1e-5f);
+        sp__mesh_free(&mesh);
+        free(path);
         assert_true(m->class_index < sp_database_class_count(db));
         assert_string_equal(sp_database_class(db, m->class_index)->name,
                             m->class_name);
@@ -340,22 +366,47 @@ static void test_bundled_targets_and_slots(void **state)
     assert_string_equal(
         candidates(db, slot(tire, "tread"), SP_POOL_ALL, buf, sizeof buf),
         "rubber_black tire_worn");
-    const sp_model_info *chair = model(db, "chair_seat_proxy");
+    const sp_model_info *chair = model(db, "chair_wood");
     assert_string_equal(
         candidates(db, slot(chair, "seat"), SP_POOL_ALL, buf, sizeof buf),
         "fabric_checker_red fabric_linen oak_planks pine walnut");
+    /* the models of issue 4: chairs, a table, a TV, a cup, a book, a car, a
+     * road sign on a pole, with tagged and targeted slots */
+    const struct {
+        const char *model, *cls, *slot, *cands;
+    } want[] = {
+        {"chair_cafe", "chair", "frame", "aluminium brass chrome oak_planks pine steel_brushed walnut"},
+        {"chair_wood", "chair", "legs", "aluminium brass chrome oak_planks pine steel_brushed walnut"},
+        {"table", "table", "top", "oak_planks pine walnut"},
+        {"tv", "tv", "screen", "tv_screen_off tv_screen_test_pattern"},
+        {"tv", "tv", "case", "aluminium brass chrome plastic_glossy_red plastic_matte_black plastic_white steel_brushed"},
+        {"tv", "tv", "chrome", "chrome"},
+        {"cup", "cup", "vessel", "ceramic_glazed_white glass_clear"},
+        {"book", "book", "cover", "book_cover_blue_cloth book_cover_red_paper"},
+        {"book", "book", "pages", "paper_white"},
+        {"car", "car", "paint", "car_paint_blue car_paint_red car_paint_white"},
+        {"car", "car", "tires", "rubber_black tire_worn"},
+        {"car", "car", "windows", "glass_clear"},
+        {"road_sign", "road_sign", "face", "road_sign_blank_blue road_sign_no_entry"},
+        {"road_sign", "road_sign", "pole", "aluminium steel_brushed"},
+    };
+    for (size_t i = 0; i < N(want); i++) {
+        const sp_model_info *m = model(db, want[i].model);
+        assert_string_equal(m->class_name, want[i].cls);
+        assert_string_equal(candidates(db, slot(m, want[i].slot), SP_POOL_ALL, buf, sizeof buf),
+                            want[i].cands);
+    }
     /* the "both" material in a tag slot too */
     const sp_model_info *ball = model(db, "ball");
     assert_non_null(strstr(
         candidates(db, slot(ball, "surface"), SP_POOL_ALL, buf, sizeof buf),
         "rubber_black"));
     const sp_model_info *beacon = model(db, "warning_beacon");
-    const sp_slot_info *light = slot(beacon, "light");
+    const sp_slot_info *light = slot(beacon, "orange_beacon_light");
     assert_int_equal(light->kind, SP_SLOT_FIXED);
     assert_string_equal(candidates(db, light, SP_POOL_ALL, buf, sizeof buf),
                         "beacon_light_orange");
-    assert_int_equal(beacon->primitive, SP_PRIMITIVE_CYLINDER);
-    assert_float_equal(beacon->primitive_size, 0.15f, 0.0f);
+    assert_string_equal(beacon->mesh_file, "meshes/warning_beacon.spm");
     sp_database_free(db);
     free(dir);
 }

@@ -319,7 +319,7 @@ static void test_bind_errors(void **state)
     expect_bind_error(REL("order_material.xml"), g_db, NULL, NULL, 4,
                       "<order by>: 'car.material.paint' is a material rule");
     /* a variant dropping the rule's override palette (the base binds) */
-    expect_bind_error(REL("palette_mode.xml"), g_db, NULL, "plain", 11,
+    expect_bind_error(REL("palette_mode.xml"), g_db, NULL, "plain", 12,
                       "car.material.paint: the rule draws a color from an override-mode palette");
     {
         sp_scenario *sc = load(REL("palette_mode.xml"));
@@ -378,7 +378,7 @@ static void test_compatibility(void **state)
     const long any_rule = (long)pindex(sc, "any.material.*");
     const long seat_rule = (long)pindex(sc, "furniture.material.seat");
     const long furn_rule = (long)pindex(sc, "furniture.material.*");
-    size_t checked = 0, fixed = 0, tags = 0, target = 0;
+    size_t checked = 0, fixed = 0, tags = 0, target = 0, slots_drawn = 0;
 
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
         sp_scene *scene = resolve(s, i);
@@ -390,6 +390,7 @@ static void test_compatibility(void **state)
             if (oi == 0)
                 model_seen[r->model]++;
             assert_int_equal(r->slot_count, m->slot_count);
+            slots_drawn += m->slot_count;
             for (size_t si = 0; si < m->slot_count; si++) {
                 const sp__slot_choice *c = &r->slots[si];
                 const sp_slot_info *slot = &m->slots[si];
@@ -448,7 +449,10 @@ static void test_compatibility(void **state)
         }
         sp_scene_free(scene);
     }
-    assert_int_equal(checked, 2000); /* every model here has one slot */
+    /* every slot of both objects' models, 1000 samples: more than one slot
+     * per object on average (chairs, tables, the TV, the car...) */
+    assert_int_equal(checked, slots_drawn);
+    assert_true(checked > 2000);
     assert_true(fixed > 0 && tags > 0 && target > 0);
     /* every model was drawn, and every legal material of each of its slots
      * was drawn at least once: the candidate lists are complete */
@@ -614,7 +618,7 @@ static void test_restart_per_model(void **state)
     sp_scenario *sc = load("scenarios/pose-restart.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     const uint64_t per = 64;
-    static const char *const models[] = {"ball", "book", "crate", "cup", "tv_screen_panel"};
+    static const char *const models[] = {"ball", "book", "crate", "cup", "tv", "tv_screen_panel"};
     assert_int_equal(sp_sampler_count(s), per * N(models));
     const uint32_t dims = sp_sampler_dimensions(s);
     assert_int_equal(dims, 10);
@@ -885,10 +889,32 @@ static void test_ablation_variants(void **state)
         assert_true(d >= 127);
     }
     {
-        /* road_sign_plate is the only road sign: nothing changes */
-        const char *ch[] = {"sign.model"};
-        const allowed a = {{"name=\"sign.model\"", NULL, NULL}, {"  <object name=\"sign\"", NULL}, "  </object>"};
-        assert_int_equal(compare_variant(street, g_db, NULL, "fixed-sign", ch, 1, &a), 0);
+        /* fixed-sign always shows road_sign_plate (position 0 of one
+         * candidate instead of 0 or 1 of [road_sign road_sign_plate]: the
+         * value changes in every sample), and only the sign changes */
+        const char *ch[] = {"sign.model", "sign.material.*"};
+        const allowed a = {{"name=\"sign.model\"", "name=\"sign.material.*\"", NULL},
+                           {"  <object name=\"sign\"", NULL}, "  </object>"};
+        size_t d = compare_variant(street, g_db, NULL, "fixed-sign", ch, 2, &a);
+        sp_scenario *sc = load(street);
+        sp_sampler *b = bind(sc, g_db, NULL, NULL), *v = bind(sc, g_db, NULL, "fixed-sign");
+        size_t poles = 0;
+        for (uint64_t i = 0; i < sp_sampler_count(b); i++) {
+            sp_scene *x = resolve(b, i), *y = resolve(v, i);
+            const char *id = NULL, *vid = NULL;
+            pvalue(x, "sign.model", &id);
+            assert_true(pvalue(y, "sign.model", &vid) == 0);
+            assert_non_null(id);
+            assert_string_equal(vid, "road_sign_plate");
+            poles += strcmp(id, "road_sign") == 0;
+            sp_scene_free(x);
+            sp_scene_free(y);
+        }
+        sp_sampler_free(b);
+        sp_sampler_free(v);
+        sp_scenario_free(sc);
+        assert_true(poles > 0 && poles < 128); /* both signs in the base */
+        assert_int_equal(d, 128);
     }
     const char *splits = "tests/fixtures/scenarios/good/splits.xml";
     {
@@ -1122,10 +1148,10 @@ static void test_determinism(void **state)
     sp_sampler *s2 = bind(sc2, db2, "test", NULL);
     assert_int_equal(sp_sampler_count(s1), 64);
     const uint32_t dims = sp_sampler_dimensions(s1);
-    assert_int_equal(dims, 10);
+    assert_int_equal(dims, 11);
     sp_sequence *seq = NULL;
     assert_int_equal(sp_sequence_new(SP_SEQUENCE_SOBOL_OWEN, dims, 2022, &seq), SP_OK);
-    double u[10], w[10];
+    double u[11], w[11];
     for (uint64_t i = 0; i < 64; i++) {
         sp_scene *a = resolve(s1, i), *b = resolve(s1, i), *c = resolve(s2, i);
         size_t la, lb, lc;

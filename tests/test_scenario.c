@@ -149,11 +149,12 @@ static void test_car_hdri_coordinates(void **state)
     assert_int_equal(coord_of(s, "car.material.paint"), 6);
     /* the fixed camera parameters still bind coordinates: the lowest free
      * ones, in document order */
-    assert_int_equal(coord_of(s, "camera.azimuth"), 7);
-    assert_int_equal(coord_of(s, "camera.distance"), 8);
-    assert_int_equal(coord_of(s, "camera.fov"), 9);
-    assert_int_equal(sp_scenario_param_count(s), 10);
-    assert_int_equal(sp_scenario_dimensions(s), 10);
+    assert_int_equal(coord_of(s, "car.material.*"), 7);
+    assert_int_equal(coord_of(s, "camera.azimuth"), 8);
+    assert_int_equal(coord_of(s, "camera.distance"), 9);
+    assert_int_equal(coord_of(s, "camera.fov"), 10);
+    assert_int_equal(sp_scenario_param_count(s), 11);
+    assert_int_equal(sp_scenario_dimensions(s), 11);
     assert_int_equal(sp_scenario_sequence(s), SP_SEQUENCE_SOBOL_OWEN);
     assert_int_equal(sp_scenario_seed(s), 2022);
     const sp__param *el = param(s, "camera.elevation");
@@ -162,7 +163,7 @@ static void test_car_hdri_coordinates(void **state)
     /* the parameters in document order */
     static const char *const order[] = {
         "car.model", "car.yaw", "car.material.paint",
-        "car.material.paint.color", "environment", "environment.rotation",
+        "car.material.paint.color", "car.material.*", "environment", "environment.rotation",
         "camera.azimuth", "camera.elevation", "camera.distance", "camera.fov"};
     for (size_t i = 0; i < N(order); i++)
         assert_string_equal(sp_scenario_param_name(s, i), order[i]);
@@ -171,7 +172,7 @@ static void test_car_hdri_coordinates(void **state)
     assert_int_equal(s->order_count, 2);
     assert_string_equal(s->params[s->order_params[0]].name, "environment");
     assert_string_equal(s->params[s->order_params[1]].name, "car.model");
-    assert_int_equal(s->order_line, 17);
+    assert_int_equal(s->order_line, 18);
     /* splits, variant */
     assert_int_equal(sp_scenario_split_count(s), 2);
     assert_string_equal(sp_scenario_split_name(s, 0), "train");
@@ -347,7 +348,7 @@ static void test_distributions_and_names(void **state)
     assert_int_equal(q->sel.ids.count, 0);
     assert_int_equal(q->sel.weight_count, 3);
     assert_int_equal(q->sel.weights[0].key, SP__W_ID);
-    assert_string_equal(q->sel.weights[0].name, "car_body_proxy");
+    assert_string_equal(q->sel.weights[0].name, "car");
     assert_true(q->sel.weights[0].value == 2);
     assert_int_equal(q->sel.weights[1].key, SP__W_CLASS);
     assert_string_equal(q->sel.weights[1].name, "car");

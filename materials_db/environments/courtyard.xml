@@ -1,2 +1,2 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<environment id="courtyard" name="Courtyard" file="hdri/courtyard.exr" intensity="1" tags="outdoor day urban"/>
+<environment id="courtyard" name="Courtyard" file="hdri/courtyard.exr" intensity="1" tags="day outdoor urban"/>

@@ -1,2 +1,2 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<environment id="forest" name="Forest" file="hdri/forest.exr" intensity="1" tags="outdoor day nature"/>
+<environment id="forest" name="Forest" file="hdri/forest.exr" intensity="1" tags="day nature outdoor"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<model id="table_top" name="Table top" class="table" tags="indoor furniture">
-  <primitive shape="cube" size="1.2"/>
+<model id="table_top" name="Table top" class="table" tags="furniture indoor">
+  <mesh file="meshes/table_top.spm"/>
   <slot name="top" tags="wood"/>
 </model>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <model id="tv_screen_panel" name="TV screen panel" class="tv" tags="indoor">
-  <primitive shape="plane" size="1"/>
+  <mesh file="meshes/tv_screen_panel.spm"/>
   <slot name="screen" target="tv_screen"/>
 </model>

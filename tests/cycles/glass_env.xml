@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Cycles agreement (docs/cycles-agreement.md), scene (c): glass under an
-     environment map.  A clear glass cylinder (transmission 1, IOR 1.5,
+     environment map.  A clear glass ball (the ball model scaled to 0.72 m;
+     transmission 1, IOR 1.5,
      roughness 0: delta reflection and refraction, total internal reflection
      inside) with a pine crate behind it, seen partly through it, under the
      courtyard HDRI.  No floor: a diffuse floor around the glass would be lit
@@ -12,11 +13,11 @@
   <image width="96" height="72" spp="1" max_bounces="8"/>
 
   <object name="glass">
-    <model ids="cup"/>
-    <material slot="body" ids="glass_clear"/>
+    <model ids="ball"/>
+    <material slot="surface" ids="glass_clear"/>
     <y><fixed value="0.2"/></y>
     <z><fixed value="0.37"/></z>
-    <scale><fixed value="8"/></scale>
+    <scale><fixed value="3.2727"/></scale>
   </object>
 
   <object name="crate">

@@ -11,7 +11,7 @@
     <model ids="table_top"/>
     <material slot="top" ids="pine"/>
     <scale><fixed value="2.5"/></scale>
-    <z><fixed value="-1.5"/></z>
+    <z><fixed value="-0.0625"/></z>
   </object>
 
   <object name="ball">

@@ -2,7 +2,7 @@
 <!-- Cycles agreement (docs/cycles-agreement.md), scene (d): textured surfaces
      under a sun, no environment (a black world).  A table top of oak planks
      (wood grain texture, UV scale 2), a "no entry" road sign plate lying on
-     it (a plane primitive) and a book (its cover texture is not symmetric,
+     it (a plane) and a book lying on its back (its cover texture is not symmetric,
      so a flipped or turned UV shows), lit by a 0.53-degree sun. -->
 <scenario format="1" name="cycles-texture-sun"
           description="Cycles agreement: textured plane under a sun">
@@ -12,7 +12,7 @@
   <object name="table">
     <model ids="table_top"/>
     <material slot="top" ids="oak_planks"/>
-    <z><fixed value="-0.6"/></z>
+    <z><fixed value="-0.025"/></z>
   </object>
 
   <object name="sign">
@@ -27,9 +27,10 @@
   <object name="book">
     <model ids="book"/>
     <material slot="cover" ids="book_cover_blue_cloth"/>
+    <material slot="pages" ids="paper_white"/>
     <x><fixed value="-0.1"/></x>
     <y><fixed value="0.33"/></y>
-    <z><fixed value="0.125"/></z>
+    <z><fixed value="0.0175"/></z>
     <yaw><fixed value="-25"/></yaw>
   </object>
 

@@ -1,0 +1,6 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<model id="table" name="Table" class="table" tags="furniture indoor">
+  <mesh file="meshes/table.spm"/>
+  <slot name="top" tags="wood"/>
+  <slot name="legs" tags="metal wood"/>
+</model>
