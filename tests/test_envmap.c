@@ -713,6 +713,44 @@ static void test_distribution1d(void **state)
     sp__distribution1d_free(NULL);
 }
 
+/* The guide table changes nothing: the bin chosen is the largest i with
+ * cdf[i] <= u, found here by a scan, for weights with runs of zeros, bins
+ * holding most of the weight and tiny ones (the guide entries then span
+ * many bins or none). */
+static void test_distribution_guide(void **state)
+{
+    (void)state;
+    rng r = {11};
+    for (int t = 0; t < 40; t++) {
+        int n = 1 + (int)(rng_float(&r) * 300.0f);
+        float *f = malloc((size_t)n * sizeof *f);
+        assert_non_null(f);
+        for (int i = 0; i < n; i++) {
+            float x = rng_float(&r);
+            f[i] = x < 0.3f ? 0.0f : (x < 0.35f ? 1e4f : (x < 0.4f ? 1e-6f : x));
+        }
+        sp__distribution1d d;
+        assert_int_equal(sp__distribution1d_init(&d, f, n), SP_OK);
+        for (int k = 0; k < 2000; k++) {
+            float u = k < 1000 ? rng_float(&r) : d.cdf[k % (n + 1)]; /* also exact cdf values */
+            if (!(u < 1.0f))
+                u = 0x1.fffffep-1f;
+            int want = 0;
+            for (int i = 0; i < n; i++)
+                if (d.cdf[i] <= u)
+                    want = i;
+            float prob;
+            assert_int_equal(sp__distribution1d_sample_discrete(&d, u, &prob), want);
+            int bin;
+            float x = sp__distribution1d_sample(&d, u, NULL, &bin);
+            assert_int_equal(bin, want);
+            assert_true(x >= 0.0f && x < 1.0f);
+        }
+        sp__distribution1d_free(&d);
+        free(f);
+    }
+}
+
 static void test_distribution2d(void **state)
 {
     (void)state;
@@ -746,7 +784,8 @@ static void test_distribution2d(void **state)
     for (int i = 0; i < 9; i++)
         assert_close((double)hits[i] / n, f[i] / 8.0, 0.01);
     assert_int_equal(hits[3] + hits[4] + hits[5], 0);
-    assert_int_equal(sp__distribution2d_bytes(&d), (3 * 4 + 4) * sizeof(float));
+    /* the cdfs and their guide tables */
+    assert_int_equal(sp__distribution2d_bytes(&d), (3 * 4 + 4) * (sizeof(float) + sizeof(int)));
     sp__distribution2d_free(&d);
     assert_int_equal(sp__distribution2d_bytes(&d), 0);
 
@@ -780,6 +819,7 @@ int main(void)
         cmocka_unit_test(test_bad_arguments),
         cmocka_unit_test(test_non_finite_texels),
         cmocka_unit_test(test_distribution1d),
+        cmocka_unit_test(test_distribution_guide),
         cmocka_unit_test(test_distribution2d),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -32,7 +32,7 @@
 static inline float clamp01(float x)
 {
     /* fmaxf/fminf return the other operand for NaN: NaN -> 0. */
-    return fminf(fmaxf(x, 0.0f), 1.0f);
+    return sp__fminf(sp__fmaxf(x, 0.0f), 1.0f);
 }
 static inline float average3(sp__v3 c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
 static inline sp__v3 splat(float v) { return sp__v3_make(v, v, v); }
@@ -117,11 +117,11 @@ static sp__v3 ggx_sample_vndf(sp__v3 v, float alpha, float u1, float u2)
     float tx, ty;
     concentric_disk(u1, u2, &tx, &ty);
     float s = 0.5f * (1.0f + vh.z);
-    ty = (1.0f - s) * sqrtf(fmaxf(0.0f, 1.0f - tx * tx)) + s * ty;
-    float tz = sqrtf(fmaxf(0.0f, 1.0f - tx * tx - ty * ty));
+    ty = (1.0f - s) * sqrtf(sp__fmaxf(0.0f, 1.0f - tx * tx)) + s * ty;
+    float tz = sqrtf(sp__fmaxf(0.0f, 1.0f - tx * tx - ty * ty));
     sp__v3 mh = sp__v3_add(sp__v3_add(sp__v3_scale(t1, tx), sp__v3_scale(t2, ty)),
                            sp__v3_scale(vh, tz));
-    return sp__v3_normalize(sp__v3_make(alpha * mh.x, alpha * mh.y, fmaxf(0.0f, mh.z)));
+    return sp__v3_normalize(sp__v3_make(alpha * mh.x, alpha * mh.y, sp__fmaxf(0.0f, mh.z)));
 }
 
 /* ------------------------------------------------------------------ */
@@ -131,12 +131,12 @@ void sp__bsdf_init(sp__bsdf *b, const sp__bsdf_params *p)
 {
     b->bump = 0;
     b->ng = sp__v3_make(0.0f, 0.0f, 1.0f);
-    sp__v3 base = sp__v3_make(fmaxf(p->base_color.x, 0.0f), fmaxf(p->base_color.y, 0.0f),
-                              fmaxf(p->base_color.z, 0.0f));
+    sp__v3 base = sp__v3_make(sp__fmaxf(p->base_color.x, 0.0f), sp__fmaxf(p->base_color.y, 0.0f),
+                              sp__fmaxf(p->base_color.z, 0.0f));
     float metallic = clamp01(p->metallic);
     float transmission = clamp01(p->transmission);
     float roughness = clamp01(p->roughness);
-    float specular = fminf(fmaxf(p->specular, 0.0f), 10.0f);
+    float specular = sp__fminf(sp__fmaxf(p->specular, 0.0f), 10.0f);
     float ior = p->ior;
     if (!(ior > 1e-5f))
         ior = 1e-5f; /* Cycles: fmaxf(ior, 1e-5f) */
@@ -230,7 +230,10 @@ static int side_setup(const sp__bsdf *b, sp__v3 wo, side *s)
     s->flip = wo.z < 0.0f ? -1.0f : 1.0f;
     s->wo = sp__v3_make(wo.x, wo.y, fabsf(wo.z));
     s->eta = s->flip > 0.0f ? b->ior : 1.0f / b->ior;
-    s->glass_F = sp__fresnel_dielectric(s->wo.z, s->eta);
+    /* only the glass lobes use it */
+    s->glass_F = (b->lobes & (1u << SP__LOBE_GLASS_REFLECT))
+                     ? sp__fresnel_dielectric(s->wo.z, s->eta)
+                     : 0.0f;
     s->delta = b->delta;
     if (fabsf(s->eta - 1.0f) < 1e-4f) /* Cycles: index matched refraction is singular */
         s->delta |= 1u << SP__LOBE_GLASS_REFRACT;
@@ -258,7 +261,7 @@ static int side_setup(const sp__bsdf *b, sp__v3 wo, side *s)
         s->sw[SP__LOBE_GLASS_REFLECT] = w; /* white Fresnel color */
         /* refraction weight: fmaxf(0.0001f, 1 - fresnel), "to prevent MNEE
          * from receiving a null BSDF" */
-        sp__v3 wt = sp__v3_scale(b->glass_color, b->glass_weight * fmaxf(1e-4f, 1.0f - s->glass_F));
+        sp__v3 wt = sp__v3_scale(b->glass_color, b->glass_weight * sp__fmaxf(1e-4f, 1.0f - s->glass_F));
         s->w[SP__LOBE_GLASS_REFRACT] = wt;
         s->sw[SP__LOBE_GLASS_REFRACT] = fabsf(average3(wt));
     }
@@ -268,7 +271,7 @@ static int side_setup(const sp__bsdf *b, sp__v3 wo, side *s)
          * head-on) would never be sampled although it reflects at other
          * microfacets: keep a small share, which changes noise, not the
          * expected value. */
-        float sw = fmaxf(s->sw[k], 1e-3f * floor_w[k]);
+        float sw = sp__fmaxf(s->sw[k], 1e-3f * floor_w[k]);
         if (!(sw >= WEIGHT_CUTOFF) || !(sp__v3_max_component(s->w[k]) > 0.0f))
             sw = 0.0f;
         else
@@ -516,7 +519,7 @@ sp__v3 sp__bsdf_sample(const sp__bsdf *b, sp__v3 wo, const float u[3], sp__v3 *w
     if (k == SP__LOBE_DIFFUSE) {
         float x, y;
         concentric_disk(u1, u2, &x, &y);
-        d = sp__v3_make(x, y, sqrtf(fmaxf(0.0f, 1.0f - x * x - y * y)));
+        d = sp__v3_make(x, y, sqrtf(sp__fmaxf(0.0f, 1.0f - x * x - y * y)));
         if (!(d.z >= EPS_COS))
             return sample_fail(&s, ok, wi, pdf, flags);
         fc = sp__v3_scale(s.w[k], diffuse_f(b->diffuse_roughness, o, d) * d.z *
@@ -571,7 +574,7 @@ void sp__bsdf_albedo_parts(const sp__bsdf *b, sp__v3 wo, sp__v3 *diffuse_like,
     float cz = fabsf(wo.z);
     if (!(cz <= 1.0f))
         cz = isfinite(wo.z) ? 1.0f : 0.0f;
-    sp__v3 wn = sp__v3_make(sqrtf(fmaxf(0.0f, 1.0f - cz * cz)), 0.0f, fmaxf(cz, EPS_COS));
+    sp__v3 wn = sp__v3_make(sqrtf(sp__fmaxf(0.0f, 1.0f - cz * cz)), 0.0f, sp__fmaxf(cz, EPS_COS));
     if (!side_setup(b, sp__v3_make(wn.x, wn.y, wo.z < 0.0f ? -wn.z : wn.z), &s))
         s.lobes = 0;
     for (int k = 0; k < SP__LOBE_COUNT; k++) {

@@ -57,10 +57,9 @@ static int bin_of(float x, int n)
     return i < n - 1 ? i : n - 1;
 }
 
-/* The largest i in [0, n-1] with cdf[i] <= u (u in [0,1)): cdf[i+1] > u. */
-static int find_bin(const float *cdf, int n, float u)
+/* The largest i in [lo, hi] with cdf[i] <= u, given cdf[lo] <= u. */
+static int search(const float *cdf, int lo, int hi, float u)
 {
-    int lo = 0, hi = n - 1;
     while (lo < hi) {
         int mid = lo + (hi - lo + 1) / 2;
         if (cdf[mid] <= u)
@@ -71,11 +70,41 @@ static int find_bin(const float *cdf, int n, float u)
     return lo;
 }
 
+/* The largest i in [0, n-1] with cdf[i] <= u (u in [0,1)): cdf[i+1] > u. */
+static int find_bin(const float *cdf, int n, float u)
+{
+    return search(cdf, 0, n - 1, u);
+}
+
+/* The guide table of a cdf (n + 1 entries): guide[k] = find_bin(k / n) for
+ * k < n, guide[n] = n - 1.  The bin of u lies in [guide[k], guide[k + 1]]
+ * for k = floor(u n). */
+static void build_guide(int *guide, const float *cdf, int n)
+{
+    for (int k = 0; k < n; k++)
+        guide[k] = find_bin(cdf, n, (float)((double)k / (double)n));
+    guide[n] = n - 1;
+}
+
+/* find_bin(cdf, n, u) through the guide table: the same bin (the two steps
+ * at the end absorb the rounding of k, so the result is exact), in a
+ * search over the few bins between two guide entries. */
+static int find_bin_guided(const float *cdf, const int *guide, int n, float u)
+{
+    int k = bin_of(u, n);
+    int i = search(cdf, guide[k], guide[k + 1], u);
+    while (i > 0 && cdf[i] > u)
+        i--;
+    while (i < n - 1 && cdf[i + 1] <= u)
+        i++;
+    return i;
+}
+
 /* Continuous sample in bin i of a cdf; the result is in bin i by bin_of. */
-static float sample_in(const float *cdf, int n, float u, int *bin_out)
+static float sample_in(const float *cdf, const int *guide, int n, float u, int *bin_out)
 {
     u = clamp_unit(u);
-    int i = find_bin(cdf, n, u);
+    int i = find_bin_guided(cdf, guide, n, u);
     float w = cdf[i + 1] - cdf[i];
     double du = w > 0.0f ? ((double)u - (double)cdf[i]) / (double)w : 0.5;
     if (du < 0.0)
@@ -113,10 +142,16 @@ sp_status sp__distribution1d_init(sp__distribution1d *d, const float *f, int n)
     if ((size_t)n > SP__DIST_MAX_BINS)
         return SP_ERROR_OUT_OF_RANGE;
     float *cdf = malloc(((size_t)n + 1) * sizeof *cdf);
-    if (!cdf)
+    int *guide = malloc(((size_t)n + 1) * sizeof *guide);
+    if (!cdf || !guide) {
+        free(cdf);
+        free(guide);
         return SP_ERROR_OUT_OF_MEMORY;
+    }
     d->sum = build_cdf(cdf, f, n);
+    build_guide(guide, cdf, n);
     d->cdf = cdf;
+    d->guide = guide;
     d->n = n;
     return SP_OK;
 }
@@ -126,6 +161,7 @@ void sp__distribution1d_free(sp__distribution1d *d)
     if (!d)
         return;
     free(d->cdf);
+    free(d->guide);
     memset(d, 0, sizeof *d);
 }
 
@@ -136,7 +172,7 @@ float sp__distribution1d_bin_probability(const sp__distribution1d *d, int i)
 
 int sp__distribution1d_sample_discrete(const sp__distribution1d *d, float u, float *prob)
 {
-    int i = find_bin(d->cdf, d->n, clamp_unit(u));
+    int i = find_bin_guided(d->cdf, d->guide, d->n, clamp_unit(u));
     if (prob)
         *prob = cdf_prob(d->cdf, d->n, i);
     return i;
@@ -145,7 +181,7 @@ int sp__distribution1d_sample_discrete(const sp__distribution1d *d, float u, flo
 float sp__distribution1d_sample(const sp__distribution1d *d, float u, float *pdf, int *bin)
 {
     int i;
-    float x = sample_in(d->cdf, d->n, u, &i);
+    float x = sample_in(d->cdf, d->guide, d->n, u, &i);
     if (pdf)
         *pdf = cdf_prob(d->cdf, d->n, i) * (float)d->n;
     if (bin)
@@ -173,10 +209,14 @@ sp_status sp__distribution2d_init(sp__distribution2d *d, const float *f, int nu,
     size_t stride = (size_t)nu + 1;
     float *cond = malloc((size_t)nv * stride * sizeof *cond);
     float *marg = malloc(((size_t)nv + 1) * sizeof *marg);
+    int *cond_guide = malloc((size_t)nv * stride * sizeof *cond_guide);
+    int *marg_guide = malloc(((size_t)nv + 1) * sizeof *marg_guide);
     double *rs = malloc((size_t)nv * sizeof *rs);
-    if (!cond || !marg || !rs) {
+    if (!cond || !marg || !cond_guide || !marg_guide || !rs) {
         free(cond);
         free(marg);
+        free(cond_guide);
+        free(marg_guide);
         free(rs);
         return SP_ERROR_OUT_OF_MEMORY;
     }
@@ -184,6 +224,7 @@ sp_status sp__distribution2d_init(sp__distribution2d *d, const float *f, int nu,
     double total = 0.0;
     for (int j = 0; j < nv; j++) {
         rs[j] = build_cdf(cond + (size_t)j * stride, f + (size_t)j * (size_t)nu, nu);
+        build_guide(cond_guide + (size_t)j * stride, cond + (size_t)j * stride, nu);
         total += rs[j];
     }
     marg[0] = 0.0f;
@@ -198,11 +239,14 @@ sp_status sp__distribution2d_init(sp__distribution2d *d, const float *f, int nu,
             marg[j] = (float)((double)j / (double)nv);
     }
     marg[nv] = 1.0f;
+    build_guide(marg_guide, marg, nv);
     free(rs);
     d->nu = nu;
     d->nv = nv;
     d->conditional = cond;
     d->marginal = marg;
+    d->conditional_guide = cond_guide;
+    d->marginal_guide = marg_guide;
     d->sum = total;
     return SP_OK;
 }
@@ -213,6 +257,8 @@ void sp__distribution2d_free(sp__distribution2d *d)
         return;
     free(d->conditional);
     free(d->marginal);
+    free(d->conditional_guide);
+    free(d->marginal_guide);
     memset(d, 0, sizeof *d);
 }
 
@@ -237,8 +283,10 @@ void sp__distribution2d_sample(const sp__distribution2d *d, float u1, float u2, 
                                float *pdf, int *col, int *row)
 {
     int j, i;
-    float y = sample_in(d->marginal, d->nv, u1, &j);
-    float x = sample_in(d->conditional + (size_t)j * ((size_t)d->nu + 1), d->nu, u2, &i);
+    size_t stride = (size_t)d->nu + 1;
+    float y = sample_in(d->marginal, d->marginal_guide, d->nv, u1, &j);
+    float x = sample_in(d->conditional + (size_t)j * stride, d->conditional_guide + (size_t)j * stride,
+                        d->nu, u2, &i);
     xy[0] = x;
     xy[1] = y;
     if (pdf)
@@ -258,5 +306,6 @@ size_t sp__distribution2d_bytes(const sp__distribution2d *d)
 {
     if (!d->conditional)
         return 0;
-    return ((size_t)d->nv * ((size_t)d->nu + 1) + (size_t)d->nv + 1) * sizeof(float);
+    size_t values = (size_t)d->nv * ((size_t)d->nu + 1) + (size_t)d->nv + 1;
+    return values * (sizeof(float) + sizeof(int)); /* the cdfs and their guide tables */
 }

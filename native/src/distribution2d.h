@@ -19,6 +19,12 @@
  * In 2D, a row whose weights are all 0 has probability 0 (and a uniform
  * conditional, never used), unless every row is 0 (then all is uniform).
  *
+ * Sampling inverts the cdf: the bin of u is the largest i with
+ * cdf[i] <= u.  A guide table (Chen & Asau 1974) speeds the search up
+ * without changing its result: guide[k] is the bin of u = k / n, so the bin
+ * of any u lies between guide[floor(u n)] and the next entry, a few bins
+ * apart unless single bins hold much of the weight.
+ *
  * Sampling takes u in [0,1); values outside (and NaN) are clamped into
  * [0, 1 - 2^-24].  Results are deterministic functions of the inputs.
  * The structures are read-only after init: any number of threads may
@@ -33,6 +39,7 @@
 typedef struct sp__distribution1d {
     int n;          /* bins, >= 1 */
     float *cdf;     /* n + 1 values, cdf[0] = 0, cdf[n] = 1, non-decreasing */
+    int *guide;     /* n + 1 values: the guide table of cdf (see above) */
     double sum;     /* the sum of the (sanitised) weights; 0 for a black input */
 } sp__distribution1d;
 
@@ -55,6 +62,8 @@ typedef struct sp__distribution2d {
     int nu, nv;             /* columns, rows */
     float *conditional;     /* nv rows of nu + 1 cumulative values each */
     float *marginal;        /* nv + 1 cumulative values over the rows */
+    int *conditional_guide; /* the guide tables of the rows (nu + 1 each) */
+    int *marginal_guide;    /* the guide table of the marginal (nv + 1) */
     double sum;             /* sum of all sanitised weights (0: black input) */
 } sp__distribution2d;
 

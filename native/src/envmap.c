@@ -29,30 +29,32 @@ static void set_error(char **error, const char *msg)
         *error = sp__strdup(msg);
 }
 
-/* cos, sin of an angle in degrees, as float (Blender keeps radians as float). */
-static void angle_cs(float deg, float *c, float *s)
+sp__envmap_rotation sp__envmap_rotation_of(float deg)
 {
+    /* cos, sin of the angle as float (Blender keeps radians as float) */
     float a = (float)((double)deg * (3.14159265358979323846 / 180.0));
-    *c = cosf(a);
-    *s = sinf(a);
+    sp__envmap_rotation r = {cosf(a), sinf(a)};
+    return r;
 }
 
 /* world -> map: the Mapping node's Rz(r) d */
-static sp__v3 to_map(sp__v3 d, float c, float s)
+static sp__v3 to_map(sp__v3 d, const sp__envmap_rotation *r)
 {
+    float c = r->c, s = r->s;
     return sp__v3_make(c * d.x - s * d.y, s * d.x + c * d.y, d.z);
 }
 
 /* map -> world: Rz(-r) m */
-static sp__v3 to_world(sp__v3 m, float c, float s)
+static sp__v3 to_world(sp__v3 m, const sp__envmap_rotation *r)
 {
+    float c = r->c, s = r->s;
     return sp__v3_make(c * m.x + s * m.y, -s * m.x + c * m.y, m.z);
 }
 
-/* Cycles' direction_to_equirectangular (range -2pi, pi, -pi, pi). */
-static void map_uv(sp__v3 m, float uv[2])
+/* Cycles' direction_to_equirectangular (range -2pi, pi, -pi, pi), for m of
+ * length len. */
+static void map_uv(sp__v3 m, float len, float uv[2])
 {
-    float len = sp__v3_length(m);
     if (!(len > 0.0f)) {
         uv[0] = uv[1] = 0.0f;
         return;
@@ -65,9 +67,9 @@ static void map_uv(sp__v3 m, float uv[2])
 
 void sp__envmap_direction_to_uv(sp__v3 dir, float rotation_deg, float uv[2])
 {
-    float c, s;
-    angle_cs(rotation_deg, &c, &s);
-    map_uv(to_map(dir, c, s), uv);
+    sp__envmap_rotation r = sp__envmap_rotation_of(rotation_deg);
+    sp__v3 m = to_map(dir, &r);
+    map_uv(m, sp__v3_length(m), uv);
 }
 
 /* Cycles' equirectangular_to_direction, in map space. */
@@ -81,17 +83,14 @@ static sp__v3 uv_map_dir(float u, float v)
 
 sp__v3 sp__envmap_uv_to_direction(const float uv[2], float rotation_deg)
 {
-    float c, s;
-    angle_cs(rotation_deg, &c, &s);
-    return to_world(uv_map_dir(uv[0], uv[1]), c, s);
+    sp__envmap_rotation r = sp__envmap_rotation_of(rotation_deg);
+    return to_world(uv_map_dir(uv[0], uv[1]), &r);
 }
 
-static sp__v3 lookup(const sp__envmap *e, sp__v3 m)
+/* The radiance of a textured map at (u, v). */
+static sp__v3 lookup_uv(const sp__envmap *e, const float uv[2])
 {
-    if (!e->tex)
-        return e->constant;
-    float uv[2], rgba[4];
-    map_uv(m, uv);
+    float rgba[4];
     sp__texture_lookup(e->tex, NULL, uv, rgba);
     /* textures from sp__texture_from_image have no NaN/Inf texels; a texture
      * built by hand might: a non-finite radiance counts as 0 */
@@ -101,40 +100,61 @@ static sp__v3 lookup(const sp__envmap *e, sp__v3 m)
     return sp__v3_make(rgba[0], rgba[1], rgba[2]);
 }
 
-sp__v3 sp__envmap_eval(const sp__envmap *e, sp__v3 dir, float rotation_deg, float intensity)
+/* The density of a non-uniform map at map-space m of length len, whose
+ * (u, v) is uv. */
+static float pdf_uv(const sp__envmap *e, sp__v3 m, float len, const float uv[2])
 {
-    if (!e->tex)
-        return sp__v3_scale(e->constant, intensity);
-    float c, s;
-    angle_cs(rotation_deg, &c, &s);
-    return sp__v3_scale(lookup(e, to_map(dir, c, s)), intensity);
-}
-
-static float pdf_map(const sp__envmap *e, sp__v3 m)
-{
-    if (e->uniform)
-        return ENV_INV_4PI;
-    float len = sp__v3_length(m);
     if (!(len > 0.0f))
         return 0.0f;
     float sin_theta = sqrtf(m.x * m.x + m.y * m.y) / len;
     if (!(sin_theta > 0.0f))
         return 0.0f;
-    float uv[2];
-    map_uv(m, uv);
     /* distribution space: x = u (left to right), y = 1 - v (top to bottom) */
     float xy[2] = {uv[0], 1.0f - uv[1]};
     float p = sp__distribution2d_pdf(&e->dist, xy);
     return p / (2.0f * ENV_PI_F * ENV_PI_F * sin_theta);
 }
 
+/* Radiance (without the intensity) and, when pdf is not NULL, density of
+ * world direction d: one (u, v) serves both. */
+static sp__v3 eval_pdf(const sp__envmap *e, sp__v3 d, const sp__envmap_rotation *r, float *pdf)
+{
+    if (!e->tex) {
+        if (pdf)
+            *pdf = ENV_INV_4PI;
+        return e->constant;
+    }
+    sp__v3 m = to_map(d, r);
+    float len = sp__v3_length(m), uv[2];
+    map_uv(m, len, uv);
+    if (pdf)
+        *pdf = e->uniform ? ENV_INV_4PI : pdf_uv(e, m, len, uv);
+    return lookup_uv(e, uv);
+}
+
+sp__v3 sp__envmap_eval_pdf(const sp__envmap *e, sp__v3 dir, const sp__envmap_rotation *r,
+                           float intensity, float *pdf)
+{
+    return sp__v3_scale(eval_pdf(e, dir, r, pdf), intensity);
+}
+
+sp__v3 sp__envmap_eval(const sp__envmap *e, sp__v3 dir, float rotation_deg, float intensity)
+{
+    if (!e->tex)
+        return sp__v3_scale(e->constant, intensity);
+    sp__envmap_rotation r = sp__envmap_rotation_of(rotation_deg);
+    return sp__v3_scale(eval_pdf(e, dir, &r, NULL), intensity);
+}
+
 float sp__envmap_pdf(const sp__envmap *e, sp__v3 dir, float rotation_deg)
 {
     if (e->uniform)
         return ENV_INV_4PI;
-    float c, s;
-    angle_cs(rotation_deg, &c, &s);
-    return pdf_map(e, to_map(dir, c, s));
+    sp__envmap_rotation r = sp__envmap_rotation_of(rotation_deg);
+    sp__v3 m = to_map(dir, &r);
+    float len = sp__v3_length(m), uv[2];
+    map_uv(m, len, uv);
+    return pdf_uv(e, m, len, uv);
 }
 
 static float clamp01(float u)
@@ -144,28 +164,33 @@ static float clamp01(float u)
     return u < 0x1.fffffep-1f ? u : 0x1.fffffep-1f;
 }
 
-sp__v3 sp__envmap_sample(const sp__envmap *e, float u1, float u2, float rotation_deg,
-                         float intensity, sp__v3 *dir, float *pdf)
+sp__v3 sp__envmap_sample_rotated(const sp__envmap *e, float u1, float u2,
+                                 const sp__envmap_rotation *r, float intensity, sp__v3 *dir,
+                                 float *pdf)
 {
-    float c, s;
-    angle_cs(rotation_deg, &c, &s);
     sp__v3 m;
     if (e->uniform) {
         float z = 1.0f - 2.0f * clamp01(u1);
-        float r = sqrtf(fmaxf(0.0f, 1.0f - z * z));
+        float rad = sqrtf(sp__fmaxf(0.0f, 1.0f - z * z));
         float phi = ENV_2PI_F * clamp01(u2);
-        m = sp__v3_make(r * cosf(phi), r * sinf(phi), z);
+        m = sp__v3_make(rad * cosf(phi), rad * sinf(phi), z);
     } else {
         float xy[2];
         sp__distribution2d_sample(&e->dist, u1, u2, xy, NULL, NULL, NULL);
         m = uv_map_dir(xy[0], 1.0f - xy[1]);
     }
-    sp__v3 d = to_world(m, c, s);
+    sp__v3 d = to_world(m, r);
     *dir = d;
-    /* the pdf of the direction as returned, so that it equals pdf() */
-    *pdf = sp__envmap_pdf(e, d, rotation_deg);
-    return e->tex ? sp__v3_scale(lookup(e, to_map(d, c, s)), intensity)
-                  : sp__v3_scale(e->constant, intensity);
+    /* the pdf and radiance of the direction as returned, so that the pdf
+     * equals pdf() bit for bit */
+    return sp__v3_scale(eval_pdf(e, d, r, pdf), intensity);
+}
+
+sp__v3 sp__envmap_sample(const sp__envmap *e, float u1, float u2, float rotation_deg,
+                         float intensity, sp__v3 *dir, float *pdf)
+{
+    sp__envmap_rotation r = sp__envmap_rotation_of(rotation_deg);
+    return sp__envmap_sample_rotated(e, u1, u2, &r, intensity, dir, pdf);
 }
 
 sp_status sp__envmap_new_constant(sp__v3 radiance, sp__envmap **out)

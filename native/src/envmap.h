@@ -81,6 +81,22 @@ sp__v3 sp__envmap_sample(const sp__envmap *e, float u1, float u2, float rotation
 /* The solid-angle density with which sp__envmap_sample picks dir (unit). */
 float sp__envmap_pdf(const sp__envmap *e, sp__v3 dir, float rotation_deg);
 
+/* The rotation's cosine and sine, computed once (per frame) for the
+ * functions below, which are the same as the ones above with
+ * rotation_deg given as sp__envmap_rotation_of(rotation_deg), bit for bit. */
+typedef struct sp__envmap_rotation {
+    float c, s;
+} sp__envmap_rotation;
+sp__envmap_rotation sp__envmap_rotation_of(float rotation_deg);
+/* sp__envmap_sample with a precomputed rotation. */
+sp__v3 sp__envmap_sample_rotated(const sp__envmap *e, float u1, float u2,
+                                 const sp__envmap_rotation *r, float intensity, sp__v3 *dir,
+                                 float *pdf);
+/* sp__envmap_eval and, when pdf is not NULL, sp__envmap_pdf of one direction
+ * at once (one (u, v) serves both). */
+sp__v3 sp__envmap_eval_pdf(const sp__envmap *e, sp__v3 dir, const sp__envmap_rotation *r,
+                           float intensity, float *pdf);
+
 /* The (u, v) in Blender's convention (above) of world direction dir;
  * exposed for tests and for the Blender comparison tools. */
 void sp__envmap_direction_to_uv(sp__v3 dir, float rotation_deg, float uv[2]);

@@ -504,6 +504,7 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
             worst = st;
         f->env_rotation = (float)d->env_rotation;
         f->env_intensity = (float)d->env_intensity;
+        f->env_rot = sp__envmap_rotation_of(f->env_rotation);
     }
     build_lights(f);
     if (worst != SP_OK)
@@ -777,7 +778,7 @@ static int finite3(sp__v3 v)
 static sp__v3 offset_point(sp__v3 p, sp__v3 ng, sp__v3 dir)
 {
     float s = sp__v3_dot(ng, dir) >= 0 ? 1.0f : -1.0f;
-    float scale = RAY_EPS * fmaxf(1.0f, fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
+    float scale = RAY_EPS * sp__fmaxf(1.0f, sp__fmaxf(fabsf(p.x), sp__fmaxf(fabsf(p.y), fabsf(p.z))));
     return sp__v3_add(p, sp__v3_scale(ng, s * scale));
 }
 
@@ -787,11 +788,12 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int camera_ray, float bsdf_
 {
     sp__v3 L = sp__v3_make(0, 0, 0);
     if (f->env) {
-        sp__v3 e = sp__envmap_eval(f->env->envmap, dir, f->env_rotation, f->env_intensity);
-        if (!camera_ray && !specular) {
-            float lp = sp__envmap_pdf(f->env->envmap, dir, f->env_rotation);
+        int mis = !camera_ray && !specular;
+        float lp;
+        sp__v3 e = sp__envmap_eval_pdf(f->env->envmap, dir, &f->env_rot, f->env_intensity,
+                                       mis ? &lp : NULL);
+        if (mis)
             e = sp__v3_scale(e, power_heuristic(bsdf_pdf, lp));
-        }
         L = sp__v3_add(L, e);
     }
     if (!camera_ray)
@@ -810,7 +812,7 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int camera_ray, float bsdf_
 static sp__v3 sample_cone(sp__v3 axis, float cmax, float u1, float u2)
 {
     float c = 1.0f - u1 * (1.0f - cmax);
-    float s = sqrtf(fmaxf(0.0f, 1.0f - c * c));
+    float s = sqrtf(sp__fmaxf(0.0f, 1.0f - c * c));
     float phi = 2.0f * SP__PI * u2;
     sp__frame fr = sp__frame_from_normal(axis);
     return sp__frame_to_world(&fr, sp__v3_make(cosf(phi) * s, sinf(phi) * s, c));
@@ -840,8 +842,8 @@ static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *
     if (f->env) {
         sp__v3 dir;
         float pdf;
-        sp__v3 e = sp__envmap_sample(f->env->envmap, u[k], u[k + 1], f->env_rotation,
-                                     f->env_intensity, &dir, &pdf);
+        sp__v3 e = sp__envmap_sample_rotated(f->env->envmap, u[k], u[k + 1], &f->env_rot,
+                                             f->env_intensity, &dir, &pdf);
         k += 2;
         if (pdf > 0 && sp__v3_max_component(e) > 0 &&
             same_side(h, dir, sp__frame_to_local(sf, dir), wo_world, wo_local)) {
@@ -919,12 +921,12 @@ static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *
 }
 
 /* Dimensions per bounce: 2 BSDF + 1 lobe + 1 roulette, then 2 per light. */
-static float sample_dim(const sp_frame *f, uint32_t pixel, uint32_t index, uint32_t dim,
+static float sample_dim(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, uint32_t dim,
                         float cache[4], uint32_t *cached_group)
 {
     uint32_t g = dim / 4;
     if (g != *cached_group) {
-        sp__pixel_sample4(&f->sampler, pixel, index, g, cache);
+        sp__pixel_sample4_seeded(&f->sampler, seeds, index, g, cache);
         *cached_group = g;
     }
     return cache[dim % 4];
@@ -940,8 +942,8 @@ static void camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp_
 }
 
 /* One path: returns radiance, *hit_any whether the camera ray hit. */
-static sp__v3 trace_path(const sp_frame *f, uint32_t pixel, uint32_t index, sp__v3 org, sp__v3 dir,
-                         int *covered)
+static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
+                         sp__v3 dir, int *covered)
 {
     sp__v3 L = sp__v3_make(0, 0, 0), beta = sp__v3_make(1, 1, 1);
     float last_pdf = 0;
@@ -982,16 +984,16 @@ static sp__v3 trace_path(const sp_frame *f, uint32_t pixel, uint32_t index, sp__
             sp__bsdf_set_geometric_normal(&b, sp__frame_to_local(&sf, h.ng));
         /* the dimensions of a bounce, in order: the BSDF sample (3), the
          * roulette (1), then two per light (the environment first) */
-        float u[3] = {sample_dim(f, pixel, index, dim, cache, &group),
-                      sample_dim(f, pixel, index, dim + 1, cache, &group),
-                      sample_dim(f, pixel, index, dim + 2, cache, &group)};
-        float rr = sample_dim(f, pixel, index, dim + 3, cache, &group);
+        float u[3] = {sample_dim(f, seeds, index, dim, cache, &group),
+                      sample_dim(f, seeds, index, dim + 1, cache, &group),
+                      sample_dim(f, seeds, index, dim + 2, cache, &group)};
+        float rr = sample_dim(f, seeds, index, dim + 3, cache, &group);
         dim += 4;
         /* light sampling */
         float lu[2 * 64];
         size_t nl = nlights < 64 ? nlights : 64;
         for (size_t i = 0; i < 2 * nl; i++)
-            lu[i] = sample_dim(f, pixel, index, dim + (uint32_t)i, cache, &group);
+            lu[i] = sample_dim(f, seeds, index, dim + (uint32_t)i, cache, &group);
         dim += (uint32_t)(2 * nl);
         int used;
         sp__v3 Ld = direct_light(f, &h, &b, &sf, wo_local, wo, lu, &used);
@@ -1011,7 +1013,7 @@ static sp__v3 trace_path(const sp_frame *f, uint32_t pixel, uint32_t index, sp__
         dir = next;
         org = offset_point(h.p, h.ng, dir);
         if (bounce >= 3) {
-            float q = fminf(0.95f, sp__v3_max_component(beta));
+            float q = sp__fminf(0.95f, sp__v3_max_component(beta));
             if (rr >= q)
                 break;
             beta = sp__v3_scale(beta, 1.0f / q);
@@ -1082,6 +1084,7 @@ static void *worker(void *arg)
 {
     work *w = arg;
     sp_frame *f = w->f;
+    sp__pixel_seeds seeds; /* the current pixel's, across its samples */
     for (;;) {
         /* sp_frame_cancel(): stop claiming rows; the claimed ones finish, so
          * the rows done are always a prefix of the pass */
@@ -1092,16 +1095,17 @@ static void *worker(void *arg)
             break;
         for (uint32_t x = 0; x < f->width; x++) {
             uint32_t pixel = y * f->width + x;
+            sp__pixel_seeds_reset(&seeds, pixel);
             if (!f->aovs_done)
                 pixel_aovs(f, x, y);
             double *acc = &f->sum[4 * (size_t)pixel];
             for (uint32_t s = w->first; s < w->first + w->count; s++) {
                 float j[4];
-                sp__pixel_sample4(&f->sampler, pixel, s, 0, j);
+                sp__pixel_sample4_seeded(&f->sampler, &seeds, s, 0, j);
                 sp__v3 org, dir;
                 camera_ray(f, x + j[0], y + j[1], &org, &dir);
                 int covered;
-                sp__v3 L = trace_path(f, pixel, s, org, dir, &covered);
+                sp__v3 L = trace_path(f, &seeds, s, org, dir, &covered);
                 if (!finite3(L))
                     L = sp__v3_make(0, 0, 0);
                 acc[0] += L.x;

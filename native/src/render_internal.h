@@ -80,6 +80,7 @@ struct sp_frame {
     sp__tlas *tlas;
     const sp__env_res *env;  /* NULL: black world */
     float env_rotation, env_intensity;
+    sp__envmap_rotation env_rot; /* env_rotation's cosine and sine */
     sp__rlight *lights;
     size_t light_count;
     /* camera */

@@ -5,6 +5,7 @@
 #include "texture.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -122,6 +123,8 @@ void sp__texture_free(sp__texture *t)
 
 static int wrap(int i, int n)
 {
+    if ((unsigned)i < (unsigned)n) /* the usual case, without a division */
+        return i;
     i %= n;
     return i < 0 ? i + n : i;
 }
@@ -155,11 +158,38 @@ static void fetch(const sp__texture *t, int x, int y, float o[4])
     }
 }
 
+/* sRGB decoding of values in [0, 1] by linear interpolation in a table of
+ * SRGB_STEPS + 1 exact values: the interpolation error is below 2.5e-8
+ * (|f''| <= 3.1 on [0, 1], h^2 |f''| / 8), under half a float ulp of the
+ * values near 1.  Values outside [0, 1] (filtering can overshoot by an
+ * ulp) and the linear segment near 0 are computed exactly. */
+#define SRGB_STEPS 4096
+static float srgb_table[SRGB_STEPS + 1];
+static pthread_once_t srgb_once = PTHREAD_ONCE_INIT;
+
+static void srgb_table_init(void)
+{
+    for (int i = 0; i <= SRGB_STEPS; i++)
+        srgb_table[i] = sp__srgb_to_linear((float)((double)i / SRGB_STEPS));
+}
+
+static float srgb_decode(float v)
+{
+    if (!(v > 0.04045f && v < 1.0f))
+        return sp__srgb_to_linear(v);
+    float x = v * (float)SRGB_STEPS;
+    int i = (int)x;
+    float f = x - (float)i;
+    return srgb_table[i] + f * (srgb_table[i + 1] - srgb_table[i]);
+}
+
 static void decode(const sp__texture *t, float o[4])
 {
-    if (t->srgb_encoded)
+    if (t->srgb_encoded) {
+        pthread_once(&srgb_once, srgb_table_init);
         for (int k = 0; k < 3; k++)
-            o[k] = sp__srgb_to_linear(o[k] > 0.0f ? o[k] : 0.0f);
+            o[k] = srgb_decode(o[k] > 0.0f ? o[k] : 0.0f);
+    }
 }
 
 void sp__texture_texel(const sp__texture *t, int x, int y, float out[4])
@@ -198,7 +228,11 @@ void sp__texture_lookup(const sp__texture *t, const sp_texture_ref *ref, const f
     if (ref) {
         float su = u * ref->scale[0], sv = v * ref->scale[1];
         float a = (float)((double)ref->rotation * (3.14159265358979323846 / 180.0));
-        float ca = cosf(a), sa = sinf(a);
+        float ca = 1.0f, sa = 0.0f; /* cosf(0), sinf(0): the usual unrotated case */
+        if (a != 0.0f) {
+            ca = cosf(a);
+            sa = sinf(a);
+        }
         u = ca * su - sa * sv + ref->offset[0];
         v = sa * su + ca * sv + ref->offset[1];
     }
@@ -207,7 +241,7 @@ void sp__texture_lookup(const sp__texture *t, const sp_texture_ref *ref, const f
     float fx = floorf(x), fy = floorf(y);
     float tx = x - fx, ty = y - fy;
     int ix = wrap((int)fx, w), iy = wrap((int)fy, h);
-    int nix = wrap(ix + 1, w), niy = wrap(iy + 1, h);
+    int nix = ix + 1 < w ? ix + 1 : 0, niy = iy + 1 < h ? iy + 1 : 0;
     /* Blender rows count from the bottom; ours from the top */
     int r0 = h - 1 - iy, r1 = h - 1 - niy;
     float a[4], b[4], c[4], d[4];

@@ -23,6 +23,8 @@
  *     such images ("compress_as_srgb": it filters the encoded bytes, then
  *     converts).  At texel centres the result is the decoded texel; between
  *     texels it is decode(lerp(encoded)), which is what Blender shows.
+ *     The decoding interpolates a table of 4097 exact values in [0, 1]
+ *     (within 2.5e-8 of the formula); other values use the formula.
  *     Textures built from an sp__image (already linear) have srgb_encoded = 0.
  *   - Non-finite texels are replaced at creation: when any channel of a
  *     texel is NaN or infinite, all its channels become 0 (Cycles' loader

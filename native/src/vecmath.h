@@ -13,6 +13,18 @@
 #define SP__INV_PI 0.31830988618379067154f
 #define SP__INV_2PI 0.15915494309189533577f
 
+/* fmaxf and fminf, inline (the libm calls are not inlined without
+ * -ffinite-math-only): the same results, NaN operands included (the other
+ * operand is returned), as glibc's. */
+static inline float sp__fmaxf(float a, float b)
+{
+    return (a >= b || isnan(b)) ? a : b;
+}
+static inline float sp__fminf(float a, float b)
+{
+    return (a <= b || isnan(b)) ? a : b;
+}
+
 typedef struct sp__v3 {
     float x, y, z;
 } sp__v3;
@@ -44,7 +56,7 @@ static inline sp__v3 sp__v3_lerp(sp__v3 a, sp__v3 b, float t)
 }
 static inline float sp__v3_max_component(sp__v3 a)
 {
-    return fmaxf(a.x, fmaxf(a.y, a.z));
+    return sp__fmaxf(a.x, sp__fmaxf(a.y, a.z));
 }
 /* Rec. 709 / sRGB luminance of a linear RGB color. */
 static inline float sp__luminance(sp__v3 c)
