@@ -71,7 +71,7 @@ static void write_env(const char *dir, const char *rel, float v)
 }
 
 /* A small database: white diffuse and white mirror materials, a sphere, a
- * large plane, a cube; a uniform white environment. */
+ * large plane, a cube, an emitting sphere; a uniform white environment. */
 static char *make_db(void)
 {
     char *dir = tu_mkdtemp();
@@ -129,6 +129,9 @@ static char *make_db(void)
     writef(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"white mirror\"/></model>\n");
+    writef(dir, "models/globe.xml",
+           "<model id=\"globe\" class=\"wall\"><primitive shape=\"sphere\" size=\"2\"/>\n"
+           "  <slot name=\"surface\" material=\"glow\"/></model>\n");
     writef(dir, "models/wall.xml",
            "<model id=\"wall\" class=\"wall\"><primitive shape=\"plane\" size=\"100\"/>\n"
            "  <slot name=\"surface\" material=\"white\"/></model>\n");
@@ -662,6 +665,61 @@ static void test_emission(void **state)
     sp_renderer_free(r);
 }
 
+/* A furnace lit by an emitting surface instead of an environment: the
+ * white ball inside a large sphere of the "glow" material (black, emission
+ * (1, 0.5, 0.25) x 2, two-sided) reflects E x its directional albedo.  The
+ * direct light comes from emitter sampling and BSDF rays hitting the
+ * sphere, combined by MIS: a wrong light density or MIS weight, or shadow
+ * rays stopped by the emitter itself, show as a wrong mean. */
+static void test_emitter_furnace(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, SCENARIO_HEAD
+        "  <image width=\"32\" height=\"32\" spp=\"128\"/>\n"
+        "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
+        "  <object name=\"g\"><model ids=\"globe\"/>"
+        "<scale><fixed value=\"1000\"/></scale></object>\n"
+        "  <camera><distance><fixed value=\"400\"/></distance>"
+        "<elevation><fixed value=\"15\"/></elevation><fov><fixed value=\"0.32\"/></fov></camera>\n"
+        "</scenario>\n");
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, 2, 128, &r);
+    free(xml);
+    const float *px, *inst, *normal;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &px, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_NORMAL, &normal, NULL), SP_OK);
+    sp__bsdf_params bp = {sp__v3_make(1, 1, 1), 0, 1, 0, 1.45f, 0};
+    sp__bsdf b;
+    sp__bsdf_init(&b, &bp);
+    double view[3] = {cos(15 * 3.14159265358979 / 180), 0, sin(15 * 3.14159265358979 / 180)};
+    const double E[3] = {2.0, 1.0, 0.5};
+    double got[3] = {0, 0, 0}, want = 0;
+    int n = 0;
+    for (int i = 0; i < 32 * 32; i++) {
+        if (inst[i] != 1 || px[4 * i + 3] != 1.0f)
+            continue;
+        double ct = normal[3 * i] * view[0] + normal[3 * i + 1] * view[1] +
+                    normal[3 * i + 2] * view[2];
+        if (ct < 0.05) /* the silhouette: mixed pixels */
+            continue;
+        for (int k = 0; k < 3; k++)
+            got[k] += px[4 * i + k];
+        want += directional_albedo(&b, ct);
+        n++;
+    }
+    assert_true(n > 100);
+    for (int k = 0; k < 3; k++) {
+        double ratio = got[k] / (E[k] * want);
+        if (fabs(ratio - 1.0) >= 0.01)
+            fprintf(stderr, "emitter furnace, channel %d: rendered %.4f, expected %.4f\n", k,
+                    got[k] / n, E[k] * want / n);
+        assert_true(fabs(ratio - 1.0) < 0.01);
+    }
+    sp_frame_free(f);
+    sp_renderer_free(r);
+}
+
 /* Alpha below 0.5 is a hole in every pass. */
 static void test_alpha_cutout(void **state)
 {
@@ -824,6 +882,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_cancel_from_thread, setup, teardown),
         cmocka_unit_test_setup_teardown(test_bad_resources, setup, teardown),
         cmocka_unit_test_setup_teardown(test_emission, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_emitter_furnace, setup, teardown),
         cmocka_unit_test_setup_teardown(test_alpha_cutout, setup, teardown),
         cmocka_unit_test_setup_teardown(test_flat_normal_map, setup, teardown),
         cmocka_unit_test_setup_teardown(test_sun_units, setup, teardown),

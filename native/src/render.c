@@ -403,6 +403,78 @@ static sp_status film_alloc(sp_frame *f)
     return SP_OK;
 }
 
+/* The emission of a slot before its texture: what its triangles weigh. */
+static float slot_emission_weight(const sp__rslot *s)
+{
+    const sp_material_params *p = &s->params;
+    sp__v3 e = sp__v3_scale(
+        sp__v3_make(p->emission_color[0], p->emission_color[1], p->emission_color[2]),
+        p->emission_strength);
+    if (!(sp__v3_max_component(e) > 0) || !isfinite(e.x) || !isfinite(e.y) || !isfinite(e.z))
+        return 0;
+    float l = sp__luminance(e);
+    return l > 0 ? l : sp__v3_max_component(e);
+}
+
+/* The emitter entries (render_internal.h): every triangle of each object
+ * with an emitting slot.  Nothing emits (emit_count 0) when no slot emits,
+ * when the weights add up to 0 or when there would be more entries than a
+ * distribution holds: emitters are then only found by BSDF rays. */
+static sp_status build_emitters(sp_frame *f)
+{
+    f->emit_count = 0;
+    size_t n = 0;
+    f->emit_base = malloc((f->object_count ? f->object_count : 1) * sizeof *f->emit_base);
+    if (!f->emit_base)
+        return SP_ERROR_OUT_OF_MEMORY;
+    for (size_t i = 0; i < f->object_count; i++) {
+        const sp__robject *o = &f->objects[i];
+        int emits = 0;
+        for (size_t k = 0; k < o->slot_count; k++)
+            emits |= slot_emission_weight(&o->slots[k]) > 0;
+        f->emit_base[i] = emits ? n : SIZE_MAX;
+        if (emits)
+            n += o->model->mesh.triangle_count;
+    }
+    if (n == 0 || n > ((size_t)1 << 28))
+        return SP_OK;
+    float *weight = malloc(n * sizeof *weight);
+    f->emit_object = malloc(n * sizeof *f->emit_object);
+    f->emit_area = malloc(n * sizeof *f->emit_area);
+    if (!weight || !f->emit_object || !f->emit_area) {
+        free(weight);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (size_t i = 0; i < f->object_count; i++) {
+        if (f->emit_base[i] == SIZE_MAX)
+            continue;
+        const sp__robject *o = &f->objects[i];
+        const sp__mesh *m = &o->model->mesh;
+        for (uint32_t t = 0; t < m->triangle_count; t++) {
+            size_t e = f->emit_base[i] + t;
+            sp__v3 p[3];
+            for (int c = 0; c < 3; c++) {
+                const float *q = m->positions + 3 * (size_t)m->indices[3 * (size_t)t + (size_t)c];
+                p[c] = sp__xform_point(&o->to_world, sp__v3_make(q[0], q[1], q[2]));
+            }
+            float area = 0.5f * sp__v3_length(sp__v3_cross(sp__v3_sub(p[1], p[0]),
+                                                           sp__v3_sub(p[2], p[0])));
+            uint32_t k = m->slots[t];
+            const sp__rslot *slot = k < o->slot_count ? &o->slots[k] : &o->slots[0];
+            f->emit_object[e] = (uint32_t)i;
+            f->emit_area[e] = area;
+            weight[e] = isfinite(area) && area > 0 ? area * slot_emission_weight(slot) : 0;
+        }
+    }
+    sp_status st = sp__distribution1d_init(&f->emit_dist, weight, (int)n);
+    free(weight);
+    if (st != SP_OK)
+        return st;
+    if (f->emit_dist.sum > 0)
+        f->emit_count = n;
+    return SP_OK;
+}
+
 void sp_frame_free(sp_frame *f)
 {
     if (!f)
@@ -412,6 +484,10 @@ void sp_frame_free(sp_frame *f)
         free(f->objects[i].slots);
     free(f->objects);
     free(f->lights);
+    sp__distribution1d_free(&f->emit_dist);
+    free(f->emit_object);
+    free(f->emit_area);
+    free(f->emit_base);
     for (size_t i = 0; i < f->pin_count; i++) {
         sp__cache_release(f->renderer->cache, f->pins[i]);
         free(f->pins[i]);
@@ -509,6 +585,8 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     build_lights(f);
     if (worst != SP_OK)
         return worst;
+    if ((st = build_emitters(f)) != SP_OK)
+        return st;
 
     const sp__blas **blas = calloc(f->object_count ? f->object_count : 1, sizeof *blas);
     sp__xform *xf = calloc(f->object_count ? f->object_count : 1, sizeof *xf);
@@ -833,6 +911,80 @@ static int same_side(const hitinfo *h, sp__v3 dir, sp__v3 wi_local, sp__v3 wo_wo
     return (geo > 0) == (shading > 0);
 }
 
+/* The solid-angle density with which emitter_light samples the point of
+ * hit (a hit of an emitting triangle at distance hit->t along the unit dir,
+ * geometric normal ng), for the MIS weight of a BSDF ray that found it. */
+static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir)
+{
+    size_t base = f->emit_base[hit->instance];
+    if (base == SIZE_MAX)
+        return 0;
+    size_t e = base + hit->prim;
+    float prob = sp__distribution1d_bin_probability(&f->emit_dist, (int)e);
+    float cl = fabsf(sp__v3_dot(ng, dir));
+    if (!(prob > 0) || !(f->emit_area[e] > 0))
+        return 0;
+    return prob / f->emit_area[e] * hit->t * hit->t / cl; /* cl = 0: infinite, weight 0 */
+}
+
+/* One light sample of the emitting triangles: a triangle by its weight
+ * (u[0]), a uniform point on it (u[1], u[2]), its emission (both sides, as
+ * where a path hits it) towards the shading point, MIS against the BSDF. */
+static sp__v3 emitter_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *b,
+                            const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
+                            const float u[3])
+{
+    sp__v3 zero = sp__v3_make(0, 0, 0);
+    float prob;
+    int e = sp__distribution1d_sample_discrete(&f->emit_dist, u[0], &prob);
+    if (!(prob > 0) || !(f->emit_area[e] > 0))
+        return zero;
+    sp__hit lh;
+    lh.instance = f->emit_object[e];
+    lh.prim = (uint32_t)((size_t)e - f->emit_base[lh.instance]);
+    float r = sqrtf(u[1]);
+    lh.u = r * (1.0f - u[2]);
+    lh.v = r * u[2];
+    lh.t = 0;
+    if (!alpha_test((void *)f, lh.instance, lh.prim, lh.u, lh.v))
+        return zero; /* a hole: no surface there */
+    hitinfo l;
+    surface_at(f, &lh, &l);
+    sp__bsdf_params lbp;
+    sp__v3 Le, lns;
+    int lmapped;
+    material_at(&l, &lbp, &Le, &lns, &lmapped);
+    if (!(sp__v3_max_component(Le) > 0))
+        return zero;
+    sp__v3 d = sp__v3_sub(l.p, h->p);
+    float d2 = sp__v3_dot(d, d);
+    if (!(d2 > 0))
+        return zero;
+    float dist = sqrtf(d2);
+    sp__v3 dir = sp__v3_scale(d, 1.0f / dist);
+    float cl = fabsf(sp__v3_dot(l.ng, dir));
+    if (!(cl > 0))
+        return zero;
+    float pdf = prob / f->emit_area[e] * d2 / cl;
+    sp__v3 wi = sp__frame_to_local(sf, dir);
+    if (!isfinite(pdf) || !same_side(h, dir, wi, wo_world, wo_local))
+        return zero;
+    float bpdf;
+    sp__v3 fv = sp__bsdf_eval(b, wo_local, wi, &bpdf);
+    if (!(sp__v3_max_component(fv) > 0))
+        return zero;
+    /* the shadow ray from the offset origin to the light point itself, so
+     * that it stops short of the emitter by its own margin */
+    sp__v3 o = offset_point(h->p, h->ng, dir);
+    sp__v3 od = sp__v3_sub(l.p, o);
+    float odist = sp__v3_length(od);
+    if (!(odist > 0) ||
+        sp__tlas_occluded(f->tlas, o, sp__v3_scale(od, 1.0f / odist), 0, odist * (1.0f - 1e-4f)))
+        return zero;
+    float w = power_heuristic(pdf, bpdf);
+    return sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf);
+}
+
 static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *b,
                            const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
                            const float *u, int *ucount)
@@ -916,6 +1068,10 @@ static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *
         float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
         L = sp__v3_add(L, sp__v3_scale(sp__v3_mul(fv, Li), scale));
     }
+    if (f->emit_count) {
+        L = sp__v3_add(L, emitter_light(f, h, b, sf, wo_local, wo_world, u + k));
+        k += 3;
+    }
     *ucount = k;
     return L;
 }
@@ -967,10 +1123,15 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
         int mapped;
         material_at(&h, &bp, &emission, &ns, &mapped);
         sp__v3 wo = sp__v3_neg(dir);
-        /* emitting surfaces are not light-sampled: count them where hit,
-         * on both sides as Cycles does */
-        if (sp__v3_max_component(emission) > 0)
+        /* emission counts where hit, on both sides as Cycles does; after a
+         * non-specular bounce with the MIS weight against its light
+         * sampling (direct_light) */
+        if (sp__v3_max_component(emission) > 0) {
+            if (bounce > 0 && !specular && f->emit_count)
+                emission = sp__v3_scale(
+                    emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir)));
             L = sp__v3_add(L, sp__v3_mul(beta, emission));
+        }
         if (bounce >= f->max_bounces)
             break;
         /* shading normal on the side of the geometric normal */
@@ -989,12 +1150,13 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
                       sample_dim(f, seeds, index, dim + 2, cache, &group)};
         float rr = sample_dim(f, seeds, index, dim + 3, cache, &group);
         dim += 4;
-        /* light sampling */
-        float lu[2 * 64];
+        /* light sampling: 2 per light, then 3 for the emitting triangles */
+        float lu[2 * 64 + 3];
         size_t nl = nlights < 64 ? nlights : 64;
-        for (size_t i = 0; i < 2 * nl; i++)
+        size_t nu = 2 * nl + (f->emit_count ? 3 : 0);
+        for (size_t i = 0; i < nu; i++)
             lu[i] = sample_dim(f, seeds, index, dim + (uint32_t)i, cache, &group);
-        dim += (uint32_t)(2 * nl);
+        dim += (uint32_t)nu;
         int used;
         sp__v3 Ld = direct_light(f, &h, &b, &sf, wo_local, wo, lu, &used);
         if (finite3(Ld))

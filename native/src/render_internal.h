@@ -10,6 +10,7 @@
 #include "accel.h"
 #include "bsdf.h"
 #include "cache.h"
+#include "distribution2d.h"
 #include "effects.h"
 #include "envmap.h"
 #include "mesh.h"
@@ -83,6 +84,14 @@ struct sp_frame {
     sp__envmap_rotation env_rot; /* env_rotation's cosine and sine */
     sp__rlight *lights;
     size_t light_count;
+    /* emitting triangles, light-sampled: one entry per triangle of every
+     * object with an emitting slot (weight: world area x the slot's
+     * emission luminance; 0 for the triangles of other slots) */
+    size_t emit_count;       /* entries; 0: nothing emits */
+    sp__distribution1d emit_dist;
+    uint32_t *emit_object;   /* per entry: the object */
+    float *emit_area;        /* per entry: the triangle's world-space area */
+    size_t *emit_base;       /* per object: its first entry, SIZE_MAX: none */
     /* camera */
     sp__xform cam_to_world;
     double fx, fy, cx, cy, skew;
