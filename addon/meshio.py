@@ -11,6 +11,16 @@ Geometry is in object space; the triangle's slot is its ``material_index``
 (clamped to the object's slots, as Blender does).  No per-vertex Python loop:
 every step is a numpy array operation on data read with ``foreach_get``.
 
+Corner normals: Blender's split normals where they mean something of their
+own (auto smooth / sharp edges, custom normals); otherwise (plain flat and
+smooth faces) they are computed here in numpy, face normals on flat faces and
+angle-weighted vertex normals on smooth ones, as Blender weights them.
+Blender 3.x sums its vertex normals in threads in no fixed order, so its
+normals of one mesh can differ in the last bit between two evaluations; the
+numpy sum has a fixed order, and an unchanged mesh exports the same bytes
+(the incremental export then leaves its file alone).  Duplicate vertices are
+found with one ``np.lexsort`` over the per-corner key columns.
+
 ``spm_bytes(...)`` lays the arrays out exactly as in the format;
 ``parse_spm_header(data)`` reads a header back (tests, tools).
 """
@@ -39,13 +49,84 @@ def _render_uv_layer(mesh):
     return layers.active or layers[0]
 
 
-def _corner_normals(mesh, n_loops):
+def _blender_corner_normals(mesh, n_loops):
     out = np.empty(n_loops * 3, dtype=np.float32)
     if bpy.app.version >= (4, 1, 0):
         mesh.corner_normals.foreach_get("vector", out)
     else:
+        mesh.calc_normals_split()
         mesh.loops.foreach_get("normal", out)
     return out.reshape(-1, 3)
+
+
+def _plain_normals(mesh):
+    """True when the corner normals are just the face normals (flat faces) and the vertex
+    normals (smooth faces): no custom normals, no auto smooth / sharp edges."""
+    if mesh.has_custom_normals:
+        return False
+    if bpy.app.version >= (4, 1, 0):
+        return mesh.normals_domain in ('POINT', 'FACE')
+    return not mesh.use_auto_smooth
+
+
+def _numpy_corner_normals(mesh, co, loop_vert):
+    """The corner normals of a mesh without custom normals or auto smooth, in numpy:
+    face normal on flat faces, the angle-weighted vertex normal on smooth faces (Blender's
+    weighting).  Blender 3.x sums its vertex normals in threads, in no fixed order, so two
+    exports of one mesh could differ in the last bit; this sum has a fixed order."""
+    npoly = len(mesh.polygons)
+    nl = len(loop_vert)
+    start = np.empty(npoly, dtype=np.int32)
+    total = np.empty(npoly, dtype=np.int32)
+    mesh.polygons.foreach_get("loop_start", start)
+    mesh.polygons.foreach_get("loop_total", total)
+    pn = np.empty(npoly * 3, dtype=np.float32)
+    mesh.polygons.foreach_get("normal", pn)
+    pn = pn.reshape(-1, 3)
+    smooth = np.empty(npoly, dtype=bool)
+    mesh.polygons.foreach_get("use_smooth", smooth)
+    nv = len(co)
+    p = co[loop_vert]
+    k = int(total[0]) if npoly else 0
+    if npoly and k >= 3 and np.all(total == k) and \
+            np.array_equal(start, np.arange(0, npoly * k, k, dtype=np.int32)):
+        # every face has k corners, stored in order (all quads, all triangles): the
+        # neighbours of a corner are a roll within its face, no index arrays
+        pk = p.reshape(npoly, k, 3)
+        d = np.roll(pk, -1, axis=1) - pk                 # corner -> next corner
+        dl = np.sqrt(np.einsum("fij,fij->fi", d, d))
+        np.divide(d, dl[..., None], out=d, where=dl[..., None] > 0)
+        cosang = -np.einsum("fij,fij->fi", np.roll(d, 1, axis=1), d).reshape(-1)
+        lpn = np.broadcast_to(pn[:, None, :], (npoly, k, 3)).reshape(-1, 3)
+        lsmooth = np.repeat(smooth, k)
+    else:
+        loop_poly = np.repeat(np.arange(npoly, dtype=np.int32), total)
+        idx = np.arange(nl, dtype=np.int32)
+        first = start[loop_poly]
+        last = first + (total[loop_poly] - 1)
+        nxt = idx + 1
+        nxt[idx == last] = first[idx == last]
+        prv = idx - 1
+        prv[idx == first] = last[idx == first]
+        d = p[nxt] - p
+        dl = np.sqrt(np.einsum("ij,ij->i", d, d))
+        np.divide(d, dl[:, None], out=d, where=dl[:, None] > 0)
+        cosang = -np.einsum("ij,ij->i", d[prv], d)
+        lpn = pn[loop_poly]
+        lsmooth = smooth[loop_poly]
+    # a zero-length edge gives a zero vector above: angle pi/2, as good as any (its
+    # face has no area to speak of)
+    angle = np.arccos(np.clip(cosang, -1.0, 1.0))
+    vn = np.empty((nv, 3), dtype=np.float32)
+    for c in range(3):
+        vn[:, c] = np.bincount(loop_vert, weights=lpn[:, c] * angle, minlength=nv)
+    length = np.sqrt(np.einsum("ij,ij->i", vn, vn))
+    np.divide(vn, length[:, None], out=vn, where=length[:, None] > 0)
+    out = vn[loop_vert]
+    flat = ~lsmooth
+    if flat.any():
+        out[flat] = lpn[flat]
+    return out
 
 
 def arrays_from_mesh(mesh, slot_count):
@@ -55,8 +136,6 @@ def arrays_from_mesh(mesh, slot_count):
     if slot_count > 65535:
         raise MeshError("too many material slots: %d (at most 65535)" % slot_count)
     mesh.calc_loop_triangles()
-    if bpy.app.version < (4, 1, 0):
-        mesh.calc_normals_split()
     nt = len(mesh.loop_triangles)
     nv = len(mesh.vertices)
     nl = len(mesh.loops)
@@ -65,13 +144,16 @@ def arrays_from_mesh(mesh, slot_count):
     co = np.empty(nv * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", co)
     co = co.reshape(-1, 3)
-    tri_verts = np.empty(nt * 3, dtype=np.int32)
-    mesh.loop_triangles.foreach_get("vertices", tri_verts)
+    loop_vert = np.empty(nl, dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", loop_vert)
     tri_loops = np.empty(nt * 3, dtype=np.int32)
     mesh.loop_triangles.foreach_get("loops", tri_loops)
     mat_index = np.empty(nt, dtype=np.int32)
     mesh.loop_triangles.foreach_get("material_index", mat_index)
-    loop_nrm = _corner_normals(mesh, nl)
+    if _plain_normals(mesh):
+        loop_nrm = _numpy_corner_normals(mesh, co, loop_vert)
+    else:
+        loop_nrm = _blender_corner_normals(mesh, nl)
     uv_layer = _render_uv_layer(mesh)
     loop_uv = None
     if uv_layer is not None:
@@ -79,25 +161,37 @@ def arrays_from_mesh(mesh, slot_count):
         uv_layer.data.foreach_get("uv", loop_uv)
         loop_uv = loop_uv.reshape(-1, 2)
 
-    # per corner: vertex index, normal, uv; +0.0 turns -0.0 into 0.0 so that the
-    # bit patterns compare like the values
-    c_nrm = loop_nrm[tri_loops] + np.float32(0.0)
-    cols = [tri_verts.astype(np.uint32)[:, None], c_nrm.view(np.uint32)]
+    # One vertex per distinct (Blender vertex, normal, uv) among the corners.  The key
+    # is built per loop (corners of one loop are equal); +0.0 turns -0.0 into 0.0 so that
+    # the bit patterns compare like the values.  Sorted with lexsort on the integer
+    # columns (much faster than np.unique on rows), groups of equal keys numbered.
+    loop_nrm = loop_nrm + np.float32(0.0)
+    cols = [loop_vert.astype(np.uint32)]
+    cols += [loop_nrm[:, k].view(np.uint32) for k in range(3)]
     if loop_uv is not None:
-        c_uv = loop_uv[tri_loops] + np.float32(0.0)
-        cols.append(c_uv.view(np.uint32))
-    key = np.ascontiguousarray(np.hstack(cols))
-    width = key.shape[1]
-    void = key.view(np.dtype((np.void, 4 * width))).ravel()
-    _, first, inverse = np.unique(void, return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")          # unique vertices by first use
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size, dtype=order.dtype)
-    corners = first[order]                              # a corner of each new vertex
+        loop_uv = loop_uv + np.float32(0.0)
+        cols += [loop_uv[:, k].view(np.uint32) for k in range(2)]
+    order = np.lexsort(cols[::-1])                      # primary key: the vertex
+    new = np.ones(nl, dtype=bool)
+    same = np.ones(max(nl - 1, 0), dtype=bool)
+    for c in cols:
+        sc = c[order]
+        same &= sc[1:] == sc[:-1]
+    new[1:] = ~same
+    group_sorted = np.cumsum(new) - 1
+    loop_group = np.empty(nl, dtype=np.int64)
+    loop_group[order] = group_sorted
+    corner_group = loop_group[tri_loops]
+    # number the vertices by first use over the triangles' corners
+    _, first, inverse = np.unique(corner_group, return_index=True, return_inverse=True)
+    rank_order = np.argsort(first, kind="stable")
+    rank = np.empty_like(rank_order)
+    rank[rank_order] = np.arange(rank_order.size, dtype=rank_order.dtype)
+    corner_loops = tri_loops[first[rank_order]]          # a loop of each new vertex
     indices = rank[inverse.reshape(-1)].astype(np.uint32).reshape(-1, 3)
-    positions = co[tri_verts[corners]]
-    normals = c_nrm[corners]
-    uvs = c_uv[corners] if loop_uv is not None else None
+    positions = co[loop_vert[corner_loops]]
+    normals = loop_nrm[corner_loops]
+    uvs = loop_uv[corner_loops] if loop_uv is not None else None
     slots = np.clip(mat_index, 0, slot_count - 1).astype(np.uint16)
     if not np.all(np.isfinite(positions)):
         bad = int(np.argmax(~np.all(np.isfinite(positions), axis=1)))

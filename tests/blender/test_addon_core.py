@@ -771,6 +771,62 @@ class TestExport(TempDirTest):
         ng = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
         self.assertTrue(np.all(np.sum(ng * nrm[idx[:, 0]], axis=1) > 0))
 
+    def test_mesh_normals_numpy_and_deterministic(self):
+        """Without auto smooth or custom normals the corner normals are computed in numpy
+        (Blender 3.x sums its vertex normals in threads, in no fixed order): they match
+        Blender's, and two exports of one mesh give the same bytes."""
+        import numpy as np
+        reset()
+        m = finished("Oak", tags=["wood"])
+        cases = []
+        # all quads (the fast path), smooth
+        bpy.ops.mesh.primitive_grid_add(x_subdivisions=120, y_subdivisions=120, size=2.0)
+        grid = bpy.context.active_object
+        me = grid.data
+        co = np.empty(len(me.vertices) * 3, dtype=np.float32)
+        me.vertices.foreach_get("co", co)
+        co = co.reshape(-1, 3)
+        co[:, 2] = 0.1 * np.sin(5 * co[:, 0]) * np.cos(4 * co[:, 1])
+        me.vertices.foreach_set("co", co.ravel())
+        me.update()
+        me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
+        cases.append(grid)
+        # mixed triangles, quads and n-gons (the general path), smooth and flat faces
+        bpy.ops.mesh.primitive_cone_add(vertices=24, radius1=1.0, radius2=0.4, depth=1.5)
+        cone = bpy.context.active_object
+        sm = np.array([i % 3 != 0 for i in range(len(cone.data.polygons))])
+        cone.data.polygons.foreach_set("use_smooth", sm)
+        cases.append(cone)
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16)
+        sphere = bpy.context.active_object
+        sphere.data.polygons.foreach_set("use_smooth", np.ones(len(sphere.data.polygons), bool))
+        cases.append(sphere)
+        dg = bpy.context.evaluated_depsgraph_get()
+        for obj in cases:
+            obj.data.materials.append(m)
+            mesh = obj.evaluated_get(dg).to_mesh()
+            try:
+                self.assertTrue(meshio._plain_normals(mesh))
+                mesh.calc_loop_triangles()
+                co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+                mesh.vertices.foreach_get("co", co)
+                lv = np.empty(len(mesh.loops), dtype=np.int32)
+                mesh.loops.foreach_get("vertex_index", lv)
+                ours = meshio._numpy_corner_normals(mesh, co.reshape(-1, 3), lv)
+                theirs = meshio._blender_corner_normals(mesh, len(mesh.loops))
+                self.assertLess(float(np.abs(ours - theirs).max()), 2e-5, obj.name)
+            finally:
+                obj.evaluated_get(dg).to_mesh_clear()
+            a = meshio.spm_bytes(*self._spm_args(meshio.mesh_arrays(obj, dg, 1)))
+            for _ in range(3):
+                b = meshio.spm_bytes(*self._spm_args(meshio.mesh_arrays(obj, dg, 1)))
+                self.assertEqual(a, b, obj.name)
+
+    @staticmethod
+    def _spm_args(arrays):
+        pos, nrm, uvs, idx, slots = arrays
+        return pos, idx, slots, 1, nrm, uvs
+
     def test_interrupted_export_leaves_old_database(self):
         things = build_scene(self.tmp)
         db = os.path.join(self.tmp, "db")
