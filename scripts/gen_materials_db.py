@@ -686,7 +686,8 @@ def main(argv):
     ap.add_argument("--synthpipe", help="the synthpipe program that checks the export "
                     "(default: $SYNTHPIPE_CLI, synthpipe on PATH, build/synthpipe)")
     ap.add_argument("--no-check", action="store_true", help="do not run synthpipe check")
-    ap.add_argument("--save-blend", help="also save the generated .blend file here")
+    ap.add_argument("--save-blend", help="also save the generated .blend file here (textures "
+                    "packed; it exports the same database with addon/cli.py)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     addon = load_addon()
@@ -716,6 +717,12 @@ def main(argv):
         if not args.quiet:
             print("gen_materials_db.py:", result.summary())
         if args.save_blend:
+            # the textures live in the temporary folder: pack them into the file, so that
+            # it exports the same database (addon/cli.py export) after the folder is gone
+            for img in bpy.data.images:
+                if img.packed_file is None and \
+                        os.path.dirname(bpy.path.abspath(img.filepath)) == texdir:
+                    img.pack()
             bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save_blend))
     finally:
         shutil.rmtree(texdir, ignore_errors=True)
