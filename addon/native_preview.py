@@ -80,6 +80,20 @@ def _load_file(path):
     return mod
 
 
+def _native_dir():
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "_native")
+
+
+def _candidates():
+    """The module files to try, in order: the add-on's _native/ folder, then
+    $SYNTHPIPE_NATIVE_DIR."""
+    out = sorted(glob.glob(os.path.join(_native_dir(), "_synthpipe*.so")))
+    env = os.environ.get("SYNTHPIPE_NATIVE_DIR")
+    if env:
+        out += sorted(glob.glob(os.path.join(env, "_synthpipe*.so")))
+    return out
+
+
 def load_native(retry=False):
     """The _synthpipe module: from the add-on's _native/ folder, else from
     $SYNTHPIPE_NATIVE_DIR, else from the import path.  Raises ImportError
@@ -90,12 +104,8 @@ def load_native(retry=False):
     if _native_error is not None and not retry:
         raise ImportError(_native_error)
     tried = []
-    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_native")
-    candidates = sorted(glob.glob(os.path.join(here, "_synthpipe*.so")))
-    env = os.environ.get("SYNTHPIPE_NATIVE_DIR")
-    if env:
-        candidates += sorted(glob.glob(os.path.join(env, "_synthpipe*.so")))
-    for path in candidates:
+    here = _native_dir()
+    for path in _candidates():
         try:
             _native = _load_file(path)
             _native_error = None
@@ -345,8 +355,11 @@ class Job:
         for t in tiles:
             y = t.y + self.th
             self.sheet[height - y - label_h:height - y, t.x:t.x + self.tw] = LABEL_BG
-            self.sp.draw_text(self.sheet, width, height, t.x + LABEL_PAD, y + LABEL_PAD,
-                              "\n".join(_ascii(s) for s in t.label), color=LABEL_FG, flip=True)
+            fit = max(1, (self.tw - 2 * LABEL_PAD) // FONT_W)   # characters a line can hold
+            text = "\n".join(_ascii(s) if len(s) <= fit else _ascii(s)[:fit - 1] + "~"
+                             for s in t.label)
+            self.sp.draw_text(self.sheet, width, height, t.x + LABEL_PAD, y + LABEL_PAD, text,
+                              color=LABEL_FG, flip=True)
         self.dirty = True
         self.thread = None
 

@@ -498,6 +498,29 @@ static PyObject *param_value(const char *v)
     return n == 1 ? PyFloat_FromDouble(nums[0]) : dtuple(nums, n);
 }
 
+/* A slot's procedural effect (effects.h, docs/effects.md) as a dict (a new
+ * reference), or NULL. */
+static PyObject *effect_dict(const sp__effect_params *e)
+{
+    double extent[2] = {e->extent[0], e->extent[1]};
+    double color[3] = {e->color[0], e->color[1], e->color[2]};
+    PyObject *d = PyDict_New();
+    if (!d || put(d, "type", PyUnicode_FromString(sp__effect_type_name(e->type))) < 0 ||
+        put(d, "amount", PyFloat_FromDouble(e->amount)) < 0 ||
+        put(d, "scale", PyFloat_FromDouble(e->scale)) < 0 ||
+        put(d, "contrast", PyFloat_FromDouble(e->contrast)) < 0 ||
+        put(d, "seed", PyLong_FromUnsignedLong(e->seed)) < 0 ||
+        put(d, "color_variation", PyFloat_FromDouble(e->color_variation)) < 0 ||
+        put(d, "space", PyUnicode_FromString(e->space == SP__EFFECT_SPACE_WORLD ? "world"
+                                                                                 : "object")) < 0 ||
+        put(d, "extent", dtuple(extent, 2)) < 0 || put(d, "color", dtuple(color, 3)) < 0 ||
+        put(d, "angle", PyFloat_FromDouble(e->angle)) < 0) {
+        Py_XDECREF(d);
+        return NULL;
+    }
+    return d;
+}
+
 /* The dict of a scene description (scene_desc.h), as the renderer reads it. */
 static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
 {
@@ -616,6 +639,24 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         for (size_t k = 0; k < o->slot_count; k++)
             if (put(mats, o->slots[k].name, opt_str(o->slots[k].material)) < 0)
                 goto fail;
+        PyObject *fx = child_dict(od, "effects");
+        if (!fx)
+            goto fail;
+        for (size_t k = 0; k < o->slot_count; k++) {
+            const sp__desc_slot *sl = &o->slots[k];
+            if (!sl->effect_count)
+                continue;
+            PyObject *list = PyList_New(0);
+            if (put(fx, sl->name, list) < 0)
+                goto fail;
+            for (size_t e = 0; e < sl->effect_count; e++) {
+                PyObject *ed = effect_dict(&sl->effects[e]);
+                int r = ed ? PyList_Append(list, ed) : -1;
+                Py_XDECREF(ed);
+                if (r < 0)
+                    goto fail;
+            }
+        }
     }
     if (put(out, "xml", PyUnicode_DecodeUTF8(xml, (Py_ssize_t)len, "strict")) < 0)
         goto fail;

@@ -131,6 +131,21 @@ class ModuleTest(unittest.TestCase):
         # the dict is the scene text read back: parse_scene gives the same
         self.assertEqual(sp.parse_scene(d["xml"]), d)
 
+    def test_scene_dict_effects(self):
+        xml = self.sampler.xml(5)
+        self.assertEqual(sp.parse_scene(xml)["objects"][0]["effects"], {})
+        i = xml.index("</slot>")
+        xml = xml[:i] + '<effect type="dirt" amount="0.4" seed="17"/>' + xml[i:]
+        d = sp.parse_scene(xml)
+        (slot, effects), = d["objects"][0]["effects"].items()
+        self.assertEqual(slot, list(d["objects"][0]["materials"])[0])
+        (e,) = effects
+        self.assertEqual((e["type"], e["seed"]), ("dirt", 17))
+        self.assertAlmostEqual(e["amount"], 0.4, places=6)
+        self.assertEqual(len(e["extent"]), 2)
+        self.assertEqual(len(e["color"]), 3)
+        self.assertTrue(self.r.render(xml, width=16, height=12, spp=1).complete)
+
     # --- rendering -------------------------------------------------------------
 
     def test_render_passes_and_flip(self):

@@ -169,18 +169,29 @@ class RenderPreviewTest(unittest.TestCase):
         job.thread.join(120)
         native_preview.tick()
         self.assertIsNone(native_preview.current_job())
-        # without the module: a clear error naming what to build
-        saved = native_preview._native, native_preview._native_error
+        # without the module: the add-on still works, and the panel and the
+        # operator say what is missing and how to build it
+        saved = (native_preview._native, native_preview._native_error,
+                 native_preview._candidates, sys.modules.pop("_synthpipe", None))
         try:
-            native_preview._native = None
-            native_preview._native_error = "the native module _synthpipe is not available; " \
-                + native_preview.build_hint()
+            native_preview._native = native_preview._native_error = None
+            native_preview._candidates = lambda: []
             ok, msg = native_preview.native_status()
             self.assertFalse(ok)
-            self.assertIn("scripts/build.sh", msg)
-            self.assertIn("python3-dev", msg)
+            for what in ("_synthpipe", "scripts/build.sh", "python3-dev", "_native"):
+                self.assertIn(what, msg)
+            with self.assertRaises(RuntimeError) as cm:   # the operator's ERROR report
+                bpy.ops.synthpipe.render_preview()
+            self.assertIn("scripts/build.sh", str(cm.exception))
+            self.assertIsNone(native_preview.current_job())
+            # the rest of the add-on does not need it
+            self.assertEqual(bpy.ops.synthpipe.preview_variants(), {'FINISHED'})
+            self.assertEqual(bpy.ops.synthpipe.preview_remove(), {'FINISHED'})
         finally:
-            native_preview._native, native_preview._native_error = saved
+            (native_preview._native, native_preview._native_error,
+             native_preview._candidates, mod) = saved
+            if mod is not None:
+                sys.modules["_synthpipe"] = mod
 
     def test_scenario_sample_mode(self):
         p = bpy.context.scene.synthpipe_native
