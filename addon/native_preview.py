@@ -39,6 +39,7 @@ Without the compiled module the add-on works as before; the panel and the
 operator say what is missing and how to build it (``build_hint()``).
 """
 
+import atexit
 import glob
 import importlib
 import importlib.machinery
@@ -522,7 +523,8 @@ def start_preview(context, mode=None, sync=False):
 
 
 def shutdown():
-    """Cancel a running render and wait for it (add-on unregister)."""
+    """Cancel a running render and wait for it (add-on unregister, and at
+    exit: the worker must not be inside the renderer when Python ends)."""
     global _job
     job = _job
     if job is not None:
@@ -532,8 +534,14 @@ def shutdown():
         if job.tmp:
             shutil.rmtree(job.tmp, ignore_errors=True)
     _job = None
-    if bpy.app.timers.is_registered(tick):
-        bpy.app.timers.unregister(tick)
+    try:
+        if bpy.app.timers.is_registered(tick):
+            bpy.app.timers.unregister(tick)
+    except Exception:   # Blender is shutting down
+        pass
+
+
+atexit.register(shutdown)
 
 
 # --- Blender classes -----------------------------------------------------------------------
