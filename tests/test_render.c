@@ -571,9 +571,13 @@ static void test_cancel_from_thread(void **state)
         pthread_join(th, NULL);
         assert_true(j.st == SP_OK || j.st == SP_ERROR_CANCELLED);
     }
-    while (sp_frame_samples(f) < 12)
-        assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK); /* a used-up request */
+    /* a request that came after a render's last row stops the next one */
+    int stopped = 0;
+    while (sp_frame_samples(f) < 12) {
+        sp_status st = sp_frame_render(f, 0, NULL, NULL);
+        assert_true(st == SP_OK || (st == SP_ERROR_CANCELLED && !stopped++));
+    }
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
     static const size_t ch[SP_PASS_COUNT] = {4, 1, 3, 3, 1, 1, 1};
     for (int p = 0; p < SP_PASS_COUNT; p++) {
         const float *pa, *pb;
@@ -581,6 +585,13 @@ static void test_cancel_from_thread(void **state)
         assert_int_equal(sp_frame_pass(f, (sp_pass)p, &pb, NULL), SP_OK);
         assert_memory_equal(pa, pb, 96 * 64 * ch[p] * sizeof(float));
     }
+    /* a request after a render is not lost: the next render stops at once,
+     * taking nothing, and the one after completes its pass */
+    sp_frame_cancel(f);
+    assert_int_equal(sp_frame_render(f, 4, NULL, NULL), SP_ERROR_CANCELLED);
+    assert_int_equal(sp_frame_samples(f), 12);
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    assert_true(sp_frame_samples(f) > 12 && sp_frame_samples(f) <= 16); /* its first pass */
     sp_frame_free(f);
     sp_frame_free(ref);
     sp_renderer_free(r);

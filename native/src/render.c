@@ -1317,6 +1317,9 @@ static int pass(sp_frame *f, uint32_t count, uint32_t first_row)
 {
     uint32_t end = run_pass(f, f->samples, count, first_row);
     if (end < f->height) {
+        /* the request stopped this pass: it is used up (one that comes after
+         * every row was taken stays set and stops the next pass) */
+        atomic_store(&f->cancel, 0);
         f->pending = 1;
         f->pending_rows = end;
         f->pending_count = count;
@@ -1364,7 +1367,6 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
     if (samples == 0)
         samples = f->target_spp > f->samples ? f->target_spp - f->samples : 0;
     if (st == SP_OK && samples == 0 && f->aovs_done) {
-        atomic_store(&f->cancel, 0);
         normalize(f);
         return SP_OK;
     }
@@ -1389,8 +1391,6 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
             break;
         }
     }
-    /* a cancel request is used up by the call it stopped (or by this one) */
-    atomic_store(&f->cancel, 0);
     normalize(f);
     return st;
 }

@@ -308,7 +308,21 @@ class ModuleTest(unittest.TestCase):
                 f.pixels()
         finally:
             f.cancel()
-            t.join()
+            t.join(10)
+        self.assertFalse(t.is_alive(), "cancel() was lost")
+
+    def test_cancel_is_never_lost(self):
+        """A request at any moment stops the render in progress or the next
+        one (never a busy loop that cannot be stopped)."""
+        f = self.r.load(self.sampler.scene(4), width=64, height=48, spp=100000)
+        for k in range(30):
+            t = threading.Thread(target=f.render)
+            t.start()
+            time.sleep(0.001 * (k % 7))
+            f.cancel()
+            t.join(10)
+            self.assertFalse(t.is_alive(), "cancel() was lost (round %d)" % k)
+        f.close()
 
     # --- bad input ------------------------------------------------------------
 

@@ -112,8 +112,9 @@ sp_status sp_frame_render(sp_frame *frame, uint32_t samples, sp_progress_fn prog
  * keep the interrupted pass's samples (the beauty then mixes two sample
  * counts between rows); the next sp_frame_render() first completes that
  * pass, so the pixels end up as those of an uninterrupted render.  A
- * request made while no render runs stops the next one at once; a request
- * is used up by the sp_frame_render() call that returns after it. */
+ * request is used up by the pass it stops: one made while no render runs,
+ * or after the last pass of a call took its last row, stops the next
+ * sp_frame_render() at once (so a request is never lost). */
 void sp_frame_cancel(sp_frame *frame);
 
 typedef enum sp_pass {
