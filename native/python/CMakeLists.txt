@@ -62,3 +62,8 @@ add_custom_command(
   COMMENT "Add-on with the native module: ${SP_ADDON_BUILD}"
   VERBATIM)
 add_custom_target(synthpipe_addon ALL DEPENDS ${SP_ADDON_STAMP})
+
+# `cmake --install build --prefix PREFIX`: the add-on with the module, ready to
+# link into Blender's add-ons folder (docs/python-module.md).
+install(DIRECTORY ${SP_ADDON_BUILD}/ DESTINATION share/synthpipe/blender-addon/synthpipe
+        PATTERN __pycache__ EXCLUDE)
