@@ -13,7 +13,7 @@ if(NOT TARGET synthpipe_python)
 endif()
 
 add_test(NAME python_module
-         COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_SOURCE_DIR}/tests/python -v
+         COMMAND ${SP_PYTHON_EXECUTABLE} -m unittest discover -s ${CMAKE_SOURCE_DIR}/tests/python -v
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python_module PROPERTIES
   LABELS python

@@ -31,6 +31,8 @@ if(NOT Python3_Development.Module_FOUND)
           "install python3-dev (scripts/install-deps.sh) or configure with -DSP_BUILD_PYTHON=OFF")
 endif()
 message(STATUS "_synthpipe Python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+# for tests/python.cmake (another directory: find_package results stay here)
+set(SP_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the Python of the _synthpipe module")
 
 Python3_add_library(synthpipe_python MODULE WITH_SOABI ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe_module.c)
 set_target_properties(synthpipe_python PROPERTIES
