@@ -457,12 +457,12 @@ def build_models():
     model("chair_wood", "Wooden chair", "chair", "indoor furniture", ["seat", "backrest", "legs"],
           b)
 
-    # chair_cafe: a round seat on four tube legs, a curved-free tube frame, a backrest
+    # chair_cafe: a round seat on four tube legs braced by a ring, two back posts, a backrest
     b = Builder()
     for a in (45, 135, 225, 315):
         x, y = 0.15 * math.cos(math.radians(a)), 0.15 * math.sin(math.radians(a))
         b.cylinder((x, y, 0.22), 0.012, 0.44, 12, 2)
-    b.lathe(tire_profile(0.19, 0.03, 0.17), 32, 2, Matrix.Translation((0, 0, 0.3)), closed=True)
+    b.lathe(tire_profile(0.165, 0.03, 0.145), 32, 2, Matrix.Translation((0, 0, 0.3)), closed=True)
     b.cylinder((0, 0, 0.46), 0.2, 0.04, 32, 0)
     for x in (-0.12, 0.12):
         b.cylinder((x, 0.16, 0.65), 0.012, 0.38, 12, 2)
