@@ -16,7 +16,8 @@
  *     is identical wherever the coverage is 0 over the pixel's footprint
  *     (8x8 positions) and its 8 neighbours (the scene is one flat-shaded
  *     convex cube lit by the environment only: no path from an uncovered
- *     pixel can meet the cube again); and it differs where coverage is 1.
+ *     pixel can meet the cube again); and it differs where coverage is
+ *     high; effects with amount 0 change no pass at all.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <setjmp.h>
@@ -506,6 +507,20 @@ static void render_differs_only_under_the_mask(void **state)
     char *plain_xml = scene_xml("cube", "", S, 8);
     images plain;
     sp_frame *fp = render_scene(r, plain_xml, &plain, S);
+    {   /* effects with amount 0: every pass bit for bit as without */
+        char *xml = scene_xml("cube",
+                              "      <effect type=\"dirt\" amount=\"0\"/>\n"
+                              "      <effect type=\"scratches\" amount=\"0\"/>\n"
+                              "      <effect type=\"icing\" amount=\"0\"/>\n", S, 8);
+        images zero;
+        sp_frame *f = render_scene(r, xml, &zero, S);
+        assert_memory_equal(zero.beauty, plain.beauty, (size_t)S * S * 4 * sizeof(float));
+        assert_memory_equal(zero.albedo, plain.albedo, (size_t)S * S * 3 * sizeof(float));
+        assert_memory_equal(zero.normal, plain.normal, (size_t)S * S * 3 * sizeof(float));
+        sp_frame_free(f);
+        images_free(&zero);
+        free(xml);
+    }
     for (size_t k = 0; k < sizeof effects / sizeof *effects; k++) {
         char *xml = scene_xml("cube", effects[k], S, 8);
         images fx;

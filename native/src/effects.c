@@ -287,9 +287,11 @@ static void eval_scratches(const sp__effect_params *e, const sp__effect_hit *h, 
     }
 }
 
+static const sp__noise_fbm_params fbm2 = {2, 2.0f, 0.5f};
+
 static float fbm_at(sp__v3 q, uint32_t seed)
 {
-    return sp__noise_fbm(q.x, q.y, q.z, seed, &fbm3);
+    return sp__noise_fbm(q.x, q.y, q.z, seed, &fbm2);
 }
 
 static void eval_icing(const sp__effect_params *e, const sp__effect_hit *h, int full, eval *out)
@@ -306,7 +308,7 @@ static void eval_icing(const sp__effect_params *e, const sp__effect_hit *h, int 
     if (full && out->mask > 0) {
         float a = sp__noise_fbm(2 * q.x, 2 * q.y, 2 * q.z, salt(e, 1), &fbm3);
         out->color = varied(e, 0.5f * a, 0);
-        /* bumps: the gradient of a 3-octave fBm at 3x the frequency, by
+        /* bumps: the gradient of a 2-octave fBm at 3x the frequency, by
          * forward differences, as a height field along the normal */
         const float d = 0.02f;
         sp__v3 q3 = sp__v3_scale(q, 3.0f);

@@ -16,13 +16,19 @@ static inline uint32_t mix32(uint32_t h)
     return h;
 }
 
+
+
+/* sp__noise_hash3 in stages: the hash nests x, then y, then z, so the 8
+ * corners of a cell share their x and xy prefixes (15 mixes, not 32; the
+ * same values). */
+#define HASH_SEED(seed) mix32((seed) ^ 0x9e3779b9u)
+#define HASH_X(h, x) mix32((h) + (uint32_t)(x))
+#define HASH_Y(h, y) mix32((h) + (uint32_t)(y) * 0x85ebca6bu)
+#define HASH_Z(h, z) mix32((h) + (uint32_t)(z) * 0xc2b2ae35u)
+
 uint32_t sp__noise_hash3(int32_t x, int32_t y, int32_t z, uint32_t seed)
 {
-    uint32_t h = mix32(seed ^ 0x9e3779b9u);
-    h = mix32(h + (uint32_t)x);
-    h = mix32(h + (uint32_t)y * 0x85ebca6bu);
-    h = mix32(h + (uint32_t)z * 0xc2b2ae35u);
-    return h;
+    return HASH_Z(HASH_Y(HASH_X(HASH_SEED(seed), x), y), z);
 }
 
 float sp__noise_hash3_unit(int32_t x, int32_t y, int32_t z, uint32_t seed)
@@ -60,15 +66,22 @@ float sp__noise_perlin(float x, float y, float z, uint32_t seed)
     float fx, fy, fz;
     int32_t ix = lattice(x, &fx), iy = lattice(y, &fy), iz = lattice(z, &fz);
     float u = fade(fx), v = fade(fy), w = fade(fz);
-    /* the lattice hash uses the top bits (the best mixed) for the gradient */
-#define G(dx, dy, dz)                                                                      \
-    grad(sp__noise_hash3(ix + (dx), iy + (dy), iz + (dz), seed) >> 28, fx - (float)(dx),   \
-         fy - (float)(dy), fz - (float)(dz))
-    float x00 = lerpf(G(0, 0, 0), G(1, 0, 0), u);
-    float x10 = lerpf(G(0, 1, 0), G(1, 1, 0), u);
-    float x01 = lerpf(G(0, 0, 1), G(1, 0, 1), u);
-    float x11 = lerpf(G(0, 1, 1), G(1, 1, 1), u);
-#undef G
+    uint32_t hs = HASH_SEED(seed);
+    uint32_t hx[2] = {HASH_X(hs, ix), HASH_X(hs, (uint32_t)ix + 1u)};
+    uint32_t yv[2] = {(uint32_t)iy, (uint32_t)iy + 1u}, zv[2] = {(uint32_t)iz, (uint32_t)iz + 1u};
+    float g[2][2][2];   /* [dz][dy][dx] */
+    for (int dy = 0; dy < 2; dy++)
+        for (int dx = 0; dx < 2; dx++) {
+            uint32_t hxy = HASH_Y(hx[dx], yv[dy]);
+            for (int dz = 0; dz < 2; dz++)
+                /* the top bits (the best mixed) pick the gradient */
+                g[dz][dy][dx] = grad(HASH_Z(hxy, zv[dz]) >> 28, fx - (float)dx, fy - (float)dy,
+                                     fz - (float)dz);
+        }
+    float x00 = lerpf(g[0][0][0], g[0][0][1], u);
+    float x10 = lerpf(g[0][1][0], g[0][1][1], u);
+    float x01 = lerpf(g[1][0][0], g[1][0][1], u);
+    float x11 = lerpf(g[1][1][0], g[1][1][1], u);
     float n = lerpf(lerpf(x00, x10, v), lerpf(x01, x11, v), w) * 0.965f;
     return n > 1.0f ? 1.0f : n < -1.0f ? -1.0f : n;
 }
@@ -120,11 +133,9 @@ static inline float axis_gap2(int d, float f)
 /* The feature point of cell (ix+dx, iy+dy, iz+dz), relative to the point
  * (whose position in its own cell is f): offsets stay small, so precision
  * does not depend on how far from the origin the point is. */
-static inline void worley_cell(int32_t ix, int32_t iy, int32_t iz, int dx, int dy, int dz,
-                               float fx, float fy, float fz, uint32_t seed, float *d1, float *d2,
-                               uint32_t *id)
+static inline void worley_cell(uint32_t h, int dx, int dy, int dz, float fx, float fy, float fz,
+                               float *d1, float *d2, uint32_t *id)
 {
-    uint32_t h = sp__noise_hash3(ix + dx, iy + dy, iz + dz, seed);
     uint32_t h2 = mix32(h ^ 0x68e31da4u);
     /* jitters in [0, 1): 10 bits each, two from h, one from h2 */
     float jx = (float)(h >> 22) * (1.0f / 1024.0f);
@@ -151,10 +162,16 @@ void sp__noise_worley(float x, float y, float z, uint32_t seed, float *f1, float
     /* the 27 cells around the point first (they hold F1 and F2 nearly
      * always), then every farther cell whose box is nearer than F2: with
      * one point per cell F2 <= sqrt(17)/2 < 3, so offsets up to 3 suffice */
-    for (int dz = -1; dz <= 1; dz++)
-        for (int dy = -1; dy <= 1; dy++)
-            for (int dx = -1; dx <= 1; dx++)
-                worley_cell(ix, iy, iz, dx, dy, dz, fx, fy, fz, seed, &d1, &d2, &id);
+    uint32_t hs = HASH_SEED(seed);
+    for (int dx = -1; dx <= 1; dx++) {
+        uint32_t hx = HASH_X(hs, (uint32_t)ix + (uint32_t)dx);
+        for (int dy = -1; dy <= 1; dy++) {
+            uint32_t hxy = HASH_Y(hx, (uint32_t)iy + (uint32_t)dy);
+            for (int dz = -1; dz <= 1; dz++)
+                worley_cell(HASH_Z(hxy, (uint32_t)iz + (uint32_t)dz), dx, dy, dz, fx, fy, fz,
+                            &d1, &d2, &id);
+        }
+    }
     for (int dz = -3; dz <= 3; dz++) {
         float gz = axis_gap2(dz, fz);
         if (gz >= d2)
@@ -168,7 +185,8 @@ void sp__noise_worley(float x, float y, float z, uint32_t seed, float *f1, float
                     continue;
                 if (gy + axis_gap2(dx, fx) >= d2)
                     continue;
-                worley_cell(ix, iy, iz, dx, dy, dz, fx, fy, fz, seed, &d1, &d2, &id);
+                worley_cell(sp__noise_hash3(ix + dx, iy + dy, iz + dz, seed), dx, dy, dz, fx, fy,
+                            fz, &d1, &d2, &id);
             }
         }
     }
