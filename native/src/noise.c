@@ -44,9 +44,12 @@ static inline int32_t lattice(float x, float *frac)
         *frac = 0;
         return 0;
     }
-    float fl = floorf(x);
-    *frac = x - fl;
-    return (int32_t)fl;
+    /* floor without the libm call (no SSE4.1 round in the baseline ISA):
+     * exact, as floorf, for |x| < 2^31 */
+    int32_t i = (int32_t)x;
+    i -= x < (float)i;
+    *frac = x - (float)i;
+    return i;
 }
 
 static inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
