@@ -14,7 +14,8 @@
  * white plastic, in the studio environment of the bundled materials_db,
  * the camera of the gallery) rendered at 320x320 and 32 spp with all
  * threads, without effects and with each effect (amount 0.5), and with all
- * four.  Printed: seconds per image (best of 2) and the ratio to plain.
+ * four.  Printed: wall and CPU seconds per image (best of 2 each) and their
+ * ratios to plain.
  *
  * Usage: bench_effects [--quick]   (--quick: 2^17 points, 160x160 images)
  */
@@ -33,12 +34,17 @@
 #include "synthpipe/render.h"
 #include "vecmath.h"
 
-static double now(void)
+static double clock_s(clockid_t c)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(c, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
+/* per shading point: this thread's CPU time (less disturbed by other
+ * processes on a shared machine than wall time) */
+static double thread_cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
+static double process_cpu(void) { return clock_s(CLOCK_PROCESS_CPUTIME_ID); }
 
 static const sp__xform identity = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}};
 
@@ -81,7 +87,7 @@ static void per_point(size_t n)
     /* plain material: parameters, BSDF setup, one evaluation */
     double best = INFINITY;
     for (int rep = 0; rep < 3; rep++) {
-        double t0 = now();
+        double t0 = thread_cpu();
         float acc = 0;
         for (size_t i = 0; i < n; i++) {
             sp__bsdf_params b = plain();
@@ -93,7 +99,7 @@ static void per_point(size_t n)
             acc += sp__bsdf_eval(&bs, wo, wi, &pdf).x;
         }
         sink += acc;
-        double t = now() - t0;
+        double t = thread_cpu() - t0;
         best = t < best ? t : best;
     }
     printf("  %-26s %8.1f ns per shading point\n", "plain (bsdf init + eval)", 1e9 * best / n);
@@ -103,7 +109,7 @@ static void per_point(size_t n)
         best = INFINITY;
         size_t covered = 0;
         for (int rep = 0; rep < 3; rep++) {
-            double t0 = now();
+            double t0 = thread_cpu();
             float acc = 0;
             covered = 0;
             for (size_t i = 0; i < n; i++) {
@@ -115,7 +121,7 @@ static void per_point(size_t n)
                 acc += b.roughness + ns.x;
             }
             sink += acc;
-            double dt = now() - t0;
+            double dt = thread_cpu() - t0;
             best = dt < best ? dt : best;
         }
         printf("  %-26s %8.1f ns per evaluation  (mask > 0 at %4.1f%% of the points)\n",
@@ -148,8 +154,9 @@ static const char *const scene_fmt =
     "      <alpha value=\"1\"/><normal strength=\"1\"/>\n%s"
     "    </slot>\n  </object>\n</scene>\n";
 
-static double render_seconds(sp_renderer *r, const char *effects, int size)
+static double render_seconds(sp_renderer *r, const char *effects, int size, double *cpu)
 {
+    *cpu = INFINITY;
     char *xml = malloc(8192);
     snprintf(xml, 8192, scene_fmt, size, size, effects);
     double best = INFINITY;
@@ -164,10 +171,11 @@ static double render_seconds(sp_renderer *r, const char *effects, int size)
             return NAN;
         }
         sp_diagnostics_free(d);
-        double t0 = now();
+        double t0 = now(), c0 = process_cpu();
         sp_frame_render(f, 0, NULL, NULL);
-        double t = now() - t0;
+        double t = now() - t0, c = process_cpu() - c0;
         best = t < best ? t : best;
+        *cpu = c < *cpu ? c : *cpu;
         sp_frame_free(f);
     }
     free(xml);
@@ -211,12 +219,14 @@ int main(int argc, char **argv)
                      "      <effect type=\"scratches\"/>\n      <effect type=\"icing\"/>\n"},
     };
     printf("per image, cube %dx%d, 32 spp, max 8 bounces, all threads (best of 2):\n", size, size);
-    double base = 0;
+    double base = 0, base_cpu = 0;
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
-        double s = render_seconds(r, cases[k].xml, size);
+        double cpu;
+        double s = render_seconds(r, cases[k].xml, size, &cpu);
         if (k == 0)
-            base = s;
-        printf("  %-10s %7.3f s  (x%.3f)\n", cases[k].name, s, s / base);
+            base = s, base_cpu = cpu;
+        printf("  %-10s %7.3f s wall (x%.3f)  %7.3f CPU s (x%.3f)\n", cases[k].name, s, s / base,
+               cpu, cpu / base_cpu);
     }
     sp_renderer_free(r);
     sp_database_free(db);

@@ -20,6 +20,8 @@ packages=(
     blender-data
     # the renderer (upcoming): ray tracing kernels, EXR passes, image I/O
     libembree-dev libopenexr-dev libopenimageio-dev openimageio-tools
+    # the labels of the effects gallery (scripts/gen_effects_gallery.py)
+    fonts-dejavu-core
     # the Cycles agreement check (tests/cycles.cmake, docs/cycles-agreement.md):
     # Blender 3.4 renders the reference images with Cycles
     blender
