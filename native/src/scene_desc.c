@@ -128,7 +128,7 @@ static void read_effect(reader *r, xmlNodePtr n, sp__effect_params *e)
             m = sp__asprintf("<effect %s>: '%s' is not a number", unit[k].name, v ? v : "");
         else if (unit[k].lo_open ? !(d > unit[k].lo && d <= unit[k].hi)
                                  : !(d >= unit[k].lo && d <= unit[k].hi))
-            m = sp__asprintf(k == 1 ? "<effect %s>: %s must be greater than 0 (metres)"
+            m = sp__asprintf(k == 1 ? "<effect %s>: %s must be in (0, 1e6] (metres)"
                              : k == 6 ? "<effect %s>: %s is out of range (|angle| <= 1e6 degrees)"
                                       : "<effect %s>: %s is outside [0, 1]",
                              unit[k].name, v);
@@ -177,7 +177,7 @@ static void read_effect(reader *r, xmlNodePtr n, sp__effect_params *e)
         double c[3];
         if (!v || sp__parse_doubles(v, c, 3) != 0 || !(c[0] >= 0 && c[1] >= 0 && c[2] >= 0) ||
             c[0] > 1e6 || c[1] > 1e6 || c[2] > 1e6) {
-            char *m = sp__asprintf("<effect color>: '%s' is not 3 numbers >= 0 (linear RGB)",
+            char *m = sp__asprintf("<effect color>: '%s' is not 3 numbers in [0, 1e6] (linear RGB)",
                                    v ? v : "");
             bad(r, n, m ? m : "<effect color>: 3 numbers >= 0 are required");
             free(m);
