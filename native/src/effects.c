@@ -141,7 +141,9 @@ static float height_of(const sp__effect_params *e, const sp__effect_hit *h)
 
 static sp__v3 varied(const sp__effect_params *e, float a, float b)
 {
-    /* a, b in [-1,1]: brightness and hue (green against red) */
+    /* a, b clamped to [-1,1]: brightness and hue (green against red) */
+    a = a < -1.0f ? -1.0f : a > 1.0f ? 1.0f : a;
+    b = b < -1.0f ? -1.0f : b > 1.0f ? 1.0f : b;
     float cv = clamp01(e->color_variation);
     float k = fmaxf(0.0f, 1.0f + 0.6f * cv * a);
     float g = fmaxf(0.0f, 1.0f + 0.4f * cv * b);
