@@ -1097,6 +1097,106 @@ static void test_bad_symlink_escape(void **state)
     free(tmp);
 }
 
+/* ---------------------------------------------------------------------- */
+/* procedural effect acceptance                                           */
+
+static const sp_class_info *class_named(const sp_database *db, const char *name)
+{
+    size_t i = 0;
+    assert_int_equal(sp_database_find_class(db, name, &i), SP_OK);
+    return sp_database_class(db, i);
+}
+
+/* tests/fixtures/effects_db: a material's own list decides, else the
+ * class's; accept="" and effects="" mean none; no list anywhere: none. */
+static void test_effects_acceptance(void **state)
+{
+    (void)state;
+    char *dir = tu_src("tests/fixtures/effects_db");
+    sp_database *db = open_ok(dir);
+    const sp_class_info *car = class_named(db, "car");
+    const sp_class_info *sign = class_named(db, "sign");
+    const sp_class_info *crate = class_named(db, "crate");
+    assert_int_equal(car->effects, SP_EFFECT_DIRT | SP_EFFECT_SCRATCHES);
+    assert_int_equal(sign->effects, 0);
+    assert_int_equal(crate->effects, 0);
+    const sp_material_info *paint = sp_database_material(db, material_index(db, "paint"));
+    const sp_material_info *steel = sp_database_material(db, material_index(db, "steel"));
+    const sp_material_info *glass = sp_database_material(db, material_index(db, "glass"));
+    const sp_material_info *wood = sp_database_material(db, material_index(db, "wood"));
+    assert_int_equal(paint->has_effects, 0);
+    assert_int_equal(steel->has_effects, 1);
+    assert_int_equal(steel->effects, SP_EFFECT_RUST | SP_EFFECT_SCRATCHES);
+    assert_int_equal(glass->has_effects, 1);
+    assert_int_equal(glass->effects, 0);
+    assert_int_equal(wood->has_effects, 0);
+    /* the rule */
+    assert_int_equal(sp_database_effects_accepted(paint, car),
+                     SP_EFFECT_DIRT | SP_EFFECT_SCRATCHES);
+    assert_int_equal(sp_database_effects_accepted(paint, sign), 0);
+    assert_int_equal(sp_database_effects_accepted(paint, crate), 0);
+    assert_int_equal(sp_database_effects_accepted(paint, NULL), 0);
+    for (const sp_class_info *const *c = (const sp_class_info *const[]){car, sign, crate, NULL};
+         *c; c++) {
+        assert_int_equal(sp_database_effects_accepted(steel, *c),
+                         SP_EFFECT_RUST | SP_EFFECT_SCRATCHES);
+        assert_int_equal(sp_database_effects_accepted(glass, *c), 0);
+    }
+    assert_int_equal(sp_database_effects_accepted(wood, car),
+                     SP_EFFECT_DIRT | SP_EFFECT_SCRATCHES);
+    assert_int_equal(sp_database_effects_accepted(NULL, car), 0);
+    /* names */
+    assert_string_equal(sp_effect_name(SP_EFFECT_DIRT), "dirt");
+    assert_string_equal(sp_effect_name(SP_EFFECT_RUST), "rust");
+    assert_string_equal(sp_effect_name(SP_EFFECT_SCRATCHES), "scratches");
+    assert_string_equal(sp_effect_name(SP_EFFECT_ICING), "icing");
+    assert_null(sp_effect_name(0));
+    assert_null(sp_effect_name(SP_EFFECT_DIRT | SP_EFFECT_RUST));
+    assert_null(sp_effect_name(16));
+    sp_database_free(db);
+    free(dir);
+}
+
+/* Unknown effect names, at the line of the element that names them. */
+static void test_bad_effects(void **state)
+{
+    (void)state;
+    const expected e[] = {
+        {"database.xml", 3, "<class effects>: unknown effect 'mud' (the effects are dirt, rust, scratches and icing)"},
+        {"materials/m.xml", 4, "<effects accept>: unknown effect 'gloss'"},
+    };
+    expect_problems("bad_effects", e, N(e), 2);
+}
+
+/* The bundled database: metals rust and scratch, car paints get dirt and
+ * scratches, glass dirt and icing (docs/format-database.md). */
+static void test_bundled_effects(void **state)
+{
+    (void)state;
+    char *dir = tu_src("materials_db");
+    sp_database *db = open_ok(dir);
+    size_t with_list = 0;
+    for (size_t i = 0; i < sp_database_material_count(db); i++)
+        with_list += sp_database_material(db, i)->has_effects != 0;
+    assert_true(with_list > 0);
+    const sp_material_info *steel =
+        sp_database_material(db, material_index(db, "steel_brushed"));
+    assert_true(steel->has_effects);
+    assert_true(steel->effects & SP_EFFECT_RUST);
+    assert_true(steel->effects & SP_EFFECT_SCRATCHES);
+    const sp_material_info *paint =
+        sp_database_material(db, material_index(db, "car_paint_red"));
+    assert_int_equal(sp_database_effects_accepted(paint, class_named(db, "car")) &
+                         (SP_EFFECT_DIRT | SP_EFFECT_SCRATCHES),
+                     SP_EFFECT_DIRT | SP_EFFECT_SCRATCHES);
+    /* glass gets dirty and frosted, never rusty or scratched */
+    assert_int_equal(sp_database_effects_accepted(
+                         sp_database_material(db, material_index(db, "glass_clear")),
+                         class_named(db, "car")), SP_EFFECT_DIRT | SP_EFFECT_ICING);
+    sp_database_free(db);
+    free(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1132,6 +1232,9 @@ int main(void)
         cmocka_unit_test(test_bad_missing_folder),
         cmocka_unit_test(test_bad_all_reported),
         cmocka_unit_test(test_bad_symlink_escape),
+        cmocka_unit_test(test_effects_acceptance),
+        cmocka_unit_test(test_bad_effects),
+        cmocka_unit_test(test_bundled_effects),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -32,7 +32,15 @@
 #include <strings.h>
 
 #include "synthpipe/database.h"
+#include "effects.h"
 #include "internal.h"
+
+_Static_assert(SP_EFFECT_DIRT == 1u << SP__EFFECT_DIRT &&
+                   SP_EFFECT_RUST == 1u << SP__EFFECT_RUST &&
+                   SP_EFFECT_SCRATCHES == 1u << SP__EFFECT_SCRATCHES &&
+                   SP_EFFECT_ICING == 1u << SP__EFFECT_ICING &&
+                   SP_EFFECT_ALL == (1u << SP__EFFECT_COUNT) - 1,
+               "SP_EFFECT_* bits follow sp__effect_type");
 
 typedef struct _xmlNode xml_node;
 
@@ -245,6 +253,34 @@ static unsigned get_pools(loader *L, xml_node *node)
     }
     sp__strlist_free(&list);
     return pools ? pools : SP_POOL_ALL;
+}
+
+/* An effect list attribute ("dirt rust"): its SP_EFFECT_* bits.  Unknown
+ * names are reported at the node's line.  Returns 1 when present, 0 when
+ * absent (*bits = 0). */
+static int get_effects(loader *L, const char *file, xml_node *node,
+                       const char *attr, unsigned *bits)
+{
+    *bits = 0;
+    char *text = sp__xml_attr(node, attr);
+    if (!text)
+        return 0;
+    sp__strlist list = {0};
+    if (sp__strlist_split(&list, text) != SP_OK)
+        L->oom = 1;
+    free(text);
+    for (size_t i = 0; i < list.count; i++) {
+        sp__effect_type t;
+        if (sp__effect_type_parse(list.items[i], &t) == 0)
+            *bits |= 1u << t;
+        else
+            report(L, file, sp__xml_line(node),
+                   "<%s %s>: unknown effect '%s' (the effects are dirt, rust, "
+                   "scratches and icing)", sp__xml_name(node), attr,
+                   list.items[i]);
+    }
+    sp__strlist_free(&list);
+    return 1;
 }
 
 typedef enum range_kind {
@@ -471,6 +507,7 @@ static void read_database_xml(loader *L)
             c->name = cname;
             c->id = (uint32_t)id;
             c->source_line = line;
+            get_effects(L, path, n, "effects", &c->effects);
         } else if (sp__xml_is(n, "meta")) {
             char *key = get_attr(L, n, "key");
             char *value = get_attr(L, n, "value");
@@ -792,6 +829,9 @@ static void read_material(loader *L, const char *path)
     free(kind);
     m->pools = get_pools(L, root);
     read_params(L, path, root, &m->params);
+    for (xml_node *n = sp__xml_first_child(root); n; n = sp__xml_next(n))
+        if (sp__xml_is(n, "effects"))
+            m->has_effects = get_effects(L, path, n, "accept", &m->effects);
     sp__xml_free(doc);
 }
 
@@ -874,7 +914,7 @@ static void read_model(loader *L, const char *path)
     m->pools = get_pools(L, root);
     m->class_index = SIZE_MAX;
     if (L->classes_ok) {
-        sp_class_info key = {m->class_name, 0, 0};
+        sp_class_info key = {m->class_name, 0, 0, 0};
         const sp_class_info *c =
             db->class_count ? bsearch(&key, db->classes, db->class_count,
                                       sizeof *db->classes, class_name_cmp)
@@ -1242,6 +1282,24 @@ int sp_material_fits_slot(const sp_material_info *material,
                strcmp(slot->material_id, material->id) == 0;
     }
     return 0;
+}
+
+unsigned sp_database_effects_accepted(const sp_material_info *material,
+                                      const sp_class_info *cls)
+{
+    if (!material)
+        return 0;
+    if (material->has_effects)
+        return material->effects & SP_EFFECT_ALL;
+    return cls ? cls->effects & SP_EFFECT_ALL : 0;
+}
+
+const char *sp_effect_name(unsigned effect_bit)
+{
+    for (int k = 0; k < SP__EFFECT_COUNT; k++)
+        if (effect_bit == 1u << k)
+            return sp__effect_type_name((sp__effect_type)k);
+    return NULL;
 }
 
 sp_status sp_database_slot_candidates(const sp_database *db,

@@ -28,6 +28,14 @@
  *     and lists the slot's target;
  *   - a slot of kind SP_SLOT_FIXED always gets its named material.
  *   A material may be universal and targeted at once ("both").
+ *
+ * Effect acceptance (procedural surface effects, paper section 3.3): which
+ * effects (dirt, rust, scratches, icing) a material may wear in a given
+ * model's class, sp_database_effects_accepted():
+ *   - a material with its own <effects accept="..."/> list: that list decides
+ *     (accept="" means none), whatever the class;
+ *   - otherwise the class of the model it is used on decides (the class's
+ *     effects="..." attribute in database.xml; absent: none).
  */
 #ifndef SYNTHPIPE_DATABASE_H
 #define SYNTHPIPE_DATABASE_H
@@ -52,6 +60,16 @@ enum {
 enum {
     SP_KIND_UNIVERSAL = 1u,
     SP_KIND_TARGETED = 2u
+};
+
+/* Procedural effects: a bit mask, bit k is effect type k of the renderer
+ * (dirt, rust, scratches, icing, in this order). */
+enum {
+    SP_EFFECT_DIRT = 1u,
+    SP_EFFECT_RUST = 2u,
+    SP_EFFECT_SCRATCHES = 4u,
+    SP_EFFECT_ICING = 8u,
+    SP_EFFECT_ALL = 15u
 };
 
 typedef enum sp_colorspace {
@@ -117,6 +135,9 @@ typedef struct sp_material_info {
     sp_material_params params;
     const char *source_file;       /* the file it was read from */
     int source_line;
+    int has_effects;               /* 1: the file has <effects accept>, which
+                                      decides; 0: the model's class decides */
+    unsigned effects;              /* SP_EFFECT_* bits of <effects accept> */
 } sp_material_info;
 
 typedef enum sp_slot_kind {
@@ -183,6 +204,9 @@ typedef struct sp_class_info {
     const char *name;
     uint32_t id;                   /* >= 1, unique; 0 is background */
     int source_line;               /* in database.xml */
+    unsigned effects;              /* SP_EFFECT_* bits of effects="...": what
+                                      its models' materials accept when the
+                                      material has no list of its own */
 } sp_class_info;
 
 typedef struct sp_meta_entry {
@@ -226,6 +250,14 @@ sp_status sp_database_find_class(const sp_database *db, const char *name,
 /* 1 when `material` may fill `slot` by the rule above, else 0. */
 int sp_material_fits_slot(const sp_material_info *material,
                           const sp_slot_info *slot);
+
+/* The SP_EFFECT_* bits `material` accepts on a model of class `cls` (NULL:
+ * no class), by the acceptance rule above. */
+unsigned sp_database_effects_accepted(const sp_material_info *material,
+                                      const sp_class_info *cls);
+
+/* The name of one SP_EFFECT_* bit ("dirt", ...); NULL for anything else. */
+const char *sp_effect_name(unsigned effect_bit);
 
 /* The candidates for a slot among the materials whose pools intersect
  * pool_mask, in database (id) order.  Writes up to `capacity` material
