@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "effects.h"
 #include "sampler_internal.h"
 
 #define PI 3.14159265358979323846
@@ -466,6 +467,159 @@ static const sp__override *find_override(const sp__split *sp, size_t param)
     return NULL;
 }
 
+
+/* effects -------------------------------------------------------------------- */
+
+static int disabled_in(const sp__split *sp, size_t effect)
+{
+    for (size_t i = 0; sp && i < sp->disable_count; i++)
+        if (sp->disables[i].effect == effect)
+            return 1;
+    return 0;
+}
+
+/* The line to report a parameter's effective distribution at. */
+static int param_line(const sp_sampler *s, size_t param)
+{
+    const sp__override *o = find_override(s->variant, param);
+    if (!o)
+        o = find_override(s->split, param);
+    return o ? o->line : s->scenario->params[param].line;
+}
+
+/* Does effect e apply to some slot of some candidate model of some object? */
+static int effect_applies_somewhere(const sp_sampler *s, size_t e)
+{
+    const sp_scenario *sc = s->scenario;
+    const sp__effect_bind *eb = &s->effects[e];
+    unsigned bit = 1u << sc->effects[e].type;
+    for (size_t oi = 0; oi < sc->object_count; oi++) {
+        if (!eb->object_ok[oi])
+            continue;
+        const sp__bound *mb = &s->bound[sc->objects[oi].model_param];
+        for (size_t k = 0; k < mb->ncand; k++) {
+            const sp_model_info *m = sp_database_model(s->db, mb->cand[k]);
+            const sp_class_info *cls = sp_database_class(s->db, m->class_index);
+            if (!eb->class_ok[m->class_index])
+                continue;
+            const sp__model_bind *bind = &s->objects[oi].models[k];
+            size_t d = 0;
+            for (size_t si = 0; si < m->slot_count; si++) {
+                const size_t *cand = &m->slots[si].material;
+                size_t n = 1;
+                if (m->slots[si].kind != SP_SLOT_FIXED) {
+                    cand = bind->slots[d].cand;
+                    n = bind->slots[d].ncand;
+                    d++;
+                }
+                for (size_t c = 0; c < n; c++)
+                    if (eb->material_ok[cand[c]] &&
+                        (sp_database_effects_accepted(sp_database_material(s->db, cand[c]),
+                                                      cls) & bit))
+                        return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+static void bind_effects(binder *b)
+{
+    sp_sampler *s = b->s;
+    const sp_scenario *sc = s->scenario;
+    const sp_database *db = s->db;
+    size_t nclass = sp_database_class_count(db), nmat = sp_database_material_count(db);
+    s->effects = calloc(sc->effect_count ? sc->effect_count : 1, sizeof *s->effects);
+    if (!s->effects) {
+        b->oom = 1;
+        return;
+    }
+    for (size_t e = 0; e < sc->effect_count && !b->oom; e++) {
+        const sp__effect *fx = &sc->effects[e];
+        sp__effect_bind *eb = &s->effects[e];
+        eb->disabled = disabled_in(s->split, e) || disabled_in(s->variant, e);
+        eb->object_ok = calloc(sc->object_count ? sc->object_count : 1, 1);
+        eb->class_ok = calloc(nclass ? nclass : 1, 1);
+        eb->material_ok = calloc(nmat ? nmat : 1, 1);
+        if (!eb->object_ok || !eb->class_ok || !eb->material_ok) {
+            b->oom = 1;
+            return;
+        }
+        for (size_t oi = 0; oi < sc->object_count; oi++)
+            eb->object_ok[oi] = !fx->objects.count ||
+                                in_strlist(&fx->objects, sc->objects[oi].name);
+        for (size_t k = 0; k < fx->classes.count; k++) {
+            size_t idx;
+            if (sp_database_find_class(db, fx->classes.items[k], &idx) != SP_OK)
+                BERR(b, fx->line, "effect '%s': unknown class '%s' (not declared in the "
+                     "database)", fx->name, fx->classes.items[k]);
+        }
+        for (size_t c = 0; c < nclass; c++)
+            eb->class_ok[c] = !fx->classes.count ||
+                              in_strlist(&fx->classes, sp_database_class(db, c)->name);
+        for (size_t k = 0; k < fx->materials.count; k++) {
+            size_t idx;
+            if (sp_database_find_material(db, fx->materials.items[k], &idx) != SP_OK)
+                BERR(b, fx->line, "effect '%s': unknown material id '%s'", fx->name,
+                     fx->materials.items[k]);
+        }
+        int tag_known = 0;
+        for (size_t i = 0; i < nmat; i++) {
+            const sp_material_info *mat = sp_database_material(db, i);
+            int tags_ok = tags_match(&fx->tags, mat->tags, mat->tag_count);
+            tag_known |= tags_ok;
+            eb->material_ok[i] =
+                tags_ok && (!fx->materials.count || in_strlist(&fx->materials, mat->id));
+        }
+        if (fx->tags.count && !tag_known) {
+            char *t = joined(&fx->tags);
+            BERR(b, fx->line, "effect '%s': no material of the database has any of the "
+                 "tags %s", fx->name, t ? t : "");
+            free(t);
+        }
+        /* extent-min <= extent-max in every scene */
+        sp__effect_params def;
+        sp__effect_params_default((sp__effect_type)fx->type, &def);
+        double lo_min = sp__float_decimal(def.extent[0]), hi_min = lo_min;
+        double lo_max = sp__float_decimal(def.extent[1]), hi_max = lo_max;
+        if (fx->field[SP__FX_EXTENT_MIN] >= 0)
+            sp__dist_support(s->bound[fx->field[SP__FX_EXTENT_MIN]].dist, &lo_min, &hi_min);
+        if (fx->field[SP__FX_EXTENT_MAX] >= 0)
+            sp__dist_support(s->bound[fx->field[SP__FX_EXTENT_MAX]].dist, &lo_max, &hi_max);
+        if (hi_min > lo_max) {
+            int line = fx->field[SP__FX_EXTENT_MAX] >= 0
+                           ? param_line(s, (size_t)fx->field[SP__FX_EXTENT_MAX])
+                           : fx->field[SP__FX_EXTENT_MIN] >= 0
+                                 ? param_line(s, (size_t)fx->field[SP__FX_EXTENT_MIN])
+                                 : fx->line;
+            char a[32], c[32];
+            snprintf(a, sizeof a, "%g", hi_min);
+            snprintf(c, sizeof c, "%g", lo_max);
+            BERR(b, line, "effect '%s': extent-min can exceed extent-max (extent-min reaches "
+                 "%s, extent-max goes down to %s); every scene needs extent-min <= extent-max",
+                 fx->name, a, c);
+        }
+    }
+    if (b->errors || b->oom)
+        return;
+    for (size_t e = 0; e < sc->effect_count; e++) {
+        const sp__effect *fx = &sc->effects[e];
+        if (s->effects[e].disabled || effect_applies_somewhere(s, e))
+            continue;
+        char *msg = sp__asprintf(
+            "warning: effect '%s' (%s) can apply to no slot: no candidate material of the "
+            "selected objects%s accepts %s (material <effects accept>, else the class's "
+            "effects in database.xml)",
+            fx->name, sp__effect_type_name((sp__effect_type)fx->type),
+            fx->classes.count || fx->materials.count || fx->tags.count
+                ? " that passes the effect's filters" : "",
+            sp__effect_type_name((sp__effect_type)fx->type));
+        if (!msg || sp_diagnostics_add(s->warnings, sc->path, fx->line, msg) != SP_OK)
+            b->oom = 1;
+        free(msg);
+    }
+}
+
 void sp_sampler_free(sp_sampler *s)
 {
     if (!s)
@@ -492,6 +646,15 @@ void sp_sampler_free(sp_sampler *s)
         }
         free(s->bound);
     }
+    if (s->effects) {
+        for (size_t e = 0; e < sc->effect_count; e++) {
+            free(s->effects[e].object_ok);
+            free(s->effects[e].class_ok);
+            free(s->effects[e].material_ok);
+        }
+        free(s->effects);
+    }
+    sp_diagnostics_free(s->warnings);
     sp_sequence_free(s->sequence);
     free(s);
 }
@@ -513,6 +676,10 @@ sp_status sp_sampler_new(const sp_scenario *sc, const sp_database *db,
         return SP_ERROR_OUT_OF_MEMORY;
     s->scenario = sc;
     s->db = db;
+    if (sp_diagnostics_new(&s->warnings) != SP_OK) {
+        free(s);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
     binder b = {s, diag, sc->path, 0, 0};
 
     /* split */
@@ -623,6 +790,8 @@ sp_status sp_sampler_new(const sp_scenario *sc, const sp_database *db,
     if (b.errors || b.oom)
         goto done;
     bind_objects(&b);
+    if (!b.errors && !b.oom)
+        bind_effects(&b);
     for (size_t k = 0; k < sc->order_count; k++) {
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)
@@ -661,6 +830,7 @@ done:
 }
 
 uint64_t sp_sampler_count(const sp_sampler *s) { return s ? s->count : 0; }
+const sp_diagnostics *sp_sampler_warnings(const sp_sampler *s) { return s ? s->warnings : NULL; }
 uint32_t sp_sampler_dimensions(const sp_sampler *s) { return s ? s->dims : 0; }
 
 /* The sequence point of sample `index`, and the restart model position. */
@@ -884,9 +1054,14 @@ void sp_scene_free(sp_scene *scene)
         return;
     const sp_scenario *sc = scene->sampler->scenario;
     if (scene->objects)
-        for (size_t i = 0; i < sc->object_count; i++)
+        for (size_t i = 0; i < sc->object_count; i++) {
+            for (size_t k = 0; scene->objects[i].slots && k < scene->objects[i].slot_count; k++)
+                free(scene->objects[i].slots[k].effects);
             free(scene->objects[i].slots);
+            free(scene->objects[i].effect_seed);
+        }
     free(scene->objects);
+    free(scene->effect_field);
     free(scene->lights);
     free(scene->values);
     free(scene->u);
@@ -897,6 +1072,74 @@ void sp_scene_free(sp_scene *scene)
 static double field_value(const sp_scene *scene, int param, double def)
 {
     return param >= 0 ? scene->values[param].value : def;
+}
+
+
+/* The effects of every slot, their values and per-object seeds
+ * (docs/format-scenario.md#effect). */
+static sp_status resolve_effects(const sp_sampler *s, sp_scene *scene)
+{
+    const sp_scenario *sc = s->scenario;
+    size_t ne = sc->effect_count;
+    if (ne == 0)
+        return SP_OK;
+    scene->effect_field = malloc(ne * SP__FX_FIELDS * sizeof *scene->effect_field);
+    unsigned char *on = malloc(ne);
+    if (!scene->effect_field || !on) {
+        free(on);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (size_t e = 0; e < ne; e++) {
+        const sp__effect *fx = &sc->effects[e];
+        sp__effect_params def;
+        sp__effect_params_default((sp__effect_type)fx->type, &def);
+        const float defaults[SP__FX_FIELDS] = {
+            1, def.amount, def.scale, def.contrast, (float)def.seed, def.color_variation,
+            def.extent[0], def.extent[1], def.angle};
+        double *f = scene->effect_field + e * SP__FX_FIELDS;
+        for (int k = 0; k < SP__FX_FIELDS; k++)
+            f[k] = field_value(scene, fx->field[k], sp__float_decimal(defaults[k]));
+        on[e] = !s->effects[e].disabled && f[SP__FX_ON] >= 0.5;
+    }
+    sp_status st = SP_OK;
+    for (size_t oi = 0; oi < sc->object_count && st == SP_OK; oi++) {
+        sp__object_res *r = &scene->objects[oi];
+        const sp_model_info *m = sp_database_model(s->db, r->model);
+        const sp_class_info *cls = sp_database_class(s->db, m->class_index);
+        r->effect_seed = malloc(ne * sizeof *r->effect_seed);
+        if (!r->effect_seed) {
+            st = SP_ERROR_OUT_OF_MEMORY;
+            break;
+        }
+        for (size_t e = 0; e < ne; e++) {
+            /* the drawn seed (or, undeclared, the sequence point) mixed with
+             * the instance id and the effect's position */
+            int sf = sc->effects[e].field[SP__FX_SEED];
+            uint32_t base = sf >= 0 ? (uint32_t)floor(scene->effect_field[e * SP__FX_FIELDS + SP__FX_SEED])
+                                    : (uint32_t)scene->point;
+            uint64_t h = sp_hash64(((uint64_t)base << 32) | (uint64_t)(uint32_t)(oi + 1));
+            r->effect_seed[e] = (uint32_t)(sp_hash64(h + (uint64_t)e) >> 32);
+        }
+        for (size_t si = 0; si < r->slot_count && st == SP_OK; si++) {
+            sp__slot_choice *c = &r->slots[si];
+            const sp_material_info *mat = sp_database_material(s->db, c->material);
+            unsigned accepted = sp_database_effects_accepted(mat, cls);
+            for (size_t e = 0; e < ne; e++) {
+                const sp__effect_bind *eb = &s->effects[e];
+                if (!on[e] || !eb->object_ok[oi] || !eb->class_ok[m->class_index] ||
+                    !eb->material_ok[c->material] ||
+                    !(accepted & (1u << sc->effects[e].type)))
+                    continue;
+                if (!c->effects && !(c->effects = malloc(ne * sizeof *c->effects))) {
+                    st = SP_ERROR_OUT_OF_MEMORY;
+                    break;
+                }
+                c->effects[c->effect_count++] = e;
+            }
+        }
+    }
+    free(on);
+    return st;
 }
 
 sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out)
@@ -1008,6 +1251,10 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
                 c->color_name = pc->name;
             }
         }
+    }
+    if (resolve_effects(s, scene) != SP_OK) {
+        sp_scene_free(scene);
+        return SP_ERROR_OUT_OF_MEMORY;
     }
     *out = scene;
     return SP_OK;

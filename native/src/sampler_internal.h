@@ -39,6 +39,14 @@ typedef struct sp__object_bind {
     size_t count;
 } sp__object_bind;
 
+/* An <effect> as the split and variant see it: where it may go. */
+typedef struct sp__effect_bind {
+    int disabled;                  /* <disable effect> in the split or variant */
+    unsigned char *object_ok;      /* per scenario object: passes objects= */
+    unsigned char *class_ok;       /* per database class: passes classes= */
+    unsigned char *material_ok;    /* per database material: materials=, tags= */
+} sp__effect_bind;
+
 struct sp_sampler {
     const sp_scenario *scenario;
     const sp_database *db;
@@ -46,6 +54,8 @@ struct sp_sampler {
     const sp__split *variant;      /* NULL: base */
     sp__bound *bound;              /* per scenario param */
     sp__object_bind *objects;
+    sp__effect_bind *effects;      /* per scenario effect */
+    sp_diagnostics *warnings;      /* sp_sampler_warnings() */
     sp_sequence *sequence;
     uint64_t count;
     uint32_t dims;
@@ -67,6 +77,8 @@ typedef struct sp__slot_choice {
     int has_color;
     double color[3];
     const char *color_name;
+    size_t *effects;   /* scenario effect indices that apply, in order */
+    size_t effect_count;
 } sp__slot_choice;
 
 typedef struct sp__object_res {
@@ -75,6 +87,7 @@ typedef struct sp__object_res {
     double matrix[16];             /* object to world, row-major */
     sp__slot_choice *slots;        /* every slot of the model, in order */
     size_t slot_count;
+    uint32_t *effect_seed;         /* per scenario effect: this object's seed */
 } sp__object_res;
 
 typedef struct sp__light_res {
@@ -95,6 +108,8 @@ struct sp_scene {
     double env_field[SP__ENV_FIELDS];
     sp__object_res *objects;
     sp__light_res *lights;
+    double *effect_field;          /* effect_count x SP__FX_FIELDS: resolved
+                                      values or the type's defaults */
     sp__buf xml;
 };
 

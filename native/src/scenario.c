@@ -16,6 +16,7 @@
 
 #include <libxml/tree.h>
 
+#include "effects.h"
 #include "scenario_internal.h"
 
 const char *const sp__obj_field_names[SP__OBJ_FIELDS] = {
@@ -30,6 +31,9 @@ const char *const sp__light_field_names[SP__LIGHT_FIELDS] = {
     "power", "radius", "size", "temperature"};
 const char *const sp__env_field_names[SP__ENV_FIELDS] = {"rotation", "intensity"};
 const double sp__env_field_defaults[SP__ENV_FIELDS] = {0, 1};
+const char *const sp__fx_field_names[SP__FX_FIELDS] = {
+    "on", "amount", "scale", "contrast", "seed", "color-variation",
+    "extent-min", "extent-max", "angle"};
 
 typedef struct parser {
     sp_scenario *s;
@@ -666,9 +670,135 @@ static void parse_light(parser *p, xmlNodePtr n)
     }
 }
 
+static void parse_effect(parser *p, xmlNodePtr n)
+{
+    sp_scenario *s = p->s;
+    char *ename = sp__xml_attr(n, "name");
+    char *type = sp__xml_attr(n, "type");
+    if (!ename || !type) {
+        free(ename);
+        free(type);
+        p->oom = 1;
+        return;
+    }
+    int line = sp__xml_line(n);
+    if (strchr(ename, '.'))
+        ERR(p, line, "effect name '%s': '.' is not allowed in effect names "
+            "(it separates the parts of parameter names)", ename);
+    for (size_t i = 0; i < s->effect_count; i++)
+        if (strcmp(s->effects[i].name, ename) == 0)
+            ERR(p, line, "effect '%s' is already defined at line %d", ename,
+                s->effects[i].line);
+    sp__effect *ne = realloc(s->effects, (s->effect_count + 1) * sizeof *ne);
+    if (!ne) {
+        free(ename);
+        free(type);
+        p->oom = 1;
+        return;
+    }
+    s->effects = ne;
+    size_t ei = s->effect_count++;
+    sp__effect *e = &s->effects[ei];
+    memset(e, 0, sizeof *e);
+    e->name = ename;
+    e->line = line;
+    sp__effect_type t = SP__EFFECT_DIRT;
+    sp__effect_type_parse(type, &t); /* the schema has checked the name */
+    free(type);
+    e->type = (int)t;
+    char *space = sp__xml_attr(n, "space");
+    e->space = space && strcmp(space, "world") == 0 ? SP__EFFECT_SPACE_WORLD
+                                                    : SP__EFFECT_SPACE_OBJECT;
+    free(space);
+    size_t k = 0;
+    double *col = attr_numbers(p, n, "color", &k);
+    if (col && k == 3) {
+        memcpy(e->color, col, sizeof e->color);
+        e->has_color = 1;
+        if (col[0] < 0 || col[1] < 0 || col[2] < 0)
+            ERR(p, line, "effect '%s': color components must not be negative", ename);
+    } else if (col)
+        ERR(p, line, "effect '%s': color needs 3 numbers (r g b), got %zu", ename, k);
+    free(col);
+    attr_tokens(p, n, "classes", &e->classes);
+    attr_tokens(p, n, "objects", &e->objects);
+    attr_tokens(p, n, "materials", &e->materials);
+    attr_tokens(p, n, "tags", &e->tags);
+    for (int f = 0; f < SP__FX_FIELDS; f++)
+        e->field[f] = -1;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        int probability = sp__xml_is(c, "probability");
+        int f = probability ? SP__FX_ON
+                            : field_index(sp__fx_field_names, SP__FX_FIELDS, sp__xml_name(c));
+        if (f < 0 || (f == SP__FX_ON && !probability))
+            continue; /* the schema has rejected it */
+        char *name = sp__asprintf("effect.%s.%s", ename, sp__fx_field_names[f]);
+        if (!name) {
+            p->oom = 1;
+            return;
+        }
+        long i;
+        if (probability) {
+            i = add_param(p, c, name, SP__PARAM_NUMBER);
+            if (i >= 0) {
+                double pr = 1;
+                int errors_before = p->errors;
+                attr_double(p, c, "value", &pr);
+                if (p->errors == errors_before && !(pr >= 0 && pr <= 1))
+                    ERR(p, sp__xml_line(c), "%s: <probability value=\"%g\">: a "
+                        "probability must be between 0 and 1", name, pr);
+                sp__dist *d = &s->params[i].dist;
+                d->kind = SP__DIST_TABULAR;
+                d->n = 2;
+                d->values = calloc(2, sizeof(double));
+                d->weights = calloc(2, sizeof(double));
+                if (!d->values || !d->weights) {
+                    p->oom = 1;
+                } else {
+                    /* on (1) for u < p, off (0) from p on */
+                    d->values[0] = 1;
+                    d->values[1] = 0;
+                    d->weights[0] = pr >= 0 && pr <= 1 ? pr : 1;
+                    d->weights[1] = 1 - d->weights[0];
+                    const char *why;
+                    if (sp__dist_prepare(d, &why) != 0)
+                        ERR(p, sp__xml_line(c), "%s: %s", name, why);
+                }
+            }
+        } else {
+            i = parse_numeric(p, c, name);
+        }
+        free(name);
+        if (i >= 0)
+            s->effects[ei].field[f] = (int)i;
+    }
+}
+
 static void parse_overrides(parser *p, xmlNodePtr n, sp__split *sp)
 {
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        if (sp__xml_is(c, "disable")) {
+            sp__disable *nd = realloc(sp->disables, (sp->disable_count + 1) * sizeof *nd);
+            if (!nd) {
+                p->oom = 1;
+                return;
+            }
+            sp->disables = nd;
+            sp__disable *d = &sp->disables[sp->disable_count];
+            memset(d, 0, sizeof *d);
+            d->line = sp__xml_line(c);
+            d->effect_name = sp__xml_attr(c, "effect");
+            if (!d->effect_name) {
+                p->oom = 1;
+                return;
+            }
+            sp->disable_count++;
+            for (size_t j = 0; j + 1 < sp->disable_count; j++)
+                if (strcmp(sp->disables[j].effect_name, d->effect_name) == 0)
+                    ERR(p, d->line, "effect '%s' is already disabled at line %d",
+                        d->effect_name, sp->disables[j].line);
+            continue;
+        }
         int is_set = sp__xml_is(c, "set");
         if (!is_set && !sp__xml_is(c, "override"))
             continue;
@@ -817,7 +947,7 @@ static void assign_coordinates(parser *p)
 
 /* The smallest interval holding every value a prepared distribution can
  * give. */
-static void dist_support(const sp__dist *d, double *lo, double *hi)
+void sp__dist_support(const sp__dist *d, double *lo, double *hi)
 {
     switch (d->kind) {
     case SP__DIST_UNIFORM:
@@ -848,7 +978,8 @@ static void dist_support(const sp__dist *d, double *lo, double *hi)
 }
 
 /* Value ranges of the built-in numeric parameters (free parameters,
- * effect.* post.* user.*, are checked by the stages that read them). */
+ * post.* user.*, are checked by the stages that read them).  The first
+ * entry that matches a name applies. */
 typedef struct value_range {
     const char *prefix, *suffix;
     double lo, hi;
@@ -857,6 +988,15 @@ typedef struct value_range {
 } value_range;
 
 static const value_range ranges[] = {
+    {"effect.", ".on", 0, 1, 0, 0, "0 (off) or 1 (on), on from 0.5"},
+    {"effect.", ".amount", 0, 1, 0, 0, "an amount in [0, 1]"},
+    {"effect.", ".scale", 0, INFINITY, 1, 0, "a feature size > 0 (metres)"},
+    {"effect.", ".contrast", 0, 1, 0, 0, "a contrast in [0, 1]"},
+    {"effect.", ".seed", 0, 4294967295.0, 0, 0, "a seed in [0, 4294967295]"},
+    {"effect.", ".color-variation", 0, 1, 0, 0, "a color variation in [0, 1]"},
+    {"effect.", ".extent-min", 0, 1, 0, 0, "a height fraction in [0, 1]"},
+    {"effect.", ".extent-max", 0, 1, 0, 0, "a height fraction in [0, 1]"},
+    {"effect.", ".angle", -INFINITY, INFINITY, 0, 0, "an angle (degrees)"},
     {"camera.", ".distance", 0, INFINITY, 1, 0, "a distance > 0 (metres)"},
     {"camera.", ".fov", 0, 180, 1, 1, "an angle in (0, 180) degrees"},
     {"", ".scale", 0, INFINITY, 1, 0, "a scale > 0"},
@@ -877,8 +1017,7 @@ static int ends_with(const char *s, const char *suffix)
 
 static int is_free_param(const char *name)
 {
-    return strncmp(name, "effect.", 7) == 0 || strncmp(name, "post.", 5) == 0 ||
-           strncmp(name, "user.", 5) == 0;
+    return strncmp(name, "post.", 5) == 0 || strncmp(name, "user.", 5) == 0;
 }
 
 static void check_range(parser *p, const sp__param *q, const sp__dist *d, int line)
@@ -894,7 +1033,7 @@ static void check_range(parser *p, const sp__param *q, const sp__dist *d, int li
             strncmp(q->name, vr->prefix, strlen(vr->prefix)) != 0)
             continue;
         double lo, hi;
-        dist_support(d, &lo, &hi);
+        sp__dist_support(d, &lo, &hi);
         int bad = (vr->open_lo ? !(lo > vr->lo) : !(lo >= vr->lo)) ||
                   (vr->open_hi ? !(hi < vr->hi) : !(hi <= vr->hi));
         if (bad) {
@@ -994,6 +1133,30 @@ static void resolve_names(parser *p, xmlNodePtr root)
                             ? "a distribution or <set>"
                             : "filters and weights (classes, tags, ids, <weight>)");
             }
+    for (int l = 0; l < 2; l++)
+        for (size_t k = 0; k < counts[l]; k++)
+            for (size_t j = 0; j < lists[l][k].disable_count; j++) {
+                sp__disable *d = &lists[l][k].disables[j];
+                size_t e = 0;
+                while (e < s->effect_count && strcmp(s->effects[e].name, d->effect_name) != 0)
+                    e++;
+                if (e == s->effect_count)
+                    ERR(p, d->line, "<disable effect=\"%s\">: the scenario has no <effect "
+                        "name=\"%s\">", d->effect_name, d->effect_name);
+                else
+                    d->effect = e;
+            }
+    for (size_t e = 0; e < s->effect_count; e++) {
+        const sp__effect *fx = &s->effects[e];
+        for (size_t k = 0; k < fx->objects.count; k++) {
+            int found = 0;
+            for (size_t o = 0; o < s->object_count && !found; o++)
+                found = strcmp(s->objects[o].name, fx->objects.items[k]) == 0;
+            if (!found)
+                ERR(p, fx->line, "effect '%s': objects: the scenario has no object '%s'",
+                    fx->name, fx->objects.items[k]);
+        }
+    }
 }
 
 static void scenario_free_split(sp__split *sp)
@@ -1005,6 +1168,9 @@ static void scenario_free_split(sp__split *sp)
         sp__selection_free(&sp->overrides[j].sel);
     }
     free(sp->overrides);
+    for (size_t j = 0; j < sp->disable_count; j++)
+        free(sp->disables[j].effect_name);
+    free(sp->disables);
 }
 
 void sp_scenario_free(sp_scenario *s)
@@ -1026,6 +1192,15 @@ void sp_scenario_free(sp_scenario *s)
     for (size_t i = 0; i < s->light_count; i++)
         free(s->lights[i].name);
     free(s->lights);
+    for (size_t i = 0; i < s->effect_count; i++) {
+        sp__effect *e = &s->effects[i];
+        free(e->name);
+        sp__strlist_free(&e->classes);
+        sp__strlist_free(&e->objects);
+        sp__strlist_free(&e->materials);
+        sp__strlist_free(&e->tags);
+    }
+    free(s->effects);
     for (size_t i = 0; i < s->split_count; i++)
         scenario_free_split(&s->splits[i]);
     free(s->splits);
@@ -1136,9 +1311,12 @@ static int explain_and_validate(xmlDocPtr doc, const char *path, sp_diagnostics 
         static const char *const obj_extra[] = {"model", "material"};
         static const char *const cam_extra[] = {"intrinsics"};
         static const char *const env_extra[] = {"weight"};
+        static const char *const fx_extra[] = {"probability"};
         for (xmlNodePtr c = sp__xml_first_child(root); c; c = sp__xml_next(c)) {
             char *nm = sp__xml_attr(c, "name");
-            char *prefix = sp__asprintf("%s%s%s", sp__xml_is(c, "light") ? "light." : "",
+            char *prefix = sp__asprintf("%s%s%s", sp__xml_is(c, "light")    ? "light."
+                                                  : sp__xml_is(c, "effect") ? "effect."
+                                                                            : "",
                                         nm ? nm : "?", ".");
             free(nm);
             if (sp__xml_is(c, "object"))
@@ -1153,15 +1331,23 @@ static int explain_and_validate(xmlDocPtr doc, const char *path, sp_diagnostics 
             else if (sp__xml_is(c, "light"))
                 explain_fields(&e, c, prefix ? prefix : "", sp__light_field_names,
                                SP__LIGHT_FIELDS, NULL, 0);
+            else if (sp__xml_is(c, "effect"))
+                explain_fields(&e, c, prefix ? prefix : "", sp__fx_field_names + 1,
+                               SP__FX_FIELDS - 1, fx_extra, 1);
             else if (sp__xml_is(c, "param")) {
                 char *name = sp__xml_attr(c, "name");
                 if (!name)
-                    explain(&e, c, "<param> needs a name (effect.*, post.* or user.*)");
-                else if (strncmp(name, "effect.", 7) && strncmp(name, "post.", 5) &&
-                         strncmp(name, "user.", 5))
+                    explain(&e, c, "<param> needs a name (post.* or user.*)");
+                else if (strncmp(name, "effect.", 7) == 0)
+                    explain(&e, c, "'%s': effect parameters are declared by an <effect> "
+                                   "element, e.g. <effect name=\"dirt\" type=\"dirt\"><amount>"
+                                   "<uniform min=\"0\" max=\"0.8\"/></amount></effect> for "
+                                   "effect.dirt.amount", name);
+                else if (strncmp(name, "post.", 5) && strncmp(name, "user.", 5))
                     explain(&e, c, "unknown parameter '%s': free parameters are named "
-                                   "effect.NAME, post.NAME or user.NAME; built-in ones are "
-                                   "elements of <camera>, <object>, <environment>, <light>",
+                                   "post.NAME or user.NAME; built-in ones are "
+                                   "elements of <camera>, <object>, <environment>, <light>, "
+                                   "<effect>",
                             name);
                 else
                     explain_distribution(&e, c, name);
@@ -1275,6 +1461,8 @@ sp_status sp_scenario_load(const char *path, sp_diagnostics *diag,
             if (name)
                 parse_numeric(&p, c, name);
             free(name);
+        } else if (sp__xml_is(c, "effect")) {
+            parse_effect(&p, c);
         } else if (sp__xml_is(c, "split")) {
             parse_split(&p, c, 0);
         } else if (sp__xml_is(c, "variant")) {

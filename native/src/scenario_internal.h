@@ -71,6 +71,12 @@ enum { SP__LIGHT_AZIMUTH, SP__LIGHT_ELEVATION, SP__LIGHT_STRENGTH,
        SP__LIGHT_POWER, SP__LIGHT_RADIUS, SP__LIGHT_SIZE,
        SP__LIGHT_TEMPERATURE, SP__LIGHT_FIELDS };
 enum { SP__ENV_ROTATION, SP__ENV_INTENSITY, SP__ENV_FIELDS };
+/* The numeric parameters of an <effect> (effect.NAME.FIELD).  SP__FX_ON is
+ * declared by <probability value="p"/>: a tabular 1 (on, weight p) / 0 (off,
+ * weight 1 - p) over its own coordinate. */
+enum { SP__FX_ON, SP__FX_AMOUNT, SP__FX_SCALE, SP__FX_CONTRAST, SP__FX_SEED,
+       SP__FX_COLOR_VARIATION, SP__FX_EXTENT_MIN, SP__FX_EXTENT_MAX,
+       SP__FX_ANGLE, SP__FX_FIELDS };
 
 extern const char *const sp__obj_field_names[SP__OBJ_FIELDS];
 extern const double sp__obj_field_defaults[SP__OBJ_FIELDS];
@@ -79,6 +85,7 @@ extern const double sp__cam_field_defaults[SP__CAM_FIELDS];
 extern const char *const sp__light_field_names[SP__LIGHT_FIELDS];
 extern const char *const sp__env_field_names[SP__ENV_FIELDS];
 extern const double sp__env_field_defaults[SP__ENV_FIELDS];
+extern const char *const sp__fx_field_names[SP__FX_FIELDS];  /* "on", "amount", ... */
 
 typedef struct sp__object {
     char *name;
@@ -97,6 +104,29 @@ typedef struct sp__light {
     double color[3];
     int field[SP__LIGHT_FIELDS];
 } sp__light;
+
+/* <effect name="N" type="T">: a procedural effect enabled on the slots that
+ * pass every given filter and whose material accepts T (database rule). */
+typedef struct sp__effect {
+    char *name;
+    int line;
+    int type;                  /* sp__effect_type */
+    int space;                 /* sp__effect_space */
+    int has_color;
+    double color[3];
+    sp__strlist classes;       /* model classes */
+    sp__strlist objects;       /* scenario object names */
+    sp__strlist materials;     /* material ids */
+    sp__strlist tags;          /* material tags */
+    int field[SP__FX_FIELDS];  /* param index, -1: the type's default */
+} sp__effect;
+
+/* <disable effect="N"/> in a split or variant. */
+typedef struct sp__disable {
+    char *effect_name;
+    int line;
+    size_t effect;             /* resolved index */
+} sp__disable;
 
 /* A replacement of one parameter's distribution or selection, keeping its
  * coordinate (splits and variants). */
@@ -119,6 +149,8 @@ typedef struct sp__split {
     uint64_t offset;
     sp__override *overrides;
     size_t override_count;
+    sp__disable *disables;
+    size_t disable_count;
 } sp__split;
 
 struct sp_scenario {
@@ -150,6 +182,8 @@ struct sp_scenario {
     size_t object_count;
     sp__light *lights;
     size_t light_count;
+    sp__effect *effects;    /* document order: the order in every slot */
+    size_t effect_count;
 
     size_t *order_params;   /* <order by>: param indices */
     size_t order_count;
@@ -165,6 +199,8 @@ struct sp_scenario {
 /* Find a param by canonical name; -1 when absent. */
 long sp__scenario_find_param(const sp_scenario *s, const char *name);
 void sp__selection_free(sp__selection *sel);
+/* The smallest interval holding every value a prepared distribution gives. */
+void sp__dist_support(const sp__dist *d, double *lo, double *hi);
 sp_status sp__selection_copy(sp__selection *dst, const sp__selection *src);
 
 #endif

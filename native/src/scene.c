@@ -7,6 +7,7 @@
  */
 #include <string.h>
 
+#include "effects.h"
 #include "sampler_internal.h"
 
 static void num(sp__buf *b, double v)
@@ -135,6 +136,32 @@ static void material_params(sp__buf *b, const sp_material_params *p,
     }
     mparam(b, in, "alpha", "value", &p->alpha, 1, &t[SP_PARAM_ALPHA]);
     mparam(b, in, "normal", "strength", &p->normal_strength, 1, &t[SP_PARAM_NORMAL]);
+}
+
+/* One resolved effect inside a <slot>: every attribute, in the order of the
+ * contract (effects.h, docs/format-scene.md). */
+static void effect(sp__buf *b, const sp_scene *scene, size_t oi, size_t e)
+{
+    const sp__effect *fx = &scene->sampler->scenario->effects[e];
+    const double *f = scene->effect_field + e * SP__FX_FIELDS;
+    sp__effect_params def;
+    sp__effect_params_default((sp__effect_type)fx->type, &def);
+    sp__buf_puts(b, "      <effect");
+    attr(b, "type", sp__effect_type_name((sp__effect_type)fx->type));
+    attr_num(b, "amount", f[SP__FX_AMOUNT]);
+    attr_num(b, "scale", f[SP__FX_SCALE]);
+    attr_num(b, "contrast", f[SP__FX_CONTRAST]);
+    sp__buf_printf(b, " seed=\"%u\"", (unsigned)scene->objects[oi].effect_seed[e]);
+    attr_num(b, "color-variation", f[SP__FX_COLOR_VARIATION]);
+    attr(b, "space", fx->space == SP__EFFECT_SPACE_WORLD ? "world" : "object");
+    attr_num(b, "extent-min", f[SP__FX_EXTENT_MIN]);
+    attr_num(b, "extent-max", f[SP__FX_EXTENT_MAX]);
+    double color[3];
+    for (int k = 0; k < 3; k++)
+        color[k] = fx->has_color ? fx->color[k] : sp__float_decimal(def.color[k]);
+    attr_nums(b, "color", color, 3);
+    attr_num(b, "angle", f[SP__FX_ANGLE]);
+    sp__buf_puts(b, "/>\n");
 }
 
 sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
@@ -306,6 +333,8 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
                 for (int k = 0; k < 3; k++)
                     bc[k] = (float)c->color[k];
             material_params(b, &mat->params, bc);
+            for (size_t k = 0; k < c->effect_count; k++)
+                effect(b, scene, oi, c->effects[k]);
             sp__buf_puts(b, "    </slot>\n");
         }
         sp__buf_puts(b, "  </object>\n");

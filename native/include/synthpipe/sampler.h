@@ -56,6 +56,11 @@ sp_status sp_sampler_new(const sp_scenario *scenario, const sp_database *db,
                          sp_diagnostics *diag, sp_sampler **out);
 void sp_sampler_free(sp_sampler *sampler);
 
+/* Problems of the binding that do not stop it (an <effect> that can apply
+ * to no slot of any candidate), as file:line: message entries; owned by the
+ * sampler, never NULL for a sampler, possibly empty. */
+const sp_diagnostics *sp_sampler_warnings(const sp_sampler *sampler);
+
 uint64_t sp_sampler_count(const sp_sampler *sampler);
 uint32_t sp_sampler_dimensions(const sp_sampler *sampler);
 
