@@ -3,7 +3,8 @@
      (paper, section 2.6: "almost the same" datasets).  The variants keep
      every sample and every other value bit-identical and change one thing:
      no-sun switches the sun off, fixed-sign always shows the same sign,
-     and no-dirt sets the (procedural effect) dirt amount to zero. -->
+     no-dirt switches the procedural dirt off (on every slot whose material
+     accepts dirt in the database) and light-dirt fixes its amount low. -->
 <scenario format="1" name="street-ablation"
           description="Street objects with ablation variants">
   <sampling samples="128" seed="11" sequence="sobol-owen"/>
@@ -45,9 +46,12 @@
     <distance><uniform min="8" max="12"/></distance>
     <fov><fixed value="55"/></fov>
   </camera>
-  <param name="effect.dirt.amount"><uniform min="0" max="0.8"/></param>
+  <effect name="dirt" type="dirt">
+    <amount><uniform min="0" max="0.8"/></amount>
+  </effect>
 
   <variant name="no-sun"><set param="light.sun.strength" value="0"/></variant>
   <variant name="fixed-sign"><override param="sign.model" ids="road_sign_plate"/></variant>
-  <variant name="no-dirt"><set param="effect.dirt.amount" value="0"/></variant>
+  <variant name="no-dirt"><disable effect="dirt"/></variant>
+  <variant name="light-dirt"><set param="effect.dirt.amount" value="0.1"/></variant>
 </scenario>

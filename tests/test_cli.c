@@ -158,7 +158,7 @@ static void test_bad_scenario(void **state)
     assert_int_equal(run(&out, "%s check --db %s --scenario %s", CLI, DB, path), 2);
     snprintf(want, sizeof want, "%s:4: unknown parameter <zoom> in <camera>; expected one of: azimuth", path);
     assert_non_null(strstr(out, want));
-    snprintf(want, sizeof want, "%s:5: unknown parameter 'foo.bar': free parameters are named effect.NAME", path);
+    snprintf(want, sizeof want, "%s:5: unknown parameter 'foo.bar': free parameters are named post.NAME or user.NAME", path);
     assert_non_null(strstr(out, want));
     snprintf(want, sizeof want, "%s:7: o.yaw: <uniform> needs the attribute max", path);
     assert_non_null(strstr(out, want));
@@ -289,13 +289,30 @@ static void test_splits_and_variants(void **state)
                          CLI, SCEN("street-ablation.xml"), DB, dir, CLI,
                          SCEN("street-ablation.xml"), DB, dir), 0);
     free(out);
+    /* no-dirt (<disable effect="dirt"/>): only the dirt <effect> lines go
+     * (one per slot of the three objects: every material there accepts
+     * dirt), the parameters stay */
     assert_int_equal(run(&out, "cd %s && diff base/scene_00000005.xml nd/scene_00000005.xml "
-                               "| grep '^[<>]' | grep -v 'effect.dirt.amount' | grep -v '<scene '",
+                               "| grep '^[<>]' | grep -v '^< *<effect type=\"dirt\"' "
+                               "| grep -v '<scene '",
                          dir), 1);
     free(out);
     assert_int_equal(run(&out, "cd %s && diff base/scene_00000005.xml nd/scene_00000005.xml "
-                               "| grep -c 'effect.dirt.amount'", dir), 0);
-    assert_string_equal(out, "2\n");
+                               "| grep -c '^< *<effect type=\"dirt\"'", dir), 0);
+    assert_string_equal(out, "3\n");
+    free(out);
+    /* light-dirt (<set>): the amount's <param> line and the dirt effects' */
+    assert_int_equal(run(&out, "%s sample %s --db %s --variant light-dirt --out %s/ld --quiet",
+                         CLI, SCEN("street-ablation.xml"), DB, dir), 0);
+    free(out);
+    assert_int_equal(run(&out, "cd %s && diff base/scene_00000005.xml ld/scene_00000005.xml "
+                               "| grep '^[<>]' | grep -v 'effect.dirt.amount' "
+                               "| grep -v '<effect type=\"dirt\"' | grep -v '<scene '",
+                         dir), 1);
+    free(out);
+    assert_int_equal(run(&out, "cd %s && grep -c '<effect type=\"dirt\" amount=\"0.1\"' "
+                               "ld/scene_00000005.xml", dir), 0);
+    assert_string_equal(out, "3\n");
     free(out);
     tu_rmtree(dir);
     free(dir);

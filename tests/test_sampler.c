@@ -883,10 +883,17 @@ static void test_ablation_variants(void **state)
         sp_scenario_free(sc);
     }
     {
+        /* <set>: the amount's param and the dirt effects change */
         const char *ch[] = {"effect.dirt.amount"};
-        const allowed a = {{"name=\"effect.dirt.amount\"", NULL, NULL}, {NULL, NULL}, NULL};
-        size_t d = compare_variant(street, g_db, NULL, "no-dirt", ch, 1, &a);
+        const allowed a = {{"name=\"effect.dirt.amount\"", "<effect type=\"dirt\"", NULL},
+                           {NULL, NULL}, NULL};
+        size_t d = compare_variant(street, g_db, NULL, "light-dirt", ch, 1, &a);
         assert_true(d >= 127);
+    }
+    {
+        /* <disable>: no parameter changes, only the dirt effects go */
+        const allowed a = {{"<effect type=\"dirt\"", NULL, NULL}, {NULL, NULL}, NULL};
+        assert_int_equal(compare_variant(street, g_db, NULL, "no-dirt", NULL, 0, &a), 0);
     }
     {
         /* fixed-sign always shows road_sign_plate (position 0 of one

@@ -590,7 +590,7 @@ static void test_bad_coordinate_twice(void **state)
 static void test_bad_duplicate_param(void **state)
 {
     (void)state;
-    ONE("duplicate_param", 6, "parameter 'effect.dirt.amount' is already defined at line 4");
+    ONE("duplicate_param", 6, "parameter 'user.dirt.amount' is already defined at line 4");
 }
 
 static void test_bad_duplicate_object(void **state)
@@ -715,6 +715,174 @@ static void test_bad_all_reported(void **state)
     expect_problems("multi", e, N(e), N(e));
 }
 
+/* ---------------------------------------------------------------------- */
+/* procedural effects                                                     */
+
+static void test_effects(void **state)
+{
+    (void)state;
+    sp_scenario *s = load_ok("tests/fixtures/scenarios/good/effects.xml");
+    assert_int_equal(s->effect_count, 4);
+    const sp__effect *g = &s->effects[0], *r = &s->effects[1], *sc = &s->effects[2],
+                     *f = &s->effects[3];
+    assert_string_equal(g->name, "grime");
+    assert_int_equal(g->type, 0); /* dirt */
+    assert_int_equal(g->line, 16);
+    assert_int_equal(g->space, 0);
+    assert_true(g->has_color);
+    assert_true(g->color[0] == 0.2 && g->color[1] == 0.1 && g->color[2] == 0.05);
+    assert_int_equal(g->classes.count, 2);
+    assert_string_equal(g->classes.items[0], "car");
+    assert_string_equal(g->classes.items[1], "crate");
+    assert_string_equal(r->name, "rust");
+    assert_int_equal(r->type, 1);
+    assert_int_equal(r->space, 1); /* world */
+    assert_false(r->has_color);
+    assert_int_equal(r->objects.count, 1);
+    assert_int_equal(r->tags.count, 1);
+    assert_int_equal(sc->type, 2);
+    assert_int_equal(sc->materials.count, 2);
+    assert_string_equal(sc->materials.items[0], "paint"); /* sorted */
+    assert_int_equal(f->type, 3);
+    for (int k = 0; k < SP__FX_FIELDS; k++)
+        assert_int_equal(f->field[k], -1); /* no parameters: the defaults */
+
+    /* parameters in document order; explicit coordinates first (0-4, 9),
+     * then the lowest free one */
+    static const struct {
+        const char *name;
+        sp__param_kind kind;
+        uint32_t coord;
+        int line;
+    } names[] = {
+        {"car.model", SP__PARAM_MODEL, 0, 8},
+        {"car.material.*", SP__PARAM_MATERIAL, 1, 9},
+        {"box.model", SP__PARAM_MODEL, 2, 12},
+        {"box.x", SP__PARAM_NUMBER, 3, 13},
+        {"box.material.*", SP__PARAM_MATERIAL, 4, 14},
+        {"effect.grime.on", SP__PARAM_NUMBER, 5, 17},
+        {"effect.grime.amount", SP__PARAM_NUMBER, 6, 18},
+        {"effect.grime.scale", SP__PARAM_NUMBER, 9, 19},
+        {"effect.grime.seed", SP__PARAM_NUMBER, 7, 20},
+        {"effect.grime.extent-min", SP__PARAM_NUMBER, 8, 21},
+        {"effect.grime.extent-max", SP__PARAM_NUMBER, 10, 22},
+        {"effect.rust.amount", SP__PARAM_NUMBER, 11, 25},
+        {"effect.scuffs.angle", SP__PARAM_NUMBER, 12, 28},
+    };
+    assert_int_equal(s->param_count, N(names));
+    for (size_t i = 0; i < N(names); i++) {
+        assert_string_equal(s->params[i].name, names[i].name);
+        assert_int_equal(s->params[i].kind, names[i].kind);
+        assert_int_equal(s->params[i].coord, names[i].coord);
+        assert_int_equal(s->params[i].line, names[i].line);
+    }
+    assert_int_equal(sp_scenario_dimensions(s), 13);
+    assert_int_equal(g->field[SP__FX_ON], 5);
+    assert_int_equal(g->field[SP__FX_AMOUNT], 6);
+    assert_int_equal(g->field[SP__FX_SCALE], 7);
+    assert_int_equal(g->field[SP__FX_CONTRAST], -1);
+    assert_int_equal(g->field[SP__FX_EXTENT_MAX], 10);
+    assert_int_equal(r->field[SP__FX_AMOUNT], 11);
+    assert_int_equal(sc->field[SP__FX_ANGLE], 12);
+    /* probability 0.75: on (1) for u < 0.75, off (0) from 0.75 on */
+    const sp__dist *on = &param(s, "effect.grime.on")->dist;
+    assert_true(sp__dist_map(on, 0.0) == 1.0);
+    assert_true(sp__dist_map(on, 0.7499) == 1.0);
+    assert_true(sp__dist_map(on, 0.75) == 0.0);
+    assert_true(sp__dist_map(on, 0.9999) == 0.0);
+    /* disables, resolved to effect indices */
+    assert_int_equal(s->variant_count, 4);
+    assert_int_equal(s->variants[0].disable_count, 1);
+    assert_int_equal(s->variants[0].disables[0].effect, 0);
+    assert_int_equal(s->variants[1].disable_count, 2);
+    assert_int_equal(s->variants[1].disables[0].effect, 1);
+    assert_int_equal(s->variants[1].disables[1].effect, 0);
+    assert_int_equal(s->variants[2].override_count, 1);
+    assert_int_equal(s->splits[1].override_count, 1);
+    sp_scenario_free(s);
+}
+
+/* Adding an effect to a scenario whose parameters have explicit
+ * coordinates moves none of them. */
+static void test_effects_keep_coordinates(void **state)
+{
+    (void)state;
+    sp_scenario *a = load_ok("scenarios/effects-ablation.xml");
+    for (size_t i = 0; i < a->param_count; i++)
+        assert_true(a->params[i].explicit_coord);
+    sp_scenario_free(a);
+    /* the same file without its effects: every other coordinate as before */
+    char *path = src_path("scenarios/effects-ablation.xml");
+    size_t len = 0;
+    char *text = tu_read(path, &len);
+    assert_non_null(text);
+    char *start = strstr(text, "  <effect name=\"dirt\"");
+    char *end = strstr(text, "  <variant ");
+    assert_non_null(start);
+    assert_non_null(end);
+    memmove(start, end, strlen(end) + 1);
+    char *tmp = tu_mkdtemp();
+    char file[512];
+    snprintf(file, sizeof file, "%s/no-effects.xml", tmp);
+    /* the variants' disables and sets refer to the effects: drop them too */
+    char *v = strstr(text, "  <variant ");
+    strcpy(v, "</scenario>\n");
+    assert_int_equal(tu_write(file, text), 0);
+    sp_diagnostics *d = NULL;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    sp_scenario *b = NULL;
+    if (sp_scenario_load(file, d, &b) != SP_OK)
+        sp_diagnostics_print(d, stderr);
+    assert_non_null(b);
+    a = load_ok("scenarios/effects-ablation.xml");
+    assert_true(b->param_count < a->param_count);
+    for (size_t i = 0; i < b->param_count; i++) {
+        assert_string_equal(a->params[i].name, b->params[i].name);
+        assert_int_equal(a->params[i].coord, b->params[i].coord);
+    }
+    sp_scenario_free(a);
+    sp_scenario_free(b);
+    sp_diagnostics_free(d);
+    tu_rmtree(tmp);
+    free(tmp);
+    free(text);
+    free(path);
+}
+
+static void test_bad_effects(void **state)
+{
+    (void)state;
+    const expected e[] = {
+        {5, "effect 'dirt': color needs 3 numbers (r g b), got 2"},
+        {5, "effect 'dirt': objects: the scenario has no object 'ghost'"},
+        {6, "effect.dirt.amount must be an amount in [0, 1], but its distribution reaches [0, 1.5]"},
+        {7, "effect.dirt.scale must be a feature size > 0 (metres), but its distribution reaches [0, 1]"},
+        {8, "effect.dirt.on: <probability value=\"1.2\">: a probability must be between 0 and 1"},
+        {9, "effect.dirt.seed must be a seed in [0, 4294967295], but its distribution reaches [-1, -1]"},
+        {11, "effect 'dirt' is already defined at line 5"},
+        {11, "effect 'dirt': color components must not be negative"},
+        {12, "effect name 'a.b': '.' is not allowed in effect names"},
+        {15, "<disable effect=\"mud\">: the scenario has no <effect name=\"mud\">"},
+        {17, "effect 'dirt' is already disabled at line 16"},
+        {18, "effect.dirt.amount must be an amount in [0, 1], but its distribution reaches [2, 2]"},
+    };
+    expect_problems("effects", e, N(e), N(e));
+}
+
+/* effect.* is no free namespace any more: <param name="effect.…"> points to
+ * <effect>; unknown and empty effect parameters are explained. */
+static void test_bad_effect_param(void **state)
+{
+    (void)state;
+    const expected e[] = {
+        {4, "'effect.dirt.amount': effect parameters are declared by an <effect> element"},
+        {5, "unknown parameter <depth> in <effect>; expected one of: amount, scale, contrast, "
+            "seed, color-variation, extent-min, extent-max, angle, probability"},
+        {6, "effect.ice.amount needs a distribution"},
+    };
+    expect_problems("effect_param", e, N(e), N(e));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -747,6 +915,10 @@ int main(void)
         cmocka_unit_test(test_bad_override_model_with_distribution),
         cmocka_unit_test(test_bad_doctype_entity),
         cmocka_unit_test(test_bad_all_reported),
+        cmocka_unit_test(test_effects),
+        cmocka_unit_test(test_effects_keep_coordinates),
+        cmocka_unit_test(test_bad_effects),
+        cmocka_unit_test(test_bad_effect_param),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     sp__xml_cleanup();

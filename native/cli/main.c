@@ -106,9 +106,27 @@ static int parse_pair(const char *s, char sep, uint64_t *a, uint64_t *b)
 
 /* check ------------------------------------------------------------------- */
 
-/* Bind one scenario for every split and variant; problems go to diag. */
+/* Add the sampler's warnings to warn, each distinct one once. */
+static void collect_warnings(const sp_sampler *s, sp_diagnostics *warn)
+{
+    const sp_diagnostics *w = sp_sampler_warnings(s);
+    for (size_t i = 0; i < sp_diagnostics_count(w); i++) {
+        int seen = 0;
+        for (size_t k = 0; k < sp_diagnostics_count(warn) && !seen; k++)
+            seen = sp_diagnostics_line(warn, k) == sp_diagnostics_line(w, i) &&
+                   !strcmp(sp_diagnostics_message(warn, k), sp_diagnostics_message(w, i)) &&
+                   !strcmp(sp_diagnostics_file(warn, k), sp_diagnostics_file(w, i));
+        if (!seen)
+            sp_diagnostics_add(warn, sp_diagnostics_file(w, i), sp_diagnostics_line(w, i),
+                               sp_diagnostics_message(w, i));
+    }
+}
+
+/* Bind one scenario for every split and variant; problems go to diag,
+ * warnings (once each) to warn. */
 static sp_status check_scenario(const sp_scenario *sc, const sp_database *db,
-                                sp_diagnostics *diag, uint64_t *samples)
+                                sp_diagnostics *diag, sp_diagnostics *warn,
+                                uint64_t *samples)
 {
     sp_status worst = SP_OK;
     size_t nsplit = sp_scenario_split_count(sc);
@@ -124,6 +142,8 @@ static sp_status check_scenario(const sp_scenario *sc, const sp_database *db,
             sp_status st = sp_sampler_new(sc, db, &opt, diag, &s);
             if (st == SP_OK && v == 0)
                 *samples += sp_sampler_count(s);
+            if (st == SP_OK)
+                collect_warnings(s, warn);
             sp_sampler_free(s);
             if (st != SP_OK && worst == SP_OK)
                 worst = st;
@@ -195,8 +215,13 @@ static int cmd_check(int argc, char **argv)
         sp_scenario *sc = NULL;
         st = sp_scenario_load(scen[i], diag, &sc);
         uint64_t samples = 0;
+        sp_diagnostics *warn = NULL;
+        if (st == SP_OK && sp_diagnostics_new(&warn) != SP_OK)
+            st = SP_ERROR_OUT_OF_MEMORY;
         if (st == SP_OK)
-            st = check_scenario(sc, db, diag, &samples);
+            st = check_scenario(sc, db, diag, warn, &samples);
+        sp_diagnostics_print(warn, stderr);
+        sp_diagnostics_free(warn);
         if (st != SP_OK) {
             int r = report(diag, st, scen[i]);
             if (rc == EXIT_OK || r == EXIT_INTERNAL)
