@@ -32,6 +32,7 @@
 
 static sp_database *g_db;     /* materials_db */
 static sp_database *g_fixdb;  /* tests/fixtures/sampler_db */
+static sp_database *g_fxdb;   /* tests/fixtures/effects_db */
 
 /* ---------------------------------------------------------------------- */
 /* helpers                                                                */
@@ -57,6 +58,7 @@ static int group_setup(void **state)
     (void)state;
     g_db = open_db("materials_db");
     g_fixdb = open_db("tests/fixtures/sampler_db");
+    g_fxdb = open_db("tests/fixtures/effects_db");
     return 0;
 }
 
@@ -65,6 +67,7 @@ static int group_teardown(void **state)
     (void)state;
     sp_database_free(g_db);
     sp_database_free(g_fixdb);
+    sp_database_free(g_fxdb);
     sp__xml_cleanup();
     return 0;
 }
@@ -1387,6 +1390,267 @@ static void test_api_errors(void **state)
     sp_scenario_free(sc);
 }
 
+/* ---------------------------------------------------------------------- */
+/* procedural effects                                                     */
+
+/* The acceptance of tests/fixtures/effects_db written out by hand
+ * (docs/format-database.md#effect-acceptance): bit 0 dirt, 1 rust,
+ * 2 scratches, 3 icing. */
+static unsigned fx_accepts(const char *material, const char *cls)
+{
+    if (!strcmp(material, "steel"))
+        return 2u | 4u;
+    if (!strcmp(material, "glass"))
+        return 0;
+    return !strcmp(cls, "car") ? 1u | 4u : 0; /* paint, wood: the class */
+}
+
+/* The text of attribute `name` in the tag starting at `tag` (into buf). */
+static const char *attr_in(const char *tag, const char *name, char *buf, size_t cap)
+{
+    char key[64];
+    snprintf(key, sizeof key, " %s=\"", name);
+    const char *end = strchr(tag, '>');
+    const char *a = strstr(tag, key);
+    assert_non_null(a);
+    assert_true(a < end);
+    a += strlen(key);
+    const char *q = strchr(a, '"');
+    assert_true((size_t)(q - a) < cap);
+    memcpy(buf, a, (size_t)(q - a));
+    buf[q - a] = '\0';
+    return buf;
+}
+
+static double attr_double(const char *tag, const char *name)
+{
+    char b[64];
+    return strtod(attr_in(tag, name, b, sizeof b), NULL);
+}
+
+/* Every slot of every scene of tests/fixtures/scenarios/good/effects.xml
+ * gets exactly the effects the rule gives (scenario selection x database
+ * acceptance, probability), in the scenario's order, with the drawn values;
+ * the scene text has them as <effect> elements inside the slot. */
+static void test_effects_resolve(void **state)
+{
+    (void)state;
+    sp_scenario *sc = load("tests/fixtures/scenarios/good/effects.xml");
+    sp_sampler *s = bind(sc, g_fxdb, "all", NULL);
+    /* frost (icing) is accepted by no material: a warning, not an error */
+    const sp_diagnostics *w = sp_sampler_warnings(s);
+    assert_int_equal(sp_diagnostics_count(w), 1);
+    assert_int_equal(sp_diagnostics_line(w, 0), 30);
+    assert_non_null(strstr(sp_diagnostics_message(w, 0),
+                           "warning: effect 'frost' (icing) can apply to no slot"));
+    size_t on_count = 0, seen[3] = {0, 0, 0};
+    for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
+        sp_scene *scene = resolve(s, i);
+        int on = pvalue(scene, "effect.grime.on", NULL) == 1.0;
+        on_count += (size_t)on;
+        const char *xml = xml_of(scene, NULL);
+        const char *cursor = xml;
+        for (size_t oi = 0; oi < sc->object_count; oi++) {
+            const sp__object_res *r = &scene->objects[oi];
+            const sp_model_info *m = sp_database_model(g_fxdb, r->model);
+            const char *cls = sp_database_class(g_fxdb, m->class_index)->name;
+            for (size_t k = 0; k < r->slot_count; k++) {
+                const char *mat = sp_database_material(g_fxdb, r->slots[k].material)->id;
+                unsigned acc = fx_accepts(mat, cls);
+                size_t want[4], nwant = 0;
+                if (on && (acc & 1u) && (!strcmp(cls, "car") || !strcmp(cls, "crate")))
+                    want[nwant++] = 0; /* grime: classes car crate */
+                if ((acc & 2u) && !strcmp(sc->objects[oi].name, "box") && !strcmp(mat, "steel"))
+                    want[nwant++] = 1; /* rust: objects box, tags metal */
+                if ((acc & 4u) && (!strcmp(mat, "steel") || !strcmp(mat, "paint")))
+                    want[nwant++] = 2; /* scuffs: materials steel paint */
+                assert_int_equal(r->slots[k].effect_count, nwant);
+                for (size_t e = 0; e < nwant; e++) {
+                    assert_int_equal(r->slots[k].effects[e], want[e]);
+                    seen[want[e]]++;
+                }
+                /* the text: this slot's element, then its effects */
+                char needle[128];
+                snprintf(needle, sizeof needle, "<slot name=\"%s\" material=\"%s\"",
+                         r->slots[k].slot->name, mat);
+                const char *slot = strstr(cursor, needle);
+                assert_non_null(slot);
+                const char *close = strstr(slot, "</slot>");
+                assert_non_null(close);
+                const char *fx = slot;
+                for (size_t e = 0; e < nwant; e++) {
+                    fx = strstr(fx + 1, "<effect ");
+                    assert_non_null(fx);
+                    assert_true(fx < close);
+                    char b[64];
+                    static const char *const types[] = {"dirt", "rust", "scratches"};
+                    assert_string_equal(attr_in(fx, "type", b, sizeof b), types[want[e]]);
+                    assert_string_equal(attr_in(fx, "seed", b, sizeof b), (snprintf(needle, sizeof needle, "%u", r->effect_seed[want[e]]), needle));
+                    if (want[e] == 0) {
+                        assert_true(attr_double(fx, "amount") == pvalue(scene, "effect.grime.amount", NULL));
+                        assert_true(attr_double(fx, "scale") == pvalue(scene, "effect.grime.scale", NULL));
+                        assert_true(attr_double(fx, "extent-max") == pvalue(scene, "effect.grime.extent-max", NULL));
+                        assert_true(attr_double(fx, "extent-min") == 0.0);
+                        assert_string_equal(attr_in(fx, "color", b, sizeof b), "0.2 0.1 0.05");
+                        assert_string_equal(attr_in(fx, "space", b, sizeof b), "object");
+                        /* the seed: the drawn seed with the instance mixed in */
+                        uint32_t base = (uint32_t)floor(pvalue(scene, "effect.grime.seed", NULL));
+                        uint64_t h = sp_hash64(((uint64_t)base << 32) | (uint64_t)(oi + 1));
+                        assert_int_equal(r->effect_seed[0], (uint32_t)(sp_hash64(h) >> 32));
+                    } else if (want[e] == 1) {
+                        assert_true(attr_double(fx, "amount") == 0.6);
+                        assert_string_equal(attr_in(fx, "space", b, sizeof b), "world");
+                        assert_string_equal(attr_in(fx, "color", b, sizeof b), "0.28 0.09 0.025");
+                        /* undeclared: the type's defaults */
+                        assert_true(attr_double(fx, "scale") == 0.2);
+                        assert_true(attr_double(fx, "contrast") == 0.5);
+                        /* no seed parameter: the sequence point's index */
+                        uint64_t h = sp_hash64(((uint64_t)(uint32_t)scene->point << 32) |
+                                               (uint64_t)(oi + 1));
+                        assert_int_equal(r->effect_seed[1], (uint32_t)(sp_hash64(h + 1) >> 32));
+                    } else {
+                        assert_true(attr_double(fx, "angle") == pvalue(scene, "effect.scuffs.angle", NULL));
+                        assert_true(attr_double(fx, "scale") == 0.05);
+                    }
+                }
+                const char *extra = strstr(fx + 1, "<effect ");
+                assert_true(extra == NULL || extra > close);
+                cursor = close;
+            }
+        }
+        /* objects get different patterns */
+        assert_true(scene->objects[0].effect_seed[2] != scene->objects[1].effect_seed[2]);
+        sp_scene_free(scene);
+    }
+    /* probability 0.75 over 64 points of a (0,1)-sequence: exactly 48 */
+    assert_int_equal(on_count, 48);
+    assert_true(seen[0] > 0 && seen[1] > 0 && seen[2] > 0);
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+}
+
+/* Counts of dirt effect lines of the scenes of a sampler. */
+static size_t count_in_scenes(const sp_sampler *s, const char *needle)
+{
+    size_t n = 0;
+    for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
+        sp_scene *scene = resolve(s, i);
+        for (const char *p = strstr(xml_of(scene, NULL), needle); p; p = strstr(p + 1, needle))
+            n++;
+        sp_scene_free(scene);
+    }
+    return n;
+}
+
+/* <disable effect>: the same dataset, every value and every other line
+ * bit-identical, without that effect; <set> and <override> act on effect
+ * parameters; splits override them too. */
+static void test_effects_variants(void **state)
+{
+    (void)state;
+    const char *rel = "tests/fixtures/scenarios/good/effects.xml";
+    {
+        const allowed a = {{"<effect type=\"dirt\"", NULL, NULL}, {NULL, NULL}, NULL};
+        assert_int_equal(compare_variant(rel, g_fxdb, "all", "no-grime", NULL, 0, &a), 0);
+        const allowed b = {{"<effect type=\"dirt\"", "<effect type=\"rust\"", NULL},
+                           {NULL, NULL}, NULL};
+        assert_int_equal(compare_variant(rel, g_fxdb, "all", "no-rust-no-grime", NULL, 0, &b), 0);
+        const char *ch[] = {"effect.grime.on"};
+        const allowed c = {{"<effect type=\"dirt\"", "name=\"effect.grime.on\"", NULL},
+                           {NULL, NULL}, NULL};
+        /* 16 of the 64 scenes had grime off */
+        assert_int_equal(compare_variant(rel, g_fxdb, "all", "grime-always", ch, 1, &c), 16);
+        const char *ch2[] = {"effect.grime.amount"};
+        const allowed d = {{"<effect type=\"dirt\"", "name=\"effect.grime.amount\"", NULL},
+                           {NULL, NULL}, NULL};
+        assert_int_equal(compare_variant(rel, g_fxdb, "all", "grime-thin", ch2, 1, &d), 64);
+    }
+    sp_scenario *sc = load(rel);
+    sp_sampler *base = bind(sc, g_fxdb, "all", NULL);
+    sp_sampler *off = bind(sc, g_fxdb, "all", "no-grime");
+    sp_sampler *both = bind(sc, g_fxdb, "all", "no-rust-no-grime");
+    sp_sampler *always = bind(sc, g_fxdb, "all", "grime-always");
+    size_t dirt = count_in_scenes(base, "<effect type=\"dirt\"");
+    assert_true(dirt > 0);
+    assert_int_equal(count_in_scenes(off, "<effect type=\"dirt\""), 0);
+    assert_int_equal(count_in_scenes(off, "<effect type=\"rust\""),
+                     count_in_scenes(base, "<effect type=\"rust\""));
+    assert_int_equal(count_in_scenes(both, "<effect type=\"rust\""), 0);
+    assert_int_equal(count_in_scenes(both, "<effect type=\"scratches\""),
+                     count_in_scenes(base, "<effect type=\"scratches\""));
+    /* one car body per scene takes grime when it is on: 48 of 64, then all */
+    assert_int_equal(dirt, 48);
+    assert_int_equal(count_in_scenes(always, "<effect type=\"dirt\""), 64);
+    /* a disabled effect that applies nowhere else gives no warning */
+    assert_int_equal(sp_diagnostics_count(sp_sampler_warnings(off)), 1);
+    sp_sampler_free(base);
+    sp_sampler_free(off);
+    sp_sampler_free(both);
+    sp_sampler_free(always);
+    /* the split's <set> */
+    sp_sampler *low = bind(sc, g_fxdb, "lowdirt", NULL);
+    for (uint64_t i = 0; i < sp_sampler_count(low); i++) {
+        sp_scene *scene = resolve(low, i);
+        assert_true(pvalue(scene, "effect.grime.amount", NULL) == 0.1);
+        const char *fx = strstr(xml_of(scene, NULL), "<effect type=\"dirt\"");
+        if (fx)
+            assert_true(attr_double(fx, "amount") == 0.1);
+        sp_scene_free(scene);
+    }
+    sp_sampler_free(low);
+    sp_scenario_free(sc);
+}
+
+static void test_effects_bind_errors(void **state)
+{
+    (void)state;
+    const char *B = "tests/fixtures/scenarios/bind/";
+    char rel[256];
+#define REL(f) (snprintf(rel, sizeof rel, "%s%s", B, (f)), rel)
+    expect_bind_error(REL("effect_unknown_class.xml"), g_fxdb, NULL, NULL, 5,
+                      "effect 'd': unknown class 'truck' (not declared in the database)");
+    expect_bind_error(REL("effect_unknown_material.xml"), g_fxdb, NULL, NULL, 5,
+                      "effect 'd': unknown material id 'unobtainium'");
+    expect_bind_error(REL("effect_unknown_tag.xml"), g_fxdb, NULL, NULL, 5,
+                      "effect 'd': no material of the database has any of the tags kryptonite");
+    /* the base is fine (0.5 <= 0.5); the variants overlap */
+    sp_scenario *sc = load(REL("effect_extent.xml"));
+    sp_sampler_free(bind(sc, g_fxdb, NULL, NULL));
+    sp_scenario_free(sc);
+    expect_bind_error(REL("effect_extent.xml"), g_fxdb, NULL, "overlap", 9,
+                      "effect 'd': extent-min can exceed extent-max (extent-min reaches 0.5, "
+                      "extent-max goes down to 0.4)");
+    expect_bind_error(REL("effect_extent.xml"), g_fxdb, NULL, "low", 10,
+                      "effect 'd': extent-min can exceed extent-max (extent-min reaches 0.6");
+#undef REL
+}
+
+/* The bundled ablation example: every variant binds, disabling keeps
+ * everything else, the per-object seeds are independent of the order and
+ * of other effects. */
+static void test_effects_ablation_example(void **state)
+{
+    (void)state;
+    const char *rel = "scenarios/effects-ablation.xml";
+    const allowed a = {{"<effect type=\"dirt\"", NULL, NULL}, {NULL, NULL}, NULL};
+    assert_int_equal(compare_variant(rel, g_db, NULL, "no-dirt", NULL, 0, &a), 0);
+    const allowed r = {{"<effect type=\"rust\"", NULL, NULL}, {NULL, NULL}, NULL};
+    assert_int_equal(compare_variant(rel, g_db, NULL, "no-rust", NULL, 0, &r), 0);
+    const allowed all = {{"<effect type=", NULL, NULL}, {NULL, NULL}, NULL};
+    assert_int_equal(compare_variant(rel, g_db, NULL, "clean", NULL, 0, &all), 0);
+    sp_scenario *sc = load(rel);
+    sp_sampler *base = bind(sc, g_db, NULL, NULL), *clean = bind(sc, g_db, NULL, "clean");
+    assert_int_equal(sp_diagnostics_count(sp_sampler_warnings(base)), 0);
+    assert_true(count_in_scenes(base, "<effect type=\"dirt\"") > 0);
+    assert_true(count_in_scenes(base, "<effect type=\"rust\"") > 0);
+    assert_true(count_in_scenes(base, "<effect type=\"scratches\"") > 0);
+    assert_true(count_in_scenes(base, "<effect type=\"icing\"") > 0);
+    assert_int_equal(count_in_scenes(clean, "<effect "), 0);
+    sp_sampler_free(base);
+    sp_sampler_free(clean);
+    sp_scenario_free(sc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1403,6 +1667,10 @@ int main(void)
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_catch_all_rule),
         cmocka_unit_test(test_api_errors),
+        cmocka_unit_test(test_effects_resolve),
+        cmocka_unit_test(test_effects_variants),
+        cmocka_unit_test(test_effects_bind_errors),
+        cmocka_unit_test(test_effects_ablation_example),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

@@ -587,11 +587,18 @@ static void bind_effects(binder *b)
         if (fx->field[SP__FX_EXTENT_MAX] >= 0)
             sp__dist_support(s->bound[fx->field[SP__FX_EXTENT_MAX]].dist, &lo_max, &hi_max);
         if (hi_min > lo_max) {
-            int line = fx->field[SP__FX_EXTENT_MAX] >= 0
-                           ? param_line(s, (size_t)fx->field[SP__FX_EXTENT_MAX])
-                           : fx->field[SP__FX_EXTENT_MIN] >= 0
-                                 ? param_line(s, (size_t)fx->field[SP__FX_EXTENT_MIN])
-                                 : fx->line;
+            /* at the override that makes them overlap, else at the
+             * declarations */
+            int fmin = fx->field[SP__FX_EXTENT_MIN], fmax = fx->field[SP__FX_EXTENT_MAX];
+            int line = fx->line;
+            if (fmax >= 0)
+                line = sc->params[fmax].line;
+            else if (fmin >= 0)
+                line = sc->params[fmin].line;
+            if (fmax >= 0 && param_line(s, (size_t)fmax) != sc->params[fmax].line)
+                line = param_line(s, (size_t)fmax);
+            if (fmin >= 0 && param_line(s, (size_t)fmin) != sc->params[fmin].line)
+                line = param_line(s, (size_t)fmin);
             char a[32], c[32];
             snprintf(a, sizeof a, "%g", hi_min);
             snprintf(c, sizeof c, "%g", lo_max);
