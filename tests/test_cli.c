@@ -91,6 +91,55 @@ static void test_check_bundled(void **state)
     assert_non_null(strstr(out, "car-hdri.xml: 256 samples"));
     assert_non_null(strstr(out, "pose-restart.xml: 384 samples"));
     free(out);
+    rc = run(&out, "%s check --db %s --scenario %s", CLI, DB, SCEN("effects-ablation.xml"));
+    if (rc != 0)
+        fprintf(stderr, "%s", out);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "effects-ablation.xml: 32 samples, 33 dimensions"));
+    assert_null(strstr(out, "warning"));
+    free(out);
+}
+
+/* An effect no material accepts: a warning with file:line, exit 0. */
+static void test_check_effect_warning(void **state)
+{
+    (void)state;
+    char *out = NULL;
+    const char *scen = SP_SOURCE_DIR "/tests/fixtures/scenarios/good/effects.xml";
+    int rc = run(&out, "%s check --db %s/tests/fixtures/effects_db --scenario %s", CLI,
+                 SP_SOURCE_DIR, scen);
+    assert_int_equal(rc, 0);
+    char want[1024];
+    snprintf(want, sizeof want, "%s:30: warning: effect 'frost' (icing) can apply to no slot", scen);
+    assert_non_null(strstr(out, want));
+    /* once, though the scenario binds for 2 splits x 5 variants */
+    assert_null(strstr(strstr(out, want) + strlen(want), "warning"));
+    assert_non_null(strstr(out, "effects.xml: 80 samples"));
+    free(out);
+}
+
+/* Effects do not change sharding: the shards of the effects example are the
+ * whole run, variant included. */
+static void test_effect_shards(void **state)
+{
+    (void)state;
+    char *dir = tu_mkdtemp();
+    char *out = NULL;
+    assert_int_equal(run(&out, "%s sample %s --db %s --out %s/a --variant no-rust --quiet", CLI,
+                         SCEN("effects-ablation.xml"), DB, dir), 0);
+    free(out);
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(run(&out, "%s sample %s --db %s --out %s/s --variant no-rust "
+                                   "--shard %d/3 --quiet",
+                             CLI, SCEN("effects-ablation.xml"), DB, dir, i), 0);
+        free(out);
+    }
+    assert_int_equal(run(&out, "cd %s && diff -r -x 'manifest*' a s && "
+                               "test $(ls a/scene_*.xml | wc -l) = 32 && "
+                               "grep -q '<effect type=\"dirt\"' a/scene_*.xml", dir), 0);
+    free(out);
+    tu_rmtree(dir);
+    free(dir);
 }
 
 /* A scenario with two problems: both reported with file:line, exit 2, and
@@ -379,6 +428,8 @@ int main(void)
         cmocka_unit_test(test_version_and_help),
         cmocka_unit_test(test_usage_errors),
         cmocka_unit_test(test_check_bundled),
+        cmocka_unit_test(test_check_effect_warning),
+        cmocka_unit_test(test_effect_shards),
         cmocka_unit_test(test_bad_scenario),
         cmocka_unit_test(test_bad_database),
         cmocka_unit_test(test_determinism_and_shards),
