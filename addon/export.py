@@ -54,7 +54,7 @@ import bpy
 import numpy as np
 
 from . import meshio, nodes, validate
-from .properties import pool_list
+from .properties import effect_list, pool_list
 
 ASSET_DIRS = ("textures", "meshes", "hdri")
 ASSET_EXTS = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".tga", ".bmp",
@@ -273,6 +273,8 @@ def material_xml(info, params, files, warnings):
             lines.append("  <%s%s>%s</%s>\n" % (key, attrs(a), tex, key))
         else:
             lines.append("  <%s%s/>\n" % (key, attrs(a)))
+    if info.effects is not None:
+        lines.append("  <effects%s/>\n" % attrs([("accept", info.effects)]))
     lines.append("</material>\n")
     return "".join(lines).encode("utf-8")
 
@@ -302,9 +304,11 @@ def environment_xml(info, file_rel):
 
 
 def database_xml(name, classes, meta):
+    """database.xml for classes (name, id, effects list or None) and meta pairs."""
     lines = [XML_HEAD, "<database%s>\n" % attrs([("format", "1"), ("name", name)])]
-    for cname, cid in sorted(classes, key=lambda c: c[1]):
-        lines.append("  <class%s/>\n" % attrs([("name", cname), ("id", str(cid))]))
+    for cname, cid, effects in sorted(classes, key=lambda c: c[1]):
+        lines.append("  <class%s/>\n" % attrs([("name", cname), ("id", str(cid)),
+                                               ("effects", effects or None)]))
     for k, v in meta:
         lines.append("  <meta%s/>\n" % attrs([("key", k), ("value", v)]))
     lines.append("</database>\n")
@@ -312,21 +316,24 @@ def database_xml(name, classes, meta):
 
 
 def _classes(scene, view, refdb):
+    """(name, id, effects) of database.xml: the scene's classes with their effects, then the
+    classes the models use that the scene does not declare (id and effects of the reference
+    database when it has them)."""
     declared = []
     seen = set()
     for c in scene.synthpipe.classes:
         n = c.name.strip()
         if n and n not in seen:
-            declared.append((n, c.class_id))
+            declared.append((n, c.class_id, effect_list(c.effects)))
             seen.add(n)
-    taken = {cid for _, cid in declared}
+    taken = {cid for _, cid, _ in declared}
     next_id = max(list(taken) + list(refdb.classes.values()) + [0]) + 1
     for n in sorted({m.cls for m in view.models if m.cls} - seen):
         cid = refdb.classes.get(n)
         if cid is None or cid in taken:
             cid = next_id
             next_id += 1
-        declared.append((n, cid))
+        declared.append((n, cid, refdb.class_effects.get(n)))
         taken.add(cid)
     return declared
 

@@ -12,6 +12,10 @@ Helpers used by the rest of the add-on (and usable by the preview module):
 - ``material_db_id(mat)``, ``object_db_id(obj)``: the effective ids;
 - ``material_kind(mat)``: 'universal', 'targeted', 'both' or 'fixed';
 - ``pool_list(prop_set)``: the ``pool`` attribute value ('' for all pools);
+- ``effect_list(prop_set)``: an effects list ('dirt rust', '' for none), in
+  the database's order;
+- ``material_effects(mat)``: the material's own accepted effects as such a
+  list, or None when it has no list of its own (its model's class decides);
 - ``names(collection)``: the non-empty names of a tag collection, stripped.
 """
 
@@ -90,6 +94,27 @@ def pool_list(pool):
     return " ".join(name for key, name in _POOL_ORDER if key in pool)
 
 
+EFFECTS = ("dirt", "rust", "scratches", "icing")   # the database's order
+
+_EFFECT_ITEMS = (
+    ('DIRT', "Dirt", "Dirt and grime, gathering low and in creases"),
+    ('RUST', "Rust", "Rust patches (metals)"),
+    ('SCRATCHES', "Scratches", "Thin directional scratches"),
+    ('ICING', "Icing", "Ice and frost on upward-facing surfaces"),
+)
+
+
+def effect_list(effects):
+    """'dirt scratches' for {'SCRATCHES', 'DIRT'}; '' for the empty set."""
+    return " ".join(e for e in EFFECTS if e.upper() in effects)
+
+
+def material_effects(mat):
+    """The ``accept`` list of the material's <effects> element, or None (no element)."""
+    p = mat.synthpipe
+    return effect_list(p.effects) if p.effects_own else None
+
+
 def auto_preview_spacing(scene):
     """1.5 x the largest dimension of the scene's exported models (3.0 without models)."""
     largest = 0.0
@@ -162,6 +187,12 @@ class SYNTHPIPE_ClassItem(bpy.types.PropertyGroup):
         description="Label value of the class in the id passes (1 or more; 0 is the background)",
         default=1, min=1,
     )
+    effects: EnumProperty(
+        name="Effects",
+        description="Procedural effects the materials of this class's models accept when a "
+                    "material has no list of its own (none selected: none)",
+        items=_EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
+    )
 
 
 class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
@@ -199,6 +230,18 @@ class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
         name="Database id",
         description="Id in the database (empty: a slug of the material name)",
         default="",
+    )
+    effects_own: BoolProperty(
+        name="Own effect list",
+        description="This material decides which procedural effects it accepts, on every model "
+                    "(off: the class of the model it is on decides)",
+        default=False,
+    )
+    effects: EnumProperty(
+        name="Accepts effects",
+        description="Procedural effects (dirt, rust, scratches, icing) this material may wear "
+                    "(none selected: none)",
+        items=_EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
     )
     dummy_kind: EnumProperty(
         name="Placeholder kind",

@@ -167,6 +167,7 @@ class SYNTHPIPE_UL_classes(bpy.types.UIList):
         row = layout.row(align=True)
         row.prop(item, "name", text="", emboss=False)
         row.prop(item, "class_id", text="")
+        row.prop(item, "effects", text="")
 
 
 def _tag_list(layout, owner, which, label):
@@ -182,6 +183,18 @@ def _tag_list(layout, owner, which, label):
     op = col.operator("synthpipe.tag_remove", text="", icon='REMOVE')
     op.which = which
     op.id_name = owner.name
+
+
+def _effects(layout, props):
+    """The material's effect acceptance (docs/format-database.md#effect-acceptance)."""
+    box = layout.box()
+    box.prop(props, "effects_own")
+    row = box.row(align=True)
+    if props.effects_own:
+        row.label(text="Accepts" if props.effects else "Accepts (none)")
+        row.prop(props, "effects", expand=True)
+    else:
+        row.label(text="Effects: those of the model's class", icon='INFO')
 
 
 def _pool(layout, props):
@@ -242,6 +255,7 @@ class SYNTHPIPE_PT_material(bpy.types.Panel):
             if p.targeted:
                 _tag_list(layout, mat, 'MATERIAL_TARGETS', "Targets (fills dummy slots of these)")
             _pool(layout, p)
+            _effects(layout, p)
             layout.prop(p, "db_id")
             _draw_problems(layout, probs, bake_material=mat)
             if any(x.bakeable for x in probs):

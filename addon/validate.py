@@ -39,7 +39,8 @@ import xml.etree.ElementTree as ET
 import bpy
 
 from . import nodes
-from .properties import (is_token, material_db_id, material_kind, names, object_db_id, slug)
+from .properties import (is_token, material_db_id, material_effects, material_kind, names,
+                         object_db_id, slug)
 
 GEOMETRY_TYPES = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT'}
 SCOPES = ('MATERIALS', 'MODELS', 'ENVIRONMENTS')
@@ -125,8 +126,9 @@ class RefDB:
         self.errors = []
         self.name = None
         self.classes = {}       # name -> id
+        self.class_effects = {}  # name -> effects attribute (None: absent)
         self.meta = []          # (key, value) in file order
-        self.materials = []     # dicts: id, name, kind, tags, targets, pool, file, refs
+        self.materials = []     # dicts: id, name, kind, tags, targets, pool, effects, file, refs
         self.models = []        # dicts: id, class, tags, pool, slots [(name, kind, value)], file, refs
         self.environments = []  # dicts: id, tags, pool, file, refs
 
@@ -180,6 +182,7 @@ def read_db(path):
                 if el.tag == "class":
                     try:
                         db.classes[el.get("name")] = int(el.get("id"))
+                        db.class_effects[el.get("name")] = el.get("effects")
                     except (TypeError, ValueError):
                         db.errors.append("database.xml: bad class id")
                 elif el.tag == "meta":
@@ -195,9 +198,11 @@ def read_db(path):
         if el.tag != "material":
             continue
         refs = [t.get("file") for t in el.iter("texture") if t.get("file")]
+        fx = el.find("effects")
         db.materials.append(dict(id=el.get("id", ""), name=el.get("name"),
                                  kind=el.get("kind", "fixed"), tags=_tokens(el.get("tags")),
                                  targets=_tokens(el.get("targets")), pool=el.get("pool"),
+                                 effects=fx.get("accept", "") if fx is not None else None,
                                  file=rel, refs=refs))
     for rel in _item_files(path, "models"):
         try:
@@ -303,12 +308,15 @@ def suggestions(kind, context):
 
 
 class MatInfo:
-    __slots__ = ("id", "name", "kind", "tags", "targets", "pool", "source", "material")
+    __slots__ = ("id", "name", "kind", "tags", "targets", "pool", "source", "material",
+                 "effects")
 
-    def __init__(self, id, name, kind, tags, targets, pool, source, material=None):
+    def __init__(self, id, name, kind, tags, targets, pool, source, material=None,
+                 effects=None):
         self.id, self.name, self.kind = id, name, kind
         self.tags, self.targets, self.pool = tags, targets, pool
         self.source, self.material = source, material
+        self.effects = effects  # the <effects accept> list, None: the class decides
 
     @property
     def universal(self):
@@ -389,7 +397,7 @@ def material_info(mat):
     return MatInfo(material_db_id(mat), mat.name, kind,
                    sorted(set(names(p.tags))) if p.universal else [],
                    sorted(set(names(p.targets))) if p.targeted else [],
-                   p.pool, 'FILE', mat)
+                   p.pool, 'FILE', mat, material_effects(mat))
 
 
 def dummy_slot(mat, index=0, name=None):
@@ -502,7 +510,8 @@ def collect(scene, scope=None, refdb=None):
     else:
         for d in refdb.materials:
             view.materials.append(MatInfo(d["id"], d["name"] or d["id"], d["kind"], d["tags"],
-                                          d["targets"], d["pool"], 'DB'))
+                                          d["targets"], d["pool"], 'DB',
+                                          effects=d.get("effects")))
     view.materials = idsort(view.materials, key=lambda m: m.id)
     if 'MODELS' in scope:
         for o in export_objects(scene):
