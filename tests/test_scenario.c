@@ -879,6 +879,7 @@ static void test_bad_effect_param(void **state)
         {5, "unknown parameter <depth> in <effect>; expected one of: amount, scale, contrast, "
             "seed, color-variation, extent-min, extent-max, angle, probability"},
         {6, "effect.ice.amount needs a distribution"},
+        {7, "effect 'mud': unknown type 'mud' (the types are dirt, rust, scratches and icing)"},
     };
     expect_problems("effect_param", e, N(e), N(e));
 }

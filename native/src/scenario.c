@@ -1331,9 +1331,17 @@ static int explain_and_validate(xmlDocPtr doc, const char *path, sp_diagnostics 
             else if (sp__xml_is(c, "light"))
                 explain_fields(&e, c, prefix ? prefix : "", sp__light_field_names,
                                SP__LIGHT_FIELDS, NULL, 0);
-            else if (sp__xml_is(c, "effect"))
+            else if (sp__xml_is(c, "effect")) {
+                char *type = sp__xml_attr(c, "type"), *en = sp__xml_attr(c, "name");
+                sp__effect_type t;
+                if (type && sp__effect_type_parse(type, &t) != 0)
+                    explain(&e, c, "effect '%s': unknown type '%s' (the types are dirt, rust, "
+                                   "scratches and icing)", en ? en : "", type);
+                free(type);
+                free(en);
                 explain_fields(&e, c, prefix ? prefix : "", sp__fx_field_names + 1,
                                SP__FX_FIELDS - 1, fx_extra, 1);
+            }
             else if (sp__xml_is(c, "param")) {
                 char *name = sp__xml_attr(c, "name");
                 if (!name)
