@@ -33,42 +33,43 @@
   </object>
   <object name="ball">
     <model coord="9" classes="ball"/>
-    <x coord="10"><uniform min="1.2" max="1.8"/></x>
-    <y coord="11"><uniform min="0.9" max="1.5"/></y>
-    <z coord="12"><fixed value="-0.89"/></z>
-    <material slot="*" coord="13" tags="metal"/>
+    <x coord="10"><uniform min="1.5" max="2.1"/></x>
+    <y coord="11"><uniform min="1.1" max="1.7"/></y>
+    <z coord="12"><fixed value="-0.67"/></z>
+    <scale coord="13"><fixed value="3"/></scale>
+    <material slot="*" coord="14" tags="metal"/>
   </object>
 
-  <environment coord="14" tags="outdoor">
-    <rotation coord="15"><uniform min="0" max="360"/></rotation>
+  <environment coord="15" tags="outdoor">
+    <rotation coord="16"><uniform min="0" max="360"/></rotation>
   </environment>
   <camera>
-    <azimuth coord="16"><uniform min="-40" max="40"/></azimuth>
-    <elevation coord="17"><uniform min="5" max="35"/></elevation>
-    <distance coord="18"><uniform min="6" max="8"/></distance>
-    <target_z coord="19"><fixed value="-0.3"/></target_z>
-    <fov coord="20"><fixed value="50"/></fov>
+    <azimuth coord="17"><uniform min="-40" max="40"/></azimuth>
+    <elevation coord="18"><uniform min="5" max="35"/></elevation>
+    <distance coord="19"><uniform min="6" max="8"/></distance>
+    <target_z coord="20"><fixed value="-0.3"/></target_z>
+    <fov coord="21"><fixed value="50"/></fov>
   </camera>
 
   <effect name="dirt" type="dirt" classes="car crate">
-    <probability coord="21" value="0.9"/>
-    <amount coord="22"><uniform min="0.1" max="0.8"/></amount>
-    <scale coord="23"><loguniform min="0.05" max="0.4"/></scale>
-    <contrast coord="24"><uniform min="0.3" max="0.9"/></contrast>
-    <seed coord="25"><uniform min="0" max="100000"/></seed>
-    <extent-max coord="26"><uniform min="0.3" max="1"/></extent-max>
+    <probability coord="22" value="0.9"/>
+    <amount coord="23"><uniform min="0.1" max="0.8"/></amount>
+    <scale coord="24"><loguniform min="0.05" max="0.4"/></scale>
+    <contrast coord="25"><uniform min="0.3" max="0.9"/></contrast>
+    <seed coord="26"><uniform min="0" max="100000"/></seed>
+    <extent-max coord="27"><uniform min="0.3" max="1"/></extent-max>
   </effect>
   <effect name="rust" type="rust" objects="ball crate">
-    <amount coord="27"><uniform min="0.2" max="0.9"/></amount>
-    <scale coord="28"><loguniform min="0.02" max="0.1"/></scale>
+    <amount coord="28"><uniform min="0.2" max="0.9"/></amount>
+    <scale coord="29"><loguniform min="0.02" max="0.1"/></scale>
   </effect>
   <effect name="scratches" type="scratches" materials="car_paint_red car_paint_blue car_paint_white">
-    <amount coord="29"><uniform min="0" max="0.6"/></amount>
-    <angle coord="30"><uniform min="0" max="180"/></angle>
+    <amount coord="30"><uniform min="0" max="0.6"/></amount>
+    <angle coord="31"><uniform min="0" max="180"/></angle>
   </effect>
   <effect name="icing" type="icing" space="world">
-    <probability coord="31" value="0.25"/>
-    <amount coord="32"><uniform min="0.2" max="0.7"/></amount>
+    <probability coord="32" value="0.25"/>
+    <amount coord="33"><uniform min="0.2" max="0.7"/></amount>
   </effect>
 
   <variant name="no-dirt" description="the same scenes without dirt"><disable effect="dirt"/></variant>
