@@ -1,15 +1,15 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <database format="1" name="synthpipe default">
-  <class name="chair" id="1"/>
-  <class name="table" id="2"/>
+  <class name="chair" id="1" effects="dirt"/>
+  <class name="table" id="2" effects="dirt"/>
   <class name="tv" id="3"/>
   <class name="cup" id="4"/>
   <class name="book" id="5"/>
-  <class name="car" id="6"/>
-  <class name="road_sign" id="7"/>
+  <class name="car" id="6" effects="dirt scratches icing"/>
+  <class name="road_sign" id="7" effects="dirt scratches icing"/>
   <class name="ball" id="8"/>
-  <class name="crate" id="9"/>
-  <class name="tire" id="10"/>
+  <class name="crate" id="9" effects="dirt"/>
+  <class name="tire" id="10" effects="dirt"/>
   <class name="lamp" id="11"/>
   <meta key="author" value="synthpipe contributors"/>
   <meta key="license" value="CC0"/>

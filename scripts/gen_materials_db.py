@@ -10,14 +10,16 @@ the script does what an artist does with the add-on (docs/artist-guide.md):
 1. finished materials: Principled BSDF node trees (constants; image textures,
    through a Mapping node or tinted by a MixRGB Multiply, for wood, fabric,
    the TV screen, the book cover and the road sign), tagged and targeted in
-   their synthpipe panel properties;
+   their synthpipe panel properties, with the procedural effects they accept
+   (MATERIAL_EFFECTS; the others follow their model's class);
 2. dummy placeholders (one per slot name) naming tags or a target;
 3. models built with bmesh (boxes, cylinders, lathes, a sphere), with UVs,
    one material slot per part, semantic class, id and model tags; every model
    is centred on its bounding box (like the primitives of format-database.md);
 4. one world per CC0 HDRI that Blender ships (datafiles/studiolights/world),
    with the synthpipe_* custom properties;
-5. the scene's classes and database name, then ``export_database()`` of the
+5. the scene's classes (with the effects their materials accept) and database
+   name, then ``export_database()`` of the
    add-on (addon/export.py): atomic, incremental, checked with
    ``synthpipe check`` when the program is given or found.
 
@@ -64,6 +66,24 @@ META = [
 ]
 CLASSES = [("chair", 1), ("table", 2), ("tv", 3), ("cup", 4), ("book", 5), ("car", 6),
            ("road_sign", 7), ("ball", 8), ("crate", 9), ("tire", 10), ("lamp", 11)]
+
+# Procedural effects (docs/format-database.md#effect-acceptance).  A class's effects apply to
+# the materials of its models that have no list of their own (woods, plastics, fabrics, ...).
+CLASS_EFFECTS = {
+    "car": "dirt scratches icing", "road_sign": "dirt scratches icing",
+    "chair": "dirt", "table": "dirt", "crate": "dirt", "tire": "dirt",
+}
+# Materials that decide for themselves, on every model ("" = never an effect).
+MATERIAL_EFFECTS = {
+    "aluminium": "dirt rust scratches", "brass": "dirt rust scratches",
+    "chrome": "dirt rust scratches", "steel_brushed": "dirt rust scratches",
+    "car_paint_blue": "dirt scratches icing", "car_paint_red": "dirt scratches icing",
+    "car_paint_white": "dirt scratches icing",
+    "road_sign_blank_blue": "dirt scratches icing", "road_sign_no_entry": "dirt scratches icing",
+    "glass_clear": "dirt icing", "concrete": "dirt icing",
+    "rubber_black": "dirt", "tire_worn": "dirt",
+    "tv_screen_off": "", "tv_screen_test_pattern": "", "beacon_light_orange": "",
+}
 
 # --------------------------------------------------------------------------- materials
 # id, name, tags, targets, parameters.  Parameters: base (RGB), metallic, roughness,
@@ -256,6 +276,9 @@ def make_finished(mid, name, tags, targets, p, texdir):
         s.tags.add().name = t
     for t in targets.split():
         s.targets.add().name = t
+    if mid in MATERIAL_EFFECTS:
+        s.effects_own = True
+        s.effects = {e.upper() for e in MATERIAL_EFFECTS[mid].split()}
     return m
 
 
@@ -676,6 +699,7 @@ def build_file(texdir):
         c = sp.classes.add()
         c.name = cname
         c.class_id = cid
+        c.effects = {e.upper() for e in CLASS_EFFECTS.get(cname, "").split()}
     return scene, hdir
 
 

@@ -8,4 +8,5 @@
   <transmission value="0"/>
   <emission color="1 0.35 0.02" strength="8"/>
   <alpha value="1"/>
+  <effects accept=""/>
 </material>

@@ -7,4 +7,5 @@
   <ior value="1.5"/>
   <transmission value="1"/>
   <alpha value="1"/>
+  <effects accept="dirt icing"/>
 </material>

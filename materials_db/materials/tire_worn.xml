@@ -7,4 +7,5 @@
   <ior value="1.45"/>
   <transmission value="0"/>
   <alpha value="1"/>
+  <effects accept="dirt"/>
 </material>

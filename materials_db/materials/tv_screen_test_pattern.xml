@@ -8,4 +8,5 @@
   <transmission value="0"/>
   <emission strength="2"><texture file="textures/checker.png" colorspace="srgb"/></emission>
   <alpha value="1"/>
+  <effects accept=""/>
 </material>
