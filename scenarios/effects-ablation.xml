@@ -20,56 +20,57 @@
 
   <object name="car">
     <model coord="0" classes="car"/>
-    <yaw coord="1"><uniform min="0" max="360"/></yaw>
+    <yaw coord="1"><uniform min="-20" max="20"/></yaw>
     <material slot="paint" coord="2" tags="car_paint"/>
+    <material slot="*" coord="3"/>
   </object>
   <object name="crate">
-    <model coord="3" classes="crate"/>
-    <x coord="4"><uniform min="1.6" max="2.2"/></x>
-    <y coord="5"><uniform min="-1.6" max="-1"/></y>
-    <z coord="6"><fixed value="-0.7"/></z>
-    <yaw coord="7"><uniform min="0" max="90"/></yaw>
-    <material slot="*" coord="8"/>
+    <model coord="4" classes="crate"/>
+    <x coord="5"><uniform min="0.4" max="1.4"/></x>
+    <y coord="6"><uniform min="-2.6" max="-2"/></y>
+    <z coord="7"><fixed value="-0.45"/></z>
+    <yaw coord="8"><uniform min="0" max="90"/></yaw>
+    <material slot="*" coord="9"/>
   </object>
   <object name="ball">
-    <model coord="9" classes="ball"/>
-    <x coord="10"><uniform min="1.5" max="2.1"/></x>
-    <y coord="11"><uniform min="1.1" max="1.7"/></y>
-    <z coord="12"><fixed value="-0.67"/></z>
-    <scale coord="13"><fixed value="3"/></scale>
-    <material slot="*" coord="14" tags="metal"/>
+    <model coord="10" classes="ball"/>
+    <x coord="11"><uniform min="-1.6" max="-0.6"/></x>
+    <y coord="12"><uniform min="2" max="2.5"/></y>
+    <z coord="13"><fixed value="-0.42"/></z>
+    <scale coord="14"><fixed value="3"/></scale>
+    <material slot="*" coord="15" tags="metal"/>
   </object>
 
-  <environment coord="15" tags="outdoor">
-    <rotation coord="16"><uniform min="0" max="360"/></rotation>
+  <environment coord="16" tags="outdoor">
+    <rotation coord="17"><uniform min="0" max="360"/></rotation>
   </environment>
   <camera>
-    <azimuth coord="17"><uniform min="-40" max="40"/></azimuth>
-    <elevation coord="18"><uniform min="5" max="35"/></elevation>
-    <distance coord="19"><uniform min="6" max="8"/></distance>
-    <target_z coord="20"><fixed value="-0.3"/></target_z>
-    <fov coord="21"><fixed value="50"/></fov>
+    <azimuth coord="18"><uniform min="-60" max="60"/></azimuth>
+    <elevation coord="19"><uniform min="5" max="35"/></elevation>
+    <distance coord="20"><uniform min="7" max="9"/></distance>
+    <target_z coord="21"><fixed value="-0.3"/></target_z>
+    <fov coord="22"><fixed value="50"/></fov>
   </camera>
 
   <effect name="dirt" type="dirt" classes="car crate">
-    <probability coord="22" value="0.9"/>
-    <amount coord="23"><uniform min="0.1" max="0.8"/></amount>
-    <scale coord="24"><loguniform min="0.05" max="0.4"/></scale>
-    <contrast coord="25"><uniform min="0.3" max="0.9"/></contrast>
-    <seed coord="26"><uniform min="0" max="100000"/></seed>
-    <extent-max coord="27"><uniform min="0.3" max="1"/></extent-max>
+    <probability coord="23" value="0.9"/>
+    <amount coord="24"><uniform min="0.1" max="0.8"/></amount>
+    <scale coord="25"><loguniform min="0.05" max="0.4"/></scale>
+    <contrast coord="26"><uniform min="0.3" max="0.9"/></contrast>
+    <seed coord="27"><uniform min="0" max="100000"/></seed>
+    <extent-max coord="28"><uniform min="0.3" max="1"/></extent-max>
   </effect>
   <effect name="rust" type="rust" objects="ball crate">
-    <amount coord="28"><uniform min="0.2" max="0.9"/></amount>
-    <scale coord="29"><loguniform min="0.02" max="0.1"/></scale>
+    <amount coord="29"><uniform min="0.2" max="0.9"/></amount>
+    <scale coord="30"><loguniform min="0.02" max="0.1"/></scale>
   </effect>
   <effect name="scratches" type="scratches" materials="car_paint_red car_paint_blue car_paint_white">
-    <amount coord="30"><uniform min="0" max="0.6"/></amount>
-    <angle coord="31"><uniform min="0" max="180"/></angle>
+    <amount coord="31"><uniform min="0" max="0.6"/></amount>
+    <angle coord="32"><uniform min="0" max="180"/></angle>
   </effect>
   <effect name="icing" type="icing" space="world">
-    <probability coord="32" value="0.25"/>
-    <amount coord="33"><uniform min="0.2" max="0.7"/></amount>
+    <probability coord="33" value="0.25"/>
+    <amount coord="34"><uniform min="0.2" max="0.7"/></amount>
   </effect>
 
   <variant name="no-dirt" description="the same scenes without dirt"><disable effect="dirt"/></variant>

@@ -95,7 +95,7 @@ static void test_check_bundled(void **state)
     if (rc != 0)
         fprintf(stderr, "%s", out);
     assert_int_equal(rc, 0);
-    assert_non_null(strstr(out, "effects-ablation.xml: 32 samples, 34 dimensions"));
+    assert_non_null(strstr(out, "effects-ablation.xml: 32 samples, 35 dimensions"));
     assert_null(strstr(out, "warning"));
     free(out);
 }
