@@ -338,17 +338,22 @@ static void test_splits_and_variants(void **state)
                          CLI, SCEN("street-ablation.xml"), DB, dir, CLI,
                          SCEN("street-ablation.xml"), DB, dir), 0);
     free(out);
-    /* no-dirt (<disable effect="dirt"/>): only the dirt <effect> lines go
-     * (one per slot of the three objects: every material there accepts
-     * dirt), the parameters stay */
+    /* no-dirt (<disable effect="dirt"/>): only the dirt <effect> lines go,
+     * all of them, the parameters stay */
     assert_int_equal(run(&out, "cd %s && diff base/scene_00000005.xml nd/scene_00000005.xml "
                                "| grep '^[<>]' | grep -v '^< *<effect type=\"dirt\"' "
                                "| grep -v '<scene '",
                          dir), 1);
     free(out);
+    assert_int_equal(run(&out, "cd %s && grep -c '<effect type=\"dirt\"' base/scene_00000005.xml",
+                         dir), 0);
+    char dirt[32];
+    snprintf(dirt, sizeof dirt, "%s", out);
+    free(out);
+    assert_true(atoi(dirt) > 0);
     assert_int_equal(run(&out, "cd %s && diff base/scene_00000005.xml nd/scene_00000005.xml "
                                "| grep -c '^< *<effect type=\"dirt\"'", dir), 0);
-    assert_string_equal(out, "3\n");
+    assert_string_equal(out, dirt);
     free(out);
     /* light-dirt (<set>): the amount's <param> line and the dirt effects' */
     assert_int_equal(run(&out, "%s sample %s --db %s --variant light-dirt --out %s/ld --quiet",
@@ -361,7 +366,7 @@ static void test_splits_and_variants(void **state)
     free(out);
     assert_int_equal(run(&out, "cd %s && grep -c '<effect type=\"dirt\" amount=\"0.1\"' "
                                "ld/scene_00000005.xml", dir), 0);
-    assert_string_equal(out, "3\n");
+    assert_string_equal(out, dirt);
     free(out);
     tu_rmtree(dir);
     free(dir);
