@@ -21,7 +21,11 @@ explicitly, and so does the model), plus a fixed camera framing the model
 and a sun; sample index ``i`` of that scenario is variant ``i`` of the grid
 (the test checks the resolved materials against the grid's).  The
 native sampler resolves it and the batch renderer renders it (the code of
-``synthpipe render``).
+``synthpipe render``).  The panel's *Effects* (dirt, rust, scratches, icing;
+none by default) add an ``<effect>`` per chosen type at the fixed *Amount*,
+declared last so they move no coordinate (``effects_xml``): the tiles keep
+their materials, and the effects cover the slots whose material the database
+(the export) lets wear them.
 
 The render runs in a worker thread that never touches bpy: it renders every
 tile at 1, then 4, 16, ... samples per pixel up to ``spp`` (progressive
@@ -53,6 +57,8 @@ import threading
 import time
 
 import bpy
+
+from .properties import EFFECT_ITEMS
 
 IMAGE_NAME = "synthpipe preview render"
 LABEL_BG = (0.06, 0.06, 0.06, 1.0)
@@ -197,13 +203,32 @@ def staging_xml(centre, radius, environment=None, fov=40.0):
     return "\n".join(lines) + "\n"
 
 
-def model_scenario_xml(model, slots, model_coord, seed, samples, name, staging):
+def effects_xml(effects, amount):
+    """``<effect>`` elements for the effect types ``effects`` (in the
+    database's order: dirt, rust, scratches, icing), each at the fixed
+    ``amount`` with every other parameter at its default.  Declared last in
+    the scenario with automatic coordinates, the amounts take coordinates
+    above every other one (docs/format-scenario.md#effect, "Coordinates"), so
+    the materials and the model keep theirs; where each effect applies is the
+    database's acceptance (the export of the open file), as in a dataset."""
+    from .properties import EFFECTS
+    lines = []
+    for e in EFFECTS:
+        if e in effects:
+            lines += ['  <effect name="%s" type="%s">' % (e, e),
+                      '    <amount><fixed value="%.9g"/></amount>' % amount,
+                      "  </effect>"]
+    return "".join(line + "\n" for line in lines)
+
+
+def model_scenario_xml(model, slots, model_coord, seed, samples, name, staging, effects=""):
     """The randomizer check's scenario (sampling.preview_scenario_xml, "Copy
     scenario") for one model: its dummy slots' rules on the coordinates they
     have there (``slots``: (name, coordinate)), the model on
     ``model_coord``, so that its sample i resolves to the grid's variant i;
     plus ``staging`` (camera, lights, environment: fixed parameters, which
-    take unused coordinates)."""
+    take unused coordinates) and ``effects`` (``effects_xml``: declared
+    last, they move no other coordinate)."""
     from . import sampling
     image, rest = staging.split("\n", 1)
     lines = [
@@ -218,7 +243,7 @@ def model_scenario_xml(model, slots, model_coord, seed, samples, name, staging):
     for n, d in slots:
         lines.append('    <material slot="%s" coord="%d"/>' % (n, d))
     lines.append("  </object>")
-    return "\n".join(lines) + "\n" + rest + "</scenario>\n"
+    return "\n".join(lines) + "\n" + rest + effects + "</scenario>\n"
 
 
 class Tile:
@@ -229,6 +254,7 @@ class Tile:
         self.label = label           # lines
         self.frame = None
         self.materials = None        # {object: {slot: material id}} of the resolved scene
+        self.effects = None          # {object: {slot: [effect type]}}: slots with effects only
 
 
 def _export(context, tmp):
@@ -250,9 +276,10 @@ def _first_environment(db):
     return names[0] if names else None
 
 
-def plan_grid(context, tmp, tile_size):
+def plan_grid(context, tmp, tile_size, effects=(), amount=0.5):
     """(db folder, tiles, sheet width, height, report) for the randomizer
-    check's variants of the objects it previews."""
+    check's variants of the objects it previews, with the procedural
+    ``effects`` (types) at ``amount`` where the database accepts them."""
     from . import preview, sampling
     objs = preview.stored_sources() or preview.preview_sources(context)
     if not objs:
@@ -283,7 +310,7 @@ def plan_grid(context, tmp, tile_size):
         own = sorted({sl.name for sl in models[j] if sl.dummy}, key=sampling.id_key)
         xml = model_scenario_xml(preview.model_id(obj), [(n, dims.index(n)) for n in own],
                                  len(dims), seed, (page + 1) * count, "preview-%d" % j,
-                                 staging_xml(centre, radius, env))
+                                 staging_xml(centre, radius, env), effects_xml(effects, amount))
         path = os.path.join(tmp, "scenario_%d.xml" % j)
         with open(path, "w", encoding="utf-8") as fh:
             fh.write(xml)
@@ -295,6 +322,9 @@ def plan_grid(context, tmp, tile_size):
     width = len(objs) * cols * tile_size + (len(objs) - 1) * GAP
     height = nrows * cell_h
     report = {"objects": [o.name for o in objs], "rows": rows, "names": names}
+    if effects:
+        from .properties import EFFECTS
+        report["effects"] = "%s %.2f" % (" ".join(e for e in EFFECTS if e in effects), amount)
     return db, tiles, (tile_size, tile_size), width, height, label_h, report
 
 
@@ -377,6 +407,9 @@ class Job:
                     samplers[t.scenario] = sp.Sampler(sp.Scenario(t.scenario), db)
                 scene = samplers[t.scenario].scene(t.index)
                 t.materials = {o["name"]: dict(o["materials"]) for o in scene["objects"]}
+                t.effects = {o["name"]: {k: [e["type"] for e in v]
+                                         for k, v in o.get("effects", {}).items()}
+                             for o in scene["objects"]}
                 t.frame = self.renderer.load(scene, width=self.tw, height=self.th,
                                              spp=self.levels[-1])
             total = len(self.tiles) * self.levels[-1]
@@ -443,7 +476,9 @@ class Job:
         if self.done.is_set():
             if self.cancelled.is_set():
                 return "cancelled at %d spp" % self.level
-            return "%d tiles, %d spp, %.1f s" % (len(self.tiles), self.levels[-1], self.seconds)
+            fx = self.report.get("effects")
+            return "%d tiles, %d spp, %.1f s%s" % (len(self.tiles), self.levels[-1], self.seconds,
+                                                  ", effects: " + fx if fx else "")
         return "rendering: %d spp pass, %d%%" % (self.level, int(100 * self.progress))
 
 
@@ -507,7 +542,9 @@ def start_preview(context, mode=None, sync=False):
             plan = plan_scenario(context, tmp, p.scenario_path if p else "",
                                  int(p.scenario_index) if p else 0)
         else:
-            plan = plan_grid(context, tmp, tile)
+            from .properties import EFFECTS
+            chosen = tuple(e for e in EFFECTS if e.upper() in p.effects) if p else ()
+            plan = plan_grid(context, tmp, tile, chosen, float(p.effect_amount) if p else 0.5)
         job = Job(*plan[:6], spp=spp, report=plan[6], tmp=tmp)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -557,6 +594,15 @@ class SYNTHPIPE_NativePreviewProps(bpy.types.PropertyGroup):
                                      description="Pixels of a tile's side (grid mode)")
     spp: bpy.props.IntProperty(name="Samples", default=16, min=1, max=65536,
                                description="Samples per pixel of the last refinement pass")
+    effects: bpy.props.EnumProperty(
+        name="Effects",
+        description="Procedural effects to show on the tiles (randomizer check mode), where the "
+                    "database accepts them (the materials' and classes' effects); none: as before",
+        items=EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set())
+    effect_amount: bpy.props.FloatProperty(
+        name="Amount", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
+        description="The amount of every effect shown (0: nothing covered, 1: all it may cover); "
+                    "the other effect parameters keep their defaults")
     scenario_path: bpy.props.StringProperty(name="Scenario", subtype='FILE_PATH',
                                             description="A scenario file (scenario mode)")
     scenario_index: bpy.props.IntProperty(name="Sample index", default=0, min=0,
@@ -641,6 +687,13 @@ class SYNTHPIPE_PT_native_preview(bpy.types.Panel):
         else:
             col.prop(p, "tile_size")
         col.prop(p, "spp")
+        if p.mode != 'SCENARIO':
+            box = layout.box()
+            box.label(text="Effects" if p.effects else "Effects (none)")
+            box.row(align=True).prop(p, "effects", expand=True)
+            sub = box.row()
+            sub.enabled = bool(p.effects)
+            sub.prop(p, "effect_amount")
         job = _job
         row = layout.row(align=True)
         row.scale_y = 1.3

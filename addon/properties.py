@@ -96,7 +96,7 @@ def pool_list(pool):
 
 EFFECTS = ("dirt", "rust", "scratches", "icing")   # the database's order
 
-_EFFECT_ITEMS = (
+EFFECT_ITEMS = (
     ('DIRT', "Dirt", "Dirt and grime, gathering low and in creases"),
     ('RUST', "Rust", "Rust patches (metals)"),
     ('SCRATCHES', "Scratches", "Thin directional scratches"),
@@ -191,7 +191,7 @@ class SYNTHPIPE_ClassItem(bpy.types.PropertyGroup):
         name="Effects",
         description="Procedural effects the materials of this class's models accept when a "
                     "material has no list of its own (none selected: none)",
-        items=_EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
+        items=EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
     )
 
 
@@ -241,7 +241,7 @@ class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
         name="Accepts effects",
         description="Procedural effects (dirt, rust, scratches, icing) this material may wear "
                     "(none selected: none)",
-        items=_EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
+        items=EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
     )
     dummy_kind: EnumProperty(
         name="Placeholder kind",

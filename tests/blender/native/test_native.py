@@ -16,7 +16,11 @@ a failure here, not a skip.
   synchronously (start_preview(sync=True)); the contact sheet has the size
   of the layout, its tiles are rendered and labelled, the native sampler
   picked the materials of the randomizer check, and the asynchronous path
-  (thread + timer driven by hand) gives the same image and can be cancelled.
+  (thread + timer driven by hand) gives the same image and can be cancelled;
+* the preview's effects: with steel accepting dirt, dirt at amount 1 changes
+  the sheet (the tiles showing steel), at amount 0 the sheet is bit-identical
+  to the one without effects, the tiles' materials are the same either way,
+  and dirt lies exactly on the slots whose material accepts it.
 """
 
 import math
@@ -42,6 +46,7 @@ def _addon():
 
 
 native_preview = sys.modules[_addon().__name__ + ".native_preview"]
+properties = sys.modules[_addon().__name__ + ".properties"]
 # the module as the add-on loads it; test_module then uses the same one
 sys.modules.setdefault("_synthpipe", native_preview.load_native())
 
@@ -215,3 +220,83 @@ class RenderPreviewTest(unittest.TestCase):
         finally:
             p.mode = 'GRID'
             bpy.context.scene.synthpipe.db_path = ""
+
+
+class EffectsPreviewTest(unittest.TestCase):
+    """Render preview with effects (Scene.synthpipe_native.effects / effect_amount)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.mats, cls.objs = tp.build_test_file()
+        steel = cls.mats["steel"].synthpipe   # the fixed slot of Chair and TV
+        steel.effects_own = True
+        steel.effects = {'DIRT'}
+        cls.steel = properties.material_db_id(cls.mats["steel"])
+        tp.select(["Chair", "TV"])
+        p = bpy.context.scene.synthpipe_native
+        p.mode = 'GRID'
+        p.tile_size = 48
+        p.spp = 4
+        bpy.context.scene.synthpipe.preview_count = 4
+
+    @classmethod
+    def tearDownClass(cls):
+        p = bpy.context.scene.synthpipe_native
+        p.effects = set()
+        p.effect_amount = 0.5
+        native_preview.shutdown()
+        img = bpy.data.images.get(native_preview.IMAGE_NAME)
+        if img is not None:
+            bpy.data.images.remove(img)
+        tp.clear_file()
+
+    def render(self, effects, amount):
+        p = bpy.context.scene.synthpipe_native
+        p.effects = effects
+        p.effect_amount = amount
+        job = native_preview.start_preview(bpy.context, sync=True)
+        self.assertIsNone(job.error, job.error)
+        img = bpy.data.images[native_preview.IMAGE_NAME]
+        w, h = img.size
+        a = np.empty(w * h * 4, np.float32)
+        img.pixels.foreach_get(a)
+        return job, a.reshape(h, w, 4)[::-1].copy()   # top row first
+
+    def test_default_is_none(self):
+        p = bpy.context.scene.synthpipe_native
+        prop = p.bl_rna.properties
+        self.assertEqual(set(prop["effects"].default_flag), set())
+        self.assertAlmostEqual(prop["effect_amount"].default, 0.5)
+        self.assertEqual((prop["effect_amount"].hard_min, prop["effect_amount"].hard_max),
+                         (0.0, 1.0))
+        self.assertEqual(native_preview.effects_xml((), 0.5), "")
+
+    def test_dirt_changes_the_tiles_not_the_materials(self):
+        base_job, base = self.render(set(), 0.5)
+        for t in base_job.tiles:
+            self.assertEqual([v for v in t.effects.values() if v], [], t.label[0])
+        dirty_job, dirty = self.render({'DIRT'}, 1.0)
+        self.assertEqual(base.shape, dirty.shape)
+        self.assertTrue(bpy.context.scene.synthpipe_native.status.endswith(", effects: dirt 1.00"),
+                        bpy.context.scene.synthpipe_native.status)
+        zero_job, zero = self.render({'DIRT'}, 0.0)
+        self.assertTrue(np.array_equal(base, zero), "amount 0 differs from no effects")
+        self.assertFalse(np.array_equal(base, dirty), "dirt at amount 1 changes nothing")
+        on_steel = 0
+        for a, b, z in zip(base_job.tiles, dirty_job.tiles, zero_job.tiles):
+            # the same tiles, the same materials drawn: the effects move no coordinate
+            self.assertEqual((a.label, a.index, a.x, a.y), (b.label, b.index, b.x, b.y))
+            self.assertEqual(a.materials, b.materials, a.label[0])
+            self.assertEqual(a.materials, z.materials, a.label[0])
+            # dirt exactly where the database accepts it: the steel slots
+            for obj, slots in b.materials.items():
+                for slot, mid in slots.items():
+                    want = ["dirt"] if mid == self.steel else []
+                    self.assertEqual(b.effects[obj].get(slot, []), want, (a.label[0], slot))
+                    self.assertEqual(z.effects[obj].get(slot, []), want, (a.label[0], slot))
+                    on_steel += mid == self.steel
+            ta = base[a.y:a.y + 48, a.x:a.x + 48, :3]
+            tb = dirty[b.y:b.y + 48, b.x:b.x + 48, :3]
+            self.assertFalse(np.array_equal(ta, tb), "dirt does not show on %s" % a.label[0])
+            self.assertTrue(np.isfinite(tb).all())
+        self.assertEqual(on_steel, len(base_job.tiles))   # one steel slot per tile
