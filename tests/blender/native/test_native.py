@@ -283,11 +283,17 @@ class EffectsPreviewTest(unittest.TestCase):
         self.assertTrue(np.array_equal(base, zero), "amount 0 differs from no effects")
         self.assertFalse(np.array_equal(base, dirty), "dirt at amount 1 changes nothing")
         on_steel = 0
+        rows = {r["index"]: r for r in dirty_job.report["rows"]}
         for a, b, z in zip(base_job.tiles, dirty_job.tiles, zero_job.tiles):
             # the same tiles, the same materials drawn: the effects move no coordinate
             self.assertEqual((a.label, a.index, a.x, a.y), (b.label, b.index, b.x, b.y))
             self.assertEqual(a.materials, b.materials, a.label[0])
             self.assertEqual(a.materials, z.materials, a.label[0])
+            obj = a.label[0].split(" #")[0]   # ... and they are the grid's (test_contact_sheet)
+            (mats,) = b.materials.values()
+            for s, pos, m in rows[b.index]["choices"][obj]:
+                if s.dummy and m is not None:
+                    self.assertEqual(mats[s.name], m.id, (obj, b.index, s.name))
             # dirt exactly where the database accepts it: the steel slots
             for obj, slots in b.materials.items():
                 for slot, mid in slots.items():
