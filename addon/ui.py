@@ -167,7 +167,7 @@ class SYNTHPIPE_UL_classes(bpy.types.UIList):
         row = layout.row(align=True)
         row.prop(item, "name", text="", emboss=False)
         row.prop(item, "class_id", text="")
-        row.prop(item, "effects", text="")
+        row.prop(item, "effects")   # the item names: dirt, rust, ...
 
 
 def _tag_list(layout, owner, which, label):

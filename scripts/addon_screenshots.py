@@ -68,6 +68,13 @@ MATERIALS = [
     ("TV news studio", (0.75, 0.30, 0.10), [], ["tv_screen"]),
     ("Chrome", (0.90, 0.90, 0.92), [], []),  # fixed
 ]
+EFFECTS = {
+    # the materials with an own "Accepts effects" list (docs/format-database.md#effect-acceptance)
+    "Black rubber": {'DIRT'},
+    "Brushed steel": {'RUST', 'SCRATCHES'},
+    "Chrome": {'SCRATCHES'},
+    "TV screen off": set(),   # never
+}
 DUMMIES = [
     # name, color, kind, tags or target
     ("seat", (1.0, 0.0, 1.0), "TAGS", ["wood", "fabric"]),
@@ -137,6 +144,9 @@ def build_demo():
             p.targets.add().name = t
         if name == "Pine":
             p.pool = {'TRAIN', 'VAL'}
+        if name in EFFECTS:   # an own effect list; the others take their class's
+            p.effects_own = True
+            p.effects = EFFECTS[name]
         mats[name] = m
         # a swatch sphere per finished material (stage 1: the material library)
         me = bpy.data.meshes.new("swatch " + name)
@@ -188,9 +198,13 @@ def build_demo():
                       (0, 2.6, 0)),
     }
     sc = bpy.context.scene.synthpipe
-    for name, cid in (("chair", 1), ("tv", 3)):
+    for name, cid, fx in (("chair", 1, {'DIRT', 'SCRATCHES'}), ("tv", 3, {'DIRT'})):
         c = sc.classes.add()
-        c.name, c.class_id = name, cid
+        c.name, c.class_id, c.effects = name, cid, fx
+    np_ = getattr(bpy.context.scene, "synthpipe_native", None)   # the render preview
+    if np_ is not None:
+        np_.effects = {'DIRT'}
+        np_.effect_amount = 0.5
     sc.preview_count = 9
     sc.preview_seed = 7
     sc.db_path = "//materials_db/"

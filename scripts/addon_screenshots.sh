@@ -15,6 +15,11 @@ if ! command -v xvfb-run >/dev/null 2>&1; then
     echo "addon_screenshots.sh: xvfb-run not found (apt-get install xvfb)" >&2
     exit 1
 fi
+# the native module of the build (the Render preview panel), unless given
+if [ -z "${SYNTHPIPE_NATIVE_DIR:-}" ] && [ -d build/python ]; then
+    SYNTHPIPE_NATIVE_DIR=$PWD/build/python
+    export SYNTHPIPE_NATIVE_DIR
+fi
 exec xvfb-run -a -s "-screen 0 1600x1000x24" \
     "$BLENDER" --factory-startup --enable-event-simulate --window-geometry 0 0 1600 1000 \
     --python-exit-code 1 -P scripts/addon_screenshots.py -- "$@"
