@@ -7,6 +7,10 @@
 #
 #   scripts/run-effects.sh [FRAMES]      (default 4: samples 0 .. FRAMES-1)
 #
+# Also writes out/effects/ablation.png: one row per frame, with effects on the
+# left and without on the right (oiiotool; docs/images/effects-ablation.png is
+# this sheet for 3 frames).
+#
 # Like scripts/run-default.sh: builds synthpipe in build/, checks the inputs,
 # exits non-zero at the first step that fails and names it.
 set -euo pipefail
@@ -45,4 +49,13 @@ for variant in base clean; do
     step "render $variant" build/synthpipe render "$out/$variant" --db "$db" \
         --out "$out/$variant-render" --quiet
 done
-echo "images: $out/base-render/ (with effects) and $out/clean-render/ (without), scene_NNNNNNNN.png"
+pairs=()
+for ((i = 0; i < frames; i++)); do
+    name=$(printf 'scene_%08d.png' "$i")
+    pairs+=("$out/base-render/$name" "$out/clean-render/$name")
+done
+step "contact sheet $out/ablation.png" oiiotool "${pairs[@]}" --mosaic:pad=4 "2x$frames" \
+    -o "$out/ablation.png.tmp-$$.png"
+mv -f -- "$out/ablation.png.tmp-$$.png" "$out/ablation.png"
+echo "images: $out/base-render/ (with effects) and $out/clean-render/ (without), scene_NNNNNNNN.png;"
+echo "side by side: $out/ablation.png"
