@@ -4,7 +4,7 @@ project(synthpipe VERSION 0.1.0 LANGUAGES C CXX)
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
-# C++ only for native/src/image_io.cpp, the OpenImageIO wrapper behind a C header.
+# C++ only for native/src/io/image_io.cpp, the OpenImageIO wrapper behind a C header.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -60,28 +60,51 @@ add_custom_command(
   DEPENDS ${SP_SCHEMAS} ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
   COMMENT "Embedding RelaxNG schemas")
 
-configure_file(native/src/version.h.in ${CMAKE_BINARY_DIR}/generated/sp_version.h @ONLY)
+configure_file(native/src/base/version.h.in ${CMAKE_BINARY_DIR}/generated/sp_version.h @ONLY)
 
-file(GLOB SP_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/src/*.c
-  ${CMAKE_SOURCE_DIR}/native/src/*.cpp)
-add_library(synthpipe STATIC ${SP_LIB_SOURCES} ${SP_SCHEMA_C})
-target_include_directories(synthpipe
-  PUBLIC ${CMAKE_SOURCE_DIR}/native/include
-  PRIVATE ${CMAKE_SOURCE_DIR}/native/src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(synthpipe PUBLIC PkgConfig::LIBXML2 Threads::Threads m
+# The libraries, one per side of the architecture (docs/architecture.md):
+#   synthpipe_dataset  native/src/base + native/src/dataset: database, scenario,
+#                      sequences, sampler, scene writer (needs only libxml2)
+#   synthpipe_render   native/src/render + native/src/io: the renderer and its
+#                      outputs (Embree, OpenImageIO, OpenEXRCore); uses the first
+#   synthpipe          both (alias synthpipe::synthpipe)
+# Sources include private headers by their subsystem path ("render/mesh.h").
+file(GLOB SP_DATASET_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/base/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/dataset/*.c)
+add_library(synthpipe_dataset STATIC ${SP_DATASET_SOURCES} ${SP_SCHEMA_C})
+target_include_directories(synthpipe_dataset
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(synthpipe_dataset PUBLIC PkgConfig::LIBXML2 Threads::Threads m)
+set_target_properties(synthpipe_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB SP_RENDER_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/render/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.cpp)
+add_library(synthpipe_render STATIC ${SP_RENDER_SOURCES})
+target_include_directories(synthpipe_render
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(synthpipe_render PUBLIC synthpipe_dataset
   PRIVATE PkgConfig::OIIO sp_openexrcore)
-set_target_properties(synthpipe PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(synthpipe_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The renderer's dependencies, one file each (Embree for ray traversal).
 foreach(dep embree)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/cmake/${dep}.cmake)
-    include(${CMAKE_SOURCE_DIR}/cmake/${dep}.cmake)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/${dep}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/${dep}.cmake)
   endif()
 endforeach()
+
+add_library(synthpipe INTERFACE)
+target_link_libraries(synthpipe INTERFACE synthpipe_render synthpipe_dataset)
+add_library(synthpipe::synthpipe ALIAS synthpipe)
 
 file(GLOB SP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c)
 add_executable(synthpipe_cli ${SP_CLI_SOURCES})
 set_target_properties(synthpipe_cli PROPERTIES OUTPUT_NAME synthpipe)
-target_include_directories(synthpipe_cli PRIVATE ${CMAKE_SOURCE_DIR}/native/src ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(synthpipe_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(synthpipe_cli PRIVATE synthpipe)
 
 # The Python module _synthpipe and the build tree's add-on (native/python).

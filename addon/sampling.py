@@ -4,7 +4,7 @@ No bpy here: this module is imported by the add-on (addon/preview.py) and by
 tests running outside Blender.  Everything is bit-exact with the C library:
 
 * ``sobol_u32``: Joe-Kuo Sobol points in Gray-code order, as 32-bit fixed point
-  (native/src/sequence.c; ``scipy.stats.qmc.Sobol(d, scramble=False, bits=32)``
+  (native/src/dataset/sequence.c; ``scipy.stats.qmc.Sobol(d, scramble=False, bits=32)``
   gives the same integers, and the default ``bits=30`` engine gives ``u / 4``).
   scipy is used when it can be imported (Debian's Blender has it; the official
   Blender builds ship numpy only); otherwise, and for start indices beyond
@@ -15,10 +15,10 @@ tests running outside Blender.  Everything is bit-exact with the C library:
   seeds of docs/sequences.md (``sp_owen_scramble_u32``, ``dimension_seed``).
 * ``random_u32``: the counter-based "random" sequence.
 * ``choose_index`` / ``choose_weighted``: ``sp__choose_index`` and
-  ``sp__choose_weighted`` (native/src/distribution.c) on the double
+  ``sp__choose_weighted`` (native/src/dataset/distribution.c) on the double
   ``u = u32 / 2^32``.
 * ``slot_rotation`` / ``rotate_u32``: the Cranley-Patterson shift of a
-  ``<material slot="*">`` rule (native/src/sampler.c ``slot_rotation``).
+  ``<material slot="*">`` rule (native/src/dataset/sampler.c ``slot_rotation``).
 * ``Material``, ``Slot``, ``material_fits_slot``, ``slot_candidates``: the
   compatibility rule of docs/format-database.md, candidates in material-id
   byte order (``sp_database_slot_candidates``).
@@ -308,7 +308,7 @@ def choose_weighted(u, cdf):
 
 
 def build_cdf(weights):
-    """The sampler's cdf of candidate weights (native/src/sampler.c build_cdf):
+    """The sampler's cdf of candidate weights (native/src/dataset/sampler.c build_cdf):
     None when every weight is equal (plain choice), exact 1 from the last
     positive weight on.  Raises ValueError when the weights sum to zero."""
     w = [float(x) for x in weights]

@@ -27,12 +27,12 @@
 #include <string.h>
 #include <time.h>
 
-#include "bsdf.h"
-#include "effects.h"
-#include "noise.h"
+#include "render/bsdf.h"
+#include "render/effects.h"
+#include "render/noise.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
-#include "vecmath.h"
+#include "render/vecmath.h"
 
 static double clock_s(clockid_t c)
 {

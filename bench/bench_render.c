@@ -5,7 +5,7 @@
  * Part 1, traversal: one scene (a ground plane, a 262144-triangle displaced
  * sphere instanced 4 times and the built-in sphere, cube and cylinder
  * instanced 8 times each: 29 instances, about 1.1 M instanced triangles),
- * built once through our wrapper (sp__blas / sp__tlas, native/src/accel.h)
+ * built once through our wrapper (sp__blas / sp__tlas, native/src/render/accel.h)
  * and once directly through the Embree 3 API, twice: with the wrapper's
  * settings (RTC_SCENE_FLAG_ROBUST | CONTEXT_FILTER_FUNCTION, high-quality
  * BLAS builds) and with Embree's defaults.  A fixed set of rays (camera rays
@@ -45,13 +45,13 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "accel.h"
-#include "mesh.h"
+#include "render/accel.h"
+#include "render/mesh.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
-#include "vecmath.h"
+#include "render/vecmath.h"
 
 static double now(void)
 {

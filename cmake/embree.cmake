@@ -1,5 +1,5 @@
-# Embree 3 (ray traversal for the renderer: native/src/accel.c).  Included by
+# Embree 3 (ray traversal for the renderer: native/src/render/accel.c).  Included by
 # CMakeLists.txt once the library target exists.  Debian 12: libembree-dev
 # (3.13.5; its CMake config also finds TBB, Embree's tasking system).
 find_package(embree 3 REQUIRED)
-target_link_libraries(synthpipe PUBLIC embree)
+target_link_libraries(synthpipe_render PRIVATE embree)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Generate native/src/sobol_table.c, the Sobol direction numbers.
+"""Generate native/src/dataset/sobol_table.c, the Sobol direction numbers.
 
 The numbers are the Joe-Kuo "new-joe-kuo-6.21201" set, 21201 dimensions,
 read from the copy that scipy ships (scipy/stats/_sobol_direction_numbers.npz,
@@ -23,10 +23,10 @@ The generated file holds, for dimension d (0-based):
   sp__sobol_m[...]       the m values, one line per dimension
 
 Dimension 0 is stored as degree 0 with no m values: the consumer
-(native/src/sequence.c) treats it as m_j = 1 for all j.
+(native/src/dataset/sequence.c) treats it as m_j = 1 for all j.
 
 Usage:  /usr/bin/python3 scripts/gen_sobol_table.py [NPZ] [OUT]
-Defaults: the Debian scipy path and native/src/sobol_table.c next to this
+Defaults: the Debian scipy path and native/src/dataset/sobol_table.c next to this
 script's repository.  The output is deterministic; it is checked in.
 """
 import hashlib

@@ -8,8 +8,8 @@
  *
  * SHAPE is plane, cube, sphere or cylinder; SIZE in metres (> 0, finite),
  * read as a double and rounded to float like the scene reader does
- * (native/src/scene_desc.c).  The mesh comes from sp__mesh_primitive and is
- * written by sp__mesh_write (native/src/mesh.h, docs/format-mesh.md).
+ * (native/src/render/scene_reader.c).  The mesh comes from sp__mesh_primitive and is
+ * written by sp__mesh_write (native/src/render/mesh.h, docs/format-mesh.md).
  * Exit status: 0 written, 1 write error, 2 bad arguments.
  */
 #include <errno.h>
@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mesh.h"
+#include "render/mesh.h"
 
 static void usage(void)
 {

@@ -15,8 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "accel.h"
-#include "mesh.h"
+#include "render/accel.h"
+#include "render/mesh.h"
 #include "testutil.h"
 
 /* --- helpers ------------------------------------------------------------- */

@@ -1,4 +1,4 @@
-/* test_bsdf.c - the Principled BSDF of the renderer (native/src/bsdf.h,
+/* test_bsdf.c - the Principled BSDF of the renderer (native/src/render/bsdf.h,
  * docs/bsdf.md).
  *
  * Random numbers come from the project's sequences (fixed seeds), so every
@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bsdf.h"
+#include "render/bsdf.h"
 #include "synthpipe/sequence.h"
 
 #define PI_D 3.14159265358979323846

@@ -1,5 +1,5 @@
 /*
- * test_database.c - the materials database (native/src/database.c):
+ * test_database.c - the materials database (native/src/dataset/database.c):
  * the bundled default database, the compatibility rule, candidate order and
  * pools, and one fixture per kind of problem (tests/fixtures/db/).
  */
@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 #include "synthpipe/database.h"
-#include "mesh.h"
+#include "render/mesh.h"
 #include "testutil.h"
 
 /* ---------------------------------------------------------------------- */

@@ -1,4 +1,4 @@
-/* test_distribution.c - the mappings of native/src/distribution.h. */
+/* test_distribution.c - the mappings of native/src/dataset/distribution.h. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distribution.h"
+#include "dataset/distribution.h"
 #include "synthpipe/sequence.h"
 
 #define TWO_M33 1.16415321826934814453125e-10 /* 2^-33 */

@@ -30,11 +30,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "effects.h"
-#include "internal.h"
-#include "noise.h"
-#include "render_internal.h"
-#include "scene_desc.h"
+#include "render/effects.h"
+#include "base/internal.h"
+#include "render/noise.h"
+#include "render/render_internal.h"
+#include "render/scene_reader.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "testutil.h"

@@ -1,5 +1,5 @@
-/* test_envmap.c - native/src/envmap.h (Cycles' equirectangular convention,
- * world rotation, importance sampling) and native/src/distribution2d.h. */
+/* test_envmap.c - native/src/render/envmap.h (Cycles' equirectangular convention,
+ * world rotation, importance sampling) and native/src/render/distribution2d.h. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -11,10 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distribution2d.h"
-#include "envmap.h"
-#include "image_io.h"
-#include "texture.h"
+#include "render/distribution2d.h"
+#include "render/envmap.h"
+#include "io/image_io.h"
+#include "render/texture.h"
 
 #define PI 3.14159265358979323846
 

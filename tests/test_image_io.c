@@ -16,9 +16,9 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "exr.h"
-#include "image_io.h"
-#include "internal.h"
+#include "io/exr.h"
+#include "io/image_io.h"
+#include "base/internal.h"
 #include "testutil.h"
 
 /* --- helpers ------------------------------------------------------------- */

@@ -14,8 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
-#include "mesh.h"
+#include "base/internal.h"
+#include "render/mesh.h"
 #include "testutil.h"
 
 #define PI_D 3.14159265358979323846

@@ -13,7 +13,7 @@
 #include <cmocka.h>
 #include <math.h>
 
-#include "noise.h"
+#include "render/noise.h"
 
 /* A deterministic scatter of points over [-50, 50)^3. */
 static void point(uint32_t i, float p[3])

@@ -1,4 +1,4 @@
-/* test_pixel_sampler.c - native/src/pixel_sampler.h: the renderer's sample
+/* test_pixel_sampler.c - native/src/render/pixel_sampler.h: the renderer's sample
  * numbers equal their definition (the header's formula through the public
  * sequence API), with and without the per-pixel seed cache, and keep the
  * stratification of the Sobol points. */
@@ -10,7 +10,7 @@
 
 #include <string.h>
 
-#include "pixel_sampler.h"
+#include "render/pixel_sampler.h"
 
 /* The definition of pixel_sampler.h, written with the public API only. */
 static void reference4(uint64_t seed, uint32_t pixel, uint32_t index, uint32_t group,

@@ -20,10 +20,10 @@
 #include <pthread.h>
 #include <time.h>
 
-#include "bsdf.h"
-#include "exr.h"
+#include "render/bsdf.h"
+#include "io/exr.h"
 #include "synthpipe/sequence.h"
-#include "internal.h"
+#include "base/internal.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"

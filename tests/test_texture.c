@@ -1,4 +1,4 @@
-/* test_texture.c - native/src/texture.h: Cycles-compatible bilinear lookup
+/* test_texture.c - native/src/render/texture.h: Cycles-compatible bilinear lookup
  * (Linear interpolation, Repeat extension), the v flip, the UV transform,
  * channel expansion, sRGB handling and loading. */
 #include <stdarg.h>
@@ -12,8 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "image_io.h"
-#include "texture.h"
+#include "io/image_io.h"
+#include "render/texture.h"
 #include "testutil.h"
 
 static void assert_close(double a, double b, double tol)

@@ -7,7 +7,7 @@ render it with Cycles (CPU) to a linear float RGBA OpenEXR.
 
 The reference side of the Cycles agreement check (docs/cycles-agreement.md,
 bench/cycles/compare.py).  Every convention follows docs/format-scene.md,
-docs/format-mesh.md and docs/bsdf.md; where our renderer (native/src/render.c)
+docs/format-mesh.md and docs/bsdf.md; where our renderer (native/src/render/render.c)
 makes a choice that a Blender scene has to copy, the choice is named here.
 
 - Geometry: `.spm` meshes are read with numpy; the primitives are written by
@@ -31,7 +31,7 @@ makes a choice that a Blender scene has to copy, the choice is named here.
   area (square, size, power), pointing along -Z of their object: the sun's
   -Z is the opposite of its `direction` (towards the sun), the area light's
   -Z is its `direction`.  A `temperature` multiplies the color by the same
-  RGB as blackbody_rgb() of native/src/render.c (ported below).  Lights are
+  RGB as blackbody_rgb() of native/src/render/render.c (ported below).  Lights are
   invisible to camera rays, as in our renderer (it never shows a light
   directly).
 - Camera: matrix_world = the camera matrix (-Z forward, +Y up, as Blender).
@@ -552,7 +552,7 @@ def build_world(scene, env, db, images):
 
 
 def blackbody_rgb(t):
-    """native/src/render.c blackbody_rgb: linear Rec.709, unit luminance."""
+    """native/src/render/render.c blackbody_rgb: linear Rec.709, unit luminance."""
     X = Y = Z = 0.0
     nm = 380.0
     while nm <= 780.0:

@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "internal.h"
+#include "base/internal.h"
 #include "sp_version.h"
 #include "synthpipe/database.h"
 #include "synthpipe/sampler.h"

@@ -11,7 +11,7 @@
 #include <libxml/tree.h>
 
 #include "cli.h"
-#include "internal.h"
+#include "base/internal.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 

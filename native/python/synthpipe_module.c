@@ -38,7 +38,7 @@
 #include <time.h>
 
 #include "label_font.h"
-#include "scene_desc.h"
+#include "render/scene_reader.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"

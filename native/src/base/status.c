@@ -1,0 +1,130 @@
+/* status.c - status names and the diagnostics list. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/internal.h"
+
+const char *sp_status_string(sp_status status)
+{
+    switch (status) {
+    case SP_OK: return "SP_OK";
+    case SP_ERROR_INVALID_ARGUMENT: return "SP_ERROR_INVALID_ARGUMENT";
+    case SP_ERROR_OUT_OF_MEMORY: return "SP_ERROR_OUT_OF_MEMORY";
+    case SP_ERROR_IO: return "SP_ERROR_IO";
+    case SP_ERROR_INVALID_INPUT: return "SP_ERROR_INVALID_INPUT";
+    case SP_ERROR_NOT_FOUND: return "SP_ERROR_NOT_FOUND";
+    case SP_ERROR_OUT_OF_RANGE: return "SP_ERROR_OUT_OF_RANGE";
+    case SP_ERROR_CANCELLED: return "SP_ERROR_CANCELLED";
+    }
+    return "SP_ERROR_UNKNOWN";
+}
+
+typedef struct diag_entry {
+    char *file;
+    int line;
+    char *message;
+} diag_entry;
+
+struct sp_diagnostics {
+    diag_entry *items;
+    size_t count, capacity;
+};
+
+sp_status sp_diagnostics_new(sp_diagnostics **out)
+{
+    if (!out)
+        return SP_ERROR_INVALID_ARGUMENT;
+    *out = calloc(1, sizeof **out);
+    return *out ? SP_OK : SP_ERROR_OUT_OF_MEMORY;
+}
+
+void sp_diagnostics_clear(sp_diagnostics *diag)
+{
+    if (!diag)
+        return;
+    for (size_t i = 0; i < diag->count; i++) {
+        free(diag->items[i].file);
+        free(diag->items[i].message);
+    }
+    diag->count = 0;
+}
+
+void sp_diagnostics_free(sp_diagnostics *diag)
+{
+    if (!diag)
+        return;
+    sp_diagnostics_clear(diag);
+    free(diag->items);
+    free(diag);
+}
+
+size_t sp_diagnostics_count(const sp_diagnostics *diag)
+{
+    return diag ? diag->count : 0;
+}
+
+const char *sp_diagnostics_file(const sp_diagnostics *diag, size_t i)
+{
+    return diag && i < diag->count ? diag->items[i].file : "";
+}
+
+int sp_diagnostics_line(const sp_diagnostics *diag, size_t i)
+{
+    return diag && i < diag->count ? diag->items[i].line : 0;
+}
+
+const char *sp_diagnostics_message(const sp_diagnostics *diag, size_t i)
+{
+    return diag && i < diag->count ? diag->items[i].message : "";
+}
+
+sp_status sp_diagnostics_add(sp_diagnostics *diag, const char *file, int line,
+                             const char *message)
+{
+    if (!diag || !message)
+        return SP_ERROR_INVALID_ARGUMENT;
+    sp_status st = sp__grow((void **)&diag->items, &diag->capacity,
+                            diag->count + 1, sizeof *diag->items);
+    if (st != SP_OK)
+        return st;
+    diag_entry *e = &diag->items[diag->count];
+    e->file = sp__strdup(file ? file : "");
+    e->message = sp__strdup(message);
+    e->line = line < 0 ? 0 : line;
+    if (!e->file || !e->message) {
+        free(e->file);
+        free(e->message);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    diag->count++;
+    return SP_OK;
+}
+
+void sp__diag_addf(sp_diagnostics *diag, const char *file, int line,
+                   const char *fmt, ...)
+{
+    if (!diag)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    char *msg = sp__vasprintf(fmt, ap);
+    va_end(ap);
+    if (msg)
+        sp_diagnostics_add(diag, file, line, msg);
+    free(msg);
+}
+
+void sp_diagnostics_print(const sp_diagnostics *diag, FILE *stream)
+{
+    if (!diag || !stream)
+        return;
+    for (size_t i = 0; i < diag->count; i++) {
+        const diag_entry *e = &diag->items[i];
+        if (e->line > 0)
+            fprintf(stream, "%s:%d: %s\n", e->file, e->line, e->message);
+        else if (e->file[0])
+            fprintf(stream, "%s: %s\n", e->file, e->message);
+        else
+            fprintf(stream, "%s\n", e->message);
+    }
+}

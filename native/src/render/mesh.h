@@ -1,0 +1,123 @@
+/*
+ * mesh.h - triangle meshes for the renderer (libsynthpipe internal): the
+ * `.spm` mesh file (docs/format-mesh.md), the built-in primitives of
+ * synthpipe/database.h, and the shading data at a ray hit.
+ *
+ * Space: object space of the model (metres, Z up, right-handed).  Triangles
+ * are counter-clockwise seen from their front side; the geometric normal is
+ * normalize(cross(p1 - p0, p2 - p0)).
+ *
+ * Errors: functions that can fail return an sp_status.  When `error` is not
+ * NULL, *error receives on failure an owned message (free() it; NULL when out
+ * of memory) of the form "PATH: what is wrong", and NULL on success.  Bad,
+ * truncated or hostile files give an error status, never a crash.
+ *
+ * Thread safety: a loaded mesh is immutable; sp__mesh_surface may be called
+ * from any number of threads at once.
+ */
+#ifndef SP_MESH_H
+#define SP_MESH_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "synthpipe/database.h" /* sp_primitive */
+#include "synthpipe/status.h"
+#include "render/vecmath.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Limits of the loader (larger counts give SP_ERROR_OUT_OF_RANGE before
+ * anything is allocated). */
+#define SP__MESH_MAX_VERTICES 2147483647u   /* 2^31 - 1 */
+#define SP__MESH_MAX_TRIANGLES 2147483647u  /* 2^31 - 1 */
+#define SP__MESH_MAX_SLOTS 65535u           /* slots are uint16 */
+
+/* Header flags of the file (and meaning of normals/uvs != NULL). */
+#define SP__MESH_FLAG_NORMALS 1u
+#define SP__MESH_FLAG_UVS 2u
+
+/* Tessellation of the primitives (docs/format-mesh.md). */
+#define SP__SPHERE_SEGMENTS 64   /* around z */
+#define SP__SPHERE_RINGS 32      /* pole to pole */
+#define SP__CYLINDER_SEGMENTS 64
+
+typedef struct sp__mesh {
+    uint32_t vertex_count, triangle_count, slot_count;
+    float *positions;    /* 3 per vertex (object space); allocated with one
+                            extra float after the last vertex, which Embree
+                            needs (16-byte loads of the last vertex) */
+    float *normals;      /* 3 per vertex, unit or (0,0,0); NULL: flat shading */
+    float *uvs;          /* 2 per vertex; NULL: none (uv = 0) */
+    uint32_t *indices;   /* 3 per triangle, counter-clockwise seen from the front */
+    uint16_t *slots;     /* per triangle, < slot_count */
+    float bounds_min[3], bounds_max[3];  /* of all vertices */
+    size_t bytes;        /* heap bytes held, for the resource cache */
+} sp__mesh;
+
+/*
+ * sp__mesh_load - read and validate a `.spm` file.  model_slot_count: the
+ * number of material slots of the model the mesh belongs to; the file's
+ * slot_count must not exceed it.  Vertex normals are normalized (one that
+ * is unit within 2e-6 is kept bit for bit, so that sp__mesh_write writes
+ * back the same bytes; a zero normal stays zero: the face normal is used,
+ * see sp__mesh_surface).
+ *
+ * On success *out holds the mesh (its previous contents are overwritten, not
+ * freed); on failure *out is zeroed.  Statuses: SP_ERROR_IO (cannot open or
+ * read the file), SP_ERROR_INVALID_INPUT (not a mesh file, truncated,
+ * inconsistent), SP_ERROR_OUT_OF_RANGE (counts beyond the limits above),
+ * SP_ERROR_OUT_OF_MEMORY, SP_ERROR_INVALID_ARGUMENT (NULL path or out).
+ */
+sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *out,
+                        char **error);
+
+/*
+ * sp__mesh_primitive - build a primitive (geometry and UV layout in
+ * docs/format-mesh.md).  size > 0 and finite.  All triangles use slot 0
+ * (slot_count 1); normals and UVs are always present.  Statuses:
+ * SP_ERROR_INVALID_ARGUMENT (unknown shape, bad size, NULL out),
+ * SP_ERROR_OUT_OF_MEMORY.  On failure *out is zeroed.
+ */
+sp_status sp__mesh_primitive(sp_primitive shape, float size, sp__mesh *out);
+
+/*
+ * sp__mesh_write - write a mesh as a `.spm` file, atomically (a temporary
+ * file renamed over path).  Flags follow normals/uvs != NULL.  The mesh is
+ * checked first as sp__mesh_load would check it (SP_ERROR_INVALID_ARGUMENT
+ * with a message naming path).  SP_ERROR_IO when the file cannot be written.
+ */
+sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error);
+
+/* Free the arrays and zero the struct.  NULL and zeroed meshes are allowed. */
+void sp__mesh_free(sp__mesh *mesh);
+
+/*
+ * Shading data at a hit: barycentrics (u, v) of triangle `prim` as Embree
+ * reports them (p = (1-u-v) p0 + u p1 + v p2).  All in object space:
+ *   p     interpolated position;
+ *   ng    unit geometric normal, normalize(cross(p1 - p0, p2 - p0)) (front
+ *         side); (0,0,1) for a degenerate (zero-area) triangle;
+ *   n     unit shading normal: the interpolated vertex normals, normalized;
+ *         ng when the mesh has no normals, when one of the triangle's three
+ *         vertex normals is zero, or when the interpolation is zero;
+ *   uv    interpolated UVs ((0,0) without UVs);
+ *   dpdu, dpdv  dp/du and dp/dv of the triangle's UV mapping (not
+ *         normalized: metres per UV unit), for normal mapping; when the UVs
+ *         are degenerate (no UVs, zero UV area, or parallel results) an
+ *         arbitrary orthonormal pair with cross(dpdu, dpdv) = ng;
+ *   slot  the triangle's material slot.
+ * prim must be < triangle_count (not checked beyond an assertion).
+ */
+typedef struct sp__surface {
+    sp__v3 p, n, ng, dpdu, dpdv;
+    float uv[2];
+    uint32_t slot;
+} sp__surface;
+void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp__surface *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,124 @@
+/*
+ * render_internal.h - the renderer's frame state, shared by render.c (loading
+ * and the path tracer) and outputs.c (EXR, PNG, annotations).
+ */
+#ifndef SP_RENDER_INTERNAL_H
+#define SP_RENDER_INTERNAL_H
+
+#include <stdatomic.h>
+
+#include "render/accel.h"
+#include "render/bsdf.h"
+#include "render/cache.h"
+#include "render/distribution2d.h"
+#include "render/effects.h"
+#include "render/envmap.h"
+#include "render/mesh.h"
+#include "render/pixel_sampler.h"
+#include "render/scene_reader.h"
+#include "synthpipe/render.h"
+#include "render/texture.h"
+#include "render/vecmath.h"
+
+struct sp_renderer {
+    const sp_database *db;
+    sp__accel_device *device;
+    sp__cache *cache;
+    uint32_t threads;
+};
+
+/* Cached values. */
+typedef struct sp__model_res {
+    sp__mesh mesh;
+    sp__blas *blas;
+} sp__model_res;
+
+typedef struct sp__env_res {
+    sp__texture texture;
+    sp__envmap *envmap;
+} sp__env_res;
+
+typedef struct sp__rslot {
+    sp_material_params params;
+    const sp__texture *texture[SP_PARAM_COUNT];   /* NULL: constant */
+    uint32_t material_id;                         /* 1 + database index */
+    int has_alpha;                                /* alpha < 1 or an alpha texture */
+    const sp__effect_params *effects;             /* into the frame's desc; applied
+                                                     after textures, in order */
+    size_t effect_count;
+} sp__rslot;
+
+typedef struct sp__robject {
+    const sp__model_res *model;
+    sp__xform to_world, to_object;
+    sp__rslot *slots;
+    size_t slot_count;
+    uint32_t instance, class_id;
+    float world_zmin, world_zmax;  /* world z range of the model's box (effects) */
+} sp__robject;
+
+typedef struct sp__rlight {
+    sp__desc_light_type type;
+    sp__v3 color;            /* color x blackbody(temperature) */
+    sp__v3 direction;        /* sun: towards the sun; area: emitting normal */
+    sp__v3 position;
+    float cos_half_angle;    /* sun: cone of the sun disc */
+    float solid_angle;       /* sun */
+    float strength;          /* sun: irradiance W/m^2 */
+    float intensity;         /* point: W/sr */
+    float radiance;          /* area: emitted radiance per unit color */
+    float half_size;         /* area */
+    sp__frame frame;         /* area: its plane */
+} sp__rlight;
+
+struct sp_frame {
+    sp_renderer *renderer;
+    sp__scene_desc desc;
+    char **pins;             /* cache keys this frame holds */
+    size_t pin_count;
+    sp__robject *objects;
+    size_t object_count;
+    sp__tlas *tlas;
+    const sp__env_res *env;  /* NULL: black world */
+    float env_rotation, env_intensity;
+    sp__envmap_rotation env_rot; /* env_rotation's cosine and sine */
+    sp__rlight *lights;
+    size_t light_count;
+    /* emitting triangles, light-sampled: one entry per triangle of every
+     * object with an emitting slot (weight: world area x the slot's
+     * emission luminance; 0 for the triangles of other slots) */
+    size_t emit_count;       /* entries; 0: nothing emits */
+    sp__distribution1d emit_dist;
+    uint32_t *emit_object;   /* per entry: the object */
+    float *emit_area;        /* per entry: the triangle's world-space area */
+    size_t *emit_base;       /* per object: its first entry, SIZE_MAX: none */
+    /* camera */
+    sp__xform cam_to_world;
+    double fx, fy, cx, cy, skew;
+    /* settings */
+    uint32_t width, height, target_spp, max_bounces;
+    uint32_t samples;        /* taken so far (by every pixel) */
+    /* a pass interrupted by sp_frame_cancel(): rows 0 .. pending_rows - 1
+     * hold its pending_count samples too; the next render completes it */
+    int pending;
+    uint32_t pending_rows, pending_count;
+    atomic_int cancel;       /* sp_frame_cancel(), from any thread */
+    sp__pixel_sampler sampler;
+    /* film */
+    double *sum;             /* 4 per pixel */
+    float *beauty;           /* 4 per pixel: sum / samples */
+    float *depth, *normal, *albedo, *instance, *class_id, *material;
+    int aovs_done;
+};
+
+/* The combined coverage (sp__effects_apply) of the surface effects at the
+ * first hit of the camera ray through pixel position (px, py) (pixel units,
+ * (0,0) the top-left corner of the image); 0 when the ray misses or the slot
+ * has none.  For tests and docs: which pixels an effect can touch. */
+float sp__frame_effect_coverage(const sp_frame *f, double px, double py);
+
+/* outputs.c */
+sp_status sp__frame_write_outputs(const sp_frame *frame, const char *out_dir,
+                                  sp_diagnostics *diag);
+
+#endif

@@ -1,0 +1,103 @@
+/*
+ * scene_reader.h - a scene description (docs/format-scene.md) read back for
+ * the renderer.  Parsing is kept apart from scene building (render.c): this
+ * module only checks the file (well-formed, the scene schema, numbers) and
+ * turns it into plain structs.
+ *
+ * Ownership: sp__scene_desc_read() fills *out; everything it points to is
+ * owned by it and released by sp__scene_desc_free().  File references
+ * (mesh, texture and environment files) are kept as written: relative to the
+ * database folder; the renderer resolves and checks them.
+ */
+#ifndef SP_SCENE_READER_H
+#define SP_SCENE_READER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "render/effects.h"
+#include "synthpipe/database.h"
+#include "synthpipe/status.h"
+
+typedef struct sp__desc_slot {
+    char *name;
+    char *material;                 /* material id */
+    sp_material_params params;      /* texture[].file point into owned strings */
+    sp__effect_params *effects;     /* the slot's <effect>s in document order, every
+                                       attribute resolved (defaults for the missing
+                                       ones) and checked; NULL when none */
+    size_t effect_count;
+} sp__desc_slot;
+
+typedef struct sp__desc_object {
+    char *name;
+    uint32_t instance;              /* >= 1 */
+    char *model;
+    char *class_name;
+    uint32_t class_id;
+    int is_mesh;
+    char *mesh_file;                /* is_mesh */
+    sp_primitive primitive;         /* !is_mesh */
+    float primitive_size;
+    double transform[16];           /* object to world, row-major */
+    sp__desc_slot *slots;
+    size_t slot_count;
+} sp__desc_object;
+
+typedef enum sp__desc_light_type { SP__DESC_SUN, SP__DESC_POINT, SP__DESC_AREA } sp__desc_light_type;
+
+typedef struct sp__desc_light {
+    char *name;
+    sp__desc_light_type type;
+    double color[3];
+    int has_temperature;
+    double temperature;             /* kelvin */
+    double direction[3];            /* sun: towards the sun; area: emitting normal */
+    double position[3];             /* point, area */
+    double strength;                /* sun: W/m^2 */
+    double angle;                   /* sun: degrees, angular diameter */
+    double power;                   /* point, area: W */
+    double radius;                  /* point: m */
+    double size;                    /* area: m, side of the square */
+} sp__desc_light;
+
+typedef struct sp__desc_param {
+    char *name;
+    char *value;                    /* as written */
+    uint32_t coord;
+    double u;
+} sp__desc_param;
+
+typedef struct sp__scene_desc {
+    char *path;                     /* the file read, for messages */
+    char *scenario, *database, *split, *variant;   /* split/variant may be NULL */
+    uint64_t index;
+    char *sequence;
+    uint64_t seed, point;
+    double *vector;
+    uint32_t dimensions;
+    sp__desc_param *params;
+    size_t param_count;
+    uint32_t width, height, spp, max_bounces;
+    int intrinsics;                 /* 0: perspective with fov */
+    double fov;                     /* horizontal, degrees */
+    double fx, fy, cx, cy, skew;
+    double cam_position[3], cam_target[3], cam_up[3], cam_matrix[16];
+    int has_environment;
+    char *env_id, *env_file;
+    double env_rotation, env_intensity;
+    sp__desc_light *lights;
+    size_t light_count;
+    sp__desc_object *objects;
+    size_t object_count;
+} sp__scene_desc;
+
+/* Read and check the scene description at path (or in memory: data/len,
+ * named `name` in messages).  Problems go to diag as file:line: message and
+ * give SP_ERROR_INVALID_INPUT. */
+sp_status sp__scene_desc_read(const char *path, sp_diagnostics *diag, sp__scene_desc *out);
+sp_status sp__scene_desc_read_memory(const char *data, size_t len, const char *name,
+                                     sp_diagnostics *diag, sp__scene_desc *out);
+void sp__scene_desc_free(sp__scene_desc *desc);
+
+#endif

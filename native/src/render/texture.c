@@ -1,0 +1,256 @@
+/*
+ * texture.c - image textures: loading and Cycles-compatible bilinear lookup;
+ * see texture.h.
+ */
+#include "render/texture.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* 1 when the file starts like a floating-point image format (OpenEXR,
+ * Radiance HDR, PFM): those are linear whatever the colorspace says. */
+static int is_float_format(const char *path)
+{
+    unsigned char m[4] = {0};
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t n = fread(m, 1, sizeof m, f);
+    fclose(f);
+    if (n >= 4 && m[0] == 0x76 && m[1] == 0x2f && m[2] == 0x31 && m[3] == 0x01)
+        return 1; /* OpenEXR */
+    if (n >= 2 && m[0] == '#' && m[1] == '?')
+        return 1; /* Radiance RGBE: "#?RADIANCE", "#?RGBE" */
+    if (n >= 3 && m[0] == 'P' && (m[1] == 'F' || m[1] == 'f') && (m[2] == '\n' || m[2] == '\r'))
+        return 1; /* PFM */
+    return 0;
+}
+
+/* 1 when every value is code / 65535 for an integer code (8-bit codes are
+ * 257 times such codes): the image came from an 8/16-bit file. */
+static int is_quantised(const float *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        float x = v[i];
+        if (!(x >= 0.0f && x <= 1.0f))
+            return 0;
+        float c = x * 65535.0f;
+        if (fabsf(c - rintf(c)) > 0.02f)
+            return 0;
+    }
+    return 1;
+}
+
+sp_status sp__texture_from_image(sp__image *img, sp__texture *out)
+{
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!img || !out || !img->pixels || img->width < 1 || img->height < 1 || img->channels < 1 ||
+        img->channels > 4)
+        return SP_ERROR_INVALID_ARGUMENT;
+    size_t pixels = (size_t)img->width * (size_t)img->height;
+    if (pixels > SP__IMAGE_MAX_PIXELS)
+        return SP_ERROR_OUT_OF_RANGE;
+    int c = img->channels;
+    float *p = img->pixels;
+    for (size_t i = 0; i < pixels; i++) {
+        float *t = p + i * (size_t)c;
+        int bad = 0;
+        for (int k = 0; k < c; k++)
+            if (!isfinite(t[k]))
+                bad = 1;
+        if (bad)
+            for (int k = 0; k < c; k++)
+                t[k] = 0.0f;
+    }
+    out->width = img->width;
+    out->height = img->height;
+    out->channels = c;
+    out->texels = p;
+    out->bytes = pixels * (size_t)c * sizeof(float);
+    out->srgb_encoded = 0;
+    memset(img, 0, sizeof *img);
+    return SP_OK;
+}
+
+sp_status sp__texture_load(const char *path, sp_colorspace cs, sp__texture *out, char **error)
+{
+    if (error)
+        *error = NULL;
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!path || !out)
+        return SP_ERROR_INVALID_ARGUMENT;
+    int want_srgb = cs == SP_COLORSPACE_SRGB && !is_float_format(path);
+    sp__image img = {0};
+    /* sRGB integer files are read encoded (normalised only) and decoded in
+     * the lookup, after filtering. */
+    sp_status st = sp__image_read(path, want_srgb ? SP_COLORSPACE_LINEAR : cs, &img, error);
+    if (st != SP_OK)
+        return st;
+    int encoded = 0;
+    if (want_srgb) {
+        encoded = is_quantised(img.pixels, (size_t)img.width * (size_t)img.height *
+                                               (size_t)img.channels);
+        if (!encoded) {
+            /* not an 8/16-bit file (float TIFF, 32-bit integers...): let the
+             * reader decide and decode as it does for such files */
+            sp__image_free(&img);
+            st = sp__image_read(path, cs, &img, error);
+            if (st != SP_OK)
+                return st;
+        }
+    }
+    st = sp__texture_from_image(&img, out);
+    if (st != SP_OK) {
+        sp__image_free(&img);
+        return st;
+    }
+    out->srgb_encoded = encoded;
+    return SP_OK;
+}
+
+void sp__texture_free(sp__texture *t)
+{
+    if (!t)
+        return;
+    free(t->texels);
+    memset(t, 0, sizeof *t);
+}
+
+static int wrap(int i, int n)
+{
+    if ((unsigned)i < (unsigned)n) /* the usual case, without a division */
+        return i;
+    i %= n;
+    return i < 0 ? i + n : i;
+}
+
+/* Texel (x, y) with y counted from the top row, wrapped, expanded to RGBA,
+ * still encoded when the texture is. */
+static void fetch(const sp__texture *t, int x, int y, float o[4])
+{
+    const float *p = t->texels + ((size_t)y * (size_t)t->width + (size_t)x) * (size_t)t->channels;
+    switch (t->channels) {
+    case 1:
+        o[0] = o[1] = o[2] = p[0];
+        o[3] = 1.0f;
+        break;
+    case 2:
+        o[0] = o[1] = o[2] = p[0];
+        o[3] = p[1];
+        break;
+    case 3:
+        o[0] = p[0];
+        o[1] = p[1];
+        o[2] = p[2];
+        o[3] = 1.0f;
+        break;
+    default:
+        o[0] = p[0];
+        o[1] = p[1];
+        o[2] = p[2];
+        o[3] = p[3];
+        break;
+    }
+}
+
+/* sRGB decoding of values in [0, 1] by linear interpolation in a table of
+ * SRGB_STEPS + 1 exact values: the interpolation error is below 2.5e-8
+ * (|f''| <= 3.1 on [0, 1], h^2 |f''| / 8), under half a float ulp of the
+ * values near 1.  Values outside [0, 1] (filtering can overshoot by an
+ * ulp) and the linear segment near 0 are computed exactly. */
+#define SRGB_STEPS 4096
+static float srgb_table[SRGB_STEPS + 1];
+static pthread_once_t srgb_once = PTHREAD_ONCE_INIT;
+
+static void srgb_table_init(void)
+{
+    for (int i = 0; i <= SRGB_STEPS; i++)
+        srgb_table[i] = sp__srgb_to_linear((float)((double)i / SRGB_STEPS));
+}
+
+static float srgb_decode(float v)
+{
+    if (!(v > 0.04045f && v < 1.0f))
+        return sp__srgb_to_linear(v);
+    float x = v * (float)SRGB_STEPS;
+    int i = (int)x;
+    float f = x - (float)i;
+    return srgb_table[i] + f * (srgb_table[i + 1] - srgb_table[i]);
+}
+
+static void decode(const sp__texture *t, float o[4])
+{
+    if (t->srgb_encoded) {
+        pthread_once(&srgb_once, srgb_table_init);
+        for (int k = 0; k < 3; k++)
+            o[k] = srgb_decode(o[k] > 0.0f ? o[k] : 0.0f);
+    }
+}
+
+void sp__texture_texel(const sp__texture *t, int x, int y, float out[4])
+{
+    if (!t || !t->texels || t->width < 1 || t->height < 1) {
+        out[0] = 1.0f, out[1] = 0.0f, out[2] = 1.0f, out[3] = 1.0f;
+        return;
+    }
+    fetch(t, wrap(x, t->width), wrap(y, t->height), out);
+    decode(t, out);
+}
+
+/* Cycles' continuous texel coordinate c * n - 0.5, kept in int range. */
+static float texel_coord(float c, int n)
+{
+    if (isnan(c))
+        c = 0.0f;
+    float x = c * (float)n - 0.5f;
+    if (!(fabsf(x) < 1e9f)) {
+        c -= floorf(c); /* periodic: only the fraction matters */
+        if (!isfinite(c))
+            c = 0.0f;
+        x = c * (float)n - 0.5f;
+    }
+    return x;
+}
+
+void sp__texture_lookup(const sp__texture *t, const sp_texture_ref *ref, const float uv[2],
+                        float out[4])
+{
+    if (!t || !t->texels || t->width < 1 || t->height < 1) {
+        out[0] = 1.0f, out[1] = 0.0f, out[2] = 1.0f, out[3] = 1.0f;
+        return;
+    }
+    float u = uv[0], v = uv[1];
+    if (ref) {
+        float su = u * ref->scale[0], sv = v * ref->scale[1];
+        float a = (float)((double)ref->rotation * (3.14159265358979323846 / 180.0));
+        float ca = 1.0f, sa = 0.0f; /* cosf(0), sinf(0): the usual unrotated case */
+        if (a != 0.0f) {
+            ca = cosf(a);
+            sa = sinf(a);
+        }
+        u = ca * su - sa * sv + ref->offset[0];
+        v = sa * su + ca * sv + ref->offset[1];
+    }
+    int w = t->width, h = t->height;
+    float x = texel_coord(u, w), y = texel_coord(v, h);
+    float fx = floorf(x), fy = floorf(y);
+    float tx = x - fx, ty = y - fy;
+    int ix = wrap((int)fx, w), iy = wrap((int)fy, h);
+    int nix = ix + 1 < w ? ix + 1 : 0, niy = iy + 1 < h ? iy + 1 : 0;
+    /* Blender rows count from the bottom; ours from the top */
+    int r0 = h - 1 - iy, r1 = h - 1 - niy;
+    float a[4], b[4], c[4], d[4];
+    fetch(t, ix, r0, a);
+    fetch(t, nix, r0, b);
+    fetch(t, ix, r1, c);
+    fetch(t, nix, r1, d);
+    for (int k = 0; k < 4; k++)
+        out[k] = (1.0f - ty) * (1.0f - tx) * a[k] + (1.0f - ty) * tx * b[k] +
+                 ty * (1.0f - tx) * c[k] + ty * tx * d[k];
+    decode(t, out);
+}
