@@ -65,8 +65,8 @@ configure_file(native/src/base/version.h.in ${CMAKE_BINARY_DIR}/generated/sp_ver
 # The libraries, one per side of the architecture (docs/architecture.md):
 #   synthpipe_dataset  native/src/base + native/src/dataset: database, scenario,
 #                      sequences, sampler, scene writer (needs only libxml2)
-#   synthpipe_render   native/src/render + native/src/io: the renderer and its
-#                      outputs (Embree, OpenImageIO, OpenEXRCore); uses the first
+#   synthpipe_render   native/src/render + native/src/io + native/src/post: the
+#                      renderer, its outputs and the image processing stage (Embree, OpenImageIO, OpenEXRCore); uses the first
 #   synthpipe          both (alias synthpipe::synthpipe)
 # Sources include private headers by their subsystem path ("render/mesh.h").
 file(GLOB SP_DATASET_SOURCES CONFIGURE_DEPENDS
@@ -82,7 +82,8 @@ set_target_properties(synthpipe_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON)
 file(GLOB SP_RENDER_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/native/src/render/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/post/*.c)
 add_library(synthpipe_render STATIC ${SP_RENDER_SOURCES})
 target_include_directories(synthpipe_render
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include

@@ -17,6 +17,9 @@
 #define SP__PRINTF(a, b)
 #endif
 
+/* pi as a double (render/vecmath.h has SP__PI, the float) */
+#define SP__PI_D 3.14159265358979323846
+
 /* --- strings ----------------------------------------------------------- */
 char *sp__strdup(const char *s);                 /* NULL on OOM or NULL s */
 char *sp__strndup(const char *s, size_t n);

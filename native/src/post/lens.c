@@ -1,0 +1,226 @@
+/*
+ * lens.c - lens distortion models and the warp (lens.h, docs/post.md).
+ */
+#include "post/lens.h"
+
+#include <math.h>
+
+static void brown(const sp__lens *l, double x, double y, double *xd, double *yd, double jac[4])
+{
+    const double *k = l->k, p1 = l->p[0], p2 = l->p[1];
+    double r2 = x * x + y * y;
+    double n = 1 + r2 * (k[0] + r2 * (k[1] + r2 * k[2]));
+    double d = 1 + r2 * (k[3] + r2 * (k[4] + r2 * k[5]));
+    double rad = n / d;
+    *xd = x * rad + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    *yd = y * rad + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    if (jac) {
+        double dn = k[0] + r2 * (2 * k[1] + 3 * r2 * k[2]);
+        double dd = k[3] + r2 * (2 * k[4] + 3 * r2 * k[5]);
+        double drad = (dn * d - n * dd) / (d * d);   /* d rad / d r2 */
+        jac[0] = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;
+        jac[1] = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;
+        jac[2] = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;
+        jac[3] = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;
+    }
+}
+
+/* theta_d(theta) of the fisheye model and its derivative. */
+static double fisheye_theta(const double *k, double t, double *dt)
+{
+    double t2 = t * t;
+    double poly = 1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3])));
+    if (dt)
+        *dt = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
+    return t * poly;
+}
+
+void sp__lens_distort(const sp__lens *lens, double x, double y, double *xd, double *yd)
+{
+    switch (lens->model) {
+    case SP__LENS_BROWN:
+        brown(lens, x, y, xd, yd, NULL);
+        return;
+    case SP__LENS_FISHEYE: {
+        double r = sqrt(x * x + y * y);
+        if (r == 0) {
+            *xd = x;
+            *yd = y;
+            return;
+        }
+        double td = fisheye_theta(lens->k, atan(r), NULL);
+        *xd = x * td / r;
+        *yd = y * td / r;
+        return;
+    }
+    case SP__LENS_NONE:
+    default:
+        *xd = x;
+        *yd = y;
+        return;
+    }
+}
+
+static int fail(double *x, double *y)
+{
+    *x = NAN;
+    *y = NAN;
+    return -1;
+}
+
+int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, double *y)
+{
+    if (!isfinite(xd) || !isfinite(yd))
+        return fail(x, y);
+    if (lens->model == SP__LENS_FISHEYE) {
+        /* radial: solve theta_d(t) = rd for t in [0, pi/2) by Newton */
+        double rd = sqrt(xd * xd + yd * yd);
+        if (rd == 0) {
+            *x = xd;
+            *y = yd;
+            return 0;
+        }
+        const double tmax = 1.5707963267948966 - 1e-9;   /* just under pi/2 */
+        double t = rd < 1.5 ? rd : 1.5, dt = 1;
+        for (int it = 0; it < 50; it++) {
+            double f = fisheye_theta(lens->k, t, &dt) - rd;
+            if (!(dt > 0))
+                return fail(x, y);
+            double step = f / dt;
+            t -= step;
+            t = t < 0 ? 0 : t > tmax ? tmax : t;
+            if (fabs(step) < 1e-15)
+                break;
+        }
+        double f = fisheye_theta(lens->k, t, &dt) - rd;
+        if (!(dt > 0) || fabs(f) > 1e-12 * (1 + rd) || t >= tmax)
+            return fail(x, y);
+        double r = tan(t);
+        *x = xd * r / rd;
+        *y = yd * r / rd;
+        return 0;
+    }
+    if (lens->model != SP__LENS_BROWN) {
+        *x = xd;
+        *y = yd;
+        return 0;
+    }
+    double ux = xd, uy = yd, jac[4], fx, fy;
+    for (int it = 0; it < 50; it++) {
+        brown(lens, ux, uy, &fx, &fy, jac);
+        double ex = fx - xd, ey = fy - yd;
+        double det = jac[0] * jac[3] - jac[1] * jac[2];
+        if (!(det > 0) || !isfinite(det))
+            return fail(x, y);
+        double sx = (jac[3] * ex - jac[1] * ey) / det;
+        double sy = (jac[0] * ey - jac[2] * ex) / det;
+        /* damped: never move by more than the point's own scale at once */
+        double len = sqrt(sx * sx + sy * sy), cap = 0.5 * (1 + sqrt(ux * ux + uy * uy));
+        if (len > cap) {
+            sx *= cap / len;
+            sy *= cap / len;
+        }
+        ux -= sx;
+        uy -= sy;
+        if (len < 1e-15)
+            break;
+    }
+    brown(lens, ux, uy, &fx, &fy, jac);
+    double det = jac[0] * jac[3] - jac[1] * jac[2];
+    if (!(det > 0) || fabs(fx - xd) > 1e-12 * (1 + fabs(xd)) ||
+        fabs(fy - yd) > 1e-12 * (1 + fabs(yd)))
+        return fail(x, y);
+    *x = ux;
+    *y = uy;
+    return 0;
+}
+
+void sp__lens_distort_pixel(const sp__lens *lens, const sp__pinhole *k, double u, double v,
+                            double *ud, double *vd)
+{
+    double y = (v - k->cy) / k->fy;
+    double x = (u - k->cx - k->skew * y) / k->fx;
+    double xd, yd;
+    sp__lens_distort(lens, x, y, &xd, &yd);
+    *ud = k->fx * xd + k->skew * yd + k->cx;
+    *vd = k->fy * yd + k->cy;
+}
+
+int sp__lens_undistort_pixel(const sp__lens *lens, const sp__pinhole *k, double ud, double vd,
+                             double *u, double *v)
+{
+    double yd = (vd - k->cy) / k->fy;
+    double xd = (ud - k->cx - k->skew * yd) / k->fx;
+    double x, y;
+    if (sp__lens_undistort(lens, xd, yd, &x, &y) != 0)
+        return fail(u, v);
+    *u = k->fx * x + k->skew * y + k->cx;
+    *v = k->fy * y + k->cy;
+    return 0;
+}
+
+void sp__lens_map(const sp__lens *lens, const sp__pinhole *k, double scale,
+                  uint32_t width, uint32_t height, float *map)
+{
+    for (uint32_t j = 0; j < height; j++)
+        for (uint32_t i = 0; i < width; i++) {
+            double ud = i + 0.5, vd = j + 0.5, u, v;
+            if (scale != 1.0) {
+                ud = k->cx + (ud - k->cx) / scale;
+                vd = k->cy + (vd - k->cy) / scale;
+            }
+            sp__lens_undistort_pixel(lens, k, ud, vd, &u, &v);
+            float *m = map + 2 * ((size_t)j * width + i);
+            m[0] = (float)u;
+            m[1] = (float)v;
+        }
+}
+
+void sp__warp(const float *src, float *out, uint32_t width, uint32_t height,
+              uint32_t channels, uint32_t first, uint32_t count, const float *map,
+              sp__warp_filter filter, float outside)
+{
+    uint32_t c0 = count ? first : 0, c1 = count ? first + count : channels;
+    if (c1 > channels)
+        c1 = channels;
+    size_t n = (size_t)width * height;
+    for (size_t p = 0; p < n; p++) {
+        float u = map[2 * p], v = map[2 * p + 1];
+        float *o = out + p * channels;
+        int inside = u >= 0.0f && v >= 0.0f && u <= (float)width && v <= (float)height;
+        if (!inside) {   /* also NaN */
+            for (uint32_t c = c0; c < c1; c++)
+                o[c] = outside;
+            continue;
+        }
+        if (filter == SP__WARP_NEAREST) {
+            uint32_t i = (uint32_t)u, j = (uint32_t)v;
+            if (i >= width)
+                i = width - 1;
+            if (j >= height)
+                j = height - 1;
+            const float *s = src + ((size_t)j * width + i) * channels;
+            for (uint32_t c = c0; c < c1; c++)
+                o[c] = s[c];
+            continue;
+        }
+        float sx = u - 0.5f, sy = v - 0.5f;
+        float fx0 = floorf(sx), fy0 = floorf(sy);
+        float tx = sx - fx0, ty = sy - fy0;
+        long x0 = (long)fx0, y0 = (long)fy0, x1 = x0 + 1, y1 = y0 + 1;
+        long wm = (long)width - 1, hm = (long)height - 1;
+        x0 = x0 < 0 ? 0 : x0 > wm ? wm : x0;
+        x1 = x1 < 0 ? 0 : x1 > wm ? wm : x1;
+        y0 = y0 < 0 ? 0 : y0 > hm ? hm : y0;
+        y1 = y1 < 0 ? 0 : y1 > hm ? hm : y1;
+        const float *s00 = src + ((size_t)y0 * width + (size_t)x0) * channels;
+        const float *s10 = src + ((size_t)y0 * width + (size_t)x1) * channels;
+        const float *s01 = src + ((size_t)y1 * width + (size_t)x0) * channels;
+        const float *s11 = src + ((size_t)y1 * width + (size_t)x1) * channels;
+        for (uint32_t c = c0; c < c1; c++) {
+            float a = s00[c] + tx * (s10[c] - s00[c]);
+            float b = s01[c] + tx * (s11[c] - s01[c]);
+            o[c] = a + ty * (b - a);
+        }
+    }
+}

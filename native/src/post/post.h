@@ -1,0 +1,116 @@
+/*
+ * post.h - the image processing stage (paper, figure 2 "Image Processing";
+ * docs/post.md): a camera/sensor model applied to a rendered frame, with the
+ * label passes kept consistent.
+ *
+ * A frame's layers: the linear RGBA beauty and the ground-truth passes
+ * (depth, normal, albedo, instance / class / material ids).  Effects run in
+ * a fixed order (documented in docs/post.md), each only when enabled:
+ *
+ *   optics      1 lens distortion (brown or fisheye)     geometric
+ *               2 lateral chromatic aberration           geometric (labels follow green)
+ *               3 defocus blur (depth pass)              photometric
+ *               4 motion blur                            photometric
+ *               5 Gaussian blur                          photometric
+ *               6 longitudinal chromatic aberration      photometric
+ *               7 vignetting                             photometric
+ *   sensor      8 exposure
+ *               9 noise (shot + read)
+ *              10 hot pixels
+ *              11 Bayer mosaic + demosaic
+ *   processing 12 white balance
+ *              13 tone curve (linear -> display)
+ *              14 saturation
+ *              15 JPEG re-encoding (by the image writer, at the quality)
+ *
+ * Geometric effects warp every pass: the beauty bilinearly, depth, normal,
+ * albedo and ids with nearest-neighbour sampling (ids are never blended);
+ * pixels the lens does not see get alpha 0 and id 0.  Photometric effects
+ * leave the passes alone.  After the stage the beauty holds display values
+ * when a tone curve ran (`display` is set), linear values otherwise.
+ *
+ * Ownership: sp__post_layers points at caller-owned buffers, which the
+ * stage replaces in place (same sizes).
+ */
+#ifndef SP_POST_POST_H
+#define SP_POST_POST_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "base/internal.h"
+#include "post/lens.h"
+#include "post/sensor.h"
+
+typedef enum sp__post_kind {
+    SP__POST_DISTORTION = 0,
+    SP__POST_CHROMATIC_ABERRATION,
+    SP__POST_DEFOCUS,
+    SP__POST_MOTION_BLUR,
+    SP__POST_BLUR,
+    SP__POST_LONGITUDINAL_CA,
+    SP__POST_VIGNETTING,
+    SP__POST_EXPOSURE,
+    SP__POST_NOISE,
+    SP__POST_HOT_PIXELS,
+    SP__POST_BAYER,
+    SP__POST_WHITE_BALANCE,
+    SP__POST_TONE,
+    SP__POST_SATURATION,
+    SP__POST_JPEG,
+    SP__POST_KIND_COUNT
+} sp__post_kind;
+
+/* The scenario / scene name of a kind ("distortion", "chromatic-aberration",
+ * "defocus", "motion-blur", "blur", "longitudinal-ca", "vignetting",
+ * "exposure", "noise", "hot-pixels", "bayer", "white-balance", "tone",
+ * "saturation", "jpeg"); NULL for a bad kind. */
+const char *sp__post_kind_name(sp__post_kind kind);
+int sp__post_kind_parse(const char *name, sp__post_kind *out);
+
+/* Every parameter of the stage; `enabled` says which effects run. */
+typedef struct sp__post_params {
+    unsigned enabled;            /* bit (1u << kind) */
+    sp__lens lens;               /* distortion */
+    double ca_scale[2];          /* lateral CA: red and blue magnification (green 1) */
+    double defocus_focus;        /* metres */
+    double defocus_radius;       /* pixels, for a point at infinity */
+    double motion_length;        /* pixels */
+    double motion_angle;         /* degrees */
+    double blur_sigma;           /* pixels */
+    double lca_sigma[3];         /* longitudinal CA: per-channel Gaussian sigma, pixels */
+    double vignetting_strength;  /* [0,1] */
+    double vignetting_exponent;  /* > 0 */
+    double exposure_ev;
+    sp__noise_params noise;
+    double hot_fraction, hot_value;
+    uint32_t hot_seed;
+    double wb_gain[3];
+    sp__tone_curve tone;
+    double tone_gamma;
+    double saturation;
+    int jpeg_quality;            /* 1..100 */
+} sp__post_params;
+
+/* Defaults of every parameter (each effect disabled). */
+void sp__post_params_default(sp__post_params *p);
+
+typedef struct sp__post_layers {
+    uint32_t width, height;
+    float *rgba;         /* 4 per pixel, linear (premultiplied alpha) */
+    float *depth;        /* 1 per pixel, or NULL */
+    float *normal;       /* 3 per pixel, or NULL */
+    float *albedo;       /* 3 per pixel, or NULL */
+    float *ids[3];       /* instance, class, material: 1 per pixel, or NULL */
+    sp__pinhole camera;  /* the render's K */
+    int display;         /* out: 1 when the beauty holds display values */
+} sp__post_layers;
+
+/* Apply the stage.  SP_ERROR_OUT_OF_MEMORY, SP_ERROR_INVALID_ARGUMENT (a
+ * parameter outside its range: the scene reader checks them first). */
+sp_status sp__post_apply(const sp__post_params *p, sp__post_layers *layers);
+
+/* Whether the enabled effects move pixels (labels must be recomputed). */
+int sp__post_is_geometric(const sp__post_params *p);
+
+#endif
