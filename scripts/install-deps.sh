@@ -16,6 +16,9 @@ packages=(
     # the _synthpipe module (native/python) for Blender's Python, and its
     # tests reading the command line's EXR files
     python3-dev python3-openimageio
+    # OpenCV, the oracle of the lens models of the image processing stage
+    # (tests/post_opencv.py: cv2.projectPoints, cv2.fisheye, cv2.undistort)
+    python3-opencv
     # CC0 studio-light HDRIs used by the bundled database
     blender-data
     # the renderer (upcoming): ray tracing kernels, EXR passes, image I/O
