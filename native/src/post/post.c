@@ -8,47 +8,89 @@
 
 #include "post/blur.h"
 
-static const char *const names[SP__POST_KIND_COUNT] = {
-    "distortion", "chromatic-aberration", "defocus", "motion-blur", "blur",
-    "longitudinal-ca", "vignetting", "exposure", "noise", "hot-pixels", "bayer",
-    "white-balance", "tone", "saturation", "jpeg"};
-
-const char *sp__post_kind_name(sp__post_kind kind)
-{
-    return (unsigned)kind < SP__POST_KIND_COUNT ? names[kind] : NULL;
-}
-
-int sp__post_kind_parse(const char *name, sp__post_kind *out)
-{
-    for (int k = 0; name && k < SP__POST_KIND_COUNT; k++)
-        if (strcmp(name, names[k]) == 0) {
-            *out = (sp__post_kind)k;
-            return 0;
-        }
-    return -1;
-}
-
 void sp__post_params_default(sp__post_params *p)
 {
     memset(p, 0, sizeof *p);
-    p->lens.model = SP__LENS_BROWN;
-    p->ca_scale[0] = p->ca_scale[1] = 1.0;
-    p->defocus_focus = 5.0;
-    p->defocus_radius = 2.0;
-    p->motion_length = 5.0;
-    p->blur_sigma = 1.0;
-    p->vignetting_strength = 0.3;
-    p->vignetting_exponent = 2.0;
-    p->noise.iso = 100.0;
-    p->noise.full_well = 10000.0;
-    p->noise.read_noise = 3.0;
-    p->hot_fraction = 1e-4;
-    p->hot_value = 1.0;
-    p->wb_gain[0] = p->wb_gain[1] = p->wb_gain[2] = 1.0;
-    p->tone = SP__TONE_SRGB;
-    p->tone_gamma = 2.2;
-    p->saturation = 1.0;
-    p->jpeg_quality = 90;
+    for (int k = 0; k < SP__POST_KIND_COUNT; k++) {
+        const sp__post_type *t = sp__post_type_of((sp__post_kind)k);
+        double f[SP__POST_MAX_FIELDS];
+        for (size_t i = 0; i < t->field_count; i++)
+            f[i] = t->fields[i].def;
+        sp__post_params_set(p, (sp__post_kind)k, 0, f);
+    }
+    p->enabled = 0;
+}
+
+void sp__post_params_set(sp__post_params *p, sp__post_kind kind, int choice,
+                         const double *f)
+{
+    p->enabled |= 1u << kind;
+    switch (kind) {
+    case SP__POST_DISTORTION:
+        p->lens.model = choice == 1 ? SP__LENS_FISHEYE : SP__LENS_BROWN;
+        for (int i = 0; i < 6; i++)
+            p->lens.k[i] = f[i];
+        p->lens.p[0] = f[6];
+        p->lens.p[1] = f[7];
+        break;
+    case SP__POST_CHROMATIC_ABERRATION:
+        p->ca_scale[0] = f[0];
+        p->ca_scale[1] = f[1];
+        break;
+    case SP__POST_DEFOCUS:
+        p->defocus_focus = f[0];
+        p->defocus_radius = f[1];
+        break;
+    case SP__POST_MOTION_BLUR:
+        p->motion_length = f[0];
+        p->motion_angle = f[1];
+        break;
+    case SP__POST_BLUR:
+        p->blur_sigma = f[0];
+        break;
+    case SP__POST_LONGITUDINAL_CA:
+        for (int c = 0; c < 3; c++)
+            p->lca_sigma[c] = f[c];
+        break;
+    case SP__POST_VIGNETTING:
+        p->vignetting_strength = f[0];
+        p->vignetting_exponent = f[1];
+        break;
+    case SP__POST_EXPOSURE:
+        p->exposure_ev = f[0];
+        break;
+    case SP__POST_NOISE:
+        p->noise.iso = f[0];
+        p->noise.full_well = f[1];
+        p->noise.read_noise = f[2];
+        p->noise.seed = (uint32_t)f[3];
+        break;
+    case SP__POST_HOT_PIXELS:
+        p->hot_fraction = f[0];
+        p->hot_value = f[1];
+        p->hot_seed = (uint32_t)f[2];
+        break;
+    case SP__POST_BAYER:
+        break;
+    case SP__POST_WHITE_BALANCE:
+        for (int c = 0; c < 3; c++)
+            p->wb_gain[c] = f[c];
+        break;
+    case SP__POST_TONE:
+        p->tone = choice == 1 ? SP__TONE_GAMMA : choice == 2 ? SP__TONE_LINEAR : SP__TONE_SRGB;
+        p->tone_gamma = f[0];
+        break;
+    case SP__POST_SATURATION:
+        p->saturation = f[0];
+        break;
+    case SP__POST_JPEG:
+        p->jpeg_quality = (int)f[0];
+        break;
+    case SP__POST_KIND_COUNT:
+    default:
+        p->enabled &= ~(1u << kind);
+        break;
+    }
 }
 
 static int on(const sp__post_params *p, sp__post_kind k) { return (p->enabled >> k) & 1u; }

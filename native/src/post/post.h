@@ -39,34 +39,11 @@
 #include <stdint.h>
 
 #include "base/internal.h"
+#include "dataset/post_types.h"
 #include "post/lens.h"
 #include "post/sensor.h"
 
-typedef enum sp__post_kind {
-    SP__POST_DISTORTION = 0,
-    SP__POST_CHROMATIC_ABERRATION,
-    SP__POST_DEFOCUS,
-    SP__POST_MOTION_BLUR,
-    SP__POST_BLUR,
-    SP__POST_LONGITUDINAL_CA,
-    SP__POST_VIGNETTING,
-    SP__POST_EXPOSURE,
-    SP__POST_NOISE,
-    SP__POST_HOT_PIXELS,
-    SP__POST_BAYER,
-    SP__POST_WHITE_BALANCE,
-    SP__POST_TONE,
-    SP__POST_SATURATION,
-    SP__POST_JPEG,
-    SP__POST_KIND_COUNT
-} sp__post_kind;
-
-/* The scenario / scene name of a kind ("distortion", "chromatic-aberration",
- * "defocus", "motion-blur", "blur", "longitudinal-ca", "vignetting",
- * "exposure", "noise", "hot-pixels", "bayer", "white-balance", "tone",
- * "saturation", "jpeg"); NULL for a bad kind. */
-const char *sp__post_kind_name(sp__post_kind kind);
-int sp__post_kind_parse(const char *name, sp__post_kind *out);
+/* The kinds, their names and fields: dataset/post_types.h. */
 
 /* Every parameter of the stage; `enabled` says which effects run. */
 typedef struct sp__post_params {
@@ -92,8 +69,18 @@ typedef struct sp__post_params {
     int jpeg_quality;            /* 1..100 */
 } sp__post_params;
 
-/* Defaults of every parameter (each effect disabled). */
+/* Defaults of every parameter (each effect disabled): the defaults of the
+ * fields in dataset/post_types.c. */
 void sp__post_params_default(sp__post_params *p);
+
+/*
+ * sp__post_params_set - enable `kind` with its fields (in the order of its
+ * table in dataset/post_types.c, field_count of them) and the index of its
+ * attribute's choice (distortion model, tone curve; 0 for the others).
+ * Values are taken as they are: the scene reader checks their ranges.
+ */
+void sp__post_params_set(sp__post_params *p, sp__post_kind kind, int choice,
+                         const double *field);
 
 typedef struct sp__post_layers {
     uint32_t width, height;
