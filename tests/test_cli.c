@@ -207,7 +207,7 @@ static void test_bad_scenario(void **state)
     assert_int_equal(run(&out, "%s check --db %s --scenario %s", CLI, DB, path), 2);
     snprintf(want, sizeof want, "%s:4: unknown parameter <zoom> in <camera>; expected one of: azimuth", path);
     assert_non_null(strstr(out, want));
-    snprintf(want, sizeof want, "%s:5: unknown parameter 'foo.bar': free parameters are named post.NAME or user.NAME", path);
+    snprintf(want, sizeof want, "%s:5: unknown parameter 'foo.bar': free parameters are named user.NAME", path);
     assert_non_null(strstr(out, want));
     snprintf(want, sizeof want, "%s:7: o.yaw: <uniform> needs the attribute max", path);
     assert_non_null(strstr(out, want));

@@ -269,7 +269,7 @@ static void test_distributions_and_names(void **state)
         {"light.lamp.radius", SP__PARAM_NUMBER, 26},
         {"camera.fov", SP__PARAM_NUMBER, 28},
         {"effect.dirt.amount", SP__PARAM_NUMBER, 30},
-        {"post.noise", SP__PARAM_NUMBER, 31},
+        {"user.noise", SP__PARAM_NUMBER, 31},
     };
     assert_int_equal(s->param_count, N(names));
     for (size_t i = 0; i < N(names); i++) {
@@ -294,7 +294,7 @@ static void test_distributions_and_names(void **state)
     assert_int_equal(q->dist.kind, SP__DIST_LOGUNIFORM);
     assert_true(q->dist.min == 0.5 && q->dist.max == 2.0);
     assert_true(sp__dist_map(&q->dist, 0.5) == 1.0); /* sqrt(min * max) */
-    q = param(s, "post.noise");
+    q = param(s, "user.noise");
     assert_int_equal(q->dist.kind, SP__DIST_LOGUNIFORM);
     assert_true(q->dist.min == 0.001 && q->dist.max == 0.1);
     /* normal, unbounded and bounded */

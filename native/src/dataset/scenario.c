@@ -670,6 +670,40 @@ static void parse_light(parser *p, xmlNodePtr n)
     }
 }
 
+/* <probability value="p"/> of an <effect> or <post>: the parameter NAME
+ * (NAME.on) as a tabular 1 (on, weight p) / 0 (off, weight 1 - p) over its
+ * own coordinate.  Returns its index, -1 on error. */
+static long parse_probability(parser *p, xmlNodePtr c, const char *name)
+{
+    long i = add_param(p, c, name, SP__PARAM_NUMBER);
+    if (i < 0)
+        return i;
+    double pr = 1;
+    int errors_before = p->errors;
+    attr_double(p, c, "value", &pr);
+    if (p->errors == errors_before && !(pr >= 0 && pr <= 1))
+        ERR(p, sp__xml_line(c), "%s: <probability value=\"%g\">: a "
+            "probability must be between 0 and 1", name, pr);
+    sp__dist *d = &p->s->params[i].dist;
+    d->kind = SP__DIST_TABULAR;
+    d->n = 2;
+    d->values = calloc(2, sizeof(double));
+    d->weights = calloc(2, sizeof(double));
+    if (!d->values || !d->weights) {
+        p->oom = 1;
+        return i;
+    }
+    /* on (1) for u < p, off (0) from p on */
+    d->values[0] = 1;
+    d->values[1] = 0;
+    d->weights[0] = pr >= 0 && pr <= 1 ? pr : 1;
+    d->weights[1] = 1 - d->weights[0];
+    const char *why;
+    if (sp__dist_prepare(d, &why) != 0)
+        ERR(p, sp__xml_line(c), "%s: %s", name, why);
+    return i;
+}
+
 static void parse_effect(parser *p, xmlNodePtr n)
 {
     sp_scenario *s = p->s;
@@ -737,40 +771,95 @@ static void parse_effect(parser *p, xmlNodePtr n)
             p->oom = 1;
             return;
         }
-        long i;
-        if (probability) {
-            i = add_param(p, c, name, SP__PARAM_NUMBER);
-            if (i >= 0) {
-                double pr = 1;
-                int errors_before = p->errors;
-                attr_double(p, c, "value", &pr);
-                if (p->errors == errors_before && !(pr >= 0 && pr <= 1))
-                    ERR(p, sp__xml_line(c), "%s: <probability value=\"%g\">: a "
-                        "probability must be between 0 and 1", name, pr);
-                sp__dist *d = &s->params[i].dist;
-                d->kind = SP__DIST_TABULAR;
-                d->n = 2;
-                d->values = calloc(2, sizeof(double));
-                d->weights = calloc(2, sizeof(double));
-                if (!d->values || !d->weights) {
-                    p->oom = 1;
-                } else {
-                    /* on (1) for u < p, off (0) from p on */
-                    d->values[0] = 1;
-                    d->values[1] = 0;
-                    d->weights[0] = pr >= 0 && pr <= 1 ? pr : 1;
-                    d->weights[1] = 1 - d->weights[0];
-                    const char *why;
-                    if (sp__dist_prepare(d, &why) != 0)
-                        ERR(p, sp__xml_line(c), "%s: %s", name, why);
-                }
-            }
-        } else {
-            i = parse_numeric(p, c, name);
-        }
+        long i = probability ? parse_probability(p, c, name) : parse_numeric(p, c, name);
         free(name);
         if (i >= 0)
             s->effects[ei].field[f] = (int)i;
+    }
+}
+
+/* <post name="N" type="T" [model|curve]> with its fields and <probability>
+ * (docs/format-scenario.md#post).  One <post> per type: the stage runs the
+ * types in a fixed order. */
+static void parse_post(parser *p, xmlNodePtr n)
+{
+    sp_scenario *s = p->s;
+    char *pname = sp__xml_attr(n, "name");
+    char *type = sp__xml_attr(n, "type");
+    if (!pname || !type) {
+        free(pname);
+        free(type);
+        p->oom = 1;
+        return;
+    }
+    int line = sp__xml_line(n);
+    sp__post_kind kind = SP__POST_BLUR;
+    sp__post_kind_parse(type, &kind); /* the schema has checked the name */
+    free(type);
+    const sp__post_type *t = sp__post_type_of(kind);
+    if (strchr(pname, '.'))
+        ERR(p, line, "post name '%s': '.' is not allowed in post names "
+            "(it separates the parts of parameter names)", pname);
+    for (size_t i = 0; i < s->post_count; i++) {
+        if (strcmp(s->posts[i].name, pname) == 0)
+            ERR(p, line, "post '%s' is already defined at line %d", pname, s->posts[i].line);
+        else if (s->posts[i].kind == (int)kind)
+            ERR(p, line, "post '%s': a <post type=\"%s\"> is already defined at line %d "
+                "('%s'); the stage applies each type once, in a fixed order",
+                pname, t->name, s->posts[i].line, s->posts[i].name);
+    }
+    sp__post_decl *np = realloc(s->posts, (s->post_count + 1) * sizeof *np);
+    if (!np) {
+        free(pname);
+        p->oom = 1;
+        return;
+    }
+    s->posts = np;
+    size_t pi = s->post_count++;
+    sp__post_decl *d = &s->posts[pi];
+    memset(d, 0, sizeof *d);
+    d->name = pname;
+    d->line = line;
+    d->kind = (int)kind;
+    d->on = -1;
+    for (int f = 0; f < SP__POST_MAX_FIELDS; f++)
+        d->field[f] = -1;
+    if (t->attribute) {
+        char *v = sp__xml_attr(n, t->attribute);
+        if (v) {
+            int ch = sp__post_choice_index(kind, v);
+            if (ch < 0)
+                ERR(p, line, "post '%s': %s=\"%s\" is not one of %s%s%s", pname,
+                    t->attribute, v, t->choices[0], t->choices[1] ? ", " : "",
+                    t->choices[1] ? t->choices[1] : "");
+            d->choice = ch < 0 ? 0 : ch;
+        }
+        free(v);
+    }
+    static const char *const other_attrs[] = {"model", "curve"};
+    for (size_t a = 0; a < 2; a++)
+        if ((!t->attribute || strcmp(t->attribute, other_attrs[a])) &&
+            xmlHasProp(n, (const xmlChar *)other_attrs[a]))
+            ERR(p, line, "post '%s': a %s has no %s attribute", pname, t->name, other_attrs[a]);
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        int probability = sp__xml_is(c, "probability");
+        int f = probability ? -1 : sp__post_field_index(kind, sp__xml_name(c));
+        if (!probability && f < 0)
+            continue; /* explained before the schema (explain_and_validate) */
+        if (f >= 0 && kind == SP__POST_DISTORTION && d->choice == 1 && f >= 4)
+            ERR(p, sp__xml_line(c), "post '%s': the fisheye model has the coefficients "
+                "k1 k2 k3 k4 only, not %s", pname, t->fields[f].name);
+        char *name = sp__asprintf("post.%s.%s", pname, probability ? "on" : t->fields[f].name);
+        if (!name) {
+            p->oom = 1;
+            return;
+        }
+        long i = probability ? parse_probability(p, c, name) : parse_numeric(p, c, name);
+        free(name);
+        if (i >= 0 && probability)
+            s->posts[pi].on = (int)i;
+        else if (i >= 0)
+            s->posts[pi].field[f] = (int)i;
     }
 }
 
@@ -788,15 +877,21 @@ static void parse_overrides(parser *p, xmlNodePtr n, sp__split *sp)
             memset(d, 0, sizeof *d);
             d->line = sp__xml_line(c);
             d->effect_name = sp__xml_attr(c, "effect");
-            if (!d->effect_name) {
-                p->oom = 1;
+            d->post_name = sp__xml_attr(c, "post");
+            if (!d->effect_name && !d->post_name) {
+                p->oom = 1;   /* the schema requires one of them */
                 return;
             }
             sp->disable_count++;
-            for (size_t j = 0; j + 1 < sp->disable_count; j++)
-                if (strcmp(sp->disables[j].effect_name, d->effect_name) == 0)
-                    ERR(p, d->line, "effect '%s' is already disabled at line %d",
-                        d->effect_name, sp->disables[j].line);
+            const char *what = d->effect_name ? "effect" : "post";
+            const char *dn = d->effect_name ? d->effect_name : d->post_name;
+            for (size_t j = 0; j + 1 < sp->disable_count; j++) {
+                const char *other = d->effect_name ? sp->disables[j].effect_name
+                                                   : sp->disables[j].post_name;
+                if (other && strcmp(other, dn) == 0)
+                    ERR(p, d->line, "%s '%s' is already disabled at line %d", what, dn,
+                        sp->disables[j].line);
+            }
             continue;
         }
         int is_set = sp__xml_is(c, "set");
@@ -978,7 +1073,8 @@ void sp__dist_support(const sp__dist *d, double *lo, double *hi)
 }
 
 /* Value ranges of the built-in numeric parameters (free parameters,
- * post.* user.*, are checked by the stages that read them).  The first
+ * user.*, are checked by the tools that read them; post.NAME.FIELD by the
+ * post's type, post_range).  The first
  * entry that matches a name applies. */
 typedef struct value_range {
     const char *prefix, *suffix;
@@ -989,6 +1085,7 @@ typedef struct value_range {
 
 static const value_range ranges[] = {
     {"effect.", ".on", 0, 1, 0, 0, "0 (off) or 1 (on), on from 0.5"},
+    {"post.", ".on", 0, 1, 0, 0, "0 (off) or 1 (on), on from 0.5"},
     {"effect.", ".amount", 0, 1, 0, 0, "an amount in [0, 1]"},
     {"effect.", ".scale", 0, INFINITY, 1, 0, "a feature size > 0 (metres)"},
     {"effect.", ".contrast", 0, 1, 0, 0, "a contrast in [0, 1]"},
@@ -1017,7 +1114,30 @@ static int ends_with(const char *s, const char *suffix)
 
 static int is_free_param(const char *name)
 {
-    return strncmp(name, "post.", 5) == 0 || strncmp(name, "user.", 5) == 0;
+    return strncmp(name, "user.", 5) == 0;
+}
+
+/* The range of a post.NAME.FIELD parameter, from the post's type; 0 when
+ * the name is no post field (post.NAME.on has the effect range). */
+static int post_range(const sp_scenario *s, const char *name, value_range *out)
+{
+    if (strncmp(name, "post.", 5) != 0)
+        return 0;
+    const char *pn = name + 5, *dot = strchr(pn, '.');
+    if (!dot)
+        return 0;
+    for (size_t i = 0; i < s->post_count; i++) {
+        const sp__post_decl *d = &s->posts[i];
+        if (strlen(d->name) != (size_t)(dot - pn) || strncmp(d->name, pn, (size_t)(dot - pn)))
+            continue;
+        int f = sp__post_field_index((sp__post_kind)d->kind, dot + 1);
+        if (f < 0)
+            return 0;
+        const sp__post_field *pf = &sp__post_type_of((sp__post_kind)d->kind)->fields[f];
+        *out = (value_range){"post.", "", pf->lo, pf->hi, pf->open_lo, pf->open_hi, pf->what};
+        return 1;
+    }
+    return 0;
 }
 
 static void check_range(parser *p, const sp__param *q, const sp__dist *d, int line)
@@ -1027,9 +1147,11 @@ static void check_range(parser *p, const sp__param *q, const sp__dist *d, int li
     /* a distribution that is invalid in itself has been reported already */
     if (sp__dist_prepare((sp__dist *)d, NULL) != 0)
         return;
-    for (size_t r = 0; r < sizeof ranges / sizeof *ranges; r++) {
-        const value_range *vr = &ranges[r];
-        if (!ends_with(q->name, vr->suffix) ||
+    value_range pr;
+    int is_post = post_range(p->s, q->name, &pr);
+    for (size_t r = 0; r < sizeof ranges / sizeof *ranges + 1; r++) {
+        const value_range *vr = r == 0 ? (is_post ? &pr : NULL) : &ranges[r - 1];
+        if (!vr || !ends_with(q->name, vr->suffix) ||
             strncmp(q->name, vr->prefix, strlen(vr->prefix)) != 0)
             continue;
         double lo, hi;
@@ -1138,13 +1260,23 @@ static void resolve_names(parser *p, xmlNodePtr root)
             for (size_t j = 0; j < lists[l][k].disable_count; j++) {
                 sp__disable *d = &lists[l][k].disables[j];
                 size_t e = 0;
-                while (e < s->effect_count && strcmp(s->effects[e].name, d->effect_name) != 0)
-                    e++;
-                if (e == s->effect_count)
-                    ERR(p, d->line, "<disable effect=\"%s\">: the scenario has no <effect "
-                        "name=\"%s\">", d->effect_name, d->effect_name);
-                else
-                    d->effect = e;
+                if (d->effect_name) {
+                    while (e < s->effect_count && strcmp(s->effects[e].name, d->effect_name))
+                        e++;
+                    if (e == s->effect_count)
+                        ERR(p, d->line, "<disable effect=\"%s\">: the scenario has no <effect "
+                            "name=\"%s\">", d->effect_name, d->effect_name);
+                    else
+                        d->effect = e;
+                } else {
+                    while (e < s->post_count && strcmp(s->posts[e].name, d->post_name))
+                        e++;
+                    if (e == s->post_count)
+                        ERR(p, d->line, "<disable post=\"%s\">: the scenario has no <post "
+                            "name=\"%s\">", d->post_name, d->post_name);
+                    else
+                        d->effect = e;
+                }
             }
     for (size_t e = 0; e < s->effect_count; e++) {
         const sp__effect *fx = &s->effects[e];
@@ -1168,8 +1300,10 @@ static void scenario_free_split(sp__split *sp)
         sp__selection_free(&sp->overrides[j].sel);
     }
     free(sp->overrides);
-    for (size_t j = 0; j < sp->disable_count; j++)
+    for (size_t j = 0; j < sp->disable_count; j++) {
         free(sp->disables[j].effect_name);
+        free(sp->disables[j].post_name);
+    }
     free(sp->disables);
 }
 
@@ -1201,6 +1335,9 @@ void sp_scenario_free(sp_scenario *s)
         sp__strlist_free(&e->tags);
     }
     free(s->effects);
+    for (size_t i = 0; i < s->post_count; i++)
+        free(s->posts[i].name);
+    free(s->posts);
     for (size_t i = 0; i < s->split_count; i++)
         scenario_free_split(&s->splits[i]);
     free(s->splits);
@@ -1342,20 +1479,48 @@ static int explain_and_validate(xmlDocPtr doc, const char *path, sp_diagnostics 
                 explain_fields(&e, c, prefix ? prefix : "", sp__fx_field_names + 1,
                                SP__FX_FIELDS - 1, fx_extra, 1);
             }
+            else if (sp__xml_is(c, "post")) {
+                char *type = sp__xml_attr(c, "type"), *pn = sp__xml_attr(c, "name");
+                sp__post_kind k;
+                if (type && sp__post_kind_parse(type, &k) != 0) {
+                    sp__buf list = {0};
+                    for (int i = 0; i < SP__POST_KIND_COUNT; i++)
+                        sp__buf_printf(&list, "%s%s", i ? ", " : "",
+                                       sp__post_kind_name((sp__post_kind)i));
+                    explain(&e, c, "post '%s': unknown type '%s' (the types are %s)",
+                            pn ? pn : "", type, list.data ? list.data : "");
+                    sp__buf_free(&list);
+                } else if (type) {
+                    const sp__post_type *t = sp__post_type_of(k);
+                    const char *fields[SP__POST_MAX_FIELDS];
+                    for (size_t i = 0; i < t->field_count; i++)
+                        fields[i] = t->fields[i].name;
+                    char *pp = sp__asprintf("post.%s.", pn ? pn : "?");
+                    explain_fields(&e, c, pp ? pp : "", fields, t->field_count, fx_extra, 1);
+                    free(pp);
+                }
+                free(type);
+                free(pn);
+            }
             else if (sp__xml_is(c, "param")) {
                 char *name = sp__xml_attr(c, "name");
                 if (!name)
-                    explain(&e, c, "<param> needs a name (post.* or user.*)");
+                    explain(&e, c, "<param> needs a name (user.*)");
+                else if (strncmp(name, "post.", 5) == 0)
+                    explain(&e, c, "'%s': image processing is declared by a <post> element, "
+                                   "e.g. <post name=\"sensor\" type=\"noise\"><iso>"
+                                   "<loguniform min=\"100\" max=\"3200\"/></iso></post> for "
+                                   "post.sensor.iso (docs/post.md)", name);
                 else if (strncmp(name, "effect.", 7) == 0)
                     explain(&e, c, "'%s': effect parameters are declared by an <effect> "
                                    "element, e.g. <effect name=\"dirt\" type=\"dirt\"><amount>"
                                    "<uniform min=\"0\" max=\"0.8\"/></amount></effect> for "
                                    "effect.dirt.amount", name);
-                else if (strncmp(name, "post.", 5) && strncmp(name, "user.", 5))
+                else if (strncmp(name, "user.", 5))
                     explain(&e, c, "unknown parameter '%s': free parameters are named "
-                                   "post.NAME or user.NAME; built-in ones are "
+                                   "user.NAME; built-in ones are "
                                    "elements of <camera>, <object>, <environment>, <light>, "
-                                   "<effect>",
+                                   "<effect>, <post>",
                             name);
                 else
                     explain_distribution(&e, c, name);
@@ -1471,6 +1636,8 @@ sp_status sp_scenario_load(const char *path, sp_diagnostics *diag,
             free(name);
         } else if (sp__xml_is(c, "effect")) {
             parse_effect(&p, c);
+        } else if (sp__xml_is(c, "post")) {
+            parse_post(&p, c);
         } else if (sp__xml_is(c, "split")) {
             parse_split(&p, c, 0);
         } else if (sp__xml_is(c, "variant")) {

@@ -6,6 +6,7 @@
 #define SP_SCENARIO_INTERNAL_H
 
 #include "dataset/distribution.h"
+#include "dataset/post_types.h"
 #include "base/internal.h"
 #include "synthpipe/database.h"
 #include "synthpipe/scenario.h"
@@ -121,11 +122,23 @@ typedef struct sp__effect {
     int field[SP__FX_FIELDS];  /* param index, -1: the type's default */
 } sp__effect;
 
-/* <disable effect="N"/> in a split or variant. */
+/* <post name="N" type="T">: an image processing effect (docs/post.md). */
+typedef struct sp__post_decl {
+    char *name;
+    int line;
+    int kind;                           /* sp__post_kind */
+    int choice;                         /* the attribute's value (model, curve) */
+    int on;                             /* post.NAME.on: param index, -1: always */
+    int field[SP__POST_MAX_FIELDS];     /* param index, -1: the field's default */
+} sp__post_decl;
+
+/* <disable effect="N"/> or <disable post="N"/> in a split or variant:
+ * exactly one of the names is set. */
 typedef struct sp__disable {
     char *effect_name;
+    char *post_name;
     int line;
-    size_t effect;             /* resolved index */
+    size_t effect;             /* resolved index (effect or post) */
 } sp__disable;
 
 /* A replacement of one parameter's distribution or selection, keeping its
@@ -184,6 +197,8 @@ struct sp_scenario {
     size_t light_count;
     sp__effect *effects;    /* document order: the order in every slot */
     size_t effect_count;
+    sp__post_decl *posts;   /* document order (the stage's order is by kind) */
+    size_t post_count;
 
     size_t *order_params;   /* <order by>: param indices */
     size_t order_count;
