@@ -470,10 +470,11 @@ static const sp__override *find_override(const sp__split *sp, size_t param)
 
 /* effects -------------------------------------------------------------------- */
 
-static int disabled_in(const sp__split *sp, size_t effect)
+/* Is effect (post = 0) or <post> (post = 1) number `index` disabled in sp? */
+static int disabled_in(const sp__split *sp, size_t index, int post)
 {
     for (size_t i = 0; sp && i < sp->disable_count; i++)
-        if (sp->disables[i].effect == effect)
+        if (sp->disables[i].effect == index && !sp->disables[i].post_name == !post)
             return 1;
     return 0;
 }
@@ -523,6 +524,21 @@ static int effect_applies_somewhere(const sp_sampler *s, size_t e)
     return 0;
 }
 
+/* <disable post> of the split and the variant. */
+static void bind_posts(binder *b)
+{
+    sp_sampler *s = b->s;
+    size_t n = s->scenario->post_count;
+    s->post_disabled = calloc(n ? n : 1, 1);
+    if (!s->post_disabled) {
+        b->oom = 1;
+        return;
+    }
+    for (size_t i = 0; i < n; i++)
+        s->post_disabled[i] = (unsigned char)(disabled_in(s->split, i, 1) ||
+                                              disabled_in(s->variant, i, 1));
+}
+
 static void bind_effects(binder *b)
 {
     sp_sampler *s = b->s;
@@ -537,7 +553,7 @@ static void bind_effects(binder *b)
     for (size_t e = 0; e < sc->effect_count && !b->oom; e++) {
         const sp__effect *fx = &sc->effects[e];
         sp__effect_bind *eb = &s->effects[e];
-        eb->disabled = disabled_in(s->split, e) || disabled_in(s->variant, e);
+        eb->disabled = disabled_in(s->split, e, 0) || disabled_in(s->variant, e, 0);
         eb->object_ok = calloc(sc->object_count ? sc->object_count : 1, 1);
         eb->class_ok = calloc(nclass ? nclass : 1, 1);
         eb->material_ok = calloc(nmat ? nmat : 1, 1);
@@ -661,6 +677,7 @@ void sp_sampler_free(sp_sampler *s)
         }
         free(s->effects);
     }
+    free(s->post_disabled);
     sp_diagnostics_free(s->warnings);
     sp_sequence_free(s->sequence);
     free(s);
@@ -799,6 +816,8 @@ sp_status sp_sampler_new(const sp_scenario *sc, const sp_database *db,
     bind_objects(&b);
     if (!b.errors && !b.oom)
         bind_effects(&b);
+    if (!b.errors && !b.oom)
+        bind_posts(&b);
     for (size_t k = 0; k < sc->order_count; k++) {
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)
@@ -1069,6 +1088,8 @@ void sp_scene_free(sp_scene *scene)
         }
     free(scene->objects);
     free(scene->effect_field);
+    free(scene->post_field);
+    free(scene->post_on);
     free(scene->lights);
     free(scene->values);
     free(scene->u);
@@ -1081,6 +1102,37 @@ static double field_value(const sp_scene *scene, int param, double def)
     return param >= 0 ? scene->values[param].value : def;
 }
 
+
+/* The image processing effects of the scene and their values
+ * (docs/format-scenario.md#post).  A seed that is not declared is derived
+ * from the scene's sequence point and the type, so every scene has its own
+ * noise and a variant that changes something else keeps it. */
+static sp_status resolve_posts(const sp_sampler *s, sp_scene *scene)
+{
+    const sp_scenario *sc = s->scenario;
+    size_t n = sc->post_count;
+    if (n == 0)
+        return SP_OK;
+    scene->post_field = malloc(n * SP__POST_MAX_FIELDS * sizeof *scene->post_field);
+    scene->post_on = malloc(n);
+    if (!scene->post_field || !scene->post_on)
+        return SP_ERROR_OUT_OF_MEMORY;
+    for (size_t i = 0; i < n; i++) {
+        const sp__post_decl *d = &sc->posts[i];
+        const sp__post_type *t = sp__post_type_of((sp__post_kind)d->kind);
+        double *f = scene->post_field + i * SP__POST_MAX_FIELDS;
+        for (size_t k = 0; k < SP__POST_MAX_FIELDS; k++)
+            f[k] = k < t->field_count ? field_value(scene, d->field[k], t->fields[k].def) : 0;
+        int sf = sp__post_field_index((sp__post_kind)d->kind, "seed");
+        if (sf >= 0) {
+            uint64_t base = d->field[sf] >= 0 ? (uint64_t)floor(f[sf]) : scene->point;
+            f[sf] = (double)(uint32_t)(sp_hash64((base << 8) ^ (uint64_t)d->kind) >> 32);
+        }
+        scene->post_on[i] = (unsigned char)(!s->post_disabled[i] &&
+                                            field_value(scene, d->on, 1) >= 0.5);
+    }
+    return SP_OK;
+}
 
 /* The effects of every slot, their values and per-object seeds
  * (docs/format-scenario.md#effect). */
@@ -1259,7 +1311,7 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
             }
         }
     }
-    if (resolve_effects(s, scene) != SP_OK) {
+    if (resolve_effects(s, scene) != SP_OK || resolve_posts(s, scene) != SP_OK) {
         sp_scene_free(scene);
         return SP_ERROR_OUT_OF_MEMORY;
     }

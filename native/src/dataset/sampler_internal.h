@@ -55,6 +55,7 @@ struct sp_sampler {
     sp__bound *bound;              /* per scenario param */
     sp__object_bind *objects;
     sp__effect_bind *effects;      /* per scenario effect */
+    unsigned char *post_disabled;  /* per scenario <post>: <disable post> */
     sp_diagnostics *warnings;      /* sp_sampler_warnings() */
     sp_sequence *sequence;
     uint64_t count;
@@ -110,6 +111,9 @@ struct sp_scene {
     sp__light_res *lights;
     double *effect_field;          /* effect_count x SP__FX_FIELDS: resolved
                                       values or the type's defaults */
+    double *post_field;            /* post_count x SP__POST_MAX_FIELDS: resolved
+                                      values or the fields' defaults */
+    unsigned char *post_on;        /* per <post>: applied in this scene */
     sp__buf xml;
 };
 

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "dataset/effect_types.h"
+#include "dataset/post_types.h"
 #include "dataset/sampler_internal.h"
 
 static void num(sp__buf *b, double v)
@@ -339,6 +340,26 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         }
         sp__buf_puts(b, "  </object>\n");
     }
+
+    /* the image processing effects that apply, in the stage's order */
+    for (int kind = 0; kind < SP__POST_KIND_COUNT; kind++)
+        for (size_t i = 0; i < sc->post_count; i++) {
+            const sp__post_decl *d = &sc->posts[i];
+            if (d->kind != kind || !scene->post_on[i])
+                continue;
+            const sp__post_type *t = sp__post_type_of((sp__post_kind)kind);
+            const double *f = scene->post_field + i * SP__POST_MAX_FIELDS;
+            size_t nf = t->field_count;
+            if (kind == SP__POST_DISTORTION && d->choice == 1)
+                nf = 4;   /* fisheye: k1..k4 */
+            sp__buf_puts(b, "  <post");
+            attr(b, "type", t->name);
+            if (t->attribute)
+                attr(b, t->attribute, t->choices[d->choice]);
+            for (size_t k = 0; k < nf; k++)
+                attr_num(b, t->fields[k].name, f[k]);
+            sp__buf_puts(b, "/>\n");
+        }
     sp__buf_puts(b, "</scene>\n");
     return b->failed ? SP_ERROR_OUT_OF_MEMORY : SP_OK;
 }
