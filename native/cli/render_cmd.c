@@ -191,17 +191,8 @@ int sp__cmd_render(int argc, char **argv)
             st = sp_frame_render(f, 0, NULL, NULL);
         if (st == SP_OK)
             st = sp_frame_write(f, out_dir, diag);
-        if (st == SP_OK) {
-            /* the beauty PNG's name */
-            const char *slash = strrchr(scenes.items[i], '/');
-            const char *base = slash ? slash + 1 : scenes.items[i];
-            char png[300];
-            size_t n = strlen(base);
-            if (n > 4 && strcmp(base + n - 4, ".xml") == 0)
-                n -= 4;
-            snprintf(png, sizeof png, "%.*s.png", (int)n, base);
-            st = sp_coco_add(coco, f, png);
-        }
+        if (st == SP_OK)
+            st = sp_coco_add(coco, f, NULL);   /* the picture sp_frame_write wrote */
         sp_frame_free(f);
         if (st != SP_OK) {
             sp_diagnostics_print(diag, stderr);

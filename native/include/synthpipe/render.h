@@ -128,12 +128,18 @@ typedef enum sp_pass {
     SP_PASS_COUNT
 } sp_pass;
 
+/* The passes as rendered (before the scene's image processing, docs/post.md). */
 sp_status sp_frame_pass(const sp_frame *frame, sp_pass pass, const float **pixels,
                         int *channels);
 
 /* Write the frame's outputs into out_dir (docs/format-outputs.md):
- * scene_NNNNNNNN.exr (all passes), .png (8-bit sRGB beauty), _instance.png
- * and _class.png (16-bit ids), .json (metadata and boxes).  Atomic. */
+ * scene_NNNNNNNN.exr (all passes as rendered: linear, pinhole), .png
+ * (8-bit sRGB picture; .jpg when the scene's <post> re-encodes it),
+ * _instance.png and _class.png (16-bit ids), .json (metadata and boxes);
+ * with image processing that moves pixels (lens distortion, lateral
+ * chromatic aberration) also _post.exr, the label passes warped like the
+ * picture.  The picture, id maps, boxes and annotations are those of the
+ * processed image (docs/post.md).  Atomic. */
 sp_status sp_frame_write(const sp_frame *frame, const char *out_dir, sp_diagnostics *diag);
 
 /* Per-object annotations from the instance pass: every object of the scene
@@ -159,6 +165,9 @@ typedef struct sp_coco sp_coco;
 sp_status sp_coco_new(const sp_database *db, sp_coco **out);
 void sp_coco_free(sp_coco *coco);
 /* Add a rendered frame; image_file is the beauty image's file name. */
+/* image_file: the file_name of the image entry; NULL names the picture that
+ * sp_frame_write() writes (scene_NNNNNNNN.png, or .jpg when the scene's
+ * <post> re-encodes it as JPEG). */
 sp_status sp_coco_add(sp_coco *coco, const sp_frame *frame, const char *image_file);
 /* Write the JSON file (atomically). */
 sp_status sp_coco_write(const sp_coco *coco, const char *path);

@@ -387,8 +387,11 @@ struct temp_file {
 };
 
 /* Write `data` (format, channels) as a PNG at path, atomically. */
-sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
-                    int width, int height, int channels, bool srgb, char **error)
+/* An 8/16-bit image file through OpenImageIO, atomically: format "png", or
+ * "jpeg" with quality 1..100 (8 bits, 1 or 3 channels). */
+sp_status write_encoded(const char *path, const char *format, int quality, const void *data,
+                        OIIO::TypeDesc fmt, int width, int height, int channels, bool srgb,
+                        char **error)
 {
     temp_file tmp(path);
     /* Create the temporary file ourselves first: OIIO's open() failure
@@ -400,9 +403,10 @@ sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
     }
     ::close(fd);
 
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
+    const std::string kind = quality ? "JPEG" : "PNG";
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(format);
     if (!out) {
-        set_error(error, path, "cannot write: OpenImageIO has no PNG writer: " +
+        set_error(error, path, "cannot write: OpenImageIO has no " + kind + " writer: " +
                                    oiio_message(""));
         return SP_ERROR_IO;
     }
@@ -418,6 +422,8 @@ sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
     spec.attribute("oiio:UnassociatedAlpha", 1);
     if (srgb)
         spec.attribute("oiio:ColorSpace", "sRGB");
+    if (quality)
+        spec.attribute("Compression", "jpeg:" + std::to_string(quality));
 
     bool ok = out->open(tmp.name, spec) && out->write_image(fmt, data);
     std::string msg;
@@ -429,7 +435,7 @@ sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
     }
     out.reset();
     if (!ok) {
-        set_error(error, path, "cannot write PNG: " + msg);
+        set_error(error, path, "cannot write " + kind + ": " + msg);
         return SP_ERROR_IO;
     }
     if (std::rename(tmp.name.c_str(), path) != 0) {
@@ -439,6 +445,12 @@ sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
     }
     tmp.renamed = true;
     return SP_OK;
+}
+
+sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
+                    int width, int height, int channels, bool srgb, char **error)
+{
+    return write_encoded(path, "png", 0, data, fmt, width, height, channels, srgb, error);
 }
 
 sp_status check_write_args(const char *path, const void *pixels, int width,
@@ -666,6 +678,42 @@ sp_status sp__png_write(const char *path, const float *pixels, int width,
         return SP_ERROR_IO;
     } catch (...) {
         set_error(error, path, "cannot write PNG: unknown error in OpenImageIO");
+        return SP_ERROR_IO;
+    }
+}
+
+sp_status sp__jpeg_write(const char *path, const float *pixels, int width, int height,
+                         int srgb, int quality, char **error)
+{
+    if (error)
+        *error = nullptr;
+    sp_status st = check_write_args(path, pixels, width, height, error);
+    if (st != SP_OK)
+        return st;
+    if (quality < 1 || quality > 100) {
+        set_error(error, path, "invalid arguments: JPEG quality " + std::to_string(quality) +
+                                   " (1..100)");
+        return SP_ERROR_INVALID_ARGUMENT;
+    }
+    try {
+        const size_t nval = (size_t)width * (size_t)height * 3;
+        std::vector<uint8_t> b8(nval);
+        for (size_t i = 0; i < nval; i++) {
+            float v = pixels[i];
+            if (srgb && v > 0.0f && v < 1.0f)
+                v = static_cast<float>(linear_to_srgb_d(v));
+            b8[i] = (uint8_t)quantise(v, 255u);
+        }
+        return write_encoded(path, "jpeg", quality, b8.data(), OIIO::TypeDesc::UINT8, width,
+                             height, 3, srgb != 0, error);
+    } catch (const std::bad_alloc &) {
+        set_error(error, path, "out of memory");
+        return SP_ERROR_OUT_OF_MEMORY;
+    } catch (const std::exception &e) {
+        set_error(error, path, std::string("cannot write JPEG: ") + e.what());
+        return SP_ERROR_IO;
+    } catch (...) {
+        set_error(error, path, "cannot write JPEG: unknown error in OpenImageIO");
         return SP_ERROR_IO;
     }
 }

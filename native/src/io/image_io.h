@@ -152,6 +152,16 @@ sp_status sp__png_write(const char *path, const float *pixels, int width,
                         char **error);
 
 /*
+ * sp__jpeg_write - an 8-bit RGB JPEG (baseline, 4:2:0 as OpenImageIO's
+ * libjpeg writes it) at `quality` 1..100, from 3 floats per pixel, each
+ * clamped to [0,1], sRGB-encoded when srgb is not 0, then quantised to
+ * round(v * 255).  Atomic; statuses as sp__png_write (quality outside
+ * 1..100: SP_ERROR_INVALID_ARGUMENT).
+ */
+sp_status sp__jpeg_write(const char *path, const float *pixels, int width, int height,
+                         int srgb, int quality, char **error);
+
+/*
  * sp__png_write_u16 - a 16-bit single-channel PNG of integer ids (instance
  * or class maps): ids[y * width + x] is written as is (no scaling, no colour
  * tag), so sp__image_read_ids gives the ids back exactly (sp__image_read

@@ -67,9 +67,10 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
         minx[4 * i + 2] = 0;          /* max x */
         minx[4 * i + 3] = 0;          /* max y */
     }
+    const float *inst = sp__frame_label_pass(f, 0);
     for (uint32_t y = 0; y < f->height; y++)
         for (uint32_t x = 0; x < f->width; x++) {
-            uint32_t id = (uint32_t)f->instance[(size_t)y * f->width + x];
+            uint32_t id = (uint32_t)inst[(size_t)y * f->width + x];
             if (id == 0)
                 continue;
             for (size_t i = 0; i < n; i++) {
@@ -100,6 +101,44 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
 static void frame_name(const sp_frame *f, char *buf, size_t n)
 {
     snprintf(buf, n, "scene_%08llu", (unsigned long long)f->desc.index);
+}
+
+/* The picture's file extension: JPEG when the scene's post re-encodes it. */
+static const char *image_ext(const sp_frame *f)
+{
+    return (f->desc.post.enabled >> SP__POST_JPEG) & 1u ? "jpg" : "png";
+}
+
+/* "post": the image processing effects applied, every field with its value
+ * (docs/format-outputs.md). */
+static void json_post(sp__buf *b, const sp_frame *f)
+{
+    const sp__scene_desc *d = &f->desc;
+    sp__buf_puts(b, ",\n  \"post\": [");
+    int first = 1;
+    for (int k = 0; k < SP__POST_KIND_COUNT; k++) {
+        if (!((d->post.enabled >> k) & 1u))
+            continue;
+        const sp__post_type *t = sp__post_type_of((sp__post_kind)k);
+        sp__buf_puts(b, first ? "\n    {\"type\": " : ",\n    {\"type\": ");
+        first = 0;
+        json_string(b, t->name);
+        /* the values as the scene gives them: read back from its <post> */
+        for (size_t i = 0; i < d->post_field_count[k]; i++) {
+            sp__buf_puts(b, ", ");
+            json_string(b, t->fields[i].name);
+            sp__buf_puts(b, ": ");
+            json_number(b, d->post_field[k][i]);
+        }
+        if (t->attribute) {
+            sp__buf_puts(b, ", ");
+            json_string(b, t->attribute);
+            sp__buf_puts(b, ": ");
+            json_string(b, t->choices[d->post_choice[k]]);
+        }
+        sp__buf_puts(b, "}");
+    }
+    sp__buf_puts(b, first ? "]" : "\n  ]");
 }
 
 static sp_status write_json(const sp_frame *f, const char *path, const char *base)
@@ -150,9 +189,13 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
         }
         sp__buf_puts(&b, "}");
     }
-    sp__buf_printf(&b, "\n  },\n  \"image\": {\"width\": %u, \"height\": %u, \"spp\": %u, "
-                       "\"file\": \"%s.png\", \"exr\": \"%s.exr\"},\n  \"objects\": [",
-                   f->width, f->height, f->samples, base, base);
+    sp__buf_puts(&b, "\n  }");
+    json_post(&b, f);
+    sp__buf_printf(&b, ",\n  \"image\": {\"width\": %u, \"height\": %u, \"spp\": %u, "
+                       "\"file\": \"%s.%s\", \"exr\": \"%s.exr\"%s%s%s},\n  \"objects\": [",
+                   f->width, f->height, f->samples, base, image_ext(f), base,
+                   f->post_geometric ? ", \"labels_exr\": \"" : "",
+                   f->post_geometric ? base : "", f->post_geometric ? "_post.exr\"" : "");
     for (size_t i = 0; i < n; i++) {
         sp__buf_puts(&b, i ? ",\n    " : "\n    ");
         sp__buf_printf(&b, "{\"instance\": %u, \"name\": ", a[i].instance);
@@ -224,16 +267,47 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     if (!path || (st = sp__exr_write(path, w, h, ch, sizeof ch / sizeof *ch, &opt, &err)) != SP_OK)
         goto fail;
     free(path);
-    path = sp__asprintf("%s/%s.png", out_dir, base);
-    /* the PNG is the opaque picture (background included); coverage is
-     * in the EXR's A channel */
+    if (f->post_geometric) {
+        /* the label passes as the processed picture shows them */
+        for (size_t i = 0; i < np; i++)
+            for (int k = 0; k < 3; k++)
+                ids[3 * i + k] = (uint32_t)f->post_ids[k][i];
+        const sp__exr_channel pch[] = {
+            {"depth.Z", SP__EXR_FLOAT, f->post_depth, fs, row1},
+            {"normal.X", SP__EXR_FLOAT, f->post_normal + 0, 3 * fs, row3},
+            {"normal.Y", SP__EXR_FLOAT, f->post_normal + 1, 3 * fs, row3},
+            {"normal.Z", SP__EXR_FLOAT, f->post_normal + 2, 3 * fs, row3},
+            {"albedo.R", SP__EXR_HALF, f->post_albedo + 0, 3 * fs, row3},
+            {"albedo.G", SP__EXR_HALF, f->post_albedo + 1, 3 * fs, row3},
+            {"albedo.B", SP__EXR_HALF, f->post_albedo + 2, 3 * fs, row3},
+            {"instance.id", SP__EXR_UINT, ids + 0, 3 * sizeof(uint32_t), rowid},
+            {"class.id", SP__EXR_UINT, ids + 1, 3 * sizeof(uint32_t), rowid},
+            {"material.id", SP__EXR_UINT, ids + 2, 3 * sizeof(uint32_t), rowid},
+        };
+        path = sp__asprintf("%s/%s_post.exr", out_dir, base);
+        if (!path ||
+            (st = sp__exr_write(path, w, h, pch, sizeof pch / sizeof *pch, &opt, &err)) != SP_OK)
+            goto fail;
+        free(path);
+    }
+    path = sp__asprintf("%s/%s.%s", out_dir, base, image_ext(f));
+    /* the picture is opaque (background included); coverage is in the
+     * EXR's A channel.  With <post>: the processed picture. */
+    const float *pic = f->post_rgba ? f->post_rgba : f->beauty;
+    int encode = !(f->post_rgba && f->post_display);   /* sRGB-encode linear values */
     for (size_t i = 0; i < np; i++)
         for (int k = 0; k < 3; k++)
-            rgb[3 * i + k] = f->beauty[4 * i + k];
-    if (!path || (st = sp__png_write(path, rgb, w, h, 3, 8, 1, &err)) != SP_OK)
+            rgb[3 * i + k] = pic[4 * i + k];
+    if (!path)
+        goto fail;
+    if ((f->desc.post.enabled >> SP__POST_JPEG) & 1u)
+        st = sp__jpeg_write(path, rgb, w, h, encode, f->desc.post.jpeg_quality, &err);
+    else
+        st = sp__png_write(path, rgb, w, h, 3, 8, encode, &err);
+    if (st != SP_OK)
         goto fail;
     for (int pass = 0; pass < 2; pass++) {
-        const float *src = pass ? f->class_id : f->instance;
+        const float *src = sp__frame_label_pass(f, pass);
         for (size_t i = 0; i < np; i++)
             ids16[i] = src[i] > 65535 ? 65535 : (uint16_t)src[i];
         free(path);
@@ -291,13 +365,14 @@ void sp_coco_free(sp_coco *c)
  * column-major order, starting with a run of zeros. */
 static void rle(sp__buf *b, const sp_frame *f, uint32_t id)
 {
+    const float *inst = sp__frame_label_pass(f, 0);
     sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->height, f->width);
     int value = 0;
     uint64_t run = 0;
     int first = 1;
     for (uint32_t x = 0; x < f->width; x++)
         for (uint32_t y = 0; y < f->height; y++) {
-            int v = (uint32_t)f->instance[(size_t)y * f->width + x] == id;
+            int v = (uint32_t)inst[(size_t)y * f->width + x] == id;
             if (v != value) {
                 sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
                 first = 0;
@@ -311,8 +386,15 @@ static void rle(sp__buf *b, const sp_frame *f, uint32_t id)
 
 sp_status sp_coco_add(sp_coco *c, const sp_frame *f, const char *image_file)
 {
-    if (!c || !f || !image_file)
+    if (!c || !f)
         return SP_ERROR_INVALID_ARGUMENT;
+    char own[64];
+    if (!image_file) {
+        frame_name(f, own, sizeof own - 5);
+        strcat(own, ".");
+        strcat(own, image_ext(f));
+        image_file = own;
+    }
     sp_object_annotation *a;
     size_t n;
     sp_status st = sp_frame_annotations(f, &a, &n);

@@ -494,6 +494,7 @@ void sp_frame_free(sp_frame *f)
     }
     free(f->pins);
     sp__pixel_sampler_free(&f->sampler);
+    sp__frame_post_free(f);
     film_free(f);
     sp__scene_desc_free(&f->desc);
     free(f);
@@ -1368,7 +1369,7 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
         samples = f->target_spp > f->samples ? f->target_spp - f->samples : 0;
     if (st == SP_OK && samples == 0 && f->aovs_done) {
         normalize(f);
-        return SP_OK;
+        return sp__frame_post(f);
     }
     /* passes of a few samples (at most 16, so that a row of a pass, the
      * unit of sp_frame_cancel(), stays short), so progress and cancellation
@@ -1392,6 +1393,8 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
         }
     }
     normalize(f);
+    if (st == SP_OK)
+        st = sp__frame_post(f);
     return st;
 }
 

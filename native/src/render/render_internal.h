@@ -109,7 +109,23 @@ struct sp_frame {
     float *beauty;           /* 4 per pixel: sum / samples */
     float *depth, *normal, *albedo, *instance, *class_id, *material;
     int aovs_done;
+    /* the image processing stage (frame_post.c), when the scene has <post>:
+     * the processed picture and the label passes that follow it; NULL when
+     * the scene has none (the outputs use the passes above) */
+    float *post_rgba;        /* 4 per pixel; display values when post_display */
+    int post_display;        /* a tone curve ran (else linear) */
+    int post_geometric;      /* pixels moved: the labels below differ */
+    float *post_depth, *post_normal, *post_albedo;
+    float *post_ids[3];      /* instance, class, material */
 };
+
+/* frame_post.c: run the scene's image processing on the rendered frame
+ * (after every sp_frame_render that completes); frees any earlier result. */
+sp_status sp__frame_post(sp_frame *frame);
+void sp__frame_post_free(sp_frame *frame);
+/* The instance / class / material pass the labels come from: processed
+ * when the scene's post moved pixels, else the rendered one. */
+const float *sp__frame_label_pass(const sp_frame *frame, int which);
 
 /* The combined coverage (sp__effects_apply) of the surface effects at the
  * first hit of the camera ray through pixel position (px, py) (pixel units,

@@ -3,6 +3,7 @@
  */
 #include <stddef.h>
 #include <stdlib.h>
+#include <math.h>
 #include <string.h>
 
 #include <libxml/tree.h>
@@ -306,8 +307,68 @@ static void read_light(reader *r, xmlNodePtr n, sp__desc_light *l)
     }
 }
 
+/* One <post>: the fields of its type (every one required: the writer writes
+ * them all), each checked against the type's range (dataset/post_types.c);
+ * a type given twice is an error (the stage runs each type once). */
+static void read_post(reader *r, xmlNodePtr n, sp__scene_desc *d)
+{
+    sp__post_params *pp = &d->post;
+    char *type = sp__xml_attr(n, "type");
+    sp__post_kind kind;
+    if (!type || sp__post_kind_parse(type, &kind) != 0) {
+        char *m = sp__asprintf("<post type>: '%s' is not an image processing effect",
+                               type ? type : "");
+        bad(r, n, m ? m : "<post type>: not an effect");
+        free(m);
+        free(type);
+        return;
+    }
+    free(type);
+    const sp__post_type *t = sp__post_type_of(kind);
+    if (pp->enabled & (1u << kind)) {
+        char *m = sp__asprintf("<post type=\"%s\">: given twice", t->name);
+        bad(r, n, m ? m : "<post>: a type given twice");
+        free(m);
+        return;
+    }
+    int choice = 0;
+    if (t->attribute) {
+        char *v = sp__xml_attr(n, t->attribute);
+        choice = v ? sp__post_choice_index(kind, v) : 0;
+        if (choice < 0) {
+            char *m = sp__asprintf("<post %s>: '%s' is not a choice of %s", t->attribute, v,
+                                   t->name);
+            bad(r, n, m ? m : "<post>: a bad choice");
+            free(m);
+            choice = 0;
+        }
+        free(v);
+    }
+    double f[SP__POST_MAX_FIELDS] = {0};
+    size_t nf = kind == SP__POST_DISTORTION && choice == 1 ? 4 : t->field_count;
+    for (size_t k = 0; k < nf; k++) {
+        const sp__post_field *pf = &t->fields[k];
+        f[k] = num(r, n, pf->name);
+        int out = (pf->open_lo ? !(f[k] > pf->lo) : !(f[k] >= pf->lo)) ||
+                  (pf->open_hi ? !(f[k] < pf->hi) : !(f[k] <= pf->hi));
+        if (out) {
+            char *m = sp__asprintf("<post type=\"%s\" %s>: %g is not %s", t->name, pf->name,
+                                   f[k], pf->what);
+            bad(r, n, m ? m : "<post>: a value out of range");
+            free(m);
+        }
+    }
+    if (kind == SP__POST_JPEG)
+        f[0] = floor(f[0] + 0.5);   /* a quality is a whole number */
+    sp__post_params_set(pp, kind, choice, f);
+    memcpy(d->post_field[kind], f, sizeof f);
+    d->post_field_count[kind] = nf;
+    d->post_choice[kind] = choice;
+}
+
 static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
 {
+    sp__post_params_default(&d->post);
     d->scenario = str(r, root, "scenario");
     d->database = str(r, root, "database");
     d->split = str(r, root, "split");
@@ -382,6 +443,8 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
             read_light(r, c, &d->lights[d->light_count++]);
         } else if (sp__xml_is(c, "object")) {
             read_object(r, c, &d->objects[d->object_count++]);
+        } else if (sp__xml_is(c, "post")) {
+            read_post(r, c, d);
         }
     }
 }

@@ -15,6 +15,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "post/post.h"
 #include "render/effects.h"
 #include "synthpipe/database.h"
 #include "synthpipe/status.h"
@@ -90,6 +91,11 @@ typedef struct sp__scene_desc {
     size_t light_count;
     sp__desc_object *objects;
     size_t object_count;
+    sp__post_params post;           /* the <post> elements; post.enabled 0: none */
+    /* the same as written, per kind (for the per-frame JSON) */
+    double post_field[SP__POST_KIND_COUNT][SP__POST_MAX_FIELDS];
+    size_t post_field_count[SP__POST_KIND_COUNT];
+    int post_choice[SP__POST_KIND_COUNT];
 } sp__scene_desc;
 
 /* Read and check the scene description at path (or in memory: data/len,

@@ -1,0 +1,77 @@
+/*
+ * frame_post.c - the image processing stage on a rendered frame
+ * (render_internal.h, post/post.h, docs/post.md): copies of the passes go
+ * through the scene's <post> effects; the rendered passes stay as they are
+ * (they are the linear input that `synthpipe post` re-processes).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "post/post.h"
+#include "render/render_internal.h"
+
+void sp__frame_post_free(sp_frame *f)
+{
+    free(f->post_rgba);
+    free(f->post_depth);
+    free(f->post_normal);
+    free(f->post_albedo);
+    for (int i = 0; i < 3; i++)
+        free(f->post_ids[i]);
+    f->post_rgba = f->post_depth = f->post_normal = f->post_albedo = NULL;
+    f->post_ids[0] = f->post_ids[1] = f->post_ids[2] = NULL;
+    f->post_display = f->post_geometric = 0;
+}
+
+static float *copy(const float *src, size_t n)
+{
+    float *d = malloc(n * sizeof *d);
+    if (d)
+        memcpy(d, src, n * sizeof *d);
+    return d;
+}
+
+sp_status sp__frame_post(sp_frame *f)
+{
+    sp__frame_post_free(f);
+    const sp__post_params *pp = &f->desc.post;
+    if (!pp->enabled)
+        return SP_OK;
+    size_t n = (size_t)f->width * f->height;
+    f->post_rgba = copy(f->beauty, 4 * n);
+    f->post_geometric = sp__post_is_geometric(pp);
+    if (f->post_geometric) {
+        f->post_depth = copy(f->depth, n);
+        f->post_normal = copy(f->normal, 3 * n);
+        f->post_albedo = copy(f->albedo, 3 * n);
+        f->post_ids[0] = copy(f->instance, n);
+        f->post_ids[1] = copy(f->class_id, n);
+        f->post_ids[2] = copy(f->material, n);
+    }
+    if (!f->post_rgba || (f->post_geometric && (!f->post_depth || !f->post_normal ||
+                                                !f->post_albedo || !f->post_ids[0] ||
+                                                !f->post_ids[1] || !f->post_ids[2]))) {
+        sp__frame_post_free(f);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    /* defocus reads the depth pass: the warped one when pixels moved */
+    sp__post_layers l = {f->width, f->height, f->post_rgba,
+                         f->post_geometric ? f->post_depth : f->depth,
+                         f->post_normal, f->post_albedo,
+                         {f->post_ids[0], f->post_ids[1], f->post_ids[2]},
+                         {f->fx, f->fy, f->cx, f->cy, f->skew}, 0};
+    sp_status st = sp__post_apply(pp, &l);
+    if (st != SP_OK) {
+        sp__frame_post_free(f);
+        return st;
+    }
+    f->post_display = l.display;
+    return SP_OK;
+}
+
+const float *sp__frame_label_pass(const sp_frame *f, int which)
+{
+    if (f->post_geometric && f->post_ids[which])
+        return f->post_ids[which];
+    return which == 0 ? f->instance : which == 1 ? f->class_id : f->material;
+}
