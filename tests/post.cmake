@@ -22,3 +22,11 @@ add_test(NAME post_opencv
          COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_opencv.py
                  $<TARGET_FILE:post_tool>)
 set_tests_properties(post_opencv PROPERTIES TIMEOUT 300)
+
+# synthpipe render with <post>: labels follow the geometry, the EXR stays the
+# linear pinhole render, ablations keep everything else, any thread count.
+add_test(NAME post_render
+         COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_render.py
+                 $<TARGET_FILE:synthpipe_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/post_render)
+set_tests_properties(post_render PROPERTIES TIMEOUT 600)
