@@ -28,6 +28,7 @@ import subprocess
 import sys
 
 import math
+import re
 import xml.etree.ElementTree as ET
 
 import cv2
@@ -224,6 +225,22 @@ def main():
         pin_meta = json.load(open(os.path.join(outs["pinhole"][1], base + ".json")))
         check(pm["objects"] == pin_meta["objects"],
               "%s: photometric effects leave boxes and counts alone" % base)
+
+    # a bad <post> in a scene: file:line, exit 2, nothing written
+    text = open(scenes[0]).read()
+    bad = os.path.join(WORK, "bad_scene.xml")
+    with open(bad, "w") as f:
+        f.write(re.sub(r'(<post type="noise" iso=")[^"]*"', r'\g<1>0"', text))
+    line = next(i + 1 for i, l in enumerate(open(bad)) if '<post type="noise"' in l)
+    bdir = os.path.join(WORK, "render-bad")
+    r = subprocess.run([CLI, "render", bad, "--db", DB, "--out", bdir], capture_output=True,
+                       text=True)
+    want = '%s:%d: <post type="noise" iso>: 0 is not an ISO > 0' % (bad, line)
+    check(r.returncode == 2 and want in r.stderr and
+          not any(n.startswith("bad_scene") for n in
+                  (os.listdir(bdir) if os.path.isdir(bdir) else [])),
+          "a scene with iso 0: '%s', exit 2, nothing written (got %d: %s)"
+          % (want, r.returncode, r.stderr.strip()))
 
     # determinism across thread counts
     r1 = os.path.join(WORK, "render-1thread")

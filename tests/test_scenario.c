@@ -884,9 +884,49 @@ static void test_bad_effect_param(void **state)
     expect_problems("effect_param", e, N(e), N(e));
 }
 
+/* <post>: post.* is no free namespace; unknown types and fields are
+ * explained in the scenario's terms (docs/format-scenario.md#post). */
+static void test_bad_post_param(void **state)
+{
+    (void)state;
+    const expected e[] = {
+        {4, "'post.noise': image processing is declared by a <post> element"},
+        {5, "unknown parameter <k1> in <post>; expected one of: iso, full-well, read-noise, "
+            "seed, probability"},
+        {6, "post 'x': unknown type 'sharpen' (the types are distortion, chromatic-aberration, "
+            "defocus, motion-blur, blur, longitudinal-ca, vignetting, exposure, noise, "
+            "hot-pixels, bayer, white-balance, tone, saturation, jpeg)"},
+    };
+    expect_problems("post_param", e, N(e), N(e));
+}
+
+/* <post> elements that pass the schema but not the parser: every problem
+ * once, at its line. */
+static void test_bad_posts(void **state)
+{
+    (void)state;
+    const expected e[] = {
+        {5, "post 'lens': the fisheye model has the coefficients k1 k2 k3 k4 only, not k5"},
+        {8, "post.sensor.iso must be an ISO > 0, but its distribution reaches [-5, 100]"},
+        {9, "post.sensor.on: <probability value=\"1.5\">: a probability must be between 0 and 1"},
+        {11, "post 'sensor2': a <post type=\"noise\"> is already defined at line 7 ('sensor'); "
+             "the stage applies each type once, in a fixed order"},
+        {12, "post name 'a.b': '.' is not allowed in post names"},
+        {13, "post 'lens' is already defined at line 4"},
+        {14, "post 'j': a jpeg has no curve attribute"},
+        {14, "post.j.quality must be a JPEG quality in [1, 100], but its distribution reaches "
+             "[101, 101]"},
+        {16, "<disable post=\"nothing\">: the scenario has no <post name=\"nothing\">"},
+        {18, "post 'sensor' is already disabled at line 17"},
+    };
+    expect_problems("posts", e, N(e), N(e));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bad_post_param),
+        cmocka_unit_test(test_bad_posts),
         cmocka_unit_test(test_car_hdri_coordinates),
         cmocka_unit_test(test_explicit_and_auto_coordinates),
         cmocka_unit_test(test_all_auto_coordinates),

@@ -800,14 +800,19 @@ static void parse_post(parser *p, xmlNodePtr n)
     if (strchr(pname, '.'))
         ERR(p, line, "post name '%s': '.' is not allowed in post names "
             "(it separates the parts of parameter names)", pname);
-    for (size_t i = 0; i < s->post_count; i++) {
-        if (strcmp(s->posts[i].name, pname) == 0)
+    /* each duplicate is reported once, against the first definition */
+    for (size_t i = 0; i < s->post_count; i++)
+        if (strcmp(s->posts[i].name, pname) == 0) {
             ERR(p, line, "post '%s' is already defined at line %d", pname, s->posts[i].line);
-        else if (s->posts[i].kind == (int)kind)
+            break;
+        }
+    for (size_t i = 0; i < s->post_count; i++)
+        if (s->posts[i].kind == (int)kind) {
             ERR(p, line, "post '%s': a <post type=\"%s\"> is already defined at line %d "
                 "('%s'); the stage applies each type once, in a fixed order",
                 pname, t->name, s->posts[i].line, s->posts[i].name);
-    }
+            break;
+        }
     sp__post_decl *np = realloc(s->posts, (s->post_count + 1) * sizeof *np);
     if (!np) {
         free(pname);
@@ -888,9 +893,11 @@ static void parse_overrides(parser *p, xmlNodePtr n, sp__split *sp)
             for (size_t j = 0; j + 1 < sp->disable_count; j++) {
                 const char *other = d->effect_name ? sp->disables[j].effect_name
                                                    : sp->disables[j].post_name;
-                if (other && strcmp(other, dn) == 0)
+                if (other && strcmp(other, dn) == 0) {
                     ERR(p, d->line, "%s '%s' is already disabled at line %d", what, dn,
                         sp->disables[j].line);
+                    break;
+                }
             }
             continue;
         }
