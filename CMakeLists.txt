@@ -81,6 +81,7 @@ set_target_properties(synthpipe_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB SP_RENDER_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/native/src/render/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/render/shader/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.cpp)
 add_library(synthpipe_render STATIC ${SP_RENDER_SOURCES})
