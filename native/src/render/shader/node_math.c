@@ -320,8 +320,9 @@ void sp__svm_vector_math(sp__svm_vector_math_op op, sp__v3 a, sp__v3 b, sp__v3 c
         break;
     }
     case SP__SVM_VMATH_REFRACT: {
-        /* incident a, normal normalize(b), ratio of indices "Scale" */
-        sp__v3 n = v3_safe_normalize(b);
+        /* incident a, normal normalize(b) (b = 0 gives NaN, as in Cycles),
+         * ratio of indices "Scale" */
+        sp__v3 n = v3_normalize_raw(b);
         float eta = scale;
         float d = sp__v3_dot(n, a);
         float k = 1.0f - eta * eta * (1.0f - d * d);

@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The converter and colour nodes of render/shader/node_math.h and node_color.h against Blender.
 
-    /usr/bin/python3 tests/blender/conv_nodes.py --blender blender --eval build/tests/conv_nodes_eval \
-        --oracle tests/blender/node_oracle.py --work DIR [--only PREFIX] [--oiiotool oiiotool]
+    /usr/bin/python3 tests/conv_nodes.py --blender blender --eval build/tests/conv_nodes_eval \
+        --oracle tests/blender/node_oracle.py --work DIR [--only PREFIX]
 
 For every node and mode (Math, Vector Math, Map Range, Clamp, Mapping, Mix / MixRGB, ColorRamp,
 RGB / Vector / Float Curves, Separate / Combine, Hue/Saturation/Value, Bright/Contrast, Gamma,
@@ -669,7 +669,7 @@ def read_eval_output(path):
         _, cid, n, k = lines[i].split()
         n, k = int(n), int(k)
         vals = np.asarray([[float(v) for v in lines[i + 1 + j].split()] for j in range(n)],
-                          np.float64).reshape(n, k)
+                          np.float64).reshape(n, k).astype(F32)
         out[cid] = vals
         i += 1 + n
     return out
@@ -711,7 +711,6 @@ def main():
     ap.add_argument("--eval", required=True, help="the conv_nodes_eval program")
     ap.add_argument("--oracle", required=True, help="tests/blender/node_oracle.py")
     ap.add_argument("--work", required=True)
-    ap.add_argument("--oiiotool", default="oiiotool")
     ap.add_argument("--only", default=None, help="only the cases whose id starts so")
     ap.add_argument("--tol", type=float, default=1e-4)
     args = ap.parse_args()
@@ -726,8 +725,7 @@ def main():
         json.dump({"cases": [c.spec() for c in cases]}, f)
     npz = os.path.join(work, "blender.npz")
     out = run([args.blender, "-b", "--factory-startup", "--python-exit-code", "1",
-               "-P", args.oracle, "--", "--spec", spec, "--out", npz, "--oiiotool",
-               args.oiiotool])
+               "-P", args.oracle, "--", "--spec", spec, "--out", npz])
     for line in out.splitlines():
         if line.startswith("node_oracle:"):
             print(line)
