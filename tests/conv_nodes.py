@@ -83,7 +83,7 @@ class Case:
 
 
 EDGE = [0.0, -0.0, 1.0, -1.0, 0.5, -0.5, 2.0, -2.5, 1e-6, -1e-6, 0.25, 3.0, -7.0, 10.0,
-        -100.0, 1000.0, 0.999, 1.001, math.pi, -math.pi / 2]
+        -100.0, 1000.0, 0.999, 1.001, math.pi, -math.pi / 2, 1e6, -3e5]
 
 
 def rng_for(name):
@@ -293,7 +293,8 @@ def color_points(rng, n):
     p[:, 3] = rng.uniform(-0.5, 1.5, n).astype(F32)
     extra = [[0, 0, 0, 0.5], [1, 1, 1, 0.5], [0.5, 0.5, 0.5, 0.5], [1, 0, 0, 1], [0, 1, 0, 0],
              [0, 0, 1, 0.3], [0.2, 0.4, 0.6, 1.0], [0.6, 0.4, 0.2, 0.0], [2.0, 0.5, -0.5, 0.7],
-             [0.3, 0.3, 0.8, -0.5], [0.9, 0.1, 0.5, 1.5], [0.5, 0.25, 0.0, 0.25]]
+             [0.3, 0.3, 0.8, -0.5], [0.9, 0.1, 0.5, 1.5], [0.5, 0.25, 0.0, 0.25],
+             [10.0, -3.0, 100.0, 0.5], [-1.0, -2.0, -0.5, 0.8], [1e4, 0.0, 0.5, 2.0]]
     return np.concatenate([p, np.asarray(extra, F32)])
 
 
@@ -713,6 +714,8 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--only", default=None, help="only the cases whose id starts so")
     ap.add_argument("--tol", type=float, default=1e-4)
+    ap.add_argument("--markdown", default=None,
+                    help="also write the agreement per node (a Markdown table) here")
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
     work = os.path.abspath(args.work)
@@ -773,11 +776,40 @@ def main():
         print("%-44s %5d %7d %11.3g %11.3g  %s %s %s: %s / %s%s" % (
             name, len(g["cases"]), g["values"], g["maxd"], g["maxs"], w[0], w[1],
             fmt(w[2]), fmt(w[3]), fmt(w[4]), flag))
+    if args.markdown:
+        write_markdown(args.markdown, order, groups)
     print("conv_nodes: %d node/mode groups, %d cases, %d values; %d groups disagree (tolerance "
           "%g, scaled by max(1, |blender|))" % (len(order), len(cases),
                                                 sum(g["values"] for g in groups.values()),
                                                 failed, args.tol))
     return 1 if failed else 0
+
+
+def write_markdown(path, order, groups):
+    """One row per node: its modes, cases, values, max |diff| and max scaled difference."""
+    nodes, norder = {}, []
+    for name in order:
+        node, _, mode = name.partition(" ")
+        if node not in nodes:
+            nodes[node] = []
+            norder.append(node)
+        nodes[node].append((mode, groups[name]))
+    lines = ["| node | modes | cases | values | max abs diff | max scaled diff | worst mode |",
+             "|---|---|---:|---:|---:|---:|---|"]
+    for node in norder:
+        rows = nodes[node]
+        modes = sorted({m.split(" (")[0] for m, _ in rows if m})
+        ncase = sum(len(g["cases"]) for _, g in rows)
+        nval = sum(g["values"] for _, g in rows)
+        maxd = max(g["maxd"] for _, g in rows)
+        worst = max(rows, key=lambda r: r[1]["maxs"])
+        lines.append("| %s | %s | %d | %d | %.2g | %.2g | %s |" % (
+            node, ", ".join(modes) if modes else "-", ncase, nval, maxd, worst[1]["maxs"],
+            worst[0] or "-"))
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(tmp, path)
 
 
 def fmt(v):

@@ -132,9 +132,11 @@ static float clampf(float x, float lo, float hi) { return fmin_c(fmax_c(x, lo), 
 static float saturatef(float x) { return clampf(x, 0.0f, 1.0f); }
 static sp__v3 v3_saturate(sp__v3 c) { return v3(saturatef(c.x), saturatef(c.y), saturatef(c.z)); }
 static sp__v3 v3_max0(sp__v3 c) { return v3(fmax_c(c.x, 0.0f), fmax_c(c.y, 0.0f), fmax_c(c.z, 0.0f)); }
+/* a + t (b - a), in this order (Cycles' interp: with |a| >> |b| the result
+ * at t = 1 is b only up to a's rounding, and Blender shows that). */
 static sp__v3 interp(sp__v3 a, sp__v3 b, float t)
 {
-    return sp__v3_add(sp__v3_scale(a, 1.0f - t), sp__v3_scale(b, t));
+    return sp__v3_add(a, sp__v3_scale(sp__v3_sub(b, a), t));
 }
 
 /* ---- Cycles' HSV / HSL (util/color.h semantics) ------------------------- */

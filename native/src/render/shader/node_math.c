@@ -259,7 +259,9 @@ static float math_op(sp__svm_math_op op, float a, float b, float c)
     case SP__SVM_MATH_EXPONENT: return expf(a);
     case SP__SVM_MATH_COMPARE:
         return (a == b || fabsf(a - b) <= fmaxf(c, FLT_EPSILON)) ? 1.0f : 0.0f;
-    case SP__SVM_MATH_MULTIPLY_ADD: return a * b + c;
+    case SP__SVM_MATH_MULTIPLY_ADD:
+        /* fused, as Cycles' CPU kernel computes it on FMA hardware */
+        return fmaf(a, b, c);
     case SP__SVM_MATH_SMOOTH_MIN: return smoothminf(a, b, c);
     case SP__SVM_MATH_SMOOTH_MAX: return -smoothminf(-a, -b, c);
     }
