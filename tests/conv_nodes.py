@@ -798,7 +798,14 @@ def write_markdown(path, order, groups):
              "|---|---|---:|---:|---:|---:|---|"]
     for node in norder:
         rows = nodes[node]
-        modes = sorted({m.split(" (")[0] for m, _ in rows if m})
+        strip = (" clamp_factor", " clamp_result", " use_clamp", " clamp")
+        modes = set()
+        for m, _ in rows:
+            for t in strip:
+                m = m.replace(t, "")
+            if m:
+                modes.add(m.strip("()").replace(" varies", ""))
+        modes = sorted(modes)
         ncase = sum(len(g["cases"]) for _, g in rows)
         nval = sum(g["values"] for _, g in rows)
         maxd = max(g["maxd"] for _, g in rows)
