@@ -334,6 +334,16 @@ def build_mix(cases):
                               props={"blend_type": blend, "use_clamp": bool(uc)},
                               inputs={"Color2": list(MIX_B[0]) + [1.0]},
                               bind={"Fac": "w", "Color1": "xyz"}))
+    # MixRGB's use_alpha (EEVEE multiplies the factor by Color2's alpha): Cycles ignores it
+    for blend in ("MIX", "MULTIPLY"):
+        rng = rng_for("mixrgb_alpha" + blend)
+        p = color_points(rng, 80)
+        cases.append(Case("MixRGB %s use_alpha" % blend, "mixrgb_alpha_%s" % blend.lower(),
+                          "ShaderNodeMixRGB", "mix_color", [BLEND_ENUM[blend], 1, 0],
+                          ["w", "x", "y", "z"] + list(MIX_B[0]), [("Color", 3)], p,
+                          props={"blend_type": blend, "use_alpha": True, "use_clamp": False},
+                          inputs={"Color2": list(MIX_B[0]) + [0.3]},
+                          bind={"Fac": "w", "Color1": "xyz"}))
     for cf in (0, 1):
         rng = rng_for("mixf" + str(cf))
         p = pts(rng, 150, -3, 3)
