@@ -468,7 +468,11 @@ def curve_exec(typ, setup, extend, table_file):
         lines.append("    tab += [m.evaluate(m.curves[k], t) for k in range(3)]")
     else:
         lines.append("    tab.append(m.evaluate(m.curves[0], t))")
-    lines.append("json.dump({'min_x': float(lo), 'max_x': float(hi), 'table': tab}, "
+    lines.append("pts = [[(float(q.location[0]), float(q.location[1]), q.handle_type) "
+                 "for q in c.points] for c in cs]")
+    lines.append("clip = [m.clip_min_x, m.clip_min_y, m.clip_max_x, m.clip_max_y]")
+    lines.append("json.dump({'min_x': float(lo), 'max_x': float(hi), 'table': tab, "
+                 "'points': pts, 'clip': clip, 'use_clip': bool(m.use_clip)}, "
                  "open(%r, 'w'))" % table_file)
     return "\n".join(lines)
 
@@ -482,13 +486,20 @@ def build_curves(cases, work):
                 tf = os.path.join(work, cid + ".json")
                 code = curve_exec(typ, setup, extend, tf)
                 group = "%s %s" % (typ, extend)
+                # the same mapping again, our table built from Blender's control points
+                cid_p = cid + "_points"
+                tf_p = os.path.join(work, cid_p + ".json")
+                code_p = curve_exec(typ, setup, extend, tf_p)
                 if typ == "FloatCurve":
                     p = pts(rng, 200, -1.5, 2.5)
                     p[:, 3] = rng.uniform(-0.25, 1.25, len(p)).astype(F32)
                     p[:40, 3] = 1.0
-                    cases.append(Case(group, cid, "ShaderNodeFloatCurve", "float_curve", None,
-                                      ["w", "x"], [("Value", 1)], p, exec_code=code,
-                                      table_file=tf, bind={"Factor": "w", "Value": "x"}))
+                    for g, i, k, c, f in ((group, cid, "float_curve", code, tf),
+                                          (group + " from points", cid_p, "float_curve_points",
+                                           code_p, tf_p)):
+                        cases.append(Case(g, i, "ShaderNodeFloatCurve", k, None, ["w", "x"],
+                                          [("Value", 1)], p, exec_code=c, table_file=f,
+                                          bind={"Factor": "w", "Value": "x"}))
                 else:
                     lo, hi = (-0.5, 1.5) if typ == "RGBCurve" else (-1.5, 1.5)
                     p = pts(rng, 200, lo, hi)
@@ -496,9 +507,12 @@ def build_curves(cases, work):
                     p[:40, 3] = 1.0
                     sock = "Color" if typ == "RGBCurve" else "Vector"
                     kind = "rgb_curves" if typ == "RGBCurve" else "vector_curves"
-                    cases.append(Case(group, cid, "ShaderNode" + typ, kind, None,
-                                      ["w", "x", "y", "z"], [(sock, 3)], p, exec_code=code,
-                                      table_file=tf, bind={"Fac": "w", sock: "xyz"}))
+                    for g, i, k, c, f in ((group, cid, kind, code, tf),
+                                          (group + " from points", cid_p, kind + "_points",
+                                           code_p, tf_p)):
+                        cases.append(Case(g, i, "ShaderNode" + typ, k, None,
+                                          ["w", "x", "y", "z"], [(sock, 3)], p, exec_code=c,
+                                          table_file=f, bind={"Fac": "w", sock: "xyz"}))
 
 
 def build_color_nodes(cases):
@@ -653,8 +667,17 @@ def write_eval_input(cases, path):
             if c.table_file is not None:
                 with open(c.table_file) as tf:
                     t = json.load(tf)
-                params = [t["min_x"], t["max_x"], 1 if "extrapolated" in c.id else 0] + \
-                    t["table"]
+                extr = 1 if "extrapolated" in c.id else 0
+                if c.kind.endswith("_points"):
+                    kind = {"rgb": 0, "vec": 1, "flo": 2}[c.kind[:3]]
+                    params = [kind, 1 if t["use_clip"] else 0] + t["clip"] + [extr]
+                    handle = {"AUTO": 0, "AUTO_CLAMPED": 1, "VECTOR": 2}
+                    for curve in t["points"]:
+                        params.append(len(curve))
+                        for x, y, h in curve:
+                            params += [x, y, handle[h]]
+                else:
+                    params = [t["min_x"], t["max_x"], extr] + t["table"]
             rows = c.rows()
             nout = sum(k for _, k in c.outputs)
             if c.kind == "vector_math":

@@ -75,6 +75,43 @@ static int prepare(evalcase *c)
             for (int k = 0; k < per; k++)
                 c->curve.values[i][k] = c->p[3 + per * i + k];
     }
+    else if (strcmp(c->kind, "rgb_curves_points") == 0 ||
+             strcmp(c->kind, "vector_curves_points") == 0 ||
+             strcmp(c->kind, "float_curve_points") == 0) {
+        /* kind use_clip clip_min_x clip_min_y clip_max_x clip_max_y extrapolate, then per
+         * curve: count, count x y handle triples */
+        sp__svm_curve_mapping m;
+        sp__svm_curve_point pts[4][SP__SVM_CURVE_MAX_POINTS];
+        memset(&m, 0, sizeof m);
+        int k = 0;
+        if (c->nparam < 7)
+            return -1;
+        m.kind = (sp__svm_curve_kind)(int)c->p[k++];
+        m.use_clip = (int)c->p[k++];
+        m.clip_min_x = c->p[k++];
+        m.clip_min_y = c->p[k++];
+        m.clip_max_x = c->p[k++];
+        m.clip_max_y = c->p[k++];
+        m.extrapolate = (int)c->p[k++];
+        int nc = m.kind == SP__SVM_CURVE_RGB ? 4 : m.kind == SP__SVM_CURVE_VECTOR ? 3 : 1;
+        for (int j = 0; j < nc; j++) {
+            if (k >= c->nparam)
+                return -1;
+            int n = (int)c->p[k++];
+            if (n < 0 || n > SP__SVM_CURVE_MAX_POINTS || k + 3 * n > c->nparam)
+                return -1;
+            for (int i = 0; i < n; i++, k += 3) {
+                pts[j][i].x = c->p[k];
+                pts[j][i].y = c->p[k + 1];
+                pts[j][i].handle = (sp__svm_curve_handle)(int)c->p[k + 2];
+            }
+            m.curves[j].point_count = n;
+            m.curves[j].points = pts[j];
+        }
+        if (sp__svm_curve_table_from_mapping(&m, &c->curve) != 0)
+            return -1;
+        c->kind[strlen(c->kind) - strlen("_points")] = '\0'; /* then as the table kinds */
+    }
     return 0;
 }
 

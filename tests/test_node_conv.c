@@ -214,6 +214,60 @@ static void curve_lookup(void **state)
     assert_float_equal(sp__svm_float_curve(&t, 1.0f, 0.5f), 0.75f, 1e-5f);
 }
 
+static void curve_from_points(void **state)
+{
+    (void)state;
+    /* the default straight curves: the table is the identity (Float) */
+    sp__svm_curve_point line[2] = {{0.0f, 0.0f, SP__SVM_CURVE_HANDLE_AUTO},
+                                   {1.0f, 1.0f, SP__SVM_CURVE_HANDLE_AUTO}};
+    sp__svm_curve_mapping m;
+    memset(&m, 0, sizeof m);
+    m.kind = SP__SVM_CURVE_FLOAT;
+    m.curves[0].point_count = 2;
+    m.curves[0].points = line;
+    m.clip_max_x = m.clip_max_y = 1.0f;
+    m.extrapolate = 1;
+    sp__svm_curve_table t;
+    assert_int_equal(sp__svm_curve_table_from_mapping(&m, &t), 0);
+    assert_float_equal(t.min_x, 0.0f, 0.0f);
+    assert_float_equal(t.max_x, 1.0f, 0.0f);
+    for (int i = 0; i < SP__SVM_RAMP_TABLE_SIZE; i++)
+        assert_float_equal(t.values[i][0], (float)i / 255.0f, 1e-5f);
+    /* RGB: R G B C all straight, so each channel is the identity too */
+    m.kind = SP__SVM_CURVE_RGB;
+    for (int k = 1; k < 4; k++)
+        m.curves[k] = m.curves[0];
+    assert_int_equal(sp__svm_curve_table_from_mapping(&m, &t), 0);
+    assert_float_equal(t.values[128][1], 128.0f / 255.0f, 1e-5f);
+    /* a vector handle in the middle: the curve passes through the point (up
+     * to Blender's sampling, which cuts the corner between table entries) */
+    sp__svm_curve_point kink[3] = {{0.0f, 0.0f, SP__SVM_CURVE_HANDLE_VECTOR},
+                                   {0.5f, 1.0f, SP__SVM_CURVE_HANDLE_VECTOR},
+                                   {1.0f, 0.0f, SP__SVM_CURVE_HANDLE_VECTOR}};
+    m.kind = SP__SVM_CURVE_FLOAT;
+    m.curves[0].point_count = 3;
+    m.curves[0].points = kink;
+    assert_int_equal(sp__svm_curve_table_from_mapping(&m, &t), 0);
+    assert_float_equal(sp__svm_float_curve(&t, 1.0f, 0.5f), 1.0f, 5e-3f);
+    assert_float_equal(sp__svm_float_curve(&t, 1.0f, 0.25f), 0.5f, 1e-3f);
+    /* refused: one point, x descending, too many points; *out untouched */
+    sp__svm_curve_table before = t;
+    m.curves[0].point_count = 1;
+    assert_int_equal(sp__svm_curve_table_from_mapping(&m, &t), -1);
+    sp__svm_curve_point back[2] = {{1.0f, 0.0f, SP__SVM_CURVE_HANDLE_AUTO},
+                                   {0.0f, 1.0f, SP__SVM_CURVE_HANDLE_AUTO}};
+    m.curves[0].point_count = 2;
+    m.curves[0].points = back;
+    assert_int_equal(sp__svm_curve_table_from_mapping(&m, &t), -1);
+    m.curves[0].point_count = SP__SVM_CURVE_MAX_POINTS + 1;
+    assert_int_equal(sp__svm_curve_table_from_mapping(&m, &t), -1);
+    assert_memory_equal(&before, &t, sizeof t);
+    int v;
+    assert_int_equal(sp__svm_curve_handle_parse("AUTO_CLAMPED", &v), 0);
+    assert_int_equal(v, SP__SVM_CURVE_HANDLE_AUTO_CLAMPED);
+    assert_int_equal(sp__svm_curve_handle_parse("FREE", &v), -1);
+}
+
 static void mapping_inverse(void **state)
 {
     (void)state;
@@ -301,7 +355,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(identifiers),     cmocka_unit_test(ramp_table),
-        cmocka_unit_test(curve_lookup),    cmocka_unit_test(mapping_inverse),
+        cmocka_unit_test(curve_lookup),    cmocka_unit_test(curve_from_points),
+        cmocka_unit_test(mapping_inverse),
         cmocka_unit_test(safe_conventions), cmocka_unit_test(hsv_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -4,6 +4,8 @@
  */
 #include "render/shader/node_color.h"
 
+#include <float.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* ---- identifier tables ------------------------------------------------- */
@@ -696,6 +698,364 @@ float sp__svm_float_curve(const sp__svm_curve_table *table, float fac, float val
     float range = table->max_x - table->min_x;
     float v = curve_lookup(table, 0, (value - table->min_x) / range);
     return (1.0f - fac) * value + fac * v;
+}
+
+/* ---- curves: Blender's curve mapping from the control points ------------- */
+
+static const name_value curve_handles[] = {
+    {"AUTO", SP__SVM_CURVE_HANDLE_AUTO},
+    {"AUTO_CLAMPED", SP__SVM_CURVE_HANDLE_AUTO_CLAMPED},
+    {"VECTOR", SP__SVM_CURVE_HANDLE_VECTOR},
+};
+
+int sp__svm_curve_handle_parse(const char *id, int *out) { return LOOKUP(curve_handles, id, out); }
+
+#define CM_RESOL 32
+#define CM_TABLE 256
+
+enum { H_AUTO = 1, H_VECT = 2, H_AUTO_ANIM = 4 };
+
+typedef struct bezt {
+    float vec[3][3]; /* left handle, key, right handle */
+    int h1, h2;
+} bezt;
+
+/* One curve's table as Blender keeps it (CurveMap after curvemap_make_table). */
+typedef struct cm_table {
+    float mintable, range; /* range: 1 / x step */
+    float ext_in[2], ext_out[2];
+    float x[CM_TABLE + 1], y[CM_TABLE + 1];
+    int extrapolate;
+} cm_table;
+
+static float len2f(float x, float y) { return sqrtf(x * x + y * y); }
+
+/* The handles of one key from its neighbours (Blender's calchandle_curvemap:
+ * auto handles along the bisector, 2.5614 the length divisor; vector handles
+ * a third of the way to the neighbour; auto-clamped ones flat at extrema). */
+static void calc_handle(bezt *b, const bezt *prev, const bezt *next)
+{
+    const float *p1, *p3;
+    float *p2 = b->vec[1];
+    float pt[2];
+    if (!prev) {
+        p3 = next->vec[1];
+        pt[0] = 2.0f * p2[0] - p3[0];
+        pt[1] = 2.0f * p2[1] - p3[1];
+        p1 = pt;
+    }
+    else {
+        p1 = prev->vec[1];
+    }
+    if (!next) {
+        p1 = prev->vec[1];
+        pt[0] = 2.0f * p2[0] - p1[0];
+        pt[1] = 2.0f * p2[1] - p1[1];
+        p3 = pt;
+    }
+    else {
+        p3 = next->vec[1];
+    }
+    float da[2] = {p2[0] - p1[0], p2[1] - p1[1]};
+    float db[2] = {p3[0] - p2[0], p3[1] - p2[1]};
+    float len_a = len2f(da[0], da[1]);
+    float len_b = len2f(db[0], db[1]);
+    if (len_a == 0.0f)
+        len_a = 1.0f;
+    if (len_b == 0.0f)
+        len_b = 1.0f;
+    int auto1 = b->h1 == H_AUTO || b->h1 == H_AUTO_ANIM;
+    int auto2 = b->h2 == H_AUTO || b->h2 == H_AUTO_ANIM;
+    if (auto1 || auto2) {
+        float t[2] = {db[0] / len_b + da[0] / len_a, db[1] / len_b + da[1] / len_a};
+        float len = len2f(t[0], t[1]) * 2.5614f;
+        if (len != 0.0f) {
+            if (auto1) {
+                len_a /= len;
+                b->vec[0][0] = p2[0] + t[0] * -len_a;
+                b->vec[0][1] = p2[1] + t[1] * -len_a;
+                if (b->h1 == H_AUTO_ANIM && next && prev) {
+                    float yd1 = prev->vec[1][1] - b->vec[1][1];
+                    float yd2 = next->vec[1][1] - b->vec[1][1];
+                    if ((yd1 <= 0.0f && yd2 <= 0.0f) || (yd1 >= 0.0f && yd2 >= 0.0f))
+                        b->vec[0][1] = b->vec[1][1];
+                    else if (yd1 <= 0.0f) {
+                        if (prev->vec[1][1] > b->vec[0][1])
+                            b->vec[0][1] = prev->vec[1][1];
+                    }
+                    else if (prev->vec[1][1] < b->vec[0][1])
+                        b->vec[0][1] = prev->vec[1][1];
+                }
+            }
+            if (auto2) {
+                len_b /= len;
+                b->vec[2][0] = p2[0] + t[0] * len_b;
+                b->vec[2][1] = p2[1] + t[1] * len_b;
+                if (b->h2 == H_AUTO_ANIM && next && prev) {
+                    float yd1 = prev->vec[1][1] - b->vec[1][1];
+                    float yd2 = next->vec[1][1] - b->vec[1][1];
+                    if ((yd1 <= 0.0f && yd2 <= 0.0f) || (yd1 >= 0.0f && yd2 >= 0.0f))
+                        b->vec[2][1] = b->vec[1][1];
+                    else if (yd1 <= 0.0f) {
+                        if (next->vec[1][1] < b->vec[2][1])
+                            b->vec[2][1] = next->vec[1][1];
+                    }
+                    else if (next->vec[1][1] > b->vec[2][1])
+                        b->vec[2][1] = next->vec[1][1];
+                }
+            }
+        }
+    }
+    if (b->h1 == H_VECT) {
+        b->vec[0][0] = p2[0] + da[0] * (-1.0f / 3.0f);
+        b->vec[0][1] = p2[1] + da[1] * (-1.0f / 3.0f);
+    }
+    if (b->h2 == H_VECT) {
+        b->vec[2][0] = p2[0] + db[0] * (1.0f / 3.0f);
+        b->vec[2][1] = p2[1] + db[1] * (1.0f / 3.0f);
+    }
+}
+
+/* Handles shortened so that a segment's x stays monotonic. */
+static void correct_bezpart(const float v1[3], float v2[3], float v3[3], const float v4[3])
+{
+    float h1[2] = {v1[0] - v2[0], v1[1] - v2[1]};
+    float h2[2] = {v4[0] - v3[0], v4[1] - v3[1]};
+    float len = v4[0] - v1[0];
+    float len1 = fabsf(h1[0]), len2 = fabsf(h2[0]);
+    if (len1 + len2 == 0.0f)
+        return;
+    if (len1 + len2 > len) {
+        float fac = len / (len1 + len2);
+        v2[0] = v1[0] - fac * h1[0];
+        v2[1] = v1[1] - fac * h1[1];
+        v3[0] = v4[0] - fac * h2[0];
+        v3[1] = v4[1] - fac * h2[1];
+    }
+}
+
+/* it + 1 points of a cubic Bezier in one coordinate, by forward differences. */
+static void forward_diff(float q0, float q1, float q2, float q3, float *p, int it, int stride)
+{
+    float f = (float)it;
+    float rt0 = q0;
+    float rt1 = 3.0f * (q1 - q0) / f;
+    f *= f;
+    float rt2 = 3.0f * (q0 - 2.0f * q1 + q2) / f;
+    f *= (float)it;
+    float rt3 = (q3 - q0 + 3.0f * (q1 - q2)) / f;
+    q0 = rt0;
+    q1 = rt1 + rt2 + rt3;
+    q2 = 2.0f * rt2 + 6.0f * rt3;
+    q3 = 6.0f * rt3;
+    for (int a = 0; a <= it; a++) {
+        *p = q0;
+        p += stride;
+        q0 += q1;
+        q1 += q2;
+        q2 += q3;
+    }
+}
+
+static float calc_extend(const cm_table *c, float x, const float first[2], const float last[2])
+{
+    if (x <= first[0]) {
+        if (!c->extrapolate)
+            return first[1];
+        if (c->ext_in[0] == 0.0f)
+            return first[1] + c->ext_in[1] * 10000.0f;
+        return first[1] + c->ext_in[1] * (x - first[0]) / c->ext_in[0];
+    }
+    if (x >= last[0]) {
+        if (!c->extrapolate)
+            return last[1];
+        if (c->ext_out[0] == 0.0f)
+            return last[1] - c->ext_out[1] * 10000.0f;
+        return last[1] + c->ext_out[1] * (x - last[0]) / c->ext_out[0];
+    }
+    return 0.0f;
+}
+
+static int make_cm_table(const sp__svm_curve_map *m, float clip_xmin, float clip_xmax,
+                         int extrapolate, cm_table *c)
+{
+    int n = m->point_count;
+    if (n < 2 || n > SP__SVM_CURVE_MAX_POINTS || !m->points)
+        return -1;
+    for (int a = 1; a < n; a++)
+        if (!(m->points[a].x >= m->points[a - 1].x))
+            return -1;
+    bezt *bz = calloc((size_t)n, sizeof *bz);
+    float *all = malloc(sizeof(float) * 2 * (size_t)(n - 1) * CM_RESOL);
+    if (!bz || !all) {
+        free(bz);
+        free(all);
+        return -1;
+    }
+    float mintable = clip_xmin, maxtable = clip_xmax;
+    for (int a = 0; a < n; a++) {
+        mintable = fmin_c(mintable, m->points[a].x);
+        maxtable = fmax_c(maxtable, m->points[a].x);
+        bz[a].vec[1][0] = m->points[a].x;
+        bz[a].vec[1][1] = m->points[a].y;
+        int h = m->points[a].handle == SP__SVM_CURVE_HANDLE_VECTOR         ? H_VECT
+                : m->points[a].handle == SP__SVM_CURVE_HANDLE_AUTO_CLAMPED ? H_AUTO_ANIM
+                                                                           : H_AUTO;
+        bz[a].h1 = bz[a].h2 = h;
+    }
+    for (int a = 0; a < n; a++)
+        calc_handle(&bz[a], a > 0 ? &bz[a - 1] : NULL, a < n - 1 ? &bz[a + 1] : NULL);
+    /* the end handles point to the closest handle instead of the next key */
+    if (n > 2) {
+        if (bz[0].h2 == H_AUTO) {
+            float hlen = len2f(bz[0].vec[2][0] - bz[0].vec[1][0], bz[0].vec[2][1] - bz[0].vec[1][1]);
+            float v[2] = {bz[1].vec[0][0], bz[1].vec[0][1]};
+            if (v[0] < bz[0].vec[1][0])
+                v[0] = bz[0].vec[1][0];
+            v[0] -= bz[0].vec[1][0];
+            v[1] -= bz[0].vec[1][1];
+            float nlen = len2f(v[0], v[1]);
+            if (nlen > FLT_EPSILON) {
+                v[0] *= hlen / nlen;
+                v[1] *= hlen / nlen;
+                bz[0].vec[2][0] = v[0] + bz[0].vec[1][0];
+                bz[0].vec[2][1] = v[1] + bz[0].vec[1][1];
+                bz[0].vec[0][0] = bz[0].vec[1][0] - v[0];
+                bz[0].vec[0][1] = bz[0].vec[1][1] - v[1];
+            }
+        }
+        int a = n - 1;
+        if (bz[a].h2 == H_AUTO) {
+            float hlen = len2f(bz[a].vec[1][0] - bz[a].vec[0][0], bz[a].vec[1][1] - bz[a].vec[0][1]);
+            float v[2] = {bz[a - 1].vec[2][0], bz[a - 1].vec[2][1]};
+            if (v[0] > bz[a].vec[1][0])
+                v[0] = bz[a].vec[1][0];
+            v[0] -= bz[a].vec[1][0];
+            v[1] -= bz[a].vec[1][1];
+            float nlen = len2f(v[0], v[1]);
+            if (nlen > FLT_EPSILON) {
+                v[0] *= hlen / nlen;
+                v[1] *= hlen / nlen;
+                bz[a].vec[0][0] = v[0] + bz[a].vec[1][0];
+                bz[a].vec[0][1] = v[1] + bz[a].vec[1][1];
+                bz[a].vec[2][0] = bz[a].vec[1][0] - v[0];
+                bz[a].vec[2][1] = bz[a].vec[1][1] - v[1];
+            }
+        }
+    }
+    int total = (n - 1) * CM_RESOL;
+    for (int a = 0; a < n - 1; a++) {
+        float *p = all + 2 * a * CM_RESOL;
+        correct_bezpart(bz[a].vec[1], bz[a].vec[2], bz[a + 1].vec[0], bz[a + 1].vec[1]);
+        forward_diff(bz[a].vec[1][0], bz[a].vec[2][0], bz[a + 1].vec[0][0], bz[a + 1].vec[1][0], p,
+                     CM_RESOL - 1, 2);
+        forward_diff(bz[a].vec[1][1], bz[a].vec[2][1], bz[a + 1].vec[0][1], bz[a + 1].vec[1][1],
+                     p + 1, CM_RESOL - 1, 2);
+    }
+    /* the end handles' directions, for extrapolation */
+    c->ext_in[0] = bz[0].vec[0][0] - bz[0].vec[1][0];
+    c->ext_in[1] = bz[0].vec[0][1] - bz[0].vec[1][1];
+    float r = sqrtf(c->ext_in[0] * c->ext_in[0] + c->ext_in[1] * c->ext_in[1]);
+    c->ext_in[0] /= r;
+    c->ext_in[1] /= r;
+    c->ext_out[0] = bz[n - 1].vec[1][0] - bz[n - 1].vec[2][0];
+    c->ext_out[1] = bz[n - 1].vec[1][1] - bz[n - 1].vec[2][1];
+    r = sqrtf(c->ext_out[0] * c->ext_out[0] + c->ext_out[1] * c->ext_out[1]);
+    c->ext_out[0] /= r;
+    c->ext_out[1] /= r;
+    c->extrapolate = extrapolate;
+    free(bz);
+
+    float range = (1.0f / 256.0f) * (maxtable - mintable);
+    c->mintable = mintable;
+    c->range = 1.0f / range;
+    const float *first = all, *last = all + 2 * (total - 1), *p = all;
+    for (int a = 0; a <= CM_TABLE; a++) {
+        float cur_x = mintable + range * (float)a;
+        c->x[a] = cur_x;
+        while (cur_x >= p[0] && p != last)
+            p += 2;
+        if (p == first || (p == last && cur_x >= p[0])) {
+            c->y[a] = calc_extend(c, cur_x, first, last);
+        }
+        else {
+            float f1 = p[0] - p[-2];
+            float f2 = p[0] - cur_x;
+            f1 = (f1 > FLT_EPSILON) ? f2 / f1 : 0.0f;
+            c->y[a] = f1 * p[-1] + (1.0f - f1) * p[1];
+        }
+    }
+    free(all);
+    return 0;
+}
+
+/* BKE_curvemap_evaluateF: what Cycles' sync calls (through the RNA
+ * CurveMapping.evaluate), which does not clip to the view rectangle. */
+static float cm_evaluate(const cm_table *c, float value)
+{
+    float fi = (value - c->mintable) * c->range;
+    float v;
+    if (isnan(fi)) {
+        v = c->y[0];
+    }
+    else if (fi < 0.0f || fi > (float)CM_TABLE) {
+        float first[2] = {c->x[0], c->y[0]}, last[2] = {c->x[CM_TABLE], c->y[CM_TABLE]};
+        v = calc_extend(c, value, first, last);
+    }
+    else {
+        int i = (int)fi;
+        if (i >= CM_TABLE) {
+            v = c->y[CM_TABLE];
+        }
+        else {
+            fi -= (float)i;
+            v = (1.0f - fi) * c->y[i] + fi * c->y[i + 1];
+        }
+    }
+    return v;
+}
+
+int sp__svm_curve_table_from_mapping(const sp__svm_curve_mapping *m, sp__svm_curve_table *out)
+{
+    int nc = m->kind == SP__SVM_CURVE_RGB ? 4 : m->kind == SP__SVM_CURVE_VECTOR ? 3 : 1;
+    cm_table *t = malloc(sizeof(cm_table) * (size_t)nc);
+    if (!t)
+        return -1;
+    for (int k = 0; k < nc; k++) {
+        if (make_cm_table(&m->curves[k], m->clip_min_x, m->clip_max_x, m->extrapolate, &t[k]) !=
+            0) {
+            free(t);
+            return -1;
+        }
+    }
+    /* Cycles' sync: the range of the first and last points over the curves */
+    float min_x = FLT_MAX, max_x = -FLT_MAX;
+    for (int k = 0; k < nc; k++) {
+        const sp__svm_curve_map *c = &m->curves[k];
+        if (c->points[0].x < min_x)
+            min_x = c->points[0].x;
+        if (c->points[c->point_count - 1].x > max_x)
+            max_x = c->points[c->point_count - 1].x;
+    }
+    float range_x = max_x - min_x;
+    memset(out, 0, sizeof *out);
+    out->min_x = min_x;
+    out->max_x = max_x;
+    out->extrapolate = m->extrapolate;
+    for (int i = 0; i < SP__SVM_RAMP_TABLE_SIZE; i++) {
+        float x = min_x + (float)i / (float)(SP__SVM_RAMP_TABLE_SIZE - 1) * range_x;
+        if (m->kind == SP__SVM_CURVE_RGB) {
+            float c = cm_evaluate(&t[3], x);
+            for (int k = 0; k < 3; k++)
+                out->values[i][k] = cm_evaluate(&t[k], c);
+        }
+        else {
+            for (int k = 0; k < nc; k++)
+                out->values[i][k] = cm_evaluate(&t[k], x);
+        }
+    }
+    free(t);
+    return 0;
 }
 
 /* ---- Separate / Combine -------------------------------------------------- */

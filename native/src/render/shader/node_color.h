@@ -184,6 +184,56 @@ sp__v3 sp__svm_vector_curves(const sp__svm_curve_table *table, float fac, sp__v3
 /* Float Curve ("Factor", "Value" -> "Value"). */
 float sp__svm_float_curve(const sp__svm_curve_table *table, float fac, float value);
 
+/* Blender's curve-mapping evaluation from the control points, for files
+ * whose <curve> has no <table> and for checking an exporter's table: the
+ * same table as above, computed as Blender's curvemap_make_table and
+ * BKE_curvemapping_evaluateF do (Bezier segments through the points with
+ * Blender's handles, 32 steps each, resampled at 257 equal x steps,
+ * extrapolated along the end handles).  Like Cycles' sync (RNA
+ * CurveMapping.evaluate = BKE_curvemap_evaluateF) it does not clip the values
+ * to the view rectangle; the clip rectangle's x range widens the internal
+ * table as in Blender, use_clip only mattered when Blender moved the points
+ * (the file has them moved already). */
+typedef enum sp__svm_curve_handle {
+    SP__SVM_CURVE_HANDLE_AUTO = 0,
+    SP__SVM_CURVE_HANDLE_AUTO_CLAMPED = 1,
+    SP__SVM_CURVE_HANDLE_VECTOR = 2
+} sp__svm_curve_handle;
+
+/* <point handle="...">: "AUTO", "AUTO_CLAMPED", "VECTOR". */
+int sp__svm_curve_handle_parse(const char *blender_identifier, int *out);
+
+typedef struct sp__svm_curve_point {
+    float x, y;
+    sp__svm_curve_handle handle;
+} sp__svm_curve_point;
+
+typedef struct sp__svm_curve_map {
+    int point_count;                    /* >= 2, x ascending (as Blender keeps them) */
+    const sp__svm_curve_point *points;  /* not owned */
+} sp__svm_curve_map;
+
+typedef enum sp__svm_curve_kind {
+    SP__SVM_CURVE_RGB = 0,     /* curves R G B C, Blender's order (table: R(C(t)), ...) */
+    SP__SVM_CURVE_VECTOR = 1,  /* curves X Y Z */
+    SP__SVM_CURVE_FLOAT = 2    /* one curve */
+} sp__svm_curve_kind;
+
+typedef struct sp__svm_curve_mapping {
+    sp__svm_curve_kind kind;
+    sp__svm_curve_map curves[4];  /* 4, 3 or 1 of them by kind */
+    float clip_min_x, clip_min_y, clip_max_x, clip_max_y;  /* <curve clip> */
+    int use_clip;                 /* <curve use_clip> (informative, see above) */
+    int extrapolate;              /* <curve extend> EXTRAPOLATED */
+} sp__svm_curve_mapping;
+
+/* Fills *out as the exporter's <table> would be.  Returns 0, or -1 (out
+ * untouched) for a curve with fewer than 2 or more than
+ * SP__SVM_CURVE_MAX_POINTS points or x not ascending, or no memory. */
+#define SP__SVM_CURVE_MAX_POINTS 256
+int sp__svm_curve_table_from_mapping(const sp__svm_curve_mapping *mapping,
+                                     sp__svm_curve_table *out);
+
 /* ---- Separate / Combine ------------------------------------------------ */
 
 typedef enum sp__svm_color_space_mode {
