@@ -10,6 +10,21 @@
  * precision.  Where Cycles' CPU kernel takes its SIMD path (2D-4D Perlin
  * noise) the interpolation is written in the form that path uses,
  * a + t * (b - a), interpolating along x, then y, z, w.
+ *
+ * Rounding as Blender's binary does it.  Blender's x86-64 Cycles kernel for
+ * AVX2 CPUs is compiled with FMA contraction and fast-math, and these
+ * choices were measured against it (tests/tex_nodes.py) rather than guessed:
+ *   - fade and the interpolation steps of Perlin noise are fused
+ *     multiply-adds (fmaf): without them noise differs by up to 7e-5 after
+ *     distortion and octaves amplify the last-bit differences;
+ *   - the Wave texture's bias (co * scale + 1e-6) is one fused multiply-add:
+ *     its band phase at large coordinates depends on that last bit (the
+ *     SAW/TRI profiles then differ by up to 0.5 without it);
+ *   - Voronoi's Position/W outputs of 2D and 4D are multiplied by 1 / scale
+ *     (the 1D and 3D ones divided), which makes them bit-identical to
+ *     Blender's where a 1-ulp difference is 0.008 at |x| ~ 1e5.
+ * fmaf is the C99 correctly rounded function, so the results do not depend
+ * on whether the machine running synthpipe has an FMA unit.
  */
 #include "render/shader/tex_procedural.h"
 
@@ -35,7 +50,7 @@ static inline int f2i(float f)
 }
 static inline float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 static inline float saturatef(float x) { return clampf(x, 0.0f, 1.0f); }
-static inline float mixf(float a, float b, float t) { return a + t * (b - a); }
+static inline float mixf(float a, float b, float t) { return fmaf(t, b - a, a); }
 static inline float ensure_finite(float v) { return isfinite(v) ? v : 0.0f; }
 static inline float safe_divide(float a, float b) { return b != 0.0f ? a / b : 0.0f; }
 static inline float minf(float a, float b) { return a < b ? a : b; }
@@ -168,12 +183,12 @@ int sp__svm_gradient_type_parse(const char *id, int *out)
  * ====================================================================== */
 
 /* Quintic fade 6t^5 - 15t^4 + 10t^3 (the scalar form, for 1D). */
-static inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+static inline float fade(float t) { return t * t * t * fmaf(t, fmaf(t, 6.0f, -15.0f), 10.0f); }
 /* The same polynomial as the SIMD path evaluates it. */
 static inline float fade_simd(float t)
 {
-    float a = t * 6.0f + -15.0f;
-    float b = t * a + 10.0f;
+    float a = fmaf(t, 6.0f, -15.0f);
+    float b = fmaf(t, a, 10.0f);
     return (t * t) * (t * b);
 }
 
@@ -391,10 +406,10 @@ void sp__svm_tex_noise(int dims, const float co[3], float w, float scale, float 
         for (int k = 0; k < n; k++) {
             for (int d = 0; d < n; d++)
                 q[d] = p[d] + random_offset((float)k, n, d);
-            disp[k] = snoise_n(q, n) * distortion;
+            disp[k] = snoise_n(q, n);
         }
         for (int d = 0; d < n; d++)
-            p[d] += disp[d];
+            p[d] += disp[d] * distortion;
     }
 
     float value = fractal_noise_n(p, n, detail, roughness);
@@ -769,13 +784,16 @@ void sp__svm_tex_voronoi(int dims, int feature, int metric, const float co[3], f
     }
 
     float pos[3] = {0, 0, 0}, wo = 0.0f;
+    /* 2D and 4D multiply by the reciprocal, 1D and 3D divide, as Blender's
+     * binary does (see the top of the file) */
+    float inv = scale != 0.0f ? 1.0f / scale : 0.0f;
     if (n == 1) {
         wo = safe_divide(o.pos[0], scale);
     } else {
         for (int d = 0; d < n && d < 3; d++)
-            pos[d] = safe_divide(o.pos[d], scale);
+            pos[d] = n == 3 ? safe_divide(o.pos[d], scale) : o.pos[d] * inv;
         if (n == 4)
-            wo = safe_divide(o.pos[3], scale);
+            wo = o.pos[3] * inv;
     }
     if (distance)
         *distance = o.distance;
@@ -936,7 +954,7 @@ void sp__svm_tex_wave(int wave_type, int bands_direction, int rings_direction, i
 {
     float p[3];
     for (int d = 0; d < 3; d++)
-        p[d] = (co[d] * scale + 0.000001f) * 0.999999f; /* Cycles' bias off unit coordinates */
+        p[d] = fmaf(co[d], scale, 0.000001f) * 0.999999f; /* off unit coordinates; fused */
 
     float n;
     if (wave_type == SP__SVM_WAVE_BANDS) {
@@ -959,7 +977,8 @@ void sp__svm_tex_wave(int wave_type, int bands_direction, int rings_direction, i
     n += phase_offset;
     if (distortion != 0.0f) {
         float q[3] = {p[0] * detail_scale, p[1] * detail_scale, p[2] * detail_scale};
-        n += distortion * (fractal_noise_n(q, 3, detail, detail_roughness) * 2.0f - 1.0f);
+        float fn = fractal_noise_n(q, 3, detail, detail_roughness) * 2.0f - 1.0f;
+        n += distortion * fn;
     }
 
     float f;
