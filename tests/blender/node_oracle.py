@@ -2,7 +2,7 @@
 """Blender as the oracle for shader node outputs: Cycles' value of a node's outputs at given points.
 
     blender -b --factory-startup --python-exit-code 1 -P tests/blender/node_oracle.py -- \
-        --spec CASES.json --out VALUES.npz [--work DIR] [--width 256]
+        --spec CASES.json --out VALUES.npz [--work DIR] [--width 256] [--cpu-kernel auto]
 
 Given, per case, a node type, its props and constant inputs, which input sockets receive the test
 point, and which outputs to read, it returns what Cycles 3.4 (SVM, CPU) computes at every point.
@@ -74,6 +74,9 @@ def parse_args(argv):
     ap.add_argument("--out", required=True, help="the values Blender gives (.npz)")
     ap.add_argument("--work", default=None, help="keep the render and the .blend here")
     ap.add_argument("--width", type=int, default=256, help="image width in pixels")
+    ap.add_argument("--cpu-kernel", choices=["auto", "avx2", "avx", "sse41", "sse3", "sse2"],
+                    default="auto", help="restrict Cycles to this CPU kernel (Cycles' debug "
+                    "flags; auto: the best the CPU has)")
     return ap.parse_args(argv)
 
 
@@ -94,7 +97,7 @@ def find_socket(sockets, name, what, case_id):
         case_id, what, name, ", ".join(s.identifier for s in sockets)))
 
 
-def reset_scene():
+def reset_scene(kernel="auto"):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.render.engine = "CYCLES"
@@ -109,6 +112,13 @@ def reset_scene():
     cy.pixel_filter_type = "BOX"
     cy.filter_width = 0.01
     cy.seed = 0
+    if kernel != "auto":
+        order = ["sse2", "sse3", "sse41", "avx", "avx2"]
+        for k in order:
+            setattr(cy, "debug_use_cpu_" + k, order.index(k) <= order.index(kernel))
+        # Cycles 3.4 reads its debug flags only with these two preferences on
+        bpy.context.preferences.experimental.use_cycles_debug = True
+        bpy.context.preferences.view.show_developer_ui = True
     scene.render.dither_intensity = 0.0
     scene.render.film_transparent = False
     scene.view_settings.view_transform = "Standard"
@@ -301,7 +311,7 @@ def run(args):
     width = max(min(args.width, n), 4)  # Blender renders at least 4 x 4 pixels
     height = max(int(math.ceil(n / width)), 4)
 
-    scene = reset_scene()
+    scene = reset_scene(args.cpu_kernel)
     me = build_mesh(all_pts, width)
 
     # AOV slots: the i-th float output of a case goes to sp_val<i>, the i-th vector/colour one
