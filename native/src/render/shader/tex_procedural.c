@@ -1073,6 +1073,10 @@ static inline float brick_noise(uint32_t n)
     return 0.5f * ((float)nn / 1073741824.0f);
 }
 
+/* C's a % b, but 0 for b == -1 (where INT_MIN % -1 would trap; Blender's
+ * frequencies are >= 1 anyway). */
+static inline int imod(int a, int b) { return b == -1 ? 0 : a % b; }
+
 void sp__svm_tex_brick(float offset_amount, int offset_frequency, float squash_amount,
                        int squash_frequency, const float co[3], const float color1[3],
                        const float color2[3], const float mortar[3], float scale,
@@ -1084,8 +1088,8 @@ void sp__svm_tex_brick(float offset_amount, int offset_frequency, float squash_a
 
     int rownum = f2i(floorf(p[1] / row_height));
     if (offset_frequency && squash_frequency) {
-        brick_width *= (rownum % squash_frequency) ? 1.0f : squash_amount;
-        offset = (rownum % offset_frequency) ? 0.0f : (brick_width * offset_amount);
+        brick_width *= imod(rownum, squash_frequency) ? 1.0f : squash_amount;
+        offset = imod(rownum, offset_frequency) ? 0.0f : (brick_width * offset_amount);
     }
     int bricknum = f2i(floorf((p[0] + offset) / brick_width));
     float x = (p[0] + offset) - brick_width * (float)bricknum;
