@@ -2,7 +2,7 @@
 """The converter and colour nodes of render/shader/node_math.h and node_color.h against Blender.
 
     /usr/bin/python3 tests/conv_nodes.py --blender blender --eval build/tests/conv_nodes_eval \
-        --oracle tests/blender/node_oracle.py --work DIR [--only PREFIX]
+        --oracle tests/blender/node_oracle.py --work DIR [--only PREFIX] [--cpu-kernel auto]
 
 For every node and mode (Math, Vector Math, Map Range, Clamp, Mapping, Mix / MixRGB, ColorRamp,
 RGB / Vector / Float Curves, Separate / Combine, Hue/Saturation/Value, Bright/Contrast, Gamma,
@@ -747,6 +747,8 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--only", default=None, help="only the cases whose id starts so")
     ap.add_argument("--tol", type=float, default=1e-4)
+    ap.add_argument("--cpu-kernel", default="auto",
+                    help="Cycles' CPU kernel for the oracle (node_oracle.py --cpu-kernel)")
     ap.add_argument("--markdown", default=None,
                     help="also write the agreement per node (a Markdown table) here")
     args = ap.parse_args()
@@ -761,7 +763,7 @@ def main():
         json.dump({"cases": [c.spec() for c in cases]}, f)
     npz = os.path.join(work, "blender.npz")
     out = run([args.blender, "-b", "--factory-startup", "--python-exit-code", "1",
-               "-P", args.oracle, "--", "--spec", spec, "--out", npz])
+               "-P", args.oracle, "--", "--spec", spec, "--out", npz, "--cpu-kernel", args.cpu_kernel])
     for line in out.splitlines():
         if line.startswith("node_oracle:"):
             print(line)
