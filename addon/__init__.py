@@ -30,7 +30,7 @@ import traceback
 
 import bpy
 
-from . import properties, validate, nodes, meshio, export, ui, native_preview  # noqa: E402
+from . import properties, models, validate, nodes, meshio, export, ui, native_preview  # noqa: E402
 
 # Modules of the preview engineer: optional, a failure to import or register
 # them is reported in the console and does not stop the add-on.

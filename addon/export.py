@@ -11,7 +11,9 @@
   its node tree), textures copied to ``textures/`` (packed images written
   from their packed data);
 - ``models/<id>.xml`` + ``meshes/<id>.spm``: every object of the scene
-  marked for export (meshio.py), slot i = material slot i;
+  marked for export with its parts (children, collection instances) in model
+  space (models.py, meshio.py); models whose meshes have the same bytes share
+  the file of the first of them (in id order);
 - ``environments/<id>.xml`` + ``hdri/<file>``: every world (with users)
   whose node tree has an Environment Texture.
 
@@ -53,7 +55,7 @@ from xml.sax.saxutils import quoteattr
 import bpy
 import numpy as np
 
-from . import meshio, nodes, validate
+from . import meshio, models, nodes, validate
 from .properties import effect_list, pool_list
 
 ASSET_DIRS = ("textures", "meshes", "hdri")
@@ -564,13 +566,19 @@ def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
             files.add("materials/%s.xml" % info.id, material_xml(info, params, files, w))
     if 'MODELS' in scope:
         dg = _depsgraph(scene) if view.models else None
+        shared = {}   # .spm bytes -> relpath: models with the same mesh share one file
         for info in view.models:
+            uv = models.slot_uv_reasons(view, info)
             try:
-                pos, nrm, uvs, idx, slots = meshio.mesh_arrays(info.obj, dg, len(info.slots))
-            except meshio.MeshError as exc:
+                pos, nrm, uvs, idx, slots = models.model_arrays(
+                    info.obj, dg, len(info.slots), w, needs_uv=uv.get)
+            except (models.ModelError, meshio.MeshError) as exc:
                 raise ExportError("object '%s': %s" % (info.name, exc)) from None
-            mesh_rel = "meshes/%s.spm" % info.id
-            files.add(mesh_rel, meshio.spm_bytes(pos, idx, slots, len(info.slots), nrm, uvs))
+            data = meshio.spm_bytes(pos, idx, slots, len(info.slots), nrm, uvs)
+            mesh_rel = shared.get(data)
+            if mesh_rel is None:
+                mesh_rel = shared[data] = "meshes/%s.spm" % info.id
+                files.add(mesh_rel, data)
             files.add("models/%s.xml" % info.id, model_xml(info, mesh_rel))
     if 'ENVIRONMENTS' in scope:
         for info in view.environments:

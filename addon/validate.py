@@ -18,8 +18,10 @@ belongs to, so that each panel can show the problems where they are:
 | DUPLICATE_ID | error | two materials, models or environments with the same database id |
 | DUPLICATE_CLASS | error | two scene classes with the same name or id |
 | BAD_TOKEN | error | an id, tag, target or class that is not a token |
-| NOT_GEOMETRY, NO_SLOTS, EMPTY_SLOT, FIXED_MISSING | error | an exported object |
-| SCALE | warning | an exported object with an unapplied scale |
+| NOT_GEOMETRY, NO_SLOTS, EMPTY_SLOT, FIXED_MISSING | error | an exported object (or a part of its model, models.py) |
+| NEEDS_UV | error | a part without UVs whose material (or a slot candidate) needs UVs |
+| PART_SKIPPED | warning | an object of a model's hierarchy that is not exported (no surface, hidden) |
+| SIZE | warning | a model far from the real-world size of its class (or of anything) |
 | UNSUPPORTED_NODE | error | a node the material model cannot express (nodes.py) |
 | NODE_WARNING | warning | something of a node tree that is ignored |
 | ENV_* | error | a world's environment texture |
@@ -38,7 +40,7 @@ import xml.etree.ElementTree as ET
 
 import bpy
 
-from . import nodes
+from . import models, nodes
 from .properties import (is_token, material_db_id, material_effects, material_kind, names,
                          object_db_id, slug)
 
@@ -410,11 +412,13 @@ def dummy_slot(mat, index=0, name=None):
 
 
 def object_slots(obj):
-    """SlotInfo per material slot of ``obj`` (slot i = material slot i), unique names."""
+    """SlotInfo per slot of the model of ``obj``, unique names: for a lone object slot i =
+    material slot i; for a hierarchy or collection instance the slots of its parts
+    (models.assign_slots: a material already given a slot by an earlier part reuses it)."""
     out = []
     used = set()
-    for i, ms in enumerate(obj.material_slots):
-        mat = ms.material
+    ps, _ = models.parts(obj)
+    for i, (_, _, mat) in enumerate(models.assign_slots(ps)):
         base = slug(mat.name, "slot") if mat is not None else "slot_%d" % i
         name, n = base, 2
         while name in used:
@@ -656,9 +660,6 @@ def find_problems(view, analyze_nodes=True):
         if _bad_id(mo.id):
             add(Problem('ERROR', 'BAD_TOKEN', 'OBJECT', mo.name,
                         "database id '%s' is not a token" % mo.id))
-        if o.type not in GEOMETRY_TYPES:
-            add(Problem('ERROR', 'NOT_GEOMETRY', 'OBJECT', mo.name,
-                        "a %s object has no surface to export as a model" % o.type.lower()))
         if not mo.cls:
             add(Problem('ERROR', 'NO_CLASS', 'OBJECT', mo.name,
                         "exported object without a semantic class"))
@@ -673,7 +674,7 @@ def find_problems(view, analyze_nodes=True):
             add(Problem('ERROR', 'NO_SLOTS', 'OBJECT', mo.name,
                         "no material slots: a model needs at least one (a dummy material)"))
         for s in mo.slots:
-            if s.kind == 'EMPTY':
+            if s.kind == 'EMPTY' and models.is_lone(o):  # parts: models.model_problems
                 add(Problem('ERROR', 'EMPTY_SLOT', 'OBJECT', mo.name,
                             "material slot %d is empty" % s.index))
             elif s.kind == 'FIXED' and s.material_id not in mat_ids:
@@ -681,10 +682,8 @@ def find_problems(view, analyze_nodes=True):
                             "material slot %d: material '%s' (id '%s') is not in the exported "
                             "database" % (s.index, s.material.name if s.material else "",
                                           s.material_id)))
-        if o.type in GEOMETRY_TYPES and any(abs(x - 1.0) > 1e-6 for x in o.scale):
-            add(Problem('WARNING', 'SCALE', 'OBJECT', mo.name,
-                        "unapplied scale (%s): the model is exported in object space; apply the "
-                        "scale to export it as it looks" % ", ".join("%g" % x for x in o.scale)))
+    # what the models are made of: parts, their slots, UVs, sizes (models.py)
+    P.extend(models.model_problems(view))
     # database models kept by a partial export: their slots must still be fillable
     for mo in view.models:
         if mo.source != 'DB':
