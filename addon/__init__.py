@@ -30,7 +30,8 @@ import traceback
 
 import bpy
 
-from . import properties, models, validate, nodes, meshio, export, ui, native_preview  # noqa: E402
+from . import (properties, models, validate, nodes, meshio, export, prepare, importers,  # noqa: E402
+               ui, native_preview)
 
 # Modules of the preview engineer: optional, a failure to import or register
 # them is reported in the console and does not stop the add-on.
@@ -41,8 +42,8 @@ _optional_errors = []  # (module, message) of the last register()
 
 
 def _core_classes():
-    return (properties.classes + nodes.classes + export.classes + ui.classes
-            + native_preview.classes)
+    return (properties.classes + nodes.classes + export.classes + prepare.classes
+            + importers.classes + ui.classes + native_preview.classes)
 
 
 def _pointers():
@@ -76,6 +77,7 @@ def register():
         _registered.append(cls)
     for id_type, attr, group in _pointers():
         setattr(id_type, attr, bpy.props.PointerProperty(type=group))
+    importers.register()   # the glTF importer's numpy fix and the File > Import entry
     for name, group in _optional_classes():
         done = []
         try:
@@ -98,6 +100,7 @@ def register():
 
 def unregister():
     native_preview.shutdown()  # a preview render still running: cancel and wait
+    importers.unregister()
     for id_type, attr, _ in reversed(_pointers()):
         if hasattr(id_type, attr):
             try:

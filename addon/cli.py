@@ -7,6 +7,10 @@
         [--bake-samples N] [--name NAME] [--scene NAME] [--quiet]
     blender -b FILE.blend --python-exit-code 1 -P addon/cli.py -- validate [--db DIR]
         [--only-...]
+    blender -b [FILE.blend] --python-exit-code 1 -P addon/cli.py -- prepare
+        [--import MODEL_FILE]... [--object NAME]... [--up auto|y|-y|x|-x|-z]
+        [--origin bottom|center|keep] [--no-apply] [--no-group] [--no-mark]
+        [--class CLASS] [--save OUT.blend] [--quiet]
 
 Exit status: 0 success; 2 bad input (bad arguments, problems in the file,
 unsupported nodes without --allow-unsupported, a failed `synthpipe check`);
@@ -55,6 +59,27 @@ def parser():
                  description="Export or validate the synthpipe database of a .blend file.")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
+    p = sub.add_parser("prepare", help="import model files and/or prepare models (Prepare "
+                                       "Model: apply transforms, Z up, origin, size check)")
+    p.add_argument("--import", dest="imports", action="append", default=[], metavar="FILE",
+                   help="import a model file first (glb, gltf, obj, dae, fbx, stl, ply; "
+                        "repeatable: each file becomes one model)")
+    p.add_argument("--object", dest="objects", action="append", default=[], metavar="NAME",
+                   help="prepare the model of this object (repeatable)")
+    p.add_argument("--up", choices=["auto", "y", "-y", "x", "-x", "-z"], default="auto",
+                   help="the axis that is the model's up now (default: auto, keep the "
+                        "orientation seen in the viewport)")
+    p.add_argument("--origin", choices=["bottom", "center", "keep"], default="bottom")
+    p.add_argument("--no-apply", action="store_true", help="do not apply rotation and scale")
+    p.add_argument("--no-group", action="store_true",
+                   help="do not group several top-level objects of one file under a new empty")
+    p.add_argument("--no-mark", action="store_true", help="do not mark the roots for export")
+    p.add_argument("--class", dest="semantic_class", default="", metavar="CLASS",
+                   help="the semantic class of the prepared models")
+    p.add_argument("--save", metavar="FILE.blend",
+                   help="save the result (default: nothing is saved)")
+    p.add_argument("--quiet", action="store_true", help="print only warnings")
+    p.set_defaults(scene=None)  # the active scene: the one the importers import into
     for name, help_ in (("export", "export the database folder"),
                         ("validate", "list the problems an export would report")):
         p = sub.add_parser(name, help=help_)
@@ -95,6 +120,57 @@ def _scope(args):
     return set(only) if only else None
 
 
+_UP = {"auto": 'AUTO', "y": 'Y', "-y": 'NEG_Y', "x": 'X', "-x": 'NEG_X', "-z": 'NEG_Z'}
+
+
+def _prepare(sp_mod, scene, args):
+    """cli.py prepare: import files, prepare their models (and the named objects), save."""
+    import bpy
+    importers, prepare = sp_mod.importers, sp_mod.prepare
+    groups = []
+    for path in args.imports:
+        try:
+            new = importers.import_file(os.path.abspath(path))
+        except RuntimeError as exc:
+            print("error: %s" % exc, file=sys.stderr)
+            return 2
+        if not new:
+            print("error: %s: nothing was imported" % path, file=sys.stderr)
+            return 2
+        if not args.quiet:
+            print("imported %s: %s" % (path, ", ".join(o.name for o in new)))
+        groups.append(new)
+    for name in args.objects:
+        obj = bpy.data.objects.get(name)
+        if obj is None:
+            print("error: no object '%s'" % name, file=sys.stderr)
+            return 2
+        groups.append([obj])
+    if not groups:
+        print("error: nothing to prepare: give --import FILE or --object NAME", file=sys.stderr)
+        return 2
+    warnings = 0
+    for objs in groups:
+        _, log = prepare.prepare_model(bpy.context, objs, up=_UP[args.up],
+                                       apply=not args.no_apply, origin=args.origin.upper(),
+                                       mark=not args.no_mark,
+                                       semantic_class=args.semantic_class,
+                                       group=not args.no_group)
+        for line in log:
+            if ": warning: " in line:
+                warnings += 1
+                print("warning: " + line.replace(": warning: ", ": ", 1), file=sys.stderr)
+            elif not args.quiet:
+                print(line)
+    if args.save:
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save))
+        if not args.quiet:
+            print("saved %s" % os.path.abspath(args.save))
+    elif not args.quiet:
+        print("not saved (no --save)")
+    return 0
+
+
 def main(argv):
     args = parser().parse_args(argv)
     import bpy
@@ -107,6 +183,8 @@ def main(argv):
             print("error: no scene '%s' in %s" % (args.scene, bpy.data.filepath or "the file"),
                   file=sys.stderr)
             return 2
+    if args.command == "prepare":
+        return _prepare(sp_mod, scene, args)
     if not bpy.data.filepath:
         print("warning: no .blend file was given: exporting Blender's startup scene",
               file=sys.stderr)

@@ -156,11 +156,13 @@ def levels(spp):
 
 
 def _bounds(obj):
-    """Centre and radius of the object's evaluated geometry in object space
-    (the exporter writes meshes in object space)."""
-    pts = [tuple(c) for c in obj.bound_box]
-    lo = [min(p[i] for p in pts) for i in range(3)]
-    hi = [max(p[i] for p in pts) for i in range(3)]
+    """Centre and radius of the model's evaluated geometry in model space (the
+    exporter writes the model's parts around the root's origin, models.py)."""
+    from . import models
+    b = models.bounds(obj)
+    if b is None:
+        b = ([0.0] * 3, [0.0] * 3)
+    lo, hi = [float(x) for x in b[0]], [float(x) for x in b[1]]
     centre = [(a + b) / 2 for a, b in zip(lo, hi)]
     radius = max(1e-3, 0.5 * math.sqrt(sum((b - a) ** 2 for a, b in zip(lo, hi))))
     return centre, radius

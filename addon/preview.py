@@ -158,10 +158,27 @@ def matching_scenario(objs, seed, page, count):
 # --- building and removing the grid ------------------------------------------------
 
 def _world_bbox(obj):
-    pts = [obj.matrix_world @ Vector(c) for c in obj.bound_box]
-    lo = Vector((min(p.x for p in pts), min(p.y for p in pts), min(p.z for p in pts)))
-    hi = Vector((max(p.x for p in pts), max(p.y for p in pts), max(p.z for p in pts)))
-    return lo, hi
+    """World bounds of the model of ``obj`` (all its parts, models.py)."""
+    from . import models
+    b = models.bounds(obj, world=True)
+    if b is None:
+        loc = obj.matrix_world.translation
+        return Vector(loc), Vector(loc)
+    return Vector(b[0].tolist()), Vector(b[1].tolist())
+
+
+def _model_parts(obj):
+    """(part object, world matrix, slot map) of every part of the model of ``obj``."""
+    from . import models
+    ps, _ = models.parts(obj)
+    models.assign_slots(ps)
+    shift = models.world_matrix(obj)[:3, 3]
+    out = []
+    for p in ps:
+        m = p.matrix.copy()
+        m[:3, 3] += shift
+        out.append((p.obj, Matrix(m.tolist()), list(p.slot_map)))
+    return out
 
 
 def find_collections(data=None):
@@ -251,6 +268,7 @@ def build_preview(context, objs, page, settings=None):
     pitch = st["spacing"] if st["spacing"] > 0 else 1.5 * size
     cols = int(math.ceil(math.sqrt(count)))
     slots_of = {o.name: object_slots(o) for o in objs}
+    parts_of = {o.name: _model_parts(o) for o in objs}
     labels = {}
     for obj in objs:
         for row in rows:
@@ -276,31 +294,34 @@ def build_preview(context, objs, page, settings=None):
             c, r = k % cols, k // cols
             cx = bx + (c + 0.5) * pitch
             cy = ytop - r * cell_h - 0.5 * pitch
-            dup = obj.copy()  # linked duplicate: shares obj.data
-            dup.name = "%s #%d" % (obj.name, row["index"])
-            dup[TAG] = 1
-            dup[KEY_SOURCE] = obj.name
-            dup[KEY_INDEX] = row["index"]
-            if _props(dup) is not None and hasattr(_props(dup), "export"):
-                _props(dup).export = False
-            dup.animation_data_clear()
-            dup.constraints.clear()
-            dup.parent = None
             offset = Vector((cx - centre.x, cy - centre.y, 0.0))
-            dup.matrix_world = Matrix.Translation(offset) @ obj.matrix_world
-            coll.objects.link(dup)
             chosen = {s.name: m for (s, pos, m) in row["choices"][obj.name] if s.dummy}
-            for si, s in enumerate(slots):
-                if s is None or not s.dummy:
-                    continue
-                m = chosen[s.name]
-                if m is None:
-                    if k == 0:
+            if k == 0:
+                for s in slots:
+                    if s is not None and s.dummy and chosen[s.name] is None:
                         missing.append((obj.name, s.name))
-                    continue
-                ms = dup.material_slots[si]
-                ms.link = 'OBJECT'
-                ms.material = m.ref
+            # one linked duplicate per part of the model (a lone object: one copy of it)
+            for part, world, smap in parts_of[obj.name]:
+                dup = part.copy()  # linked duplicate: shares part.data
+                dup.name = "%s #%d" % (obj.name, row["index"]) if part == obj else \
+                    "%s #%d %s" % (obj.name, row["index"], part.name)
+                dup[TAG] = 1
+                dup[KEY_SOURCE] = obj.name
+                dup[KEY_INDEX] = row["index"]
+                if _props(dup) is not None and hasattr(_props(dup), "export"):
+                    _props(dup).export = False
+                dup.animation_data_clear()
+                dup.constraints.clear()
+                dup.parent = None
+                dup.matrix_world = Matrix.Translation(offset) @ world
+                coll.objects.link(dup)
+                for pi, si in enumerate(smap):
+                    s = slots[si]
+                    if s is None or not s.dummy or chosen[s.name] is None:
+                        continue
+                    ms = dup.material_slots[pi]
+                    ms.link = 'OBJECT'
+                    ms.material = chosen[s.name].ref
             _label(coll, "%s #%d label" % (obj.name, row["index"]),
                    "\n".join(labels[(obj.name, row["index"])]),
                    (cx - 0.47 * pitch, min(cy - half, cy - 0.3 * pitch) - 0.3 * text, lo.z), text)

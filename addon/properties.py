@@ -121,7 +121,8 @@ def auto_preview_spacing(scene):
     for obj in scene.objects:
         p = getattr(obj, "synthpipe", None)
         if p is not None and p.export:
-            largest = max(largest, max(obj.dimensions))
+            from . import models
+            largest = max(largest, models.size(obj))
     return 1.5 * largest if largest > 0.0 else 3.0
 
 
@@ -192,6 +193,13 @@ class SYNTHPIPE_ClassItem(bpy.types.PropertyGroup):
         description="Procedural effects the materials of this class's models accept when a "
                     "material has no list of its own (none selected: none)",
         items=EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
+    )
+    size: FloatProperty(
+        name="Height",
+        description="Typical real-world height of the class's models, for the size check of "
+                    "Prepare Model and the export (0: the built-in table of common classes, "
+                    "else no class check)",
+        default=0.0, min=0.0, subtype='DISTANCE', unit='LENGTH',
     )
 
 

@@ -293,6 +293,7 @@ class SYNTHPIPE_PT_object(bpy.types.Panel):
         layout = self.layout
         obj = context.object
         p = obj.synthpipe
+        layout.operator("synthpipe.prepare_model", icon='OBJECT_ORIGIN')
         layout.prop(p, "export")
         col = layout.column()
         col.enabled = p.export
@@ -304,6 +305,11 @@ class SYNTHPIPE_PT_object(bpy.types.Panel):
         if not p.export:
             return
         box = col.box()
+        from . import models
+        ps, skipped = models.parts(obj)
+        if not (len(ps) == 1 and ps[0].obj == obj):
+            box.label(text="Model of %d parts%s" % (len(ps), (", %d not exported" % len(skipped))
+                                                     if skipped else ""), icon='OUTLINER')
         box.label(text="Slots")
         view = validate.collect(context.scene)
         for s in validate.object_slots(obj):
@@ -346,6 +352,9 @@ class SYNTHPIPE_PT_scene(bpy.types.Panel):
         col.operator("synthpipe.class_add", text="", icon='ADD')
         col.operator("synthpipe.class_remove", text="", icon='REMOVE')
         col.operator("synthpipe.classes_from_models", text="", icon='IMPORT')
+        if 0 <= sp.classes_index < len(sp.classes):
+            item = sp.classes[sp.classes_index]
+            layout.prop(item, "size", text="Height of '%s' (0: built-in)" % item.name)
         row = layout.row(align=True)
         row.label(text="Export")
         row.prop(sp, "export_materials", toggle=True)
