@@ -385,7 +385,9 @@ def mesh_has_uvs(obj):
 
 # Typical heights (metres) of common classes: (low, high).  A model far outside
 # (below low / 3 or above high * 3) is reported: usually a unit (cm, mm, inch)
-# or an axis problem of an import.  Scene > synthpipe > Classes can set a size.
+# problem of an import; one whose height is off (beyond low / 1.5, high * 1.5)
+# while its X or Y extent is a typical height probably lies on its side (an
+# axis problem).  Scene > synthpipe > Classes can set a height per class.
 CLASS_HEIGHTS = {
     "chair": (0.6, 1.3), "stool": (0.4, 1.0), "sofa": (0.6, 1.2), "couch": (0.6, 1.2),
     "armchair": (0.6, 1.2), "bench": (0.4, 1.0), "table": (0.4, 1.2), "desk": (0.6, 1.0),
@@ -404,7 +406,8 @@ CLASS_HEIGHTS = {
     "refrigerator": (0.8, 2.1), "oven": (0.4, 1.0), "microwave": (0.2, 0.5),
     "toilet": (0.6, 0.9), "sink": (0.15, 1.0), "bathtub": (0.4, 0.7),
 }
-SLACK = 3.0
+SLACK = 3.0          # outside [low / 3, high * 3]: a size (unit) warning
+LYING_SLACK = 1.5    # outside [low / 1.5, high * 1.5] with X or Y in [low, high]: lying
 # Without a class size: anything outside this is almost surely a unit problem.
 GENERIC_RANGE = (0.002, 200.0)
 
@@ -436,16 +439,19 @@ def size_problems(extent, cls, scene=None):
     r = class_height_range(cls, scene) if cls else None
     if r is not None:
         lo, hi, why = r
-        if dz < lo / SLACK or dz > hi * SLACK:
-            msg = "the model is %s tall, %s: check the scale (a unit problem of the import?)" \
-                % (_fmt(dz), why)
+        lying = None
+        if dz < lo / LYING_SLACK or dz > hi * LYING_SLACK:
             for axis, d in (("Y", dy), ("X", dx)):
-                if lo <= d <= hi and not (lo <= dz <= hi):
-                    msg = ("the model is %s tall but %s along %s, %s: it may lie on its side "
-                           "(a %s-up import: Prepare Model with Up axis %s)"
-                           % (_fmt(dz), _fmt(d), axis, why, axis, axis))
+                if lo <= d <= hi:
+                    lying = ("the model is %s tall but %s along %s, %s: it may lie on its side "
+                             "(a %s-up import: Prepare Model with Up axis %s)"
+                             % (_fmt(dz), _fmt(d), axis, why, axis, axis))
                     break
-            out.append(msg)
+        if lying:
+            out.append(lying)
+        elif dz < lo / SLACK or dz > hi * SLACK:
+            out.append("the model is %s tall, %s: check the scale (a unit problem of the "
+                       "import?)" % (_fmt(dz), why))
     else:
         big = max(dx, dy, dz)
         if big > 0 and (big < GENERIC_RANGE[0] or big > GENERIC_RANGE[1]):
