@@ -215,15 +215,13 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
     """The .spm arrays (positions, normals, uvs or None, indices, slots) of the model of
     ``root`` in model space, every part concatenated.  ``needs_uv(model_slot) -> text or
     None`` names what needs UVs on a slot (a part without UVs using it is an error).
-    Raises ModelError (message names the object)."""
+    Parts without faces are left out with a message in ``warnings`` (the objects that are no
+    parts at all are validation warnings, model_problems).  Raises ModelError (the message
+    names the part)."""
     from . import meshio
     ps, skipped, slots = model_slot_sources(root, depsgraph)
     if slot_count is None:
         slot_count = len(slots)
-    if warnings is not None:
-        for s in skipped:
-            warnings.append("object '%s': '%s' is not exported: %s" % (root.name, s.label,
-                                                                      s.reason))
     chunks = []
     lone = len(ps) == 1 and ps[0].obj == root
     for part in ps:

@@ -432,9 +432,9 @@ class ModelTest(unittest.TestCase):
             got_box = meta["objects"][0]["bbox"]
             self.assertTrue(all(abs(a - b) <= 1 for a, b in zip(got_box, box)),
                             (got_box, box))
-            # upright: the picture of a chair seen from the side is taller than its seat is
-            # deep, with the seat in the lower half and the back above it
-            self.assertGreater(box[3], 0.8 * box[2] * 0.5)
+            # upright: seen from the side (elevation 8°) the chair, 1.38 m tall and at most
+            # 0.95 m wide, makes a picture taller than wide (lying, it would not)
+            self.assertGreater(box[3], box[2])
 
 
 # --------------------------------------------------------------------------- the tests
