@@ -137,10 +137,40 @@ def parts(root, depsgraph=None):
         for child in _by_name(obj.children):
             if getattr(child.synthpipe, "export", False):
                 continue  # a model of its own
+            if obj.instance_type in ('VERTS', 'FACES'):
+                # Blender renders only its copies at the parent's vertices / faces
+                skipped.append(Skipped(child, "instanced at the vertices or faces of '%s' "
+                                       "(make the instances real to export them)" % obj.name))
+                continue
             walk(child, depth + 1)
 
     walk(root, 0)
     return out, skipped
+
+
+def curve_without_surface(obj):
+    """True for a curve object that certainly has no faces (no extrusion, bevel or fill, no
+    modifiers that could make some): it exports nothing."""
+    if obj.type != 'CURVE' or any(m.show_render for m in obj.modifiers):
+        return False
+    cu = obj.data
+    if cu.extrude > 0 or cu.bevel_depth > 0 or \
+            (cu.bevel_mode == 'OBJECT' and cu.bevel_object is not None):
+        return False
+    if cu.dimensions == '2D' and cu.fill_mode != 'NONE' and \
+            any(sp.use_cyclic_u for sp in cu.splines):
+        return False
+    return True
+
+
+def instancers(depsgraph):
+    """Names of the original objects that make instances in the depsgraph (geometry nodes,
+    particles, vertex/face instancing, collection instances)."""
+    out = set()
+    for inst in depsgraph.object_instances:
+        if inst.is_instance and inst.parent is not None:
+            out.add(inst.parent.original.name)
+    return out
 
 
 def is_lone(root):
@@ -224,7 +254,13 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
         slot_count = len(slots)
     chunks = []
     lone = len(ps) == 1 and ps[0].obj == root
+    makers = instancers(depsgraph) if depsgraph is not None else set()
     for part in ps:
+        if part.obj.name in makers and warnings is not None:
+            warnings.append("object '%s': the instances made by '%s' (geometry nodes, particles, "
+                            "vertex or face instancing) are not exported: make them real "
+                            "(Object > Apply > Visual Geometry to Mesh, or Realize Instances)"
+                            % (root.name, part.label))
         n_own = len(part.obj.material_slots)
         try:
             pos, nrm, uvs, idx, sl = meshio.mesh_arrays(part.obj, depsgraph, max(n_own, 1))
@@ -232,7 +268,7 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
             if lone:
                 raise ModelError(str(exc)) from None
             if "no triangles" in str(exc):
-                if warnings is not None:
+                if warnings is not None and not curve_without_surface(part.obj):
                     warnings.append("object '%s': part '%s' is not exported: it has no faces "
                                     "(a curve without extrusion or bevel, loose edges or "
                                     "points; convert it to a mesh with faces)"
@@ -499,6 +535,12 @@ def model_problems(view):
                                  % o.type.lower()))
             continue
         lone = len(ps) == 1 and ps[0].obj == o
+        for p in ps:
+            if curve_without_surface(p.obj):
+                P.append(Problem('ERROR' if lone else 'WARNING', 'PART_SKIPPED', 'OBJECT',
+                                 mo.name, "'%s' is not exported: a curve without extrusion, "
+                                 "bevel or fill has no faces (give it a bevel or convert it to "
+                                 "a mesh)" % p.label))
         # slots: empty slots and parts without slots
         for p in ps:
             if len(p.obj.material_slots) == 0 and not lone:

@@ -562,16 +562,78 @@ class TestHierarchyExport(ModelTest):
         self.assertIn("part 'NoMat' has no material slots",
                       " ".join(str(p) for p in validate.errors(probs)))
         bpy.data.objects.remove(nomat)
+        # a mesh part that makes instances of another object (vertex instancing)
+        dots = link(bpy.data.objects.new("Dots", cube_mesh("DotsM", (0.2, 0.2, 0.2), [frame])))
+        dots.parent = root
+        dot = link(bpy.data.objects.new("Dot", cube_mesh("DotM", (0.02, 0.02, 0.02), [frame])))
+        dot.parent = dots
+        dots.instance_type = 'VERTS'
         bpy.context.view_layer.update()
-        self.assertEqual(validate.errors(validate.problems(bpy.context.scene)), [])
+        probs = validate.problems(bpy.context.scene)
+        self.assertEqual(validate.errors(probs), [])
+        self.assertIn("'Wire' is not exported: a curve without extrusion",
+                      " ".join(str(p) for p in probs if p.code == 'PART_SKIPPED'))
         db = os.path.join(self.tmp, "db")
         r = self.export(db)
         self.assertTrue(any("'Wire'" in w and "no faces" in w for w in r.warnings), r.warnings)
+        self.assertTrue(any("instances made by 'Dots'" in w for w in r.warnings), r.warnings)
+        self.assertTrue(any("'Dot' is not exported: instanced at the vertices" in w
+                            for w in r.warnings), r.warnings)
+        bpy.data.objects.remove(dot)
+        bpy.data.objects.remove(dots)
+        r = self.export(db)
         got, names, spm, el = exported(db, "rack")
         text_tris = blender_soup(root)[0]
         # the box (12 triangles) and the letter (its filled outline) are in, the wire is not
         self.assertGreater(len(got), 12)
         self.assertEqual(len(got), len(text_tris))
+
+
+class TestPreviewOfHierarchies(ModelTest):
+    def test_randomizer_check_copies_every_part(self):
+        """The randomizer check of a hierarchy: a linked duplicate of every part, placed as the
+        part is, its dummy slots switched to the variant's materials; the render preview
+        frames the whole model."""
+        from synthpipe import native_preview, preview
+        root = build_chair()
+        finish_roles(self)
+        root.synthpipe.export = True
+        root.synthpipe.semantic_class = "chair"
+        bpy.context.view_layer.update()
+        n_before = len(bpy.data.objects)
+        res = preview.build_preview(bpy.context, [root], 0,
+                                    dict(count=4, seed=1, page=0, spacing=0.0))
+        copies = [o for o in bpy.data.objects if o.get(preview.TAG) and o.type == 'MESH']
+        self.assertEqual(len(copies), 4 * 7)
+        parts = ["Back", "Badge", "Leg0", "Leg1", "Leg2", "Leg3", "Seat"]
+        for row in res["rows"]:
+            chosen = {s.name: m.ref for s, pos, m in row["choices"]["Chair"] if s.dummy}
+            self.assertEqual(sorted(chosen), ["frame", "seat"])
+            dups = {p: bpy.data.objects["Chair #%d %s" % (row["index"], p)] for p in parts}
+            offset = None
+            for p, dup in dups.items():
+                orig = bpy.data.objects[p]
+                self.assertIs(dup.data, orig.data)
+                d = _np(dup.matrix_world) - _np(orig.matrix_world)
+                self.assertLess(float(np.abs(d[:3, :3]).max()), 1e-6, p)  # same rotation
+                offset = d[:3, 3] if offset is None else offset
+                np.testing.assert_allclose(d[:3, 3], offset, atol=1e-5)   # moved together
+            seat = dups["Seat"].material_slots
+            self.assertEqual([(s.link, s.material) for s in seat],
+                             [('OBJECT', chosen["seat"]), ('OBJECT', chosen["frame"])])
+            for leg in ("Leg0", "Leg1", "Leg2", "Leg3"):
+                self.assertEqual(dups[leg].material_slots[0].material, chosen["frame"])
+            self.assertEqual(dups["Back"].material_slots[0].link, 'DATA')     # fixed paint
+            self.assertEqual(dups["Badge"].material_slots[1].material, chosen["seat"])
+        preview.remove_preview()
+        self.assertEqual(len(bpy.data.objects), n_before)
+        # the render preview's framing covers every exported vertex
+        db = os.path.join(self.tmp, "db")
+        self.export(db)
+        got = exported(db, "chair")[0].reshape(-1, 3)
+        centre, radius = native_preview._bounds(root)
+        self.assertLessEqual(float(np.linalg.norm(got - np.array(centre), axis=1).max()),
+                             radius + 1e-6)
 
 
 class TestImports(ModelTest):
