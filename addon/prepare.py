@@ -4,8 +4,12 @@
 ``prepare_model(context, roots, ...)`` (the operator ``synthpipe.prepare_model`` in
 Object Properties > synthpipe, and ``cli.py prepare``) does, for every model root:
 
-1. **Group** (several top-level objects selected, e.g. an OBJ import): a new empty
-   becomes their parent, the root of one model; their world transforms are kept.
+The roots are the selected objects' nearest ancestors marked *Export as model*, else their
+topmost ancestors.
+
+1. **Group** (several top-level objects selected, none of them a model yet, e.g. an OBJ
+   import): a new empty becomes their parent, the root of one model; their world
+   transforms are kept.
 2. **Up axis**: ``AUTO`` keeps the orientation the model has in the viewport (an
    importer's axis conversion, a 90° X rotation on the objects, is applied in
    step 3); ``Y``, ``NEG_Y``, ``X``, ``NEG_X``, ``NEG_Z`` say which axis is the model's
@@ -78,10 +82,11 @@ def _rotation(axis, angle):
 
 
 def top_roots(objs):
-    """The topmost ancestors of ``objs`` (each once, in name order)."""
+    """The model roots of ``objs``: for each, its nearest ancestor (or itself) marked Export as
+    model, else its topmost ancestor (each once, in name order)."""
     out = {}
     for o in objs:
-        while o.parent is not None:
+        while o.parent is not None and not o.synthpipe.export:
             o = o.parent
         out[o.name] = o
     return [out[k] for k in sorted(out)]
@@ -252,7 +257,7 @@ def prepare_model(context, objs, up='AUTO', apply=True, origin='BOTTOM', mark=Tr
     under a new empty with ``group``).  Returns (roots, report lines)."""
     roots = top_roots(objs)
     log = []
-    if group and len(roots) > 1:
+    if group and len(roots) > 1 and not any(r.synthpipe.export for r in roots):
         colls = {c.name for r in roots for c in r.users_collection}
         if not name:
             name = next(iter(colls)) if len(colls) == 1 and \
@@ -282,7 +287,8 @@ class SYNTHPIPE_OT_prepare_model(bpy.types.Operator):
     origin: bpy.props.EnumProperty(name="Origin", items=ORIGIN_ITEMS, default='BOTTOM')
     group: bpy.props.BoolProperty(
         name="Group into one model", default=True,
-        description="Several selected top-level objects become one model under a new empty")
+        description="Several selected top-level objects (none of them marked as a model yet) "
+                    "become one model under a new empty")
     mark: bpy.props.BoolProperty(name="Mark for export", default=True,
                                  description="Turn on Export as model on the model's root")
 
