@@ -420,6 +420,8 @@ class ModelTest(unittest.TestCase):
             inst = cv2.imread(os.path.join(images, name + "_instance.png"), cv2.IMREAD_UNCHANGED)
             got = inst > 0
             diff = int(np.count_nonzero(got != want))
+            print("%s %s: %d of %d model pixels differ from the projected triangles"
+                  % (self.id().split(".")[-1], name, diff, int(want.sum())))
             self.assertGreater(int(want.sum()), 200)
             # pixel centres on an edge may fall either way: at most a few pixels differ
             self.assertLessEqual(diff, max(4, int(0.01 * want.sum())),
