@@ -424,7 +424,7 @@ class ModelTest(unittest.TestCase):
                   % (self.id().split(".")[-1], name, diff, int(want.sum())))
             self.assertGreater(int(want.sum()), 200)
             # pixel centres on an edge may fall either way: at most a few pixels differ
-            self.assertLessEqual(diff, max(4, int(0.01 * want.sum())),
+            self.assertLessEqual(diff, 2,
                                  "%s: %d of %d pixels differ" % (name, diff, int(want.sum())))
             with open(os.path.join(images, name + ".json")) as f:
                 meta = json.load(f)
