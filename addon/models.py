@@ -41,7 +41,6 @@ files have the same bytes share one file (export.py).
 
 import math
 
-import bpy
 import numpy as np
 
 GEOMETRY_TYPES = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT'}

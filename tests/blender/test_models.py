@@ -16,7 +16,6 @@ import math
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 import unittest
 import xml.etree.ElementTree as ET
@@ -874,6 +873,28 @@ class TestPrepare(ModelTest):
             self.assertEqual(root.synthpipe.semantic_class, "chair")
             lo, hi = models.vertex_bounds(root, bpy.context.evaluated_depsgraph_get())
             self.assertAlmostEqual(lo[2], root.matrix_world.translation.z, places=5)
+        # the prepared file exports as it is (the imported materials: fixed slots)
+        db = os.path.join(self.tmp, "db")
+        r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", out,
+                            "--python-exit-code", "1", "-P", CLI_SCRIPT, "--", "export",
+                            "--db", db] + (["--check", CLI] if CLI else ["--no-check"]),
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout)
+        self.assertIn("2 models", r.stdout)
+        # --object on a saved file: the origin to the centre this time
+        r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", out,
+                            "--python-exit-code", "1", "-P", CLI_SCRIPT, "--", "prepare",
+                            "--object", "Chair", "--origin", "center", "--save", out],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout)
+        self.assertIn("Chair: origin moved to the centre", r.stdout)
+        bpy.ops.wm.open_mainfile(filepath=out)
+        root = bpy.data.objects["Chair"]
+        lo, hi = models.vertex_bounds(root, bpy.context.evaluated_depsgraph_get())
+        np.testing.assert_allclose(np.array(root.matrix_world.translation), (lo + hi) / 2,
+                                   atol=1e-5)
         r = subprocess.run(cmd[:cmd.index("--") + 1] + ["prepare", "--import",
                                                         "/nonexistent.glb"],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
