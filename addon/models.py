@@ -254,6 +254,7 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
     chunks = []
     lone = len(ps) == 1 and ps[0].obj == root
     makers = instancers(depsgraph) if depsgraph is not None else set()
+    cache = {}   # mesh datablock -> its arrays, for parts that share a mesh without modifiers
     for part in ps:
         if part.obj.name in makers and warnings is not None:
             warnings.append("object '%s': the instances made by '%s' (geometry nodes, particles, "
@@ -261,8 +262,17 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
                             "(Object > Apply > Visual Geometry to Mesh, or Realize Instances)"
                             % (root.name, part.label))
         n_own = len(part.obj.material_slots)
+        key = None
+        if part.obj.type == 'MESH' and not any(m.show_render for m in part.obj.modifiers) \
+                and part.obj.data.shape_keys is None and part.obj.data.users > 1:
+            key = (part.obj.data.name_full, max(n_own, 1))
         try:
-            pos, nrm, uvs, idx, sl = meshio.mesh_arrays(part.obj, depsgraph, max(n_own, 1))
+            if key in cache:
+                pos, nrm, uvs, idx, sl = cache[key]
+            else:
+                pos, nrm, uvs, idx, sl = meshio.mesh_arrays(part.obj, depsgraph, max(n_own, 1))
+                if key is not None:
+                    cache[key] = (pos, nrm, uvs, idx, sl)
         except meshio.MeshError as exc:
             if lone:
                 raise ModelError(str(exc)) from None

@@ -533,6 +533,38 @@ class TestHierarchyExport(ModelTest):
         ext = got.reshape(-1, 3).max(axis=0) - got.reshape(-1, 3).min(axis=0)
         np.testing.assert_allclose(ext, [1.0, 0.4, 0.6], atol=1e-6)   # turned up, scaled
 
+    def test_shared_meshes_evaluated_once_same_bytes(self):
+        """Parts sharing a mesh (no modifiers) are evaluated once and transformed per part:
+        the same bytes as with a copy of the mesh per part."""
+        from synthpipe import meshio
+        root = build_chair()
+        finish_roles(self)
+        root.synthpipe.export = True
+        root.synthpipe.semantic_class = "chair"
+        bpy.context.view_layer.update()
+        calls = []
+        real = meshio.mesh_arrays
+
+        def counting(obj, dg, k):
+            calls.append(obj.name)
+            return real(obj, dg, k)
+        meshio.mesh_arrays = counting
+        try:
+            dg = bpy.context.evaluated_depsgraph_get()
+            a = meshio.spm_bytes(*(lambda p, nr, uv, i, sl: (p, i, sl, 3, nr, uv))(
+                *models.model_arrays(root, dg)))
+            self.assertEqual(sorted(calls), ["Back", "Badge", "Leg0", "Seat"])
+            for leg in ("Leg1", "Leg2", "Leg3"):
+                bpy.data.objects[leg].data = bpy.data.objects[leg].data.copy()
+            dg = bpy.context.evaluated_depsgraph_get()
+            calls.clear()
+            b = meshio.spm_bytes(*(lambda p, nr, uv, i, sl: (p, i, sl, 3, nr, uv))(
+                *models.model_arrays(root, dg)))
+            self.assertEqual(len(calls), 7)   # every part (seat, 4 legs, back, badge)
+        finally:
+            meshio.mesh_arrays = real
+        self.assertEqual(a, b)
+
     def test_parts_without_faces_and_empty_roots(self):
         reset()
         finish_roles(self)
