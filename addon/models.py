@@ -35,7 +35,8 @@ material slots.
 
 **Instanced (linked-data) meshes** — objects sharing one mesh — are exported
 once per instance, each with its own transform, into the model's one mesh
-file (the .spm format has no instancing).  Across models, models whose mesh
+file (the .spm format has no instancing); without modifiers the shared mesh is
+evaluated once and only transformed per instance.  Across models, models whose mesh
 files have the same bytes share one file (export.py).
 """
 
