@@ -137,11 +137,82 @@ static int cmp_channel(const void *a, const void *b)
     return strcmp((*ca)->name, (*cb)->name);
 }
 
+/* The attributes of options (a struct from before they were added has
+ * none). */
+static const sp__exr_attribute *options_attributes(const sp__exr_options *o, size_t *count)
+{
+    *count = 0;
+    if (!o || o->struct_size < offsetof(sp__exr_options, attribute_count) +
+                                   sizeof o->attribute_count)
+        return NULL;
+    *count = o->attribute_count;
+    return o->attributes;
+}
+
+/* Names OpenEXRCore writes itself (exr_initialize_required_attr_simple,
+ * exr_add_channel): a caller's attribute may not take them. */
+static int reserved_name(const char *name)
+{
+    static const char *const names[] = {
+        "channels", "compression", "dataWindow", "displayWindow", "lineOrder",
+        "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth", "type",
+        "name", "version", "chunkCount", "tiles"};
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++)
+        if (strcmp(name, names[i]) == 0)
+            return 1;
+    return 0;
+}
+
+static sp_status check_attributes(const char *path, const sp__exr_options *options,
+                                  char **error)
+{
+    size_t n;
+    const sp__exr_attribute *a = options_attributes(options, &n);
+    if (n && !a) {
+        set_error(error, path, "invalid arguments: %zu attributes but NULL attributes", n);
+        return SP_ERROR_INVALID_ARGUMENT;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (!a[i].name || !a[i].name[0] || strlen(a[i].name) > 255) {
+            set_error(error, path,
+                      "invalid arguments: attribute %zu: the name must be 1 to 255 bytes", i);
+            return SP_ERROR_INVALID_ARGUMENT;
+        }
+        if (reserved_name(a[i].name)) {
+            set_error(error, path,
+                      "invalid arguments: attribute \"%s\" is written by the writer itself",
+                      a[i].name);
+            return SP_ERROR_INVALID_ARGUMENT;
+        }
+        if (a[i].type != SP__EXR_ATTR_STRING && a[i].type != SP__EXR_ATTR_M44F &&
+            a[i].type != SP__EXR_ATTR_CHROMATICITIES) {
+            set_error(error, path, "invalid arguments: attribute \"%s\": unknown type %d",
+                      a[i].name, (int)a[i].type);
+            return SP_ERROR_INVALID_ARGUMENT;
+        }
+        if (a[i].type == SP__EXR_ATTR_STRING &&
+            (!a[i].string || strlen(a[i].string) > (size_t)INT32_MAX - 1)) {
+            set_error(error, path,
+                      "invalid arguments: attribute \"%s\": NULL or too long string",
+                      a[i].name);
+            return SP_ERROR_INVALID_ARGUMENT;
+        }
+        for (size_t k = 0; k < i; k++)
+            if (strcmp(a[k].name, a[i].name) == 0) {
+                set_error(error, path, "invalid arguments: duplicate attribute \"%s\"",
+                          a[i].name);
+                return SP_ERROR_INVALID_ARGUMENT;
+            }
+    }
+    return SP_OK;
+}
+
 static sp_status check_args(const char *path, int width, int height,
                             const sp__exr_channel *channels, size_t count,
                             const sp__exr_options *options, int *compression,
                             char **error)
 {
+    sp_status st;
     if (!path || !channels) {
         set_error(error, path, "invalid arguments: NULL path or channels");
         return SP_ERROR_INVALID_ARGUMENT;
@@ -183,6 +254,9 @@ static sp_status check_args(const char *path, int width, int height,
             return SP_ERROR_INVALID_ARGUMENT;
         }
         *compression = options->compression;
+        st = check_attributes(path, options, error);
+        if (st != SP_OK)
+            return st;
     }
     for (size_t i = 0; i < count; i++) {
         const sp__exr_channel *c = &channels[i];
@@ -246,9 +320,45 @@ static void pack_channel(const sp__exr_channel *c, int width, int y0, int lines,
 
 /* Write the file at tmp.  Returns the status; on failure the message is in
  * *error. */
+/* Add the caller's attributes to the part. */
+static exr_result_t add_attributes(exr_context_t ctx, int part,
+                                   const sp__exr_attribute *a, size_t n)
+{
+    exr_result_t rv = EXR_ERR_SUCCESS;
+    for (size_t i = 0; i < n && rv == EXR_ERR_SUCCESS; i++) {
+        switch (a[i].type) {
+        case SP__EXR_ATTR_STRING:
+            rv = exr_attr_set_string(ctx, part, a[i].name, a[i].string);
+            break;
+        case SP__EXR_ATTR_M44F: {
+            exr_attr_m44f_t m;
+            memcpy(m.m, a[i].values, sizeof m.m);
+            rv = exr_attr_set_m44f(ctx, part, a[i].name, &m);
+            break;
+        }
+        default: {
+            exr_attr_chromaticities_t c;
+            c.red_x = a[i].values[0];
+            c.red_y = a[i].values[1];
+            c.green_x = a[i].values[2];
+            c.green_y = a[i].values[3];
+            c.blue_x = a[i].values[4];
+            c.blue_y = a[i].values[5];
+            c.white_x = a[i].values[6];
+            c.white_y = a[i].values[7];
+            rv = exr_attr_set_chromaticities(ctx, part, a[i].name, &c);
+            break;
+        }
+        }
+    }
+    return rv;
+}
+
 static sp_status write_exr(const char *path, const char *tmp, int width,
                            int height, const sp__exr_channel **sorted,
-                           size_t count, int compression, char **error)
+                           size_t count, int compression,
+                           const sp__exr_attribute *attrs, size_t attr_count,
+                           char **error)
 {
     exr_errors errs;
     errs.message[0] = '\0';
@@ -282,6 +392,9 @@ static sp_status write_exr(const char *path, const char *tmp, int width,
     for (size_t i = 0; i < count; i++)
         if (strlen(sorted[i]->name) > 31)
             longnames = 1;
+    for (size_t i = 0; i < attr_count; i++)
+        if (strlen(attrs[i].name) > 31)
+            longnames = 1;
 
     rv = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part);
     if (rv == EXR_ERR_SUCCESS && longnames)
@@ -292,6 +405,8 @@ static sp_status write_exr(const char *path, const char *tmp, int width,
     for (size_t i = 0; i < count && rv == EXR_ERR_SUCCESS; i++)
         rv = exr_add_channel(ctx, part, sorted[i]->name, type_exr(sorted[i]->type),
                              EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = add_attributes(ctx, part, attrs, attr_count);
     if (rv == EXR_ERR_SUCCESS)
         rv = exr_write_header(ctx);
 
@@ -416,8 +531,11 @@ sp_status sp__exr_write(const char *path, int width, int height,
         }
     }
 
+    size_t attr_count;
+    const sp__exr_attribute *attrs = options_attributes(options, &attr_count);
     errno = 0;
-    st = write_exr(path, tmp, width, height, sorted, count, compression, error);
+    st = write_exr(path, tmp, width, height, sorted, count, compression, attrs,
+                   attr_count, error);
     if (st == SP_OK && rename(tmp, path) != 0) {
         set_error(error, path, "cannot rename the temporary file onto it: %s",
                   strerror(errno));

@@ -5,20 +5,9 @@
  * writes one EXR per frame holding the beauty image and the ground-truth
  * passes as named channels of a single-part scanline file.
  *
- * Channel names (the convention of synthpipe's outputs; "layer.channel", the
- * style Blender's image editor and compositor show as layers and passes,
- * and that oiiotool, Nuke, etc. list as is):
- *
- *   R G B A                    beauty, linear, premultiplied alpha    HALF or FLOAT
- *   depth.Z                    camera-space distance along the view   FLOAT
- *                              axis in metres (not the ray length);
- *                              +inf where no surface (background)
- *   normal.X normal.Y normal.Z world-space shading normal, unit        FLOAT
- *                              length; 0 0 0 for background
- *   albedo.R albedo.G albedo.B linear surface albedo                  HALF or FLOAT
- *   instance.id                instance id, 0 for background          UINT
- *   class.id                   semantic class id, 0 for background    UINT
- *   material.id                material index, 0 for background       UINT
+ * Channel names are the caller's; the renderer's layout (Blender's
+ * multilayer convention "ViewLayer.Combined.R", "ViewLayer.Depth.Z", ...,
+ * Cryptomatte layers) is in outputs.c and docs/format-outputs.md.
  *
  * The file holds the channels sorted by name (byte-wise, as EXR requires:
  * "A", "B", "G", "R", "albedo.B", ...); the caller's order does not matter.
@@ -77,12 +66,37 @@ enum {
     SP__EXR_COMPRESSION_PIZ = 2   /* lossless wavelet; smaller for noisy images */
 };
 
+/* Header attributes beyond the required ones. */
+typedef enum sp__exr_attr_type {
+    SP__EXR_ATTR_STRING,          /* `string` */
+    SP__EXR_ATTR_M44F,            /* `values[0..15]`: an Imath M44f, row after row
+                                     (Imath's row-vector convention: a point p
+                                     maps to p * M, the translation in values[12..14]) */
+    SP__EXR_ATTR_CHROMATICITIES   /* `values[0..7]`: red x y, green x y, blue x y,
+                                     white x y (CIE 1931) */
+} sp__exr_attr_type;
+
+typedef struct sp__exr_attribute {
+    const char *name;     /* 1..255 bytes, unique, none of the required
+                             attributes' names (channels, compression, ...) */
+    sp__exr_attr_type type;
+    const char *string;   /* SP__EXR_ATTR_STRING: the value, any length
+                             below 2^31 bytes */
+    float values[16];     /* SP__EXR_ATTR_M44F, SP__EXR_ATTR_CHROMATICITIES */
+} sp__exr_attribute;
+
 typedef struct sp__exr_options {
-    size_t struct_size;   /* sizeof(sp__exr_options): lets fields be added */
+    size_t struct_size;   /* sizeof(sp__exr_options): lets fields be added; a
+                             smaller (older) struct is accepted, its missing
+                             fields taking their defaults */
     int compression;      /* SP__EXR_COMPRESSION_* */
+    /* since the attributes were added: */
+    const sp__exr_attribute *attributes; /* count entries, read during the
+                                            call only; NULL when count is 0 */
+    size_t attribute_count;
 } sp__exr_options;
 
-#define SP__EXR_OPTIONS_DEFAULT { sizeof(sp__exr_options), SP__EXR_COMPRESSION_ZIP }
+#define SP__EXR_OPTIONS_DEFAULT { sizeof(sp__exr_options), SP__EXR_COMPRESSION_ZIP, NULL, 0 }
 
 /*
  * sp__exr_write - write one single-part scanline EXR of width x height
@@ -99,7 +113,7 @@ typedef struct sp__exr_options {
  * (free() it; NULL when out of memory) "PATH: what is wrong", and NULL on
  * success.  Statuses: SP_ERROR_INVALID_ARGUMENT (NULL pointers, bad size,
  * type, stride, compression or options, empty, too long or duplicate
- * channel names), SP_ERROR_OUT_OF_RANGE (more than SP__EXR_MAX_PIXELS
+ * channel names, bad attributes), SP_ERROR_OUT_OF_RANGE (more than SP__EXR_MAX_PIXELS
  * pixels or SP__EXR_MAX_CHANNELS channels), SP_ERROR_IO (cannot create,
  * write or rename), SP_ERROR_OUT_OF_MEMORY.
  */

@@ -6,9 +6,11 @@
  * temporary name and renamed.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/cryptomatte.h"
 #include "io/exr.h"
 #include "io/image_io.h"
 #include "base/internal.h"
@@ -176,6 +178,215 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
     return st;
 }
 
+/* --- EXR ------------------------------------------------------------------ */
+
+/* The view layer of the channel names (Blender's default view layer). */
+#define VIEW_LAYER "ViewLayer"
+/* Cryptomatte ranks written per type: Blender's default depth, 6 (layers
+ * TYPE00, TYPE01, TYPE02 of two ranks each). */
+#define CRYPTO_RANKS 6
+#define CRYPTO_LAYERS (CRYPTO_RANKS / 2)
+/* The Cryptomatte types: objects (instance names), materials (database
+ * material ids), classes (class names). */
+enum { CRYPTO_OBJECT, CRYPTO_MATERIAL, CRYPTO_CLASS, CRYPTO_TYPES };
+static const char *const crypto_type[CRYPTO_TYPES] = {"CryptoObject", "CryptoMaterial",
+                                                      "CryptoClass"};
+
+/* The Cryptomatte of a frame: per item (sp__rslot.crypto_item - 1) its id
+ * bits in each type (0: no name, not counted), the manifests, and the
+ * channel data (CRYPTO_TYPES * CRYPTO_RANKS * 2 floats per pixel). */
+typedef struct crypto {
+    size_t items;
+    uint32_t (*bits)[CRYPTO_TYPES];
+    sp__buf manifest[CRYPTO_TYPES];
+    char *key_name[CRYPTO_TYPES][4];   /* cryptomatte/KEY/{name,hash,conversion,manifest} */
+    char *layer_name[CRYPTO_TYPES];    /* ViewLayer.CryptoObject ... */
+    char *channel_name[CRYPTO_TYPES][CRYPTO_LAYERS][4];
+    float *pixels;
+} crypto;
+
+static void crypto_free(crypto *c)
+{
+    free(c->bits);
+    free(c->pixels);
+    for (int t = 0; t < CRYPTO_TYPES; t++) {
+        sp__buf_free(&c->manifest[t]);
+        free(c->layer_name[t]);
+        for (int k = 0; k < 4; k++)
+            free(c->key_name[t][k]);
+        for (int l = 0; l < CRYPTO_LAYERS; l++)
+            for (int k = 0; k < 4; k++)
+                free(c->channel_name[t][l][k]);
+    }
+}
+
+/* Add "name":"bits" to a manifest. */
+static void manifest_add(sp__buf *m, const char *name, uint32_t bits)
+{
+    sp__buf_puts(m, m->len ? "," : "{");
+    json_string(m, name);
+    sp__buf_printf(m, ":\"%08x\"", (unsigned)bits);
+}
+
+/* One pixel's entries ranked in one type: ids summed over the items that
+ * share them, by count (ties: smaller id bits first). */
+typedef struct ranked {
+    uint32_t bits, count;
+} ranked;
+
+static int rank_pixel(const sp__crypto_entry *e, const crypto *c, int type, ranked *out)
+{
+    int n = 0;
+    for (int k = 0; k < SP__CRYPTO_ENTRIES && e[k].item; k++) {
+        if (e[k].item > c->items)
+            continue;
+        uint32_t b = c->bits[e[k].item - 1][type];
+        if (!b)
+            continue;
+        int j = 0;
+        while (j < n && out[j].bits != b)
+            j++;
+        if (j == n) {
+            out[n].bits = b;
+            out[n].count = 0;
+            n++;
+        }
+        out[j].count += e[k].count;
+    }
+    for (int i = 1; i < n; i++) { /* insertion sort: n <= SP__CRYPTO_ENTRIES */
+        ranked r = out[i];
+        int j = i - 1;
+        while (j >= 0 && (out[j].count < r.count ||
+                          (out[j].count == r.count && out[j].bits > r.bits))) {
+            out[j + 1] = out[j];
+            j--;
+        }
+        out[j + 1] = r;
+    }
+    return n;
+}
+
+static sp_status crypto_build(const sp_frame *f, crypto *c)
+{
+    memset(c, 0, sizeof *c);
+    const sp__scene_desc *d = &f->desc;
+    for (size_t i = 0; i < f->object_count; i++)
+        c->items += f->objects[i].slot_count ? f->objects[i].slot_count : 1;
+    size_t np = (size_t)f->width * f->height;
+    c->bits = calloc(c->items ? c->items : 1, sizeof *c->bits);
+    c->pixels = calloc(np * CRYPTO_TYPES * CRYPTO_RANKS * 2, sizeof *c->pixels);
+    if (!c->bits || !c->pixels)
+        return SP_ERROR_OUT_OF_MEMORY;
+    /* ids and manifests, items in order */
+    size_t item = 0;
+    for (size_t i = 0; i < f->object_count && i < d->object_count; i++) {
+        const sp__desc_object *o = &d->objects[i];
+        size_t slots = f->objects[i].slot_count ? f->objects[i].slot_count : 1;
+        for (size_t k = 0; k < slots; k++, item++) {
+            const char *names[CRYPTO_TYPES] = {
+                o->name, k < o->slot_count ? o->slots[k].material : NULL, o->class_name};
+            for (int t = 0; t < CRYPTO_TYPES; t++) {
+                if (!names[t] || !names[t][0])
+                    continue;
+                uint32_t b;
+                sp__cryptomatte_id(names[t], &b);
+                /* once per name: an earlier item may have it */
+                int known = 0;
+                for (size_t j = 0; j < item && !known; j++)
+                    known = c->bits[j][t] == b;
+                if (!known)
+                    manifest_add(&c->manifest[t], names[t], b);
+                c->bits[item][t] = b;
+            }
+        }
+    }
+    for (int t = 0; t < CRYPTO_TYPES; t++) {
+        sp__buf_puts(&c->manifest[t], c->manifest[t].len ? "}" : "{}");
+        c->layer_name[t] = sp__asprintf("%s.%s", VIEW_LAYER, crypto_type[t]);
+        if (!c->layer_name[t])
+            return SP_ERROR_OUT_OF_MEMORY;
+        char key[16];
+        snprintf(key, sizeof key, "%08x",
+                 (unsigned)sp__murmur3_32(c->layer_name[t], strlen(c->layer_name[t]), 0));
+        key[7] = '\0';
+        static const char *const fields[4] = {"name", "hash", "conversion", "manifest"};
+        for (int k = 0; k < 4; k++)
+            if (!(c->key_name[t][k] = sp__asprintf("cryptomatte/%s/%s", key, fields[k])))
+                return SP_ERROR_OUT_OF_MEMORY;
+        for (int l = 0; l < CRYPTO_LAYERS; l++)
+            for (int k = 0; k < 4; k++)
+                if (!(c->channel_name[t][l][k] =
+                          sp__asprintf("%s%02d.%c", c->layer_name[t], l, "rgba"[k])))
+                    return SP_ERROR_OUT_OF_MEMORY;
+        if (c->manifest[t].failed)
+            return SP_ERROR_OUT_OF_MEMORY;
+    }
+    /* the ranks: coverage = the item's samples / the pixel's samples */
+    for (uint32_t y = 0; y < f->height; y++) {
+        uint32_t n = f->samples + (f->pending && y < f->pending_rows ? f->pending_count : 0);
+        float inv = n ? 1.0f / (float)n : 0.0f;
+        for (uint32_t x = 0; x < f->width; x++) {
+            size_t p = (size_t)y * f->width + x;
+            const sp__crypto_entry *e = &f->crypto[p * SP__CRYPTO_ENTRIES];
+            float *out = &c->pixels[p * CRYPTO_TYPES * CRYPTO_RANKS * 2];
+            for (int t = 0; t < CRYPTO_TYPES; t++) {
+                ranked r[SP__CRYPTO_ENTRIES];
+                int m = rank_pixel(e, c, t, r);
+                for (int k = 0; k < m && k < CRYPTO_RANKS; k++) {
+                    memcpy(&out[t * CRYPTO_RANKS * 2 + 2 * k], &r[k].bits, sizeof(float));
+                    out[t * CRYPTO_RANKS * 2 + 2 * k + 1] = (float)r[k].count * inv;
+                }
+            }
+        }
+    }
+    return SP_OK;
+}
+
+/* worldToCamera and worldToNDC (OpenEXR's standard attributes, Imath M44f:
+ * row vectors, p' = p * M) of the frame's camera.  OpenEXR's camera space is
+ * RenderMan's: left-handed, x right, y up, z the viewing direction; ours
+ * (Blender's) looks down -z, so z is negated.  NDC: (0, 0) the top-left
+ * corner of the image, (1, 1) the bottom-right; its z is 1 / the depth. */
+static void camera_matrices(const sp_frame *f, float w2c[16], float w2ndc[16])
+{
+    const double *m = f->desc.cam_matrix; /* camera to world, row-major */
+    /* world to camera (column vectors): [R^-1 | -R^-1 t] */
+    double a = m[0], b = m[1], c = m[2], d = m[4], e = m[5], g = m[6], h = m[8], k = m[9],
+           l = m[10];
+    double det = a * (e * l - g * k) - b * (d * l - g * h) + c * (d * k - e * h);
+    double inv[3][3] = {{(e * l - g * k) / det, (c * k - b * l) / det, (b * g - c * e) / det},
+                        {(g * h - d * l) / det, (a * l - c * h) / det, (c * d - a * g) / det},
+                        {(d * k - e * h) / det, (b * h - a * k) / det, (a * e - b * d) / det}};
+    double cam[4][4] = {{0}};
+    for (int r = 0; r < 3; r++) {
+        double sign = r == 2 ? -1.0 : 1.0; /* to OpenEXR's +z forward */
+        for (int q = 0; q < 3; q++)
+            cam[r][q] = sign * inv[r][q];
+        cam[r][3] = -sign * (inv[r][0] * m[3] + inv[r][1] * m[7] + inv[r][2] * m[11]);
+    }
+    cam[3][3] = 1;
+    /* camera (x, y, z), z > 0 in front -> pixel (px, py):
+     * px = cx + (fx x - skew y) / z, py = cy - fy y / z; NDC = pixel / size */
+    double W = f->width, H = f->height;
+    double proj[4][4] = {{f->fx / W, -f->skew / W, f->cx / W, 0},
+                         {0, -f->fy / H, f->cy / H, 0},
+                         {0, 0, 0, 1},
+                         {0, 0, 1, 0}};
+    double ndc[4][4];
+    for (int r = 0; r < 4; r++)
+        for (int q = 0; q < 4; q++) {
+            ndc[r][q] = 0;
+            for (int j = 0; j < 4; j++)
+                ndc[r][q] += proj[r][j] * cam[j][q];
+        }
+    /* Imath's row-vector matrices are the transposes */
+    for (int r = 0; r < 4; r++)
+        for (int q = 0; q < 4; q++) {
+            w2c[4 * r + q] = (float)cam[q][r];
+            w2ndc[4 * r + q] = (float)ndc[q][r];
+        }
+}
+
 sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_diagnostics *diag)
 {
     if (sp__mkdirs(out_dir) != SP_OK) {
@@ -190,7 +401,10 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     uint16_t *ids16 = malloc(np * sizeof *ids16);
     float *rgb = malloc(np * 3 * sizeof *rgb);
     char *path = NULL, *err = NULL;
-    sp_status st = SP_OK;
+    crypto cm;
+    sp_status st = crypto_build(f, &cm);
+    if (st != SP_OK)
+        goto done;
     if (!ids || !ids16 || !rgb) {
         st = SP_ERROR_OUT_OF_MEMORY;
         goto done;
@@ -203,25 +417,55 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     const size_t fs = sizeof(float);
     size_t row4 = 4 * fs * f->width, row3 = 3 * fs * f->width, row1 = fs * f->width;
     size_t rowid = 3 * sizeof(uint32_t) * f->width;
-    const sp__exr_channel ch[] = {
-        {"R", SP__EXR_HALF, f->beauty + 0, 4 * fs, row4},
-        {"G", SP__EXR_HALF, f->beauty + 1, 4 * fs, row4},
-        {"B", SP__EXR_HALF, f->beauty + 2, 4 * fs, row4},
-        {"A", SP__EXR_HALF, f->beauty + 3, 4 * fs, row4},
-        {"depth.Z", SP__EXR_FLOAT, f->depth, fs, row1},
-        {"normal.X", SP__EXR_FLOAT, f->normal + 0, 3 * fs, row3},
-        {"normal.Y", SP__EXR_FLOAT, f->normal + 1, 3 * fs, row3},
-        {"normal.Z", SP__EXR_FLOAT, f->normal + 2, 3 * fs, row3},
-        {"albedo.R", SP__EXR_HALF, f->albedo + 0, 3 * fs, row3},
-        {"albedo.G", SP__EXR_HALF, f->albedo + 1, 3 * fs, row3},
-        {"albedo.B", SP__EXR_HALF, f->albedo + 2, 3 * fs, row3},
-        {"instance.id", SP__EXR_UINT, ids + 0, 3 * sizeof(uint32_t), rowid},
-        {"class.id", SP__EXR_UINT, ids + 1, 3 * sizeof(uint32_t), rowid},
-        {"material.id", SP__EXR_UINT, ids + 2, 3 * sizeof(uint32_t), rowid},
+    /* Blender's multilayer names: VIEWLAYER.PASS.CHANNEL (docs/format-outputs.md) */
+#define VL VIEW_LAYER "."
+    sp__exr_channel ch[14 + CRYPTO_TYPES * CRYPTO_RANKS * 2] = {
+        {VL "Combined.R", SP__EXR_HALF, f->beauty + 0, 4 * fs, row4},
+        {VL "Combined.G", SP__EXR_HALF, f->beauty + 1, 4 * fs, row4},
+        {VL "Combined.B", SP__EXR_HALF, f->beauty + 2, 4 * fs, row4},
+        {VL "Combined.A", SP__EXR_HALF, f->beauty + 3, 4 * fs, row4},
+        {VL "Depth.Z", SP__EXR_FLOAT, f->depth, fs, row1},
+        {VL "Normal.X", SP__EXR_FLOAT, f->normal + 0, 3 * fs, row3},
+        {VL "Normal.Y", SP__EXR_FLOAT, f->normal + 1, 3 * fs, row3},
+        {VL "Normal.Z", SP__EXR_FLOAT, f->normal + 2, 3 * fs, row3},
+        {VL "Albedo.R", SP__EXR_HALF, f->albedo + 0, 3 * fs, row3},
+        {VL "Albedo.G", SP__EXR_HALF, f->albedo + 1, 3 * fs, row3},
+        {VL "Albedo.B", SP__EXR_HALF, f->albedo + 2, 3 * fs, row3},
+        {VL "IndexOB.X", SP__EXR_UINT, ids + 0, 3 * sizeof(uint32_t), rowid},
+        {VL "IndexClass.X", SP__EXR_UINT, ids + 1, 3 * sizeof(uint32_t), rowid},
+        {VL "IndexMA.X", SP__EXR_UINT, ids + 2, 3 * sizeof(uint32_t), rowid},
     };
+#undef VL
+    size_t nch = 14;
+    const size_t cstride = CRYPTO_TYPES * CRYPTO_RANKS * 2 * fs;
+    for (int t = 0; t < CRYPTO_TYPES; t++)
+        for (int l = 0; l < CRYPTO_LAYERS; l++)
+            for (int k = 0; k < 4; k++)
+                ch[nch++] = (sp__exr_channel){cm.channel_name[t][l][k], SP__EXR_FLOAT,
+                                              cm.pixels + t * CRYPTO_RANKS * 2 + 4 * l + k,
+                                              cstride, cstride * f->width};
+    /* header: Rec.709 primaries and D65 (the beauty is linear Rec.709), the
+     * camera, the Cryptomatte metadata */
+    sp__exr_attribute attr[3 + 4 * CRYPTO_TYPES] = {
+        {"chromaticities", SP__EXR_ATTR_CHROMATICITIES, NULL,
+         {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}},
+        {"worldToCamera", SP__EXR_ATTR_M44F, NULL, {0}},
+        {"worldToNDC", SP__EXR_ATTR_M44F, NULL, {0}},
+    };
+    camera_matrices(f, attr[1].values, attr[2].values);
+    size_t nattr = 3;
+    for (int t = 0; t < CRYPTO_TYPES; t++) {
+        const char *values[4] = {cm.layer_name[t], "MurmurHash3_32", "uint32_to_float32",
+                                 cm.manifest[t].data};
+        for (int k = 0; k < 4; k++)
+            attr[nattr++] = (sp__exr_attribute){cm.key_name[t][k], SP__EXR_ATTR_STRING,
+                                                values[k], {0}};
+    }
     sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
+    opt.attributes = attr;
+    opt.attribute_count = nattr;
     path = sp__asprintf("%s/%s.exr", out_dir, base);
-    if (!path || (st = sp__exr_write(path, w, h, ch, sizeof ch / sizeof *ch, &opt, &err)) != SP_OK)
+    if (!path || (st = sp__exr_write(path, w, h, ch, nch, &opt, &err)) != SP_OK)
         goto fail;
     free(path);
     path = sp__asprintf("%s/%s.png", out_dir, base);
@@ -251,6 +495,7 @@ fail:
         st = SP_ERROR_OUT_OF_MEMORY;
     sp__diag_addf(diag, path ? path : out_dir, 0, "%s", err ? err : sp_status_string(st));
 done:
+    crypto_free(&cm);
     free(path);
     free(err);
     free(ids);

@@ -374,6 +374,8 @@ static void film_free(sp_frame *f)
     free(f->instance);
     free(f->class_id);
     free(f->material);
+    free(f->crypto);
+    f->crypto = NULL;
     f->sum = NULL;
     f->beauty = f->depth = f->normal = f->albedo = f->instance = f->class_id = f->material = NULL;
 }
@@ -390,8 +392,9 @@ static sp_status film_alloc(sp_frame *f)
     f->instance = calloc(n, sizeof(float));
     f->class_id = calloc(n, sizeof(float));
     f->material = calloc(n, sizeof(float));
+    f->crypto = calloc(n * SP__CRYPTO_ENTRIES, sizeof *f->crypto);
     if (!f->sum || !f->beauty || !f->depth || !f->normal || !f->albedo || !f->instance ||
-        !f->class_id || !f->material) {
+        !f->class_id || !f->material || !f->crypto) {
         film_free(f);
         return SP_ERROR_OUT_OF_MEMORY;
     }
@@ -510,6 +513,7 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     sp_renderer *r = f->renderer;
     const sp__scene_desc *d = &f->desc;
     sp_status st = SP_OK, worst = SP_OK;
+    uint32_t crypto_items = 0;
     f->width = d->width;
     f->height = d->height;
     f->target_spp = d->spp;
@@ -560,6 +564,10 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
             rs->effects = s->effects;
             rs->effect_count = s->effect_count;
         }
+        /* Cryptomatte items: every slot (the stand-in slot of an object
+         * without slots too), objects in order */
+        for (size_t k = 0; k < (o->slot_count ? o->slot_count : 1); k++)
+            ro->slots[k].crypto_item = ++crypto_items;
         if (ro->model) { /* the world z range of the model's box, for effects */
             const sp__mesh *m = &ro->model->mesh;
             ro->world_zmin = INFINITY;
@@ -1097,9 +1105,10 @@ static void camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp_
     *org = sp__v3_make(f->cam_to_world.m[3], f->cam_to_world.m[7], f->cam_to_world.m[11]);
 }
 
-/* One path: returns radiance, *hit_any whether the camera ray hit. */
+/* One path: returns radiance; *covered: 0 when the camera ray missed, else
+ * the crypto_item of the slot it hit first. */
 static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
-                         sp__v3 dir, int *covered)
+                         sp__v3 dir, uint32_t *covered)
 {
     sp__v3 L = sp__v3_make(0, 0, 0), beta = sp__v3_make(1, 1, 1);
     float last_pdf = 0;
@@ -1114,10 +1123,10 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
             L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, bounce == 0, last_pdf, specular)));
             break;
         }
-        if (bounce == 0)
-            *covered = 1;
         hitinfo h;
         surface_at(f, &hit, &h);
+        if (bounce == 0)
+            *covered = h.slot->crypto_item;
         sp__bsdf_params bp;
         sp__v3 emission, ns;
         int mapped;
@@ -1236,6 +1245,22 @@ float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
     return apply_effects(&h, &bp, &ns, &mapped);
 }
 
+/* One more sample of `item` in a pixel's Cryptomatte entries. */
+static void crypto_count(sp__crypto_entry *e, uint32_t item)
+{
+    for (int k = 0; k < SP__CRYPTO_ENTRIES; k++) {
+        if (e[k].item == item) {
+            e[k].count++;
+            return;
+        }
+        if (e[k].item == 0) {
+            e[k].item = item;
+            e[k].count = 1;
+            return;
+        }
+    }
+}
+
 typedef struct work {
     sp_frame *f;
     uint32_t first, count;       /* sample indices of this pass */
@@ -1266,14 +1291,16 @@ static void *worker(void *arg)
                 sp__pixel_sample4_seeded(&f->sampler, &seeds, s, 0, j);
                 sp__v3 org, dir;
                 camera_ray(f, x + j[0], y + j[1], &org, &dir);
-                int covered;
+                uint32_t covered;
                 sp__v3 L = trace_path(f, &seeds, s, org, dir, &covered);
                 if (!finite3(L))
                     L = sp__v3_make(0, 0, 0);
                 acc[0] += L.x;
                 acc[1] += L.y;
                 acc[2] += L.z;
-                acc[3] += covered;
+                acc[3] += covered != 0;
+                if (covered)
+                    crypto_count(&f->crypto[(size_t)pixel * SP__CRYPTO_ENTRIES], covered);
             }
         }
     }

@@ -46,6 +46,9 @@ typedef struct sp__rslot {
     const sp__effect_params *effects;             /* into the frame's desc; applied
                                                      after textures, in order */
     size_t effect_count;
+    uint32_t crypto_item;                         /* 1-based, unique in the frame:
+                                                     objects in order, their slots
+                                                     in order (Cryptomatte) */
 } sp__rslot;
 
 typedef struct sp__robject {
@@ -70,6 +73,15 @@ typedef struct sp__rlight {
     float half_size;         /* area */
     sp__frame frame;         /* area: its plane */
 } sp__rlight;
+
+/* Cryptomatte coverage (outputs.c): per pixel, the camera samples whose first
+ * hit was on each (object, slot) item, the first SP__CRYPTO_ENTRIES distinct
+ * items in sample order; samples of further items are not counted. */
+#define SP__CRYPTO_ENTRIES 8
+typedef struct sp__crypto_entry {
+    uint32_t item;           /* sp__rslot.crypto_item; 0: unused */
+    uint32_t count;          /* samples */
+} sp__crypto_entry;
 
 struct sp_frame {
     sp_renderer *renderer;
@@ -108,6 +120,7 @@ struct sp_frame {
     double *sum;             /* 4 per pixel */
     float *beauty;           /* 4 per pixel: sum / samples */
     float *depth, *normal, *albedo, *instance, *class_id, *material;
+    sp__crypto_entry *crypto; /* SP__CRYPTO_ENTRIES per pixel, same samples as sum */
     int aovs_done;
 };
 
