@@ -401,9 +401,14 @@ static void test_render(void **state)
                          dir, dir), 0);
     free(out);
     assert_int_equal(run(&out, "oiiotool --info -v %s/r/scene_00000000.exr", dir), 0);
-    assert_non_null(strstr(out, "depth.Z (float)"));
-    assert_non_null(strstr(out, "instance.id (uint)"));
-    assert_non_null(strstr(out, "normal.X (float)"));
+    assert_non_null(strstr(out, "ViewLayer.Combined.R (half)"));
+    assert_non_null(strstr(out, "ViewLayer.Depth.Z (float)"));
+    assert_non_null(strstr(out, "ViewLayer.IndexOB.X (uint)"));
+    assert_non_null(strstr(out, "ViewLayer.Normal.X (float)"));
+    assert_non_null(strstr(out, "ViewLayer.CryptoObject00.r (float)"));
+    assert_non_null(strstr(out, "cryptomatte/542cafa/name: \"ViewLayer.CryptoObject\""));
+    assert_non_null(strstr(out, "chromaticities: 0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329"));
+    assert_non_null(strstr(out, "worldToNDC: "));
     free(out);
     /* a database whose environment maps are corrupt: exit 2, a message
      * naming the file, nothing written for the frame */

@@ -840,6 +840,85 @@ static void test_exr_float_rgb_exact(void **state)
     free(dir);
 }
 
+/* Header attributes (sp__exr_options.attributes): what oiiotool reads back,
+ * an older options struct without them, and bad ones refused. */
+static void test_exr_attributes(void **state)
+{
+    (void)state;
+    char *dir = tu_mkdtemp();
+    char *path = join(dir, "attrs.exr");
+    float px[4 * 3] = {0.25f, 0.5f, 1.0f, 2.0f};
+    sp__exr_channel ch = {"R", SP__EXR_FLOAT, px, 4, 4 * 4};
+    char value[2000];
+    for (size_t i = 0; i + 1 < sizeof value; i++)
+        value[i] = (char)('a' + i % 26);
+    value[sizeof value - 1] = '\0';
+    sp__exr_attribute a[4] = {
+        {"chromaticities", SP__EXR_ATTR_CHROMATICITIES, NULL,
+         {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}},
+        {"worldToCamera", SP__EXR_ATTR_M44F, NULL,
+         {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}},
+        {"cryptomatte/0123456/a_name_longer_than_31", SP__EXR_ATTR_STRING, "{\"x\":\"01\"}", {0}},
+        {"long/value", SP__EXR_ATTR_STRING, value, {0}},
+    };
+    sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
+    opt.attributes = a;
+    opt.attribute_count = 4;
+    char *err = NULL;
+    assert_int_equal(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_OK);
+    char *info = run_ok("--info -v %s", path);
+    assert_non_null(strstr(info, "chromaticities: 0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329"));
+    assert_non_null(strstr(info, "worldToCamera: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, "
+                                 "15, 16"));
+    assert_non_null(strstr(info, "cryptomatte/0123456/a_name_longer_than_31: \"{\"x\":\"01\"}\""));
+    char want[2100];
+    snprintf(want, sizeof want, "long/value: \"%s\"", value);
+    assert_non_null(strstr(info, want));
+    free(info);
+
+    /* an options struct from before the attributes: compression only */
+    opt.struct_size = offsetof(sp__exr_options, attributes);
+    opt.compression = SP__EXR_COMPRESSION_NONE;
+    assert_int_equal(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_OK);
+    info = run_ok("--info -v %s", path);
+    assert_non_null(strstr(info, "compression: \"none\""));
+    assert_null(strstr(info, "worldToCamera"));
+    free(info);
+
+    /* refused: a required attribute's name, a duplicate, NULL string,
+     * unknown type, no name, attributes missing */
+    opt = (sp__exr_options)SP__EXR_OPTIONS_DEFAULT;
+    sp__exr_attribute bad[2] = {a[2], a[2]};
+    opt.attributes = bad;
+    opt.attribute_count = 2;
+    expect_error(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_ERROR_INVALID_ARGUMENT, &err,
+                 path, "duplicate attribute \"cryptomatte/0123456/a_name_longer_than_31\"");
+    opt.attribute_count = 1;
+    bad[0].name = "channels";
+    expect_error(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_ERROR_INVALID_ARGUMENT, &err,
+                 path, "attribute \"channels\" is written by the writer itself");
+    bad[0].name = "x";
+    bad[0].string = NULL;
+    expect_error(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_ERROR_INVALID_ARGUMENT, &err,
+                 path, "NULL or too long string");
+    bad[0].type = (sp__exr_attr_type)7;
+    expect_error(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_ERROR_INVALID_ARGUMENT, &err,
+                 path, "unknown type 7");
+    bad[0].name = "";
+    expect_error(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_ERROR_INVALID_ARGUMENT, &err,
+                 path, "attribute 0: the name must be 1 to 255 bytes");
+    opt.attributes = NULL;
+    expect_error(sp__exr_write(path, 4, 3, &ch, 1, &opt, &err), SP_ERROR_INVALID_ARGUMENT, &err,
+                 path, "1 attributes but NULL attributes");
+    /* the failed writes left the last good file as it was */
+    int tmp = 0;
+    assert_int_equal(count_entries(dir, &tmp), 1);
+    assert_int_equal(tmp, 0);
+    free(path);
+    tu_rmtree(dir);
+    free(dir);
+}
+
 static void test_exr_invalid_arguments(void **state)
 {
     (void)state;
@@ -1189,6 +1268,7 @@ int main(void)
         cmocka_unit_test(test_read_hdris),
         cmocka_unit_test(test_exr_write),
         cmocka_unit_test(test_exr_float_rgb_exact),
+        cmocka_unit_test(test_exr_attributes),
         cmocka_unit_test(test_exr_invalid_arguments),
         cmocka_unit_test(test_read_errors),
         cmocka_unit_test(test_corrupt_files),

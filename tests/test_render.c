@@ -21,6 +21,8 @@
 #include <time.h>
 
 #include "render/bsdf.h"
+#include "render/render_internal.h"
+#include "io/cryptomatte.h"
 #include "io/exr.h"
 #include "synthpipe/sequence.h"
 #include "base/internal.h"
@@ -473,6 +475,89 @@ static void test_determinism(void **state)
     free(xml);
 }
 
+/* The Cryptomatte counts: per pixel, the samples counted over the items are
+ * the samples whose camera ray hit (the beauty's alpha x spp); the EXR is the
+ * same bytes for 1 and 2 threads and for 3 + 5 samples; MurmurHash3 gives the
+ * published values and the ids Blender 3.4 writes. */
+static void test_cryptomatte(void **state)
+{
+    ctx *c = *state;
+    assert_int_equal(sp__murmur3_32("", 0, 0), 0u);
+    assert_int_equal(sp__murmur3_32("hello", 5, 0), 0x248bfa47u);
+    assert_int_equal(sp__murmur3_32("The quick brown fox jumps over the lazy dog", 43, 0),
+                     0x2e4ff723u);
+    uint32_t bits;
+    sp__cryptomatte_id("Cube", &bits); /* Blender 3.4's manifest: "Cube":"a8fce865" */
+    assert_int_equal(bits, 0xa8fce865u);
+    /* the exponent clamped to 1..254 */
+    assert_int_equal(sp__cryptomatte_bits(0x00000001u), 0x00800001u);
+    assert_int_equal(sp__cryptomatte_bits(0xff812345u), 0xff012345u);
+    assert_int_equal(sp__cryptomatte_bits(0x7f800000u), 0x7f000000u);
+    assert_int_equal(sp__cryptomatte_bits(0x3f800000u), 0x3f800000u);
+
+    char *xml = scene_of(c, SCENARIO_HEAD
+        "  <image width=\"40\" height=\"30\" spp=\"8\"/>\n"
+        "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
+        "  <object name=\"x\"><model ids=\"box\"/><y><fixed value=\"1.2\"/></y></object>\n"
+        "  <camera><distance><fixed value=\"5\"/></distance><elevation><fixed value=\"30\"/></elevation></camera>\n"
+        "</scenario>\n");
+    sp_renderer *r1, *r2;
+    sp_frame *a = render(c, xml, 1, 8, &r1);
+    sp_frame *b = render(c, xml, 2, 8, &r2);
+    const float *beauty;
+    sp_frame_pass(a, SP_PASS_BEAUTY, &beauty, NULL);
+    size_t partial = 0, hit = 0;
+    for (size_t p = 0; p < 40 * 30; p++) {
+        uint32_t sum = 0;
+        const sp__crypto_entry *e = &a->crypto[p * SP__CRYPTO_ENTRIES];
+        for (int k = 0; k < SP__CRYPTO_ENTRIES && e[k].item; k++) {
+            assert_true(e[k].item >= 1 && e[k].item <= 2); /* one slot each */
+            assert_true(e[k].count > 0);
+            sum += e[k].count;
+        }
+        assert_int_equal(sum, (uint32_t)lrintf(beauty[4 * p + 3] * 8));
+        partial += sum > 0 && sum < 8;
+        hit += sum > 0;
+    }
+    assert_true(hit > 100);
+    assert_true(partial > 10); /* edges: samples on and off the objects */
+    assert_memory_equal(a->crypto, b->crypto, 40 * 30 * SP__CRYPTO_ENTRIES * sizeof *a->crypto);
+    /* 3 + 5 samples count as 8 */
+    sp_frame *c2;
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_load_memory(r2, xml, strlen(xml), "s.xml", c->diag, &c2), SP_OK);
+    assert_int_equal(sp_frame_render(c2, 3, NULL, NULL), SP_OK);
+    assert_int_equal(sp_frame_render(c2, 5, NULL, NULL), SP_OK);
+    assert_memory_equal(a->crypto, c2->crypto, 40 * 30 * SP__CRYPTO_ENTRIES * sizeof *a->crypto);
+    /* the files: byte-identical EXRs */
+    char *dir = tu_mkdtemp();
+    char da[1100], db[1100];
+    snprintf(da, sizeof da, "%s/a", dir);
+    snprintf(db, sizeof db, "%s/b", dir);
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_write(a, da, c->diag), SP_OK);
+    assert_int_equal(sp_frame_write(c2, db, c->diag), SP_OK);
+    char pa[1200], pb[1200];
+    snprintf(pa, sizeof pa, "%s/scene_00000000.exr", da);
+    snprintf(pb, sizeof pb, "%s/scene_00000000.exr", db);
+    size_t na = 0, nb = 0;
+    char *ba = tu_read(pa, &na), *bb = tu_read(pb, &nb);
+    assert_non_null(ba);
+    assert_non_null(bb);
+    assert_int_equal(na, nb);
+    assert_memory_equal(ba, bb, na);
+    free(ba);
+    free(bb);
+    tu_rmtree(dir);
+    free(dir);
+    sp_frame_free(a);
+    sp_frame_free(b);
+    sp_frame_free(c2);
+    sp_renderer_free(r1);
+    sp_renderer_free(r2);
+    free(xml);
+}
+
 static int cancel_at_half(void *user, double fraction)
 {
     (void)user;
@@ -889,6 +974,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_furnace_mirror, setup, teardown),
         cmocka_unit_test_setup_teardown(test_furnace_diffuse, setup, teardown),
         cmocka_unit_test_setup_teardown(test_determinism, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cryptomatte, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cancel, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cancel_from_thread, setup, teardown),
         cmocka_unit_test_setup_teardown(test_bad_resources, setup, teardown),

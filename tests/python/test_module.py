@@ -233,7 +233,7 @@ class ModuleTest(unittest.TestCase):
         # the EXR stores the beauty as half (docs/format-outputs.md): the same
         # float rounded to nearest even must give the same 16 bits
         for c, ch in enumerate("RGBA"):
-            exr_half = data[:, :, names.index(ch)].astype(np.float16)
+            exr_half = data[:, :, names.index("ViewLayer.Combined." + ch)].astype(np.float16)
             mine = beauty[:, :, c].astype(np.float16)
             self.assertTrue(np.array_equal(exr_half.view(np.uint16), mine.view(np.uint16)),
                             "channel %s differs in %d pixels" % (
@@ -241,11 +241,11 @@ class ModuleTest(unittest.TestCase):
         # float channels bit for bit
         depth = np.frombuffer(f.pixels("depth"), np.float32).reshape(f.height, f.width)
         self.assertTrue(np.array_equal(depth.view(np.uint32),
-                                       data[:, :, names.index("depth.Z")].view(np.uint32)))
+                                       data[:, :, names.index("ViewLayer.Depth.Z")].view(np.uint32)))
         normal = np.frombuffer(f.pixels("normal"), np.float32).reshape(f.height, f.width, 3)
         for c, ch in enumerate("XYZ"):
             self.assertTrue(np.array_equal(normal[:, :, c].view(np.uint32),
-                                           data[:, :, names.index("normal." + ch)].view(np.uint32)))
+                                           data[:, :, names.index("ViewLayer.Normal." + ch)].view(np.uint32)))
         self.assertGreater(float(beauty[:, :, :3].max()), 0.0)
 
     # --- threads -----------------------------------------------------------------
