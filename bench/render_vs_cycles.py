@@ -125,7 +125,8 @@ def run(cmd, what, logfile=None):
 
 
 def read_exr_rgb(path):
-    """The R, G, B channels of a single-part scanline OpenEXR file, float64 (H, W, 3)."""
+    """The beauty's R, G, B channels of a single-part scanline OpenEXR file, float64
+    (H, W, 3): ViewLayer.Combined.R/G/B (synthpipe) or R/G/B (Cycles)."""
     data = open(path, "rb").read()
     magic, version = struct.unpack_from("<ii", data, 0)
     if magic != 20000630:
@@ -175,10 +176,12 @@ def read_exr_rgb(path):
                 k = w * size_of[ptype]
                 out[name][y - ymin + line] = np.frombuffer(block[q:q + k], dtype_of[ptype])
                 q += k
+    # synthpipe's multilayer beauty (docs/format-outputs.md), else Cycles' R G B
+    prefix = "ViewLayer.Combined." if "ViewLayer.Combined.R" in out else ""
     for c in "RGB":
-        if c not in out:
-            raise ToolError("%s: no channel %s" % (path, c))
-    return np.stack([out["R"], out["G"], out["B"]], axis=-1)
+        if prefix + c not in out:
+            raise ToolError("%s: no channel %s" % (path, prefix + c))
+    return np.stack([out[prefix + c] for c in "RGB"], axis=-1)
 
 
 # --- scenes -----------------------------------------------------------------------------

@@ -78,10 +78,13 @@ PIXEL = re.compile(r"^\s*Pixel \((\d+), (\d+)\):(.*)$")
 HEADER = re.compile(r":\s*(\d+)\s*x\s*(\d+),\s*(\d+) channel")
 
 
-def read_rgb(oiiotool, path, work):
-    """The R, G, B channels of an EXR as float64 (H, W, 3), via oiiotool."""
+def read_rgb(oiiotool, path, work, prefix=""):
+    """The R, G, B channels of an EXR as float64 (H, W, 3), via oiiotool.
+    prefix: "ViewLayer.Combined." for synthpipe's multilayer EXR
+    (docs/format-outputs.md), "" for Cycles' single-layer one."""
     tmp = os.path.join(work, os.path.basename(path) + ".rgb.exr")
-    run([oiiotool, path, "--ch", "R,G,B", "-d", "float", "-o", tmp], "oiiotool --ch R,G,B")
+    chans = ",".join(prefix + c for c in "RGB")
+    run([oiiotool, path, "--ch", chans, "-d", "float", "-o", tmp], "oiiotool --ch " + chans)
     r = subprocess.run([oiiotool, "--dumpdata:empty=1", tmp], stdout=subprocess.PIPE,
                        stderr=subprocess.PIPE, text=True)
     if r.returncode != 0:
@@ -206,7 +209,8 @@ def compare_scene(a, scenario, size=None, pictures=None):
     scene = sample_scene(a, scenario, work, size)
     sp_exr, t_sp = render_synthpipe(a, scene, work, spp)
     cy_exr, t_cy = render_cycles(a, scene, work, spp)
-    sp, cy = read_rgb(a.oiiotool, sp_exr, work), read_rgb(a.oiiotool, cy_exr, work)
+    sp = read_rgb(a.oiiotool, sp_exr, work, "ViewLayer.Combined.")
+    cy = read_rgb(a.oiiotool, cy_exr, work)
     m = metrics(sp, cy)
     m.update(name=name, spp=spp, size="%dx%d" % (sp.shape[1], sp.shape[0]),
              t_synthpipe=t_sp, t_cycles=t_cy)

@@ -10,7 +10,8 @@
  * Cryptomatte layers) is in outputs.c and docs/format-outputs.md.
  *
  * The file holds the channels sorted by name (byte-wise, as EXR requires:
- * "A", "B", "G", "R", "albedo.B", ...); the caller's order does not matter.
+ * "A", "B", "G", "R", "ViewLayer.Albedo.B", ...); the caller's order does
+ * not matter.
  * Readers (OpenImageIO) present R, G, B, A first.
  *
  * Source pixels: each channel is read from its own strided buffer, so
@@ -51,7 +52,7 @@ typedef enum sp__exr_type {
 
 typedef struct sp__exr_channel {
     const char *name;     /* full channel name, 1..255 bytes, unique in the
-                             file: "R", "depth.Z", "instance.id" ... */
+                             file: "R", "ViewLayer.Depth.Z" ... */
     sp__exr_type type;    /* type stored in the file */
     const void *data;     /* pixel (0, 0): float for HALF and FLOAT, uint32_t
                              for UINT */

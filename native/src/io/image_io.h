@@ -114,8 +114,9 @@ sp_status sp__image_info(const char *path, int *width, int *height,
 
 /*
  * sp__image_read_ids - one integer channel, values as stored (no scaling):
- * the id passes of an EXR written by sp__exr_write ("instance.id",
- * "class.id", "material.id": UINT) or the single channel of a PNG written by
+ * the UINT id passes of an EXR written by sp__exr_write (the renderer's
+ * "ViewLayer.IndexOB.X", "ViewLayer.IndexClass.X", "ViewLayer.IndexMA.X")
+ * or the single channel of a PNG written by
  * sp__png_write_u16.  channel: the channel's full name as OpenImageIO lists
  * it, or NULL for the first channel.
  *
