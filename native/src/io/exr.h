@@ -103,7 +103,9 @@ typedef struct sp__exr_options {
  * sp__exr_write - write one single-part scanline EXR of width x height
  * pixels (display window = data window = (0,0)-(width-1,height-1), pixel
  * aspect 1, increasing line order) holding `count` channels.  options may be
- * NULL (SP__EXR_OPTIONS_DEFAULT).  The output is deterministic: the same
+ * NULL (SP__EXR_OPTIONS_DEFAULT); its attributes are added to the header
+ * (long-name support is switched on when a channel or attribute name is
+ * longer than 31 bytes).  The output is deterministic: the same
  * inputs give the same bytes (no time stamp or host name is written).
  *
  * Atomic: written to PATH.tmp-PID, renamed onto PATH; after a failure
