@@ -147,10 +147,10 @@ def main():
               "%s: the JSON lists the applied effects in the stage's order" % base)
         check(meta["image"].get("labels_exr") == base + "_post.exr",
               "%s: the JSON names the warped label passes" % base)
-        inst0 = channel(os.path.join(rdir, base + ".exr"), "instance.id")
-        warped = channel(os.path.join(rdir, base + "_post.exr"), "instance.id")
-        cls0 = channel(os.path.join(rdir, base + ".exr"), "class.id")
-        wcls = channel(os.path.join(rdir, base + "_post.exr"), "class.id")
+        inst0 = channel(os.path.join(rdir, base + ".exr"), "ViewLayer.IndexOB.X")
+        warped = channel(os.path.join(rdir, base + "_post.exr"), "ViewLayer.IndexOB.X")
+        cls0 = channel(os.path.join(rdir, base + ".exr"), "ViewLayer.IndexClass.X")
+        wcls = channel(os.path.join(rdir, base + "_post.exr"), "ViewLayer.IndexClass.X")
         check(set(np.unique(warped)) <= set(np.unique(inst0)),
               "%s: no instance id appears that the render does not have" % base)
         # the warp is the nearest-neighbour remap through the lens: each
