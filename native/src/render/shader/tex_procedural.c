@@ -192,7 +192,16 @@ static inline float fade_simd(float t)
     return (t * t) * (t * b);
 }
 
-static inline float negate_if(float v, uint32_t cond) { return cond ? -v : v; }
+/* -v when cond is non-zero: a flip of the sign bit, without a branch (the
+ * lattice hashes are random: a branch here is mispredicted half the time). */
+static inline float negate_if(float v, uint32_t cond)
+{
+    uint32_t u;
+    memcpy(&u, &v, sizeof u);
+    u ^= (uint32_t)(cond != 0) << 31;
+    memcpy(&v, &u, sizeof v);
+    return v;
+}
 
 /* Blender's gradient sets: 1D the 16 slopes +-1..8; 2D the 8 (+-1, +-2)
  * combinations; 3D Perlin's 12 cube edges (16 with 4 repeated); 4D the 32
