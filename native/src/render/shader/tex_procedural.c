@@ -28,6 +28,14 @@
  */
 #include "render/shader/tex_procedural.h"
 
+/* The rounding is spelled out (fmaf where Blender fuses, plain operations
+ * elsewhere): the compiler must not fuse on its own.  GCC does not in ISO C
+ * mode (-std=c11, as the build sets); clang is told here.  Never build this
+ * file with -ffast-math. */
+#ifdef __clang__
+#pragma STDC FP_CONTRACT OFF
+#endif
+
 #include <limits.h>
 #include <math.h>
 #include <stdint.h>
