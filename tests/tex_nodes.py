@@ -326,6 +326,8 @@ def main():
     ap.add_argument("--tol", type=float, default=1e-4)
     ap.add_argument("--table", help="write the agreement table (Markdown) here")
     ap.add_argument("-k", action="append", help="only nodes whose short name matches")
+    ap.add_argument("--cpu-kernel", default="auto",
+                    help="Cycles CPU kernel of the oracle (node_oracle.py --cpu-kernel)")
     ap.add_argument("--no-spread", action="store_true",
                     help="do not render a second time with Cycles' SSE4.1 kernel (the table's "
                     "column 'Blender SSE4.1 vs auto': how much Blender differs from itself)")
@@ -343,7 +345,8 @@ def main():
         json.dump({"points": pts.tolist(), "cases": cases}, f)
     ref = os.path.join(args.work, "blender.npz")
     cmd = [args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "-P", ORACLE,
-           "--", "--spec", spec, "--out", ref, "--work", os.path.join(args.work, "oracle")]
+           "--", "--cpu-kernel", args.cpu_kernel,
+           "--spec", spec, "--out", ref, "--work", os.path.join(args.work, "oracle")]
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if r.returncode != 0:
         sys.stdout.write(r.stdout[-4000:])
@@ -352,7 +355,8 @@ def main():
     spread = None
     if not args.no_spread:
         ref2 = os.path.join(args.work, "blender_sse41.npz")
-        r = subprocess.run(cmd[:-4] + ["--out", ref2, "--cpu-kernel", "sse41", "--work",
+        base = [x for x in cmd[:-4] if x not in ("--cpu-kernel", args.cpu_kernel)]
+        r = subprocess.run(base + ["--out", ref2, "--cpu-kernel", "sse41", "--work",
                                        os.path.join(args.work, "oracle_sse41")],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         if r.returncode != 0:

@@ -2,8 +2,11 @@
  * tex_procedural.h - the procedural texture nodes of Blender 3.4 / Cycles as
  * pure C functions: Noise, Voronoi, Musgrave, Wave, Magic, Brick, Checker,
  * Gradient and White Noise.  Each gives what Cycles' SVM kernel gives at the
- * same point (within 1e-4; the agreement measured against Blender itself is
- * in docs/shader-nodes.md and tested by tests/blender/node_oracle.py).
+ * same point: within 1e-4 of Blender 3.4 wherever float32 can resolve 1e-4
+ * (measured against Blender itself by ctest tex_nodes_blender,
+ * tests/tex_nodes.py with the oracle tests/blender/node_oracle.py; the table
+ * and the two float32-limited cases are in docs/shader-nodes.md).  The
+ * rounding follows Blender's AVX2 kernel (see tex_procedural.c).
  * Internal (sp__ prefix).
  *
  * Conventions (for the shader compiler, render/shader/compile.c):
