@@ -434,6 +434,16 @@ def main():
         with open(args.table, "w") as f:
             f.write("\n".join(lines) + "\n")
     if failures:
+        try:
+            with open("/proc/cpuinfo") as f:
+                flags = set(f.read().split())
+        except OSError:
+            flags = set()
+        if flags and not {"avx2", "fma"} <= flags:
+            print("note: this CPU has no AVX2/FMA, so Blender ran its SSE4.1 kernel, whose "
+                  "rounding differs from the AVX2 kernel's that tex_procedural.c follows; Wave "
+                  "with strong distortion differs between the two by more than 1e-4 "
+                  "(docs/shader-nodes.md, Agreement)")
         raise SystemExit("%d case outputs exceed %g" % (failures, args.tol))
     print("tex_nodes: all %d cases agree with Blender within %g (or the float32 rule)" % (len(cases), args.tol))
 
