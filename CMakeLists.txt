@@ -12,11 +12,18 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# Used from another project (add_subdirectory, FetchContent) synthpipe builds
+# its libraries and program only: no tests, no benchmarks.
 option(SP_WERROR "Treat warnings as errors" OFF)
 option(SP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(SP_BUILD_TESTS "Build the test suite" ON)
-option(SP_BUILD_BENCH "Build the benchmarks" ON)
+option(SP_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(SP_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(SP_INSTALL "Install the libraries, headers, CMake package and pkg-config files"
+       ${PROJECT_IS_TOP_LEVEL})
+include(GNUInstallDirs)
 
+# Directory-scoped, so they apply to synthpipe's own targets only, also when
+# it is a subdirectory of another project.
 add_compile_options(-Wall -Wextra -Wshadow
   "$<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes;-Wmissing-prototypes>"
   "$<$<COMPILE_LANGUAGE:CXX>:-Wmissing-declarations>")
@@ -50,17 +57,22 @@ set_target_properties(sp_openexrcore PROPERTIES
 
 # The RelaxNG schemas of docs/schemas are compiled into the library, so that
 # validation does not depend on where synthpipe is installed.
-file(GLOB SP_SCHEMAS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/schemas/*.rng)
-set(SP_SCHEMA_C ${CMAKE_BINARY_DIR}/generated/schemas.c)
+file(GLOB SP_SCHEMAS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/schemas/*.rng)
+set(SP_SCHEMA_C ${PROJECT_BINARY_DIR}/generated/schemas.c)
 add_custom_command(
   OUTPUT ${SP_SCHEMA_C}
   COMMAND ${CMAKE_COMMAND} -DOUT=${SP_SCHEMA_C} "-DIN=${SP_SCHEMAS}"
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
   VERBATIM
-  DEPENDS ${SP_SCHEMAS} ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
+  DEPENDS ${SP_SCHEMAS} ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
   COMMENT "Embedding RelaxNG schemas")
 
-configure_file(native/src/base/version.h.in ${CMAKE_BINARY_DIR}/generated/sp_version.h @ONLY)
+# The public headers: native/include/synthpipe/*.h and the generated
+# synthpipe/version.h.
+set(SP_PUBLIC_INCLUDE ${PROJECT_SOURCE_DIR}/native/include)
+set(SP_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/generated/include)
+configure_file(native/include/synthpipe/version.h.in
+               ${SP_GENERATED_INCLUDE}/synthpipe/version.h @ONLY)
 
 # The libraries, one per side of the architecture (docs/architecture.md):
 #   synthpipe_dataset  native/src/base + native/src/dataset: database, scenario,
@@ -69,42 +81,53 @@ configure_file(native/src/base/version.h.in ${CMAKE_BINARY_DIR}/generated/sp_ver
 #                      outputs (Embree, OpenImageIO, OpenEXRCore); uses the first
 #   synthpipe          both (alias synthpipe::synthpipe)
 # Sources include private headers by their subsystem path ("render/mesh.h").
+# No public header includes a dependency's header, so every dependency is
+# PRIVATE (for the static libraries CMake still passes them on to the link
+# of whatever uses them: $<LINK_ONLY:...> in the exported targets).
 file(GLOB SP_DATASET_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/base/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/dataset/*.c)
+  ${PROJECT_SOURCE_DIR}/native/src/base/*.c
+  ${PROJECT_SOURCE_DIR}/native/src/dataset/*.c)
 add_library(synthpipe_dataset STATIC ${SP_DATASET_SOURCES} ${SP_SCHEMA_C})
 target_include_directories(synthpipe_dataset
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(synthpipe_dataset PUBLIC PkgConfig::LIBXML2 Threads::Threads m)
-set_target_properties(synthpipe_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  PUBLIC $<BUILD_INTERFACE:${SP_PUBLIC_INCLUDE}> $<BUILD_INTERFACE:${SP_GENERATED_INCLUDE}>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/native/src ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(synthpipe_dataset PRIVATE PkgConfig::LIBXML2 Threads::Threads m)
+set_target_properties(synthpipe_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON
+  EXPORT_NAME dataset)
 
 file(GLOB SP_RENDER_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/render/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/native/src/io/*.cpp)
+  ${PROJECT_SOURCE_DIR}/native/src/render/*.c
+  ${PROJECT_SOURCE_DIR}/native/src/io/*.c
+  ${PROJECT_SOURCE_DIR}/native/src/io/*.cpp)
 add_library(synthpipe_render STATIC ${SP_RENDER_SOURCES})
 target_include_directories(synthpipe_render
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  PUBLIC $<BUILD_INTERFACE:${SP_PUBLIC_INCLUDE}> $<BUILD_INTERFACE:${SP_GENERATED_INCLUDE}>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/native/src ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(synthpipe_render PUBLIC synthpipe_dataset
-  PRIVATE PkgConfig::OIIO sp_openexrcore)
-set_target_properties(synthpipe_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  PRIVATE PkgConfig::OIIO sp_openexrcore PkgConfig::LIBXML2 Threads::Threads m)
+set_target_properties(synthpipe_render PROPERTIES POSITION_INDEPENDENT_CODE ON
+  EXPORT_NAME render)
 # The renderer's dependencies, one file each (Embree for ray traversal).
 foreach(dep embree)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/${dep}.cmake)
-    include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/${dep}.cmake)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/${dep}.cmake)
+    include(${PROJECT_SOURCE_DIR}/cmake/${dep}.cmake)
   endif()
 endforeach()
 
 add_library(synthpipe INTERFACE)
 target_link_libraries(synthpipe INTERFACE synthpipe_render synthpipe_dataset)
 add_library(synthpipe::synthpipe ALIAS synthpipe)
+add_library(synthpipe::dataset ALIAS synthpipe_dataset)
+add_library(synthpipe::render ALIAS synthpipe_render)
 
-file(GLOB SP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c)
+# The command line lives on the public API only: its include path is the
+# public headers' (tests/api.cmake checks that its sources name no private
+# header).
+file(GLOB SP_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/native/cli/*.c)
 add_executable(synthpipe_cli ${SP_CLI_SOURCES})
 set_target_properties(synthpipe_cli PROPERTIES OUTPUT_NAME synthpipe)
-target_include_directories(synthpipe_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(synthpipe_cli PRIVATE synthpipe)
 
 # The Python module _synthpipe and the build tree's add-on (native/python).
@@ -118,4 +141,11 @@ if(SP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-install(TARGETS synthpipe_cli RUNTIME DESTINATION bin)
+# Installation (docs/architecture.md, "The package"): the program, the
+# libraries, the public headers, the CMake package synthpipe (targets
+# synthpipe::synthpipe, synthpipe::dataset, synthpipe::render) and the
+# pkg-config files synthpipe.pc and synthpipe-dataset.pc.
+if(SP_INSTALL)
+  install(TARGETS synthpipe_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  include(cmake/package.cmake)
+endif()

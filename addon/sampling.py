@@ -12,7 +12,7 @@ tests running outside Blender.  Everything is bit-exact with the C library:
   come from the Joe-Kuo direction numbers of the first 64 dimensions embedded
   below (the preview needs one dimension per dummy slot name).
 * ``owen_u32``: Burley's hash-based Owen scrambling with the per-dimension
-  seeds of docs/sequences.md (``sp_owen_scramble_u32``, ``dimension_seed``).
+  seeds of docs/sequences.md (``sp__owen_scramble_u32``, ``dimension_seed``).
 * ``random_u32``: the counter-based "random" sequence.
 * ``choose_index`` / ``choose_weighted``: ``sp__choose_index`` and
   ``sp__choose_weighted`` (native/src/dataset/distribution.c) on the double
@@ -45,7 +45,7 @@ POOL_ALL = 7
 # --- hashing -----------------------------------------------------------------
 
 def hash64(x):
-    """sp_hash64: the output function of splitmix64 (Stafford's Mix13)."""
+    """sp__hash64: the output function of splitmix64 (Stafford's Mix13)."""
     x &= MASK64
     x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & MASK64
     x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & MASK64
@@ -62,7 +62,7 @@ def reverse_bits32(x):
 
 
 def owen_scramble_u32(value, seed):
-    """sp_owen_scramble_u32: Burley's nested scramble with the LK-style hash."""
+    """sp__owen_scramble_u32: Burley's nested scramble with the LK-style hash."""
     seed &= MASK32
     x = reverse_bits32(value)
     x ^= (x * 0x3D20ADEA) & MASK32
@@ -79,7 +79,7 @@ def seed_u64(seed):
 
 
 def dimension_seed(seed, dim):
-    """The Owen seed of dimension ``dim``: (uint32) sp_hash64(seed ^ sp_hash64(dim + 1))."""
+    """The Owen seed of dimension ``dim``: (uint32) sp__hash64(seed ^ sp__hash64(dim + 1))."""
     return hash64(seed_u64(seed) ^ hash64(dim + 1)) & MASK32
 
 
@@ -95,7 +95,7 @@ def fnv1a64(data):
 
 
 def slot_rotation(name):
-    """The per-slot-name shift of a slot="*" rule: top 32 bits of sp_hash64(FNV-1a-64(name))."""
+    """The per-slot-name shift of a slot="*" rule: top 32 bits of sp__hash64(FNV-1a-64(name))."""
     return hash64(fnv1a64(name)) >> 32
 
 
@@ -249,7 +249,7 @@ def owen_u32(index, count, dims, seed, use_scipy=None):
 
 
 def random_u32(index, count, dims, seed):
-    """The counter-based sequence="random": high 32 bits of sp_hash64(seed ^ sp_hash64((i << 32) | d))."""
+    """The counter-based sequence="random": high 32 bits of sp__hash64(seed ^ sp__hash64((i << 32) | d))."""
     _check_range(index, count, dims)
     s = seed_u64(seed)
     return [[hash64(s ^ hash64((i << 32) | d)) >> 32 for d in range(dims)]

@@ -11,6 +11,9 @@ packages=(
     # build and test
     build-essential cmake pkg-config git
     libxml2-dev libxml2-utils libcmocka-dev
+    # glibc locale sources: tests/locale.cmake generates de_DE.UTF-8 (a comma
+    # as decimal point) for the locale-independence test
+    locales
     # Python: reference implementations in the tests, table generators
     python3 python3-numpy python3-scipy
     # the _synthpipe module (native/python) for Blender's Python, and its

@@ -77,6 +77,48 @@ static void test_usage_errors(void **state)
     free(out);
 }
 
+/* --opt=value is the same as --opt value (native/cli/args.c), in every
+ * command. */
+static void test_opt_equals_value(void **state)
+{
+    (void)state;
+    char *tmp = tu_mkdtemp();
+    char *out = NULL;
+    assert_int_equal(run(&out, "%s sample %s --db %s --out %s/a --range 0:3 --quiet", CLI,
+                         SCEN("default.xml"), DB, tmp), 0);
+    free(out);
+    assert_int_equal(run(&out, "%s sample %s --db=%s --out=%s/b --range=0:3 --quiet", CLI,
+                         SCEN("default.xml"), DB, tmp), 0);
+    free(out);
+    assert_int_equal(run(&out, "diff -r %s/a %s/b", tmp, tmp), 0);
+    free(out);
+    assert_int_equal(run(&out, "%s sample %s --db=%s --out=%s/c --range=0:3 --quiet=1", CLI,
+                         SCEN("default.xml"), DB, tmp), 2);
+    assert_non_null(strstr(out, "option '--quiet' takes no value"));
+    free(out);
+    assert_int_equal(run(&out, "%s sample %s --db=%s --shard=3/2 --out=%s/c", CLI,
+                         SCEN("default.xml"), DB, tmp), 2);
+    assert_non_null(strstr(out, "--shard needs I/N with 0 <= I < N, got '3/2'"));
+    free(out);
+    assert_int_equal(run(&out, "%s check --db=%s --scenario=%s", CLI, DB, SCEN("default.xml")), 0);
+    assert_non_null(strstr(out, "default.xml: "));
+    free(out);
+    assert_int_equal(run(&out, "%s check --db=%s --bogus=1", CLI, DB), 2);
+    assert_non_null(strstr(out, "unknown option '--bogus'"));
+    free(out);
+    assert_int_equal(run(&out, "%s render %s/a --db=%s --out=%s/r --spp=1 --threads=2 --quiet",
+                         CLI, tmp, DB, tmp), 0);
+    free(out);
+    assert_int_equal(run(&out, "ls %s/r/scene_????????.png | wc -l", tmp), 0);
+    assert_non_null(strstr(out, "3"));
+    free(out);
+    assert_int_equal(run(&out, "%s render %s/a --db=%s --out=%s/r --spp=0", CLI, tmp, DB, tmp), 2);
+    assert_non_null(strstr(out, "needs a positive integer: '--spp'"));
+    free(out);
+    tu_rmtree(tmp);
+    free(tmp);
+}
+
 static void test_check_bundled(void **state)
 {
     (void)state;
@@ -432,6 +474,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_version_and_help),
         cmocka_unit_test(test_usage_errors),
+        cmocka_unit_test(test_opt_equals_value),
         cmocka_unit_test(test_check_bundled),
         cmocka_unit_test(test_check_effect_warning),
         cmocka_unit_test(test_effect_shards),

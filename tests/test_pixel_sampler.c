@@ -10,6 +10,7 @@
 
 #include <string.h>
 
+#include "dataset/sequence_internal.h"
 #include "render/pixel_sampler.h"
 
 /* The definition of pixel_sampler.h, written with the public API only. */
@@ -18,13 +19,13 @@ static void reference4(uint64_t seed, uint32_t pixel, uint32_t index, uint32_t g
 {
     sp_sequence *seq;
     assert_int_equal(sp_sequence_new(SP_SEQUENCE_SOBOL, 4, 0, &seq), SP_OK);
-    uint64_t key = sp_hash64(seed ^ sp_hash64(((uint64_t)pixel << 20) ^ group));
-    uint32_t j = sp_owen_scramble_u32(index, (uint32_t)key);
+    uint64_t key = sp__hash64(seed ^ sp__hash64(((uint64_t)pixel << 20) ^ group));
+    uint32_t j = sp__owen_scramble_u32(index, (uint32_t)key);
     uint32_t p[4];
     assert_int_equal(sp_sequence_point_u32(seq, j, p), SP_OK);
     sp_sequence_free(seq);
     for (int d = 0; d < 4; d++) {
-        uint32_t s = sp_owen_scramble_u32(p[d], (uint32_t)(sp_hash64(key + (uint64_t)d + 1) >> 32));
+        uint32_t s = sp__owen_scramble_u32(p[d], (uint32_t)(sp__hash64(key + (uint64_t)d + 1) >> 32));
         out[d] = (float)(s >> 8) * (1.0f / 16777216.0f);
     }
 }

@@ -330,7 +330,7 @@ static void test_sphere_normals_and_box(void **state)
     int lo = (int)floor(32 - rpx), hi = (int)ceil(32 + rpx);
     assert_true(abs((int)a[0].x - lo) <= 1 && abs((int)(a[0].x + a[0].width) - hi) <= 1);
     assert_true(abs((int)a[0].y - lo) <= 1 && abs((int)(a[0].y + a[0].height) - hi) <= 1);
-    free(a);
+    sp_object_annotations_free(a);
     sp_frame_free(f);
     sp_renderer_free(r);
     free(xml);
@@ -842,7 +842,7 @@ static void test_intrinsics(void **state)
     assert_true(a[0].pixels >= 1);
     assert_true(a[0].x <= 20 && a[0].x + a[0].width > 20);
     assert_true(a[0].y <= 30 && a[0].y + a[0].height > 30);
-    free(a);
+    sp_object_annotations_free(a);
     sp_frame_free(f);
     sp_renderer_free(r);
     free(xml);

@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dataset/sequence_internal.h"
 #include "dataset/sampler_internal.h"
 #include "synthpipe/database.h"
 #include "synthpipe/sampler.h"
@@ -1216,7 +1217,7 @@ static void test_determinism(void **state)
 static uint32_t fixed32(double u) { return (uint32_t)(u * 4294967296.0); }
 
 /* docs/format-scenario.md, material rules: r(name) = top 32 bits of
- * sp_hash64(FNV-1a-64(name)). */
+ * sp__hash64(FNV-1a-64(name)). */
 static uint32_t documented_rotation(const char *name)
 {
     uint64_t h = 0xcbf29ce484222325ull;
@@ -1224,7 +1225,7 @@ static uint32_t documented_rotation(const char *name)
         h ^= *c;
         h *= 0x100000001b3ull;
     }
-    return (uint32_t)(sp_hash64(h) >> 32);
+    return (uint32_t)(sp__hash64(h) >> 32);
 }
 
 static void test_catch_all_rule(void **state)
@@ -1495,8 +1496,8 @@ static void test_effects_resolve(void **state)
                         assert_string_equal(attr_in(fx, "space", b, sizeof b), "object");
                         /* the seed: the drawn seed with the instance mixed in */
                         uint32_t base = (uint32_t)floor(pvalue(scene, "effect.grime.seed", NULL));
-                        uint64_t h = sp_hash64(((uint64_t)base << 32) | (uint64_t)(oi + 1));
-                        assert_int_equal(r->effect_seed[0], (uint32_t)(sp_hash64(h) >> 32));
+                        uint64_t h = sp__hash64(((uint64_t)base << 32) | (uint64_t)(oi + 1));
+                        assert_int_equal(r->effect_seed[0], (uint32_t)(sp__hash64(h) >> 32));
                     } else if (want[e] == 1) {
                         assert_true(attr_double(fx, "amount") == 0.6);
                         assert_string_equal(attr_in(fx, "space", b, sizeof b), "world");
@@ -1505,9 +1506,9 @@ static void test_effects_resolve(void **state)
                         assert_true(attr_double(fx, "scale") == 0.2);
                         assert_true(attr_double(fx, "contrast") == 0.5);
                         /* no seed parameter: the sequence point's index */
-                        uint64_t h = sp_hash64(((uint64_t)(uint32_t)scene->point << 32) |
+                        uint64_t h = sp__hash64(((uint64_t)(uint32_t)scene->point << 32) |
                                                (uint64_t)(oi + 1));
-                        assert_int_equal(r->effect_seed[1], (uint32_t)(sp_hash64(h + 1) >> 32));
+                        assert_int_equal(r->effect_seed[1], (uint32_t)(sp__hash64(h + 1) >> 32));
                     } else {
                         assert_true(attr_double(fx, "angle") == pvalue(scene, "effect.scuffs.angle", NULL));
                         assert_true(attr_double(fx, "scale") == 0.05);

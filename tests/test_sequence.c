@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dataset/sequence_internal.h"
 #include "synthpipe/sequence.h"
 
 #define TWO32 4294967296.0
@@ -26,10 +27,10 @@ static void test_hash64(void **state)
 {
     (void)state;
     /* splitmix64's first output for seed 0 is mix(0 + golden gamma) */
-    assert_true(sp_hash64(UINT64_C(0x9e3779b97f4a7c15)) ==
+    assert_true(sp__hash64(UINT64_C(0x9e3779b97f4a7c15)) ==
                 UINT64_C(0xe220a8397b1dcdaf));
-    assert_true(sp_hash64(0) == 0);
-    assert_true(sp_hash64(1) != sp_hash64(2));
+    assert_true(sp__hash64(0) == 0);
+    assert_true(sp__hash64(1) != sp__hash64(2));
 }
 
 static void test_first_points(void **state)
@@ -268,14 +269,14 @@ static void test_owen_scramble_u32(void **state)
      * top t bits (the first differing bit stays the first differing bit) */
     uint64_t h = 99;
     for (int trial = 0; trial < 20000; trial++) {
-        h = sp_hash64(h + 1);
+        h = sp__hash64(h + 1);
         uint32_t seed = (uint32_t)h;
         uint32_t x = (uint32_t)(h >> 32);
-        unsigned t = (unsigned)(sp_hash64(h) % 32);
+        unsigned t = (unsigned)(sp__hash64(h) % 32);
         uint32_t y = x ^ (UINT32_C(0x80000000) >> t);
-        y ^= (uint32_t)sp_hash64(h ^ 5) & (UINT32_C(0x7fffffff) >> t);
-        uint32_t sx = sp_owen_scramble_u32(x, seed);
-        uint32_t sy = sp_owen_scramble_u32(y, seed);
+        y ^= (uint32_t)sp__hash64(h ^ 5) & (UINT32_C(0x7fffffff) >> t);
+        uint32_t sx = sp__owen_scramble_u32(x, seed);
+        uint32_t sy = sp__owen_scramble_u32(y, seed);
         uint32_t diff = sx ^ sy;
         assert_true(diff != 0);
         assert_int_equal(__builtin_clz(diff), (int)t);
@@ -284,14 +285,14 @@ static void test_owen_scramble_u32(void **state)
     unsigned char *seen = calloc(1u << 16, 1);
     assert_non_null(seen);
     for (uint32_t k = 0; k < (1u << 16); k++) {
-        uint32_t s = sp_owen_scramble_u32(k << 16, 0xdeadbeefu) >> 16;
+        uint32_t s = sp__owen_scramble_u32(k << 16, 0xdeadbeefu) >> 16;
         assert_int_equal(seen[s], 0);
         seen[s] = 1;
     }
     free(seen);
     /* deterministic, seed-dependent */
-    assert_true(sp_owen_scramble_u32(12345, 1) == sp_owen_scramble_u32(12345, 1));
-    assert_true(sp_owen_scramble_u32(12345, 1) != sp_owen_scramble_u32(12345, 2));
+    assert_true(sp__owen_scramble_u32(12345, 1) == sp__owen_scramble_u32(12345, 1));
+    assert_true(sp__owen_scramble_u32(12345, 1) != sp__owen_scramble_u32(12345, 2));
 }
 
 static void test_random(void **state)

@@ -2,11 +2,12 @@
 #ifndef SP_CLI_H
 #define SP_CLI_H
 
-/* Print "synthpipe CMD: MSG 'ARG'" and a hint to stderr; returns 2. */
-int sp__fail_usage(const char *cmd, const char *msg, const char *arg);
+/* dir/name with one '/' between them; owned (free()), NULL when out of
+ * memory. */
+char *cli_join_path(const char *dir, const char *name);
 
 /* `synthpipe render` (render_cmd.c). */
-extern const char sp__usage_render[];
-int sp__cmd_render(int argc, char **argv);
+extern const char cli_usage_render[];
+int cli_cmd_render(int argc, char **argv);
 
 #endif

@@ -13,13 +13,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "args.h"
 #include "cli.h"
-#include "base/internal.h"
-#include "sp_version.h"
 #include "synthpipe/database.h"
+#include "synthpipe/manifest.h"
+#include "synthpipe/numbers.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
 #include "synthpipe/status.h"
+#include "synthpipe/version.h"
 
 enum { EXIT_OK = 0, EXIT_INTERNAL = 1, EXIT_BAD_INPUT = 2 };
 
@@ -56,14 +58,14 @@ static const char usage_sample[] =
     "  --print-vectors   print 'index x0 x1 ...' per sample (then --out is optional)\n"
     "  --quiet           no summary line\n";
 
-int sp__fail_usage(const char *cmd, const char *msg, const char *arg)
+char *cli_join_path(const char *dir, const char *name)
 {
-    if (arg)
-        fprintf(stderr, "synthpipe %s: %s '%s'\n", cmd, msg, arg);
-    else
-        fprintf(stderr, "synthpipe %s: %s\n", cmd, msg);
-    fprintf(stderr, "Try 'synthpipe help %s'.\n", cmd);
-    return EXIT_BAD_INPUT;
+    size_t n = strlen(dir), m = strlen(name);
+    int slash = n && dir[n - 1] == '/';
+    char *r = malloc(n + m + 2);
+    if (r)
+        snprintf(r, n + m + 2, "%s%s%s", dir, slash ? "" : "/", name);
+    return r;
 }
 
 static int exit_for(sp_status st)
@@ -81,27 +83,6 @@ static int report(sp_diagnostics *diag, sp_status st, const char *what)
     if (sp_diagnostics_count(diag) == 0 && st != SP_OK)
         fprintf(stderr, "synthpipe: %s: %s\n", what, sp_status_string(st));
     return exit_for(st);
-}
-
-/* Parse "A:B" or "I/N" into two unsigned numbers. */
-static int parse_pair(const char *s, char sep, uint64_t *a, uint64_t *b)
-{
-    const char *m = strchr(s, sep);
-    if (!m || m == s || !m[1])
-        return -1;
-    char *left = sp__strndup(s, (size_t)(m - s));
-    if (!left)
-        return -1;
-    int64_t x, y;
-    int ok = sp__parse_int64(left, &x) == 0 && sp__parse_int64(m + 1, &y) == 0 &&
-             x >= 0 && y >= 0 && strspn(left, "0123456789") == strlen(left) &&
-             strspn(m + 1, "0123456789") == strlen(m + 1);
-    free(left);
-    if (!ok)
-        return -1;
-    *a = (uint64_t)x;
-    *b = (uint64_t)y;
-    return 0;
 }
 
 /* check ------------------------------------------------------------------- */
@@ -163,26 +144,31 @@ static int cmd_check(int argc, char **argv)
     size_t nscen = 0;
     if (!scen)
         return EXIT_INTERNAL;
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+    enum { OPT_DB, OPT_SCENARIO };
+    static const cli_option opts[] = {{"--db", 1}, {"--scenario", 1}};
+    cli_parser p;
+    cli_init(&p, "check", opts, sizeof opts / sizeof *opts, argc, argv);
+    const char *v;
+    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
+        if (k == CLI_HELP) {
             fputs(usage_check, stdout);
             free(scen);
             return EXIT_OK;
-        } else if (!strcmp(argv[i], "--db") && i + 1 < argc) {
-            db_dir = argv[++i];
-        } else if (!strcmp(argv[i], "--scenario") && i + 1 < argc) {
-            scen[nscen++] = argv[++i];
-        } else if (!strcmp(argv[i], "--db") || !strcmp(argv[i], "--scenario")) {
+        } else if (k == CLI_ERROR) {
             free(scen);
-            return sp__fail_usage("check", "missing value for", argv[i]);
+            return EXIT_BAD_INPUT;
+        } else if (k == CLI_OPERAND) {
+            free(scen);
+            return cli_fail_usage("check", "unexpected argument", v);
+        } else if (k == OPT_DB) {
+            db_dir = v;
         } else {
-            free(scen);
-            return sp__fail_usage("check", "unexpected argument", argv[i]);
+            scen[nscen++] = v;
         }
     }
     if (!db_dir) {
         free(scen);
-        return sp__fail_usage("check", "--db DIR is required", NULL);
+        return cli_fail_usage("check", "--db DIR is required", NULL);
     }
     sp_diagnostics *diag;
     if (sp_diagnostics_new(&diag) != SP_OK) {
@@ -251,13 +237,13 @@ typedef struct sample_args {
 
 static sp_status write_split(const sample_args *a, const sp_scenario *sc,
                              sp_sampler *s, const char *split_name,
-                             const char *out_dir, int *rc)
+                             const char *out_dir, sp_diagnostics *diag, int *rc)
 {
     uint64_t count = sp_sampler_count(s);
     uint32_t dims = sp_sampler_dimensions(s);
     uint64_t *order = malloc((count ? count : 1) * sizeof *order);
-    double *u = malloc(dims * sizeof *u);
-    sp__buf manifest = {0};
+    double *u = malloc((dims ? dims : 1) * sizeof *u);
+    sp_manifest *manifest = NULL;
     sp_status st = SP_OK;
     if (!order || !u) {
         st = SP_ERROR_OUT_OF_MEMORY;
@@ -275,35 +261,18 @@ static sp_status write_split(const sample_args *a, const sp_scenario *sc,
         first = n * a->shard_i / a->shard_n;
         last = n * (a->shard_i + 1) / a->shard_n;
     }
-    if (out_dir && (st = sp__mkdirs(out_dir)) != SP_OK) {
-        fprintf(stderr, "synthpipe sample: %s: cannot create the folder: %s\n",
-                out_dir, strerror(errno));
-        *rc = EXIT_INTERNAL;
-        goto done;
+    if (out_dir) {
+        st = sp_manifest_create(out_dir, sp_scenario_name(sc), split_name, a->variant, count,
+                                dims, diag, &manifest);
+        if (st == SP_OK && a->has_range)
+            st = sp_manifest_set_range(manifest, a->range_a, a->range_b);
+        if (st == SP_OK && a->has_shard)
+            st = sp_manifest_set_shard(manifest, a->shard_i, a->shard_n);
+        if (st != SP_OK) {
+            *rc = exit_for(st);
+            goto done;
+        }
     }
-    sp__buf_puts(&manifest, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<manifest format=\"1\"");
-    sp__buf_puts(&manifest, " scenario=\"");
-    sp__buf_xml_escaped(&manifest, sp_scenario_name(sc));
-    sp__buf_puts(&manifest, "\"");
-    if (split_name) {
-        sp__buf_puts(&manifest, " split=\"");
-        sp__buf_xml_escaped(&manifest, split_name);
-        sp__buf_puts(&manifest, "\"");
-    }
-    if (a->variant) {
-        sp__buf_puts(&manifest, " variant=\"");
-        sp__buf_xml_escaped(&manifest, a->variant);
-        sp__buf_puts(&manifest, "\"");
-    }
-    sp__buf_printf(&manifest, " samples=\"%llu\" dimensions=\"%u\"",
-                   (unsigned long long)count, dims);
-    if (a->has_range)
-        sp__buf_printf(&manifest, " range=\"%llu:%llu\"", (unsigned long long)a->range_a,
-                       (unsigned long long)a->range_b);
-    if (a->has_shard)
-        sp__buf_printf(&manifest, " shard=\"%llu/%llu\"", (unsigned long long)a->shard_i,
-                       (unsigned long long)a->shard_n);
-    sp__buf_puts(&manifest, ">\n");
     if (a->print_vectors && split_name && !a->split)
         printf("# split %s\n", split_name);
     for (uint64_t k = first; k < last; k++) {
@@ -313,8 +282,8 @@ static sp_status write_split(const sample_args *a, const sp_scenario *sc,
                 goto done;
             printf("%llu", (unsigned long long)idx);
             for (uint32_t d = 0; d < dims; d++) {
-                char t[32];
-                sp__format_double(t, u[d]);
+                char t[SP_DOUBLE_BUFSIZE];
+                sp_format_double(t, u[d]);
                 printf(" %s", t);
             }
             putchar('\n');
@@ -324,29 +293,12 @@ static sp_status write_split(const sample_args *a, const sp_scenario *sc,
         sp_scene *scene = NULL;
         if ((st = sp_sampler_resolve(s, idx, &scene)) != SP_OK)
             goto done;
-        const char *xml;
-        size_t len;
-        st = sp_scene_xml(scene, &xml, &len);
-        char name[40];
-        snprintf(name, sizeof name, "scene_%08llu.xml", (unsigned long long)idx);
-        char *path = st == SP_OK ? sp__path_join(out_dir, name) : NULL;
-        if (st == SP_OK && !path)
-            st = SP_ERROR_OUT_OF_MEMORY;
-        if (st == SP_OK && (st = sp__write_file_atomic(path, xml, len)) != SP_OK) {
-            fprintf(stderr, "synthpipe sample: %s: cannot write: %s\n", path, strerror(errno));
-            *rc = EXIT_INTERNAL;
-        }
-        free(path);
+        st = sp_manifest_add_scene(manifest, scene, diag);
         sp_scene_free(scene);
-        if (st != SP_OK)
+        if (st != SP_OK) {
+            *rc = exit_for(st);
             goto done;
-        sp__buf_printf(&manifest, "  <scene index=\"%llu\" file=\"%s\"/>\n",
-                       (unsigned long long)idx, name);
-    }
-    sp__buf_puts(&manifest, "</manifest>\n");
-    if (manifest.failed) {
-        st = SP_ERROR_OUT_OF_MEMORY;
-        goto done;
+        }
     }
     if (out_dir) {
         char mname[96];
@@ -355,77 +307,69 @@ static sp_status write_split(const sample_args *a, const sp_scenario *sc,
                      (unsigned long long)a->shard_i, (unsigned long long)a->shard_n);
         else
             snprintf(mname, sizeof mname, "manifest.xml");
-        char *mpath = sp__path_join(out_dir, mname);
-        if (!mpath) {
-            st = SP_ERROR_OUT_OF_MEMORY;
+        st = sp_manifest_write(manifest, mname, diag);
+        if (st != SP_OK) {
+            *rc = exit_for(st);
             goto done;
         }
-        st = sp__write_file_atomic(mpath, manifest.data, manifest.len);
-        if (st != SP_OK) {
-            fprintf(stderr, "synthpipe sample: %s: cannot write: %s\n", mpath, strerror(errno));
-            *rc = EXIT_INTERNAL;
-        }
-        free(mpath);
-        if (st == SP_OK && !a->quiet)
+        if (!a->quiet)
             fprintf(stderr, "synthpipe sample: %llu scene descriptions in %s\n",
                     (unsigned long long)(last - first), out_dir);
     }
 done:
     free(order);
     free(u);
-    sp__buf_free(&manifest);
+    sp_manifest_free(manifest);
     return st;
 }
 
 static int cmd_sample(int argc, char **argv)
 {
     sample_args a = {0};
-    for (int i = 0; i < argc; i++) {
-        const char *o = argv[i];
-        int has_val = i + 1 < argc;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+    enum { OPT_DB, OPT_OUT, OPT_SPLIT, OPT_VARIANT, OPT_RANGE, OPT_SHARD, OPT_VECTORS, OPT_QUIET };
+    static const cli_option opts[] = {{"--db", 1},    {"--out", 1},           {"--split", 1},
+                                      {"--variant", 1}, {"--range", 1},       {"--shard", 1},
+                                      {"--print-vectors", 0}, {"--quiet", 0}};
+    cli_parser p;
+    cli_init(&p, "sample", opts, sizeof opts / sizeof *opts, argc, argv);
+    const char *v;
+    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
+        switch (k) {
+        case CLI_HELP:
             fputs(usage_sample, stdout);
             return EXIT_OK;
-        } else if (!strcmp(o, "--db") && has_val) {
-            a.db = argv[++i];
-        } else if (!strcmp(o, "--out") && has_val) {
-            a.out = argv[++i];
-        } else if (!strcmp(o, "--split") && has_val) {
-            a.split = argv[++i];
-        } else if (!strcmp(o, "--variant") && has_val) {
-            a.variant = argv[++i];
-        } else if (!strcmp(o, "--range") && has_val) {
+        case CLI_ERROR:
+            return EXIT_BAD_INPUT;
+        case CLI_OPERAND:
+            if (a.scenario)
+                return cli_fail_usage("sample", "unexpected argument", v);
+            a.scenario = v;
+            break;
+        case OPT_DB: a.db = v; break;
+        case OPT_OUT: a.out = v; break;
+        case OPT_SPLIT: a.split = v; break;
+        case OPT_VARIANT: a.variant = v; break;
+        case OPT_RANGE:
             a.has_range = 1;
-            if (parse_pair(argv[++i], ':', &a.range_a, &a.range_b) != 0 || a.range_a > a.range_b)
-                return sp__fail_usage("sample", "--range needs A:B with 0 <= A <= B, got", argv[i]);
-        } else if (!strcmp(o, "--shard") && has_val) {
+            if (cli_parse_pair(v, ':', &a.range_a, &a.range_b) != 0 || a.range_a > a.range_b)
+                return cli_fail_usage("sample", "--range needs A:B with 0 <= A <= B, got", v);
+            break;
+        case OPT_SHARD:
             a.has_shard = 1;
-            if (parse_pair(argv[++i], '/', &a.shard_i, &a.shard_n) != 0 || a.shard_n == 0 ||
+            if (cli_parse_pair(v, '/', &a.shard_i, &a.shard_n) != 0 || a.shard_n == 0 ||
                 a.shard_i >= a.shard_n)
-                return sp__fail_usage("sample", "--shard needs I/N with 0 <= I < N, got", argv[i]);
-        } else if (!strcmp(o, "--print-vectors")) {
-            a.print_vectors = 1;
-        } else if (!strcmp(o, "--quiet")) {
-            a.quiet = 1;
-        } else if (o[0] == '-' && o[1]) {
-            static const char *const with_value[] = {"--db", "--out", "--split",
-                                                     "--variant", "--range", "--shard"};
-            int known = 0;
-            for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++)
-                known |= !strcmp(o, with_value[k]);
-            return sp__fail_usage("sample", known ? "missing value for" : "unknown option", o);
-        } else if (!a.scenario) {
-            a.scenario = o;
-        } else {
-            return sp__fail_usage("sample", "unexpected argument", o);
+                return cli_fail_usage("sample", "--shard needs I/N with 0 <= I < N, got", v);
+            break;
+        case OPT_VECTORS: a.print_vectors = 1; break;
+        default: a.quiet = 1; break;
         }
     }
     if (!a.scenario)
-        return sp__fail_usage("sample", "a SCENARIO file is required", NULL);
+        return cli_fail_usage("sample", "a SCENARIO file is required", NULL);
     if (!a.db)
-        return sp__fail_usage("sample", "--db DIR is required", NULL);
+        return cli_fail_usage("sample", "--db DIR is required", NULL);
     if (!a.out && !a.print_vectors)
-        return sp__fail_usage("sample", "--out DIR is required (or --print-vectors)", NULL);
+        return cli_fail_usage("sample", "--out DIR is required (or --print-vectors)", NULL);
 
     sp_diagnostics *diag;
     if (sp_diagnostics_new(&diag) != SP_OK)
@@ -466,17 +410,19 @@ static int cmd_sample(int argc, char **argv)
         const char *split_name = all_splits ? sp_scenario_split_name(sc, i) : a.split;
         char *dir = NULL;
         if (a.out) {
-            dir = all_splits ? sp__path_join(a.out, split_name) : sp__strdup(a.out);
+            dir = all_splits ? cli_join_path(a.out, split_name) : strdup(a.out);
             if (!dir) {
                 rc = EXIT_INTERNAL;
                 goto done;
             }
         }
-        st = write_split(&a, sc, samplers[i], split_name, dir, &rc);
+        st = write_split(&a, sc, samplers[i], split_name, dir, diag, &rc);
         free(dir);
         if (st != SP_OK) {
             if (rc == EXIT_OK)
                 rc = report(diag, st, a.scenario);
+            else
+                sp_diagnostics_print(diag, stderr);
             goto done;
         }
     }
@@ -500,7 +446,7 @@ int main(int argc, char **argv)
     }
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--version") || !strcmp(cmd, "version")) {
-        printf("synthpipe %s\n", SP__VERSION_STRING);
+        printf("synthpipe %s\n", sp_version_string());
         return EXIT_OK;
     }
     if (!strcmp(cmd, "help") || !strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {
@@ -512,7 +458,7 @@ int main(int argc, char **argv)
         else if (!strcmp(topic, "sample"))
             fputs(usage_sample, stdout);
         else if (!strcmp(topic, "render"))
-            fputs(sp__usage_render, stdout);
+            fputs(cli_usage_render, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -524,7 +470,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "sample"))
         return cmd_sample(argc - 2, argv + 2);
     if (!strcmp(cmd, "render"))
-        return sp__cmd_render(argc - 2, argv + 2);
+        return cli_cmd_render(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }

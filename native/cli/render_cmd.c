@@ -6,16 +6,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
-#include <libxml/tree.h>
-
+#include "args.h"
 #include "cli.h"
-#include "base/internal.h"
 #include "synthpipe/database.h"
+#include "synthpipe/manifest.h"
 #include "synthpipe/render.h"
 
-const char sp__usage_render[] =
+const char cli_usage_render[] =
     "usage: synthpipe render SCENES... --db DIR --out DIR [options]\n"
     "\n"
     "Renders scene descriptions (files, or folders written by `synthpipe sample`,\n"
@@ -29,62 +29,59 @@ const char sp__usage_render[] =
     "  --cache-mb N    resource cache budget in MiB (default 2048)\n"
     "  --quiet         no progress or summary\n";
 
-static int parse_u32(const char *s, uint32_t *out)
+/* A growable list of owned strings: the scene files to render. */
+typedef struct path_list {
+    char **items;
+    size_t count, capacity;
+} path_list;
+
+static int list_push(path_list *l, const char *s)
 {
-    int64_t v;
-    if (sp__parse_int64(s, &v) != 0 || v < 0 || v > UINT32_MAX ||
-        strspn(s, "0123456789") != strlen(s))
+    if (l->count == l->capacity) {
+        size_t cap = l->capacity ? 2 * l->capacity : 16;
+        char **items = realloc(l->items, cap * sizeof *items);
+        if (!items)
+            return -1;
+        l->items = items;
+        l->capacity = cap;
+    }
+    if (!(l->items[l->count] = strdup(s)))
         return -1;
-    *out = (uint32_t)v;
+    l->count++;
     return 0;
 }
 
-/* The scene files of a folder: its manifest(s) in order, else every
- * scene_*.xml by name. */
-static sp_status folder_scenes(const char *dir, sp__strlist *out, sp_diagnostics *diag)
+static void list_free(path_list *l)
 {
-    sp__strlist manifests = {0};
-    sp_status st = sp__list_dir(dir, ".xml", &manifests);
-    if (st != SP_OK)
-        return st;
-    int found = 0;
-    for (size_t i = 0; i < manifests.count && st == SP_OK; i++) {
-        const char *name = manifests.items[i];
-        if (strncmp(name, "manifest", 8) != 0)
-            continue;
-        found = 1;
-        char *path = sp__path_join(dir, name);
-        struct _xmlDoc *doc = path ? sp__xml_read(path, diag) : NULL;
-        if (!doc || sp__xml_validate(doc, "manifest", path, diag) != 0) {
-            st = SP_ERROR_INVALID_INPUT;
-        } else {
-            for (struct _xmlNode *c = sp__xml_first_child(sp__xml_root(doc)); c && st == SP_OK;
-                 c = sp__xml_next(c)) {
-                char *file = sp__xml_attr(c, "file");
-                const char *why;
-                char *full = NULL;
-                if (!file || sp__path_inside(dir, file, &full, &why) != 0) {
-                    sp__diag_addf(diag, path, sp__xml_line(c), "scene file '%s': %s",
-                                  file ? file : "", file ? why : "missing");
-                    st = SP_ERROR_INVALID_INPUT;
-                } else {
-                    st = sp__strlist_push(out, full);
-                }
-                free(full);
-                free(file);
-            }
-        }
-        sp__xml_free(doc);
-        free(path);
-    }
-    if (!found)
-        for (size_t i = 0; i < manifests.count && st == SP_OK; i++)
-            if (strncmp(manifests.items[i], "scene_", 6) == 0) {
-                char *full = sp__path_join(dir, manifests.items[i]);
-                st = full ? sp__strlist_push(out, full) : SP_ERROR_OUT_OF_MEMORY;
-                free(full);
-            }
-    sp__strlist_free(&manifests);
+    for (size_t i = 0; i < l->count; i++)
+        free(l->items[i]);
+    free(l->items);
+    l->items = NULL;
+    l->count = l->capacity = 0;
+}
+
+static int is_dir(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+static int is_file(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* The scene files of a folder: its manifest(s) in order, else every
+ * scene_*.xml by name (sp_manifest_read_folder). */
+static sp_status folder_scenes(const char *dir, path_list *out, sp_diagnostics *diag)
+{
+    sp_manifest *m = NULL;
+    sp_status st = sp_manifest_read_folder(dir, diag, &m);
+    for (size_t i = 0; st == SP_OK && i < sp_manifest_scene_count(m); i++)
+        if (list_push(out, sp_manifest_scene_path(m, i)) != 0)
+            st = SP_ERROR_OUT_OF_MEMORY;
+    sp_manifest_free(m);
     return st;
 }
 
@@ -95,51 +92,53 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-int sp__cmd_render(int argc, char **argv)
+int cli_cmd_render(int argc, char **argv)
 {
     const char *db_dir = NULL, *out_dir = NULL;
     uint32_t spp = 0, threads = 0, cache_mb = 0;
     int quiet = 0;
-    sp__strlist inputs = {0}, scenes = {0};
+    path_list inputs = {0}, scenes = {0};
     int rc = 0;
-    for (int i = 0; i < argc; i++) {
-        const char *o = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
-            fputs(sp__usage_render, stdout);
-            sp__strlist_free(&inputs);
+    enum { OPT_DB, OPT_OUT, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_QUIET };
+    static const cli_option opts[] = {{"--db", 1},      {"--out", 1},      {"--spp", 1},
+                                      {"--threads", 1}, {"--cache-mb", 1}, {"--quiet", 0}};
+    cli_parser p;
+    cli_init(&p, "render", opts, sizeof opts / sizeof *opts, argc, argv);
+    const char *v;
+    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
+        if (k == CLI_HELP) {
+            fputs(cli_usage_render, stdout);
+            list_free(&inputs);
             return 0;
-        } else if (!strcmp(o, "--db") && has) {
-            db_dir = argv[++i];
-        } else if (!strcmp(o, "--out") && has) {
-            out_dir = argv[++i];
-        } else if ((!strcmp(o, "--spp") || !strcmp(o, "--threads") || !strcmp(o, "--cache-mb")) &&
-                   has) {
-            uint32_t *dst = !strcmp(o, "--spp") ? &spp : !strcmp(o, "--threads") ? &threads
-                                                                                 : &cache_mb;
-            if (parse_u32(argv[++i], dst) != 0 || *dst == 0) {
-                sp__strlist_free(&inputs);
-                return sp__fail_usage("render", "needs a positive integer:", o);
+        } else if (k == CLI_ERROR) {
+            list_free(&inputs);
+            return 2;
+        } else if (k == CLI_OPERAND) {
+            if (list_push(&inputs, v) != 0) {
+                list_free(&inputs);
+                return 1;
             }
-        } else if (!strcmp(o, "--quiet")) {
+        } else if (k == OPT_DB) {
+            db_dir = v;
+        } else if (k == OPT_OUT) {
+            out_dir = v;
+        } else if (k == OPT_QUIET) {
             quiet = 1;
-        } else if (o[0] == '-' && o[1]) {
-            sp__strlist_free(&inputs);
-            int known = !strcmp(o, "--db") || !strcmp(o, "--out") || !strcmp(o, "--spp") ||
-                        !strcmp(o, "--threads") || !strcmp(o, "--cache-mb");
-            return sp__fail_usage("render", known ? "missing value for" : "unknown option", o);
-        } else if (sp__strlist_push(&inputs, o) != SP_OK) {
-            sp__strlist_free(&inputs);
-            return 1;
+        } else {
+            uint32_t *dst = k == OPT_SPP ? &spp : k == OPT_THREADS ? &threads : &cache_mb;
+            if (cli_parse_u32(v, dst) != 0 || *dst == 0) {
+                list_free(&inputs);
+                return cli_fail_usage("render", "needs a positive integer:", opts[k].name);
+            }
         }
     }
     if (!inputs.count) {
-        sp__strlist_free(&inputs);
-        return sp__fail_usage("render", "at least one scene file or folder is required", NULL);
+        list_free(&inputs);
+        return cli_fail_usage("render", "at least one scene file or folder is required", NULL);
     }
     if (!db_dir || !out_dir) {
-        sp__strlist_free(&inputs);
-        return sp__fail_usage("render", !db_dir ? "--db DIR is required" : "--out DIR is required",
+        list_free(&inputs);
+        return cli_fail_usage("render", !db_dir ? "--db DIR is required" : "--out DIR is required",
                               NULL);
     }
     sp_diagnostics *diag = NULL;
@@ -157,12 +156,15 @@ int sp__cmd_render(int argc, char **argv)
         goto done;
     }
     for (size_t i = 0; i < inputs.count; i++) {
-        st = sp__dir_exists(inputs.items[i]) ? folder_scenes(inputs.items[i], &scenes, diag)
-             : sp__path_exists(inputs.items[i]) ? sp__strlist_push(&scenes, inputs.items[i])
-                                                : SP_ERROR_INVALID_INPUT;
-        if (st == SP_ERROR_INVALID_INPUT && !sp__dir_exists(inputs.items[i]) &&
-            !sp__path_exists(inputs.items[i]))
-            sp__diag_addf(diag, inputs.items[i], 0, "no such scene file or folder");
+        const char *in = inputs.items[i];
+        if (is_dir(in))
+            st = folder_scenes(in, &scenes, diag);
+        else if (is_file(in))
+            st = list_push(&scenes, in) == 0 ? SP_OK : SP_ERROR_OUT_OF_MEMORY;
+        else
+            st = sp_diagnostics_add(diag, in, 0, "no such scene file or folder") == SP_OK
+                     ? SP_ERROR_INVALID_INPUT
+                     : SP_ERROR_OUT_OF_MEMORY;
         if (st != SP_OK) {
             sp_diagnostics_print(diag, stderr);
             rc = st == SP_ERROR_INVALID_INPUT ? 2 : 1;
@@ -214,7 +216,7 @@ int sp__cmd_render(int argc, char **argv)
             fprintf(stderr, "synthpipe render: %zu/%zu %s\n", i + 1, scenes.count,
                     scenes.items[i]);
     }
-    char *coco_path = sp__path_join(out_dir, "coco_instances.json");
+    char *coco_path = cli_join_path(out_dir, "coco_instances.json");
     st = coco_path ? sp_coco_write(coco, coco_path) : SP_ERROR_OUT_OF_MEMORY;
     if (st != SP_OK) {
         fprintf(stderr, "%s: cannot write: %s\n", coco_path ? coco_path : out_dir,
@@ -238,7 +240,7 @@ done:
     sp_renderer_free(r);
     sp_database_free(db);
     sp_diagnostics_free(diag);
-    sp__strlist_free(&inputs);
-    sp__strlist_free(&scenes);
+    list_free(&inputs);
+    list_free(&scenes);
     return rc;
 }

@@ -37,25 +37,26 @@ set(SP_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the Python of the
 Python3_add_library(synthpipe_python MODULE WITH_SOABI ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe_module.c)
 set_target_properties(synthpipe_python PROPERTIES
   OUTPUT_NAME _synthpipe
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python
   C_VISIBILITY_PRESET hidden)
-target_include_directories(synthpipe_python PRIVATE ${CMAKE_SOURCE_DIR}/native/src
-  ${CMAKE_CURRENT_SOURCE_DIR})
+# The module lives on the public API only (the include path of synthpipe's
+# targets is native/include; tests/api.cmake checks it names no private header).
+target_include_directories(synthpipe_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(synthpipe_python PRIVATE synthpipe)
 # only PyInit__synthpipe is exported: the static library's symbols stay inside
 target_link_options(synthpipe_python PRIVATE -Wl,--exclude-libs,ALL)
 target_link_libraries(synthpipe_python PRIVATE Python3::Module)
 
 # The build tree's add-on: addon/ plus the module in _native/.
-file(GLOB SP_ADDON_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/addon/*.py
-     ${CMAKE_SOURCE_DIR}/addon/*.md ${CMAKE_SOURCE_DIR}/addon/*.toml
-     ${CMAKE_SOURCE_DIR}/addon/_native/*.py)
-set(SP_ADDON_BUILD ${CMAKE_BINARY_DIR}/addon/synthpipe)
-set(SP_ADDON_STAMP ${CMAKE_BINARY_DIR}/addon/synthpipe.stamp)
+file(GLOB SP_ADDON_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/addon/*.py
+     ${PROJECT_SOURCE_DIR}/addon/*.md ${PROJECT_SOURCE_DIR}/addon/*.toml
+     ${PROJECT_SOURCE_DIR}/addon/_native/*.py)
+set(SP_ADDON_BUILD ${PROJECT_BINARY_DIR}/addon/synthpipe)
+set(SP_ADDON_STAMP ${PROJECT_BINARY_DIR}/addon/synthpipe.stamp)
 add_custom_command(
   OUTPUT ${SP_ADDON_STAMP}
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${SP_ADDON_BUILD}
-  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/addon ${SP_ADDON_BUILD}
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/addon ${SP_ADDON_BUILD}
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${SP_ADDON_BUILD}/__pycache__ ${SP_ADDON_BUILD}/_native/__pycache__
   COMMAND ${CMAKE_COMMAND} -E remove -f ${SP_ADDON_BUILD}/_native/_synthpipe.so
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:synthpipe_python> ${SP_ADDON_BUILD}/_native/

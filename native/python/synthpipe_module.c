@@ -38,11 +38,11 @@
 #include <time.h>
 
 #include "label_font.h"
-#include "render/scene_reader.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
+#include "synthpipe/scene.h"
 #include "synthpipe/status.h"
 
 /* --- module state ------------------------------------------------------------ */
@@ -475,45 +475,31 @@ static PyObject *opt_str(const char *s)
 }
 
 /* A <param value>: absent -> None, a number -> float, several numbers (a
- * color) -> tuple of float, else the text (an id). */
-static PyObject *param_value(const char *v)
+ * color) -> tuple of float, else the text (an id).  The library reads the
+ * numbers (in the C locale, whatever the host's LC_NUMERIC). */
+static PyObject *param_value(const sp_scene_param_info *p)
 {
-    if (!v)
+    if (!p->value)
         return Py_NewRef(Py_None);
-    double nums[16];
-    int n = 0;
-    const char *s = v;
-    while (*s && n < 16) {
-        char *end;
-        double x = strtod(s, &end);
-        if (end == s)
-            break;
-        nums[n++] = x;
-        s = end;
-        while (*s == ' ')
-            s++;
-    }
-    if (n == 0 || *s)
-        return PyUnicode_FromString(v);
-    return n == 1 ? PyFloat_FromDouble(nums[0]) : dtuple(nums, n);
+    if (!p->numbers)
+        return PyUnicode_FromString(p->value);
+    return p->number_count == 1 ? PyFloat_FromDouble(p->numbers[0])
+                                : dtuple(p->numbers, (int)p->number_count);
 }
 
-/* A slot's procedural effect (effects.h, docs/effects.md) as a dict (a new
+/* A slot's procedural effect (docs/effects.md) as a dict (a new
  * reference), or NULL. */
-static PyObject *effect_dict(const sp__effect_params *e)
+static PyObject *effect_dict(const sp_scene_effect_info *e)
 {
-    double extent[2] = {e->extent[0], e->extent[1]};
-    double color[3] = {e->color[0], e->color[1], e->color[2]};
     PyObject *d = PyDict_New();
-    if (!d || put(d, "type", PyUnicode_FromString(sp__effect_type_name(e->type))) < 0 ||
+    if (!d || put(d, "type", PyUnicode_FromString(e->type_name)) < 0 ||
         put(d, "amount", PyFloat_FromDouble(e->amount)) < 0 ||
         put(d, "scale", PyFloat_FromDouble(e->scale)) < 0 ||
         put(d, "contrast", PyFloat_FromDouble(e->contrast)) < 0 ||
         put(d, "seed", PyLong_FromUnsignedLong(e->seed)) < 0 ||
         put(d, "color_variation", PyFloat_FromDouble(e->color_variation)) < 0 ||
-        put(d, "space", PyUnicode_FromString(e->space == SP__EFFECT_SPACE_WORLD ? "world"
-                                                                                 : "object")) < 0 ||
-        put(d, "extent", dtuple(extent, 2)) < 0 || put(d, "color", dtuple(color, 3)) < 0 ||
+        put(d, "space", PyUnicode_FromString(e->world_space ? "world" : "object")) < 0 ||
+        put(d, "extent", dtuple(e->extent, 2)) < 0 || put(d, "color", dtuple(e->color, 3)) < 0 ||
         put(d, "angle", PyFloat_FromDouble(e->angle)) < 0) {
         Py_XDECREF(d);
         return NULL;
@@ -521,9 +507,11 @@ static PyObject *effect_dict(const sp__effect_params *e)
     return d;
 }
 
-/* The dict of a scene description (scene_desc.h), as the renderer reads it. */
-static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
+/* The dict of a scene description (synthpipe/scene.h), as the renderer
+ * reads it. */
+static PyObject *desc_dict(const sp_scene_desc *sd, const char *xml, size_t len)
 {
+    const sp_scene_desc_info *d = sp_scene_desc_header(sd);
     PyObject *out = PyDict_New();
     if (!out)
         return NULL;
@@ -539,11 +527,11 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
     PyObject *params = PyDict_New();
     if (put(out, "params", params) < 0)
         goto fail;
-    for (size_t i = 0; i < d->param_count; i++) {
-        const sp__desc_param *p = &d->params[i];
+    for (size_t i = 0; i < sp_scene_desc_param_count(sd); i++) {
+        const sp_scene_param_info *p = sp_scene_desc_param(sd, i);
         PyObject *pd = child_dict(params, p->name);
-        if (!pd || put(pd, "coord", PyLong_FromUnsignedLong(p->coord)) < 0 ||
-            put(pd, "u", PyFloat_FromDouble(p->u)) < 0 || put(pd, "value", param_value(p->value)) < 0)
+        if (!pd || put(pd, "coord", PyLong_FromUnsignedLong(p->coordinate)) < 0 ||
+            put(pd, "u", PyFloat_FromDouble(p->u)) < 0 || put(pd, "value", param_value(p)) < 0)
             goto fail;
     }
     PyObject *image = PyDict_New();
@@ -553,35 +541,36 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         put(image, "spp", PyLong_FromUnsignedLong(d->spp)) < 0 ||
         put(image, "max_bounces", PyLong_FromUnsignedLong(d->max_bounces)) < 0)
         goto fail;
+    const sp_scene_camera_info *c = sp_scene_desc_camera(sd);
     PyObject *cam = PyDict_New();
-    if (put(out, "camera", cam) < 0 || put(cam, "position", dtuple(d->cam_position, 3)) < 0 ||
-        put(cam, "target", dtuple(d->cam_target, 3)) < 0 ||
-        put(cam, "up", dtuple(d->cam_up, 3)) < 0 ||
-        put(cam, "matrix", dtuple(d->cam_matrix, 16)) < 0)
+    if (put(out, "camera", cam) < 0 || put(cam, "position", dtuple(c->position, 3)) < 0 ||
+        put(cam, "target", dtuple(c->target, 3)) < 0 ||
+        put(cam, "up", dtuple(c->up, 3)) < 0 ||
+        put(cam, "matrix", dtuple(c->matrix, 16)) < 0)
         goto fail;
-    if (d->intrinsics) {
-        double k[5] = {d->fx, d->fy, d->cx, d->cy, d->skew};
+    if (c->intrinsics) {
+        double k[5] = {c->fx, c->fy, c->cx, c->cy, c->skew};
         if (put(cam, "intrinsics", dtuple(k, 5)) < 0)
             goto fail;
-    } else if (put(cam, "fov", PyFloat_FromDouble(d->fov)) < 0) {
+    } else if (put(cam, "fov", PyFloat_FromDouble(c->fov)) < 0) {
         goto fail;
     }
-    if (d->has_environment) {
+    const sp_scene_environment_info *e = sp_scene_desc_environment(sd);
+    if (e) {
         PyObject *env = PyDict_New();
-        if (put(out, "environment", env) < 0 || put(env, "id", opt_str(d->env_id)) < 0 ||
-            put(env, "file", opt_str(d->env_file)) < 0 ||
-            put(env, "rotation", PyFloat_FromDouble(d->env_rotation)) < 0 ||
-            put(env, "intensity", PyFloat_FromDouble(d->env_intensity)) < 0)
+        if (put(out, "environment", env) < 0 || put(env, "id", opt_str(e->id)) < 0 ||
+            put(env, "file", opt_str(e->file)) < 0 ||
+            put(env, "rotation", PyFloat_FromDouble(e->rotation)) < 0 ||
+            put(env, "intensity", PyFloat_FromDouble(e->intensity)) < 0)
             goto fail;
     } else if (put(out, "environment", Py_NewRef(Py_None)) < 0) {
         goto fail;
     }
-    static const char *const light_types[] = {"sun", "point", "area"};
     PyObject *lights = PyList_New(0);
     if (put(out, "lights", lights) < 0)
         goto fail;
-    for (size_t i = 0; i < d->light_count; i++) {
-        const sp__desc_light *l = &d->lights[i];
+    for (size_t i = 0; i < sp_scene_desc_light_count(sd); i++) {
+        const sp_scene_light_info *l = sp_scene_desc_light(sd, i);
         PyObject *ld = PyDict_New();
         if (!ld || PyList_Append(lights, ld) < 0) {
             Py_XDECREF(ld);
@@ -589,10 +578,10 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         }
         Py_DECREF(ld);
         if (put(ld, "name", opt_str(l->name)) < 0 ||
-            put(ld, "type", PyUnicode_FromString(light_types[l->type])) < 0 ||
+            put(ld, "type", PyUnicode_FromString(l->type_name)) < 0 ||
             put(ld, "color", dtuple(l->color, 3)) < 0)
             goto fail;
-        if (l->type == SP__DESC_SUN) {
+        if (l->type == SP_LIGHT_SUN) {
             if (put(ld, "direction", dtuple(l->direction, 3)) < 0 ||
                 put(ld, "strength", PyFloat_FromDouble(l->strength)) < 0 ||
                 put(ld, "angle", PyFloat_FromDouble(l->angle)) < 0)
@@ -601,10 +590,10 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
             if (put(ld, "position", dtuple(l->position, 3)) < 0 ||
                 put(ld, "power", PyFloat_FromDouble(l->power)) < 0)
                 goto fail;
-            if (l->type == SP__DESC_POINT &&
+            if (l->type == SP_LIGHT_POINT &&
                 put(ld, "radius", PyFloat_FromDouble(l->radius)) < 0)
                 goto fail;
-            if (l->type == SP__DESC_AREA &&
+            if (l->type == SP_LIGHT_AREA &&
                 (put(ld, "size", PyFloat_FromDouble(l->size)) < 0 ||
                  put(ld, "direction", dtuple(l->direction, 3)) < 0))
                 goto fail;
@@ -612,12 +601,12 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         if (l->has_temperature && put(ld, "temperature", PyFloat_FromDouble(l->temperature)) < 0)
             goto fail;
     }
-    static const char *const prims[] = {"plane", "cube", "sphere", "cylinder"};
     PyObject *objects = PyList_New(0);
     if (put(out, "objects", objects) < 0)
         goto fail;
-    for (size_t i = 0; i < d->object_count; i++) {
-        const sp__desc_object *o = &d->objects[i];
+    for (size_t i = 0; i < sp_scene_desc_object_count(sd); i++) {
+        const sp_scene_object_info *o = sp_scene_desc_object(sd, i);
+        int is_mesh = o->geometry == SP_GEOMETRY_MESH;
         PyObject *od = PyDict_New();
         if (!od || PyList_Append(objects, od) < 0) {
             Py_XDECREF(od);
@@ -630,27 +619,27 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
             put(od, "model", opt_str(o->model)) < 0 ||
             put(od, "class", opt_str(o->class_name)) < 0 ||
             put(od, "class_id", PyLong_FromUnsignedLong(o->class_id)) < 0 ||
-            put(od, "mesh", o->is_mesh ? opt_str(o->mesh_file) : Py_NewRef(Py_None)) < 0 ||
-            put(od, "primitive",
-                o->is_mesh ? Py_NewRef(Py_None)
-                           : PyUnicode_FromString(prims[o->primitive % SP_PRIMITIVE_COUNT])) < 0 ||
+            put(od, "mesh", is_mesh ? opt_str(o->mesh_file) : Py_NewRef(Py_None)) < 0 ||
+            put(od, "primitive", is_mesh ? Py_NewRef(Py_None) : opt_str(o->primitive_name)) < 0 ||
             put(od, "transform", dtuple(o->transform, 16)) < 0)
             goto fail;
-        for (size_t k = 0; k < o->slot_count; k++)
-            if (put(mats, o->slots[k].name, opt_str(o->slots[k].material)) < 0)
+        for (size_t k = 0; k < o->slot_count; k++) {
+            const sp_scene_slot_info *sl = sp_scene_desc_slot(sd, i, k);
+            if (put(mats, sl->name, opt_str(sl->material)) < 0)
                 goto fail;
+        }
         PyObject *fx = child_dict(od, "effects");
         if (!fx)
             goto fail;
         for (size_t k = 0; k < o->slot_count; k++) {
-            const sp__desc_slot *sl = &o->slots[k];
+            const sp_scene_slot_info *sl = sp_scene_desc_slot(sd, i, k);
             if (!sl->effect_count)
                 continue;
             PyObject *list = PyList_New(0);
             if (put(fx, sl->name, list) < 0)
                 goto fail;
-            for (size_t e = 0; e < sl->effect_count; e++) {
-                PyObject *ed = effect_dict(&sl->effects[e]);
+            for (size_t j = 0; j < sl->effect_count; j++) {
+                PyObject *ed = effect_dict(sp_scene_desc_effect(sd, i, k, j));
                 int r = ed ? PyList_Append(list, ed) : -1;
                 Py_XDECREF(ed);
                 if (r < 0)
@@ -672,15 +661,14 @@ static PyObject *scene_dict_from_xml(modstate *st, const char *xml, size_t len, 
     sp_diagnostics *diag = new_diag();
     if (!diag)
         return NULL;
-    sp__scene_desc desc;
-    memset(&desc, 0, sizeof desc);
-    sp_status status = sp__scene_desc_read_memory(xml, len, name, diag, &desc);
+    sp_scene_desc *desc = NULL;
+    sp_status status = sp_scene_desc_read_memory(xml, len, name, diag, &desc);
     PyObject *out = NULL;
     if (status != SP_OK)
         raise_status(st, status, diag, name);
     else
-        out = desc_dict(&desc, xml, len);
-    sp__scene_desc_free(&desc);
+        out = desc_dict(desc, xml, len);
+    sp_scene_desc_free(desc);
     sp_diagnostics_free(diag);
     return out;
 }

@@ -44,6 +44,14 @@
 extern "C" {
 #endif
 
+/* Option structs (sp_render_options, sp_frame_settings, and
+ * sp_sampler_options of sampler.h) are size-tagged: struct_size is set to
+ * the sizeof the caller was compiled with (the _DEFAULT initializers do it).
+ * Fields are only ever appended; a program built against an older header
+ * passes its smaller struct_size and the fields it does not know take their
+ * defaults; a struct_size this library does not know (e.g. from a newer
+ * header) is refused with SP_ERROR_INVALID_ARGUMENT.  Version 1: the
+ * layouts below. */
 typedef struct sp_render_options {
     size_t struct_size;      /* sizeof(sp_render_options) */
     uint32_t threads;        /* 0: one per core */
@@ -139,7 +147,9 @@ sp_status sp_frame_write(const sp_frame *frame, const char *out_dir, sp_diagnost
 /* Per-object annotations from the instance pass: every object of the scene
  * (also those not visible: pixels 0, box 0 0 0 0), in scene order.  The box
  * is the visible bounding box in pixels: x, y of the top-left pixel, width,
- * height.  Strings belong to the frame.  *out is allocated (free() it). */
+ * height.  The array *out belongs to the caller, who releases it with
+ * sp_object_annotations_free(); its strings belong to the frame and stay
+ * valid until sp_frame_free(). */
 typedef struct sp_object_annotation {
     uint32_t instance;       /* the instance id of the passes */
     uint32_t class_id;
@@ -150,6 +160,8 @@ typedef struct sp_object_annotation {
 
 sp_status sp_frame_annotations(const sp_frame *frame, sp_object_annotation **out,
                                size_t *count);
+/* Release an array from sp_frame_annotations(); NULL is allowed. */
+void sp_object_annotations_free(sp_object_annotation *annotations);
 
 /* A COCO-style "instances" file for a batch of frames: images, one
  * annotation per visible object (bbox, area = pixel count, segmentation as

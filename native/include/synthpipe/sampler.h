@@ -37,6 +37,9 @@
 extern "C" {
 #endif
 
+/* Size-tagged and versioned like the option structs of render.h: an older,
+ * smaller struct_size is accepted (missing fields take their defaults), an
+ * unknown one is refused with SP_ERROR_INVALID_ARGUMENT.  Version 1. */
 typedef struct sp_sampler_options {
     size_t struct_size;   /* sizeof(sp_sampler_options) */
     const char *split;    /* NULL: the scenario's only (implicit) split */

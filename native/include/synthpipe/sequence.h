@@ -75,13 +75,6 @@ sp_status sp_sequence_seek(sp_sequence *seq, uint64_t index);
 sp_status sp_sequence_next_u32(sp_sequence *seq, uint32_t *out);
 sp_status sp_sequence_next(sp_sequence *seq, double *out);
 
-/* The building block, for callers that need it (e.g. the renderer's pixel
- * samples): the Owen scramble of a 32-bit fixed-point coordinate under a
- * 32-bit seed (nested uniform scramble of its binary digits). */
-uint32_t sp_owen_scramble_u32(uint32_t value, uint32_t seed);
-/* A 64-bit hash (splitmix64 finalizer), used to derive per-dimension seeds. */
-uint64_t sp_hash64(uint64_t x);
-
 #ifdef __cplusplus
 }
 #endif

@@ -12,6 +12,9 @@
  * returns SP_ERROR_INVALID_INPUT after recording all of them, not just the
  * first.
  *
+ * The values are part of the ABI: they never change, and new ones are only
+ * ever appended.  A caller must treat an unknown nonzero value as a failure.
+ *
  * Ownership: an sp_diagnostics is created with sp_diagnostics_new() and
  * released with sp_diagnostics_free(); the strings returned by its accessors
  * belong to it and stay valid until it is freed or cleared.
@@ -28,14 +31,15 @@ extern "C" {
 
 typedef enum sp_status {
     SP_OK = 0,
-    SP_ERROR_INVALID_ARGUMENT, /* a caller passed a NULL handle, bad range, ... */
-    SP_ERROR_OUT_OF_MEMORY,
-    SP_ERROR_IO,               /* a file could not be read, written or renamed */
-    SP_ERROR_INVALID_INPUT,    /* an input file is malformed or inconsistent;
-                                  the diagnostics say where and why */
-    SP_ERROR_NOT_FOUND,        /* a looked-up id or name does not exist */
-    SP_ERROR_OUT_OF_RANGE,     /* an index or dimension beyond what is supported */
-    SP_ERROR_CANCELLED         /* a progress callback asked to stop */
+    SP_ERROR_INVALID_ARGUMENT = 1, /* a caller passed a NULL handle, a bad range,
+                                      an option struct of unknown struct_size, ... */
+    SP_ERROR_OUT_OF_MEMORY = 2,
+    SP_ERROR_IO = 3,               /* a file could not be read, written or renamed */
+    SP_ERROR_INVALID_INPUT = 4,    /* an input file is malformed or inconsistent;
+                                      the diagnostics say where and why */
+    SP_ERROR_NOT_FOUND = 5,        /* a looked-up id or name does not exist */
+    SP_ERROR_OUT_OF_RANGE = 6,     /* an index or dimension beyond what is supported */
+    SP_ERROR_CANCELLED = 7         /* a progress callback asked to stop */
 } sp_status;
 
 /* The status' name, e.g. "SP_ERROR_INVALID_INPUT".  Static storage. */

@@ -71,6 +71,35 @@ void sp__format_float(char *buf, float v);
 /* The double nearest to the shortest decimal form of v: 0.8f -> 0.8. */
 double sp__float_decimal(float v);
 
+/* --- size-tagged option structs ------------------------------------------- */
+/* The public option structs begin with `size_t struct_size` and are
+ * versioned the way OpenEXRCore versions its initializers: fields are only
+ * ever appended, and each published layout is one version with its own
+ * sizeof.  sizes[] lists the sizeof of every published version, oldest
+ * first, the last being sizeof of the current struct (= size).  A caller
+ * built against an older version passes its smaller struct_size: its fields
+ * are read, the fields it does not know take their value in `defaults`.  A
+ * struct_size that is no published size (in particular a larger one, from a
+ * newer header than this library) is refused with SP_ERROR_INVALID_ARGUMENT:
+ * the caller would expect fields this library cannot honour.  src NULL gives
+ * the defaults.  dst receives the current layout, dst->struct_size = size. */
+sp_status sp__options_read(void *dst, size_t size, const void *defaults, const void *src,
+                           const size_t *sizes, size_t nsizes);
+
+/* --- C-locale numbers ---------------------------------------------------- */
+/* Every number the library parses or prints goes through the "C" locale,
+ * whatever the host program set with setlocale(LC_NUMERIC) (a comma as
+ * decimal point would change files and break determinism): the parsers and
+ * formatters above, sp__asprintf/sp__vasprintf, sp__buf_printf and
+ * sp__diag_addf switch the calling thread to the C locale (uselocale) for
+ * the conversion.  sp__snprintf is snprintf in the C locale. */
+int sp__snprintf(char *buf, size_t n, const char *fmt, ...) SP__PRINTF(3, 4);
+/* Switch the calling thread to the C locale; returns the previous one for
+ * sp__locale_pop (an opaque locale_t; (void *)0 when the switch failed, in
+ * which case the conversions run in the current locale). */
+void *sp__locale_push(void);
+void sp__locale_pop(void *previous);
+
 /* --- diagnostics --------------------------------------------------------- */
 void sp__diag_addf(sp_diagnostics *diag, const char *file, int line,
                    const char *fmt, ...) SP__PRINTF(4, 5);

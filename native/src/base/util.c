@@ -4,7 +4,9 @@
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
+#include <locale.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,17 +39,56 @@ char *sp__strndup(const char *s, size_t n)
     return r;
 }
 
+/* --- the C locale ------------------------------------------------------------ */
+
+static locale_t c_locale;
+static pthread_once_t c_locale_once = PTHREAD_ONCE_INIT;
+
+static void c_locale_init(void)
+{
+    c_locale = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+}
+
+void *sp__locale_push(void)
+{
+    pthread_once(&c_locale_once, c_locale_init);
+    if (!c_locale)
+        return NULL;
+    return (void *)uselocale(c_locale);
+}
+
+void sp__locale_pop(void *previous)
+{
+    if (previous)
+        uselocale((locale_t)previous);
+}
+
+int sp__snprintf(char *buf, size_t n, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    void *loc = sp__locale_push();
+    int r = vsnprintf(buf, n, fmt, ap);
+    sp__locale_pop(loc);
+    va_end(ap);
+    return r;
+}
+
 char *sp__vasprintf(const char *fmt, va_list ap)
 {
     va_list ap2;
     va_copy(ap2, ap);
+    void *loc = sp__locale_push();
     int n = vsnprintf(NULL, 0, fmt, ap2);
     va_end(ap2);
-    if (n < 0)
+    if (n < 0) {
+        sp__locale_pop(loc);
         return NULL;
+    }
     char *r = malloc((size_t)n + 1);
     if (r)
         vsnprintf(r, (size_t)n + 1, fmt, ap);
+    sp__locale_pop(loc);
     return r;
 }
 
@@ -196,7 +237,9 @@ void sp__buf_printf(sp__buf *b, const char *fmt, ...)
     char small[256];
     va_list ap;
     va_start(ap, fmt);
+    void *loc = sp__locale_push();
     int n = vsnprintf(small, sizeof small, fmt, ap);
+    sp__locale_pop(loc);
     va_end(ap);
     if (n < 0) {
         b->failed = 1;
@@ -257,7 +300,9 @@ int sp__parse_double(const char *s, double *out)
         return -1;
     char *end;
     errno = 0;
+    void *loc = sp__locale_push();
     double v = strtod(s, &end);
+    sp__locale_pop(loc);
     while (is_space(*end))
         end++;
     /* ERANGE with a tiny result is an underflow to a subnormal or zero:
@@ -291,21 +336,28 @@ int sp__parse_doubles(const char *s, double *out, size_t n)
 {
     if (!s)
         return -1;
-    for (size_t i = 0; i < n; i++) {
+    void *loc = sp__locale_push();
+    int rc = 0;
+    for (size_t i = 0; i < n && rc == 0; i++) {
         while (is_space(*s))
             s++;
-        if (!*s)
-            return -1;
+        if (!*s) {
+            rc = -1;
+            break;
+        }
         char *end;
         errno = 0;
         double v = strtod(s, &end);
-        if (end == s || errno == ERANGE || !isfinite(v))
-            return -1;
-        if (*end && !is_space(*end))
-            return -1;
+        if (end == s || errno == ERANGE || !isfinite(v) || (*end && !is_space(*end))) {
+            rc = -1;
+            break;
+        }
         out[i] = v;
         s = end;
     }
+    sp__locale_pop(loc);
+    if (rc != 0)
+        return -1;
     while (is_space(*s))
         s++;
     return *s ? -1 : 0;
@@ -326,11 +378,13 @@ void sp__format_double(char *buf, double v)
      * through a double, so when the shortest form has <= 15 digits, %.15g
      * prints exactly it (%g drops the trailing zeros); otherwise 16 or 17
      * digits are needed. */
+    void *loc = sp__locale_push();
     for (int prec = 15; prec <= 17; prec++) {
         snprintf(buf, 32, "%.*g", prec, v);
         if (prec == 17 || strtod(buf, NULL) == v)
-            return;
+            break;
     }
+    sp__locale_pop(loc);
 }
 
 void sp__format_float(char *buf, float v)
@@ -339,18 +393,44 @@ void sp__format_float(char *buf, float v)
         strcpy(buf, "0");
         return;
     }
+    void *loc = sp__locale_push();
     for (int prec = 6; prec <= 9; prec++) {
         snprintf(buf, 32, "%.*g", prec, (double)v);
         if (strtof(buf, NULL) == v)
-            return;
+            break;
     }
+    sp__locale_pop(loc);
 }
 
 double sp__float_decimal(float v)
 {
     char t[32];
     sp__format_float(t, v);
-    return strtod(t, NULL);
+    void *loc = sp__locale_push();
+    double d = strtod(t, NULL);
+    sp__locale_pop(loc);
+    return d;
+}
+
+sp_status sp__options_read(void *dst, size_t size, const void *defaults, const void *src,
+                           const size_t *sizes, size_t nsizes)
+{
+    if (!dst || !defaults || !sizes || !nsizes || sizes[nsizes - 1] != size ||
+        size < sizeof(size_t))
+        return SP_ERROR_INVALID_ARGUMENT;
+    memcpy(dst, defaults, size);
+    if (src) {
+        size_t given;
+        memcpy(&given, src, sizeof given);
+        size_t k = 0;
+        while (k < nsizes && sizes[k] != given)
+            k++;
+        if (k == nsizes)
+            return SP_ERROR_INVALID_ARGUMENT;
+        memcpy(dst, src, given);
+    }
+    memcpy(dst, &size, sizeof size);
+    return SP_OK;
 }
 
 char *sp__path_join(const char *dir, const char *rel)

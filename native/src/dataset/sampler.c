@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/api_versions.h"
+#include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
 
@@ -303,7 +305,7 @@ static uint32_t slot_rotation(const char *name)
         h ^= *c;
         h *= 1099511628211ull;
     }
-    return (uint32_t)(sp_hash64(h) >> 32);
+    return (uint32_t)(sp__hash64(h) >> 32);
 }
 
 static void bind_slot(binder *b, const sp__object *o, const sp_model_info *m,
@@ -600,8 +602,8 @@ static void bind_effects(binder *b)
             if (fmin >= 0 && param_line(s, (size_t)fmin) != sc->params[fmin].line)
                 line = param_line(s, (size_t)fmin);
             char a[32], c[32];
-            snprintf(a, sizeof a, "%g", hi_min);
-            snprintf(c, sizeof c, "%g", lo_max);
+            sp__snprintf(a, sizeof a, "%g", hi_min);
+            sp__snprintf(c, sizeof c, "%g", lo_max);
             BERR(b, line, "effect '%s': extent-min can exceed extent-max (extent-min reaches "
                  "%s, extent-max goes down to %s); every scene needs extent-min <= extent-max",
                  fx->name, a, c);
@@ -673,11 +675,14 @@ sp_status sp_sampler_new(const sp_scenario *sc, const sp_database *db,
     if (!sc || !db || !diag || !out)
         return SP_ERROR_INVALID_ARGUMENT;
     *out = NULL;
-    sp_sampler_options def = SP_SAMPLER_OPTIONS_DEFAULT;
-    if (!options)
-        options = &def;
-    if (options->struct_size < sizeof(sp_sampler_options))
-        return SP_ERROR_INVALID_ARGUMENT;
+    static const sp_sampler_options def = SP_SAMPLER_OPTIONS_DEFAULT;
+    static const size_t versions[] = SP__SAMPLER_OPTIONS_SIZES;
+    sp_sampler_options opt;
+    sp_status vst = sp__options_read(&opt, sizeof opt, &def, options, versions,
+                                     sizeof versions / sizeof *versions);
+    if (vst != SP_OK)
+        return vst;
+    options = &opt;
     sp_sampler *s = calloc(1, sizeof *s);
     if (!s)
         return SP_ERROR_OUT_OF_MEMORY;
@@ -1124,8 +1129,8 @@ static sp_status resolve_effects(const sp_sampler *s, sp_scene *scene)
             int sf = sc->effects[e].field[SP__FX_SEED];
             uint32_t base = sf >= 0 ? (uint32_t)floor(scene->effect_field[e * SP__FX_FIELDS + SP__FX_SEED])
                                     : (uint32_t)scene->point;
-            uint64_t h = sp_hash64(((uint64_t)base << 32) | (uint64_t)(uint32_t)(oi + 1));
-            r->effect_seed[e] = (uint32_t)(sp_hash64(h + (uint64_t)e) >> 32);
+            uint64_t h = sp__hash64(((uint64_t)base << 32) | (uint64_t)(uint32_t)(oi + 1));
+            r->effect_seed[e] = (uint32_t)(sp__hash64(h + (uint64_t)e) >> 32);
         }
         for (size_t si = 0; si < r->slot_count && st == SP_OK; si++) {
             sp__slot_choice *c = &r->slots[si];

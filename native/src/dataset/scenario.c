@@ -1038,8 +1038,8 @@ static void check_range(parser *p, const sp__param *q, const sp__dist *d, int li
                   (vr->open_hi ? !(hi < vr->hi) : !(hi <= vr->hi));
         if (bad) {
             char a[32], b[32];
-            snprintf(a, sizeof a, "%g", lo);
-            snprintf(b, sizeof b, "%g", hi);
+            sp__snprintf(a, sizeof a, "%g", lo);
+            sp__snprintf(b, sizeof b, "%g", hi);
             ERR(p, line, "%s must be %s, but its distribution reaches [%s, %s]%s", q->name,
                 vr->what, a, b,
                 d->kind == SP__DIST_NORMAL ? " (give the normal min and max bounds)" : "");

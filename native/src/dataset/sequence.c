@@ -43,7 +43,7 @@
  * JCGT 9(4)) with the improved Laine-Karras style hash of N. Vegdahl
  * ("Building a Better LK Hash", 2021):
  *
- *     dimseed_d = (uint32_t) sp_hash64(seed ^ sp_hash64(d + 1))
+ *     dimseed_d = (uint32_t) sp__hash64(seed ^ sp__hash64(d + 1))
  *     y = reverse(x); y ^= y * 0x3d20adea; y += dimseed; y *= (dimseed >> 16) | 1;
  *     y ^= y * 0x05526c56; y ^= y * 0x53a22864; scrambled = reverse(y)
  *
@@ -53,13 +53,14 @@
  * the input flipped by a function of the more significant digits: a nested
  * uniform (Owen) scramble, which keeps the net's stratification.
  *
- * Random: u_d(i) = high 32 bits of sp_hash64(seed ^ sp_hash64((i << 32) | d)).
- * Since i < 2^32 and d < 2^32 the key is injective and sp_hash64 is a
+ * Random: u_d(i) = high 32 bits of sp__hash64(seed ^ sp__hash64((i << 32) | d)).
+ * Since i < 2^32 and d < 2^32 the key is injective and sp__hash64 is a
  * bijection, so for one seed all (i, d) give distinct 64-bit hashes.
  */
 #include <stdlib.h>
 #include <string.h>
 
+#include "dataset/sequence_internal.h"
 #include "synthpipe/sequence.h"
 
 /* The generated table (sobol_table.c). */
@@ -83,11 +84,11 @@ struct sp_sequence {
     uint64_t cursor;    /* next index sp_sequence_next() returns */
 };
 
-uint64_t sp_hash64(uint64_t x)
+uint64_t sp__hash64(uint64_t x)
 {
     /* splitmix64's output function (Steele, Lea & Flood 2014), i.e.
      * Stafford's "Mix13" variant of the MurmurHash3 finalizer.  A bijection
-     * of the 64-bit integers; sp_hash64(0) == 0. */
+     * of the 64-bit integers; sp__hash64(0) == 0. */
     x = (x ^ (x >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
     x = (x ^ (x >> 27)) * UINT64_C(0x94d049bb133111eb);
     return x ^ (x >> 31);
@@ -113,20 +114,20 @@ static inline uint32_t owen_scramble(uint32_t value, uint32_t seed)
     return reverse_bits32(x);
 }
 
-uint32_t sp_owen_scramble_u32(uint32_t value, uint32_t seed)
+uint32_t sp__owen_scramble_u32(uint32_t value, uint32_t seed)
 {
     return owen_scramble(value, seed);
 }
 
 static uint32_t dimension_seed(uint64_t seed, uint32_t dim)
 {
-    return (uint32_t)sp_hash64(seed ^ sp_hash64((uint64_t)dim + 1u));
+    return (uint32_t)sp__hash64(seed ^ sp__hash64((uint64_t)dim + 1u));
 }
 
 static inline uint32_t random_u32(uint64_t seed, uint64_t index, uint32_t dim)
 {
     uint64_t key = (index << 32) | dim;
-    return (uint32_t)(sp_hash64(seed ^ sp_hash64(key)) >> 32);
+    return (uint32_t)(sp__hash64(seed ^ sp__hash64(key)) >> 32);
 }
 
 static inline unsigned ctz64(uint64_t x) /* x != 0 */

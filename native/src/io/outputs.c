@@ -97,6 +97,11 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
     return SP_OK;
 }
 
+void sp_object_annotations_free(sp_object_annotation *annotations)
+{
+    free(annotations);
+}
+
 static void frame_name(const sp_frame *f, char *buf, size_t n)
 {
     snprintf(buf, n, "scene_%08llu", (unsigned long long)f->desc.index);

@@ -1,6 +1,7 @@
 /* pixel_sampler.c - see pixel_sampler.h. */
 #include <string.h>
 
+#include "dataset/sequence_internal.h"
 #include "render/pixel_sampler.h"
 
 static inline uint32_t reverse_bits32(uint32_t x)
@@ -12,9 +13,9 @@ static inline uint32_t reverse_bits32(uint32_t x)
     return (x >> 16) | (x << 16);
 }
 
-/* The hash between the two bit reversals of sp_owen_scramble_u32 (the
+/* The hash between the two bit reversals of sp__owen_scramble_u32 (the
  * Laine-Karras style permutation of the library's sequence.c):
- * sp_owen_scramble_u32(v, seed) == reverse(owen_hash(reverse(v), seed)). */
+ * sp__owen_scramble_u32(v, seed) == reverse(owen_hash(reverse(v), seed)). */
 static inline uint32_t owen_hash(uint32_t x, uint32_t seed)
 {
     x ^= x * 0x3d20adeau;
@@ -65,10 +66,10 @@ void sp__pixel_sampler_free(sp__pixel_sampler *ps)
 static void group_seeds(const sp__pixel_sampler *ps, uint32_t pixel, uint32_t group,
                         uint32_t seed[5])
 {
-    uint64_t key = sp_hash64(ps->seed ^ sp_hash64(((uint64_t)pixel << 20) ^ group));
+    uint64_t key = sp__hash64(ps->seed ^ sp__hash64(((uint64_t)pixel << 20) ^ group));
     seed[0] = (uint32_t)key;
     for (int d = 0; d < 4; d++)
-        seed[d + 1] = (uint32_t)(sp_hash64(key + (uint64_t)d + 1) >> 32);
+        seed[d + 1] = (uint32_t)(sp__hash64(key + (uint64_t)d + 1) >> 32);
 }
 
 static void sample4(const sp__pixel_sampler *ps, const uint32_t seed[5], uint32_t index,

@@ -10,13 +10,13 @@
  * pure function of (seed, pixel, sample, dimension): the image does not
  * depend on the thread count or on the order in which pixels are rendered.
  *
- * The definition, with the library's sp_hash64 and sp_owen_scramble_u32
+ * The definition, with the library's sp__hash64 and sp__owen_scramble_u32
  * (synthpipe/sequence.h) and the 4D Sobol point sobol(i) in Gray-code order
  * (docs/sequences.md):
- *     key   = sp_hash64(seed ^ sp_hash64((pixel << 20) ^ group))
- *     j     = sp_owen_scramble_u32(index, (uint32_t)key)
- *     s_d   = sp_owen_scramble_u32(sobol(j)[d],
- *                                  (uint32_t)(sp_hash64(key + d + 1) >> 32))
+ *     key   = sp__hash64(seed ^ sp__hash64((pixel << 20) ^ group))
+ *     j     = sp__owen_scramble_u32(index, (uint32_t)key)
+ *     s_d   = sp__owen_scramble_u32(sobol(j)[d],
+ *                                  (uint32_t)(sp__hash64(key + d + 1) >> 32))
  *     out_d = (s_d >> 8) / 2^24
  * The seeds depend on the pixel and group only: sp__pixel_seeds keeps them
  * for the samples of one pixel.  The computation works on bit-reversed

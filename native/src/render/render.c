@@ -14,7 +14,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "dataset/sequence_internal.h"
 #include "io/image_io.h"
+#include "base/api_versions.h"
 #include "base/internal.h"
 #include "render/render_internal.h"
 
@@ -28,11 +30,14 @@ sp_status sp_renderer_new(const sp_database *db, const sp_render_options *option
     if (!db || !out)
         return SP_ERROR_INVALID_ARGUMENT;
     *out = NULL;
-    sp_render_options def = SP_RENDER_OPTIONS_DEFAULT;
-    if (!options)
-        options = &def;
-    if (options->struct_size < sizeof(sp_render_options))
-        return SP_ERROR_INVALID_ARGUMENT;
+    static const sp_render_options def = SP_RENDER_OPTIONS_DEFAULT;
+    static const size_t versions[] = SP__RENDER_OPTIONS_SIZES;
+    sp_render_options opt;
+    sp_status vst = sp__options_read(&opt, sizeof opt, &def, options, versions,
+                                     sizeof versions / sizeof *versions);
+    if (vst != SP_OK)
+        return vst;
+    options = &opt;
     sp_renderer *r = calloc(1, sizeof *r);
     if (!r)
         return SP_ERROR_OUT_OF_MEMORY;
@@ -624,7 +629,7 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
         f->cy = 0.5 * f->height;
         f->skew = 0;
     }
-    if ((st = sp__pixel_sampler_init(&f->sampler, sp_hash64(d->index + 0x5eed))) != SP_OK)
+    if ((st = sp__pixel_sampler_init(&f->sampler, sp__hash64(d->index + 0x5eed))) != SP_OK)
         return st;
     return film_alloc(f);
 }
@@ -674,8 +679,14 @@ sp_status sp_frame_load_memory(sp_renderer *r, const char *xml, size_t len, cons
 
 sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
 {
-    if (!f || !s || s->struct_size < sizeof(sp_frame_settings))
+    static const sp_frame_settings def = SP_FRAME_SETTINGS_DEFAULT;
+    static const size_t versions[] = SP__FRAME_SETTINGS_SIZES;
+    sp_frame_settings given;
+    if (!f || !s ||
+        sp__options_read(&given, sizeof given, &def, s, versions,
+                         sizeof versions / sizeof *versions) != SP_OK)
         return SP_ERROR_INVALID_ARGUMENT;
+    s = &given;
     if (s->width > 65536 || s->height > 65536 || s->max_bounces > 1024)
         return SP_ERROR_OUT_OF_RANGE;
     uint32_t w = s->width ? s->width : f->desc.width;
