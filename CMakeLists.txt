@@ -109,6 +109,11 @@ target_link_libraries(synthpipe_render PUBLIC synthpipe_dataset
   PRIVATE PkgConfig::OIIO sp_openexrcore PkgConfig::LIBXML2 Threads::Threads m)
 set_target_properties(synthpipe_render PROPERTIES POSITION_INDEPENDENT_CODE ON
   EXPORT_NAME render)
+# image_io.cpp needs the C++ runtime: named, so that a C-only program linking
+# the static library (with the C compiler) gets it too.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_link_libraries(synthpipe_render PRIVATE stdc++)
+endif()
 # The renderer's dependencies, one file each (Embree for ray traversal).
 foreach(dep embree)
   if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/${dep}.cmake)

@@ -46,6 +46,15 @@ if(NOT sp_embree_location)
   get_target_property(sp_embree_location embree IMPORTED_LOCATION_${sp_embree_config})
 endif()
 string(APPEND SP_PC_EXTRA_LIBS " ${sp_embree_location} ${SP_OPENEXRCORE_LIBRARY} -lstdc++")
+# Relocatable: the prefix is found from the .pc file's own folder, so that
+# `cmake --install --prefix P` gives a working P/lib/pkgconfig.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(SP_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+else()
+  file(RELATIVE_PATH sp_pc_up "/sp/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/sp")
+  string(REGEX REPLACE "/$" "" sp_pc_up "${sp_pc_up}")
+  set(SP_PC_PREFIX "\${pcfiledir}/${sp_pc_up}")
+endif()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/synthpipe-dataset.pc.in
                ${PROJECT_BINARY_DIR}/package/synthpipe-dataset.pc @ONLY)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/synthpipe.pc.in
