@@ -6,9 +6,13 @@
 #                     since a sanitized module cannot be loaded by Blender
 #                     or /usr/bin/python3)
 #
-# The Python is the one Blender runs: /usr/bin/python3 (Debian's 3.11) unless
-# -DPython3_EXECUTABLE=... says otherwise.  Outputs:
-#   build/python/_synthpipe.cpython-*.so    the module
+# The module is built against CPython's stable ABI for 3.11 (Py_LIMITED_API
+# 0x030B0000 in synthpipe_module.c, PEP 384): one file, _synthpipe.abi3.so,
+# loads in every CPython from 3.11 on, so in every Blender from 4.2 (3.11)
+# to 5.x (3.13).  The headers are those of /usr/bin/python3 (Debian's 3.11)
+# unless -DPython3_EXECUTABLE=... says otherwise (it must be 3.11 or later).
+# Outputs:
+#   build/python/_synthpipe.abi3.so         the module
 #   build/addon/synthpipe/                  a copy of addon/ with the module in
 #                                           _native/, ready to link or copy into
 #                                           Blender's add-ons folder
@@ -30,13 +34,26 @@ if(NOT Python3_Development.Module_FOUND)
   message(FATAL_ERROR "SP_BUILD_PYTHON is ON but the Python 3 development files were not found: "
           "install python3-dev (scripts/install-deps.sh) or configure with -DSP_BUILD_PYTHON=OFF")
 endif()
-message(STATUS "_synthpipe Python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+if(Python3_VERSION VERSION_LESS 3.11)
+  message(FATAL_ERROR "_synthpipe is built for the stable ABI of CPython 3.11: "
+          "${Python3_EXECUTABLE} is ${Python3_VERSION}")
+endif()
+message(STATUS "_synthpipe Python module: stable ABI (abi3) of CPython 3.11, "
+        "headers of ${Python3_EXECUTABLE} (${Python3_VERSION})")
 # for tests/python.cmake (another directory: find_package results stay here)
 set(SP_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the Python of the _synthpipe module")
 
-Python3_add_library(synthpipe_python MODULE WITH_SOABI ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe_module.c)
+Python3_add_library(synthpipe_python MODULE ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe_module.c)
+# A module of an older build (_synthpipe.cpython-311-*.so) would be found
+# first by some loaders: remove it.
+file(GLOB sp_stale_modules ${PROJECT_BINARY_DIR}/python/_synthpipe.cpython-*.so)
+if(sp_stale_modules)
+  file(REMOVE ${sp_stale_modules})
+endif()
 set_target_properties(synthpipe_python PROPERTIES
   OUTPUT_NAME _synthpipe
+  PREFIX ""
+  SUFFIX ".abi3.so"
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python
   C_VISIBILITY_PRESET hidden)
 # The module lives on the public API only (the include path of synthpipe's
@@ -68,5 +85,7 @@ add_custom_target(synthpipe_addon ALL DEPENDS ${SP_ADDON_STAMP})
 
 # `cmake --install build --prefix PREFIX`: the add-on with the module, ready to
 # link into Blender's add-ons folder (docs/python-module.md).
-install(DIRECTORY ${SP_ADDON_BUILD}/ DESTINATION share/synthpipe/blender-addon/synthpipe
-        PATTERN __pycache__ EXCLUDE)
+if(SP_INSTALL)
+  install(DIRECTORY ${SP_ADDON_BUILD}/ DESTINATION share/synthpipe/blender-addon/synthpipe
+          PATTERN __pycache__ EXCLUDE)
+endif()

@@ -27,6 +27,10 @@
  * PyGILState_Ensure() only to call a Python progress function.  One render
  * per renderer at a time (render.h): a second one raises RuntimeError.
  */
+/* The stable ABI of CPython 3.11 (PEP 384): one binary, _synthpipe.abi3.so,
+ * for every CPython from 3.11 on, so for every Blender from 4.2 (3.11) to
+ * 5.x (3.13).  Only calls of the limited API are used. */
+#define Py_LIMITED_API 0x030B0000
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
@@ -60,11 +64,29 @@ static modstate *state_of_module(PyObject *module)
     return (modstate *)PyModule_GetState(module);
 }
 
-/* The state of the module that defined the type of `self`. */
+/* The state of the module that defined the type of `self` (the types
+ * cannot be subclassed, so the type is always the module's own). */
 static modstate *state_of(PyObject *self)
 {
-    PyObject *m = PyType_GetModuleByDef(Py_TYPE(self), &sp_module_def);
-    return m ? state_of_module(m) : NULL;
+    return (modstate *)PyType_GetModuleState(Py_TYPE(self));
+}
+
+/* tp_free of a heap type (PyType_GetSlot: the limited API has no struct
+ * members). */
+static void type_free(PyTypeObject *tp, void *self)
+{
+    freefunc f = (freefunc)PyType_GetSlot(tp, Py_tp_free);
+    f(self);
+}
+
+/* TypeError "MESSAGE, not TYPENAME" for a wrong argument. */
+static void type_error(const char *message, PyObject *got)
+{
+    PyObject *name = PyType_GetName(Py_TYPE(got));
+    if (name) {
+        PyErr_Format(PyExc_TypeError, "%s, not %.100U", message, name);
+        Py_DECREF(name);
+    }
 }
 
 /* --- errors ---------------------------------------------------------------- */
@@ -106,7 +128,7 @@ static PyObject *raise_status(modstate *st, sp_status status, const sp_diagnosti
     }
     if (!text)
         goto fail;
-    PyObject *exc = PyObject_CallOneArg(st->error, text);
+    PyObject *exc = PyObject_CallFunctionObjArgs(st->error, text, NULL);
     Py_DECREF(text);
     if (!exc)
         goto fail;
@@ -173,27 +195,27 @@ static int Database_init(DatabaseObject *self, PyObject *args, PyObject *kw)
     }
     sp_status status;
     Py_BEGIN_ALLOW_THREADS
-    status = sp_database_open(PyBytes_AS_STRING(bytes), diag, &self->db);
+    status = sp_database_open(PyBytes_AsString(bytes), diag, &self->db);
     Py_END_ALLOW_THREADS
     if (status != SP_OK) {
-        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AS_STRING(bytes));
+        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AsString(bytes));
         self->db = NULL;
         sp_diagnostics_free(diag);
         Py_DECREF(bytes);
         return -1;
     }
     sp_diagnostics_free(diag);
-    self->path = PyUnicode_DecodeFSDefault(PyBytes_AS_STRING(bytes));
+    self->path = PyUnicode_DecodeFSDefault(PyBytes_AsString(bytes));
     Py_DECREF(bytes);
     return self->path ? 0 : -1;
 }
 
 static void Database_dealloc(DatabaseObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     sp_database_free(self->db);
     Py_XDECREF(self->path);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
@@ -215,7 +237,7 @@ static PyObject *str_tuple(const char *const *items, size_t n)
             Py_CLEAR(t);
             break;
         }
-        PyTuple_SET_ITEM(t, (Py_ssize_t)i, s);
+        PyTuple_SetItem(t, (Py_ssize_t)i, s);
     }
     return t;
 }
@@ -274,7 +296,7 @@ static PyObject *Database_info(DatabaseObject *self, PyObject *Py_UNUSED(ignored
             PyObject *sn = PyUnicode_FromString(m->slots[k].name);
             if (!sn)
                 goto fail;
-            PyTuple_SET_ITEM(slots, (Py_ssize_t)k, sn);
+            PyTuple_SetItem(slots, (Py_ssize_t)k, sn);
         }
         if (put(d, "name", PyUnicode_FromString(m->name)) < 0 ||
             put(d, "class", PyUnicode_FromString(m->class_name)) < 0)
@@ -365,9 +387,9 @@ static int Scenario_init(ScenarioObject *self, PyObject *args, PyObject *kw)
         Py_DECREF(bytes);
         return -1;
     }
-    sp_status status = sp_scenario_load(PyBytes_AS_STRING(bytes), diag, &self->sc);
+    sp_status status = sp_scenario_load(PyBytes_AsString(bytes), diag, &self->sc);
     if (status != SP_OK) {
-        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AS_STRING(bytes));
+        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AsString(bytes));
         self->sc = NULL;
     }
     sp_diagnostics_free(diag);
@@ -377,9 +399,9 @@ static int Scenario_init(ScenarioObject *self, PyObject *args, PyObject *kw)
 
 static void Scenario_dealloc(ScenarioObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     sp_scenario_free(self->sc);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
@@ -425,7 +447,7 @@ static PyObject *Scenario_get(ScenarioObject *self, void *closure)
             Py_CLEAR(t);
             break;
         }
-        PyTuple_SET_ITEM(t, (Py_ssize_t)i, s);
+        PyTuple_SetItem(t, (Py_ssize_t)i, s);
     }
     return t;
 }
@@ -464,7 +486,7 @@ static PyObject *dtuple(const double *v, int n)
             Py_CLEAR(t);
             break;
         }
-        PyTuple_SET_ITEM(t, i, f);
+        PyTuple_SetItem(t, i, f);
     }
     return t;
 }
@@ -729,18 +751,18 @@ static int Sampler_init(SamplerObject *self, PyObject *args, PyObject *kw)
 
 static void Sampler_dealloc(SamplerObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyObject_GC_UnTrack(self);
     sp_sampler_free(self->sampler);
     Py_CLEAR(self->scenario);
     Py_CLEAR(self->database);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
 static int Sampler_traverse(SamplerObject *self, visitproc visit, void *arg)
 {
-    Py_VISIT(Py_TYPE(self));
+    Py_VISIT((PyObject *)Py_TYPE((PyObject *)self));
     Py_VISIT(self->scenario);
     Py_VISIT(self->database);
     return 0;
@@ -771,8 +793,7 @@ static Py_ssize_t Sampler_len(SamplerObject *self)
 static int sample_index(SamplerObject *self, PyObject *arg, uint64_t *out)
 {
     if (!PyLong_Check(arg)) {
-        PyErr_Format(PyExc_TypeError, "sample index must be an int, not %.100s",
-                     Py_TYPE(arg)->tp_name);
+        type_error("sample index must be an int", arg);
         return -1;
     }
     unsigned long long v = PyLong_AsUnsignedLongLong(arg);
@@ -873,7 +894,7 @@ static PyObject *Sampler_order(SamplerObject *self, PyObject *Py_UNUSED(ignored)
                 Py_CLEAR(out);
                 break;
             }
-            PyList_SET_ITEM(out, (Py_ssize_t)i, v);
+            PyList_SetItem(out, (Py_ssize_t)i, v);
         }
     }
     PyMem_Free(o);
@@ -970,7 +991,7 @@ static PixelsObject *pixels_new(modstate *st, uint32_t width, uint32_t height, i
 
 static void Pixels_dealloc(PixelsObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyMem_Free(self->data);
     PyObject_Free(self);
     Py_DECREF(tp);
@@ -1116,17 +1137,17 @@ static int Renderer_init(RendererObject *self, PyObject *args, PyObject *kw)
 
 static void Renderer_dealloc(RendererObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyObject_GC_UnTrack(self);
     sp_renderer_free(self->renderer);
     Py_CLEAR(self->database);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
 static int Renderer_traverse(RendererObject *self, visitproc visit, void *arg)
 {
-    Py_VISIT(Py_TYPE(self));
+    Py_VISIT((PyObject *)Py_TYPE((PyObject *)self));
     Py_VISIT(self->database);
     return 0;
 }
@@ -1172,9 +1193,7 @@ static PyObject *scene_bytes(PyObject *scene)
         return PyUnicode_AsUTF8String(x);
     if (PyBytes_Check(x))
         return Py_NewRef(x);
-    PyErr_Format(PyExc_TypeError,
-                 "scene must be a dict from Sampler.scene(), or XML text (str or bytes), not %.100s",
-                 Py_TYPE(x)->tp_name);
+    type_error("scene must be a dict from Sampler.scene(), or XML text (str or bytes)", x);
     return NULL;
 }
 
@@ -1222,8 +1241,8 @@ static FrameObject *load_frame(RendererObject *self, PyObject *scene, const char
     }
     sp_frame *frame = NULL;
     sp_status status;
-    const char *xml = PyBytes_AS_STRING(bytes);
-    size_t len = (size_t)PyBytes_GET_SIZE(bytes);
+    const char *xml = PyBytes_AsString(bytes);
+    size_t len = (size_t)PyBytes_Size(bytes);
     Py_BEGIN_ALLOW_THREADS
     status = sp_frame_load_memory(self->renderer, xml, len, name, diag, &frame);
     if (status == SP_OK) {
@@ -1250,7 +1269,7 @@ static FrameObject *load_frame(RendererObject *self, PyObject *scene, const char
         return NULL;
     }
     f->frame = frame;
-    f->renderer = (RendererObject *)Py_NewRef(self);
+    f->renderer = (RendererObject *)Py_NewRef((PyObject *)self);
     PyObject_GC_Track(f);
     return f;
 }
@@ -1319,13 +1338,12 @@ static int render_frame(FrameObject *f, uint32_t samples, uint32_t step, PyObjec
     if (callback == Py_None)
         callback = NULL;
     if (callback && !PyCallable_Check(callback)) {
-        PyErr_Format(PyExc_TypeError, "progress must be callable or None, not %.100s",
-                     Py_TYPE(callback)->tp_name);
+        type_error("progress must be callable or None", callback);
         return -1;
     }
     if (!acquire(f->renderer))
         return -1;
-    Py_INCREF(f);
+    Py_INCREF((PyObject *)f);
     uint32_t have = sp_frame_samples(f->frame), target = sp_frame_target_samples(f->frame);
     if (samples == 0)
         samples = target > have ? target - have : 0;
@@ -1380,8 +1398,7 @@ static PyObject *Renderer_render(RendererObject *self, PyObject *args, PyObject 
         return NULL;
     }
     if (progress != Py_None && !PyCallable_Check(progress)) {
-        PyErr_Format(PyExc_TypeError, "progress must be callable or None, not %.100s",
-                     Py_TYPE(progress)->tp_name);
+        type_error("progress must be callable or None", progress);
         return NULL;
     }
     FrameObject *f = load_frame(self, scene, name, w, h, spp, b);
@@ -1465,7 +1482,7 @@ static PyType_Spec Renderer_spec = {"_synthpipe.Renderer", sizeof(RendererObject
 
 static void Frame_dealloc(FrameObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyObject_GC_UnTrack(self);
     if (self->frame) {
         /* another frame of the renderer may be rendering in another thread:
@@ -1489,7 +1506,7 @@ static void Frame_dealloc(FrameObject *self)
 
 static int Frame_traverse(FrameObject *self, visitproc visit, void *arg)
 {
-    Py_VISIT(Py_TYPE(self));
+    Py_VISIT((PyObject *)Py_TYPE((PyObject *)self));
     Py_VISIT(self->renderer);
     return 0;
 }
@@ -1567,10 +1584,10 @@ static PyObject *frame_pixels(FrameObject *self, int pass, int flip)
 static int parse_pass(PyObject *name)
 {
     if (!PyUnicode_Check(name)) {
-        PyErr_Format(PyExc_TypeError, "pass must be a str, not %.100s", Py_TYPE(name)->tp_name);
+        type_error("pass must be a str", name);
         return -1;
     }
-    const char *s = PyUnicode_AsUTF8(name);
+    const char *s = PyUnicode_AsUTF8AndSize(name, NULL);
     if (!s)
         return -1;
     for (int i = 0; i < SP_PASS_COUNT; i++)
@@ -1626,12 +1643,12 @@ static PyObject *Frame_write(FrameObject *self, PyObject *arg)
     }
     sp_status status;
     Py_BEGIN_ALLOW_THREADS
-    status = sp_frame_write(self->frame, PyBytes_AS_STRING(bytes), diag);
+    status = sp_frame_write(self->frame, PyBytes_AsString(bytes), diag);
     Py_END_ALLOW_THREADS
     release(self->renderer);
     PyObject *out = status == SP_OK ? Py_NewRef(Py_None)
                                     : raise_status(state_of((PyObject *)self), status, diag,
-                                                   PyBytes_AS_STRING(bytes));
+                                                   PyBytes_AsString(bytes));
     sp_diagnostics_free(diag);
     Py_DECREF(bytes);
     return out;
@@ -1761,14 +1778,17 @@ static PyObject *mod_draw_text(PyObject *Py_UNUSED(module), PyObject *args, PyOb
         PyObject *seq = PySequence_Fast(objs[k], "color must be a sequence of 3 or 4 numbers");
         if (!seq)
             goto done;
-        Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
+        Py_ssize_t n = PySequence_Size(seq);
         if (n != 3 && n != 4) {
             Py_DECREF(seq);
-            PyErr_SetString(PyExc_ValueError, "color must be a sequence of 3 or 4 numbers");
+            if (n >= 0)
+                PyErr_SetString(PyExc_ValueError, "color must be a sequence of 3 or 4 numbers");
             goto done;
         }
         for (Py_ssize_t i = 0; i < n; i++) {
-            double v = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(seq, i));
+            PyObject *item = PySequence_GetItem(seq, i);
+            double v = item ? PyFloat_AsDouble(item) : -1.0;
+            Py_XDECREF(item);
             if (v == -1.0 && PyErr_Occurred()) {
                 Py_DECREF(seq);
                 goto done;
@@ -1879,7 +1899,7 @@ static int module_exec(PyObject *module)
             Py_CLEAR(passes);
             break;
         }
-        PyTuple_SET_ITEM(passes, i, s);
+        PyTuple_SetItem(passes, i, s);
     }
     if (!passes || PyModule_AddObject(module, "PASSES", passes) < 0) {
         Py_XDECREF(passes);
