@@ -4,7 +4,9 @@
 # find_package(synthpipe), with find_package(... COMPONENTS dataset) (whose
 # link must have no renderer library), with pkg-config, and one that
 # consumes the source tree with add_subdirectory.
-if(NOT SP_INSTALL)
+# Not in sanitizer builds: their static libraries need the sanitizer
+# runtimes in every consumer's link, and such a build is never installed.
+if(NOT SP_INSTALL OR SP_SANITIZE)
   return()
 endif()
 set(SP_PACKAGE_WORK ${CMAKE_CURRENT_BINARY_DIR}/package)

@@ -257,13 +257,8 @@ static void test_reader_values(void **state)
  * a worker thread: the library restores it after each conversion. */
 static void *thread_body(void *arg)
 {
-    (void)arg;
-    locale_t de = newlocale(LC_ALL_MASK, LOCALE, (locale_t)0);
-    locale_t c = newlocale(LC_ALL_MASK, "C", (locale_t)0);
-    if (!de || !c)
-        return (void *)1;
-    uselocale(c);   /* the global locale is de_DE: make sure the thread's rules */
-    uselocale(de);
+    locale_t de = (locale_t)arg;
+    uselocale(de);   /* the global locale is "C": the thread's own rules */
     char buf[SP_DOUBLE_BUFSIZE];
     sp_format_double(buf, 0.125);
     double v = 0;
@@ -272,19 +267,23 @@ static void *thread_body(void *arg)
     snprintf(probe, sizeof probe, "%.1f", 0.5);
     ok = ok && strcmp(probe, "0,5") == 0;   /* still the thread's locale */
     uselocale(LC_GLOBAL_LOCALE);
-    freelocale(de);
-    freelocale(c);
     return ok ? NULL : (void *)1;
 }
 
 static void test_thread_locale(void **state)
 {
     (void)state;
+    /* a copy of the global de_DE locale (duplocale: glibc's newlocale()
+     * leaks under LOCPATH, see tests/locale/lsan.supp) */
+    assert_comma_locale();
+    locale_t de = duplocale(LC_GLOBAL_LOCALE);
+    assert_non_null(de);
     assert_non_null(setlocale(LC_ALL, "C"));
     pthread_t t;
-    assert_int_equal(pthread_create(&t, NULL, thread_body, NULL), 0);
+    assert_int_equal(pthread_create(&t, NULL, thread_body, de), 0);
     void *r = (void *)1;
     assert_int_equal(pthread_join(t, &r), 0);
+    freelocale(de);
     assert_null(r);
     assert_non_null(setlocale(LC_ALL, LOCALE));
 }
