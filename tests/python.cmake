@@ -5,6 +5,10 @@
 #
 #   python_module    /usr/bin/python3 runs tests/python/test_module.py
 #                    against build/python/_synthpipe*.so (label `python`)
+#   python_module_abi3_X.Y
+#                    tests/python/abi3_check.py: the one _synthpipe.abi3.so
+#                    imported by python3.11 and by every other CPython >= 3.11
+#                    found (or named in SP_ABI3_PYTHONS); prints the ABI tag
 #   blender_native   Blender in the background: the same cases plus the
 #                    add-on's native preview (tests/blender/native/, run by
 #                    tests/blender/run.py --tests native; label `blender`)
