@@ -27,6 +27,10 @@
  * PyGILState_Ensure() only to call a Python progress function.  One render
  * per renderer at a time (render.h): a second one raises RuntimeError.
  */
+/* The stable ABI of CPython 3.11 (PEP 384): one binary, _synthpipe.abi3.so,
+ * for every CPython from 3.11 on, so for every Blender from 4.2 (3.11) to
+ * 5.x (3.13).  Only calls of the limited API are used. */
+#define Py_LIMITED_API 0x030B0000
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
@@ -38,11 +42,11 @@
 #include <time.h>
 
 #include "label_font.h"
-#include "render/scene_reader.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
+#include "synthpipe/scene.h"
 #include "synthpipe/status.h"
 
 /* --- module state ------------------------------------------------------------ */
@@ -60,11 +64,29 @@ static modstate *state_of_module(PyObject *module)
     return (modstate *)PyModule_GetState(module);
 }
 
-/* The state of the module that defined the type of `self`. */
+/* The state of the module that defined the type of `self` (the types
+ * cannot be subclassed, so the type is always the module's own). */
 static modstate *state_of(PyObject *self)
 {
-    PyObject *m = PyType_GetModuleByDef(Py_TYPE(self), &sp_module_def);
-    return m ? state_of_module(m) : NULL;
+    return (modstate *)PyType_GetModuleState(Py_TYPE(self));
+}
+
+/* tp_free of a heap type (PyType_GetSlot: the limited API has no struct
+ * members). */
+static void type_free(PyTypeObject *tp, void *self)
+{
+    freefunc f = (freefunc)PyType_GetSlot(tp, Py_tp_free);
+    f(self);
+}
+
+/* TypeError "MESSAGE, not TYPENAME" for a wrong argument. */
+static void type_error(const char *message, PyObject *got)
+{
+    PyObject *name = PyType_GetName(Py_TYPE(got));
+    if (name) {
+        PyErr_Format(PyExc_TypeError, "%s, not %.100U", message, name);
+        Py_DECREF(name);
+    }
 }
 
 /* --- errors ---------------------------------------------------------------- */
@@ -106,7 +128,7 @@ static PyObject *raise_status(modstate *st, sp_status status, const sp_diagnosti
     }
     if (!text)
         goto fail;
-    PyObject *exc = PyObject_CallOneArg(st->error, text);
+    PyObject *exc = PyObject_CallFunctionObjArgs(st->error, text, NULL);
     Py_DECREF(text);
     if (!exc)
         goto fail;
@@ -173,27 +195,27 @@ static int Database_init(DatabaseObject *self, PyObject *args, PyObject *kw)
     }
     sp_status status;
     Py_BEGIN_ALLOW_THREADS
-    status = sp_database_open(PyBytes_AS_STRING(bytes), diag, &self->db);
+    status = sp_database_open(PyBytes_AsString(bytes), diag, &self->db);
     Py_END_ALLOW_THREADS
     if (status != SP_OK) {
-        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AS_STRING(bytes));
+        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AsString(bytes));
         self->db = NULL;
         sp_diagnostics_free(diag);
         Py_DECREF(bytes);
         return -1;
     }
     sp_diagnostics_free(diag);
-    self->path = PyUnicode_DecodeFSDefault(PyBytes_AS_STRING(bytes));
+    self->path = PyUnicode_DecodeFSDefault(PyBytes_AsString(bytes));
     Py_DECREF(bytes);
     return self->path ? 0 : -1;
 }
 
 static void Database_dealloc(DatabaseObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     sp_database_free(self->db);
     Py_XDECREF(self->path);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
@@ -215,7 +237,7 @@ static PyObject *str_tuple(const char *const *items, size_t n)
             Py_CLEAR(t);
             break;
         }
-        PyTuple_SET_ITEM(t, (Py_ssize_t)i, s);
+        PyTuple_SetItem(t, (Py_ssize_t)i, s);
     }
     return t;
 }
@@ -274,7 +296,7 @@ static PyObject *Database_info(DatabaseObject *self, PyObject *Py_UNUSED(ignored
             PyObject *sn = PyUnicode_FromString(m->slots[k].name);
             if (!sn)
                 goto fail;
-            PyTuple_SET_ITEM(slots, (Py_ssize_t)k, sn);
+            PyTuple_SetItem(slots, (Py_ssize_t)k, sn);
         }
         if (put(d, "name", PyUnicode_FromString(m->name)) < 0 ||
             put(d, "class", PyUnicode_FromString(m->class_name)) < 0)
@@ -365,9 +387,9 @@ static int Scenario_init(ScenarioObject *self, PyObject *args, PyObject *kw)
         Py_DECREF(bytes);
         return -1;
     }
-    sp_status status = sp_scenario_load(PyBytes_AS_STRING(bytes), diag, &self->sc);
+    sp_status status = sp_scenario_load(PyBytes_AsString(bytes), diag, &self->sc);
     if (status != SP_OK) {
-        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AS_STRING(bytes));
+        raise_status(state_of((PyObject *)self), status, diag, PyBytes_AsString(bytes));
         self->sc = NULL;
     }
     sp_diagnostics_free(diag);
@@ -377,9 +399,9 @@ static int Scenario_init(ScenarioObject *self, PyObject *args, PyObject *kw)
 
 static void Scenario_dealloc(ScenarioObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     sp_scenario_free(self->sc);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
@@ -425,7 +447,7 @@ static PyObject *Scenario_get(ScenarioObject *self, void *closure)
             Py_CLEAR(t);
             break;
         }
-        PyTuple_SET_ITEM(t, (Py_ssize_t)i, s);
+        PyTuple_SetItem(t, (Py_ssize_t)i, s);
     }
     return t;
 }
@@ -464,7 +486,7 @@ static PyObject *dtuple(const double *v, int n)
             Py_CLEAR(t);
             break;
         }
-        PyTuple_SET_ITEM(t, i, f);
+        PyTuple_SetItem(t, i, f);
     }
     return t;
 }
@@ -475,45 +497,31 @@ static PyObject *opt_str(const char *s)
 }
 
 /* A <param value>: absent -> None, a number -> float, several numbers (a
- * color) -> tuple of float, else the text (an id). */
-static PyObject *param_value(const char *v)
+ * color) -> tuple of float, else the text (an id).  The library reads the
+ * numbers (in the C locale, whatever the host's LC_NUMERIC). */
+static PyObject *param_value(const sp_scene_param_info *p)
 {
-    if (!v)
+    if (!p->value)
         return Py_NewRef(Py_None);
-    double nums[16];
-    int n = 0;
-    const char *s = v;
-    while (*s && n < 16) {
-        char *end;
-        double x = strtod(s, &end);
-        if (end == s)
-            break;
-        nums[n++] = x;
-        s = end;
-        while (*s == ' ')
-            s++;
-    }
-    if (n == 0 || *s)
-        return PyUnicode_FromString(v);
-    return n == 1 ? PyFloat_FromDouble(nums[0]) : dtuple(nums, n);
+    if (!p->numbers)
+        return PyUnicode_FromString(p->value);
+    return p->number_count == 1 ? PyFloat_FromDouble(p->numbers[0])
+                                : dtuple(p->numbers, (int)p->number_count);
 }
 
-/* A slot's procedural effect (effects.h, docs/effects.md) as a dict (a new
+/* A slot's procedural effect (docs/effects.md) as a dict (a new
  * reference), or NULL. */
-static PyObject *effect_dict(const sp__effect_params *e)
+static PyObject *effect_dict(const sp_scene_effect_info *e)
 {
-    double extent[2] = {e->extent[0], e->extent[1]};
-    double color[3] = {e->color[0], e->color[1], e->color[2]};
     PyObject *d = PyDict_New();
-    if (!d || put(d, "type", PyUnicode_FromString(sp__effect_type_name(e->type))) < 0 ||
+    if (!d || put(d, "type", PyUnicode_FromString(e->type_name)) < 0 ||
         put(d, "amount", PyFloat_FromDouble(e->amount)) < 0 ||
         put(d, "scale", PyFloat_FromDouble(e->scale)) < 0 ||
         put(d, "contrast", PyFloat_FromDouble(e->contrast)) < 0 ||
         put(d, "seed", PyLong_FromUnsignedLong(e->seed)) < 0 ||
         put(d, "color_variation", PyFloat_FromDouble(e->color_variation)) < 0 ||
-        put(d, "space", PyUnicode_FromString(e->space == SP__EFFECT_SPACE_WORLD ? "world"
-                                                                                 : "object")) < 0 ||
-        put(d, "extent", dtuple(extent, 2)) < 0 || put(d, "color", dtuple(color, 3)) < 0 ||
+        put(d, "space", PyUnicode_FromString(e->world_space ? "world" : "object")) < 0 ||
+        put(d, "extent", dtuple(e->extent, 2)) < 0 || put(d, "color", dtuple(e->color, 3)) < 0 ||
         put(d, "angle", PyFloat_FromDouble(e->angle)) < 0) {
         Py_XDECREF(d);
         return NULL;
@@ -521,9 +529,11 @@ static PyObject *effect_dict(const sp__effect_params *e)
     return d;
 }
 
-/* The dict of a scene description (scene_desc.h), as the renderer reads it. */
-static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
+/* The dict of a scene description (synthpipe/scene.h), as the renderer
+ * reads it. */
+static PyObject *desc_dict(const sp_scene_desc *sd, const char *xml, size_t len)
 {
+    const sp_scene_desc_info *d = sp_scene_desc_header(sd);
     PyObject *out = PyDict_New();
     if (!out)
         return NULL;
@@ -539,11 +549,11 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
     PyObject *params = PyDict_New();
     if (put(out, "params", params) < 0)
         goto fail;
-    for (size_t i = 0; i < d->param_count; i++) {
-        const sp__desc_param *p = &d->params[i];
+    for (size_t i = 0; i < sp_scene_desc_param_count(sd); i++) {
+        const sp_scene_param_info *p = sp_scene_desc_param(sd, i);
         PyObject *pd = child_dict(params, p->name);
-        if (!pd || put(pd, "coord", PyLong_FromUnsignedLong(p->coord)) < 0 ||
-            put(pd, "u", PyFloat_FromDouble(p->u)) < 0 || put(pd, "value", param_value(p->value)) < 0)
+        if (!pd || put(pd, "coord", PyLong_FromUnsignedLong(p->coordinate)) < 0 ||
+            put(pd, "u", PyFloat_FromDouble(p->u)) < 0 || put(pd, "value", param_value(p)) < 0)
             goto fail;
     }
     PyObject *image = PyDict_New();
@@ -553,35 +563,36 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         put(image, "spp", PyLong_FromUnsignedLong(d->spp)) < 0 ||
         put(image, "max_bounces", PyLong_FromUnsignedLong(d->max_bounces)) < 0)
         goto fail;
+    const sp_scene_camera_info *c = sp_scene_desc_camera(sd);
     PyObject *cam = PyDict_New();
-    if (put(out, "camera", cam) < 0 || put(cam, "position", dtuple(d->cam_position, 3)) < 0 ||
-        put(cam, "target", dtuple(d->cam_target, 3)) < 0 ||
-        put(cam, "up", dtuple(d->cam_up, 3)) < 0 ||
-        put(cam, "matrix", dtuple(d->cam_matrix, 16)) < 0)
+    if (put(out, "camera", cam) < 0 || put(cam, "position", dtuple(c->position, 3)) < 0 ||
+        put(cam, "target", dtuple(c->target, 3)) < 0 ||
+        put(cam, "up", dtuple(c->up, 3)) < 0 ||
+        put(cam, "matrix", dtuple(c->matrix, 16)) < 0)
         goto fail;
-    if (d->intrinsics) {
-        double k[5] = {d->fx, d->fy, d->cx, d->cy, d->skew};
+    if (c->intrinsics) {
+        double k[5] = {c->fx, c->fy, c->cx, c->cy, c->skew};
         if (put(cam, "intrinsics", dtuple(k, 5)) < 0)
             goto fail;
-    } else if (put(cam, "fov", PyFloat_FromDouble(d->fov)) < 0) {
+    } else if (put(cam, "fov", PyFloat_FromDouble(c->fov)) < 0) {
         goto fail;
     }
-    if (d->has_environment) {
+    const sp_scene_environment_info *e = sp_scene_desc_environment(sd);
+    if (e) {
         PyObject *env = PyDict_New();
-        if (put(out, "environment", env) < 0 || put(env, "id", opt_str(d->env_id)) < 0 ||
-            put(env, "file", opt_str(d->env_file)) < 0 ||
-            put(env, "rotation", PyFloat_FromDouble(d->env_rotation)) < 0 ||
-            put(env, "intensity", PyFloat_FromDouble(d->env_intensity)) < 0)
+        if (put(out, "environment", env) < 0 || put(env, "id", opt_str(e->id)) < 0 ||
+            put(env, "file", opt_str(e->file)) < 0 ||
+            put(env, "rotation", PyFloat_FromDouble(e->rotation)) < 0 ||
+            put(env, "intensity", PyFloat_FromDouble(e->intensity)) < 0)
             goto fail;
     } else if (put(out, "environment", Py_NewRef(Py_None)) < 0) {
         goto fail;
     }
-    static const char *const light_types[] = {"sun", "point", "area"};
     PyObject *lights = PyList_New(0);
     if (put(out, "lights", lights) < 0)
         goto fail;
-    for (size_t i = 0; i < d->light_count; i++) {
-        const sp__desc_light *l = &d->lights[i];
+    for (size_t i = 0; i < sp_scene_desc_light_count(sd); i++) {
+        const sp_scene_light_info *l = sp_scene_desc_light(sd, i);
         PyObject *ld = PyDict_New();
         if (!ld || PyList_Append(lights, ld) < 0) {
             Py_XDECREF(ld);
@@ -589,10 +600,10 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         }
         Py_DECREF(ld);
         if (put(ld, "name", opt_str(l->name)) < 0 ||
-            put(ld, "type", PyUnicode_FromString(light_types[l->type])) < 0 ||
+            put(ld, "type", PyUnicode_FromString(l->type_name)) < 0 ||
             put(ld, "color", dtuple(l->color, 3)) < 0)
             goto fail;
-        if (l->type == SP__DESC_SUN) {
+        if (l->type == SP_LIGHT_SUN) {
             if (put(ld, "direction", dtuple(l->direction, 3)) < 0 ||
                 put(ld, "strength", PyFloat_FromDouble(l->strength)) < 0 ||
                 put(ld, "angle", PyFloat_FromDouble(l->angle)) < 0)
@@ -601,10 +612,10 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
             if (put(ld, "position", dtuple(l->position, 3)) < 0 ||
                 put(ld, "power", PyFloat_FromDouble(l->power)) < 0)
                 goto fail;
-            if (l->type == SP__DESC_POINT &&
+            if (l->type == SP_LIGHT_POINT &&
                 put(ld, "radius", PyFloat_FromDouble(l->radius)) < 0)
                 goto fail;
-            if (l->type == SP__DESC_AREA &&
+            if (l->type == SP_LIGHT_AREA &&
                 (put(ld, "size", PyFloat_FromDouble(l->size)) < 0 ||
                  put(ld, "direction", dtuple(l->direction, 3)) < 0))
                 goto fail;
@@ -612,12 +623,12 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
         if (l->has_temperature && put(ld, "temperature", PyFloat_FromDouble(l->temperature)) < 0)
             goto fail;
     }
-    static const char *const prims[] = {"plane", "cube", "sphere", "cylinder"};
     PyObject *objects = PyList_New(0);
     if (put(out, "objects", objects) < 0)
         goto fail;
-    for (size_t i = 0; i < d->object_count; i++) {
-        const sp__desc_object *o = &d->objects[i];
+    for (size_t i = 0; i < sp_scene_desc_object_count(sd); i++) {
+        const sp_scene_object_info *o = sp_scene_desc_object(sd, i);
+        int is_mesh = o->geometry == SP_GEOMETRY_MESH;
         PyObject *od = PyDict_New();
         if (!od || PyList_Append(objects, od) < 0) {
             Py_XDECREF(od);
@@ -630,27 +641,27 @@ static PyObject *desc_dict(const sp__scene_desc *d, const char *xml, size_t len)
             put(od, "model", opt_str(o->model)) < 0 ||
             put(od, "class", opt_str(o->class_name)) < 0 ||
             put(od, "class_id", PyLong_FromUnsignedLong(o->class_id)) < 0 ||
-            put(od, "mesh", o->is_mesh ? opt_str(o->mesh_file) : Py_NewRef(Py_None)) < 0 ||
-            put(od, "primitive",
-                o->is_mesh ? Py_NewRef(Py_None)
-                           : PyUnicode_FromString(prims[o->primitive % SP_PRIMITIVE_COUNT])) < 0 ||
+            put(od, "mesh", is_mesh ? opt_str(o->mesh_file) : Py_NewRef(Py_None)) < 0 ||
+            put(od, "primitive", is_mesh ? Py_NewRef(Py_None) : opt_str(o->primitive_name)) < 0 ||
             put(od, "transform", dtuple(o->transform, 16)) < 0)
             goto fail;
-        for (size_t k = 0; k < o->slot_count; k++)
-            if (put(mats, o->slots[k].name, opt_str(o->slots[k].material)) < 0)
+        for (size_t k = 0; k < o->slot_count; k++) {
+            const sp_scene_slot_info *sl = sp_scene_desc_slot(sd, i, k);
+            if (put(mats, sl->name, opt_str(sl->material)) < 0)
                 goto fail;
+        }
         PyObject *fx = child_dict(od, "effects");
         if (!fx)
             goto fail;
         for (size_t k = 0; k < o->slot_count; k++) {
-            const sp__desc_slot *sl = &o->slots[k];
+            const sp_scene_slot_info *sl = sp_scene_desc_slot(sd, i, k);
             if (!sl->effect_count)
                 continue;
             PyObject *list = PyList_New(0);
             if (put(fx, sl->name, list) < 0)
                 goto fail;
-            for (size_t e = 0; e < sl->effect_count; e++) {
-                PyObject *ed = effect_dict(&sl->effects[e]);
+            for (size_t j = 0; j < sl->effect_count; j++) {
+                PyObject *ed = effect_dict(sp_scene_desc_effect(sd, i, k, j));
                 int r = ed ? PyList_Append(list, ed) : -1;
                 Py_XDECREF(ed);
                 if (r < 0)
@@ -672,15 +683,14 @@ static PyObject *scene_dict_from_xml(modstate *st, const char *xml, size_t len, 
     sp_diagnostics *diag = new_diag();
     if (!diag)
         return NULL;
-    sp__scene_desc desc;
-    memset(&desc, 0, sizeof desc);
-    sp_status status = sp__scene_desc_read_memory(xml, len, name, diag, &desc);
+    sp_scene_desc *desc = NULL;
+    sp_status status = sp_scene_desc_read_memory(xml, len, name, diag, &desc);
     PyObject *out = NULL;
     if (status != SP_OK)
         raise_status(st, status, diag, name);
     else
-        out = desc_dict(&desc, xml, len);
-    sp__scene_desc_free(&desc);
+        out = desc_dict(desc, xml, len);
+    sp_scene_desc_free(desc);
     sp_diagnostics_free(diag);
     return out;
 }
@@ -741,18 +751,18 @@ static int Sampler_init(SamplerObject *self, PyObject *args, PyObject *kw)
 
 static void Sampler_dealloc(SamplerObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyObject_GC_UnTrack(self);
     sp_sampler_free(self->sampler);
     Py_CLEAR(self->scenario);
     Py_CLEAR(self->database);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
 static int Sampler_traverse(SamplerObject *self, visitproc visit, void *arg)
 {
-    Py_VISIT(Py_TYPE(self));
+    Py_VISIT((PyObject *)Py_TYPE((PyObject *)self));
     Py_VISIT(self->scenario);
     Py_VISIT(self->database);
     return 0;
@@ -783,8 +793,7 @@ static Py_ssize_t Sampler_len(SamplerObject *self)
 static int sample_index(SamplerObject *self, PyObject *arg, uint64_t *out)
 {
     if (!PyLong_Check(arg)) {
-        PyErr_Format(PyExc_TypeError, "sample index must be an int, not %.100s",
-                     Py_TYPE(arg)->tp_name);
+        type_error("sample index must be an int", arg);
         return -1;
     }
     unsigned long long v = PyLong_AsUnsignedLongLong(arg);
@@ -885,7 +894,7 @@ static PyObject *Sampler_order(SamplerObject *self, PyObject *Py_UNUSED(ignored)
                 Py_CLEAR(out);
                 break;
             }
-            PyList_SET_ITEM(out, (Py_ssize_t)i, v);
+            PyList_SetItem(out, (Py_ssize_t)i, v);
         }
     }
     PyMem_Free(o);
@@ -982,7 +991,7 @@ static PixelsObject *pixels_new(modstate *st, uint32_t width, uint32_t height, i
 
 static void Pixels_dealloc(PixelsObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyMem_Free(self->data);
     PyObject_Free(self);
     Py_DECREF(tp);
@@ -1128,17 +1137,17 @@ static int Renderer_init(RendererObject *self, PyObject *args, PyObject *kw)
 
 static void Renderer_dealloc(RendererObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyObject_GC_UnTrack(self);
     sp_renderer_free(self->renderer);
     Py_CLEAR(self->database);
-    tp->tp_free((PyObject *)self);
+    type_free(tp, self);
     Py_DECREF(tp);
 }
 
 static int Renderer_traverse(RendererObject *self, visitproc visit, void *arg)
 {
-    Py_VISIT(Py_TYPE(self));
+    Py_VISIT((PyObject *)Py_TYPE((PyObject *)self));
     Py_VISIT(self->database);
     return 0;
 }
@@ -1184,9 +1193,7 @@ static PyObject *scene_bytes(PyObject *scene)
         return PyUnicode_AsUTF8String(x);
     if (PyBytes_Check(x))
         return Py_NewRef(x);
-    PyErr_Format(PyExc_TypeError,
-                 "scene must be a dict from Sampler.scene(), or XML text (str or bytes), not %.100s",
-                 Py_TYPE(x)->tp_name);
+    type_error("scene must be a dict from Sampler.scene(), or XML text (str or bytes)", x);
     return NULL;
 }
 
@@ -1234,8 +1241,8 @@ static FrameObject *load_frame(RendererObject *self, PyObject *scene, const char
     }
     sp_frame *frame = NULL;
     sp_status status;
-    const char *xml = PyBytes_AS_STRING(bytes);
-    size_t len = (size_t)PyBytes_GET_SIZE(bytes);
+    const char *xml = PyBytes_AsString(bytes);
+    size_t len = (size_t)PyBytes_Size(bytes);
     Py_BEGIN_ALLOW_THREADS
     status = sp_frame_load_memory(self->renderer, xml, len, name, diag, &frame);
     if (status == SP_OK) {
@@ -1262,7 +1269,7 @@ static FrameObject *load_frame(RendererObject *self, PyObject *scene, const char
         return NULL;
     }
     f->frame = frame;
-    f->renderer = (RendererObject *)Py_NewRef(self);
+    f->renderer = (RendererObject *)Py_NewRef((PyObject *)self);
     PyObject_GC_Track(f);
     return f;
 }
@@ -1331,13 +1338,12 @@ static int render_frame(FrameObject *f, uint32_t samples, uint32_t step, PyObjec
     if (callback == Py_None)
         callback = NULL;
     if (callback && !PyCallable_Check(callback)) {
-        PyErr_Format(PyExc_TypeError, "progress must be callable or None, not %.100s",
-                     Py_TYPE(callback)->tp_name);
+        type_error("progress must be callable or None", callback);
         return -1;
     }
     if (!acquire(f->renderer))
         return -1;
-    Py_INCREF(f);
+    Py_INCREF((PyObject *)f);
     uint32_t have = sp_frame_samples(f->frame), target = sp_frame_target_samples(f->frame);
     if (samples == 0)
         samples = target > have ? target - have : 0;
@@ -1392,8 +1398,7 @@ static PyObject *Renderer_render(RendererObject *self, PyObject *args, PyObject 
         return NULL;
     }
     if (progress != Py_None && !PyCallable_Check(progress)) {
-        PyErr_Format(PyExc_TypeError, "progress must be callable or None, not %.100s",
-                     Py_TYPE(progress)->tp_name);
+        type_error("progress must be callable or None", progress);
         return NULL;
     }
     FrameObject *f = load_frame(self, scene, name, w, h, spp, b);
@@ -1477,7 +1482,7 @@ static PyType_Spec Renderer_spec = {"_synthpipe.Renderer", sizeof(RendererObject
 
 static void Frame_dealloc(FrameObject *self)
 {
-    PyTypeObject *tp = Py_TYPE(self);
+    PyTypeObject *tp = Py_TYPE((PyObject *)self);
     PyObject_GC_UnTrack(self);
     if (self->frame) {
         /* another frame of the renderer may be rendering in another thread:
@@ -1501,7 +1506,7 @@ static void Frame_dealloc(FrameObject *self)
 
 static int Frame_traverse(FrameObject *self, visitproc visit, void *arg)
 {
-    Py_VISIT(Py_TYPE(self));
+    Py_VISIT((PyObject *)Py_TYPE((PyObject *)self));
     Py_VISIT(self->renderer);
     return 0;
 }
@@ -1579,10 +1584,10 @@ static PyObject *frame_pixels(FrameObject *self, int pass, int flip)
 static int parse_pass(PyObject *name)
 {
     if (!PyUnicode_Check(name)) {
-        PyErr_Format(PyExc_TypeError, "pass must be a str, not %.100s", Py_TYPE(name)->tp_name);
+        type_error("pass must be a str", name);
         return -1;
     }
-    const char *s = PyUnicode_AsUTF8(name);
+    const char *s = PyUnicode_AsUTF8AndSize(name, NULL);
     if (!s)
         return -1;
     for (int i = 0; i < SP_PASS_COUNT; i++)
@@ -1638,12 +1643,12 @@ static PyObject *Frame_write(FrameObject *self, PyObject *arg)
     }
     sp_status status;
     Py_BEGIN_ALLOW_THREADS
-    status = sp_frame_write(self->frame, PyBytes_AS_STRING(bytes), diag);
+    status = sp_frame_write(self->frame, PyBytes_AsString(bytes), diag);
     Py_END_ALLOW_THREADS
     release(self->renderer);
     PyObject *out = status == SP_OK ? Py_NewRef(Py_None)
                                     : raise_status(state_of((PyObject *)self), status, diag,
-                                                   PyBytes_AS_STRING(bytes));
+                                                   PyBytes_AsString(bytes));
     sp_diagnostics_free(diag);
     Py_DECREF(bytes);
     return out;
@@ -1773,14 +1778,17 @@ static PyObject *mod_draw_text(PyObject *Py_UNUSED(module), PyObject *args, PyOb
         PyObject *seq = PySequence_Fast(objs[k], "color must be a sequence of 3 or 4 numbers");
         if (!seq)
             goto done;
-        Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
+        Py_ssize_t n = PySequence_Size(seq);
         if (n != 3 && n != 4) {
             Py_DECREF(seq);
-            PyErr_SetString(PyExc_ValueError, "color must be a sequence of 3 or 4 numbers");
+            if (n >= 0)
+                PyErr_SetString(PyExc_ValueError, "color must be a sequence of 3 or 4 numbers");
             goto done;
         }
         for (Py_ssize_t i = 0; i < n; i++) {
-            double v = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(seq, i));
+            PyObject *item = PySequence_GetItem(seq, i);
+            double v = item ? PyFloat_AsDouble(item) : -1.0;
+            Py_XDECREF(item);
             if (v == -1.0 && PyErr_Occurred()) {
                 Py_DECREF(seq);
                 goto done;
@@ -1891,7 +1899,7 @@ static int module_exec(PyObject *module)
             Py_CLEAR(passes);
             break;
         }
-        PyTuple_SET_ITEM(passes, i, s);
+        PyTuple_SetItem(passes, i, s);
     }
     if (!passes || PyModule_AddObject(module, "PASSES", passes) < 0) {
         Py_XDECREF(passes);

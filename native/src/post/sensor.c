@@ -8,12 +8,12 @@
 #include <string.h>
 
 #include "io/image_io.h"
-#include "synthpipe/sequence.h"
+#include "dataset/sequence_internal.h"
 
 /* A uniform in [0,1) from a counter: 53 bits of the hash. */
 static inline double uniform(uint64_t seed, uint64_t pixel, uint64_t stream)
 {
-    uint64_t h = sp_hash64(seed ^ sp_hash64((pixel << 8) ^ stream));
+    uint64_t h = sp__hash64(seed ^ sp__hash64((pixel << 8) ^ stream));
     return (double)(h >> 11) * (1.0 / 9007199254740992.0);
 }
 
