@@ -52,7 +52,13 @@ size_t sp_diagnostics_count(const sp_diagnostics *diag);
 const char *sp_diagnostics_file(const sp_diagnostics *diag, size_t i);
 int sp_diagnostics_line(const sp_diagnostics *diag, size_t i);
 const char *sp_diagnostics_message(const sp_diagnostics *diag, size_t i);
-/* Add an entry; the strings are copied.  Usable by applications too. */
+/* At most this many entries are kept per file: the entries after them are
+ * counted in one entry "... and N more problems" (line 0) of that file. */
+#define SP_DIAGNOSTICS_PER_FILE 100
+
+/* Add an entry; the strings are copied.  Usable by applications too.  Past
+ * SP_DIAGNOSTICS_PER_FILE entries for the same file, only the count of that
+ * file's summary entry grows. */
 sp_status sp_diagnostics_add(sp_diagnostics *diag, const char *file, int line,
                              const char *message);
 /* Write every entry as "file:line: message\n" (or "file: message" when line

@@ -488,9 +488,12 @@ static void parse_object(parser *p, xmlNodePtr n)
         return;
     }
     for (size_t i = 0; i < s->object_count; i++)
-        if (strcmp(s->objects[i].name, oname) == 0)
+        if (strcmp(s->objects[i].name, oname) == 0) {
+            /* once, against the first definition */
             ERR(p, sp__xml_line(n), "object '%s' is already defined at line %d",
                 oname, s->objects[i].line);
+            break;
+        }
     if (strchr(oname, '.'))
         ERR(p, sp__xml_line(n), "object name '%s': '.' is not allowed in object names "
             "(it separates the parts of parameter names)", oname);
@@ -616,9 +619,11 @@ static void parse_light(parser *p, xmlNodePtr n)
         ERR(p, sp__xml_line(n), "light name '%s': '.' is not allowed in light names "
             "(it separates the parts of parameter names)", lname);
     for (size_t i = 0; i < s->light_count; i++)
-        if (strcmp(s->lights[i].name, lname) == 0)
+        if (strcmp(s->lights[i].name, lname) == 0) {
             ERR(p, sp__xml_line(n), "light '%s' is already defined at line %d",
                 lname, s->lights[i].line);
+            break;
+        }
     sp__light *nl = realloc(s->lights, (s->light_count + 1) * sizeof *nl);
     if (!nl) {
         free(lname);
@@ -686,9 +691,11 @@ static void parse_effect(parser *p, xmlNodePtr n)
         ERR(p, line, "effect name '%s': '.' is not allowed in effect names "
             "(it separates the parts of parameter names)", ename);
     for (size_t i = 0; i < s->effect_count; i++)
-        if (strcmp(s->effects[i].name, ename) == 0)
+        if (strcmp(s->effects[i].name, ename) == 0) {
             ERR(p, line, "effect '%s' is already defined at line %d", ename,
                 s->effects[i].line);
+            break;
+        }
     sp__effect *ne = realloc(s->effects, (s->effect_count + 1) * sizeof *ne);
     if (!ne) {
         free(ename);
@@ -794,9 +801,11 @@ static void parse_overrides(parser *p, xmlNodePtr n, sp__split *sp)
             }
             sp->disable_count++;
             for (size_t j = 0; j + 1 < sp->disable_count; j++)
-                if (strcmp(sp->disables[j].effect_name, d->effect_name) == 0)
+                if (strcmp(sp->disables[j].effect_name, d->effect_name) == 0) {
                     ERR(p, d->line, "effect '%s' is already disabled at line %d",
                         d->effect_name, sp->disables[j].line);
+                    break;
+                }
             continue;
         }
         int is_set = sp__xml_is(c, "set");
@@ -817,9 +826,11 @@ static void parse_overrides(parser *p, xmlNodePtr n, sp__split *sp)
             return;
         }
         for (size_t j = 0; j + 1 < sp->override_count; j++)
-            if (strcmp(sp->overrides[j].param_name, o->param_name) == 0)
+            if (strcmp(sp->overrides[j].param_name, o->param_name) == 0) {
                 ERR(p, o->line, "'%s' is already overridden at line %d",
                     o->param_name, sp->overrides[j].line);
+                break;
+            }
         if (is_set) {
             o->is_dist = 1;
             o->dist.kind = SP__DIST_FIXED;
@@ -860,9 +871,11 @@ static void parse_split(parser *p, xmlNodePtr n, int variant)
         return;
     }
     for (size_t i = 0; i < *cnt; i++)
-        if (strcmp((*arr)[i].name, name) == 0)
+        if (strcmp((*arr)[i].name, name) == 0) {
             ERR(p, sp__xml_line(n), "%s '%s' is already defined at line %d",
                 variant ? "variant" : "split", name, (*arr)[i].line);
+            break;
+        }
     sp__split *na = realloc(*arr, (*cnt + 1) * sizeof *na);
     if (!na) {
         free(name);
