@@ -870,6 +870,11 @@ static void parse_split(parser *p, xmlNodePtr n, int variant)
         p->oom = 1;
         return;
     }
+    /* Split names become folders (OUT/<split>/); variant names are kept to
+     * the same rule: '.' and '..' would name OUT itself or its parent. */
+    if (strcmp(name, ".") == 0 || strcmp(name, "..") == 0)
+        ERR(p, sp__xml_line(n), "%s name '%s': '.' and '..' are not allowed (the name "
+            "becomes a folder of the output)", variant ? "variant" : "split", name);
     for (size_t i = 0; i < *cnt; i++)
         if (strcmp((*arr)[i].name, name) == 0) {
             ERR(p, sp__xml_line(n), "%s '%s' is already defined at line %d",
