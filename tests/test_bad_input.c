@@ -170,7 +170,7 @@ static void test_cache_keys_exact(void **state)
     run0("cd %s && cmp rs/scene_00000000.png rl/scene_00000000.png && "
          "cmp rs/scene_00000001.png rl/scene_00000001.png && "
          "cmp rs/scene_00000001_instance.png rl/scene_00000001_instance.png && "
-         "cmp rs/scene_00000001.json rl/scene_00000001.json", dir);
+         "cmp rs/scene_00000001_class.png rl/scene_00000001_class.png", dir);
     tu_rmtree(dir);
     free(dir);
 }

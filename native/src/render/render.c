@@ -147,14 +147,12 @@ static char *db_path(sp_frame *f, const char *rel, sp_diagnostics *diag, const c
     return full;
 }
 
-static const sp__model_res *load_model(sp_frame *f, const sp__desc_object *o,
-                                       sp_diagnostics *diag, sp_status *st)
+/* Cache keys are exact: the whole path (or parameters), never cut, so two
+ * resources are never taken for one another. */
+static const sp__model_res *load_model_key(sp_frame *f, const sp__desc_object *o,
+                                           const char *key, sp_diagnostics *diag,
+                                           sp_status *st)
 {
-    char key[512];
-    if (o->is_mesh)
-        snprintf(key, sizeof key, "model:%s", o->mesh_file);
-    else
-        snprintf(key, sizeof key, "primitive:%d:%.9g", (int)o->primitive, (double)o->primitive_size);
     sp__model_res *m = sp__cache_get(f->renderer->cache, key);
     if (m)
         return keep(f, key, m, st);
@@ -202,12 +200,25 @@ static const sp__model_res *load_model(sp_frame *f, const sp__desc_object *o,
     return keep(f, key, m, st);
 }
 
-static const sp__texture *load_texture(sp_frame *f, const sp_texture_ref *ref,
+static const sp__model_res *load_model(sp_frame *f, const sp__desc_object *o,
                                        sp_diagnostics *diag, sp_status *st)
 {
-    char key[600];
-    snprintf(key, sizeof key, "texture:%s:%s",
-             ref->colorspace == SP_COLORSPACE_SRGB ? "srgb" : "linear", ref->file);
+    char *key = o->is_mesh ? sp__asprintf("model:%s", o->mesh_file)
+                           : sp__asprintf("primitive:%d:%.9g", (int)o->primitive,
+                                          (double)o->primitive_size);
+    if (!key) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+        return NULL;
+    }
+    const sp__model_res *m = load_model_key(f, o, key, diag, st);
+    free(key);
+    return m;
+}
+
+static const sp__texture *load_texture_key(sp_frame *f, const sp_texture_ref *ref,
+                                           const char *key, sp_diagnostics *diag,
+                                           sp_status *st)
+{
     sp__texture *t = sp__cache_get(f->renderer->cache, key);
     if (t)
         return keep(f, key, t, st);
@@ -237,10 +248,24 @@ static const sp__texture *load_texture(sp_frame *f, const sp_texture_ref *ref,
     return keep(f, key, t, st);
 }
 
-static const sp__env_res *load_env(sp_frame *f, sp_diagnostics *diag, sp_status *st)
+static const sp__texture *load_texture(sp_frame *f, const sp_texture_ref *ref,
+                                       sp_diagnostics *diag, sp_status *st)
 {
-    char key[600];
-    snprintf(key, sizeof key, "environment:%s", f->desc.env_file);
+    char *key = sp__asprintf("texture:%s:%s",
+                             ref->colorspace == SP_COLORSPACE_SRGB ? "srgb" : "linear",
+                             ref->file);
+    if (!key) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+        return NULL;
+    }
+    const sp__texture *t = load_texture_key(f, ref, key, diag, st);
+    free(key);
+    return t;
+}
+
+static const sp__env_res *load_env_key(sp_frame *f, const char *key, sp_diagnostics *diag,
+                                       sp_status *st)
+{
     sp__env_res *e = sp__cache_get(f->renderer->cache, key);
     if (e)
         return keep(f, key, e, st);
@@ -272,6 +297,18 @@ static const sp__env_res *load_env(sp_frame *f, sp_diagnostics *diag, sp_status 
     if ((*st = sp__cache_put(f->renderer->cache, key, e, bytes, bytes_read, free_env)) != SP_OK)
         return NULL;
     return keep(f, key, e, st);
+}
+
+static const sp__env_res *load_env(sp_frame *f, sp_diagnostics *diag, sp_status *st)
+{
+    char *key = sp__asprintf("environment:%s", f->desc.env_file);
+    if (!key) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+        return NULL;
+    }
+    const sp__env_res *e = load_env_key(f, key, diag, st);
+    free(key);
+    return e;
 }
 
 /* --- lights ------------------------------------------------------------------ */
