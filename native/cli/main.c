@@ -255,21 +255,35 @@ static sp_status write_split(const sample_args *a, const sp_scenario *sc,
 {
     uint64_t count = sp_sampler_count(s);
     uint32_t dims = sp_sampler_dimensions(s);
-    uint64_t *order = malloc((count ? count : 1) * sizeof *order);
-    double *u = malloc(dims * sizeof *u);
+    /* --range keeps indices in [A, B), in render order: only the range is
+     * ordered (work and memory proportional to the range). */
+    uint64_t lo = 0, n = count;
+    if (a->has_range) {
+        lo = a->range_a < count ? a->range_a : count;
+        n = (a->range_b < count ? a->range_b : count) - lo;
+    }
+    uint64_t *order = NULL;
+    double *u = NULL;
     sp__buf manifest = {0};
     sp_status st = SP_OK;
+    uint64_t need = sp_sampler_order_bytes(s, n), have = sp__physical_memory();
+    if (have && need > have) {
+        fprintf(stderr, "synthpipe sample: %s: ordering %llu samples needs %.1f GiB, more than "
+                        "this machine's memory (%.1f GiB); sample it in ranges (--range A:B)\n",
+                sp_scenario_path(sc), (unsigned long long)n, (double)need / 1073741824.0,
+                (double)have / 1073741824.0);
+        *rc = EXIT_INTERNAL;
+        st = SP_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    order = n <= SIZE_MAX / sizeof *order ? malloc((n ? n : 1) * sizeof *order) : NULL;
+    u = malloc((dims ? dims : 1) * sizeof *u);
     if (!order || !u) {
         st = SP_ERROR_OUT_OF_MEMORY;
         goto done;
     }
-    if ((st = sp_sampler_order(s, order)) != SP_OK)
+    if ((st = sp_sampler_order_range(s, lo, n, order)) != SP_OK)
         goto done;
-    /* --range keeps indices in [A, B), in render order. */
-    uint64_t n = 0;
-    for (uint64_t i = 0; i < count; i++)
-        if (!a->has_range || (order[i] >= a->range_a && order[i] < a->range_b))
-            order[n++] = order[i];
     uint64_t first = 0, last = n;
     if (a->has_shard) {
         first = n * a->shard_i / a->shard_n;

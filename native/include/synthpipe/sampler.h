@@ -72,6 +72,18 @@ sp_status sp_sampler_vector(const sp_sampler *sampler, uint64_t index,
  * array of count() elements). */
 sp_status sp_sampler_order(const sp_sampler *sampler, uint64_t *order);
 
+/* The render order of the indices first <= i < first + n only (n elements
+ * into order): the full order restricted to that range, computed with work
+ * and memory proportional to n (not to count()).  SP_ERROR_INVALID_ARGUMENT
+ * when the range is not inside [0, count()). */
+sp_status sp_sampler_order_range(const sp_sampler *sampler, uint64_t first,
+                                 uint64_t n, uint64_t *order);
+
+/* The memory in bytes that ordering n samples needs (the order array and,
+ * with <order by>, the sort's keys): for refusing up front a count whose
+ * memory cannot be had.  UINT64_MAX when it does not fit in 64 bits. */
+uint64_t sp_sampler_order_bytes(const sp_sampler *sampler, uint64_t n);
+
 /* Resolve sample `index` to a scene. */
 sp_status sp_sampler_resolve(const sp_sampler *sampler, uint64_t index,
                              sp_scene **out);

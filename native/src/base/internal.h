@@ -94,6 +94,9 @@ sp_status sp__list_dir(const char *dir, const char *suffix, sp__strlist *out);
 sp_status sp__mkdirs(const char *dir);
 /* Write data to path atomically: path.tmp-PID, fsync-free rename. */
 sp_status sp__write_file_atomic(const char *path, const char *data, size_t len);
+/* The machine's physical memory in bytes (0 when unknown): sizes whose
+ * memory cannot be had are refused up front against it. */
+uint64_t sp__physical_memory(void);
 /* Read a whole file (NUL-terminated, owned). */
 sp_status sp__read_file(const char *path, char **data, size_t *len);
 

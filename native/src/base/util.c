@@ -492,6 +492,14 @@ sp_status sp__mkdirs(const char *dir)
     return ok ? SP_OK : SP_ERROR_IO;
 }
 
+uint64_t sp__physical_memory(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || size <= 0)
+        return 0;
+    return (uint64_t)pages * (uint64_t)size;
+}
+
 sp_status sp__write_file_atomic(const char *path, const char *data, size_t len)
 {
     char *tmp = sp__asprintf("%s.tmp-%ld", path, (long)getpid());

@@ -926,20 +926,26 @@ static void sort_keys(order_key *a, order_key *tmp, size_t n, size_t nkeys)
     memcpy(a, tmp, n * sizeof *a);
 }
 
-sp_status sp_sampler_order(const sp_sampler *s, uint64_t *order)
+sp_status sp_sampler_order_range(const sp_sampler *s, uint64_t first, uint64_t n,
+                                 uint64_t *order)
 {
-    if (!s || !order)
+    if (!s || (!order && n) || first > s->count || n > s->count - first)
         return SP_ERROR_INVALID_ARGUMENT;
     const sp_scenario *sc = s->scenario;
     size_t nk = sc->order_count;
     if (nk == 0) {
-        for (uint64_t i = 0; i < s->count; i++)
-            order[i] = i;
+        for (uint64_t i = 0; i < n; i++)
+            order[i] = first + i;
         return SP_OK;
     }
-    order_key *keys = malloc(s->count * sizeof *keys);
-    order_key *tmp = malloc(s->count * sizeof *tmp);
-    double *kv = malloc(s->count * nk * sizeof *kv);
+    /* The sort is stable over the indices in increasing order, so the
+     * order of a range is the full order restricted to it: only the range
+     * is evaluated. */
+    if (n > SIZE_MAX / sizeof(order_key) || n > SIZE_MAX / sizeof(double) / nk)
+        return SP_ERROR_OUT_OF_MEMORY;
+    order_key *keys = malloc((n ? n : 1) * sizeof *keys);
+    order_key *tmp = malloc((n ? n : 1) * sizeof *tmp);
+    double *kv = malloc((n ? n : 1) * nk * sizeof *kv);
     double *u = malloc(s->dims * sizeof *u);
     sp__value *v = malloc((sc->param_count ? sc->param_count : 1) * sizeof *v);
     sp_status st = SP_OK;
@@ -947,18 +953,18 @@ sp_status sp_sampler_order(const sp_sampler *s, uint64_t *order)
         st = SP_ERROR_OUT_OF_MEMORY;
         goto done;
     }
-    for (uint64_t i = 0; i < s->count; i++) {
+    for (uint64_t i = 0; i < n; i++) {
         long rp;
-        if ((st = sp_sequence_point(s->sequence, point_of(s, i, &rp), u)) != SP_OK)
+        if ((st = sp_sequence_point(s->sequence, point_of(s, first + i, &rp), u)) != SP_OK)
             goto done;
         map_values(s, u, rp, v);
-        keys[i].index = i;
+        keys[i].index = first + i;
         keys[i].keys = kv + i * nk;
         for (size_t k = 0; k < nk; k++)
             keys[i].keys[k] = v[sc->order_params[k]].value;
     }
-    sort_keys(keys, tmp, s->count, nk);
-    for (uint64_t i = 0; i < s->count; i++)
+    sort_keys(keys, tmp, n, nk);
+    for (uint64_t i = 0; i < n; i++)
         order[i] = keys[i].index;
 done:
     free(keys);
@@ -967,6 +973,23 @@ done:
     free(u);
     free(v);
     return st;
+}
+
+sp_status sp_sampler_order(const sp_sampler *s, uint64_t *order)
+{
+    if (!s || !order)
+        return SP_ERROR_INVALID_ARGUMENT;
+    return sp_sampler_order_range(s, 0, s->count, order);
+}
+
+uint64_t sp_sampler_order_bytes(const sp_sampler *s, uint64_t n)
+{
+    if (!s)
+        return 0;
+    uint64_t per = sizeof(uint64_t); /* the caller's array */
+    if (s->scenario->order_count)
+        per += 2 * sizeof(order_key) + s->scenario->order_count * sizeof(double);
+    return n > UINT64_MAX / per ? UINT64_MAX : n * per;
 }
 
 /* geometry ------------------------------------------------------------------ */
