@@ -2,6 +2,7 @@
  * render_cmd.c - `synthpipe render` (docs/cli.md).
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -218,7 +219,7 @@ int sp__cmd_render(int argc, char **argv)
     st = coco_path ? sp_coco_write(coco, coco_path) : SP_ERROR_OUT_OF_MEMORY;
     if (st != SP_OK) {
         fprintf(stderr, "%s: cannot write: %s\n", coco_path ? coco_path : out_dir,
-                sp_status_string(st));
+                st == SP_ERROR_IO ? strerror(errno) : sp_status_string(st));
         rc = 1;
     }
     free(coco_path);

@@ -94,6 +94,11 @@ sp_status sp__list_dir(const char *dir, const char *suffix, sp__strlist *out);
 sp_status sp__mkdirs(const char *dir);
 /* Write data to path atomically: path.tmp-PID, fsync-free rename. */
 sp_status sp__write_file_atomic(const char *path, const char *data, size_t len);
+/* The same; on SP_ERROR_IO *stage (when not NULL) says which step failed
+ * ("cannot write", "cannot rename the temporary file onto it") and errno
+ * why.  On any failure no file is left under path or the temporary name. */
+sp_status sp__write_file_atomic_stage(const char *path, const char *data, size_t len,
+                                      const char **stage);
 /* The machine's physical memory in bytes (0 when unknown): sizes whose
  * memory cannot be had are refused up front against it. */
 uint64_t sp__physical_memory(void);

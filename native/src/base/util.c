@@ -3,6 +3,7 @@
 #define _XOPEN_SOURCE 700
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -502,19 +503,56 @@ uint64_t sp__physical_memory(void)
 
 sp_status sp__write_file_atomic(const char *path, const char *data, size_t len)
 {
+    return sp__write_file_atomic_stage(path, data, len, NULL);
+}
+
+sp_status sp__write_file_atomic_stage(const char *path, const char *data, size_t len,
+                                      const char **stage)
+{
+    if (stage)
+        *stage = "cannot write";
+    /* Every write and the close are checked, and on any failure the
+     * temporary file is removed: nothing is ever left under the final name
+     * that was not written whole.  errno is kept for the caller's message. */
     char *tmp = sp__asprintf("%s.tmp-%ld", path, (long)getpid());
     if (!tmp)
         return SP_ERROR_OUT_OF_MEMORY;
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        int e = errno;
         free(tmp);
+        errno = e;
         return SP_ERROR_IO;
     }
-    int ok = fwrite(data, 1, len, f) == len;
-    ok = (fclose(f) == 0) && ok;
-    if (!ok || rename(tmp, path) != 0) {
+    int ok = 1;
+    size_t done = 0;
+    while (ok && done < len) {
+        ssize_t w = write(fd, data + done, len - done);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            if (w == 0)
+                errno = ENOSPC;
+            ok = 0;
+        } else {
+            done += (size_t)w;
+        }
+    }
+    int e = ok ? 0 : errno;
+    if (close(fd) != 0 && ok) {
+        e = errno;
+        ok = 0;
+    }
+    if (ok && rename(tmp, path) != 0) {
+        e = errno;
+        ok = 0;
+        if (stage)
+            *stage = "cannot rename the temporary file onto it";
+    }
+    if (!ok) {
         remove(tmp);
         free(tmp);
+        errno = e;
         return SP_ERROR_IO;
     }
     free(tmp);

@@ -78,14 +78,18 @@ typedef struct exr_errors {
     char message[512];
 } exr_errors;
 
+/* The errors of the write running on this thread.  OpenEXRCore calls the
+ * handler with the context locked, so the handler must not call
+ * exr_get_user_data() (which locks it again: a failed write, e.g. on a full
+ * disk, deadlocked). */
+static _Thread_local exr_errors *current_errors;
+
 static void error_handler(exr_const_context_t ctxt, exr_result_t code,
                           const char *msg)
 {
-    void *ud = NULL;
-    if (!ctxt || exr_get_user_data(ctxt, &ud) != EXR_ERR_SUCCESS || !ud)
-        return;
-    exr_errors *errs = ud;
-    if (errs->message[0])
+    (void)ctxt;
+    exr_errors *errs = current_errors;
+    if (!errs || errs->message[0])
         return;
     snprintf(errs->message, sizeof errs->message, "%s",
              msg && msg[0] ? msg : exr_get_default_error_message(code));
@@ -246,15 +250,12 @@ static void pack_channel(const sp__exr_channel *c, int width, int y0, int lines,
 
 /* Write the file at tmp.  Returns the status; on failure the message is in
  * *error. */
-static sp_status write_exr(const char *path, const char *tmp, int width,
-                           int height, const sp__exr_channel **sorted,
-                           size_t count, int compression, char **error)
+static sp_status write_exr_with(exr_errors *errs, const char *path, const char *tmp,
+                                int width, int height, const sp__exr_channel **sorted,
+                                size_t count, int compression, char **error)
 {
-    exr_errors errs;
-    errs.message[0] = '\0';
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = error_handler;
-    init.user_data = &errs;
 
     exr_context_t ctx = NULL;
     exr_result_t rv = exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
@@ -264,7 +265,7 @@ static sp_status write_exr(const char *path, const char *tmp, int width,
         if (rv == EXR_ERR_FILE_ACCESS && e != 0)
             set_error(error, path, "cannot write: %s", strerror(e));
         else
-            set_error(error, path, "cannot write: %s", exr_message(&errs, rv));
+            set_error(error, path, "cannot write: %s", exr_message(errs, rv));
         if (ctx)
             exr_finish(&ctx);
         return rv == EXR_ERR_OUT_OF_MEMORY ? SP_ERROR_OUT_OF_MEMORY : SP_ERROR_IO;
@@ -379,7 +380,20 @@ static sp_status write_exr(const char *path, const char *tmp, int width,
     }
     if (rv == EXR_ERR_OUT_OF_MEMORY)
         st = SP_ERROR_OUT_OF_MEMORY;
-    set_error(error, path, "%s: %s", stage, exr_message(&errs, rv));
+    set_error(error, path, "%s: %s", stage, exr_message(errs, rv));
+    return st;
+}
+
+static sp_status write_exr(const char *path, const char *tmp, int width,
+                           int height, const sp__exr_channel **sorted,
+                           size_t count, int compression, char **error)
+{
+    exr_errors errs;
+    errs.message[0] = '\0';
+    current_errors = &errs;
+    sp_status st = write_exr_with(&errs, path, tmp, width, height, sorted, count,
+                                  compression, error);
+    current_errors = NULL;
     return st;
 }
 

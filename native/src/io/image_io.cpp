@@ -6,6 +6,7 @@
  */
 #include "io/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cerrno>
@@ -370,36 +371,17 @@ sp_status read_ids(const char *path, const char *channel, uint32_t **ids,
 
 /* --- writing ------------------------------------------------------------- */
 
-/* The temporary file of an atomic write: removed on destruction unless it
- * was renamed onto its target (so an exception cannot leave it behind). */
-struct temp_file {
-    std::string name;
-    bool renamed = false;
-    explicit temp_file(const char *path)
-        : name(std::string(path) + ".tmp-" + std::to_string((long)getpid())) {}
-    temp_file(const temp_file &) = delete;
-    temp_file &operator=(const temp_file &) = delete;
-    ~temp_file()
-    {
-        if (!renamed)
-            std::remove(name.c_str());
-    }
-};
+/* The atomic file write of base/util.c (C linkage; base/internal.h is C). */
+extern "C" sp_status sp__write_file_atomic_stage(const char *path, const char *data,
+                                                 size_t len, const char **stage);
 
-/* Write `data` (format, channels) as a PNG at path, atomically. */
+/* Write `data` (format, channels) as a PNG at path, atomically.  The PNG is
+ * encoded in memory and written by sp__write_file_atomic, which checks every
+ * write and the close: OpenImageIO's PNG writer does not report a failed
+ * write (a full disk left zero-byte PNGs under their final names). */
 sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
                     int width, int height, int channels, bool srgb, char **error)
 {
-    temp_file tmp(path);
-    /* Create the temporary file ourselves first: OIIO's open() failure
-     * messages do not say why; errno does. */
-    int fd = ::open(tmp.name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        set_error(error, path, std::string("cannot write: ") + std::strerror(errno));
-        return SP_ERROR_IO;
-    }
-    ::close(fd);
-
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
     if (!out) {
         set_error(error, path, "cannot write: OpenImageIO has no PNG writer: " +
@@ -419,7 +401,14 @@ sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
     if (srgb)
         spec.attribute("oiio:ColorSpace", "sRGB");
 
-    bool ok = out->open(tmp.name, spec) && out->write_image(fmt, data);
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    if (!out->supports("ioproxy") || !out->set_ioproxy(&proxy)) {
+        set_error(error, path, "cannot write PNG: OpenImageIO's PNG writer cannot write to "
+                               "memory");
+        return SP_ERROR_IO;
+    }
+    bool ok = out->open(path, spec) && out->write_image(fmt, data);
     std::string msg;
     if (!ok)
         msg = oiio_message(out->geterror());
@@ -428,16 +417,20 @@ sp_status write_png(const char *path, const void *data, OIIO::TypeDesc fmt,
         msg = oiio_message(out->geterror());
     }
     out.reset();
-    if (!ok) {
-        set_error(error, path, "cannot write PNG: " + msg);
+    if (!ok || bytes.empty()) {
+        set_error(error, path, "cannot write PNG: " + (msg.empty() ? std::string("no data")
+                                                                   : msg));
         return SP_ERROR_IO;
     }
-    if (std::rename(tmp.name.c_str(), path) != 0) {
-        set_error(error, path, std::string("cannot rename the temporary file onto it: ") +
-                                   std::strerror(errno));
-        return SP_ERROR_IO;
+    const char *stage = "cannot write";
+    sp_status st = sp__write_file_atomic_stage(
+        path, reinterpret_cast<const char *>(bytes.data()), bytes.size(), &stage);
+    if (st != SP_OK) {
+        set_error(error, path, st == SP_ERROR_OUT_OF_MEMORY
+                                   ? std::string("out of memory")
+                                   : std::string(stage) + ": " + std::strerror(errno));
+        return st;
     }
-    tmp.renamed = true;
     return SP_OK;
 }
 

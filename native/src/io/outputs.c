@@ -6,6 +6,7 @@
  * temporary name and renamed.
  */
 #include <math.h>
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -172,7 +173,9 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
         return SP_ERROR_OUT_OF_MEMORY;
     }
     st = sp__write_file_atomic(path, b.data, b.len);
+    int e = errno;
     sp__buf_free(&b);
+    errno = e;
     return st;
 }
 
@@ -243,13 +246,23 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     }
     free(path);
     path = sp__asprintf("%s/%s.json", out_dir, base);
-    if (!path || (st = write_json(f, path, base)) != SP_OK)
+    if (!path || (st = write_json(f, path, base)) != SP_OK) {
+        if (st == SP_ERROR_IO)
+            err = sp__asprintf("cannot write: %s", strerror(errno));
         goto fail;
+    }
     goto done;
 fail:
     if (!path && st == SP_OK)
         st = SP_ERROR_OUT_OF_MEMORY;
-    sp__diag_addf(diag, path ? path : out_dir, 0, "%s", err ? err : sp_status_string(st));
+    {
+        /* the writers' messages start with the path: name it once */
+        const char *msg = err ? err : sp_status_string(st);
+        size_t pl = path ? strlen(path) : 0;
+        if (err && path && strncmp(err, path, pl) == 0 && strncmp(err + pl, ": ", 2) == 0)
+            msg = err + pl + 2;
+        sp__diag_addf(diag, path ? path : out_dir, 0, "%s", msg);
+    }
 done:
     free(path);
     free(err);
@@ -364,6 +377,8 @@ sp_status sp_coco_write(const sp_coco *c, const char *path)
     }
     sp__buf_puts(&b, "\n  ]\n}\n");
     sp_status st = b.failed ? SP_ERROR_OUT_OF_MEMORY : sp__write_file_atomic(path, b.data, b.len);
+    int e = errno;
     sp__buf_free(&b);
+    errno = e; /* the reason of a failed write, for the caller's message */
     return st;
 }
