@@ -17,7 +17,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -272,10 +274,20 @@ static void test_output_folder_locked(void **state)
                          DB), 0);
     free(out);
     /* a lock taken by a process that was killed does not block either */
-    assert_int_equal(run(&out, "cd %s && (flock o/.synthpipe.lock sleep 100 & p=$!; sleep 0; "
-                               "kill -9 $p; wait $p 2>/dev/null; "
-                               "%s render s --db %s --out o --spp 1 --quiet)",
-                         dir, CLI, DB), 0);
+    pid_t child = fork();
+    assert_true(child >= 0);
+    if (child == 0) {
+        int cfd = open(lock, O_RDWR | O_CLOEXEC);
+        if (cfd < 0 || flock(cfd, LOCK_EX | LOCK_NB) != 0)
+            _exit(3);
+        raise(SIGKILL);
+        _exit(4);
+    }
+    int status = 0;
+    assert_int_equal(waitpid(child, &status, 0), child);
+    assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    assert_int_equal(run(&out, "cd %s && %s render s --db %s --out o --spp 1 --quiet", dir, CLI,
+                         DB), 0);
     free(out);
     free(lock);
     tu_rmtree(dir);

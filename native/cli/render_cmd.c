@@ -1,13 +1,17 @@
 /*
  * render_cmd.c - `synthpipe render` (docs/cli.md).
  */
+#define _DEFAULT_SOURCE /* flock */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <libxml/tree.h>
 
@@ -89,6 +93,52 @@ static sp_status folder_scenes(const char *dir, sp__strlist *out, sp_diagnostics
     return st;
 }
 
+/* Take the output folder for this run: an exclusive flock(2) on
+ * OUT/.synthpipe.lock, held until the process ends (the kernel releases it
+ * when the process exits or is killed, so a stale lock file never blocks).
+ * Two renders into one folder would each write coco_instances.json with
+ * only their own images.  Returns the descriptor, or -1 with a message. */
+static int lock_out_dir(const char *out_dir)
+{
+    if (sp__mkdirs(out_dir) != SP_OK) {
+        fprintf(stderr, "synthpipe render: %s: cannot create the folder: %s\n", out_dir,
+                strerror(errno));
+        return -1;
+    }
+    char *path = sp__path_join(out_dir, ".synthpipe.lock");
+    int fd = path ? open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666) : -1;
+    if (fd < 0) {
+        fprintf(stderr, "synthpipe render: %s: cannot create the lock file: %s\n",
+                path ? path : out_dir, path ? strerror(errno) : "out of memory");
+        free(path);
+        return -1;
+    }
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        int e = errno;
+        char pid[32] = "";
+        ssize_t n = e == EWOULDBLOCK ? pread(fd, pid, sizeof pid - 1, 0) : -1;
+        pid[n > 0 ? n : 0] = '\0';
+        pid[strcspn(pid, "\n")] = '\0';
+        if (e == EWOULDBLOCK)
+            fprintf(stderr, "synthpipe render: %s is in use by another synthpipe render%s%s%s; "
+                            "wait for it to finish or choose another --out\n",
+                    out_dir, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
+        else
+            fprintf(stderr, "synthpipe render: %s: cannot lock: %s\n", path, strerror(e));
+        close(fd);
+        free(path);
+        return -1;
+    }
+    /* the holder's pid, for the message of a refused run (informative only) */
+    char pid[32];
+    int len = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)len, 0) != len) {
+        /* the lock holds without it */
+    }
+    free(path);
+    return fd;
+}
+
 static double now(void)
 {
     struct timespec ts;
@@ -102,7 +152,7 @@ int sp__cmd_render(int argc, char **argv)
     uint32_t spp = 0, threads = 0, cache_mb = 0;
     int quiet = 0;
     sp__strlist inputs = {0}, scenes = {0};
-    int rc = 0;
+    int rc = 0, lock_fd = -1;
     for (int i = 0; i < argc; i++) {
         const char *o = argv[i];
         int has = i + 1 < argc;
@@ -170,6 +220,10 @@ int sp__cmd_render(int argc, char **argv)
             goto done;
         }
     }
+    if ((lock_fd = lock_out_dir(out_dir)) < 0) {
+        rc = 1;
+        goto done;
+    }
     sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
     opt.threads = threads;
     opt.cache_bytes = (uint64_t)cache_mb << 20;
@@ -235,6 +289,8 @@ int sp__cmd_render(int argc, char **argv)
                (double)cs.bytes_held / 1048576.0);
     }
 done:
+    if (lock_fd >= 0)
+        close(lock_fd); /* releases the folder */
     sp_coco_free(coco);
     sp_renderer_free(r);
     sp_database_free(db);
