@@ -22,6 +22,7 @@
  * database, so an item that fails half-way needs no clean-up of its own.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdarg.h>
@@ -34,6 +35,7 @@
 #include "synthpipe/database.h"
 #include "dataset/effect_types.h"
 #include "base/internal.h"
+#include "base/spm.h"
 
 _Static_assert(SP_EFFECT_DIRT == 1u << SP__EFFECT_DIRT &&
                    SP_EFFECT_RUST == 1u << SP__EFFECT_RUST &&
@@ -371,13 +373,33 @@ static int check_file_ref(loader *L, const char *file, int line,
         return -1;
     }
     int exists = full && sp__path_exists(full);
-    free(full);
     if (!exists) {
+        free(full);
         report(L, file, line, "%s '%s' does not exist in the database folder",
                what, rel);
         return -1;
     }
-    return 0;
+    /* A mesh's header is checked against its file size here already, so
+     * that a header claiming more than the file holds fails the check, not
+     * the render (the loader checks it again before allocating). */
+    int rc = 0;
+    if (strcmp(what, "mesh file") == 0) {
+        FILE *f = fopen(full, "rb");
+        int e = errno;
+        char *bad = NULL;
+        sp__spm_header h;
+        sp_status st = f ? sp__spm_read_header(f, UINT32_MAX, &h, &bad) : SP_ERROR_IO;
+        if (st != SP_OK) {
+            report(L, file, line, "%s '%s': %s", what, rel,
+                   bad ? bad : f ? sp_status_string(st) : strerror(e));
+            rc = -1;
+        }
+        free(bad);
+        if (f)
+            fclose(f);
+    }
+    free(full);
+    return rc;
 }
 
 static sp_status push_item(void **items, size_t *count, size_t *capacity,

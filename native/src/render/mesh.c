@@ -16,9 +16,6 @@
 
 #include "base/internal.h"
 
-#define SP__MESH_MAGIC "SPMESH1\0"
-#define SP__MESH_VERSION 1u
-#define SP__MESH_HEADER_BYTES 28u
 
 /* --- errors -------------------------------------------------------------- */
 
@@ -78,11 +75,6 @@ static void swap16(void *data, size_t count)
 #endif
 }
 
-static uint32_t get_u32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
 static void put_u32(unsigned char *p, uint32_t v)
 {
     p[0] = (unsigned char)v;
@@ -92,15 +84,6 @@ static void put_u32(unsigned char *p, uint32_t v)
 }
 
 /* --- sizes ----------------------------------------------------------------- */
-
-/* Bytes of the file for these counts (64-bit: cannot overflow for 32-bit
- * counts: at most 28 + 2^32 * 32 + 2^32 * 14 + 2). */
-static uint64_t file_bytes(uint32_t flags, uint64_t v, uint64_t t)
-{
-    uint64_t per_vertex = 12 + ((flags & SP__MESH_FLAG_NORMALS) ? 12 : 0) +
-                          ((flags & SP__MESH_FLAG_UVS) ? 8 : 0);
-    return SP__MESH_HEADER_BYTES + v * per_vertex + t * 14 + (t & 1) * 2;
-}
 
 void sp__mesh_free(sp__mesh *mesh)
 {
@@ -160,39 +143,6 @@ static void compute_bounds(sp__mesh *m)
 
 /* Check the counts and the arrays of m; on a problem return its status with
  * the message (without the path, owned) in *why. */
-static sp_status check_counts(uint32_t v, uint32_t t, uint32_t slot_count, char **why)
-{
-    *why = NULL;
-    if (v > SP__MESH_MAX_VERTICES) {
-        *why = sp__asprintf("too many vertices: %" PRIu32 " (at most %u)", v,
-                            SP__MESH_MAX_VERTICES);
-        return SP_ERROR_OUT_OF_RANGE;
-    }
-    if (t > SP__MESH_MAX_TRIANGLES) {
-        *why = sp__asprintf("too many triangles: %" PRIu32 " (at most %u)", t,
-                            SP__MESH_MAX_TRIANGLES);
-        return SP_ERROR_OUT_OF_RANGE;
-    }
-    if (slot_count > SP__MESH_MAX_SLOTS) {
-        *why = sp__asprintf("too many material slots: %" PRIu32 " (at most %u)", slot_count,
-                            SP__MESH_MAX_SLOTS);
-        return SP_ERROR_OUT_OF_RANGE;
-    }
-    if (t == 0) {
-        *why = sp__strdup("the mesh has no triangles");
-        return SP_ERROR_INVALID_INPUT;
-    }
-    if (v == 0) {
-        *why = sp__strdup("the mesh has no vertices");
-        return SP_ERROR_INVALID_INPUT;
-    }
-    if (slot_count == 0) {
-        *why = sp__strdup("slot_count is 0 (every triangle needs a material slot)");
-        return SP_ERROR_INVALID_INPUT;
-    }
-    return SP_OK;
-}
-
 static int finite3(const float *p)
 {
     return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
@@ -298,73 +248,17 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
     sp_status st = SP_OK;
     sp__mesh m = {0};
     char *why = NULL;
-    struct stat sb;
-    if (fstat(fileno(f), &sb) != 0) {
-        st = fail(error, SP_ERROR_IO, path, "cannot read: %s", strerror(errno));
-        goto done;
-    }
-    if (!S_ISREG(sb.st_mode)) {
-        st = fail(error, SP_ERROR_IO, path, "not a regular file");
-        goto done;
-    }
-    uint64_t size = (uint64_t)sb.st_size;
-
-    unsigned char h[SP__MESH_HEADER_BYTES];
-    size_t got = fread(h, 1, sizeof h, f);
-    if (got < sizeof h && ferror(f)) {
-        st = fail(error, SP_ERROR_IO, path, "cannot read: %s", strerror(errno));
-        goto done;
-    }
-    if (memcmp(h, SP__MESH_MAGIC, got < 8 ? got : 8) != 0) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "not a synthpipe mesh (the file does not start with \"SPMESH1\")");
-        goto done;
-    }
-    if (got < sizeof h) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "truncated: expected at least %u bytes (the header), found %zu",
-                  SP__MESH_HEADER_BYTES, got);
-        goto done;
-    }
-    uint32_t version = get_u32(h + 8), flags = get_u32(h + 12);
-    m.vertex_count = get_u32(h + 16);
-    m.triangle_count = get_u32(h + 20);
-    m.slot_count = get_u32(h + 24);
-    if (version != SP__MESH_VERSION) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "unsupported version %" PRIu32 " (this synthpipe reads version %u)", version,
-                  SP__MESH_VERSION);
-        goto done;
-    }
-    if (flags & ~(SP__MESH_FLAG_NORMALS | SP__MESH_FLAG_UVS)) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "unknown flags 0x%" PRIx32 " (defined: 0x1 normals, 0x2 uvs)", flags);
-        goto done;
-    }
-    st = check_counts(m.vertex_count, m.triangle_count, m.slot_count, &why);
+    sp__spm_header hd;
+    st = sp__spm_read_header(f, model_slot_count, &hd, &why);
     if (st != SP_OK) {
         st = why ? fail(error, st, path, "%s", why) : SP_ERROR_OUT_OF_MEMORY;
         goto done;
     }
-    if (m.slot_count > model_slot_count) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "the mesh has %" PRIu32 " material slots but the model declares %" PRIu32,
-                  m.slot_count, model_slot_count);
-        goto done;
-    }
-    uint64_t expected = file_bytes(flags, m.vertex_count, m.triangle_count);
-    if (size < expected) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "truncated: expected %" PRIu64 " bytes, found %" PRIu64, expected, size);
-        goto done;
-    }
-    if (size > expected) {
-        st = fail(error, SP_ERROR_INVALID_INPUT, path,
-                  "%" PRIu64 " trailing bytes after the mesh data: expected %" PRIu64
-                  " bytes, found %" PRIu64,
-                  size - expected, expected, size);
-        goto done;
-    }
+    uint32_t flags = hd.flags;
+    m.vertex_count = hd.vertex_count;
+    m.triangle_count = hd.triangle_count;
+    m.slot_count = hd.slot_count;
+    uint64_t expected = hd.file_bytes;
     if (expected > SIZE_MAX ||
         mesh_alloc(&m, (flags & SP__MESH_FLAG_NORMALS) != 0, (flags & SP__MESH_FLAG_UVS) != 0)) {
         st = fail(error, SP_ERROR_OUT_OF_MEMORY, path, "out of memory (%" PRIu64 " bytes)",
@@ -428,7 +322,7 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error)
     if (!path || !mesh)
         return fail(error, SP_ERROR_INVALID_ARGUMENT, path, "sp__mesh_write: NULL argument");
     char *why = NULL;
-    sp_status st = check_counts(mesh->vertex_count, mesh->triangle_count, mesh->slot_count, &why);
+    sp_status st = sp__spm_check_counts(mesh->vertex_count, mesh->triangle_count, mesh->slot_count, &why);
     if (st == SP_OK && (!mesh->positions || !mesh->indices || !mesh->slots))
         why = sp__strdup("the mesh has no positions, indices or slots");
     else if (st == SP_OK)
@@ -441,7 +335,7 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error)
     }
     uint32_t flags = (mesh->normals ? SP__MESH_FLAG_NORMALS : 0) |
                      (mesh->uvs ? SP__MESH_FLAG_UVS : 0);
-    uint64_t total = file_bytes(flags, mesh->vertex_count, mesh->triangle_count);
+    uint64_t total = sp__spm_file_bytes(flags, mesh->vertex_count, mesh->triangle_count);
     if (total > SIZE_MAX)
         return fail(error, SP_ERROR_OUT_OF_MEMORY, path, "out of memory (%" PRIu64 " bytes)",
                     total);

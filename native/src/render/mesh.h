@@ -28,15 +28,9 @@
 extern "C" {
 #endif
 
-/* Limits of the loader (larger counts give SP_ERROR_OUT_OF_RANGE before
- * anything is allocated). */
-#define SP__MESH_MAX_VERTICES 2147483647u   /* 2^31 - 1 */
-#define SP__MESH_MAX_TRIANGLES 2147483647u  /* 2^31 - 1 */
-#define SP__MESH_MAX_SLOTS 65535u           /* slots are uint16 */
-
-/* Header flags of the file (and meaning of normals/uvs != NULL). */
-#define SP__MESH_FLAG_NORMALS 1u
-#define SP__MESH_FLAG_UVS 2u
+/* The file's header: constants, limits of the counts and flags
+ * (SP__MESH_MAX_*, SP__MESH_FLAG_*), read by sp__spm_read_header. */
+#include "base/spm.h"
 
 /* Tessellation of the primitives (docs/format-mesh.md). */
 #define SP__SPHERE_SEGMENTS 64   /* around z */

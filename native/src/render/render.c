@@ -7,6 +7,7 @@
  * so the image does not depend on the thread count.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <inttypes.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -43,6 +44,7 @@ sp_status sp_renderer_new(const sp_database *db, const sp_render_options *option
         r->threads = 256;
     uint64_t budget = options->cache_bytes ? options->cache_bytes : (uint64_t)2 << 30;
     char *err = NULL;
+    r->cache_budget = budget;
     sp_status st = sp__cache_new(budget, &r->cache);
     if (st == SP_OK)
         st = sp__accel_device_new(&r->device, &err);
@@ -147,6 +149,27 @@ static char *db_path(sp_frame *f, const char *rel, sp_diagnostics *diag, const c
     return full;
 }
 
+/* A lower bound of the memory a mesh file needs once loaded, from its
+ * header alone: its arrays (about the file's size) and Embree's BVH (at
+ * least 32 bytes per triangle).  0 when the header is bad (the loader then
+ * says what is wrong). */
+#define SP__BVH_BYTES_PER_TRIANGLE 32u
+static uint64_t mesh_memory_bound(const char *path, uint32_t *triangles)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return 0;
+    sp__spm_header h;
+    char *why = NULL;
+    sp_status st = sp__spm_read_header(fp, UINT32_MAX, &h, &why);
+    free(why);
+    fclose(fp);
+    if (st != SP_OK)
+        return 0;
+    *triangles = h.triangle_count;
+    return h.file_bytes + (uint64_t)h.triangle_count * SP__BVH_BYTES_PER_TRIANGLE;
+}
+
 /* Cache keys are exact: the whole path (or parameters), never cut, so two
  * resources are never taken for one another. */
 static const sp__model_res *load_model_key(sp_frame *f, const sp__desc_object *o,
@@ -168,6 +191,21 @@ static const sp__model_res *load_model_key(sp_frame *f, const sp__desc_object *o
         if (!path) {
             free(m);
             *st = SP_ERROR_INVALID_INPUT;
+            return NULL;
+        }
+        /* A mesh that needs more memory than the whole cache may hold is
+         * refused before anything is allocated, with the figure. */
+        uint32_t tris = 0;
+        uint64_t need = mesh_memory_bound(path, &tris);
+        if (need > f->renderer->cache_budget) {
+            sp__diag_addf(diag, path, 0,
+                          "the mesh has %" PRIu32 " triangles and needs at least %.1f GiB of "
+                          "memory, more than the cache budget of %.0f MiB (--cache-mb)",
+                          tris, (double)need / 1073741824.0,
+                          (double)f->renderer->cache_budget / 1048576.0);
+            free(path);
+            free(m);
+            *st = SP_ERROR_OUT_OF_MEMORY;
             return NULL;
         }
         *st = sp__mesh_load(path, (uint32_t)o->slot_count, &m->mesh, &err);
@@ -415,6 +453,28 @@ static void film_free(sp_frame *f)
     f->beauty = f->depth = f->normal = f->albedo = f->instance = f->class_id = f->material = NULL;
 }
 
+/* Bytes per pixel of a frame: the film (sum 4 doubles; beauty, depth,
+ * normal, albedo, instance, class and material: 14 floats) and the buffers
+ * of its outputs (3 ids, 16-bit ids, RGB). */
+#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 14 * 4 + 3 * 4 + 2 + 3 * 4)
+
+/* An image whose buffers cannot be had in this machine's memory is refused
+ * up front, with the figure, before any resource is loaded. */
+static sp_status film_check(uint32_t w, uint32_t h, const char *path, sp_diagnostics *diag)
+{
+    uint64_t need = (uint64_t)w * h * SP__FRAME_BYTES_PER_PIXEL;
+    uint64_t have = sp__physical_memory();
+    if (have && need > have) {
+        sp__diag_addf(diag, path, 0,
+                      "the image %" PRIu32 "x%" PRIu32 " needs %.1f GiB of frame buffers (%u "
+                      "bytes per pixel), more than this machine's memory (%.1f GiB)",
+                      w, h, (double)need / 1073741824.0, (unsigned)SP__FRAME_BYTES_PER_PIXEL,
+                      (double)have / 1073741824.0);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    return SP_OK;
+}
+
 static sp_status film_alloc(sp_frame *f)
 {
     film_free(f);
@@ -551,6 +611,8 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     f->height = d->height;
     f->target_spp = d->spp;
     f->max_bounces = d->max_bounces;
+    if ((st = film_check(f->width, f->height, d->path, diag)) != SP_OK)
+        return st;
     if (d->light_count > 63) {
         sp__diag_addf(diag, d->path, 0, "%zu lights: at most 63 are supported", d->light_count);
         return SP_ERROR_INVALID_INPUT;
@@ -732,6 +794,9 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
         f->target_spp = s->spp;
     if (s->max_bounces)
         f->max_bounces = s->max_bounces;
+    uint64_t have = sp__physical_memory();
+    if (have && (uint64_t)f->width * f->height * SP__FRAME_BYTES_PER_PIXEL > have)
+        return SP_ERROR_OUT_OF_MEMORY; /* refused before allocating */
     return film_alloc(f);
 }
 

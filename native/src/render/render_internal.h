@@ -24,6 +24,7 @@ struct sp_renderer {
     const sp_database *db;
     sp__accel_device *device;
     sp__cache *cache;
+    uint64_t cache_budget; /* bytes: no single resource may need more */
     uint32_t threads;
 };
 
