@@ -16,6 +16,7 @@ option(SP_WERROR "Treat warnings as errors" OFF)
 option(SP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SP_BUILD_TESTS "Build the test suite" ON)
 option(SP_BUILD_BENCH "Build the benchmarks" ON)
+option(SP_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; implies ASan+UBSan)" OFF)
 
 add_compile_options(-Wall -Wextra -Wshadow
   "$<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes;-Wmissing-prototypes>"
@@ -25,6 +26,15 @@ if(SP_WERROR)
 endif()
 if(SP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(SP_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SP_FUZZ needs clang (-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -116,6 +126,10 @@ if(SP_BUILD_TESTS)
 endif()
 if(SP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SP_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 install(TARGETS synthpipe_cli RUNTIME DESTINATION bin)

@@ -22,6 +22,9 @@ packages=(
     libembree-dev libopenexr-dev libopenimageio-dev openimageio-tools
     # the labels of the effects gallery (scripts/gen_effects_gallery.py)
     fonts-dejavu-core
+    # the fuzzing harnesses of tests/fuzz (libFuzzer and its sanitizer
+    # runtimes come with Debian's clang)
+    clang
     # the Cycles agreement check (tests/cycles.cmake, docs/cycles-agreement.md):
     # Blender 3.4 renders the reference images with Cycles
     blender

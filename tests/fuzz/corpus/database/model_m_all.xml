@@ -1,0 +1,5 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<model id="m_all" class="thing">
+  <primitive shape="cube" size="1"/>
+  <slot name="body" tags="plastic"/>
+</model>

@@ -1,0 +1,8 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<scenario format="1" name="schema-element">
+  <sampling samples="4"/>
+  <camera>
+    <fov><fixed value="40"/></fov>
+    <zoom><fixed value="2"/></zoom>
+  </camera>
+</scenario>

@@ -1,0 +1,6 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<scenario format="1" name="effect-unknown-class">
+  <sampling samples="4"/>
+  <object name="car"><model classes="car"/><material slot="*"/></object>
+  <effect name="d" type="dirt" classes="truck"/>
+</scenario>
