@@ -498,7 +498,7 @@ static void test_good_fields(void **state)
     assert_int_equal(chair->tag_count, 2);
     assert_string_equal(chair->tags[0], "furniture");
     assert_int_equal(chair->geometry, SP_GEOMETRY_MESH);
-    assert_string_equal(chair->mesh_file, "meshes/chair.obj");
+    assert_string_equal(chair->mesh_file, "meshes/chair.spm");
     assert_int_equal(chair->slot_count, 3);
     assert_string_equal(chair->slots[0].name, "seat");
     assert_int_equal(chair->slots[0].kind, SP_SLOT_TAGS);
