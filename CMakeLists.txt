@@ -21,6 +21,7 @@ option(SP_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(SP_INSTALL "Install the libraries, headers, CMake package and pkg-config files"
        ${PROJECT_IS_TOP_LEVEL})
 include(GNUInstallDirs)
+option(SP_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; implies ASan+UBSan)" OFF)
 
 # Directory-scoped, so they apply to synthpipe's own targets only, also when
 # it is a subdirectory of another project.
@@ -32,6 +33,15 @@ if(SP_WERROR)
 endif()
 if(SP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(SP_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SP_FUZZ needs clang (-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -147,6 +157,10 @@ if(SP_BUILD_TESTS)
 endif()
 if(SP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SP_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation (docs/architecture.md, "The package"): the program, the

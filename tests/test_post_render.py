@@ -246,7 +246,7 @@ def main():
     r1 = os.path.join(WORK, "render-1thread")
     run("render", *scenes, "--db", DB, "--out", r1, "--threads", "1")
     same = all(open(os.path.join(r1, n), "rb").read() == open(os.path.join(rdir, n), "rb").read()
-               for n in sorted(os.listdir(rdir)))
+               for n in sorted(os.listdir(rdir)) if not n.startswith("."))   # not the lock
     check(same, "1 thread and 2 threads give byte-identical outputs")
 
     print("%d passed, %d failed" % (passed[0], len(failures)))
