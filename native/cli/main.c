@@ -210,6 +210,14 @@ static int cmd_check(int argc, char **argv)
     printf("%s: %zu materials, %zu models, %zu environments, %zu classes: ok\n",
            db_dir, sp_database_material_count(db), sp_database_model_count(db),
            sp_database_environment_count(db), sp_database_class_count(db));
+    {   /* warnings (e.g. nodes a graph material lost in the export) */
+        sp_diagnostics *dw = NULL;
+        if (sp_diagnostics_new(&dw) == SP_OK) {
+            sp_database_warnings(db, dw);
+            sp_diagnostics_print(dw, stderr);
+            sp_diagnostics_free(dw);
+        }
+    }
     for (size_t i = 0; i < nscen; i++) {
         sp_diagnostics_clear(diag);
         sp_scenario *sc = NULL;

@@ -123,6 +123,38 @@ typedef struct sp_material_params {
 /* Defaults of the fields above (textures absent, scale 1 1). */
 void sp_material_params_default(sp_material_params *params);
 
+/* A shader-graph material's node graph (docs/format-graph.md), owned by the
+ * database.  Opaque here: what a caller needs of it is its exposed inputs,
+ * the values a scenario or palette may set (sp_graph_expose()). */
+typedef struct sp_graph sp_graph;
+
+typedef enum sp_graph_value_type {
+    SP_GRAPH_FLOAT = 0,   /* 1 number */
+    SP_GRAPH_VECTOR = 1,  /* 3 numbers */
+    SP_GRAPH_COLOR = 2    /* 4 numbers, RGBA, linear */
+} sp_graph_value_type;
+
+typedef struct sp_graph_expose_info {
+    const char *name;            /* token, unique in the material */
+    sp_graph_value_type type;
+    int size;                    /* numbers in value: 1, 3 or 4 */
+    int palette;                 /* 1: the colour a palette drives */
+    int has_min, has_max;
+    float min, max;              /* when has_min / has_max */
+    float value[4];              /* the graph's own value */
+    int source_line;
+} sp_graph_expose_info;
+
+/* The exposed inputs of a graph, in file order.  Strings are owned by the
+ * database.  sp_graph_expose() returns SP_ERROR_OUT_OF_RANGE past the end. */
+size_t sp_graph_expose_count(const sp_graph *graph);
+sp_status sp_graph_expose(const sp_graph *graph, size_t i, sp_graph_expose_info *out);
+/* The index of the palette expose (palette="1"), or -1 when there is none. */
+long sp_graph_palette_expose(const sp_graph *graph);
+/* How many nodes the export dropped (<dropped>); sp_database_warnings()
+ * reports each. */
+size_t sp_graph_dropped_count(const sp_graph *graph);
+
 typedef struct sp_material_info {
     const char *id;
     const char *name;              /* display name; id when not given */
@@ -138,6 +170,9 @@ typedef struct sp_material_info {
     int has_effects;               /* 1: the file has <effects accept>, which
                                       decides; 0: the model's class decides */
     unsigned effects;              /* SP_EFFECT_* bits of <effects accept> */
+    const sp_graph *graph;         /* NULL: a parameter material (params);
+                                      else a shader-graph material, whose
+                                      params are the defaults and unused */
 } sp_material_info;
 
 typedef enum sp_slot_kind {
@@ -246,6 +281,12 @@ sp_status sp_database_find_environment(const sp_database *db, const char *id,
                                        size_t *index);
 sp_status sp_database_find_class(const sp_database *db, const char *name,
                                  size_t *index);
+
+/* Appends the database's warnings to diag: things that are not errors but
+ * that a person should know, e.g. each node a graph material lost in the
+ * export (<dropped>), as "FILE:LINE: warning: ...".  synthpipe check prints
+ * them. */
+void sp_database_warnings(const sp_database *db, sp_diagnostics *diag);
 
 /* 1 when `material` may fill `slot` by the rule above, else 0. */
 int sp_material_fits_slot(const sp_material_info *material,

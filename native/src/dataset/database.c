@@ -33,6 +33,7 @@
 
 #include "synthpipe/database.h"
 #include "dataset/effect_types.h"
+#include "dataset/graph.h"
 #include "base/internal.h"
 
 _Static_assert(SP_EFFECT_DIRT == 1u << SP__EFFECT_DIRT &&
@@ -66,6 +67,8 @@ struct sp_database {
     size_t model_count, model_capacity;
     sp_environment_info *environments;
     size_t environment_count, environment_capacity;
+    sp__graph **graphs;         /* every graph read (owned), in reading order */
+    size_t graph_count, graph_capacity;
     arena_chunk *arena;
 };
 
@@ -113,6 +116,9 @@ void sp_database_free(sp_database *db)
         free(c);
         c = next;
     }
+    for (size_t i = 0; i < db->graph_count; i++)
+        sp__graph_free(db->graphs[i]);
+    free(db->graphs);
     free(db->dir);
     free(db->meta);
     free(db->classes);
@@ -769,6 +775,32 @@ static void read_params(loader *L, const char *file, xml_node *root,
     }
 }
 
+/* A material's <graph> (dataset/graph.c reports its problems). */
+static void read_graph(loader *L, const char *path, xml_node *n, sp_material_info *m)
+{
+    sp_database *db = L->db;
+    sp__graph *g = NULL;
+    size_t before = sp_diagnostics_count(L->diag);
+    sp_status st = sp__graph_parse(n, path, db->dir, L->diag, &g);
+    if (st == SP_ERROR_OUT_OF_MEMORY) {
+        L->oom = 1;
+        return;
+    }
+    if (st != SP_OK) {
+        size_t after = sp_diagnostics_count(L->diag);
+        L->errors += after > before ? (int)(after - before) : 1;
+        return;
+    }
+    if (sp__grow((void **)&db->graphs, &db->graph_capacity, db->graph_count + 1,
+                 sizeof *db->graphs) != SP_OK) {
+        sp__graph_free(g);
+        L->oom = 1;
+        return;
+    }
+    db->graphs[db->graph_count++] = g;
+    m->graph = g;
+}
+
 static void read_material(loader *L, const char *path)
 {
     struct _xmlDoc *doc = open_file(L, path, "material", "materials/");
@@ -832,6 +864,8 @@ static void read_material(loader *L, const char *path)
     for (xml_node *n = sp__xml_first_child(root); n; n = sp__xml_next(n))
         if (sp__xml_is(n, "effects"))
             m->has_effects = get_effects(L, path, n, "accept", &m->effects);
+        else if (sp__xml_is(n, "graph"))
+            read_graph(L, path, n, m);
     sp__xml_free(doc);
 }
 
@@ -1122,6 +1156,15 @@ sp_status sp_database_open(const char *dir, sp_diagnostics *diag,
 
 /* ---------------------------------------------------------------------- */
 /* Accessors                                                              */
+
+void sp_database_warnings(const sp_database *db, sp_diagnostics *diag)
+{
+    if (!db || !diag)
+        return;
+    for (size_t i = 0; i < db->material_count; i++)
+        if (db->materials[i].graph)
+            sp__graph_warnings(db->materials[i].graph, db->materials[i].id, diag);
+}
 
 const char *sp_database_dir(const sp_database *db)
 {
