@@ -171,8 +171,10 @@ typedef struct sp_material_info {
                                       decides; 0: the model's class decides */
     unsigned effects;              /* SP_EFFECT_* bits of <effects accept> */
     const sp_graph *graph;         /* NULL: a parameter material (params);
-                                      else a shader-graph material, whose
-                                      params are the defaults and unused */
+                                      else a shader-graph material: its params
+                                      are the defaults and unused, except
+                                      base_color, which holds the colour of
+                                      its palette input (for palette filters) */
 } sp_material_info;
 
 typedef enum sp_slot_kind {

@@ -799,6 +799,10 @@ static void read_graph(loader *L, const char *path, xml_node *n, sp_material_inf
     }
     db->graphs[db->graph_count++] = g;
     m->graph = g;
+    /* the graph's "base colour" (its palette input), for palette filters */
+    if (g->palette_expose >= 0)
+        memcpy(m->params.base_color, g->exposes[g->palette_expose].value,
+               sizeof m->params.base_color);
 }
 
 static void read_material(loader *L, const char *path)

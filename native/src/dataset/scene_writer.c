@@ -112,6 +112,32 @@ static void mparam(sp__buf *b, const char *indent, const char *name,
     }
 }
 
+/* A graph material's slot: <graph> with every exposed input's value (its
+ * own, or the palette colour for the palette input). */
+static void graph_sets(sp__buf *b, const sp_graph *g, const float *palette_color)
+{
+    size_t n = sp_graph_expose_count(g);
+    if (!n) {
+        sp__buf_puts(b, "      <graph/>\n");
+        return;
+    }
+    sp__buf_puts(b, "      <graph>\n");
+    for (size_t i = 0; i < n; i++) {
+        sp_graph_expose_info x;
+        if (sp_graph_expose(g, i, &x) != SP_OK)
+            continue;
+        if (x.palette && palette_color)
+            for (int k = 0; k < 3; k++)
+                x.value[k] = palette_color[k];
+        sp__buf_puts(b, "        <set");
+        attr(b, "input", x.name);
+        sp__buf_puts(b, " value=\"");
+        fnums(b, x.value, (size_t)x.size);
+        sp__buf_puts(b, "\"/>\n");
+    }
+    sp__buf_puts(b, "      </graph>\n");
+}
+
 static void material_params(sp__buf *b, const sp_material_params *p,
                             const float *base_color)
 {
@@ -332,7 +358,10 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
             if (c->has_color)
                 for (int k = 0; k < 3; k++)
                     bc[k] = (float)c->color[k];
-            material_params(b, &mat->params, bc);
+            if (mat->graph)
+                graph_sets(b, mat->graph, c->has_color ? bc : NULL);
+            else
+                material_params(b, &mat->params, bc);
             for (size_t k = 0; k < c->effect_count; k++)
                 effect(b, scene, oi, c->effects[k]);
             sp__buf_puts(b, "    </slot>\n");

@@ -189,6 +189,42 @@ static void read_effect(reader *r, xmlNodePtr n, sp__effect_params *e)
     }
 }
 
+/* A graph slot's <graph><set input value/>...</graph>. */
+static void read_graph_sets(reader *r, xmlNodePtr g, sp__desc_slot *s)
+{
+    s->is_graph = 1;
+    size_t k = 0;
+    for (xmlNodePtr c = sp__xml_first_child(g); c; c = sp__xml_next(c))
+        k += sp__xml_is(c, "set");
+    if (!k)
+        return;
+    s->sets = calloc(k, sizeof *s->sets);
+    if (!s->sets) {
+        r->oom = 1;
+        return;
+    }
+    for (xmlNodePtr c = sp__xml_first_child(g); c; c = sp__xml_next(c)) {
+        if (!sp__xml_is(c, "set"))
+            continue;
+        sp__desc_set *q = &s->sets[s->set_count++];
+        q->input = str(r, c, "input");
+        q->line = sp__xml_line(c);
+        char *v = sp__xml_attr(c, "value");
+        double d[4];
+        int ok = 0;
+        for (int cnt = 4; cnt >= 1 && v && !ok; cnt--)
+            if ((cnt == 1 || cnt == 3 || cnt == 4) && sp__parse_doubles(v, d, (size_t)cnt) == 0) {
+                q->count = cnt;
+                for (int i = 0; i < cnt; i++)
+                    q->value[i] = (float)d[i];
+                ok = 1;
+            }
+        if (!ok)
+            bad(r, c, "<set value>: 1, 3 or 4 numbers are required");
+        free(v);
+    }
+}
+
 static void read_slot(reader *r, xmlNodePtr n, sp__desc_slot *s)
 {
     s->name = str(r, n, "name");
@@ -212,10 +248,13 @@ static void read_slot(reader *r, xmlNodePtr n, sp__desc_slot *s)
             return;
         }
     }
+    s->line = sp__xml_line(n);
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
         double v[3];
         if (sp__xml_is(c, "effect")) {
             read_effect(r, c, &s->effects[s->effect_count++]);
+        } else if (sp__xml_is(c, "graph")) {
+            read_graph_sets(r, c, s);
         } else if (sp__xml_is(c, "base_color")) {
             nums_attr(r, c, "value", v, 3);
             for (int k = 0; k < 3; k++)
@@ -396,6 +435,9 @@ void sp__scene_desc_free(sp__scene_desc *d)
             free(o->slots[k].name);
             free(o->slots[k].material);
             free(o->slots[k].effects);
+            for (size_t q = 0; q < o->slots[k].set_count; q++)
+                free(o->slots[k].sets[q].input);
+            free(o->slots[k].sets);
             for (int t = 0; t < SP_PARAM_COUNT; t++)
                 free((char *)o->slots[k].params.texture[t].file);
         }

@@ -19,10 +19,23 @@
 #include "synthpipe/database.h"
 #include "synthpipe/status.h"
 
+/* A <set input value> of a graph slot: the value of an exposed input. */
+typedef struct sp__desc_set {
+    char *input;                    /* the expose's name */
+    float value[4];
+    int count;                      /* numbers given: 1, 3 or 4 */
+    int line;
+} sp__desc_set;
+
 typedef struct sp__desc_slot {
     char *name;
     char *material;                 /* material id */
-    sp_material_params params;      /* texture[].file point into owned strings */
+    sp_material_params params;      /* texture[].file point into owned strings;
+                                       the defaults for a graph slot */
+    int is_graph;                   /* the slot holds <graph> (a graph material) */
+    sp__desc_set *sets;             /* its <set>s, in document order */
+    size_t set_count;
+    int line;                       /* of <slot>, for messages */
     sp__effect_params *effects;     /* the slot's <effect>s in document order, every
                                        attribute resolved (defaults for the missing
                                        ones) and checked; NULL when none */
