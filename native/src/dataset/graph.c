@@ -209,32 +209,48 @@ static void read_curve(parser *P, sp__graph_node *n, xml_node *e)
         err(P, line, "node '%s' (%s) takes no <curve>", n->id, n->def->type);
         return;
     }
-    sp__graph_curve *c = &n->curves[n->curve_count++];
-    c->channel = attr(e, "channel");
-    c->extend = attr(e, "extend");
-    if (!c->extend)
-        c->extend = sp__strdup("EXTRAPOLATED");
-    c->points = xcalloc(P, count_children(e, "point"), sizeof *c->points);
-    if (!c->points)
+    if (n->curve) {
+        err(P, line, "node '%s' (%s): more than one <curve>", n->id, n->def->type);
         return;
-    for (xml_node *s = sp__xml_first_child(e); s; s = sp__xml_next(s)) {
-        char *x = attr(s, "x"), *y = attr(s, "y");
-        sp__graph_point *pt = &c->points[c->point_count];
-        if (!x || !y || parse_floats(x, &pt->x, 1) != 0 || parse_floats(y, &pt->y, 1) != 0) {
-            err(P, sp__xml_line(s), "node '%s' (%s): a <point> needs x and y (numbers)", n->id,
-                n->def->type);
-        } else {
-            pt->handle = attr(s, "handle");
-            if (!pt->handle)
-                pt->handle = sp__strdup("AUTO");
-            c->point_count++;
-        }
-        free(x);
-        free(y);
     }
-    if (c->point_count < 2)
-        err(P, line, "node '%s' (%s): a <curve> needs at least two <point>s", n->id,
+    sp__graph_curve *c = n->curve = xcalloc(P, 1, sizeof *c);
+    float *v = c ? xcalloc(P, 3 * SP__GRAPH_CURVE_SIZE, sizeof *v) : NULL;
+    if (!v)
+        return;
+    c->values = v;
+    char *mn = attr(e, "min_x"), *mx = attr(e, "max_x"), *ext = attr(e, "extend");
+    char *vals = attr(e, "values");
+    c->extrapolate = !ext || strcmp(ext, "EXTRAPOLATED") == 0;
+    if (!mn || !mx || parse_floats(mn, &c->min_x, 1) != 0 || parse_floats(mx, &c->max_x, 1) != 0 ||
+        !(c->max_x > c->min_x)) {
+        err(P, line, "node '%s' (%s): <curve> needs min_x < max_x (numbers)", n->id,
             n->def->type);
+    } else {
+        /* 768 numbers */
+        const char *s = vals ? vals : "";
+        int k = 0;
+        while (k < 3 * SP__GRAPH_CURVE_SIZE) {
+            while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r')
+                s++;
+            if (!*s)
+                break;
+            char *end = NULL;
+            double d = strtod(s, &end);
+            if (end == s || !isfinite(d))
+                break;
+            v[k++] = (float)d;
+            s = end;
+        }
+        while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r')
+            s++;
+        if (k != 3 * SP__GRAPH_CURVE_SIZE || *s)
+            err(P, line, "node '%s' (%s): <curve values> must be %d numbers (%d points of 3 "
+                "channels)", n->id, n->def->type, 3 * SP__GRAPH_CURVE_SIZE, SP__GRAPH_CURVE_SIZE);
+    }
+    free(mn);
+    free(mx);
+    free(ext);
+    free(vals);
 }
 
 static void read_image(parser *P, sp__graph_node *n, xml_node *e)
@@ -293,7 +309,6 @@ static void read_node(parser *P, sp__graph_node *n, xml_node *e)
     n->props = xcalloc(P, count_children(e, "prop"), sizeof *n->props);
     n->inputs = xcalloc(P, count_children(e, "input"), sizeof *n->inputs);
     n->outputs = xcalloc(P, count_children(e, "output"), sizeof *n->outputs);
-    n->curves = xcalloc(P, count_children(e, "curve"), sizeof *n->curves);
     if (P->oom)
         return;
     for (xml_node *c = sp__xml_first_child(e); c; c = sp__xml_next(c)) {
@@ -314,8 +329,8 @@ static void read_node(parser *P, sp__graph_node *n, xml_node *e)
         err(P, n->line, "node '%s' (%s) needs a <ramp>", n->id, n->def->type);
     if ((n->def->flags & SP__NODE_IMAGE) && !n->image)
         err(P, n->line, "node '%s' (%s) needs an <image>", n->id, n->def->type);
-    if ((n->def->flags & SP__NODE_CURVE) && !n->curve_count)
-        err(P, n->line, "node '%s' (%s) needs its <curve>s", n->id, n->def->type);
+    if ((n->def->flags & SP__NODE_CURVE) && !n->curve)
+        err(P, n->line, "node '%s' (%s) needs a <curve>", n->id, n->def->type);
 }
 
 long sp__graph_find_node(const sp__graph *g, const char *id)
@@ -696,14 +711,10 @@ void sp__graph_free(sp__graph *g)
             free(n->ramp->stops);
             free(n->ramp);
         }
-        for (size_t k = 0; k < n->curve_count; k++) {
-            free((char *)n->curves[k].channel);
-            free((char *)n->curves[k].extend);
-            for (size_t j = 0; j < n->curves[k].point_count; j++)
-                free((char *)n->curves[k].points[j].handle);
-            free(n->curves[k].points);
+        if (n->curve) {
+            free(n->curve->values);
+            free(n->curve);
         }
-        free(n->curves);
         if (n->image) {
             free((char *)n->image->file);
             free(n->image);

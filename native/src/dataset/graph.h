@@ -59,16 +59,15 @@ typedef struct sp__graph_ramp {    /* ValToRGB's color ramp */
     size_t stop_count;
 } sp__graph_ramp;
 
-typedef struct sp__graph_point {
-    float x, y;
-    const char *handle;            /* AUTO AUTO_CLAMPED VECTOR */
-} sp__graph_point;
-
-typedef struct sp__graph_curve {   /* one curve of a curve mapping */
-    const char *channel;           /* C R G B (RGB Curves), X Y Z, V (Float) */
-    const char *extend;            /* EXTRAPOLATED HORIZONTAL */
-    sp__graph_point *points;       /* x ascending */
-    size_t point_count;
+/* A curve node's curve mapping as Cycles renders it (<curve>): Blender's
+ * curves sampled at SP__GRAPH_CURVE_SIZE points t_i = min_x + i/(N-1) (max_x -
+ * min_x), three channels per point (RGB Curves: R, G, B of the combined
+ * curve; Vector Curves: X, Y, Z; Float Curve: the first). */
+#define SP__GRAPH_CURVE_SIZE 256
+typedef struct sp__graph_curve {
+    float min_x, max_x;
+    int extrapolate;               /* extend="EXTRAPOLATED" (else HORIZONTAL) */
+    float *values;                 /* 3 * SP__GRAPH_CURVE_SIZE, point-major */
 } sp__graph_curve;
 
 typedef struct sp__graph_image {
@@ -86,8 +85,7 @@ typedef struct sp__graph_node {
     sp__graph_value *outputs;      /* <output>: Value / RGB node values */
     size_t output_count;
     sp__graph_ramp *ramp;          /* ValToRGB, else NULL */
-    sp__graph_curve *curves;       /* curve nodes */
-    size_t curve_count;
+    sp__graph_curve *curve;        /* curve nodes, else NULL */
     sp__graph_image *image;        /* TexImage, else NULL */
     int line;
 } sp__graph_node;

@@ -50,7 +50,7 @@ typedef struct sp__prop_def {
 /* Node flags. */
 #define SP__NODE_CLOSURE 1u  /* has a shader output */
 #define SP__NODE_RAMP 2u     /* takes a <ramp> child (ValToRGB) */
-#define SP__NODE_CURVE 4u    /* takes <curve> children (RGB/Vector/Float Curves) */
+#define SP__NODE_CURVE 4u    /* takes a <curve> child (RGB/Vector/Float Curves) */
 #define SP__NODE_IMAGE 8u    /* takes an <image> child (TexImage) */
 
 typedef struct sp__node_def {
