@@ -16,7 +16,10 @@
 
 #include "io/image_io.h"
 #include "base/internal.h"
+#include "dataset/graph.h"
 #include "render/render_internal.h"
+#include "render/shader/closure.h"
+#include "render/shader/svm.h"
 
 #define RAY_EPS 1e-4f
 
@@ -37,6 +40,15 @@ sp_status sp_renderer_new(const sp_database *db, const sp_render_options *option
     if (!r)
         return SP_ERROR_OUT_OF_MEMORY;
     r->db = db;
+    size_t nm = sp_database_material_count(db);
+    r->programs = calloc(nm ? nm : 1, sizeof *r->programs);
+    r->program_failed = calloc(nm ? nm : 1, 1);
+    if (!r->programs || !r->program_failed) {
+        free(r->programs);
+        free(r->program_failed);
+        free(r);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     r->threads = options->threads ? options->threads : (uint32_t)(cores > 0 ? cores : 1);
     if (r->threads > 256)
@@ -61,6 +73,10 @@ void sp_renderer_free(sp_renderer *r)
         return;
     sp__cache_free(r->cache); /* before the device: BLASes belong to it */
     sp__accel_device_free(r->device);
+    for (size_t i = 0; r->programs && i < sp_database_material_count(r->db); i++)
+        sp__program_free(r->programs[i]);
+    free(r->programs);
+    free(r->program_failed);
     free(r);
 }
 
@@ -406,6 +422,18 @@ static sp_status film_alloc(sp_frame *f)
 /* The emission of a slot before its texture: what its triangles weigh. */
 static float slot_emission_weight(const sp__rslot *s)
 {
+    if (s->prog) { /* a graph: its constant emission; 1 at least when it varies */
+        if (!s->prog->has_emission)
+            return 0;
+        sp__v3 g = sp__v3_make(s->prog->emission_rgb[0], s->prog->emission_rgb[1],
+                               s->prog->emission_rgb[2]);
+        float l = sp__luminance(g);
+        if (!(l > 0))
+            l = sp__v3_max_component(g);
+        if (!isfinite(l) || !(l > 0))
+            l = 0;
+        return s->prog->emission_varies ? sp__fmaxf(l, 1.0f) : l;
+    }
     const sp_material_params *p = &s->params;
     sp__v3 e = sp__v3_scale(
         sp__v3_make(p->emission_color[0], p->emission_color[1], p->emission_color[2]),
@@ -480,8 +508,13 @@ void sp_frame_free(sp_frame *f)
     if (!f)
         return;
     sp__tlas_free(f->tlas);
-    for (size_t i = 0; i < f->object_count; i++)
+    for (size_t i = 0; i < f->object_count; i++) {
+        for (size_t k = 0; f->objects[i].slots && k < f->objects[i].slot_count; k++) {
+            free(f->objects[i].slots[k].consts);
+            free(f->objects[i].slots[k].images);
+        }
         free(f->objects[i].slots);
+    }
     free(f->objects);
     free(f->lights);
     sp__distribution1d_free(&f->emit_dist);
@@ -503,6 +536,113 @@ static void xform_from(const double m[16], sp__xform *x)
 {
     for (int i = 0; i < 12; i++)
         x->m[i] = (float)m[i];
+}
+
+/* The compiled program of graph material mi (compiled on first use). */
+static const sp__program *material_program(sp_renderer *r, size_t mi, sp_diagnostics *diag,
+                                           sp_status *st)
+{
+    static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+    const sp_material_info *m = sp_database_material(r->db, mi);
+    pthread_mutex_lock(&lock);
+    const sp__program *p = r->programs[mi];
+    if (!p && !r->program_failed[mi]) {
+        sp__program *np = NULL;
+        *st = sp__program_compile(m->graph, m->id, diag, &np);
+        if (*st == SP_OK)
+            p = r->programs[mi] = np;
+        else if (*st != SP_ERROR_OUT_OF_MEMORY)
+            r->program_failed[mi] = 1;
+    } else if (!p) {
+        sp__diag_addf(diag, m->source_file, m->graph->line,
+                      "material '%s': its graph could not be compiled (see above)", m->id);
+        *st = SP_ERROR_INVALID_INPUT;
+    }
+    pthread_mutex_unlock(&lock);
+    return p;
+}
+
+/* A slot whose material is a shader graph: its program, its constants
+ * with the slot's <set> values, its images; every problem reported. */
+static sp_status graph_slot(sp_frame *f, const sp__desc_object *o, const sp__desc_slot *s,
+                            sp__rslot *rs, const sp__robject *ro, sp_diagnostics *diag)
+{
+    sp_renderer *r = f->renderer;
+    const char *path = f->desc.path;
+    const sp_material_info *m = sp_database_material(r->db, rs->material_id - 1);
+    if (!m->graph) {
+        if (s->is_graph) {
+            sp__diag_addf(diag, path, s->line, "slot '%s': material '%s' is not a graph material, "
+                          "but the slot holds <graph>", s->name, m->id);
+            return SP_ERROR_INVALID_INPUT;
+        }
+        return SP_OK;
+    }
+    if (!s->is_graph) {
+        sp__diag_addf(diag, path, s->line, "slot '%s': material '%s' is a graph material: the "
+                      "slot must hold <graph> (sample the scene again)", s->name, m->id);
+        return SP_ERROR_INVALID_INPUT;
+    }
+    sp_status st = SP_OK;
+    const sp__program *p = material_program(r, rs->material_id - 1, diag, &st);
+    if (!p)
+        return st;
+    const sp__graph *g = m->graph;
+    const char **names = calloc(s->set_count ? s->set_count : 1, sizeof *names);
+    float (*vals)[4] = calloc(s->set_count ? s->set_count : 1, sizeof *vals);
+    rs->consts = malloc((p->constant_count ? p->constant_count : 1) * sizeof *rs->consts);
+    rs->images = calloc(p->image_count ? p->image_count : 1, sizeof *rs->images);
+    if (!names || !vals || !rs->consts || !rs->images) {
+        free(names);
+        free(vals);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (size_t i = 0; i < s->set_count; i++) {
+        const sp__desc_set *q = &s->sets[i];
+        long x = sp__graph_find_expose(g, q->input);
+        if (x < 0) {
+            sp__diag_addf(diag, path, q->line, "<set input=\"%s\">: material '%s' has no exposed "
+                          "input '%s'", q->input ? q->input : "", m->id, q->input ? q->input : "");
+            st = SP_ERROR_INVALID_INPUT;
+            continue;
+        }
+        int size = sp__socket_type_size(g->exposes[x].type);
+        if (q->count != size) {
+            sp__diag_addf(diag, path, q->line, "<set input=\"%s\">: a %s input takes %d number%s, "
+                          "not %d", q->input, sp__socket_type_name(g->exposes[x].type), size,
+                          size > 1 ? "s" : "", q->count);
+            st = SP_ERROR_INVALID_INPUT;
+            continue;
+        }
+        names[i] = q->input;
+        memcpy(vals[i], g->exposes[x].value, sizeof vals[i]);
+        memcpy(vals[i], q->value, (size_t)size * sizeof(float));
+    }
+    if (st == SP_OK)
+        sp__program_constants(p, g, names, (const float (*)[4])vals, s->set_count, rs->consts);
+    free(names);
+    free(vals);
+    for (size_t i = 0; i < p->image_count; i++) {
+        sp_texture_ref ref;
+        memset(&ref, 0, sizeof ref);
+        ref.file = p->images[i].file;
+        ref.colorspace = p->images[i].colorspace == SP__GRAPH_CS_SRGB ? SP_COLORSPACE_SRGB
+                                                                       : SP_COLORSPACE_LINEAR;
+        ref.scale[0] = ref.scale[1] = 1;
+        sp_status ts = SP_OK;
+        rs->images[i] = load_texture(f, &ref, diag, &ts);
+        if (!rs->images[i] && st == SP_OK)
+            st = ts;
+    }
+    if (p->uses_uv && ro->model && !ro->model->mesh.uvs && o->is_mesh) {
+        sp__diag_addf(diag, path, s->line, "object '%s': material '%s' (slot '%s') needs UVs, but "
+                      "the mesh '%s' has none", o->name, m->id, s->name, o->mesh_file);
+        st = SP_ERROR_INVALID_INPUT;
+    }
+    rs->prog = p;
+    rs->graph = g;
+    rs->has_alpha = 0; /* graph transparency is a closure */
+    return st;
 }
 
 static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
@@ -559,7 +699,14 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
             rs->has_alpha = s->params.alpha < 1.0f || rs->texture[SP_PARAM_ALPHA] != NULL;
             rs->effects = s->effects;
             rs->effect_count = s->effect_count;
+            if (rs->material_id && (st = graph_slot(f, o, s, rs, ro, diag)) != SP_OK) {
+                if (st == SP_ERROR_OUT_OF_MEMORY)
+                    return st;
+                if (worst == SP_OK)
+                    worst = st;
+            }
         }
+        ro->random = sp__svm_object_random(o->name);
         if (ro->model) { /* the world z range of the model's box, for effects */
             const sp__mesh *m = &ro->model->mesh;
             ro->world_zmin = INFINITY;
@@ -612,6 +759,8 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
 
     /* camera */
     xform_from(d->cam_matrix, &f->cam_to_world);
+    if (!sp__xform_inverse(&f->cam_to_world, &f->world_to_cam))
+        memset(&f->world_to_cam, 0, sizeof f->world_to_cam);
     if (d->intrinsics) {
         f->fx = d->fx;
         f->fy = d->fy;
@@ -713,7 +862,7 @@ uint32_t sp_frame_target_samples(const sp_frame *f) { return f ? f->target_spp :
 
 typedef struct hitinfo {
     sp__v3 p, ng, ns;       /* world; ng faces the side the ray came from? no: outward */
-    sp__v3 dpdu;
+    sp__v3 dpdu, dpdv;
     sp__v3 p_obj, n_obj;    /* object space: position, shading normal (effects) */
     float uv[2];
     const sp__robject *obj;
@@ -736,6 +885,7 @@ static void surface_at(const sp_frame *f, const sp__hit *hit, hitinfo *h)
     h->ng = sp__v3_normalize(sp__xform_normal(&o->to_object, s.ng));
     h->ns = sp__v3_normalize(sp__xform_normal(&o->to_object, s.n));
     h->dpdu = sp__xform_vector(&o->to_world, s.dpdu);
+    h->dpdv = sp__xform_vector(&o->to_world, s.dpdv);
     h->uv[0] = s.uv[0];
     h->uv[1] = s.uv[1];
     h->p_obj = s.p;
@@ -819,6 +969,146 @@ static void material_at(const hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission,
     material_textured(h, bp, emission, ns, mapped);
     if (h->slot->effect_count)
         apply_effects(h, bp, ns, mapped);
+}
+
+/* --- shader-graph materials --------------------------------------------- */
+
+/* The ray that found a point, for the Light Path node. */
+typedef struct pathinfo {
+    unsigned flags;          /* SP__PATH_* */
+    float length;
+    int depth, diffuse, glossy, transmission;
+} pathinfo;
+
+/* Effects on a graph material: each Principled closure takes them as a
+ * parameter material does; any other closure c is covered by the effect's
+ * deposit: c's weight times (1 - coverage), plus a Principled closure with
+ * the effect applied to c's colour and roughness, weighted by the coverage. */
+static void graph_effects(const hitinfo *h, sp__svm_result *r, int backfacing)
+{
+    int n = r->closure_count;
+    for (int i = 0; i < n; i++) {
+        sp__closure_desc *d = &r->closures[i];
+        sp__v3 nsd = backfacing ? sp__v3_neg(d->N) : d->N;
+        if (d->type == SP__CL_PRINCIPLED) {
+            apply_effects(h, &d->p, &nsd, &d->mapped);
+            d->N = backfacing ? sp__v3_neg(nsd) : nsd;
+            continue;
+        }
+        if (d->type == SP__CL_TRANSPARENT)
+            continue;
+        float w = sp__v3_max_component(d->weight);
+        if (!(w > 0))
+            continue;
+        sp__bsdf_params bp;
+        bp.base_color = sp__v3_scale(d->weight, 1.0f / w);
+        bp.metallic = d->type == SP__CL_GLOSSY ? 1.0f : 0.0f;
+        bp.roughness = d->p.roughness;
+        bp.specular = 0.5f;
+        bp.ior = d->p.ior;
+        bp.transmission = d->type == SP__CL_GLASS || d->type == SP__CL_REFRACTION ? 1.0f : 0.0f;
+        int mapped = d->mapped;
+        float c = apply_effects(h, &bp, &nsd, &mapped);
+        if (!(c > 0) || r->closure_count == SP__SVM_MAX_CLOSURES)
+            continue;
+        sp__closure_desc *e = &r->closures[r->closure_count++];
+        *e = *d;
+        e->type = SP__CL_PRINCIPLED;
+        e->p = bp;
+        e->N = backfacing ? sp__v3_neg(nsd) : nsd;
+        e->mapped = mapped;
+        e->weight = sp__v3_make(w * c, w * c, w * c);
+        d->weight = sp__v3_scale(d->weight, 1.0f - c);
+    }
+}
+
+/* Evaluate a graph slot at h seen from wo.  Returns 0 when the result is
+ * one Principled closure of weight 1 (then bp, ns, mapped are set and the
+ * plain Principled path renders it, exactly as a parameter material), 1
+ * when it is a mixture (mix set; ns the outward shading normal).  Always
+ * sets emission and *holdout. */
+static int graph_material(const sp_frame *f, const hitinfo *h, sp__v3 wo, const pathinfo *pi,
+                          sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns, int *mapped,
+                          sp__mix *mix, float *holdout)
+{
+    const sp__rslot *s = h->slot;
+    const sp__robject *o = h->obj;
+    const sp__mesh *mesh = &o->model->mesh;
+    sp__svm_ctx c;
+    int back = sp__v3_dot(h->ng, wo) < 0;
+    c.P = h->p;
+    c.N = back ? sp__v3_neg(h->ns) : h->ns;
+    c.Ng = back ? sp__v3_neg(h->ng) : h->ng;
+    c.I = wo;
+    c.backfacing = back;
+    c.dpdu = h->dpdu;
+    c.dpdv = h->dpdv;
+    c.uv[0] = h->uv[0];
+    c.uv[1] = h->uv[1];
+    c.to_world = &o->to_world;
+    c.to_object = &o->to_object;
+    c.bbox_min = sp__v3_make(mesh->bounds_min[0], mesh->bounds_min[1], mesh->bounds_min[2]);
+    c.bbox_max = sp__v3_make(mesh->bounds_max[0], mesh->bounds_max[1], mesh->bounds_max[2]);
+    c.object_location = sp__v3_make(o->to_world.m[3], o->to_world.m[7], o->to_world.m[11]);
+    c.object_random = o->random;
+    c.object_index = 0;
+    c.material_index = 0;
+    c.world_to_camera = &f->world_to_cam;
+    c.fx = f->fx;
+    c.fy = f->fy;
+    c.cx = f->cx;
+    c.cy = f->cy;
+    c.width = f->width;
+    c.height = f->height;
+    c.path = pi->flags;
+    c.ray_length = pi->length;
+    c.ray_depth = pi->depth;
+    c.diffuse_depth = pi->diffuse;
+    c.glossy_depth = pi->glossy;
+    c.transmission_depth = pi->transmission;
+    c.transparent_depth = 0;
+    c.bump_step = 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x), sp__fmaxf(fabsf(h->p.y), fabsf(h->p.z))));
+    c.constants = s->consts;
+    c.images = s->images;
+    sp__svm_result r;
+    sp__svm_eval(s->prog, &c, &r);
+    *emission = r.emission;
+    *holdout = r.holdout;
+    if (s->effect_count)
+        graph_effects(h, &r, back);
+    const sp__closure_desc *d0 = &r.closures[0];
+    if (r.closure_count == 1 && d0->type == SP__CL_PRINCIPLED && d0->weight.x == 1.0f &&
+        d0->weight.y == 1.0f && d0->weight.z == 1.0f) {
+        *bp = d0->p;
+        *ns = back ? sp__v3_neg(d0->N) : d0->N;
+        *mapped = d0->mapped;
+        return 0;
+    }
+    *ns = back ? sp__v3_neg(r.normal) : r.normal;
+    *mapped = 0;
+    sp__mix_build(mix, r.closures, r.closure_count, h->ng, wo);
+    return 1;
+}
+
+/* The surface's scattering: the plain Principled BSDF (b) or a graph's
+ * mixture (mix).  Evaluation as sp__bsdf_eval: f without the cosine of
+ * the shading frame (sf) whose local directions are passed too. */
+typedef struct surf {
+    const sp__bsdf *b;
+    const sp__mix *mix;
+} surf;
+
+static inline sp__v3 surf_eval(const surf *s, sp__v3 wo_l, sp__v3 wi_l, sp__v3 wo_w, sp__v3 wi_w,
+                               float *pdf)
+{
+    if (!s->mix)
+        return sp__bsdf_eval(s->b, wo_l, wi_l, pdf);
+    float c = fabsf(wi_l.z);
+    if (!(c >= 1e-7f)) {
+        *pdf = 0;
+        return sp__v3_make(0, 0, 0);
+    }
+    return sp__v3_scale(sp__mix_eval(s->mix, wo_w, wi_w, pdf), 1.0f / c);
 }
 
 /* Alpha cut-out at 0.5: a surface point with alpha below it is not there. */
@@ -930,7 +1220,7 @@ static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v
 /* One light sample of the emitting triangles: a triangle by its weight
  * (u[0]), a uniform point on it (u[1], u[2]), its emission (both sides, as
  * where a path hits it) towards the shading point, MIS against the BSDF. */
-static sp__v3 emitter_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *b,
+static sp__v3 emitter_light(const sp_frame *f, const hitinfo *h, const surf *b,
                             const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
                             const float u[3])
 {
@@ -953,7 +1243,15 @@ static sp__v3 emitter_light(const sp_frame *f, const hitinfo *h, const sp__bsdf 
     sp__bsdf_params lbp;
     sp__v3 Le, lns;
     int lmapped;
-    material_at(&l, &lbp, &Le, &lns, &lmapped);
+    if (l.slot->prog) { /* a graph: its emission towards the shading point */
+        static const pathinfo lp = {0, 0, 0, 0, 0, 0};
+        sp__mix lmix;
+        float lhold;
+        sp__v3 to = sp__v3_normalize(sp__v3_sub(h->p, l.p));
+        graph_material(f, &l, to, &lp, &lbp, &Le, &lns, &lmapped, &lmix, &lhold);
+    } else {
+        material_at(&l, &lbp, &Le, &lns, &lmapped);
+    }
     if (!(sp__v3_max_component(Le) > 0))
         return zero;
     sp__v3 d = sp__v3_sub(l.p, h->p);
@@ -970,7 +1268,7 @@ static sp__v3 emitter_light(const sp_frame *f, const hitinfo *h, const sp__bsdf 
     if (!isfinite(pdf) || !same_side(h, dir, wi, wo_world, wo_local))
         return zero;
     float bpdf;
-    sp__v3 fv = sp__bsdf_eval(b, wo_local, wi, &bpdf);
+    sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
     if (!(sp__v3_max_component(fv) > 0))
         return zero;
     /* the shadow ray from the offset origin to the light point itself, so
@@ -985,7 +1283,7 @@ static sp__v3 emitter_light(const sp_frame *f, const hitinfo *h, const sp__bsdf 
     return sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf);
 }
 
-static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *b,
+static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const surf *b,
                            const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
                            const float *u, int *ucount)
 {
@@ -1001,7 +1299,7 @@ static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *
             same_side(h, dir, sp__frame_to_local(sf, dir), wo_world, wo_local)) {
             sp__v3 wi = sp__frame_to_local(sf, dir);
             float bpdf;
-            sp__v3 fv = sp__bsdf_eval(b, wo_local, wi, &bpdf);
+            sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
             if (sp__v3_max_component(fv) > 0 &&
                 !sp__tlas_occluded(f->tlas, offset_point(h->p, h->ng, dir), dir, 0, INFINITY)) {
                 float w = power_heuristic(pdf, bpdf);
@@ -1058,7 +1356,7 @@ static sp__v3 direct_light(const sp_frame *f, const hitinfo *h, const sp__bsdf *
         if (!same_side(h, dir, wi, wo_world, wo_local))
             continue;
         float bpdf;
-        sp__v3 fv = sp__bsdf_eval(b, wo_local, wi, &bpdf);
+        sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
         if (!(sp__v3_max_component(fv) > 0))
             continue;
         float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
@@ -1099,7 +1397,7 @@ static void camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp_
 
 /* One path: returns radiance, *hit_any whether the camera ray hit. */
 static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
-                         sp__v3 dir, int *covered)
+                         sp__v3 dir, float *covered)
 {
     sp__v3 L = sp__v3_make(0, 0, 0), beta = sp__v3_make(1, 1, 1);
     float last_pdf = 0;
@@ -1107,6 +1405,7 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
     uint32_t dim = 2, group = UINT32_MAX;
     float cache[4];
     size_t nlights = f->light_count + (f->env ? 1 : 0);
+    pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
     *covered = 0;
     for (uint32_t bounce = 0;; bounce++) {
         sp__hit hit;
@@ -1121,8 +1420,19 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
         sp__bsdf_params bp;
         sp__v3 emission, ns;
         int mapped;
-        material_at(&h, &bp, &emission, &ns, &mapped);
         sp__v3 wo = sp__v3_neg(dir);
+        int use_mix = 0;
+        sp__mix mix;
+        if (h.slot->prog) {
+            float holdout;
+            pi.length = hit.t;
+            pi.depth = (int)bounce;
+            use_mix = graph_material(f, &h, wo, &pi, &bp, &emission, &ns, &mapped, &mix, &holdout);
+            if (bounce == 0 && holdout > 0) /* a holdout: transparent in alpha, black */
+                *covered = sp__fmaxf(0.0f, 1.0f - holdout);
+        } else {
+            material_at(&h, &bp, &emission, &ns, &mapped);
+        }
         /* emission counts where hit, on both sides as Cycles does; after a
          * non-specular bounce with the MIS weight against its light
          * sampling (direct_light) */
@@ -1140,9 +1450,12 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
         sp__frame sf = sp__frame_from_normal(ns);
         sp__v3 wo_local = sp__frame_to_local(&sf, wo);
         sp__bsdf b;
-        sp__bsdf_init(&b, &bp);
-        if (mapped) /* Cycles' bump shadowing of the diffuse lobe */
-            sp__bsdf_set_geometric_normal(&b, sp__frame_to_local(&sf, h.ng));
+        if (!use_mix) {
+            sp__bsdf_init(&b, &bp);
+            if (mapped) /* Cycles' bump shadowing of the diffuse lobe */
+                sp__bsdf_set_geometric_normal(&b, sp__frame_to_local(&sf, h.ng));
+        }
+        surf sb = {&b, use_mix ? &mix : NULL};
         /* the dimensions of a bounce, in order: the BSDF sample (3), the
          * roulette (1), then two per light (the environment first) */
         float u[3] = {sample_dim(f, seeds, index, dim, cache, &group),
@@ -1158,17 +1471,35 @@ static sp__v3 trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t ind
             lu[i] = sample_dim(f, seeds, index, dim + (uint32_t)i, cache, &group);
         dim += (uint32_t)nu;
         int used;
-        sp__v3 Ld = direct_light(f, &h, &b, &sf, wo_local, wo, lu, &used);
+        sp__v3 Ld = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used);
         if (finite3(Ld))
             L = sp__v3_add(L, sp__v3_mul(beta, Ld));
         /* continue the path */
         sp__v3 wi;
         float pdf;
         unsigned flags;
-        sp__v3 w = sp__bsdf_sample(&b, wo_local, u, &wi, &pdf, &flags);
-        if (!(sp__v3_max_component(w) > 0) || !finite3(w))
-            break;
-        sp__v3 next = sp__v3_normalize(sp__frame_to_world(&sf, wi));
+        sp__v3 w, next;
+        if (!use_mix) {
+            w = sp__bsdf_sample(&b, wo_local, u, &wi, &pdf, &flags);
+            if (!(sp__v3_max_component(w) > 0) || !finite3(w))
+                break;
+            next = sp__v3_normalize(sp__frame_to_world(&sf, wi));
+        } else {
+            w = sp__mix_sample(&mix, wo, u, &next, &pdf, &flags);
+            if (!(sp__v3_max_component(w) > 0) || !finite3(w))
+                break;
+        }
+        /* what the next hit's Light Path node sees */
+        pi.flags = (flags & SP__BSDF_TRANSMIT) ? SP__PATH_TRANSMIT : SP__PATH_REFLECT;
+        if (flags & SP__BSDF_DIFFUSE) {
+            pi.flags |= SP__PATH_DIFFUSE;
+            pi.diffuse++;
+        } else {
+            pi.flags |= SP__PATH_GLOSSY | ((flags & SP__BSDF_SPECULAR) ? SP__PATH_SINGULAR : 0u);
+            pi.glossy++;
+        }
+        if (flags & SP__BSDF_TRANSMIT)
+            pi.transmission++;
         beta = sp__v3_mul(beta, w);
         specular = (flags & SP__BSDF_SPECULAR) != 0;
         last_pdf = pdf;
@@ -1198,18 +1529,33 @@ static void pixel_aovs(sp_frame *f, uint32_t x, uint32_t y)
     surface_at(f, &hit, &h);
     sp__bsdf_params bp;
     sp__v3 emission, ns;
-    int mapped;
-    material_at(&h, &bp, &emission, &ns, &mapped);
+    int mapped, use_mix = 0;
+    sp__mix mix;
+    if (h.slot->prog) {
+        static const pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+        pathinfo p = pi;
+        float holdout;
+        p.length = hit.t;
+        use_mix = graph_material(f, &h, sp__v3_neg(dir), &p, &bp, &emission, &ns, &mapped, &mix,
+                                 &holdout);
+    } else {
+        material_at(&h, &bp, &emission, &ns, &mapped);
+    }
     sp__v3 view = sp__v3_make(-f->cam_to_world.m[2], -f->cam_to_world.m[6], -f->cam_to_world.m[10]);
     f->depth[i] = hit.t * sp__v3_dot(dir, sp__v3_normalize(view));
     f->normal[3 * i] = ns.x;
     f->normal[3 * i + 1] = ns.y;
     f->normal[3 * i + 2] = ns.z;
-    sp__bsdf b;
-    sp__bsdf_init(&b, &bp);
-    sp__v3 n = sp__v3_dot(ns, h.ng) < 0 ? sp__v3_neg(ns) : ns;
-    sp__frame sf = sp__frame_from_normal(n);
-    sp__v3 a = sp__bsdf_albedo(&b, sp__frame_to_local(&sf, sp__v3_neg(dir)));
+    sp__v3 a;
+    if (use_mix) {
+        a = sp__mix_albedo(&mix, sp__v3_neg(dir));
+    } else {
+        sp__bsdf b;
+        sp__bsdf_init(&b, &bp);
+        sp__v3 n = sp__v3_dot(ns, h.ng) < 0 ? sp__v3_neg(ns) : ns;
+        sp__frame sf = sp__frame_from_normal(n);
+        a = sp__bsdf_albedo(&b, sp__frame_to_local(&sf, sp__v3_neg(dir)));
+    }
     f->albedo[3 * i] = a.x;
     f->albedo[3 * i + 1] = a.y;
     f->albedo[3 * i + 2] = a.z;
@@ -1232,7 +1578,26 @@ float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
     sp__bsdf_params bp;
     sp__v3 emission, ns;
     int mapped;
-    material_textured(&h, &bp, &emission, &ns, &mapped);
+    if (h.slot->prog) { /* a graph: the coverage over its first closure */
+        static const pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+        sp__mix mix;
+        float holdout;
+        sp__rslot tmp = *h.slot;
+        tmp.effect_count = 0; /* evaluate without effects, then measure them */
+        hitinfo h2 = h;
+        h2.slot = &tmp;
+        if (graph_material(f, &h2, sp__v3_neg(dir), &pi, &bp, &emission, &ns, &mapped, &mix,
+                           &holdout)) {
+            bp.base_color = mix.count ? mix.c[0].weight : sp__v3_make(0, 0, 0);
+            bp.metallic = 0;
+            bp.roughness = 0.5f;
+            bp.specular = 0.5f;
+            bp.ior = 1.45f;
+            bp.transmission = 0;
+        }
+    } else {
+        material_textured(&h, &bp, &emission, &ns, &mapped);
+    }
     return apply_effects(&h, &bp, &ns, &mapped);
 }
 
@@ -1266,7 +1631,7 @@ static void *worker(void *arg)
                 sp__pixel_sample4_seeded(&f->sampler, &seeds, s, 0, j);
                 sp__v3 org, dir;
                 camera_ray(f, x + j[0], y + j[1], &org, &dir);
-                int covered;
+                float covered;
                 sp__v3 L = trace_path(f, &seeds, s, org, dir, &covered);
                 if (!finite3(L))
                     L = sp__v3_make(0, 0, 0);

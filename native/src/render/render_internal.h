@@ -16,6 +16,7 @@
 #include "render/mesh.h"
 #include "render/pixel_sampler.h"
 #include "render/scene_reader.h"
+#include "render/shader/compile.h"
 #include "synthpipe/render.h"
 #include "render/texture.h"
 #include "render/vecmath.h"
@@ -25,6 +26,10 @@ struct sp_renderer {
     sp__accel_device *device;
     sp__cache *cache;
     uint32_t threads;
+    /* shader-graph materials, compiled once per renderer when a frame first
+     * uses them (index: the database's material index; NULL: not yet) */
+    sp__program **programs;
+    unsigned char *program_failed;
 };
 
 /* Cached values. */
@@ -46,6 +51,13 @@ typedef struct sp__rslot {
     const sp__effect_params *effects;             /* into the frame's desc; applied
                                                      after textures, in order */
     size_t effect_count;
+    /* a shader-graph material (prog != NULL): its program (the renderer's),
+     * graph (the database's), the constants with the slot's <set> values
+     * and its images (owned arrays) */
+    const sp__program *prog;
+    const sp__graph *graph;
+    float *consts;
+    const sp__texture **images;
 } sp__rslot;
 
 typedef struct sp__robject {
@@ -55,6 +67,7 @@ typedef struct sp__robject {
     size_t slot_count;
     uint32_t instance, class_id;
     float world_zmin, world_zmax;  /* world z range of the model's box (effects) */
+    float random;                  /* Object Info Random (graph materials) */
 } sp__robject;
 
 typedef struct sp__rlight {
@@ -93,7 +106,7 @@ struct sp_frame {
     float *emit_area;        /* per entry: the triangle's world-space area */
     size_t *emit_base;       /* per object: its first entry, SIZE_MAX: none */
     /* camera */
-    sp__xform cam_to_world;
+    sp__xform cam_to_world, world_to_cam;
     double fx, fy, cx, cy, skew;
     /* settings */
     uint32_t width, height, target_spp, max_bounces;

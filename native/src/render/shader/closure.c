@@ -1,0 +1,542 @@
+/*
+ * closure.c - shader-graph closures and their mixture (closure.h).  The
+ * formulas follow Cycles 3.4's kernel/closure/ files named in closure.h;
+ * written from their published algorithms (Walter et al. 2007 microfacets,
+ * Heitz 2018 visible-normal sampling for GGX, Oren and Nayar 1994 in
+ * Cycles' "improved" form, Ashikhmin et al. 2000 velvet).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "render/shader/closure.h"
+
+#define INV_PI 0.31830988618379067f
+
+static float clamp01(float x) { return x < 0 ? 0 : x > 1 ? 1 : x; }
+
+static float avg3(sp__v3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); }
+
+/* --- microfacet distributions (anisotropic, local frame) ----------------- */
+
+static float mf_D(sp__microfacet d, sp__v3 m, float ax, float ay)
+{
+    if (m.z <= 0)
+        return 0;
+    float x = m.x / ax, y = m.y / ay;
+    float cos2 = m.z * m.z;
+    if (d == SP__MF_BECKMANN) {
+        float tan2 = (x * x + y * y) / cos2;
+        return expf(-tan2) / (SP__PI * ax * ay * cos2 * cos2);
+    }
+    float t = x * x + y * y + cos2;
+    return 1.0f / (SP__PI * ax * ay * t * t);
+}
+
+static float mf_lambda(sp__microfacet d, sp__v3 w, float ax, float ay)
+{
+    float z2 = w.z * w.z;
+    if (z2 <= 0)
+        return 0;
+    float a2tan2 = (ax * ax * w.x * w.x + ay * ay * w.y * w.y) / z2;
+    if (d == SP__MF_BECKMANN) {
+        if (a2tan2 <= 0)
+            return 0;
+        float a = 1.0f / sqrtf(a2tan2);
+        return a < 1.6f ? (1.0f - 1.259f * a + 0.396f * a * a) / (3.535f * a + 2.181f * a * a)
+                        : 0.0f;
+    }
+    return 0.5f * (sqrtf(1.0f + a2tan2) - 1.0f);
+}
+
+/* A microfacet normal: GGX visible normals (Heitz 2018), Beckmann from
+ * D(m) cos(theta_m) (Gaussian slopes). *pm: the density of m for the pdf
+ * formulas below (GGX: D G1(wo) |wo.m| / wo.z; Beckmann: D cos). */
+static sp__v3 mf_sample(sp__microfacet d, sp__v3 wo, float ax, float ay, float u1, float u2)
+{
+    if (d == SP__MF_BECKMANN) {
+        float r = sqrtf(-logf(1.0f - u1 * 0.99999994f));
+        float phi = 2.0f * SP__PI * u2;
+        return sp__v3_normalize(sp__v3_make(-ax * r * cosf(phi), -ay * r * sinf(phi), 1.0f));
+    }
+    sp__v3 vh = sp__v3_normalize(sp__v3_make(ax * wo.x, ay * wo.y, wo.z));
+    float l2 = vh.x * vh.x + vh.y * vh.y;
+    sp__v3 t1 = l2 > 0 ? sp__v3_scale(sp__v3_make(-vh.y, vh.x, 0), 1.0f / sqrtf(l2))
+                       : sp__v3_make(1, 0, 0);
+    sp__v3 t2 = sp__v3_cross(vh, t1);
+    float r = sqrtf(u1), phi = 2.0f * SP__PI * u2;
+    float p1 = r * cosf(phi), p2 = r * sinf(phi);
+    float s = 0.5f * (1.0f + vh.z);
+    p2 = (1.0f - s) * sqrtf(sp__fmaxf(0.0f, 1.0f - p1 * p1)) + s * p2;
+    sp__v3 nh = sp__v3_add(sp__v3_add(sp__v3_scale(t1, p1), sp__v3_scale(t2, p2)),
+                           sp__v3_scale(vh, sqrtf(sp__fmaxf(0.0f, 1.0f - p1 * p1 - p2 * p2))));
+    return sp__v3_normalize(sp__v3_make(ax * nh.x, ay * nh.y, sp__fmaxf(1e-6f, nh.z)));
+}
+
+/* Density of sampling microfacet normal m given wo (see mf_sample). */
+static float mf_pdf_m(sp__microfacet d, sp__v3 wo, sp__v3 m, float ax, float ay)
+{
+    float D = mf_D(d, m, ax, ay);
+    if (d == SP__MF_BECKMANN)
+        return D * m.z;
+    float dot = sp__v3_dot(wo, m);
+    if (dot <= 0 || wo.z <= 0)
+        return 0;
+    return D * dot / (wo.z * (1.0f + mf_lambda(d, wo, ax, ay)));
+}
+
+static sp__v3 reflect_dir(sp__v3 w, sp__v3 m)
+{
+    return sp__v3_sub(sp__v3_scale(m, 2.0f * sp__v3_dot(w, m)), w);
+}
+
+/* Refraction of wo through m with relative eta (inside / outside); 0 on
+ * total internal reflection. */
+static int refract_dir(sp__v3 wo, sp__v3 m, float eta, sp__v3 *wt)
+{
+    float c = sp__v3_dot(wo, m);
+    float inv = 1.0f / eta;
+    float k = 1.0f - inv * inv * (1.0f - c * c);
+    if (k <= 0)
+        return 0;
+    *wt = sp__v3_normalize(sp__v3_sub(sp__v3_scale(m, inv * c - sqrtf(k)), sp__v3_scale(wo, inv)));
+    return 1;
+}
+
+/* f (no cosine) and pdf of a reflection lobe, local, wo.z > 0. */
+static float mf_reflect_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *pdf)
+{
+    *pdf = 0;
+    if (wi.z <= 0)
+        return 0;
+    sp__v3 m = sp__v3_normalize(sp__v3_add(wo, wi));
+    float D = mf_D(c->dist, m, c->ax, c->ay);
+    if (!(D > 0))
+        return 0;
+    float lo = mf_lambda(c->dist, wo, c->ax, c->ay), li = mf_lambda(c->dist, wi, c->ax, c->ay);
+    float dwm = sp__v3_dot(wo, m);
+    if (dwm <= 0)
+        return 0;
+    *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) / (4.0f * dwm);
+    return D / ((1.0f + lo + li) * 4.0f * wo.z * wi.z);
+}
+
+/* Refraction lobe, local, wo.z > 0, eta = inside over outside. */
+static float mf_refract_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float eta, float *pdf)
+{
+    *pdf = 0;
+    if (wi.z >= 0 || fabsf(eta - 1.0f) < 1e-4f)
+        return 0;
+    sp__v3 m = sp__v3_normalize(sp__v3_neg(sp__v3_add(wo, sp__v3_scale(wi, eta))));
+    if (m.z < 0)
+        m = sp__v3_neg(m);
+    float dwo = sp__v3_dot(wo, m), dwi = sp__v3_dot(wi, m);
+    if (dwo <= 0 || dwi >= 0)
+        return 0;
+    float D = mf_D(c->dist, m, c->ax, c->ay);
+    if (!(D > 0))
+        return 0;
+    float lo = mf_lambda(c->dist, wo, c->ax, c->ay), li = mf_lambda(c->dist, wi, c->ax, c->ay);
+    float den = dwo + eta * dwi;
+    float jac = eta * eta * fabsf(dwi) / (den * den);
+    *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) * jac;
+    return fabsf(dwo) * jac * D / ((1.0f + lo + li) * wo.z * fabsf(wi.z));
+}
+
+/* --- one closure ------------------------------------------------------------ */
+
+static float bump_term(const sp__closure *c, sp__v3 wi)
+{
+    if (!c->bump)
+        return 1.0f;
+    float ngn = c->ng.z;
+    if (!(ngn > 0) || wi.z == 0)
+        return 0;
+    float g = sp__v3_dot(c->ng, wi) / (wi.z * ngn);
+    if (g >= 1.0f)
+        return 1.0f;
+    if (g < 0)
+        return 0;
+    return -g * g * g + g * g + g;
+}
+
+/* eta seen from wo's side. */
+static float side_eta(const sp__closure *c, int flipped)
+{
+    float ior = sp__fmaxf(c->ior, 1e-5f);
+    return flipped ? 1.0f / ior : ior;
+}
+
+/* f and pdf of the non-delta part of closure c, local directions. */
+static sp__v3 closure_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *pdf)
+{
+    sp__v3 zero = sp__v3_make(0, 0, 0);
+    *pdf = 0;
+    if (c->type == SP__CL_PRINCIPLED)
+        return sp__bsdf_eval(&c->bsdf, wo, wi, pdf);
+    if (fabsf(wo.z) < 1e-7f || fabsf(wi.z) < 1e-7f)
+        return zero;
+    int flipped = wo.z < 0;
+    if (flipped) {
+        wo.z = -wo.z;
+        wi.z = -wi.z;
+    }
+    float f = 0;
+    switch (c->type) {
+    case SP__CL_DIFFUSE:
+        if (wi.z <= 0)
+            return zero;
+        *pdf = wi.z * INV_PI;
+        if (c->sigma > 0) {
+            float t = sp__v3_dot(wo, wi) - wo.z * wi.z;
+            if (t > 0)
+                t /= sp__fmaxf(wo.z, wi.z) + 1e-30f;
+            f = c->on_a + c->on_b * t;
+        } else {
+            f = INV_PI;
+        }
+        f *= bump_term(c, wi);
+        break;
+    case SP__CL_TRANSLUCENT:
+        if (wi.z >= 0)
+            return zero;
+        *pdf = -wi.z * INV_PI;
+        f = INV_PI;
+        break;
+    case SP__CL_VELVET: {
+        if (wi.z <= 0)
+            return zero;
+        *pdf = 0.5f * INV_PI;
+        sp__v3 h = sp__v3_normalize(sp__v3_add(wo, wi));
+        float cnh = h.z, cho = fabsf(sp__v3_dot(wo, h));
+        if (!(fabsf(cnh) < 1.0f - 1e-5f && cho > 1e-5f))
+            return zero;
+        float r = sp__fmaxf(cnh / cho, 1e-5f);
+        float fac1 = 2.0f * fabsf(r * wo.z), fac2 = 2.0f * fabsf(r * wi.z);
+        float s2 = 1.0f - cnh * cnh;
+        float inv_s2 = 1.0f / (c->sigma * c->sigma);
+        float D = expf(-(cnh * cnh / s2) * inv_s2) * inv_s2 * INV_PI / (s2 * s2);
+        float G = sp__fminf(1.0f, sp__fminf(fac1, fac2));
+        f = 0.25f * D * G / (wo.z * wi.z);
+        break;
+    }
+    case SP__CL_GLOSSY:
+        if (c->dist == SP__MF_SHARP)
+            return zero;
+        f = mf_reflect_eval(c, wo, wi, pdf);
+        break;
+    case SP__CL_REFRACTION:
+        if (c->dist == SP__MF_SHARP)
+            return zero;
+        f = mf_refract_eval(c, wo, wi, side_eta(c, flipped), pdf);
+        break;
+    case SP__CL_GLASS: {
+        if (c->dist == SP__MF_SHARP)
+            return zero;
+        /* the glass closure is two closures in Cycles (reflection weight F,
+         * refraction 1 - F), sampled by their weights; together here */
+        float eta = side_eta(c, flipped);
+        float F = sp__fresnel_dielectric(wo.z, eta);
+        float pr, pt;
+        float fr = mf_reflect_eval(c, wo, wi, &pr);
+        float ft = mf_refract_eval(c, wo, wi, eta, &pt);
+        f = F * fr + (1.0f - F) * ft;
+        *pdf = F * pr + (1.0f - F) * pt;
+        break;
+    }
+    default:
+        return zero;
+    }
+    return sp__v3_scale(c->weight, f);
+}
+
+/* Sample closure c; returns f|cos|/pdf of this closure alone for a delta
+ * sample (*delta = 1), else the direction only (value ignored, *delta 0).
+ * 0 weight and *ok = 0 on failure. */
+static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], sp__v3 *wi,
+                             int *delta, unsigned *flags, float *dpdf, int *ok)
+{
+    sp__v3 zero = sp__v3_make(0, 0, 0);
+    *ok = 0;
+    *delta = 0;
+    *dpdf = 1.0f;
+    if (c->type == SP__CL_PRINCIPLED) {
+        float pdf;
+        sp__v3 w = sp__bsdf_sample(&c->bsdf, wo, u, wi, &pdf, flags);
+        if (!(sp__v3_max_component(w) > 0))
+            return zero;
+        *ok = 1;
+        if (*flags & SP__BSDF_SPECULAR) {
+            *delta = 1;
+            *dpdf = pdf;
+            return w;
+        }
+        return w;
+    }
+    int flipped = wo.z < 0;
+    sp__v3 o = wo;
+    if (flipped)
+        o.z = -o.z;
+    if (o.z < 1e-7f)
+        return zero;
+    sp__v3 w = zero, d;
+    *flags = 0;
+    switch (c->type) {
+    case SP__CL_DIFFUSE:
+    case SP__CL_TRANSLUCENT: {
+        float r = sqrtf(u[1]), phi = 2.0f * SP__PI * u[2];
+        d = sp__v3_make(r * cosf(phi), r * sinf(phi), sqrtf(sp__fmaxf(0.0f, 1.0f - u[1])));
+        if (c->type == SP__CL_TRANSLUCENT)
+            d.z = -d.z;
+        *flags = SP__BSDF_DIFFUSE;
+        break;
+    }
+    case SP__CL_VELVET: {
+        float z = u[1], r = sqrtf(sp__fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * SP__PI * u[2];
+        d = sp__v3_make(r * cosf(phi), r * sinf(phi), z);
+        *flags = SP__BSDF_DIFFUSE;
+        break;
+    }
+    case SP__CL_TRANSPARENT:
+        d = sp__v3_neg(o);
+        *delta = 1;
+        *flags = SP__BSDF_SPECULAR;
+        w = c->weight;
+        break;
+    case SP__CL_GLOSSY:
+        if (c->dist == SP__MF_SHARP) {
+            d = sp__v3_make(-o.x, -o.y, o.z);
+            *delta = 1;
+            *flags = SP__BSDF_SPECULAR;
+            w = c->weight;
+        } else {
+            sp__v3 m = mf_sample(c->dist, o, c->ax, c->ay, u[1], u[2]);
+            d = reflect_dir(o, m);
+            *flags = SP__BSDF_GLOSSY;
+        }
+        break;
+    case SP__CL_REFRACTION:
+    case SP__CL_GLASS: {
+        float eta = side_eta(c, flipped);
+        int glass = c->type == SP__CL_GLASS;
+        float F = glass ? sp__fresnel_dielectric(o.z, eta) : 0.0f;
+        /* glass: reflection with probability F (u[0] was used to pick the
+         * closure: rescale a fresh number from u[1], u[2] is not possible,
+         * so the lobe uses the high bits of u[1]) */
+        float v1 = u[1];
+        int reflect = 0;
+        if (glass) {
+            if (v1 < F) {
+                reflect = 1;
+                v1 = v1 / F;
+            } else {
+                v1 = (v1 - F) / (1.0f - F);
+            }
+            v1 = sp__fminf(v1, 0.99999994f);
+        }
+        if (c->dist == SP__MF_SHARP) {
+            *delta = 1;
+            *flags = SP__BSDF_SPECULAR;
+            if (reflect) {
+                d = sp__v3_make(-o.x, -o.y, o.z);
+            } else if (fabsf(eta - 1.0f) < 1e-4f) {
+                d = sp__v3_neg(o);
+            } else if (!refract_dir(o, sp__v3_make(0, 0, 1), eta, &d)) {
+                return zero;
+            }
+            /* weight: c->weight; the lobe probability F / (1 - F) cancels
+             * the closure weight F / (1 - F) */
+            w = c->weight;
+            *dpdf = glass ? (reflect ? F : 1.0f - F) : 1.0f;
+        } else {
+            sp__v3 m = mf_sample(c->dist, o, c->ax, c->ay, v1, u[2]);
+            if (reflect) {
+                d = reflect_dir(o, m);
+            } else if (!refract_dir(o, m, eta, &d)) {
+                return zero;
+            }
+            *flags = SP__BSDF_GLOSSY;
+        }
+        break;
+    }
+    default:
+        return zero;
+    }
+    if (*delta == 0 && (d.z == 0 || !isfinite(d.x)))
+        return zero;
+    if (flipped)
+        d.z = -d.z;
+    *wi = d;
+    *flags |= (d.z * wo.z > 0) ? SP__BSDF_REFLECT : SP__BSDF_TRANSMIT;
+    *ok = 1;
+    return w;
+}
+
+/* --- the mixture --------------------------------------------------------------- */
+
+int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v3 wo)
+{
+    m->count = 0;
+    m->total = 0;
+    int dropped = 0;
+    for (int i = 0; i < n; i++) {
+        const sp__closure_desc *q = &d[i];
+        if (!(sp__v3_max_component(q->weight) > 1e-6f))
+            continue;
+        if (m->count == SP__MIX_MAX) {
+            dropped++;
+            continue;
+        }
+        sp__closure *c = &m->c[m->count];
+        memset(c, 0, sizeof *c);
+        c->type = q->type;
+        c->weight = q->weight;
+        sp__v3 N = q->N;
+        if (sp__v3_dot(N, Ng) < 0)
+            N = sp__v3_neg(N);
+        if (q->type == SP__CL_GLOSSY && q->anisotropy != 0) {
+            /* the frame's x along the tangent */
+            sp__v3 T = sp__v3_sub(q->T, sp__v3_scale(N, sp__v3_dot(q->T, N)));
+            if (sp__v3_length(T) > 1e-6f) {
+                c->frame.n = N;
+                c->frame.t = sp__v3_normalize(T);
+                c->frame.b = sp__v3_cross(N, c->frame.t);
+            } else {
+                c->frame = sp__frame_from_normal(N);
+            }
+        } else {
+            c->frame = sp__frame_from_normal(N);
+        }
+        c->bump = q->mapped;
+        c->ng = sp__frame_to_local(&c->frame, Ng);
+        float r = clamp01(q->p.roughness);
+        c->ior = q->p.ior;
+        c->dist = q->distribution;
+        float a = r * r;
+        c->ax = c->ay = a;
+        if (q->type == SP__CL_GLOSSY && q->anisotropy != 0) {
+            float an = q->anisotropy < -0.99f ? -0.99f : q->anisotropy > 0.99f ? 0.99f : q->anisotropy;
+            if (an < 0) {
+                c->ax = a / (1.0f + an);
+                c->ay = a * (1.0f + an);
+            } else {
+                c->ax = a * (1.0f - an);
+                c->ay = a / (1.0f - an);
+            }
+        }
+        if (c->dist != SP__MF_SHARP && c->ax * c->ay <= SP__BSDF_DELTA_ALPHA2)
+            c->dist = SP__MF_SHARP;
+        c->ax = sp__fmaxf(c->ax, 1e-4f);
+        c->ay = sp__fmaxf(c->ay, 1e-4f);
+        float sw = avg3(q->weight);
+        switch (q->type) {
+        case SP__CL_PRINCIPLED:
+            sp__bsdf_init(&c->bsdf, &q->p);
+            if (q->mapped)
+                sp__bsdf_set_geometric_normal(&c->bsdf, c->ng);
+            break;
+        case SP__CL_DIFFUSE:
+            c->sigma = r;
+            if (r > 0) {
+                float div = 1.0f / (SP__PI + ((3.0f * SP__PI - 4.0f) / 6.0f) * r);
+                c->on_a = div;
+                c->on_b = r * div;
+            }
+            break;
+        case SP__CL_VELVET:
+            c->sigma = sp__fmaxf(clamp01(q->p.roughness), 1e-2f);
+            break;
+        default:
+            break;
+        }
+        c->sample_weight = sw;
+        m->total += sw;
+        m->count++;
+    }
+    (void)wo;
+    return dropped;
+}
+
+sp__v3 sp__mix_eval(const sp__mix *m, sp__v3 wo, sp__v3 wi, float *pdf)
+{
+    sp__v3 f = sp__v3_make(0, 0, 0);
+    float p = 0;
+    for (int i = 0; i < m->count; i++) {
+        const sp__closure *c = &m->c[i];
+        sp__v3 lo = sp__frame_to_local(&c->frame, wo), li = sp__frame_to_local(&c->frame, wi);
+        float cp;
+        sp__v3 cf = closure_eval(c, lo, li, &cp);
+        if (c->type == SP__CL_PRINCIPLED)
+            cf = sp__v3_mul(cf, c->weight);
+        f = sp__v3_add(f, sp__v3_scale(cf, fabsf(li.z)));
+        p += cp * c->sample_weight;
+    }
+    if (pdf)
+        *pdf = m->total > 0 ? p / m->total : 0;
+    return f;
+}
+
+sp__v3 sp__mix_sample(const sp__mix *m, sp__v3 wo, const float u[3], sp__v3 *wi, float *pdf,
+                      unsigned *flags)
+{
+    sp__v3 zero = sp__v3_make(0, 0, 0);
+    *pdf = 0;
+    *flags = 0;
+    *wi = wo;
+    if (m->count == 0 || !(m->total > 0))
+        return zero;
+    /* pick a closure with u[0], rescaled for the closure's own use */
+    float x = u[0] * m->total;
+    int k = 0;
+    while (k + 1 < m->count && x >= m->c[k].sample_weight) {
+        x -= m->c[k].sample_weight;
+        k++;
+    }
+    const sp__closure *c = &m->c[k];
+    float pk = c->sample_weight / m->total;
+    float uu[3] = {sp__fminf(x / c->sample_weight, 0.99999994f), u[1], u[2]};
+    if (!(uu[0] >= 0))
+        uu[0] = 0;
+    sp__v3 lo = sp__frame_to_local(&c->frame, wo);
+    sp__v3 li;
+    int delta, ok;
+    float dp;
+    unsigned fl = 0;
+    sp__v3 w = closure_sample(c, lo, uu, &li, &delta, &fl, &dp, &ok);
+    if (!ok)
+        return zero;
+    sp__v3 d = sp__v3_normalize(sp__frame_to_world(&c->frame, li));
+    *wi = d;
+    if (delta) {
+        /* the closure's own throughput over the probability of the pick */
+        if (c->type == SP__CL_PRINCIPLED)
+            w = sp__v3_mul(w, c->weight);
+        *flags = fl;
+        *pdf = pk * dp;
+        return sp__v3_scale(w, 1.0f / pk);
+    }
+    float p;
+    sp__v3 fc = sp__mix_eval(m, wo, d, &p);
+    if (!(p > 0) || !(sp__v3_max_component(fc) > 0))
+        return zero;
+    *pdf = p;
+    *flags = fl & ~SP__BSDF_SPECULAR;
+    return sp__v3_scale(fc, 1.0f / p);
+}
+
+sp__v3 sp__mix_albedo(const sp__mix *m, sp__v3 wo)
+{
+    sp__v3 a = sp__v3_make(0, 0, 0);
+    for (int i = 0; i < m->count; i++) {
+        const sp__closure *c = &m->c[i];
+        sp__v3 lo = sp__frame_to_local(&c->frame, wo);
+        sp__v3 ca;
+        if (c->type == SP__CL_PRINCIPLED) {
+            ca = sp__v3_mul(sp__bsdf_albedo(&c->bsdf, lo), c->weight);
+        } else {
+            (void)lo; /* glass: F + (1 - F) of the same colour */
+            ca = c->weight;
+        }
+        a = sp__v3_add(a, ca);
+    }
+    return a;
+}

@@ -1,0 +1,78 @@
+/*
+ * svm.h - the shader VM: runs a compiled program (compile.h) at one shading
+ * point and yields the weighted closures, the emission and the holdout
+ * there (docs/format-graph.md "Evaluation").
+ *
+ * Conventions are Cycles': N and Ng face the viewer's side of the surface
+ * (flipped for a back-facing hit, `backfacing` set), I points from the
+ * surface to the viewer.  Texture coordinates: Generated = object-space
+ * position normalised to the object's bounding box, Object = object-space
+ * position, UV = (u, v, 0), Normal = N in object space, Camera = camera space
+ * (x right, y up, z the distance in front), Window = (x, y) in [0,1] over
+ * the image (origin bottom-left), 0; Reflection = the mirror of I about N
+ * (world).
+ *
+ * Bump: the height is evaluated at P, P + dPdx and P + dPdy, dPdx / dPdy
+ * the surface tangents along u and v scaled to `bump_step` (world units;
+ * the UVs shift accordingly), and Cycles' svm_node_set_bump formula turns
+ * the differences into a normal.  Cycles uses the ray differentials (the
+ * pixel footprint) for the offsets; a small step gives the unfiltered
+ * gradient (the same for heights that are smooth at pixel scale).
+ *
+ * Pure and thread-safe: everything is in the arguments.
+ */
+#ifndef SP_SHADER_SVM_H
+#define SP_SHADER_SVM_H
+
+#include "render/shader/closure.h"
+#include "render/shader/compile.h"
+#include "render/texture.h"
+#include "render/vecmath.h"
+
+/* Light Path flags of the ray that found the point. */
+#define SP__PATH_CAMERA 1u
+#define SP__PATH_DIFFUSE 2u
+#define SP__PATH_GLOSSY 4u
+#define SP__PATH_SINGULAR 8u
+#define SP__PATH_REFLECT 16u
+#define SP__PATH_TRANSMIT 32u
+
+#define SP__SVM_MAX_CLOSURES 16  /* descriptions a program may emit per point */
+
+typedef struct sp__svm_ctx {
+    sp__v3 P, N, Ng, I;          /* world; N, Ng towards the viewer's side */
+    int backfacing;              /* the ray hit the back of the surface */
+    sp__v3 dpdu, dpdv;           /* world surface tangents (UV parameterisation) */
+    float uv[2];
+    const sp__xform *to_world, *to_object;
+    sp__v3 bbox_min, bbox_max;   /* object space, for Generated */
+    sp__v3 object_location;      /* world */
+    float object_random;         /* Object Info Random */
+    float object_index, material_index;
+    const sp__xform *world_to_camera; /* Blender camera space: x right, y up, -z forward */
+    double fx, fy, cx, cy;       /* pinhole intrinsics, pixels */
+    double width, height;
+    unsigned path;               /* SP__PATH_* */
+    float ray_length;
+    int ray_depth, diffuse_depth, glossy_depth, transmission_depth, transparent_depth;
+    float bump_step;             /* finite-difference step, world units (> 0) */
+    const float *constants;      /* the slot's (sp__program_constants) */
+    const sp__texture *const *images; /* the program's images, loaded */
+} sp__svm_ctx;
+
+typedef struct sp__svm_result {
+    sp__closure_desc closures[SP__SVM_MAX_CLOSURES];
+    int closure_count;
+    int closures_dropped;        /* beyond SP__SVM_MAX_CLOSURES */
+    sp__v3 emission;             /* radiance */
+    float holdout;               /* sum of Holdout weights */
+    sp__v3 normal;               /* the surface normal after displacement (N if none) */
+} sp__svm_result;
+
+void sp__svm_eval(const sp__program *p, const sp__svm_ctx *ctx, sp__svm_result *out);
+
+/* Object Info Random of an object named `name`, as Cycles computes it for a
+ * Blender object of that name: hash_uint2(hash_string(name), 0) / 0xFFFFFFFF. */
+float sp__svm_object_random(const char *name);
+
+#endif
