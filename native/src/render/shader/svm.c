@@ -380,7 +380,9 @@ static sp__closure_desc *add_closure(vm *m, sp__closure_type t, sp__v3 color, fl
     d->type = t;
     d->weight = sp__v3_scale(color, w);
     sp__v3 n = v3(X(m, normal_op == SP__SVM_NONE ? 0 : normal_op));
-    d->N = normal_op == 0 || normal_op == SP__SVM_NONE ? n : sp__v3_normalize(n);
+    float l2 = sp__v3_dot(n, n);
+    /* unit normals (the default, Normal Map, Bump) are kept bit for bit */
+    d->N = fabsf(l2 - 1.0f) <= 1e-5f ? n : sp__v3_normalize(n);
     d->mapped = (normal_op != 0 && normal_op != SP__SVM_NONE) || m->n_changed;
     d->p.ior = 1.45f;
     return d;

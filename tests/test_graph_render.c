@@ -1,0 +1,655 @@
+/*
+ * test_graph_render.c - shader-graph materials compiled and rendered
+ * (render/shader/compile.c, svm.c, closure.c; docs/format-graph.md):
+ *  - the compiler and VM on hand-built graphs with known results (constant
+ *    folding, used nodes only, conversions, Fresnel, Mix Shader weights,
+ *    exposed inputs, bump from an analytic height);
+ *  - a graph that is one Principled BSDF with textures renders exactly
+ *    (byte for byte, every pass) like its parameter twin, also with effects;
+ *  - Mix Shader of two closures: the furnace (white world, convex object)
+ *    gives the weighted colours, and its image is the weighted sum of the
+ *    two closures' images (within noise);
+ *  - Emission, Holdout and exposed inputs set by a scene's <set>, palettes.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/internal.h"
+#include "dataset/graph.h"
+#include "io/exr.h"
+#include "render/bsdf.h"
+#include "render/shader/compile.h"
+#include "render/shader/svm.h"
+#include "render/shader/svm_ops.h"
+#include "synthpipe/database.h"
+#include "synthpipe/render.h"
+#include "synthpipe/sampler.h"
+#include "synthpipe/scenario.h"
+#include "testutil.h"
+
+/* --- compiler and VM on hand-built graphs -------------------------------------- */
+
+static sp__graph *parse(const char *xml)
+{
+    sp_diagnostics *d;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    struct _xmlDoc *doc = sp__xml_read_memory(xml, strlen(xml), "g.xml", d);
+    assert_non_null(doc);
+    sp__graph *g = NULL;
+    sp_status st = sp__graph_parse(sp__xml_root(doc), "g.xml", "/tmp", d, &g);
+    if (st != SP_OK)
+        sp_diagnostics_print(d, stderr);
+    assert_int_equal(st, SP_OK);
+    sp__xml_free(doc);
+    sp_diagnostics_free(d);
+    return g;
+}
+
+static sp__program *compile(const sp__graph *g)
+{
+    sp_diagnostics *d;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    sp__program *p = NULL;
+    sp_status st = sp__program_compile(g, "m", d, &p);
+    if (st != SP_OK)
+        sp_diagnostics_print(d, stderr);
+    assert_int_equal(st, SP_OK);
+    sp_diagnostics_free(d);
+    return p;
+}
+
+static int count_op(const sp__program *p, int op)
+{
+    int n = 0;
+    for (size_t i = 0; i < p->code_count; i++)
+        n += p->code[i].op == op;
+    return n;
+}
+
+static const sp__xform identity = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}};
+
+/* A shading point on the plane z = 0 seen from above (I = view). */
+static sp__svm_ctx point(sp__v3 P, sp__v3 I)
+{
+    sp__svm_ctx c;
+    memset(&c, 0, sizeof c);
+    c.P = P;
+    c.N = c.Ng = sp__v3_make(0, 0, 1);
+    c.I = sp__v3_normalize(I);
+    c.dpdu = sp__v3_make(1, 0, 0);
+    c.dpdv = sp__v3_make(0, 1, 0);
+    c.uv[0] = P.x;
+    c.uv[1] = P.y;
+    c.to_world = c.to_object = &identity;
+    c.bbox_min = sp__v3_make(-1, -1, -1);
+    c.bbox_max = sp__v3_make(1, 1, 1);
+    c.bump_step = 1e-3f;
+    return c;
+}
+
+static void test_folding_and_used_nodes(void **state)
+{
+    (void)state;
+    sp__graph *g = parse(
+        "<graph format=\"1\">"
+        "<node id=\"v\" type=\"Value\"><output name=\"Value\" value=\"0.2\"/></node>"
+        "<node id=\"m\" type=\"Math\"><prop name=\"operation\" value=\"MULTIPLY\"/>"
+        "<input name=\"Value_001\" value=\"3\"/></node>"
+        "<node id=\"unused\" type=\"TexNoise\"/>"
+        "<node id=\"red\" type=\"RGB\"><output name=\"Color\" value=\"1 0 0 1\"/></node>"
+        "<node id=\"p\" type=\"BsdfPrincipled\"/>"
+        "<link from=\"v.Value\" to=\"m.Value\"/>"
+        "<link from=\"m.Value\" to=\"p.Roughness\"/>"
+        "<link from=\"red.Color\" to=\"p.Metallic\"/>"
+        "<output surface=\"p.BSDF\"/></graph>");
+    sp__program *p = compile(g);
+    /* folded: no Math, no conversion, no noise (unused); one closure */
+    assert_int_equal(count_op(p, SP__OP_MATH), 0);
+    assert_int_equal(count_op(p, SP__OP_CONVERT), 0);
+    assert_int_equal(count_op(p, SP__OP_TEX_NOISE), 0);
+    assert_int_equal(p->code_count, 1);
+    sp__svm_ctx c = point(sp__v3_make(0, 0, 0), sp__v3_make(0, 0, 1));
+    sp__svm_result r;
+    sp__svm_eval(p, &c, &r);
+    assert_int_equal(r.closure_count, 1);
+    assert_int_equal(r.closures[0].type, SP__CL_PRINCIPLED);
+    assert_true(fabsf(r.closures[0].p.roughness - 0.6f) < 1e-6f);
+    /* colour -> float: Cycles' luminance of (1, 0, 0) */
+    assert_true(fabsf(r.closures[0].p.metallic - 0.2126729f) < 1e-6f);
+    assert_true(fabsf(r.closures[0].p.ior - 1.45f) < 1e-6f); /* the socket default */
+    sp__program_free(p);
+    sp__graph_free(g);
+}
+
+/* Object x + z through a Math node: not constant, evaluated per point. */
+static void test_vm_per_point(void **state)
+{
+    (void)state;
+    sp__graph *g = parse(
+        "<graph format=\"1\">"
+        "<node id=\"tc\" type=\"TexCoord\"/>"
+        "<node id=\"sx\" type=\"SeparateXYZ\"/>"
+        "<node id=\"add\" type=\"Math\"><prop name=\"operation\" value=\"ADD\"/></node>"
+        "<node id=\"fr\" type=\"Fresnel\"><input name=\"IOR\" value=\"1.5\"/></node>"
+        "<node id=\"p\" type=\"BsdfPrincipled\"/>"
+        "<link from=\"tc.Object\" to=\"sx.Vector\"/>"
+        "<link from=\"sx.X\" to=\"add.Value\"/><link from=\"sx.Y\" to=\"add.Value_001\"/>"
+        "<link from=\"add.Value\" to=\"p.Roughness\"/>"
+        "<link from=\"fr.Fac\" to=\"p.Specular\"/>"
+        "<link from=\"tc.Generated\" to=\"p.Base Color\"/>"
+        "<output surface=\"p.BSDF\"/></graph>");
+    sp__program *p = compile(g);
+    assert_int_equal(count_op(p, SP__OP_MATH), 1);
+    assert_int_equal(count_op(p, SP__OP_TEXCOORD), 1);
+    for (int i = 0; i < 4; i++) {
+        float x = 0.1f * (float)i, y = 0.05f + 0.2f * (float)i;
+        sp__v3 I = sp__v3_make(0.3f * (float)i, 0.1f, 1.0f);
+        sp__svm_ctx c = point(sp__v3_make(x, y, 0), I);
+        sp__svm_result r;
+        sp__svm_eval(p, &c, &r);
+        assert_true(fabsf(r.closures[0].p.roughness - (x + y)) < 1e-6f);
+        float F = sp__fresnel_dielectric(sp__v3_normalize(I).z, 1.5f);
+        assert_true(fabsf(r.closures[0].p.specular - F) < 1e-6f);
+        /* generated: the bounding box [-1, 1] mapped to [0, 1] */
+        assert_true(fabsf(r.closures[0].p.base_color.x - (0.5f * x + 0.5f)) < 1e-6f);
+        assert_true(fabsf(r.closures[0].p.base_color.z - 0.5f) < 1e-6f);
+    }
+    sp__program_free(p);
+    sp__graph_free(g);
+}
+
+/* Mix Shader weights (Layer Weight Facing as the factor), Add Shader, an
+ * exposed input replaced per slot. */
+static void test_mix_weights_and_exposed(void **state)
+{
+    (void)state;
+    sp__graph *g = parse(
+        "<graph format=\"1\">"
+        "<node id=\"lw\" type=\"LayerWeight\"><input name=\"Blend\" value=\"0.5\"/></node>"
+        "<node id=\"d\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"1 0 0 1\"/></node>"
+        "<node id=\"gl\" type=\"BsdfGlossy\"><input name=\"Color\" value=\"0 1 0 1\"/>"
+        "<input name=\"Roughness\" value=\"0.3\"/></node>"
+        "<node id=\"e\" type=\"Emission\"><input name=\"Color\" value=\"0.5 0.25 1 1\"/>"
+        "<input name=\"Strength\" value=\"2\"/></node>"
+        "<node id=\"mix\" type=\"MixShader\"/><node id=\"add\" type=\"AddShader\"/>"
+        "<link from=\"lw.Facing\" to=\"mix.Fac\"/>"
+        "<link from=\"d.BSDF\" to=\"mix.Shader\"/><link from=\"gl.BSDF\" to=\"mix.Shader_001\"/>"
+        "<link from=\"mix.Shader\" to=\"add.Shader\"/><link from=\"e.Emission\" to=\"add.Shader_001\"/>"
+        "<output surface=\"add.Shader\"/>"
+        "<expose name=\"glow\" node=\"e\" socket=\"Strength\" type=\"float\"/>"
+        "</graph>");
+    sp__program *p = compile(g);
+    assert_int_equal(count_op(p, SP__OP_MIXW), 1);
+    sp__v3 I = sp__v3_normalize(sp__v3_make(0.6f, 0.0f, 0.8f));
+    sp__svm_ctx c = point(sp__v3_make(0, 0, 0), I);
+    sp__svm_result r;
+    sp__svm_eval(p, &c, &r);
+    float facing = 1.0f - 0.8f; /* blend 0.5: 1 - |I.N| */
+    assert_int_equal(r.closure_count, 2);
+    assert_true(fabsf(r.closures[0].weight.x - (1.0f - facing)) < 1e-6f);
+    assert_true(r.closures[0].weight.y == 0.0f);
+    assert_true(fabsf(r.closures[1].weight.y - facing) < 1e-6f);
+    assert_true(fabsf(r.closures[1].p.roughness - 0.3f) < 1e-6f);
+    assert_true(fabsf(r.emission.x - 1.0f) < 1e-6f && fabsf(r.emission.z - 2.0f) < 1e-6f);
+    /* the slot sets glow = 4 */
+    float *k = malloc(p->constant_count * sizeof *k);
+    const char *names[] = {"glow"};
+    const float vals[1][4] = {{4, 0, 0, 0}};
+    sp__program_constants(p, g, names, vals, 1, k);
+    c.constants = k;
+    sp__svm_eval(p, &c, &r);
+    assert_true(fabsf(r.emission.x - 2.0f) < 1e-6f && fabsf(r.emission.z - 4.0f) < 1e-6f);
+    free(k);
+    sp__program_free(p);
+    sp__graph_free(g);
+}
+
+/* Bump of the height h = x on the plane z = 0: Cycles' formula gives
+ * normalize((-distance, 0, 1)) for strength 1. */
+static void test_bump_analytic(void **state)
+{
+    (void)state;
+    sp__graph *g = parse(
+        "<graph format=\"1\">"
+        "<node id=\"tc\" type=\"TexCoord\"/><node id=\"sx\" type=\"SeparateXYZ\"/>"
+        "<node id=\"b\" type=\"Bump\"><input name=\"Distance\" value=\"0.5\"/></node>"
+        "<node id=\"d\" type=\"BsdfDiffuse\"/>"
+        "<link from=\"tc.Object\" to=\"sx.Vector\"/><link from=\"sx.X\" to=\"b.Height\"/>"
+        "<link from=\"b.Normal\" to=\"d.Normal\"/>"
+        "<output surface=\"d.BSDF\"/></graph>");
+    sp__program *p = compile(g);
+    assert_int_equal(count_op(p, SP__OP_BUMP), 1);
+    assert_int_equal(count_op(p, SP__OP_POINT), 3); /* to dPdx, to dPdy, back */
+    sp__svm_ctx c = point(sp__v3_make(0.3f, -0.2f, 0), sp__v3_make(0, 0, 1));
+    sp__svm_result r;
+    sp__svm_eval(p, &c, &r);
+    sp__v3 want = sp__v3_normalize(sp__v3_make(-0.5f, 0, 1));
+    assert_true(fabsf(r.closures[0].N.x - want.x) < 1e-4f);
+    assert_true(fabsf(r.closures[0].N.y) < 1e-4f);
+    assert_true(fabsf(r.closures[0].N.z - want.z) < 1e-4f);
+    assert_int_equal(r.closures[0].mapped, 1);
+    sp__program_free(p);
+    sp__graph_free(g);
+}
+
+/* --- rendering -------------------------------------------------------------------- */
+
+static void writef(const char *dir, const char *rel, const char *text)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir, rel);
+    char *slash = strrchr(path, '/');
+    *slash = '\0';
+    assert_int_equal(sp__mkdirs(path), SP_OK);
+    *slash = '/';
+    assert_int_equal(tu_write(path, text), 0);
+}
+
+static void write_exr(const char *dir, const char *rel, int w, int h, const float *rgb)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir, rel);
+    char *slash = strrchr(path, '/');
+    *slash = '\0';
+    assert_int_equal(sp__mkdirs(path), SP_OK);
+    *slash = '/';
+    const sp__exr_channel ch[] = {{"R", SP__EXR_FLOAT, rgb + 0, 12, (size_t)12 * (size_t)w},
+                                  {"G", SP__EXR_FLOAT, rgb + 1, 12, (size_t)12 * (size_t)w},
+                                  {"B", SP__EXR_FLOAT, rgb + 2, 12, (size_t)12 * (size_t)w}};
+    sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
+    char *err = NULL;
+    assert_int_equal(sp__exr_write(path, w, h, ch, 3, &opt, &err), SP_OK);
+    free(err);
+}
+
+#define DIFFUSE_GRAPH(id, color)                                                              \
+    "<material id=\"" id "\" kind=\"universal\" tags=\"" id "\"><graph format=\"1\">"        \
+    "<node id=\"d\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"" color "\"/></node>"  \
+    "<output surface=\"d.BSDF\"/></graph></material>\n"
+
+static char *make_db(void)
+{
+    char *dir = tu_mkdtemp();
+    writef(dir, "database.xml",
+           "<database format=\"1\" name=\"graph-render\"><class name=\"ball\" id=\"3\" "
+           "effects=\"dirt\"/></database>\n");
+    float alb[16 * 8 * 3], nrm[16 * 8 * 3], env[16 * 8 * 3];
+    for (int y = 0; y < 8; y++)
+        for (int x = 0; x < 16; x++) {
+            float *a = alb + 3 * (y * 16 + x), *n = nrm + 3 * (y * 16 + x);
+            a[0] = 0.1f + 0.05f * (float)x;
+            a[1] = 0.2f + 0.08f * (float)y;
+            a[2] = 0.6f;
+            float tx = 0.3f * sinf(0.8f * (float)x), ty = 0.3f * cosf(1.1f * (float)y);
+            n[0] = 0.5f + 0.5f * tx;
+            n[1] = 0.5f + 0.5f * ty;
+            n[2] = 0.5f + 0.5f * sqrtf(1.0f - tx * tx - ty * ty);
+        }
+    for (int i = 0; i < 16 * 8 * 3; i++)
+        env[i] = 1.0f;
+    write_exr(dir, "textures/albedo.exr", 16, 8, alb);
+    write_exr(dir, "textures/normal.exr", 16, 8, nrm);
+    write_exr(dir, "hdri/white.exr", 16, 8, env);
+    writef(dir, "environments/white.xml",
+           "<environment id=\"white\" file=\"hdri/white.exr\" intensity=\"1\"/>\n");
+    writef(dir, "materials/twin_param.xml",
+           "<material id=\"twin_param\" kind=\"universal\" tags=\"twin_param\">\n"
+           "  <base_color><texture file=\"textures/albedo.exr\" colorspace=\"linear\"/></base_color>\n"
+           "  <metallic value=\"0.25\"/><roughness value=\"0.35\"/><specular value=\"0.6\"/>\n"
+           "  <normal strength=\"0.8\"><texture file=\"textures/normal.exr\" colorspace=\"linear\"/></normal>\n"
+           "  <effects accept=\"dirt\"/>\n"
+           "</material>\n");
+    writef(dir, "materials/twin_graph.xml",
+           "<material id=\"twin_graph\" kind=\"universal\" tags=\"twin_graph\"><graph format=\"1\">\n"
+           "  <node id=\"a\" type=\"TexImage\"><image file=\"textures/albedo.exr\" colorspace=\"linear\"/></node>\n"
+           "  <node id=\"n\" type=\"TexImage\"><image file=\"textures/normal.exr\" colorspace=\"non-color\"/></node>\n"
+           "  <node id=\"nm\" type=\"NormalMap\"><input name=\"Strength\" value=\"0.8\"/></node>\n"
+           "  <node id=\"p\" type=\"BsdfPrincipled\"><input name=\"Metallic\" value=\"0.25\"/>\n"
+           "    <input name=\"Roughness\" value=\"0.35\"/><input name=\"Specular\" value=\"0.6\"/></node>\n"
+           "  <link from=\"a.Color\" to=\"p.Base Color\"/><link from=\"n.Color\" to=\"nm.Color\"/>\n"
+           "  <link from=\"nm.Normal\" to=\"p.Normal\"/>\n"
+           "  <output surface=\"p.BSDF\"/></graph><effects accept=\"dirt\"/></material>\n");
+    writef(dir, "materials/red.xml", DIFFUSE_GRAPH("red", "0.8 0.1 0.05 1"));
+    writef(dir, "materials/green.xml", DIFFUSE_GRAPH("green", "0.1 0.6 0.2 1"));
+    writef(dir, "materials/glossy.xml",
+           "<material id=\"glossy\" kind=\"universal\" tags=\"glossy\"><graph format=\"1\">"
+           "<node id=\"g\" type=\"BsdfGlossy\"><input name=\"Color\" value=\"0.9 0.8 0.3 1\"/>"
+           "<input name=\"Roughness\" value=\"0.4\"/></node>"
+           "<output surface=\"g.BSDF\"/></graph></material>\n");
+    writef(dir, "materials/mixed.xml",
+           "<material id=\"mixed\" kind=\"universal\" tags=\"mixed\"><graph format=\"1\">"
+           "<node id=\"a\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"0.8 0.1 0.05 1\"/></node>"
+           "<node id=\"b\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"0.1 0.6 0.2 1\"/></node>"
+           "<node id=\"m\" type=\"MixShader\"><input name=\"Fac\" value=\"0.3\"/></node>"
+           "<link from=\"a.BSDF\" to=\"m.Shader\"/><link from=\"b.BSDF\" to=\"m.Shader_001\"/>"
+           "<output surface=\"m.Shader\"/></graph></material>\n");
+    writef(dir, "materials/mixed_glossy.xml",
+           "<material id=\"mixed_glossy\" kind=\"universal\" tags=\"mixed_glossy\"><graph format=\"1\">"
+           "<node id=\"a\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"0.8 0.1 0.05 1\"/></node>"
+           "<node id=\"g\" type=\"BsdfGlossy\"><input name=\"Color\" value=\"0.9 0.8 0.3 1\"/>"
+           "<input name=\"Roughness\" value=\"0.4\"/></node>"
+           "<node id=\"m\" type=\"MixShader\"><input name=\"Fac\" value=\"0.4\"/></node>"
+           "<link from=\"a.BSDF\" to=\"m.Shader\"/><link from=\"g.BSDF\" to=\"m.Shader_001\"/>"
+           "<output surface=\"m.Shader\"/></graph></material>\n");
+    writef(dir, "materials/glow.xml",
+           "<material id=\"glow\" kind=\"universal\" tags=\"glow\"><graph format=\"1\">"
+           "<node id=\"c\" type=\"RGB\"><output name=\"Color\" value=\"0.2 0.4 0.8 1\"/></node>"
+           "<node id=\"e\" type=\"Emission\"><input name=\"Strength\" value=\"2.5\"/></node>"
+           "<link from=\"c.Color\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
+           "<expose name=\"tint\" node=\"c\" socket=\"Color\" type=\"color\" palette=\"1\"/>"
+           "</graph></material>\n");
+    writef(dir, "materials/hold.xml",
+           "<material id=\"hold\" kind=\"universal\" tags=\"hold\"><graph format=\"1\">"
+           "<node id=\"h\" type=\"Holdout\"/><output surface=\"h.Holdout\"/></graph></material>\n");
+    writef(dir, "models/ball.xml",
+           "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
+           "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
+           "mixed_glossy glow hold\"/></model>\n");
+    return dir;
+}
+
+typedef struct ctx {
+    char *dir;
+    sp_database *db;
+    sp_diagnostics *diag;
+} ctx;
+
+static int setup(void **state)
+{
+    ctx *c = calloc(1, sizeof *c);
+    c->dir = make_db();
+    sp_diagnostics_new(&c->diag);
+    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        return -1;
+    }
+    *state = c;
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    ctx *c = *state;
+    sp_database_free(c->db);
+    sp_diagnostics_free(c->diag);
+    tu_rmtree(c->dir);
+    free(c->dir);
+    free(c);
+    return 0;
+}
+
+/* Sample 0 of a scenario with the ball wearing `material` (extra: more
+ * elements inside the <material> rule, e.g. a palette). */
+static char *scene_of(ctx *c, const char *material, const char *extra, const char *env)
+{
+    char scen[4096], path[1024];
+    snprintf(scen, sizeof scen,
+             "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"t\">\n"
+             "  <sampling samples=\"1\"/>\n"
+             "  <image width=\"40\" height=\"30\" spp=\"%s\"/>\n"
+             "  <object name=\"b\"><model ids=\"ball\"/>"
+             "<material slot=\"*\" ids=\"%s\">%s</material></object>\n"
+             "  %s\n"
+             "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength></light>\n"
+             "  <camera><elevation><fixed value=\"20\"/></elevation>"
+             "<distance><fixed value=\"4\"/></distance><fov><fixed value=\"50\"/></fov></camera>\n"
+             "</scenario>\n",
+             env ? "64" : "8", material, extra ? extra : "", env ? env : "");
+    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
+    assert_int_equal(tu_write(path, scen), 0);
+    sp_scenario *sc;
+    sp_sampler *s;
+    sp_diagnostics_clear(c->diag);
+    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
+        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    sp_scene *scene;
+    assert_int_equal(sp_sampler_resolve(s, 0, &scene), SP_OK);
+    const char *xml;
+    size_t len;
+    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
+    char *copy = sp__strdup(xml);
+    sp_scene_free(scene);
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+    return copy;
+}
+
+static sp_frame *render(ctx *c, const char *xml, sp_renderer **r)
+{
+    sp_render_options ro = SP_RENDER_OPTIONS_DEFAULT;
+    ro.threads = 2;
+    assert_int_equal(sp_renderer_new(c->db, &ro, r), SP_OK);
+    sp_frame *f = NULL;
+    sp_diagnostics_clear(c->diag);
+    if (sp_frame_load_memory(*r, xml, strlen(xml), "scene.xml", c->diag, &f) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    return f;
+}
+
+/* Insert text after the first "<slot ...>" line's children start (before
+ * "    </slot>"). */
+static char *insert_before_slot_end(const char *xml, const char *text)
+{
+    const char *at = strstr(xml, "    </slot>");
+    assert_non_null(at);
+    size_t a = (size_t)(at - xml);
+    char *r = malloc(strlen(xml) + strlen(text) + 1);
+    memcpy(r, xml, a);
+    strcpy(r + a, text);
+    strcat(r, at);
+    return r;
+}
+
+static void twin(ctx *c, int with_effects)
+{
+    char *pa = scene_of(c, "twin_param", NULL, NULL);
+    char *ga = scene_of(c, "twin_graph", NULL, NULL);
+    assert_non_null(strstr(ga, "<graph/>"));
+    if (with_effects) {
+        const char *fx = "      <effect type=\"dirt\" amount=\"0.7\" scale=\"0.3\" contrast=\"0.8\" "
+                         "seed=\"5\"/>\n";
+        char *p2 = insert_before_slot_end(pa, fx), *g2 = insert_before_slot_end(ga, fx);
+        free(pa);
+        free(ga);
+        pa = p2;
+        ga = g2;
+    }
+    sp_renderer *r1, *r2;
+    sp_frame *f1 = render(c, pa, &r1), *f2 = render(c, ga, &r2);
+    for (int p = 0; p < SP_PASS_COUNT; p++) {
+        if (p == SP_PASS_MATERIAL)
+            continue; /* the material ids differ */
+        const float *a, *b;
+        int ch;
+        assert_int_equal(sp_frame_pass(f1, (sp_pass)p, &a, &ch), SP_OK);
+        assert_int_equal(sp_frame_pass(f2, (sp_pass)p, &b, NULL), SP_OK);
+        if (memcmp(a, b, (size_t)40 * 30 * (size_t)ch * sizeof(float)) != 0)
+            fprintf(stderr, "pass %d differs\n", p);
+        assert_memory_equal(a, b, (size_t)40 * 30 * (size_t)ch * sizeof(float));
+    }
+    /* and the image is not trivial: the ball covers pixels with colour */
+    const float *a;
+    assert_int_equal(sp_frame_pass(f1, SP_PASS_BEAUTY, &a, NULL), SP_OK);
+    double sum = 0;
+    for (int i = 0; i < 40 * 30; i++)
+        sum += a[4 * i];
+    assert_true(sum > 1.0);
+    sp_frame_free(f1);
+    sp_frame_free(f2);
+    sp_renderer_free(r1);
+    sp_renderer_free(r2);
+    free(pa);
+    free(ga);
+}
+
+static void test_principled_twin(void **state) { twin(*state, 0); }
+static void test_principled_twin_effects(void **state) { twin(*state, 1); }
+
+/* Mean beauty (RGB) over the pixels whose camera ray hits the ball near its
+ * centre (the inner half of the disc). */
+static void mean_inner(sp_frame *f, double out[3])
+{
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    double s[3] = {0, 0, 0};
+    int n = 0;
+    for (int y = 9; y < 21; y++)
+        for (int x = 14; x < 26; x++) {
+            int i = y * 40 + x;
+            if (inst[i] != 1.0f)
+                continue;
+            for (int k = 0; k < 3; k++)
+                s[k] += b[4 * i + k];
+            n++;
+        }
+    assert_true(n > 50);
+    for (int k = 0; k < 3; k++)
+        out[k] = s[k] / n;
+}
+
+#define WHITE_WORLD "<environment ids=\"white\"/>"
+
+/* The furnace: a convex Lambert object in a white world (radiance 1) with
+ * the sun off shows its albedo; a Mix Shader of two diffuse closures with
+ * factor 0.3 shows 0.7 a + 0.3 b. */
+static void test_mix_furnace(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, "mixed", NULL, WHITE_WORLD);
+    /* the sun off: strength 0 */
+    char *sun = strstr(xml, "strength=\"3\"");
+    assert_non_null(sun);
+    memcpy(sun, "strength=\"0\"", 12);
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, &r);
+    double m[3];
+    mean_inner(f, m);
+    const double want[3] = {0.7 * 0.8 + 0.3 * 0.1, 0.7 * 0.1 + 0.3 * 0.6, 0.7 * 0.05 + 0.3 * 0.2};
+    for (int k = 0; k < 3; k++) {
+        if (fabs(m[k] - want[k]) > 0.01)
+            fprintf(stderr, "channel %d: %g, want %g\n", k, m[k], want[k]);
+        assert_true(fabs(m[k] - want[k]) < 0.01);
+    }
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    free(xml);
+}
+
+/* The image of Mix(0.4) of a diffuse and a glossy closure is the weighted
+ * sum of their images (expected values; within the noise of 64 spp). */
+static void test_mix_weighted_sum(void **state)
+{
+    ctx *c = *state;
+    const char *ids[3] = {"red", "glossy", "mixed_glossy"};
+    double m[3][3];
+    for (int i = 0; i < 3; i++) {
+        char *xml = scene_of(c, ids[i], NULL, WHITE_WORLD);
+        sp_renderer *r;
+        sp_frame *f = render(c, xml, &r);
+        mean_inner(f, m[i]);
+        sp_frame_free(f);
+        sp_renderer_free(r);
+        free(xml);
+    }
+    for (int k = 0; k < 3; k++) {
+        double want = 0.6 * m[0][k] + 0.4 * m[1][k];
+        if (fabs(m[2][k] - want) > 0.02 * (want + 0.1))
+            fprintf(stderr, "channel %d: mix %g, weighted sum %g\n", k, m[2][k], want);
+        assert_true(fabs(m[2][k] - want) < 0.02 * (want + 0.1));
+    }
+}
+
+/* Emission: the camera sees colour x strength exactly; a palette in
+ * override mode drives the exposed colour (scene <set>); a <set> in the
+ * scene changes it. */
+static void test_emission_palette_set(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, "glow",
+                         "<palette mode=\"override\"><color name=\"o\" rgb=\"0.9 0.5 0.1\"/></palette>",
+                         NULL);
+    assert_non_null(strstr(xml, "<set input=\"tint\" value=\"0.9 0.5 0.1 1\"/>"));
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, &r);
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    int n = 0;
+    for (int i = 0; i < 40 * 30; i++) {
+        if (inst[i] != 1.0f || b[4 * i + 3] != 1.0f)
+            continue; /* the whole pixel on the ball */
+        assert_true(fabsf(b[4 * i] - 0.9f * 2.5f) < 1e-5f);
+        assert_true(fabsf(b[4 * i + 1] - 0.5f * 2.5f) < 1e-5f);
+        assert_true(fabsf(b[4 * i + 2] - 0.1f * 2.5f) < 1e-5f);
+        n++;
+    }
+    assert_true(n > 100);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    /* a set naming no exposed input is an error naming the line */
+    char *bad = strstr(xml, "input=\"tint\"");
+    memcpy(bad, "input=\"tins\"", 12);
+    assert_int_equal(sp_renderer_new(c->db, NULL, &r), SP_OK);
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_load_memory(r, xml, strlen(xml), "scene.xml", c->diag, &f),
+                     SP_ERROR_INVALID_INPUT);
+    assert_non_null(strstr(sp_diagnostics_message(c->diag, 0),
+                           "<set input=\"tins\">: material 'glow' has no exposed input 'tins'"));
+    sp_renderer_free(r);
+    free(xml);
+}
+
+/* Holdout: where the ball is, the alpha is 0. */
+static void test_holdout(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, "hold", NULL, WHITE_WORLD);
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, &r);
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    int n = 0;
+    for (int i = 0; i < 40 * 30; i++)
+        if (inst[i] == 1.0f && i % 40 > 12 && i % 40 < 28 && i / 40 > 8 && i / 40 < 22) {
+            assert_true(b[4 * i + 3] == 0.0f);
+            assert_true(b[4 * i] == 0.0f);
+            n++;
+        }
+    assert_true(n > 50);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    free(xml);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_folding_and_used_nodes),
+        cmocka_unit_test(test_vm_per_point),
+        cmocka_unit_test(test_mix_weights_and_exposed),
+        cmocka_unit_test(test_bump_analytic),
+        cmocka_unit_test_setup_teardown(test_principled_twin, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_principled_twin_effects, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_mix_furnace, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_mix_weighted_sum, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_emission_palette_set, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_holdout, setup, teardown),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
