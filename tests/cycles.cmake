@@ -59,4 +59,24 @@ if(SP_CYCLES_TESTS)
     set_tests_properties(cycles_${spcy_name} PROPERTIES
       LABELS cycles TIMEOUT 900 PROCESSORS 2)
   endforeach()
+
+  # shader-graph materials (docs/format-graph.md): tests/cycles/graph/*.xml
+  # over the graph database tests/fixtures/graph_db
+  file(GLOB SP_CYCLES_GRAPH_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cycles/graph/*.xml)
+  list(SORT SP_CYCLES_GRAPH_SCENES)
+  foreach(spcy_scene IN LISTS SP_CYCLES_GRAPH_SCENES)
+    get_filename_component(spcy_name ${spcy_scene} NAME_WE)
+    add_test(NAME cycles_${spcy_name}
+             COMMAND ${SP_CYCLES_PYTHON} ${CMAKE_SOURCE_DIR}/bench/cycles/compare.py
+                     --scene ${spcy_scene}
+                     --db ${CMAKE_SOURCE_DIR}/tests/fixtures/graph_db
+                     --synthpipe $<TARGET_FILE:synthpipe_cli>
+                     --prim-dump $<TARGET_FILE:prim_dump>
+                     --blender ${SP_BLENDER}
+                     --oiiotool ${SP_CYCLES_OIIOTOOL}
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/cycles
+                     --threads 2)
+    set_tests_properties(cycles_${spcy_name} PROPERTIES
+      LABELS cycles TIMEOUT 900 PROCESSORS 2)
+  endforeach()
 endif()

@@ -16,6 +16,11 @@ makes a choice that a Blender scene has to copy, the choice is named here.
   split normals (auto smooth on), a triangle with a zero vertex normal is
   flat, a mesh without normals is flat; UVs go to the UV map "UVMap";
   material index = slot.  matrix_world = the object's transform.
+- Graph materials (docs/format-graph.md): the database material's <graph>
+  rebuilt node for node (types, props, unlinked inputs, Value/RGB outputs,
+  ramps, images, links, the surface and displacement outputs, displacement
+  method Bump), with the slot's <set> values on the exposed sockets.  Curve
+  nodes are not converted yet (error).
 - Materials: one Principled BSDF (GGX) per slot.  Textures: Image Texture
   (Linear, Repeat, alpha Channel Packed so that alpha is filtered straight)
   after a Mapping node (Point: location = offset, rotation z = rotation,
@@ -165,6 +170,14 @@ def read_texture(el):
 
 def read_slot(el):
     s = {"name": el.get("name"), "material": el.get("material")}
+    g = el.find("graph")
+    if g is not None:  # a shader-graph material: the database has the graph
+        s["graph"] = True
+        s["sets"] = {}
+        for st in g.findall("set"):
+            v = st.get("value", "").split()
+            s["sets"][st.get("input")] = nums(" ".join(v), len(v), "<set value>")
+        return s
     bc = child(el, "base_color")
     s["base_color"] = nums(bc.get("value"), 3, "base_color")
     s["base_color_tex"] = read_texture(bc)
@@ -428,7 +441,132 @@ def multiply_color(nt, color_socket, rgb, x, y):
     return mix.outputs["Color"]
 
 
+# --- shader-graph materials (docs/format-graph.md) ---------------------------------
+
+
+def find_material_file(db, material_id):
+    folder = os.path.join(db, "materials")
+    for fn in sorted(os.listdir(folder)):
+        if not fn.endswith(".xml") or fn.startswith("."):
+            continue
+        path = os.path.join(folder, fn)
+        try:
+            root = ET.parse(path).getroot()
+        except ET.ParseError as e:
+            raise SceneError("%s: %s" % (path, e))
+        if root.get("id") == material_id:
+            return path, root
+    raise SceneError("material %r is not in %s" % (material_id, folder))
+
+
+def socket_by_id(sockets, ident, what):
+    for sock in sockets:
+        if sock.identifier == ident:
+            return sock
+    raise SceneError("%s: Blender's node has no socket %r" % (what, ident))
+
+
+def set_value(sock, text_or_list):
+    v = text_or_list if isinstance(text_or_list, list) else [float(x) for x in text_or_list.split()]
+    if len(v) == 1:
+        sock.default_value = v[0]
+    else:
+        sock.default_value = tuple(v[:len(sock.default_value)])
+
+
+def graph_image(db, im, images, what):
+    cs = im.get("colorspace", "srgb")
+    tex = {"file": im.get("file"), "colorspace": "srgb" if cs == "srgb" else "linear"}
+    img = load_image(db, tex, images, what)
+    if not img.is_float and cs == "linear":
+        names = colorspace_names()
+        img.colorspace_settings.name = "Linear" if "Linear" in names else "Linear Rec.709"
+    return img
+
+
+def build_graph_material(name, s, db, images):
+    """The material's <graph> as a Cycles node tree: every node, its props,
+    unlinked inputs and Value/RGB outputs, ramps, images and links, the
+    slot's <set> values on the exposed sockets."""
+    path, root = find_material_file(db, s["material"])
+    g = root.find("graph")
+    if g is None:
+        raise SceneError("%s: material %r has no <graph>" % (path, s["material"]))
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    mat.cycles.displacement_method = "BUMP"
+    nt = mat.node_tree
+    for n in list(nt.nodes):
+        nt.nodes.remove(n)
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    out.target = "CYCLES"
+    nodes = {}
+    for k, ne in enumerate(g.findall("node")):
+        nid, ntype = ne.get("id"), ne.get("type")
+        what = "%s: node %r (%s)" % (path, nid, ntype)
+        try:
+            node = nt.nodes.new("ShaderNode" + ntype)
+        except RuntimeError as e:
+            raise SceneError("%s: %s" % (what, e))
+        node.location = (-300 * (k % 8), -250 * (k // 8))
+        for pe in ne.findall("prop"):
+            pname, pval = pe.get("name"), pe.get("value")
+            cur = getattr(node, pname)
+            if isinstance(cur, bool):
+                setattr(node, pname, pval == "1")
+            elif isinstance(cur, int):
+                setattr(node, pname, int(pval))
+            elif isinstance(cur, float):
+                setattr(node, pname, float(pval))
+            else:
+                setattr(node, pname, pval)
+        for ie in ne.findall("input"):
+            set_value(socket_by_id(node.inputs, ie.get("name"), what), ie.get("value"))
+        for oe in ne.findall("output"):
+            set_value(socket_by_id(node.outputs, oe.get("name"), what), oe.get("value"))
+        ramp = ne.find("ramp")
+        if ramp is not None:
+            cr = node.color_ramp
+            cr.interpolation = ramp.get("interpolation", "LINEAR")
+            cr.color_mode = ramp.get("color_mode", "RGB")
+            cr.hue_interpolation = ramp.get("hue_interpolation", "NEAR")
+            stops = ramp.findall("stop")
+            while len(cr.elements) > 1:
+                cr.elements.remove(cr.elements[-1])
+            for i, st in enumerate(stops):
+                el = cr.elements[0] if i == 0 else cr.elements.new(float(st.get("position")))
+                el.position = float(st.get("position"))
+                el.color = tuple(float(x) for x in st.get("color").split())
+        if ne.find("curve") is not None:
+            raise SceneError("%s: curve nodes are not converted to Blender yet" % what)
+        im = ne.find("image")
+        if im is not None:
+            node.image = graph_image(db, im, images, what + " image")
+        nodes[nid] = node
+    for le in g.findall("link"):
+        fn, fs = le.get("from").split(".", 1)
+        tn, ts = le.get("to").split(".", 1)
+        what = "%s: link %s -> %s" % (path, le.get("from"), le.get("to"))
+        nt.links.new(socket_by_id(nodes[fn].outputs, fs, what),
+                     socket_by_id(nodes[tn].inputs, ts, what))
+    oe = g.find("output")
+    sn, ss = oe.get("surface").split(".", 1)
+    nt.links.new(socket_by_id(nodes[sn].outputs, ss, path), out.inputs["Surface"])
+    if oe.get("displacement"):
+        dn, ds = oe.get("displacement").split(".", 1)
+        nt.links.new(socket_by_id(nodes[dn].outputs, ds, path), out.inputs["Displacement"])
+    for xe in g.findall("expose"):
+        if xe.get("name") not in s["sets"]:
+            continue
+        node = nodes[xe.get("node")]
+        sockets = node.outputs if node.bl_idname in ("ShaderNodeValue", "ShaderNodeRGB") else node.inputs
+        set_value(socket_by_id(sockets, xe.get("socket"), path), s["sets"][xe.get("name")])
+    return mat
+
+
 def build_material(name, s, db, images):
+    if s.get("graph"):
+        return build_graph_material(name, s, db, images)
     mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nt = mat.node_tree
