@@ -249,8 +249,8 @@ static uint16_t implicit_texcoord(comp *C, int ctx, int uv)
         sp__svm_insn *in = emit(C, SP__OP_TEXCOORD, 0);
         if (!in)
             return SP__SVM_NONE;
-        for (int k = 0; k < 7; k++)
-            m[k] = in->out[k] = add_regs(C, 3);
+        m[0] = in->out[0] = add_regs(C, 3); /* Generated */
+        m[2] = in->out[2] = add_regs(C, 3); /* UV */
     }
     if (uv)
         C->p->uses_uv = 1;
@@ -583,6 +583,17 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
     (void)ok_pure;
 }
 
+/* Whether output k of node n feeds anything (a link or the displacement). */
+static int output_used(const sp__graph *g, size_t n, int k)
+{
+    if (g->has_displacement && g->displacement_node == n && g->displacement_socket == k)
+        return 1;
+    for (size_t i = 0; i < g->link_count; i++)
+        if (g->links[i].from_node == n && g->links[i].from_socket == k)
+            return 1;
+    return 0;
+}
+
 static void emit_node(comp *C, int ctx, size_t n)
 {
     size_t di = (size_t)ctx * C->nn + n;
@@ -646,8 +657,11 @@ static void emit_node(comp *C, int ctx, size_t n)
     tmp.weight = SP__SVM_NONE;
     tmp.data = -1;
     node_props(C, node, &tmp, NULL);
+    /* registers only for the outputs something reads (the VM skips the
+     * work of unused outputs where it can, e.g. a noise's colour) */
     for (int k = 0; k < def->output_count && k < SP__SVM_MAX_OUT; k++)
-        tmp.out[k] = add_regs(C, sp__socket_type_size(def->outputs[k].type));
+        if (output_used(g, n, k))
+            tmp.out[k] = add_regs(C, sp__socket_type_size(def->outputs[k].type));
     if (C->errors || C->oom)
         return;
     int all_const = 1;
@@ -663,7 +677,8 @@ static void emit_node(comp *C, int ctx, size_t n)
         }
         sp__svm_run_pure(C->p, &tmp, r, C->p->constants);
         for (int k = 0; k < def->output_count && k < SP__SVM_MAX_OUT; k++)
-            m[k] = add_const(C, r + tmp.out[k], sp__socket_type_size(def->outputs[k].type));
+            if (tmp.out[k] != SP__SVM_NONE)
+                m[k] = add_const(C, r + tmp.out[k], sp__socket_type_size(def->outputs[k].type));
         free(r);
         return;
     }

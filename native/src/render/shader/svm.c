@@ -108,13 +108,14 @@ static int run_pure_op(vm *m, const sp__svm_insn *ins)
         run_convert(m, ins);
         return 1;
     case SP__OP_TEX_NOISE:
-        sp__svm_tex_noise(ins->ip[0], X(m, ins->in[0]), F(1), F(2), F(3), F(4), F(5), &f, col);
+        sp__svm_tex_noise(ins->ip[0], X(m, ins->in[0]), F(1), F(2), F(3), F(4), F(5), &f,
+                          ins->out[1] != SP__SVM_NONE ? col : NULL);
         outf(m, ins, 0, f);
         outc(m, ins, 1, v3(col), 1);
         return 1;
     case SP__OP_TEX_VORONOI:
         sp__svm_tex_voronoi(ins->ip[0], ins->ip[1], ins->ip[2], X(m, ins->in[0]), F(1), F(2), F(3),
-                            F(4), F(5), &f, col, pos, &w, &rad);
+                            F(4), F(5), &f, ins->out[1] != SP__SVM_NONE ? col : NULL, pos, &w, &rad);
         outf(m, ins, 0, f);
         outc(m, ins, 1, v3(col), 1);
         outv(m, ins, 2, v3(pos));
@@ -154,7 +155,8 @@ static int run_pure_op(vm *m, const sp__svm_insn *ins)
         outf(m, ins, 1, f);
         return 1;
     case SP__OP_TEX_WHITE_NOISE:
-        sp__svm_tex_white_noise(ins->ip[0], X(m, ins->in[0]), F(1), &f, col);
+        sp__svm_tex_white_noise(ins->ip[0], X(m, ins->in[0]), F(1), &f,
+                                ins->out[1] != SP__SVM_NONE ? col : NULL);
         outf(m, ins, 0, f);
         outc(m, ins, 1, v3(col), 1);
         return 1;
@@ -521,7 +523,9 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         outv(m, ins, 1, sp__v3_normalize(sp__xform_vector(c->to_object, N)));
         outv(m, ins, 2, sp__v3_make(m->uv[k][0], m->uv[k][1], 0));
         outv(m, ins, 3, po);
-        if (c->world_to_camera) {
+        if (ins->out[4] == SP__SVM_NONE && ins->out[5] == SP__SVM_NONE) {
+            /* nothing reads the camera-space outputs */
+        } else if (c->world_to_camera) {
             sp__v3 q = sp__xform_point(c->world_to_camera, m->P[k]);
             outv(m, ins, 4, sp__v3_make(q.x, q.y, -q.z));
             float z = -q.z;
