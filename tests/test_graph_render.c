@@ -240,6 +240,40 @@ static void test_bump_analytic(void **state)
     sp__graph_free(g);
 }
 
+/* Displacement (as bump) of D = (x - 0) * 0.5 * N on the plane: the height
+ * D.N = 0.5 x, so the surface normal (every closure's default) tilts to
+ * normalize((-0.5, 0, 1)). */
+static void test_displacement_as_bump(void **state)
+{
+    (void)state;
+    sp__graph *g = parse(
+        "<graph format=\"1\">"
+        "<node id=\"tc\" type=\"TexCoord\"/><node id=\"sx\" type=\"SeparateXYZ\"/>"
+        "<node id=\"dp\" type=\"Displacement\"><prop name=\"space\" value=\"WORLD\"/>"
+        "<input name=\"Midlevel\" value=\"0\"/><input name=\"Scale\" value=\"0.5\"/></node>"
+        "<node id=\"g\" type=\"NewGeometry\"/>"
+        "<node id=\"d\" type=\"BsdfDiffuse\"/>"
+        "<node id=\"e\" type=\"Emission\"/>"
+        "<node id=\"add\" type=\"AddShader\"/>"
+        "<link from=\"tc.Object\" to=\"sx.Vector\"/><link from=\"sx.X\" to=\"dp.Height\"/>"
+        "<link from=\"g.Normal\" to=\"e.Color\"/>"
+        "<link from=\"d.BSDF\" to=\"add.Shader\"/><link from=\"e.Emission\" to=\"add.Shader_001\"/>"
+        "<output surface=\"add.Shader\" displacement=\"dp.Displacement\"/></graph>");
+    sp__program *p = compile(g);
+    assert_int_equal(count_op(p, SP__OP_SET_N), 1);
+    sp__svm_ctx c = point(sp__v3_make(0.2f, 0.1f, 0), sp__v3_make(0, 0, 1));
+    sp__svm_result r;
+    sp__svm_eval(p, &c, &r);
+    sp__v3 want = sp__v3_normalize(sp__v3_make(-0.5f, 0, 1));
+    assert_int_equal(r.closure_count, 1);
+    assert_true(fabsf(r.closures[0].N.x - want.x) < 1e-4f && fabsf(r.closures[0].N.z - want.z) < 1e-4f);
+    assert_int_equal(r.closures[0].mapped, 1);
+    /* the Geometry node sees the displaced normal too (as the emission colour) */
+    assert_true(fabsf(r.emission.x - want.x) < 1e-4f && fabsf(r.emission.z - want.z) < 1e-4f);
+    sp__program_free(p);
+    sp__graph_free(g);
+}
+
 /* --- rendering -------------------------------------------------------------------- */
 
 static void writef(const char *dir, const char *rel, const char *text)
@@ -349,10 +383,24 @@ static char *make_db(void)
     writef(dir, "materials/hold.xml",
            "<material id=\"hold\" kind=\"universal\" tags=\"hold\"><graph format=\"1\">"
            "<node id=\"h\" type=\"Holdout\"/><output surface=\"h.Holdout\"/></graph></material>\n");
+    writef(dir, "materials/clear.xml",
+           "<material id=\"clear\" kind=\"universal\" tags=\"clear\"><graph format=\"1\">"
+           "<node id=\"t\" type=\"BsdfTransparent\"/><output surface=\"t.BSDF\"/></graph></material>\n");
+    writef(dir, "materials/glass.xml",
+           "<material id=\"glass\" kind=\"universal\" tags=\"glass\"><graph format=\"1\">"
+           "<node id=\"g\" type=\"BsdfGlass\"><prop name=\"distribution\" value=\"SHARP\"/>"
+           "<input name=\"Color\" value=\"1 1 1 1\"/><input name=\"IOR\" value=\"1.5\"/></node>"
+           "<output surface=\"g.BSDF\"/></graph></material>\n");
+    writef(dir, "materials/camera_only.xml",
+           "<material id=\"camera_only\" kind=\"universal\" tags=\"camera_only\"><graph format=\"1\">"
+           "<node id=\"lp\" type=\"LightPath\"/>"
+           "<node id=\"e\" type=\"Emission\"><input name=\"Color\" value=\"1 0.5 0.25 1\"/></node>"
+           "<link from=\"lp.Is Camera Ray\" to=\"e.Strength\"/><output surface=\"e.Emission\"/>"
+           "</graph></material>\n");
     writef(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
-           "mixed_glossy glow hold\"/></model>\n");
+           "mixed_glossy glow hold clear glass camera_only\"/></model>\n");
     return dir;
 }
 
@@ -637,6 +685,56 @@ static void test_holdout(void **state)
     free(xml);
 }
 
+/* Transparent white in a white world: every camera path passes the ball
+ * and sees the world, 1 exactly.  Sharp white glass: no energy lost (a
+ * sphere has no total internal reflection), 1 on average. */
+static void test_transparent_and_glass_furnace(void **state)
+{
+    ctx *c = *state;
+    const char *ids[2] = {"clear", "glass"};
+    for (int k = 0; k < 2; k++) {
+        char *xml = scene_of(c, ids[k], NULL, WHITE_WORLD);
+        char *sun = strstr(xml, "strength=\"3\"");
+        assert_non_null(sun);
+        memcpy(sun, "strength=\"0\"", 12);
+        sp_renderer *r;
+        sp_frame *f = render(c, xml, &r);
+        double m[3];
+        mean_inner(f, m);
+        for (int ch = 0; ch < 3; ch++) {
+            if (fabs(m[ch] - 1.0) > (k ? 0.02 : 1e-5))
+                fprintf(stderr, "%s channel %d: %g, want 1\n", ids[k], ch, m[ch]);
+            assert_true(fabs(m[ch] - 1.0) < (k ? 0.02 : 1e-5));
+        }
+        sp_frame_free(f);
+        sp_renderer_free(r);
+        free(xml);
+    }
+}
+
+/* Light Path: an emission whose strength is Is Camera Ray shows its colour
+ * to the camera, exactly. */
+static void test_light_path_camera(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, "camera_only", NULL, NULL);
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, &r);
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    int n = 0;
+    for (int i = 0; i < 40 * 30; i++)
+        if (inst[i] == 1.0f && b[4 * i + 3] == 1.0f) {
+            assert_true(b[4 * i] == 1.0f && b[4 * i + 1] == 0.5f && b[4 * i + 2] == 0.25f);
+            n++;
+        }
+    assert_true(n > 100);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    free(xml);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -644,12 +742,15 @@ int main(void)
         cmocka_unit_test(test_vm_per_point),
         cmocka_unit_test(test_mix_weights_and_exposed),
         cmocka_unit_test(test_bump_analytic),
+        cmocka_unit_test(test_displacement_as_bump),
         cmocka_unit_test_setup_teardown(test_principled_twin, setup, teardown),
         cmocka_unit_test_setup_teardown(test_principled_twin_effects, setup, teardown),
         cmocka_unit_test_setup_teardown(test_mix_furnace, setup, teardown),
         cmocka_unit_test_setup_teardown(test_mix_weighted_sum, setup, teardown),
         cmocka_unit_test_setup_teardown(test_emission_palette_set, setup, teardown),
         cmocka_unit_test_setup_teardown(test_holdout, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_transparent_and_glass_furnace, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_light_path_camera, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
