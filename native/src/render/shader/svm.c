@@ -520,7 +520,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
     case SP__OP_TEXCOORD: {
         sp__v3 po = m->Pobj[k];
         outv(m, ins, 0, generated(m, po));
-        outv(m, ins, 1, sp__v3_normalize(sp__xform_vector(c->to_object, N)));
+        outv(m, ins, 1, sp__v3_normalize(sp__xform_normal(c->to_world, N))); /* to object space */
         outv(m, ins, 2, sp__v3_make(m->uv[k][0], m->uv[k][1], 0));
         outv(m, ins, 3, po);
         if (ins->out[4] == SP__SVM_NONE && ins->out[5] == SP__SVM_NONE) {
