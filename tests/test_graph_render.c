@@ -379,6 +379,7 @@ static char *make_db(void)
            "<node id=\"e\" type=\"Emission\"><input name=\"Strength\" value=\"2.5\"/></node>"
            "<link from=\"c.Color\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
            "<expose name=\"tint\" node=\"c\" socket=\"Color\" type=\"color\" palette=\"1\"/>"
+           "<expose name=\"power\" node=\"e\" socket=\"Strength\" type=\"float\"/>"
            "</graph></material>\n");
     writef(dir, "materials/hold.xml",
            "<material id=\"hold\" kind=\"universal\" tags=\"hold\"><graph format=\"1\">"
@@ -662,6 +663,43 @@ static void test_emission_palette_set(void **state)
     free(xml);
 }
 
+/* A scenario binds an exposed input: OBJECT.material.SLOT.input.NAME is a
+ * parameter of its own, written into the scene as the slot's <set>. */
+static void test_scenario_input(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, "glow", "<input name=\"power\"><uniform min=\"3\" max=\"5\"/></input>",
+                         NULL);
+    const char *pv = strstr(xml, "<param name=\"b.material.*.input.power\"");
+    assert_non_null(pv);
+    const char *val = strstr(pv, " value=\"");
+    assert_non_null(val);
+    double v = strtod(val + 8, NULL);
+    assert_true(v >= 3 && v <= 5);
+    char want[128];
+    snprintf(want, sizeof want, "<set input=\"power\" value=\"%.9g\"/>", (double)(float)v);
+    const char *set = strstr(xml, "<set input=\"power\" value=\"");
+    assert_non_null(set);
+    float sv = strtof(set + strlen("<set input=\"power\" value=\""), NULL);
+    assert_true(sv == (float)v);
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, &r);
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    int n = 0;
+    for (int i = 0; i < 40 * 30; i++)
+        if (inst[i] == 1.0f && b[4 * i + 3] == 1.0f) {
+            assert_true(fabsf(b[4 * i + 2] - 0.8f * sv) < 1e-5f);
+            n++;
+        }
+    assert_true(n > 100);
+    (void)want;
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    free(xml);
+}
+
 /* Holdout: where the ball is, the alpha is 0. */
 static void test_holdout(void **state)
 {
@@ -749,6 +787,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_mix_weighted_sum, setup, teardown),
         cmocka_unit_test_setup_teardown(test_emission_palette_set, setup, teardown),
         cmocka_unit_test_setup_teardown(test_holdout, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_scenario_input, setup, teardown),
         cmocka_unit_test_setup_teardown(test_transparent_and_glass_furnace, setup, teardown),
         cmocka_unit_test_setup_teardown(test_light_path_camera, setup, teardown),
     };

@@ -523,6 +523,20 @@ static void parse_object(parser *p, xmlNodePtr n)
             char *slot = sp__xml_attr(c, "slot");
             name = slot ? sp__asprintf("%s.material.%s", oname, slot) : NULL;
             long i = name ? parse_selection(p, c, name, SP__PARAM_MATERIAL, (int)oi) : -1;
+            /* <input name="N">: an exposed input of graph materials,
+             * OBJECT.material.SLOT.input.N (docs/format-graph.md) */
+            for (xmlNodePtr in = sp__xml_first_child(c); in && name; in = sp__xml_next(in)) {
+                if (!sp__xml_is(in, "input"))
+                    continue;
+                char *iname = sp__xml_attr(in, "name");
+                char *pname = iname ? sp__asprintf("%s.input.%s", name, iname) : NULL;
+                if (!pname)
+                    p->oom = 1;
+                else
+                    parse_numeric(p, in, pname);
+                free(pname);
+                free(iname);
+            }
             if (i >= 0) {
                 s->params[i].slot = slot;
                 slot = NULL;
@@ -1017,7 +1031,9 @@ static int ends_with(const char *s, const char *suffix)
 
 static int is_free_param(const char *name)
 {
-    return strncmp(name, "post.", 5) == 0 || strncmp(name, "user.", 5) == 0;
+    /* free: post.*, user.* and graph inputs OBJECT.material.SLOT.input.NAME */
+    return strncmp(name, "post.", 5) == 0 || strncmp(name, "user.", 5) == 0 ||
+           (strstr(name, ".material.") && strstr(name, ".input."));
 }
 
 static void check_range(parser *p, const sp__param *q, const sp__dist *d, int line)

@@ -5,6 +5,7 @@
  * Numbers are written in the shortest decimal form that reads back to the
  * same double, so the text is exact and byte-identical for identical inputs.
  */
+#include <stdlib.h>
 #include <string.h>
 
 #include "dataset/effect_types.h"
@@ -114,8 +115,10 @@ static void mparam(sp__buf *b, const char *indent, const char *name,
 
 /* A graph material's slot: <graph> with every exposed input's value (its
  * own, or the palette colour for the palette input). */
-static void graph_sets(sp__buf *b, const sp_graph *g, const float *palette_color)
+static void graph_sets(sp__buf *b, const sp_graph *g, const float *palette_color,
+                       const sp_scene *scene, const char *object, const char *slot)
 {
+    const sp_scenario *sc = scene->sampler->scenario;
     size_t n = sp_graph_expose_count(g);
     if (!n) {
         sp__buf_puts(b, "      <graph/>\n");
@@ -129,6 +132,20 @@ static void graph_sets(sp__buf *b, const sp_graph *g, const float *palette_color
         if (x.palette && palette_color)
             for (int k = 0; k < 3; k++)
                 x.value[k] = palette_color[k];
+        /* a scenario parameter OBJECT.material.SLOT.input.NAME (or the
+         * slot="*" rule's): its number, in every component of a vector or
+         * colour (not the alpha) */
+        for (int star = 0; star < 2; star++) {
+            char *pn = sp__asprintf("%s.material.%s.input.%s", object, star ? "*" : slot, x.name);
+            long pi = pn ? sp__scenario_find_param(sc, pn) : -1;
+            free(pn);
+            if (pi < 0 || sc->params[pi].kind != SP__PARAM_NUMBER)
+                continue;
+            float v = (float)scene->values[pi].value;
+            for (int k = 0; k < (x.size == 4 ? 3 : x.size); k++)
+                x.value[k] = v;
+            break;
+        }
         sp__buf_puts(b, "        <set");
         attr(b, "input", x.name);
         sp__buf_puts(b, " value=\"");
@@ -359,7 +376,7 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
                 for (int k = 0; k < 3; k++)
                     bc[k] = (float)c->color[k];
             if (mat->graph)
-                graph_sets(b, mat->graph, c->has_color ? bc : NULL);
+                graph_sets(b, mat->graph, c->has_color ? bc : NULL, scene, o->name, c->slot->name);
             else
                 material_params(b, &mat->params, bc);
             for (size_t k = 0; k < c->effect_count; k++)
