@@ -406,7 +406,7 @@ static void run_closure(vm *m, const sp__svm_insn *ins)
         sp__v3 e = sp__v3_scale(V(19), F(20));
         if (w != 1.0f)
             e = sp__v3_scale(e, w);
-        if (sp__v3_max_component(e) > 0)
+        if (e.x != 0 || e.y != 0 || e.z != 0) /* as Cycles: any non-zero weight */
             res->emission = sp__v3_add(res->emission, e);
         if (alpha < 1.0f)
             add_closure(m, SP__CL_TRANSPARENT, sp__v3_make(1, 1, 1), w * (1.0f - alpha), 0);
@@ -476,7 +476,7 @@ static void run_closure(vm *m, const sp__svm_insn *ins)
         return;
     case SP__OP_EMISSION: {
         sp__v3 e = sp__v3_scale(V(0), F(1) * w);
-        if (sp__v3_max_component(e) > 0)
+        if (e.x != 0 || e.y != 0 || e.z != 0)
             res->emission = sp__v3_add(res->emission, e);
         return;
     }
