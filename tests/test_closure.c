@@ -1,0 +1,170 @@
+/*
+ * test_closure.c - the closures of shader graphs and their mixture
+ * (render/shader/closure.c): for every closure type, sampling agrees with
+ * evaluation (the sample's weight is the mixture's f |cos| / pdf for the
+ * direction drawn, the density integrates to the sampler's success rate
+ * over the sphere) and the white furnace gives the energy the model
+ * conserves (Lambert and translucent 1, Oren-Nayar and single-scatter
+ * microfacets a little less, a mixture the weighted sum).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "render/shader/closure.h"
+
+static uint64_t rng = 88172645463325252ull;
+static float rnd(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (float)(rng >> 40) / 16777216.0f;
+}
+
+static sp__closure_desc desc(sp__closure_type t, float rough)
+{
+    sp__closure_desc d;
+    memset(&d, 0, sizeof d);
+    d.type = t;
+    d.weight = sp__v3_make(1, 1, 1);
+    d.N = sp__v3_make(0, 0, 1);
+    d.p.roughness = rough;
+    d.p.ior = 1.5f;
+    d.p.base_color = sp__v3_make(1, 1, 1);
+    d.p.specular = 0.5f;
+    d.T = sp__v3_make(1, 0, 0);
+    return d;
+}
+
+typedef struct stats {
+    double albedo;        /* mean sample weight (x): the furnace */
+    double pdf_integral;  /* Monte Carlo integral of the pdf over the sphere */
+    double success;       /* fraction of non-delta samples that succeeded */
+    double worst;         /* largest relative |w - f|cos|/pdf| */
+} stats;
+
+static stats measure(const sp__mix *m, sp__v3 wo, int n)
+{
+    stats s = {0, 0, 0, 0};
+    int ok = 0;
+    for (int i = 0; i < n; i++) {
+        float u[3] = {rnd(), rnd(), rnd()}, pdf;
+        unsigned flags;
+        sp__v3 wi;
+        sp__v3 w = sp__mix_sample(m, wo, u, &wi, &pdf, &flags);
+        s.albedo += w.x;
+        if (w.x > 0 && !(flags & SP__BSDF_SPECULAR)) {
+            ok++;
+            float p2;
+            sp__v3 f = sp__mix_eval(m, wo, wi, &p2);
+            double want = f.x / p2;
+            double e = fabs(w.x - want) / (fabs(want) + 1e-6);
+            if (e > s.worst)
+                s.worst = e;
+            if (fabs(pdf - p2) > 1e-4 * (p2 + 1e-6) && e < 1e-3)
+                s.worst = fmax(s.worst, fabs(pdf - p2) / (p2 + 1e-6));
+        }
+        /* uniform sphere direction for the pdf integral */
+        float z = 1.0f - 2.0f * rnd(), r = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 6.2831853f * rnd();
+        float p;
+        sp__mix_eval(m, wo, sp__v3_make(r * cosf(phi), r * sinf(phi), z), &p);
+        s.pdf_integral += p * 4.0 * 3.14159265358979 ;
+    }
+    s.albedo /= n;
+    s.pdf_integral /= n;
+    s.success = (double)ok / n;
+    return s;
+}
+
+static void check(sp__closure_desc *d, int nd, sp__v3 wo, double albedo_lo, double albedo_hi,
+                  const char *what)
+{
+    sp__mix m;
+    sp__mix_build(&m, d, nd, sp__v3_make(0, 0, 1), wo);
+    stats s = measure(&m, wo, 200000);
+    fprintf(stderr, "%-28s albedo %.4f  pdf integral %.4f  success %.4f  worst %.2g\n", what,
+            s.albedo, s.pdf_integral, s.success, s.worst);
+    assert_true(s.worst < 1e-3);
+    assert_true(s.albedo >= albedo_lo && s.albedo <= albedo_hi);
+    /* the density integrates to at most 1, and to at least the share of
+     * samples that came back with a value (directions where f is 0, e.g.
+     * below the horizon of a microfacet, count as failures there), within
+     * the Monte Carlo error */
+    assert_true(s.pdf_integral < 1.03);
+    assert_true(s.pdf_integral > s.success - 0.03);
+}
+
+static void test_lobes(void **state)
+{
+    (void)state;
+    sp__v3 wo = sp__v3_normalize(sp__v3_make(0.4f, -0.2f, 0.85f));
+    sp__closure_desc d[2];
+    d[0] = desc(SP__CL_DIFFUSE, 0);
+    check(d, 1, wo, 0.99, 1.01, "Lambert");
+    d[0] = desc(SP__CL_DIFFUSE, 0.6f);
+    check(d, 1, wo, 0.85, 1.0, "Oren-Nayar 0.6");
+    d[0] = desc(SP__CL_TRANSLUCENT, 0);
+    check(d, 1, wo, 0.99, 1.01, "Translucent");
+    d[0] = desc(SP__CL_VELVET, 0.5f);
+    check(d, 1, wo, 0.01, 1.0, "Velvet 0.5");
+    check(d, 1, sp__v3_normalize(sp__v3_make(0.95f, 0, 0.2f)), 0.01, 1.0, "Velvet 0.5 grazing");
+    /* (roughness 0.5: a lobe wide enough for the uniform-sphere estimate
+     * of the pdf integral to be accurate at this sample count) */
+    d[0] = desc(SP__CL_GLOSSY, 0.5f);
+    check(d, 1, wo, 0.85, 1.01, "Glossy GGX 0.5");
+    d[0] = desc(SP__CL_GLOSSY, 0.5f);
+    d[0].distribution = SP__MF_BECKMANN;
+    check(d, 1, wo, 0.85, 1.01, "Glossy Beckmann 0.5");
+    d[0] = desc(SP__CL_GLOSSY, 0.4f);
+    d[0].anisotropy = 0.7f;
+    check(d, 1, wo, 0.75, 1.01, "Anisotropic GGX 0.4/0.7");
+    d[0] = desc(SP__CL_REFRACTION, 0.5f);
+    check(d, 1, wo, 0.85, 1.01, "Refraction GGX 0.5");
+    d[0] = desc(SP__CL_GLASS, 0.5f);
+    check(d, 1, wo, 0.85, 1.01, "Glass GGX 0.5");
+    d[0] = desc(SP__CL_GLASS, 0.0f);
+    check(d, 1, wo, 0.999, 1.001, "Glass sharp");
+    d[0] = desc(SP__CL_TRANSPARENT, 0);
+    check(d, 1, wo, 0.999, 1.001, "Transparent");
+    d[0] = desc(SP__CL_PRINCIPLED, 0.5f);
+    d[0].p.specular = 0;
+    check(d, 1, wo, 0.95, 1.05, "Principled diffuse");
+    /* a mixture: 0.3 Lambert + 0.7 Translucent has albedo 1, and its
+     * weights (0.3, 0.7) split the reflected / transmitted energy */
+    d[0] = desc(SP__CL_DIFFUSE, 0);
+    d[0].weight = sp__v3_make(0.3f, 0.3f, 0.3f);
+    d[1] = desc(SP__CL_TRANSLUCENT, 0);
+    d[1].weight = sp__v3_make(0.7f, 0.7f, 0.7f);
+    check(d, 2, wo, 0.99, 1.01, "Mix 0.3 Lambert 0.7 Transl.");
+    sp__mix m;
+    sp__mix_build(&m, d, 2, sp__v3_make(0, 0, 1), wo);
+    double refl = 0;
+    int n = 100000;
+    for (int i = 0; i < n; i++) {
+        float u[3] = {rnd(), rnd(), rnd()}, pdf;
+        unsigned flags;
+        sp__v3 wi;
+        sp__v3 w = sp__mix_sample(&m, wo, u, &wi, &pdf, &flags);
+        if (wi.z > 0)
+            refl += w.x;
+    }
+    assert_true(fabs(refl / n - 0.3) < 0.01);
+    /* seen from behind, opaque lobes are two-sided (mirrored) */
+    d[0] = desc(SP__CL_DIFFUSE, 0);
+    check(d, 1, sp__v3_make(wo.x, wo.y, -wo.z), 0.99, 1.01, "Lambert from behind");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_lobes),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
