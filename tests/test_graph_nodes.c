@@ -34,8 +34,10 @@ static const sp__xform identity = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}};
  * object position P. */
 static sp__v3 run(const char *nodes, const char *links, const char *out, sp__v3 P)
 {
-    char xml[8192];
-    snprintf(xml, sizeof xml,
+    size_t cap = strlen(nodes) + strlen(links) + 1024;
+    char *xml = malloc(cap);
+    assert_non_null(xml);
+    snprintf(xml, cap,
              "<graph format=\"1\"><node id=\"tc\" type=\"TexCoord\"/>"
              "<node id=\"sx\" type=\"SeparateXYZ\"/>%s"
              "<node id=\"e\" type=\"Emission\"><input name=\"Strength\" value=\"1\"/></node>"
@@ -71,6 +73,7 @@ static sp__v3 run(const char *nodes, const char *links, const char *out, sp__v3 
     sp__graph_free(g);
     sp__xml_free(doc);
     sp_diagnostics_free(d);
+    free(xml);
     return r.emission;
 }
 
@@ -86,9 +89,12 @@ static void near3(sp__v3 a, sp__v3 b, const char *what)
 static sp__v3 f3(float v) { return sp__v3_make(v, v, v); }
 
 #define PTS 5
+static float pts_x(int i);
 static const float pts[PTS][3] = {
     {0.1f, 0.2f, 0.3f}, {-0.7f, 0.45f, 0.05f}, {0.33f, -0.9f, 0.6f}, {0.8f, 0.8f, -0.2f},
     {-0.25f, -0.4f, -0.75f}};
+
+static float pts_x(int i) { return pts[i][0]; }
 
 static void test_converters(void **state)
 {
@@ -262,11 +268,67 @@ static void test_textures(void **state)
     }
 }
 
+/* Curve nodes: from control points (the core computes Blender's table) and
+ * from the exporter's table (values). */
+static void test_curves(void **state)
+{
+    (void)state;
+    sp__svm_curve_point cp[3] = {{0, 0, SP__SVM_CURVE_HANDLE_AUTO},
+                                  {0.5f, 0.8f, SP__SVM_CURVE_HANDLE_AUTO},
+                                  {1, 1, SP__SVM_CURVE_HANDLE_VECTOR}};
+    sp__svm_curve_mapping cm;
+    memset(&cm, 0, sizeof cm);
+    cm.kind = SP__SVM_CURVE_FLOAT;
+    cm.curves[0].point_count = 3;
+    cm.curves[0].points = cp;
+    cm.clip_max_x = cm.clip_max_y = 1;
+    cm.extrapolate = 1;
+    static sp__svm_curve_table t;
+    assert_int_equal(sp__svm_curve_table_from_mapping(&cm, &t), 0);
+    /* a linear table written as values: 256 entries t, 2t, 3t */
+    char *vals = malloc(256 * 3 * 16);
+    vals[0] = 0;
+    for (int i = 0; i < 256; i++) {
+        char b[64];
+        float x = (float)i / 255.0f;
+        snprintf(b, sizeof b, "%.9g %.9g %.9g ", x, 2 * x, 3 * x);
+        strcat(vals, b);
+    }
+    char *nodes = malloc(strlen(vals) + 256);
+    sprintf(nodes, "<node id=\"t\" type=\"RGBCurve\"><input name=\"Fac\" value=\"0.6\"/>"
+                   "<curve min_x=\"0\" max_x=\"1\" values=\"%s\"/></node>", vals);
+    for (int i = 0; i < PTS; i++) {
+        sp__v3 P = sp__v3_make(fabsf(pts_x(i)), 0.5f, 0.25f);
+        sp__v3 got = run("<node id=\"t\" type=\"FloatCurve\"><input name=\"Factor\" value=\"0.9\"/>"
+                         "<curve min_x=\"0\" max_x=\"1\"><map><point x=\"0\" y=\"0\"/>"
+                         "<point x=\"0.5\" y=\"0.8\"/><point x=\"1\" y=\"1\" handle=\"VECTOR\"/>"
+                         "</map></curve></node>",
+                         "<link from=\"sx.X\" to=\"t.Value\"/>", "Value", P);
+        near3(got, f3(sp__svm_float_curve(&t, 0.9f, P.x)), "Float Curve from points");
+        got = run(nodes, "<link from=\"tc.Generated\" to=\"t.Color\"/>", "Color", P);
+        sp__svm_curve_table lin;
+        lin.min_x = 0;
+        lin.max_x = 1;
+        lin.extrapolate = 1;
+        for (int k = 0; k < 256; k++) {
+            float x = (float)k / 255.0f;
+            lin.values[k][0] = x;
+            lin.values[k][1] = 2 * x;
+            lin.values[k][2] = 3 * x;
+        }
+        sp__v3 gen = sp__v3_make(0.5f * P.x + 0.5f, 0.75f, 0.625f);
+        near3(got, sp__svm_rgb_curves(&lin, 0.6f, gen), "RGB Curves table");
+    }
+    free(nodes);
+    free(vals);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_converters),
         cmocka_unit_test(test_textures),
+        cmocka_unit_test(test_curves),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

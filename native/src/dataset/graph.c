@@ -202,6 +202,25 @@ static void read_ramp(parser *P, sp__graph_node *n, xml_node *e)
         err(P, line, "node '%s' (%s): a <ramp> needs at least one <stop>", n->id, n->def->type);
 }
 
+/* n numbers of s into v (exactly n); 0 on success. */
+static int read_list(const char *s, float *v, int n)
+{
+    int k = 0;
+    while (1) {
+        while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r')
+            s++;
+        if (!*s)
+            break;
+        char *end = NULL;
+        double d = strtod(s, &end);
+        if (end == s || !isfinite(d) || k == n)
+            return -1;
+        v[k++] = (float)d;
+        s = end;
+    }
+    return k == n ? 0 : -1;
+}
+
 static void read_curve(parser *P, sp__graph_node *n, xml_node *e)
 {
     int line = sp__xml_line(e);
@@ -214,43 +233,86 @@ static void read_curve(parser *P, sp__graph_node *n, xml_node *e)
         return;
     }
     sp__graph_curve *c = n->curve = xcalloc(P, 1, sizeof *c);
-    float *v = c ? xcalloc(P, 3 * SP__GRAPH_CURVE_SIZE, sizeof *v) : NULL;
-    if (!v)
+    if (!c)
         return;
-    c->values = v;
+    int float_curve = strcmp(n->def->type, "FloatCurve") == 0;
+    size_t want_maps = float_curve ? 1 : strcmp(n->def->type, "RGBCurve") == 0 ? 4 : 3;
     char *mn = attr(e, "min_x"), *mx = attr(e, "max_x"), *ext = attr(e, "extend");
-    char *vals = attr(e, "values");
+    char *vals = attr(e, "values"), *uc = attr(e, "use_clip"), *clip = attr(e, "clip");
     c->extrapolate = !ext || strcmp(ext, "EXTRAPOLATED") == 0;
+    c->use_clip = uc && strcmp(uc, "1") == 0;
+    c->clip[2] = c->clip[3] = 1;
+    if (clip && read_list(clip, c->clip, 4) != 0)
+        err(P, line, "node '%s' (%s): <curve clip> must be 4 numbers", n->id, n->def->type);
     if (!mn || !mx || parse_floats(mn, &c->min_x, 1) != 0 || parse_floats(mx, &c->max_x, 1) != 0 ||
-        !(c->max_x > c->min_x)) {
-        err(P, line, "node '%s' (%s): <curve> needs min_x < max_x (numbers)", n->id,
+        !(c->max_x >= c->min_x))
+        err(P, line, "node '%s' (%s): <curve> needs min_x <= max_x (numbers)", n->id,
             n->def->type);
-    } else {
-        /* 768 numbers */
-        const char *s = vals ? vals : "";
-        int k = 0;
-        while (k < 3 * SP__GRAPH_CURVE_SIZE) {
-            while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r')
-                s++;
-            if (!*s)
+    const char *table = vals;
+    int per = 3;
+    char *tvals = NULL;
+    for (xml_node *t = sp__xml_first_child(e); t; t = sp__xml_next(t)) {
+        if (sp__xml_is(t, "table") && !table) {
+            tvals = attr(t, "values");
+            table = tvals ? tvals : "";
+            /* a <table> of a Float Curve may hold one value per entry */
+            if (float_curve && tvals && count_numbers(tvals) == SP__GRAPH_CURVE_SIZE)
+                per = 1;
+        } else if (sp__xml_is(t, "map")) {
+            if (c->map_count == 4) {
+                err(P, sp__xml_line(t), "node '%s' (%s): more than 4 <map>s", n->id, n->def->type);
+                continue;
+            }
+            sp__graph_curve_map *m = &c->maps[c->map_count++];
+            m->points = xcalloc(P, count_children(t, "point"), sizeof *m->points);
+            if (!m->points)
                 break;
-            char *end = NULL;
-            double d = strtod(s, &end);
-            if (end == s || !isfinite(d))
-                break;
-            v[k++] = (float)d;
-            s = end;
+            for (xml_node *q = sp__xml_first_child(t); q; q = sp__xml_next(q)) {
+                char *x = attr(q, "x"), *y = attr(q, "y");
+                sp__graph_point *pt = &m->points[m->point_count];
+                if (!x || !y || parse_floats(x, &pt->x, 1) != 0 || parse_floats(y, &pt->y, 1) != 0) {
+                    err(P, sp__xml_line(q), "node '%s' (%s): a <point> needs x and y (numbers)",
+                        n->id, n->def->type);
+                } else if (m->point_count && pt->x < m->points[m->point_count - 1].x) {
+                    err(P, sp__xml_line(q), "node '%s' (%s): curve points must be in ascending x",
+                        n->id, n->def->type);
+                } else {
+                    pt->handle = attr(q, "handle");
+                    if (!pt->handle)
+                        pt->handle = sp__strdup("AUTO");
+                    m->point_count++;
+                }
+                free(x);
+                free(y);
+            }
+            if (m->point_count < 2)
+                err(P, sp__xml_line(t), "node '%s' (%s): a <map> needs at least two <point>s",
+                    n->id, n->def->type);
         }
-        while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r')
-            s++;
-        if (k != 3 * SP__GRAPH_CURVE_SIZE || *s)
-            err(P, line, "node '%s' (%s): <curve values> must be %d numbers (%d points of 3 "
-                "channels)", n->id, n->def->type, 3 * SP__GRAPH_CURVE_SIZE, SP__GRAPH_CURVE_SIZE);
+    }
+    if (table) {
+        float *v = c->values = xcalloc(P, 3 * SP__GRAPH_CURVE_SIZE, sizeof *v);
+        if (v && per == 1) {
+            float tmp[SP__GRAPH_CURVE_SIZE];
+            if (read_list(table, tmp, SP__GRAPH_CURVE_SIZE) == 0)
+                for (int i = 0; i < SP__GRAPH_CURVE_SIZE; i++)
+                    v[3 * i] = v[3 * i + 1] = v[3 * i + 2] = tmp[i];
+        } else if (v && read_list(table, v, 3 * SP__GRAPH_CURVE_SIZE) != 0) {
+            err(P, line, "node '%s' (%s): the curve table must be %d numbers (%d points of 3 "
+                "channels%s)", n->id, n->def->type, 3 * SP__GRAPH_CURVE_SIZE, SP__GRAPH_CURVE_SIZE,
+                float_curve ? ", or 256 numbers in a <table>" : "");
+        }
+    } else if (c->map_count != want_maps) {
+        err(P, line, "node '%s' (%s): <curve> needs its table (values) or its %zu <map>s, not %zu",
+            n->id, n->def->type, want_maps, c->map_count);
     }
     free(mn);
     free(mx);
     free(ext);
     free(vals);
+    free(uc);
+    free(clip);
+    free(tvals);
 }
 
 static void read_image(parser *P, sp__graph_node *n, xml_node *e)
@@ -713,6 +775,11 @@ void sp__graph_free(sp__graph *g)
         }
         if (n->curve) {
             free(n->curve->values);
+            for (size_t k = 0; k < n->curve->map_count; k++) {
+                for (size_t j = 0; j < n->curve->maps[k].point_count; j++)
+                    free((char *)n->curve->maps[k].points[j].handle);
+                free(n->curve->maps[k].points);
+            }
             free(n->curve);
         }
         if (n->image) {

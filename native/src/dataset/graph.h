@@ -59,15 +59,31 @@ typedef struct sp__graph_ramp {    /* ValToRGB's color ramp */
     size_t stop_count;
 } sp__graph_ramp;
 
-/* A curve node's curve mapping as Cycles renders it (<curve>): Blender's
- * curves sampled at SP__GRAPH_CURVE_SIZE points t_i = min_x + i/(N-1) (max_x -
- * min_x), three channels per point (RGB Curves: R, G, B of the combined
- * curve; Vector Curves: X, Y, Z; Float Curve: the first). */
+/* A curve node's curve mapping (<curve>, docs/format-graph.md "Curves"):
+ * the table Cycles renders (values: SP__GRAPH_CURVE_SIZE points t_i = min_x
+ * + i/(N-1) (max_x - min_x), three channels per point: RGB Curves R, G, B of
+ * the combined curve; Vector Curves X, Y, Z; Float Curve the first), from
+ * the `values` attribute or a <table>; and/or the control points (maps), from
+ * which the renderer computes the table when there is none. */
 #define SP__GRAPH_CURVE_SIZE 256
+typedef struct sp__graph_point {
+    float x, y;
+    const char *handle;            /* AUTO AUTO_CLAMPED VECTOR */
+} sp__graph_point;
+
+typedef struct sp__graph_curve_map {
+    sp__graph_point *points;       /* x ascending */
+    size_t point_count;
+} sp__graph_curve_map;
+
 typedef struct sp__graph_curve {
     float min_x, max_x;
-    int extrapolate;               /* extend="EXTRAPOLATED" (else HORIZONTAL) */
-    float *values;                 /* 3 * SP__GRAPH_CURVE_SIZE, point-major */
+    int extrapolate;               /* extend="EXTRAPOLATED" (default), else HORIZONTAL */
+    float *values;                 /* 3 * SP__GRAPH_CURVE_SIZE, point-major; NULL: none */
+    sp__graph_curve_map maps[4];   /* in file order */
+    size_t map_count;
+    int use_clip;
+    float clip[4];                 /* min_x min_y max_x max_y (default 0 0 1 1) */
 } sp__graph_curve;
 
 typedef struct sp__graph_image {

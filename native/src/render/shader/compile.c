@@ -538,12 +538,51 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
             break;
         }
         sp__svm_curve_table *ct = &p->curves[p->curve_count];
-        ct->min_x = c->min_x;
-        ct->max_x = c->max_x;
-        ct->extrapolate = c->extrapolate;
-        for (int i = 0; i < SP__SVM_RAMP_TABLE_SIZE && i < SP__GRAPH_CURVE_SIZE; i++)
-            for (int k = 0; k < 3; k++)
-                ct->values[i][k] = c->values[3 * i + k];
+        if (c->values) { /* the exporter's table */
+            ct->min_x = c->min_x;
+            ct->max_x = c->max_x;
+            ct->extrapolate = c->extrapolate;
+            for (int i = 0; i < SP__SVM_RAMP_TABLE_SIZE && i < SP__GRAPH_CURVE_SIZE; i++)
+                for (int k = 0; k < 3; k++)
+                    ct->values[i][k] = c->values[3 * i + k];
+        } else { /* from the control points, as Blender computes the table */
+            sp__svm_curve_mapping cm;
+            memset(&cm, 0, sizeof cm);
+            cm.kind = in->op == SP__OP_RGB_CURVE      ? SP__SVM_CURVE_RGB
+                      : in->op == SP__OP_VECTOR_CURVE ? SP__SVM_CURVE_VECTOR
+                                                      : SP__SVM_CURVE_FLOAT;
+            cm.clip_min_x = c->clip[0];
+            cm.clip_min_y = c->clip[1];
+            cm.clip_max_x = c->clip[2];
+            cm.clip_max_y = c->clip[3];
+            cm.use_clip = c->use_clip;
+            cm.extrapolate = c->extrapolate;
+            sp__svm_curve_point pts[4][SP__SVM_CURVE_MAX_POINTS];
+            int bad = 0;
+            for (size_t k = 0; k < c->map_count && k < 4; k++) {
+                const sp__graph_curve_map *gm = &c->maps[k];
+                if (gm->point_count > SP__SVM_CURVE_MAX_POINTS) {
+                    bad = 1;
+                    break;
+                }
+                for (size_t j = 0; j < gm->point_count; j++) {
+                    int hnd = 0;
+                    pts[k][j].x = gm->points[j].x;
+                    pts[k][j].y = gm->points[j].y;
+                    if (sp__svm_curve_handle_parse(gm->points[j].handle, &hnd) != 0)
+                        bad = 1;
+                    pts[k][j].handle = (sp__svm_curve_handle)hnd;
+                }
+                cm.curves[k].point_count = (int)gm->point_count;
+                cm.curves[k].points = pts[k];
+            }
+            if (bad || sp__svm_curve_table_from_mapping(&cm, ct) != 0) {
+                cerr(C, n->line, "node '%s' (%s): its curve points cannot make a table (at most "
+                     "%d points per curve, x ascending)", n->id, n->def->type,
+                     SP__SVM_CURVE_MAX_POINTS);
+                break;
+            }
+        }
         in->data = (int32_t)p->curve_count++;
         break;
     }

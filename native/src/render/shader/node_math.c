@@ -259,7 +259,9 @@ static float math_op(sp__svm_math_op op, float a, float b, float c)
     case SP__SVM_MATH_EXPONENT: return expf(a);
     case SP__SVM_MATH_COMPARE:
         return (a == b || fabsf(a - b) <= fmaxf(c, FLT_EPSILON)) ? 1.0f : 0.0f;
-    case SP__SVM_MATH_MULTIPLY_ADD: return a * b + c;
+    case SP__SVM_MATH_MULTIPLY_ADD:
+        /* fused, as Cycles' CPU kernel computes it on FMA hardware */
+        return fmaf(a, b, c);
     case SP__SVM_MATH_SMOOTH_MIN: return smoothminf(a, b, c);
     case SP__SVM_MATH_SMOOTH_MAX: return -smoothminf(-a, -b, c);
     }
@@ -320,8 +322,9 @@ void sp__svm_vector_math(sp__svm_vector_math_op op, sp__v3 a, sp__v3 b, sp__v3 c
         break;
     }
     case SP__SVM_VMATH_REFRACT: {
-        /* incident a, normal normalize(b), ratio of indices "Scale" */
-        sp__v3 n = v3_safe_normalize(b);
+        /* incident a, normal normalize(b) (b = 0 gives NaN, as in Cycles),
+         * ratio of indices "Scale" */
+        sp__v3 n = v3_normalize_raw(b);
         float eta = scale;
         float d = sp__v3_dot(n, a);
         float k = 1.0f - eta * eta * (1.0f - d * d);
