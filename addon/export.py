@@ -229,15 +229,19 @@ def _texture_xml(files, tex, warnings):
     return "<texture%s/>" % attrs(a)
 
 
-def material_xml(info, params, files, warnings):
-    """The bytes of materials/<id>.xml for a MatInfo and its nodes.Param dict."""
+def material_xml(info, params, files, warnings, graph=None):
+    """The bytes of materials/<id>.xml for a MatInfo and its nodes.Param dict, or for its
+    graph.Graph (docs/format-graph.md) when ``graph`` is given."""
     name = info.name
     head = [("id", info.id), ("name", name if name != info.id else None), ("kind", info.kind),
             ("tags", " ".join(info.tags) or None) if info.universal else ("tags", None),
             ("targets", " ".join(info.targets) or None) if info.targeted else ("targets", None),
             ("pool", pool_list(info.pool) or None)]
     lines = [XML_HEAD, "<material%s>\n" % attrs(head)]
-    for key in _ORDER:
+    if graph is not None:
+        from . import graph as graph_mod
+        lines += graph_mod.graph_xml(graph, lambda img: files.image(img, "textures", warnings))
+    for key in (() if graph is not None else _ORDER):
         p = params.get(key)
         if p is None:
             continue
@@ -553,15 +557,16 @@ def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
     w = result.warnings
     if 'MATERIALS' in scope:
         for info in view.materials:
-            an = view.analyses.get(info.material.name) or nodes.analyze(info.material)
-            params = dict(an.params)
-            if allow_unsupported and an.unsupported():
-                for p, v in nodes.fallback_params(info.material, an).items():
-                    params.setdefault(p, v)
-                for i in an.unsupported():
-                    w.append("material '%s': %s (exported as its unlinked value)"
+            ex = view.analyses.get(info.material.name) or nodes.material_export(info.material)
+            if ex.kind == 'GRAPH':
+                for i in ex.graph.unsupported():
+                    w.append("material '%s': %s: dropped (recorded as <dropped>)"
                              % (info.name, i.message))
-            files.add("materials/%s.xml" % info.id, material_xml(info, params, files, w))
+                files.add("materials/%s.xml" % info.id,
+                          material_xml(info, {}, files, w, graph=ex.graph))
+                continue
+            files.add("materials/%s.xml" % info.id,
+                      material_xml(info, dict(ex.analysis.params), files, w))
     if 'MODELS' in scope:
         dg = _depsgraph(scene) if view.models else None
         for info in view.models:
@@ -643,9 +648,10 @@ def export_database(scene, db_dir, scope=None, cli=None, check=None, allow_unsup
     scope: a set of 'MATERIALS', 'MODELS', 'ENVIRONMENTS' (default: the Scene's
     export toggles); cli: path of the synthpipe program (default: find_cli());
     check: run `synthpipe check` on the new tree before swapping it in (default:
-    Scene.synthpipe.run_check); allow_unsupported: export inputs driven by
-    unsupported nodes as their unlinked value instead of refusing (default: the
-    Scene's setting); name: the database name.
+    Scene.synthpipe.run_check); allow_unsupported: export graph materials without
+    their unsupported nodes (each dropped with a warning and a <dropped> element,
+    docs/format-graph.md) instead of refusing (default: the Scene's setting);
+    name: the database name.
     """
     scene = _scene_of(scene)
     sp = scene.synthpipe

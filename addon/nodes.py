@@ -548,6 +548,58 @@ def fallback_params(mat, analysis):
     return extra
 
 
+# --------------------------------------------------------------------------- plain or graph
+
+
+class MaterialExport:
+    """How a material is exported: ``kind`` 'PLAIN' (the nine parameters of
+    docs/format-database.md, ``analysis``) or 'GRAPH' (its node tree as a <graph>,
+    ``graph``: docs/format-graph.md), and the ``issues`` of that way (objects with
+    severity, code, message, node, input, bakeable)."""
+    __slots__ = ("kind", "analysis", "graph", "issues")
+
+    def __init__(self, kind, analysis, graph_=None):
+        self.kind = kind
+        self.analysis = analysis
+        self.graph = graph_
+        if kind == 'PLAIN':
+            self.issues = list(analysis.issues)
+        else:
+            self.issues = list(graph_.issues)
+
+
+def plain_is_exact(mat, analysis):
+    """True when the nine parameters say everything the node tree says: no issue at all in the
+    analysis (nothing unsupported, nothing ignored), the Principled BSDF's distribution and
+    Specular Tint at their defaults, and no exposed inputs (those need a graph)."""
+    if not mat.use_nodes or mat.node_tree is None:
+        return True
+    if analysis.issues or analysis.principled is None:
+        return False
+    p = mat.synthpipe if hasattr(mat, "synthpipe") else None
+    if p is not None and (len(getattr(p, "exposed", ())) or getattr(p, "palette_input", "")):
+        return False
+    node = mat.node_tree.nodes.get(analysis.principled)
+    if node is None or getattr(node, "distribution", 'GGX') != 'GGX':
+        return False
+    s = node.inputs.get("Specular Tint")
+    if s is not None and (s.is_linked or (s.type == 'VALUE' and abs(s.default_value) > 1e-7)):
+        return False
+    for link in mat.node_tree.links:   # a group or a muted link in front of the Principled
+        if link.to_node == node and link.from_node.type == 'GROUP':
+            return False
+    return True
+
+
+def material_export(mat):
+    """The MaterialExport of a FINISHED material: PLAIN when plain_is_exact(), else GRAPH."""
+    from . import graph
+    an = analyze(mat)
+    if plain_is_exact(mat, an):
+        return MaterialExport('PLAIN', an)
+    return MaterialExport('GRAPH', an, graph.build(mat))
+
+
 # --------------------------------------------------------------------------- baking
 
 

@@ -195,6 +195,26 @@ class SYNTHPIPE_ClassItem(bpy.types.PropertyGroup):
     )
 
 
+class SYNTHPIPE_ExposedItem(bpy.types.PropertyGroup):
+    """A Value or RGB node of the material's node tree exposed as a named input
+    (docs/format-graph.md#exposed-inputs-randomisable-materials)."""
+    node: StringProperty(
+        name="Node",
+        description="The Value or RGB node (its name in the material's node tree)",
+        default="",
+    )
+    name: StringProperty(
+        name="Name",
+        description="The input's name in the database, a token (empty: a slug of the node name)",
+        default="",
+    )
+    use_range: BoolProperty(
+        name="Range", default=False,
+        description="Give the range a scenario should draw a value from (Value nodes)")
+    min: FloatProperty(name="Min", default=0.0, description="Smallest value")
+    max: FloatProperty(name="Max", default=1.0, description="Largest value")
+
+
 class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
     role: EnumProperty(
         name="Role",
@@ -242,6 +262,13 @@ class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
         description="Procedural effects (dirt, rust, scratches, icing) this material may wear "
                     "(none selected: none)",
         items=EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
+    )
+    exposed: CollectionProperty(type=SYNTHPIPE_ExposedItem, name="Exposed inputs")
+    exposed_index: IntProperty(name="Active exposed input", default=0)
+    palette_input: StringProperty(
+        name="Palette colour",
+        description="The exposed colour input a palette drives (its name; empty: none)",
+        default="",
     )
     dummy_kind: EnumProperty(
         name="Placeholder kind",
@@ -361,6 +388,7 @@ class SYNTHPIPE_SceneProps(bpy.types.PropertyGroup):
 classes = (
     SYNTHPIPE_TagItem,
     SYNTHPIPE_ClassItem,
+    SYNTHPIPE_ExposedItem,
     SYNTHPIPE_MaterialProps,
     SYNTHPIPE_ObjectProps,
     SYNTHPIPE_SceneProps,

@@ -20,7 +20,8 @@ belongs to, so that each panel can show the problems where they are:
 | BAD_TOKEN | error | an id, tag, target or class that is not a token |
 | NOT_GEOMETRY, NO_SLOTS, EMPTY_SLOT, FIXED_MISSING | error | an exported object |
 | SCALE | warning | an exported object with an unapplied scale |
-| UNSUPPORTED_NODE | error | a node the material model cannot express (nodes.py) |
+| UNSUPPORTED_NODE | error | a node the renderer does not support (graph.py), by node and material; with allow_unsupported the export drops it and records a `<dropped>` |
+| GRAPH_ERROR | error | a node tree that cannot be written (a missing image, an unknown colour space, no surface, a bad palette input) |
 | NODE_WARNING | warning | something of a node tree that is ignored |
 | ENV_* | error | a world's environment texture |
 | DB_* | error/warning | the reference database (unreadable files) |
@@ -197,7 +198,8 @@ def read_db(path):
             continue
         if el.tag != "material":
             continue
-        refs = [t.get("file") for t in el.iter("texture") if t.get("file")]
+        refs = [t.get("file") for t in el.iter() if t.tag in ("texture", "image")
+                and t.get("file")]
         fx = el.find("effects")
         db.materials.append(dict(id=el.get("id", ""), name=el.get("name"),
                                  kind=el.get("kind", "fixed"), tags=_tokens(el.get("tags")),
@@ -361,7 +363,7 @@ class View:
         self.models = []
         self.environments = []
         self.dummies = []      # bpy dummy materials with users
-        self.analyses = {}     # material name -> nodes.MaterialAnalysis
+        self.analyses = {}     # material name -> nodes.MaterialExport
 
 
 def scene_scope(scene):
@@ -606,11 +608,17 @@ def find_problems(view, analyze_nodes=True):
                 add(Problem('WARNING', 'TARGET_UNUSED', 'MATERIAL', m.name,
                             "target '%s': no dummy slot of any model asks for it" % t))
         if analyze_nodes:
-            an = nodes.analyze(mat)
-            view.analyses[mat.name] = an
-            for i in an.issues:
-                add(Problem(i.severity, 'UNSUPPORTED_NODE' if i.severity == 'ERROR'
-                            else 'NODE_WARNING', 'MATERIAL', m.name,
+            ex = nodes.material_export(mat)
+            view.analyses[mat.name] = ex
+            for i in ex.issues:
+                code = getattr(i, "code", None)
+                if i.severity != 'ERROR':
+                    code = 'NODE_WARNING'
+                elif ex.kind == 'PLAIN' or code == 'UNSUPPORTED':
+                    code = 'UNSUPPORTED_NODE'
+                else:
+                    code = 'GRAPH_ERROR'
+                add(Problem(i.severity, code, 'MATERIAL', m.name,
                             ("node '%s': " % i.node if i.node and i.node not in i.message else "")
                             + i.message, node=i.node, input=i.input, bakeable=i.bakeable))
     # ----- dummy materials (the slots they define)
