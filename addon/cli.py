@@ -77,11 +77,12 @@ def parser():
                                 "the Scene's, $SYNTHPIPE_CLI, or synthpipe on PATH)")
             g.add_argument("--no-check", action="store_true", help="do not run synthpipe check")
             p.add_argument("--allow-unsupported", action="store_true",
-                           help="export inputs driven by unsupported nodes as their unlinked "
-                                "value (a warning) instead of failing")
+                           help="export materials without their unsupported nodes (each "
+                                "dropped with a warning and a <dropped> element) instead of "
+                                "failing")
             p.add_argument("--bake", action="store_true",
-                           help="first bake unsupported inputs to images (Cycles; the .blend "
-                                "file is not saved)")
+                           help="first bake the unsupported value nodes to images (Cycles, "
+                                "cached; the .blend file is not saved)")
             p.add_argument("--bake-size", type=int, metavar="N", help="baked image size")
             p.add_argument("--bake-samples", type=int, metavar="N", help="Cycles bake samples")
             p.add_argument("--name", help="the database name written to database.xml")
@@ -127,11 +128,15 @@ def main(argv):
         size = args.bake_size or sp.bake_resolution
         samples = args.bake_samples or sp.bake_samples
         for mat in validate.file_materials():
-            an = nodes.analyze(mat)
-            if any(i.bakeable for i in an.unsupported()):
-                done = nodes.bake_inputs(mat, resolution=size, samples=samples)
+            ex = nodes.material_export(mat)
+            if ex.kind == 'GRAPH' and any(i.bakeable for i in ex.graph.unsupported()):
+                before = dict(nodes.BAKE_STATS)
+                done = nodes.bake_nodes(mat, resolution=size, samples=samples)
                 if not args.quiet and done:
-                    print("baked %s of material '%s'" % (", ".join(done), mat.name))
+                    print("baked node%s %s of material '%s' (%d baked, %d from the cache)" % (
+                        "s" if len(done) > 1 else "", ", ".join(done), mat.name,
+                        nodes.BAKE_STATS["baked"] - before["baked"],
+                        nodes.BAKE_STATS["cached"] - before["cached"]))
     try:
         result = export.export_database(
             scene, args.db, scope=scope, cli=args.check, check=False if args.no_check else None,

@@ -635,7 +635,20 @@ class _Builder:
         for node_name in sorted(self.exposed_nodes, key=lambda k: k.encode()):
             g = ids.get(node_name)
             want, lo, hi = self.exposed_nodes[node_name]
-            if g is None or g.type not in ("Value", "RGB"):
+            bnode = self.mat.node_tree.nodes.get(node_name)
+            if bnode is None:
+                self.issue('ERROR', 'ERROR', "the exposed input '%s' names node '%s', which is "
+                           "not in the node tree" % (want or node_name, node_name))
+                continue
+            if bnode.type not in ('VALUE', 'RGB'):
+                self.issue('ERROR', 'ERROR', "the exposed input '%s': node '%s' is a %s; only "
+                           "Value and RGB nodes can be exposed" % (want or node_name, node_name,
+                                                                   bnode.bl_label), bnode)
+                continue
+            if g is None:
+                self.issue('WARNING', 'WARNING', "the exposed input '%s': node '%s' does not "
+                           "reach the Material Output and is not exported"
+                           % (want or node_name, node_name), bnode)
                 continue
             name = unique(_token(want or node_name), "node")
             out.append(Expose(name, g, g.outputs[0][0],

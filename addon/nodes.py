@@ -751,6 +751,180 @@ def bake_inputs(mat, params=None, resolution=1024, samples=16, save_dir="", cont
     return baked
 
 
+# Counters of bake_nodes (tests read them): images baked with Cycles, images taken from the cache.
+BAKE_STATS = {"baked": 0, "cached": 0}
+
+
+def bake_cache_dir():
+    """Where baked images are cached: $SYNTHPIPE_BAKE_CACHE, else
+    $XDG_CACHE_HOME/synthpipe/bake (~/.cache/synthpipe/bake)."""
+    d = os.environ.get("SYNTHPIPE_BAKE_CACHE")
+    if d:
+        return os.path.abspath(d)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "synthpipe", "bake")
+
+
+def bake_key(mat, node, socket, resolution, samples):
+    """The cache key of baking ``socket`` of ``node``: a hash of what feeds the node (its
+    upstream graph as the exporter writes it, images by their bytes), the node's own
+    properties and input values, the output, the bake size and samples and Blender's version."""
+    from . import graph
+    b = graph._Builder(mat, {})
+    g = graph.GNode("@bake", graph.node_type(node), node, node.name)
+    base = set(p.identifier for p in bpy.types.ShaderNode.bl_rna.properties)
+    for p in sorted(node.bl_rna.properties, key=lambda p: p.identifier):
+        if p.identifier in base or p.type in ('POINTER', 'COLLECTION'):
+            continue
+        v = getattr(node, p.identifier)
+        try:
+            v = tuple(v)
+        except TypeError:
+            pass
+        g.props.append((p.identifier, repr(v)))
+    for sock in node.inputs:
+        if not sock.enabled:
+            continue
+        src = b.resolve_in((), sock)
+        if isinstance(src, graph._Const):
+            g.inputs.append((sock.identifier, src.type, src.value))
+        elif src is not None:
+            g.links.append((sock.identifier, src[0], src[1]))
+    b.gnodes["@bake"] = g
+    b.graph.surface = (g, socket.identifier)
+    b.order()
+    return graph.signature(b.graph, extra=(sorted(b.graph.dropped), resolution, samples,
+                                           tuple(bpy.app.version), "bake-1"))
+
+
+def bake_nodes(mat, names=None, resolution=1024, samples=16, context=None, cache_dir=None):
+    """Bake the unsupported, bakeable nodes of ``mat`` (top-level nodes whose outputs are
+    values, colours or vectors: graph.build() marks them) into float images and rewire them.
+
+    Each linked output of such a node is baked with Cycles (bake type Emit, on the helper
+    plane: UVs over [0, 1]^2, Generated coordinates equal to the UVs) into a 32-bit float
+    OpenEXR image in the bake cache (bake_cache_dir(), or ``cache_dir``) named by bake_key():
+    when the image is there already (nothing upstream changed), it is used without baking.
+    An Image Texture node (Non-Color, UV) then feeds what the output fed; the baked node stays
+    in the tree, unlinked.  ``names``: only these nodes.  Returns the baked node names.
+    """
+    from . import graph
+    context = context or bpy.context
+    scene = context.scene
+    g = graph.build(mat)
+    todo = [i.node for i in g.unsupported() if i.bakeable]
+    if names is not None:
+        todo = [n for n in todo if n in names]
+    todo = list(dict.fromkeys(todo))
+    if not todo:
+        return []
+    cache_dir = cache_dir or bake_cache_dir()
+    os.makedirs(cache_dir, exist_ok=True)
+    tree = mat.node_tree
+    output = graph.active_output(tree)
+    done = []
+    helper = None
+    render = scene.render
+    saved = None
+    try:
+        for name in todo:
+            node = tree.nodes.get(name)
+            if node is None:
+                continue
+            for sock in [s for s in node.outputs if s.enabled and s.is_linked]:
+                key = bake_key(mat, node, sock, resolution, samples)
+                path = os.path.join(cache_dir, key + ".exr")
+                if os.path.isfile(path):
+                    BAKE_STATS["cached"] += 1
+                else:
+                    if helper is None:
+                        saved = {
+                            "engine": render.engine, "samples": scene.cycles.samples,
+                            "denoise": scene.cycles.use_denoising,
+                            "active": context.view_layer.objects.active,
+                            "selected": [o for o in context.view_layer.objects
+                                         if o.select_get()],
+                        }
+                        render.engine = 'CYCLES'
+                        scene.cycles.samples = samples
+                        scene.cycles.use_denoising = False
+                        helper = _helper_plane(scene, mat)
+                        for o in saved["selected"]:
+                            o.select_set(False)
+                        helper.select_set(True)
+                        context.view_layer.objects.active = helper
+                    _bake_socket(context, helper, mat, output, sock, resolution, path)
+                    BAKE_STATS["baked"] += 1
+                img = bpy.data.images.load(path, check_existing=True)
+                img.colorspace_settings.name = 'Non-Color'
+                tex = tree.nodes.new('ShaderNodeTexImage')
+                tex.image = img
+                tex.label = "synthpipe bake: %s.%s" % (node.name, sock.name)
+                tex.location = (node.location.x, node.location.y - 300)
+                for link in list(sock.links):
+                    to = link.to_socket
+                    tree.links.remove(link)
+                    tree.links.new(tex.outputs['Color'], to)
+            done.append(name)
+    finally:
+        if helper is not None:
+            mesh = helper.data
+            bpy.data.objects.remove(helper)
+            bpy.data.meshes.remove(mesh)
+            render.engine = saved["engine"]
+            scene.cycles.samples = saved["samples"]
+            scene.cycles.use_denoising = saved["denoise"]
+            for o in saved["selected"]:
+                try:
+                    o.select_set(True)
+                except ReferenceError:
+                    pass
+            try:
+                context.view_layer.objects.active = saved["active"]
+            except ReferenceError:
+                pass
+    return done
+
+
+def _bake_socket(context, helper, mat, output, sock, resolution, path):
+    """Bake one output socket's value (Emit) into a float image written to ``path``."""
+    tree = mat.node_tree
+    img = bpy.data.images.new("synthpipe_bake", resolution, resolution, alpha=False,
+                              float_buffer=True)
+    img.colorspace_settings.name = 'Non-Color'
+    target = tree.nodes.new('ShaderNodeTexImage')
+    target.image = img
+    emit = tree.nodes.new('ShaderNodeEmission')
+    emit.inputs['Strength'].default_value = 1.0
+    surface_from = [l.from_socket for l in output.inputs['Surface'].links]
+    active = tree.nodes.active
+    try:
+        for n in tree.nodes:
+            n.select = False
+        target.select = True
+        tree.nodes.active = target
+        tree.links.new(sock, emit.inputs['Color'])
+        tree.links.new(emit.outputs[0], output.inputs['Surface'])
+        with context.temp_override(active_object=helper, object=helper,
+                                   selected_objects=[helper], selected_editable_objects=[helper]):
+            result = bpy.ops.object.bake(type='EMIT', use_clear=True, margin=2,
+                                         target='IMAGE_TEXTURES')
+        if 'FINISHED' not in result:
+            raise BakeError("baking '%s' of material '%s' failed" % (sock.name, mat.name))
+        tmp = path + ".tmp-%d.exr" % os.getpid()
+        img.filepath_raw = tmp
+        img.file_format = 'OPEN_EXR'
+        img.save()
+        os.replace(tmp, path)
+    finally:
+        tree.nodes.remove(emit)
+        tree.nodes.remove(target)
+        for f in surface_from:
+            tree.links.new(f, output.inputs['Surface'])
+        tree.nodes.active = active
+        bpy.data.images.remove(img)
+
+
 def _store_image(img, save_dir):
     if save_dir:
         folder = bpy.path.abspath(save_dir)
@@ -774,6 +948,8 @@ class SYNTHPIPE_OT_bake_unsupported(bpy.types.Operator):
     material: bpy.props.StringProperty(name="Material", description="Material (empty: active)")
     param: bpy.props.StringProperty(name="Parameter",
                                     description="Only this parameter (empty: all bakeable)")
+    node: bpy.props.StringProperty(name="Node",
+                                   description="Only this unsupported node (empty: all)")
     save_dir: bpy.props.StringProperty(name="Folder", subtype='DIR_PATH',
                                        description="Save the images here (empty: pack them)")
 
@@ -789,6 +965,14 @@ class SYNTHPIPE_OT_bake_unsupported(bpy.types.Operator):
             return {'CANCELLED'}
         sp = context.scene.synthpipe
         try:
+            if material_export(mat).kind == 'GRAPH':
+                baked = bake_nodes(mat, [self.node] if self.node else None,
+                                   resolution=sp.bake_resolution, samples=sp.bake_samples,
+                                   context=context)
+                if baked:
+                    self.report({'INFO'}, "material '%s': baked %s" % (mat.name,
+                                                                       ", ".join(baked)))
+                    return {'FINISHED'}
             baked = bake_inputs(mat, [self.param] if self.param else None,
                                 resolution=sp.bake_resolution, samples=sp.bake_samples,
                                 save_dir=self.save_dir, context=context)

@@ -155,6 +155,18 @@ def _tag_search(self, context, edit_text):
     return [s for s in validate.suggestions(kind, context) if needle in s.lower()]
 
 
+def _exposed_search(self, context, edit_text):
+    """The exposed colour inputs of the material (the palette colour candidates)."""
+    from . import graph
+    mat = self.id_data
+    try:
+        names = [e.name for e in graph.build(mat).exposes if e.type == "color"]
+    except Exception:  # never break the UI
+        names = []
+    needle = (edit_text or "").lower()
+    return sorted(n for n in names if needle in n.lower())
+
+
 _POOL_ITEMS = (
     ("TRAIN", "train", "May be used in the training split"),
     ("VAL", "val", "May be used in the validation split"),
@@ -269,6 +281,8 @@ class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
         name="Palette colour",
         description="The exposed colour input a palette drives (its name; empty: none)",
         default="",
+        search=_exposed_search,
+        search_options={'SUGGESTION', 'SORT'},
     )
     dummy_kind: EnumProperty(
         name="Placeholder kind",

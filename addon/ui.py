@@ -155,6 +155,103 @@ class SYNTHPIPE_OT_classes_from_models(bpy.types.Operator):
         return {'FINISHED'}
 
 
+def _value_rgb_items(self, context):
+    mat = bpy.data.materials.get(self.material) if self.material else \
+        getattr(context, "material", None)
+    items = []
+    if mat is not None and mat.node_tree is not None:
+        taken = {e.node for e in mat.synthpipe.exposed}
+        for n in sorted(mat.node_tree.nodes, key=lambda n: n.name):
+            if n.type in ('VALUE', 'RGB') and n.name not in taken:
+                items.append((n.name, n.name, "%s node '%s'" % (n.bl_label, n.name)))
+    _value_rgb_items.cache = items or [("", "(no Value or RGB node left)", "")]
+    return _value_rgb_items.cache
+
+
+class SYNTHPIPE_OT_expose_add(bpy.types.Operator):
+    """Expose a Value or RGB node of the material as a named input a scenario or a palette can set"""
+    bl_idname = "synthpipe.expose_add"
+    bl_label = "Expose Node"
+    bl_options = {'REGISTER', 'UNDO'}
+    bl_property = "node"
+
+    material: StringProperty(name="Material", options={'HIDDEN'})
+    node: EnumProperty(name="Node", items=_value_rgb_items)
+
+    def invoke(self, context, event):
+        context.window_manager.invoke_search_popup(self)
+        return {'RUNNING_MODAL'}
+
+    def execute(self, context):
+        mat = bpy.data.materials.get(self.material) if self.material else \
+            getattr(context, "material", None)
+        if mat is None or not self.node:
+            return {'CANCELLED'}
+        item = mat.synthpipe.exposed.add()
+        item.node = self.node
+        mat.synthpipe.exposed_index = len(mat.synthpipe.exposed) - 1
+        return {'FINISHED'}
+
+
+class SYNTHPIPE_OT_expose_remove(bpy.types.Operator):
+    """Stop exposing the active input"""
+    bl_idname = "synthpipe.expose_remove"
+    bl_label = "Remove Exposed Input"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    material: StringProperty(name="Material", options={'HIDDEN'})
+
+    def execute(self, context):
+        mat = bpy.data.materials.get(self.material) if self.material else \
+            getattr(context, "material", None)
+        if mat is None:
+            return {'CANCELLED'}
+        p = mat.synthpipe
+        i = p.exposed_index
+        if not 0 <= i < len(p.exposed):
+            return {'CANCELLED'}
+        p.exposed.remove(i)
+        p.exposed_index = max(0, min(i, len(p.exposed) - 1))
+        return {'FINISHED'}
+
+
+class SYNTHPIPE_UL_exposed(bpy.types.UIList):
+    """Exposed Value / RGB nodes: node, input name, range."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        row = layout.row(align=True)
+        mat = data.id_data
+        ok = mat.node_tree is not None and item.node in mat.node_tree.nodes
+        row.label(text=item.node, icon='NODE' if ok else 'ERROR')
+        row.prop(item, "name", text="", emboss=True)
+        row.prop(item, "use_range", text="", icon='ARROW_LEFTRIGHT')
+        if item.use_range:
+            row.prop(item, "min", text="")
+            row.prop(item, "max", text="")
+
+
+def _exposed(layout, mat):
+    """The material's exposed inputs (docs/artist-guide.md#randomisable-materials)."""
+    from . import graph
+    box = layout.box()
+    box.label(text="Exposed inputs (scenarios and palettes may set them)")
+    row = box.row()
+    row.template_list("SYNTHPIPE_UL_exposed", "", mat.synthpipe, "exposed", mat.synthpipe,
+                      "exposed_index", rows=2)
+    col = row.column(align=True)
+    col.operator("synthpipe.expose_add", text="", icon='ADD').material = mat.name
+    col.operator("synthpipe.expose_remove", text="", icon='REMOVE').material = mat.name
+    try:
+        g = graph.build(mat) if mat.use_nodes and mat.node_tree is not None else None
+    except Exception:  # never break drawing
+        g = None
+    if g is not None and g.exposes:
+        box.label(text="Exported: " + ", ".join(
+            "%s (%s%s)" % (e.name, e.type, ", palette" if e.palette else "")
+            for e in g.exposes), icon='CHECKMARK')
+    box.prop(mat.synthpipe, "palette_input", icon='COLOR')
+
+
 class SYNTHPIPE_UL_tags(bpy.types.UIList):
     """A list of tags or targets, edited in place (with suggestions)."""
 
@@ -217,6 +314,7 @@ def _draw_problems(layout, probs, bake_material=None):
             op = row.operator("synthpipe.bake_unsupported", text="Bake", icon='RENDER_STILL')
             op.material = bake_material.name
             op.param = param or ""
+            op.node = p.node if param is None and p.node else ""
 
 
 def _problems(context):
@@ -256,6 +354,7 @@ class SYNTHPIPE_PT_material(bpy.types.Panel):
                 _tag_list(layout, mat, 'MATERIAL_TARGETS', "Targets (fills dummy slots of these)")
             _pool(layout, p)
             _effects(layout, p)
+            _exposed(layout, mat)
             layout.prop(p, "db_id")
             _draw_problems(layout, probs, bake_material=mat)
             if any(x.bakeable for x in probs):
@@ -383,8 +482,11 @@ classes = (
     SYNTHPIPE_OT_class_add,
     SYNTHPIPE_OT_class_remove,
     SYNTHPIPE_OT_classes_from_models,
+    SYNTHPIPE_OT_expose_add,
+    SYNTHPIPE_OT_expose_remove,
     SYNTHPIPE_UL_tags,
     SYNTHPIPE_UL_classes,
+    SYNTHPIPE_UL_exposed,
     SYNTHPIPE_PT_material,
     SYNTHPIPE_PT_object,
     SYNTHPIPE_PT_scene,

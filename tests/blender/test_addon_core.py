@@ -546,10 +546,13 @@ class TestPanels(TempDirTest):
         self.assertIn(("op", "synthpipe.export"), log)
         self.assertIn(("list", "classes"), log)
         m = finished("Noisy", tags=["wood"])
-        noise = m.node_tree.nodes.new("ShaderNodeTexNoise")
-        m.node_tree.links.new(noise.outputs["Color"], principled(m).inputs["Base Color"])
+        ao = m.node_tree.nodes.new("ShaderNodeAmbientOcclusion")   # not supported, bakeable
+        m.node_tree.links.new(ao.outputs["Color"], principled(m).inputs["Base Color"])
         log = self.draw(ui.SYNTHPIPE_PT_material, material=m, object=None)
         self.assertIn(("op", "synthpipe.bake_unsupported"), log)
+        self.assertIn(("list", "exposed"), log)
+        self.assertIn(("op", "synthpipe.expose_add"), log)
+        self.assertIn(("prop", "palette_input"), log)
 
 
 # --------------------------------------------------------------------------- validation
@@ -945,6 +948,24 @@ class TestExport(TempDirTest):
 
 
 class TestUnsupported(TempDirTest):
+    def ao_material(self):
+        """Ambient Occlusion (not supported by the renderer) on the Base Color, a Noise
+        Texture (supported) through a Math node on the Roughness."""
+        m = finished("Noisy Wood", tags=["wood"])
+        tree = m.node_tree
+        ao = tree.nodes.new("ShaderNodeAmbientOcclusion")
+        ao.name = "Cavity AO"
+        tree.links.new(ao.outputs["Color"], principled(m).inputs["Base Color"])
+        noise = tree.nodes.new("ShaderNodeTexNoise")
+        noise.name = "Grain Noise"
+        ramp = tree.nodes.new("ShaderNodeMath")
+        ramp.name = "Rough Math"
+        ramp.operation = 'MULTIPLY'
+        ramp.inputs[1].default_value = 0.5
+        tree.links.new(noise.outputs["Fac"], ramp.inputs[0])
+        tree.links.new(ramp.outputs[0], principled(m).inputs["Roughness"])
+        return m
+
     def noise_material(self):
         m = finished("Noisy Wood", tags=["wood"])
         tree = m.node_tree
@@ -961,28 +982,38 @@ class TestUnsupported(TempDirTest):
 
     def test_unsupported_node_reported_with_material_and_node(self):
         reset()
-        m = self.noise_material()
-        an = nodes.analyze(m)
-        errs = an.unsupported()
-        self.assertEqual({(i.input, i.node) for i in errs},
-                         {("Base Color", "Grain Noise"), ("Roughness", "Rough Math")})
+        m = self.ao_material()
+        ex = nodes.material_export(m)
+        self.assertEqual(ex.kind, 'GRAPH')
+        errs = ex.graph.unsupported()
+        self.assertEqual([i.node for i in errs], ["Cavity AO"])   # the noise is supported
         self.assertTrue(all(i.bakeable for i in errs))
         probs = [p for p in validate.problems(bpy.context.scene) if p.code == 'UNSUPPORTED_NODE']
         self.assertEqual({p.id_name for p in probs}, {"Noisy Wood"})
         text = "\n".join(str(p) for p in probs)
         self.assertIn("material 'Noisy Wood'", text)
-        self.assertIn("'Grain Noise'", text)
-        self.assertIn("Base Color", text)
+        self.assertIn("'Cavity AO'", text)
         db = os.path.join(self.tmp, "db")
         with self.assertRaises(export.ExportError) as cm:
             export.export_database(bpy.context.scene, db, check=False, log=lambda *a: None)
-        self.assertIn("Grain Noise", cm.exception.details())
+        self.assertIn("Cavity AO", cm.exception.details())
         self.assertIn("Noisy Wood", cm.exception.details())
         r = export.export_database(bpy.context.scene, db, check=False, allow_unsupported=True,
                                    log=lambda *a: None)
-        self.assertTrue(any("Grain Noise" in w for w in r.warnings))
-        self.assertIsNotNone(parse(os.path.join(db, "materials", "noisy_wood.xml"))
-                             .find("base_color").get("value"))
+        self.assertEqual([w for w in r.warnings if "Cavity AO" in w and "dropped" in w],
+                         [w for w in r.warnings if "Cavity AO" in w])
+        self.assertEqual(len([w for w in r.warnings if "Cavity AO" in w]), 1)
+        el = parse(os.path.join(db, "materials", "noisy_wood.xml"))
+        self.assertIsNone(el.find("base_color"))
+        self.assertEqual([(d.get("node"), d.get("type")) for d in el.findall("dropped")],
+                         [("Cavity AO", "AmbientOcclusion")])
+        types = [n.get("type") for n in el.find("graph").findall("node")]
+        self.assertEqual(sorted(types), ["BsdfPrincipled", "Math", "TexNoise"])
+        # the dropped link: the Base Color keeps its own unlinked value
+        bsdf = next(n for n in el.find("graph").findall("node")
+                    if n.get("type") == "BsdfPrincipled")
+        self.assertEqual(next(i.get("value") for i in bsdf.findall("input")
+                              if i.get("name") == "Base Color"), "0.5 0.5 0.5 1")
 
     def test_node_paths_expressed(self):
         reset()
@@ -1092,15 +1123,16 @@ class TestHeadless(TempDirTest):
         # unsupported nodes: refused unless --allow-unsupported
         m = bpy.data.materials["Oak"]
         tree = m.node_tree
-        noise = tree.nodes.new("ShaderNodeTexNoise")
-        tree.links.new(noise.outputs["Fac"], principled(m).inputs["Roughness"])
+        wire = tree.nodes.new("ShaderNodeWireframe")
+        tree.links.new(wire.outputs["Fac"], principled(m).inputs["Roughness"])
         bpy.ops.wm.save_as_mainfile(filepath=blend)
         r = self.run_blender(blend, "export", "--db", db, "--no-check")
         self.assertEqual(r.returncode, 2, r.stdout)
         self.assertIn("material 'Oak'", r.stdout)
-        self.assertIn("Noise Texture", r.stdout)
+        self.assertIn("Wireframe", r.stdout)
         r = self.run_blender(blend, "export", "--db", db, "--no-check", "--allow-unsupported")
         self.assertEqual(r.returncode, 0, r.stdout)
+        self.assertEqual(r.stdout.count("warning: material 'Oak': node 'Wireframe'"), 1, r.stdout)
         r = self.run_blender(blend, "validate")
         self.assertEqual(r.returncode, 2, r.stdout)
 

@@ -1,0 +1,469 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Tests of the shader-graph export (addon/graph.py, docs/format-graph.md; issue 10).
+
+Run by tests/blender/run.py inside Blender 3.4 (ctest blender_addon).  The library of node
+materials is scripts/gen_graph_materials.py's.
+"""
+
+import importlib.util
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+import bpy
+
+from synthpipe import export, graph, graph_nodes, nodes, validate
+
+ROOT = os.environ.get("SYNTHPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(
+    os.path.dirname(os.path.abspath(__file__))))
+RNG = os.path.join(ROOT, "docs", "schemas", "database.rng")
+CORE_TABLE = os.path.join(ROOT, "native", "src", "dataset", "graph_nodes_table.inc")
+CLI_SCRIPT = os.path.join(ROOT, "addon", "cli.py")
+
+
+def load_library():
+    spec = importlib.util.spec_from_file_location(
+        "gen_graph_materials", os.path.join(ROOT, "scripts", "gen_graph_materials.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+LIB = load_library()
+
+
+def work_dir(name):
+    base = os.environ.get("SYNTHPIPE_TEST_WORK")
+    if base:
+        d = os.path.join(base, name)
+        shutil.rmtree(d, ignore_errors=True)
+        os.makedirs(d)
+        return d, False
+    return tempfile.mkdtemp(prefix="synthpipe-%s-" % name), True
+
+
+class TempDirTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp, self._rm = work_dir(self.id().split(".")[-1])
+        bpy.ops.wm.read_homefile(use_empty=True)
+
+    def tearDown(self):
+        if self._rm:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def export(self, db, **kw):
+        kw.setdefault("check", False)
+        return export.export_database(bpy.context.scene, db, scope={'MATERIALS'},
+                                      log=lambda *a: None, **kw)
+
+
+def check_graph_file(test, path):
+    """Structural checks of one material file against the node table: ids, types, props and
+    their values, inputs, links (existing sockets, topological order), output, exposes."""
+    el = ET.parse(path).getroot()
+    g = el.find("graph")
+    if g is None:
+        return el, None
+    test.assertEqual(g.get("format"), "1")
+    ids = {}
+    for i, n in enumerate(g.findall("node")):
+        test.assertEqual(n.get("id"), "n%d" % i, path)
+        spec = graph_nodes.NODES.get(n.get("type"))
+        test.assertIsNotNone(spec, "%s: node type %s" % (path, n.get("type")))
+        ids[n.get("id")] = (i, spec, n)
+        for p in n.findall("prop"):
+            test.assertIn(p.get("name"), spec["props"], path)
+            kind, items, _ = spec["props"][p.get("name")]
+            if kind == "enum":
+                test.assertIn(p.get("value"), items, path)
+            elif kind in ("bool",):
+                test.assertIn(p.get("value"), ("0", "1"), path)
+        test.assertEqual(sorted(p.get("name") for p in n.findall("prop")), sorted(spec["props"]),
+                         "%s: every prop of %s is written" % (path, n.get("type")))
+        ins = {s[0]: s[2] for s in spec["inputs"]}
+        for inp in n.findall("input"):
+            test.assertIn(inp.get("name"), ins, path)
+            width = {"FLOAT": 1, "VECTOR": 3, "COLOR": 4}[ins[inp.get("name")]]
+            test.assertEqual(len(inp.get("value").split()), width, (path, inp.attrib))
+        for o in n.findall("output"):
+            test.assertIn(o.get("name"), [s[0] for s in spec["outputs"]], path)
+        if spec["child"] == "image":
+            im = n.find("image")
+            test.assertIsNotNone(im, path)
+            test.assertIn(im.get("colorspace"), ("srgb", "linear", "non-color"))
+            test.assertTrue(os.path.isfile(os.path.join(os.path.dirname(os.path.dirname(path)),
+                                                        im.get("file"))), im.get("file"))
+        if spec["child"] == "ramp":
+            test.assertGreaterEqual(len(n.find("ramp").findall("stop")), 1)
+        if spec["child"] == "curve":
+            c = n.find("curve")
+            per = 1 if n.get("type") == "FloatCurve" else 3
+            test.assertEqual(len(c.find("table").get("values").split()), 256 * per)
+
+    def sock(ref, side):
+        node, _, s = ref.partition(".")
+        test.assertIn(node, ids, (path, ref))
+        i, spec, _ = ids[node]
+        names = [x[0] for x in spec["inputs" if side == "in" else "outputs"]]
+        test.assertIn(s, names, (path, ref))
+        types = {x[0]: x[2] for x in spec["inputs" if side == "in" else "outputs"]}
+        return i, types[s]
+
+    linked = set()
+    for ln in g.findall("link"):
+        fi, ft = sock(ln.get("from"), "out")
+        ti, tt = sock(ln.get("to"), "in")
+        test.assertLess(fi, ti, "%s: %s is before its user" % (path, ln.attrib))
+        test.assertEqual(ft == "SHADER", tt == "SHADER", (path, ln.attrib))
+        test.assertNotIn(ln.get("to"), linked, "%s: one link per input" % path)
+        linked.add(ln.get("to"))
+    for n in g.findall("node"):
+        for inp in n.findall("input"):
+            test.assertNotIn("%s.%s" % (n.get("id"), inp.get("name")), linked,
+                             "%s: a linked input has no value" % path)
+    out = g.find("output")
+    _, st = sock(out.get("surface"), "out")
+    test.assertEqual(st, "SHADER")
+    names = set()
+    for e in el.findall("expose"):
+        test.assertNotIn(e.get("name"), names)
+        names.add(e.get("name"))
+        test.assertIn(e.get("node"), ids)
+        test.assertIn(e.get("type"), ("float", "color"))
+    test.assertLessEqual(len([e for e in el.findall("expose") if e.get("palette") == "1"]), 1)
+    return el, g
+
+
+def xmllint_graph_ok():
+    """True when docs/schemas/database.rng knows <graph> (graph-core's schema merged)."""
+    try:
+        with open(RNG) as f:
+            return '"graph"' in f.read() and shutil.which("xmllint") is not None
+    except OSError:
+        return False
+
+
+class TestTable(unittest.TestCase):
+    def test_table_is_blender_34(self):
+        """The committed table is what Blender 3.4 says of every node type (identifiers,
+        types, defaults, props): scripts/gen_graph_node_table.py would write it again."""
+        if bpy.app.version[:2] != (3, 4):
+            self.skipTest("addon/graph_nodes.py is Blender 3.4's; this is %s"
+                          % bpy.app.version_string)
+        spec = importlib.util.spec_from_file_location(
+            "gen_graph_node_table", os.path.join(ROOT, "scripts", "gen_graph_node_table.py"))
+        gen = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(gen)
+        self.assertEqual(gen.table(), graph_nodes.NODES)
+
+    def test_table_agrees_with_core_registry(self):
+        """Cross-check with the C core's registry native/src/dataset/graph_nodes_table.inc
+        (generated by graph-core's scripts/gen_graph_nodes.py): same node types, the same
+        socket identifiers and types in the same order, the same props and enum items."""
+        if not os.path.isfile(CORE_TABLE):
+            self.skipTest("the core's node registry (graph-core) is not merged yet")
+        text = open(CORE_TABLE).read()
+        core = {}
+        for m in re.finditer(r'^\s*\{"(\w+)", "[^"]*", (\w+|NULL), (\d+), (\w+|NULL), (\d+), '
+                             r'(\w+|NULL), (\d+),', text, re.M):
+            name, ins, nin, outs, nout, props, nprops = m.groups()
+
+            def rows(sym):
+                if sym == "NULL":
+                    return []
+                body = re.search(r"\b%s\[\] = \{(.*?)\n\};" % re.escape(sym), text, re.S).group(1)
+                return re.findall(r'\{"((?:[^"\\]|\\.)*)", (?:"(?:[^"\\]|\\.)*", )?'
+                                  r'(SP__\w+)', body)
+            core[name] = (rows(ins), rows(outs), rows(props))
+        self.assertEqual(sorted(core), sorted(graph_nodes.NODES))
+        kinds = {"enum": "SP__PROP_ENUM", "bool": "SP__PROP_BOOL", "int": "SP__PROP_INT",
+                 "float": "SP__PROP_FLOAT", "string": "SP__PROP_STRING"}
+        for name, spec in graph_nodes.NODES.items():
+            ins, outs, props = core[name]
+            self.assertEqual(ins, [(s[0], "SP__SOCK_" + s[2]) for s in spec["inputs"]], name)
+            self.assertEqual(outs, [(s[0], "SP__SOCK_" + s[2]) for s in spec["outputs"]], name)
+            self.assertEqual(sorted(props), sorted((p, kinds[v[0]])
+                                                   for p, v in spec["props"].items()), name)
+            for p, (kind, items, _) in spec["props"].items():
+                if kind == "enum":
+                    sym = "%s_%s_items" % (name.lower(), p)
+                    got = re.search(r"\b%s\[\] = \{(.*?)\};" % sym, text).group(1)
+                    self.assertEqual(re.findall(r'"([^"]*)"', got), list(items), (name, p))
+
+
+class TestLibrary(TempDirTest):
+    def test_library_exports_as_graphs(self):
+        """The acceptance library: >= 90 % export without baking or dropping anything, every
+        file valid, a re-export and a fresh rebuild are byte-identical, allow-unsupported
+        writes <dropped> and warns once per dropped node."""
+        mats = LIB.build_library(os.path.join(self.tmp, "images"))
+        self.assertGreaterEqual(len(mats), 30)
+        db = os.path.join(self.tmp, "db")
+        with self.assertRaises(export.ExportError) as cm:
+            self.export(db)
+        text = cm.exception.details()
+        for name, _, supported in LIB.LIBRARY:
+            self.assertEqual("material '%s'" % name in text, not supported, (name, text))
+        self.assertIn("'Ambient Occlusion'", text)
+        self.assertIn("'Toon BSDF'", text)
+        r = self.export(db, allow_unsupported=True)
+        dropped_warn = [w for w in r.warnings if "dropped" in w]
+        self.assertEqual(len(dropped_warn), 2, r.warnings)
+        clean = 0
+        kinds = {}
+        for m in mats:
+            mid = validate.material_info(m).id
+            path = os.path.join(db, "materials", mid + ".xml")
+            el, g = check_graph_file(self, path)
+            kinds[m.name] = "graph" if g is not None else "plain"
+            if el.find("dropped") is None:
+                clean += 1
+        unsupported = [n for n, _, s in LIB.LIBRARY if not s]
+        for name in unsupported:
+            el = ET.parse(os.path.join(db, "materials", validate.material_info(
+                bpy.data.materials[name]).id + ".xml")).getroot()
+            self.assertEqual(len(el.findall("dropped")), 1, name)
+        share = clean / len(mats)
+        print("\ngraph library: %d materials, %d exported without baking or dropping (%.1f %%), "
+              "%d as graphs, %d plain" % (len(mats), clean, 100 * share,
+                                          sum(1 for k in kinds.values() if k == "graph"),
+                                          sum(1 for k in kinds.values() if k == "plain")))
+        self.assertGreaterEqual(share, 0.9)
+        self.assertEqual(kinds["Normal Tiles"], "plain")   # exactly the nine parameters
+        if xmllint_graph_ok():
+            files = sorted(os.path.join(db, "materials", f)
+                           for f in os.listdir(os.path.join(db, "materials")))
+            p = subprocess.run(["xmllint", "--noout", "--relaxng", RNG] + files,
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            self.assertEqual(p.returncode, 0, p.stdout)
+        # the same file again: nothing written
+        r = self.export(db, allow_unsupported=True)
+        self.assertTrue(r.up_to_date, r.written)
+        # a fresh build of the library in a new file: byte-identical
+        bpy.ops.wm.read_homefile(use_empty=True)
+        LIB.build_library(os.path.join(self.tmp, "images2"))
+        r = self.export(db, allow_unsupported=True)
+        self.assertTrue(r.up_to_date, r.written)
+
+    def test_cli_allow_unsupported(self):
+        """The command line: refused with the node and material named, exported with one
+        warning per dropped node under --allow-unsupported."""
+        LIB.build_library(os.path.join(self.tmp, "images"))
+        blend = os.path.join(self.tmp, "lib.blend")
+        bpy.ops.wm.save_as_mainfile(filepath=blend)
+        db = os.path.join(self.tmp, "db")
+        cmd = [bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-exit-code", "1",
+               "-P", CLI_SCRIPT, "--", "export", "--db", db, "--no-check", "--only-materials"]
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=300)
+        self.assertEqual(r.returncode, 2, r.stdout)
+        self.assertIn("material 'Unsupported Toon': node 'Toon BSDF'", r.stdout)
+        r = subprocess.run(cmd + ["--allow-unsupported"], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout)
+        self.assertEqual(len(re.findall(r"^warning: .*dropped", r.stdout, re.M)), 2, r.stdout)
+
+
+class TestSemantics(TempDirTest):
+    def graph_of(self, name):
+        images = LIB.make_images(os.path.join(self.tmp, "images"))
+        fn = next(f for n, f, _ in LIB.LIBRARY if n == name)
+        m, t, out = LIB.new_material(name)
+        fn(m, t, out, images)
+        return m, graph.build(m)
+
+    def xml_of(self, m):
+        files = export._Files()
+        data = export.material_xml(validate.material_info(m), {}, files, [],
+                                   graph=nodes.material_export(m).graph)
+        return ET.fromstring(data)
+
+    def node(self, el, label):
+        return next(n for n in el.find("graph").findall("node") if n.get("label") == label)
+
+    def values(self, n):
+        return {i.get("name"): i.get("value") for i in n.findall("input")}
+
+    def links(self, el):
+        return {(l.get("from"), l.get("to")) for l in el.find("graph").findall("link")}
+
+    def test_groups_flattened_with_defaults_and_exposed_inputs(self):
+        m, g = self.graph_of("Group Nested")
+        self.assertEqual(g.issues, [])
+        el = self.xml_of(m)
+        # the inner group's unlinked Wear (0.6, set on the inner group node) reaches its Math
+        inv = self.node(el, "Group/Group/Math.001")
+        self.assertEqual(self.values(inv)["Value_001"], "0.6")
+        # the outer group's inputs are exposed: Coat Color (colour), Gloss (float)
+        ex = {e.get("name"): e for e in el.findall("expose")}
+        self.assertEqual(sorted(ex), ["coat_color", "gloss"])
+        coat = ex["coat_color"]
+        n = next(x for x in el.find("graph").findall("node") if x.get("id") == coat.get("node"))
+        self.assertEqual((n.get("type"), n.find("output").get("value")), ("RGB", "0.9 0.7 0.1 1"))
+        # ... and feed the inner Principled's Base Color through the flattened groups
+        p = self.node(el, "Group/Group/Principled BSDF")
+        self.assertIn((coat.get("node") + ".Color", p.get("id") + ".Base Color"), self.links(el))
+        self.assertNotIn("Base Color", self.values(p))
+        labels = [x.get("label") for x in el.find("graph").findall("node")]
+        self.assertFalse(any("Group Input" in l or "Group Output" in l for l in labels))
+        # the top-level group of Group Paint: its min/max from the interface
+        m2, _ = self.graph_of("Group Paint")
+        wear = next(e for e in self.xml_of(m2).findall("expose") if e.get("name") == "wear")
+        self.assertEqual((wear.get("min"), wear.get("max")), ("0", "1"))
+
+    def test_muted_reroutes_frames_unused(self):
+        m, g = self.graph_of("Muted Reroutes")
+        el = self.xml_of(m)
+        types = sorted(n.get("type") for n in el.find("graph").findall("node"))
+        # the muted Math and Invert pass through, reroutes and the frame are gone, the
+        # unused Musgrave is not written
+        self.assertEqual(types, ["BsdfPrincipled", "TexCoord", "TexNoise"])
+        noise = self.node(el, "Noise Texture")
+        p = self.node(el, "Principled BSDF")
+        tc = self.node(el, "Texture Coordinate")
+        self.assertEqual(self.links(el), {
+            (tc.get("id") + ".Object", noise.get("id") + ".Vector"),
+            (noise.get("id") + ".Color", p.get("id") + ".Base Color"),
+            (noise.get("id") + ".Fac", p.get("id") + ".Roughness")})
+        # a muted node without a pass-through for the socket: the input keeps its own value
+        tree = m.node_tree
+        tree.links.remove(next(l for l in tree.links if l.to_node.name == "Muted Multiply"))
+        el = self.xml_of(m)
+        p = self.node(el, "Principled BSDF")
+        self.assertEqual(self.values(p)["Roughness"], "0.5")   # the Math's Value 0.5 passes
+
+    def test_deterministic_ids_whatever_the_creation_order(self):
+        """The same tree built in another order (other node creation order, same names)
+        gives the same bytes."""
+        def build(order):
+            bpy.ops.wm.read_homefile(use_empty=True)
+            m, t, out = LIB.new_material("Order")
+            made = {}
+            for name in order:
+                typ = {"A": "TexNoise", "B": "TexWave", "C": "MixRGB", "D": "BsdfDiffuse"}[name]
+                made[name] = t.n(typ, name=name)
+            t.ln(made["A"], "Color", made["C"], "Color1")
+            t.ln(made["B"], "Color", made["C"], "Color2")
+            t.ln(made["C"], "Color", made["D"], "Color")
+            t.ln(made["D"], 0, out, "Surface")
+            return ET.tostring(self.xml_of(m))
+        self.assertEqual(build("ABCD"), build("DCBA"))
+        el = ET.fromstring(build("BDAC"))
+        self.assertEqual([n.get("label") for n in el.find("graph").findall("node")],
+                         ["A", "B", "C", "D"])
+
+    def test_colour_spaces(self):
+        images = LIB.make_images(os.path.join(self.tmp, "images"))
+        m, t, out = LIB.new_material("Spaces")
+        m.use_fake_user = True
+        img = t.n("TexImage", image=images["albedo"])
+        em = t.n("Emission")
+        t.ln(img, "Color", em, "Color")
+        t.ln(em, 0, out, "Surface")
+        for name, want in (("sRGB", "srgb"), ("Non-Color", "non-color"), ("Raw", "non-color"),
+                           ("Linear", "linear")):
+            images["albedo"].colorspace_settings.name = name
+            g = graph.build(m)
+            self.assertEqual(g.issues, [], name)
+            self.assertEqual(next(n for n in g.nodes if n.type == "TexImage").colorspace, want)
+        images["albedo"].colorspace_settings.name = "XYZ"
+        probs = [p for p in validate.find_problems(validate.collect(bpy.context.scene,
+                                                                    {'MATERIALS'}))
+                 if p.id_name == "Spaces"]
+        self.assertEqual([p.code for p in probs], ['GRAPH_ERROR'], probs)
+        self.assertIn("image 'tiles_albedo'", probs[0].message)
+        self.assertIn("XYZ", probs[0].message)
+        # Blender 4's names map the same way
+        self.assertEqual(graph.COLORSPACES["linear rec.709"], "linear")
+
+    def test_exposed_nodes_and_palette(self):
+        m, g = self.graph_of("Painted Exposed")
+        self.assertEqual(g.issues, [])
+        el = self.xml_of(m)
+        ex = {e.get("name"): e.attrib for e in el.findall("expose")}
+        self.assertEqual(ex["body_color"]["palette"], "1")
+        self.assertEqual(ex["body_color"]["socket"], "Color")
+        self.assertEqual((ex["gloss"]["min"], ex["gloss"]["max"]), ("0.2", "0.95"))
+        self.assertEqual(nodes.material_export(m).kind, 'GRAPH')
+        m.synthpipe.palette_input = "gloss"
+        self.assertIn("not a colour", " ".join(i.message for i in graph.build(m).errors))
+        m.synthpipe.palette_input = "nothing"
+        self.assertIn("is not an exposed input", " ".join(i.message
+                                                           for i in graph.build(m).errors))
+        m.synthpipe.palette_input = ""
+        m.synthpipe.exposed[0].node = "Math"
+        self.assertIn("only Value and RGB nodes", " ".join(i.message
+                                                            for i in graph.build(m).errors))
+
+    def test_plain_principled_kept(self):
+        m, t, out = LIB.new_material("Plain")
+        p = t.n("BsdfPrincipled", inputs={"Base Color": (0.2, 0.3, 0.4, 1), "Roughness": 0.3})
+        t.ln(p, 0, out, "Surface")
+        self.assertEqual(nodes.material_export(m).kind, 'PLAIN')
+        p.inputs["Clearcoat"].default_value = 0.5    # outside the nine parameters
+        self.assertEqual(nodes.material_export(m).kind, 'GRAPH')
+        p.inputs["Clearcoat"].default_value = 0.0
+        p.distribution = 'MULTI_GGX'
+        self.assertEqual(nodes.material_export(m).kind, 'GRAPH')
+
+    def test_bake_is_cached(self):
+        """An unsupported value node is baked once; the same tree again (a new file) takes the
+        image from the cache; a change upstream bakes again."""
+        os.environ["SYNTHPIPE_BAKE_CACHE"] = os.path.join(self.tmp, "cache")
+        try:
+            def build(distance):
+                bpy.ops.wm.read_homefile(use_empty=True)
+                m, t, out = LIB.new_material("Baked")
+                m.synthpipe.universal = True
+                m.synthpipe.tags.add().name = "x"
+                m.use_fake_user = True
+                tc = t.n("TexCoord")
+                ao = t.n("AmbientOcclusion", name="AO", inputs={"Distance": distance})
+                t.ln(tc, "Generated", ao, "Color")
+                p = t.n("BsdfPrincipled")
+                t.ln(ao, "Color", p, "Base Color")
+                t.ln(p, 0, out, "Surface")
+                return m
+            m = build(1.0)
+            self.assertEqual([i.node for i in graph.build(m).unsupported()], ["AO"])
+            before = dict(nodes.BAKE_STATS)
+            self.assertEqual(nodes.bake_nodes(m, resolution=8, samples=1), ["AO"])
+            self.assertEqual(nodes.BAKE_STATS["baked"] - before["baked"], 1)
+            g = graph.build(m)
+            self.assertEqual(g.issues, [])
+            tex = next(n for n in g.nodes if n.type == "TexImage")
+            self.assertEqual(tex.colorspace, "non-color")
+            cached = [f for f in os.listdir(os.environ["SYNTHPIPE_BAKE_CACHE"])
+                      if f.endswith(".exr")]
+            self.assertEqual(len(cached), 1)
+            db = os.path.join(self.tmp, "db")
+            self.export(db)
+            m = build(1.0)
+            before = dict(nodes.BAKE_STATS)
+            nodes.bake_nodes(m, resolution=8, samples=1)
+            self.assertEqual((nodes.BAKE_STATS["baked"] - before["baked"],
+                              nodes.BAKE_STATS["cached"] - before["cached"]), (0, 1))
+            self.assertTrue(self.export(db).up_to_date)
+            m = build(2.0)    # an input of the baked node changed
+            before = dict(nodes.BAKE_STATS)
+            nodes.bake_nodes(m, resolution=8, samples=1)
+            self.assertEqual(nodes.BAKE_STATS["baked"] - before["baked"], 1)
+            nodes.bake_nodes(build(2.0), resolution=16, samples=1)   # another size
+            self.assertEqual(nodes.BAKE_STATS["baked"] - before["baked"], 2)
+        finally:
+            del os.environ["SYNTHPIPE_BAKE_CACHE"]
+
+    def test_volume_dropped_with_a_warning(self):
+        m, t, out = LIB.new_material("Foggy")
+        d = t.n("BsdfDiffuse")
+        v = t.n("VolumeScatter")
+        t.ln(d, 0, out, "Surface")
+        t.ln(v, 0, out, "Volume")
+        g = graph.build(m)
+        self.assertEqual([i.severity for i in g.issues], ['WARNING'])
+        self.assertEqual(g.dropped, [("Volume Scatter", "VolumeScatter",
+                                      "volume shaders are not rendered")])
