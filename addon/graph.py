@@ -163,6 +163,7 @@ class Graph:
         self.displacement = None
         self.exposes = []
         self.dropped = []        # (node name, type, reason)
+        self.volume_dropped = False   # the Material Output's Volume was linked (not rendered)
         self.issues = []
 
     @property
@@ -560,7 +561,7 @@ class _Builder:
         vol = out.inputs.get('Volume')
         if vol is not None and any(l.is_valid and not l.is_muted for l in vol.links):
             src = vol.links[0].from_node
-            G.dropped.append((src.name, node_type(src), "volume shaders are not rendered"))
+            G.volume_dropped = True
             self.issue('WARNING', 'DROPPED', "the Volume of the Material Output (node '%s') is "
                        "dropped: volumes are not rendered" % src.name)
         if G.surface is None:
@@ -667,33 +668,30 @@ class _Builder:
 
 
 def _curve(mapping, typ):
-    """A curve node's mapping: (min_x, max_x, extend, use_clip, clip, curves, table) where
-    table holds Cycles' 256-entry lookup (3 values per entry, 1 for the Float Curve) sampled
-    from min_x to max_x with CurveMapping.evaluate like Cycles' sync does."""
+    """A curve node's mapping as Cycles 3.4 renders it: (min_x, max_x, extend, table), the
+    table 256 x 3 values sampled at t_i = min_x + i / 255 (max_x - min_x) with
+    CurveMapping.evaluate like Cycles' sync (RGB Curves: curve R, G, B of the combined curve
+    C of t; Vector Curves: X, Y, Z of t; Float Curve: its curve, repeated in the 3 channels),
+    min_x / max_x the first and last point over the curves (docs/format-graph.md, <curve>)."""
     n = {"RGBCurve": 4, "VectorCurve": 3, "FloatCurve": 1}[typ]
     mapping.initialize()
-    curves = []
-    for i in range(n):
-        cm = mapping.curves[i]
-        curves.append([(float(p.location[0]), float(p.location[1]), p.handle_type)
-                       for p in cm.points])
-    min_x = min(c[0][0] for c in curves)
-    max_x = max(c[-1][0] for c in curves)
+    curves = [mapping.curves[i] for i in range(n)]
+    min_x = min(float(c.points[0].location[0]) for c in curves)
+    max_x = max(float(c.points[-1].location[0]) for c in curves)
     size = 256
     rng = max_x - min_x
     table = []
     for i in range(size):
         t = min_x + i / (size - 1) * rng
         if typ == "RGBCurve":
-            ci = mapping.curves[3]
-            table.extend(mapping.evaluate(mapping.curves[c], mapping.evaluate(ci, t))
-                         for c in range(3))
+            ci = mapping.evaluate(curves[3], t)
+            table.extend(mapping.evaluate(curves[c], ci) for c in range(3))
         elif typ == "VectorCurve":
-            table.extend(mapping.evaluate(mapping.curves[c], t) for c in range(3))
+            table.extend(mapping.evaluate(curves[c], t) for c in range(3))
         else:
-            table.append(mapping.evaluate(mapping.curves[0], t))
-    clip = (mapping.clip_min_x, mapping.clip_min_y, mapping.clip_max_x, mapping.clip_max_y)
-    return (min_x, max_x, mapping.extend, bool(mapping.use_clip), clip, curves, table)
+            v = mapping.evaluate(curves[0], t)
+            table.extend((v, v, v))
+    return (min_x, max_x, mapping.extend, table)
 
 
 def _exposed_nodes(mat):
@@ -758,20 +756,9 @@ def graph_xml(graph, image_rel, indent="  "):
                                                                      _q(_nums(col))))
             body.append('%s</ramp>\n' % i3)
         if g.curve is not None:
-            min_x, max_x, extend, use_clip, clip, curves, table = g.curve
-            body.append('%s<curve min_x=%s max_x=%s extend=%s use_clip=%s clip=%s>\n'
-                        % (i3, _q(_num(min_x)), _q(_num(max_x)), _q(extend),
-                           _q("1" if use_clip else "0"), _q(_nums(clip))))
-            for c in curves:
-                body.append('%s%s<map>\n' % (i3, indent))
-                for x, y, h in c:
-                    body.append('%s%s<point x=%s y=%s handle=%s/>\n'
-                                % (i3, indent * 2, _q(_num(x)), _q(_num(y)), _q(h)))
-                body.append('%s%s</map>\n' % (i3, indent))
-            per = 1 if g.type == "FloatCurve" else 3
-            body.append('%s%s<table size="%d" values=%s/>\n'
-                        % (i3, indent, len(table) // per, _q(_nums(table))))
-            body.append('%s</curve>\n' % i3)
+            min_x, max_x, extend, table = g.curve
+            body.append('%s<curve min_x=%s max_x=%s extend=%s values=%s/>\n'
+                        % (i3, _q(_num(min_x)), _q(_num(max_x)), _q(extend), _q(_nums(table))))
         if g.image is not None:
             body.append('%s<image file=%s colorspace=%s/>\n'
                         % (i3, _q(image_rel(g.image)), _q(g.colorspace)))
@@ -790,17 +777,19 @@ def graph_xml(graph, image_rel, indent="  "):
     a = [("surface", "%s.%s" % (graph.surface[0].id, graph.surface[1]))]
     if graph.displacement is not None:
         a.append(("displacement", "%s.%s" % (graph.displacement[0].id, graph.displacement[1])))
+    if graph.volume_dropped:
+        a.append(("volume", "1"))
     L.append("%s<output%s/>\n" % (i2, "".join(" %s=%s" % (k, _q(v)) for k, v in a)))
-    L.append(i1 + "</graph>\n")
     for e in graph.exposes:
         a = [("name", e.name), ("node", e.node.id), ("socket", e.socket), ("type", e.type)]
         if e.palette:
             a.append(("palette", "1"))
         if e.min is not None and e.max is not None:
             a += [("min", _num(e.min)), ("max", _num(e.max))]
-        L.append("%s<expose%s/>\n" % (i1, "".join(" %s=%s" % (k, _q(v)) for k, v in a)))
+        L.append("%s<expose%s/>\n" % (i2, "".join(" %s=%s" % (k, _q(v)) for k, v in a)))
     for node, typ, reason in graph.dropped:
-        L.append("%s<dropped node=%s type=%s reason=%s/>\n" % (i1, _q(node), _q(typ), _q(reason)))
+        L.append("%s<dropped node=%s type=%s reason=%s/>\n" % (i2, _q(node), _q(typ), _q(reason)))
+    L.append(i1 + "</graph>\n")
     return L
 
 

@@ -1005,7 +1005,7 @@ class TestUnsupported(TempDirTest):
         self.assertEqual(len([w for w in r.warnings if "Cavity AO" in w]), 1)
         el = parse(os.path.join(db, "materials", "noisy_wood.xml"))
         self.assertIsNone(el.find("base_color"))
-        self.assertEqual([(d.get("node"), d.get("type")) for d in el.findall("dropped")],
+        self.assertEqual([(d.get("node"), d.get("type")) for d in el.findall("graph/dropped")],
                          [("Cavity AO", "AmbientOcclusion")])
         types = [n.get("type") for n in el.find("graph").findall("node")]
         self.assertEqual(sorted(types), ["BsdfPrincipled", "Math", "TexNoise"])

@@ -101,8 +101,8 @@ def check_graph_file(test, path):
             test.assertGreaterEqual(len(n.find("ramp").findall("stop")), 1)
         if spec["child"] == "curve":
             c = n.find("curve")
-            per = 1 if n.get("type") == "FloatCurve" else 3
-            test.assertEqual(len(c.find("table").get("values").split()), 256 * per)
+            test.assertEqual(len(c.get("values").split()), 256 * 3)
+            test.assertLess(float(c.get("min_x")), float(c.get("max_x")))
 
     def sock(ref, side):
         node, _, s = ref.partition(".")
@@ -129,12 +129,13 @@ def check_graph_file(test, path):
     _, st = sock(out.get("surface"), "out")
     test.assertEqual(st, "SHADER")
     names = set()
-    for e in el.findall("expose"):
+    for e in g.findall("expose"):
         test.assertNotIn(e.get("name"), names)
         names.add(e.get("name"))
         test.assertIn(e.get("node"), ids)
         test.assertIn(e.get("type"), ("float", "color"))
-    test.assertLessEqual(len([e for e in el.findall("expose") if e.get("palette") == "1"]), 1)
+    test.assertLessEqual(len([e for e in g.findall("expose") if e.get("palette") == "1"]), 1)
+    test.assertEqual(el.findall("expose") + el.findall("dropped"), [])   # inside <graph>
     return el, g
 
 
@@ -220,13 +221,13 @@ class TestLibrary(TempDirTest):
             path = os.path.join(db, "materials", mid + ".xml")
             el, g = check_graph_file(self, path)
             kinds[m.name] = "graph" if g is not None else "plain"
-            if el.find("dropped") is None:
+            if el.find("graph/dropped") is None:
                 clean += 1
         unsupported = [n for n, _, s in LIB.LIBRARY if not s]
         for name in unsupported:
             el = ET.parse(os.path.join(db, "materials", validate.material_info(
                 bpy.data.materials[name]).id + ".xml")).getroot()
-            self.assertEqual(len(el.findall("dropped")), 1, name)
+            self.assertEqual(len(el.findall("graph/dropped")), 1, name)
         share = clean / len(mats)
         print("\ngraph library: %d materials, %d exported without baking or dropping (%.1f %%), "
               "%d as graphs, %d plain" % (len(mats), clean, 100 * share,
@@ -299,7 +300,7 @@ class TestSemantics(TempDirTest):
         inv = self.node(el, "Group/Group/Math.001")
         self.assertEqual(self.values(inv)["Value_001"], "0.6")
         # the outer group's inputs are exposed: Coat Color (colour), Gloss (float)
-        ex = {e.get("name"): e for e in el.findall("expose")}
+        ex = {e.get("name"): e for e in el.find("graph").findall("expose")}
         self.assertEqual(sorted(ex), ["coat_color", "gloss"])
         coat = ex["coat_color"]
         n = next(x for x in el.find("graph").findall("node") if x.get("id") == coat.get("node"))
@@ -312,7 +313,8 @@ class TestSemantics(TempDirTest):
         self.assertFalse(any("Group Input" in l or "Group Output" in l for l in labels))
         # the top-level group of Group Paint: its min/max from the interface
         m2, _ = self.graph_of("Group Paint")
-        wear = next(e for e in self.xml_of(m2).findall("expose") if e.get("name") == "wear")
+        wear = next(e for e in self.xml_of(m2).find("graph").findall("expose")
+                    if e.get("name") == "wear")
         self.assertEqual((wear.get("min"), wear.get("max")), ("0", "1"))
 
     def test_muted_reroutes_frames_unused(self):
@@ -384,7 +386,7 @@ class TestSemantics(TempDirTest):
         m, g = self.graph_of("Painted Exposed")
         self.assertEqual(g.issues, [])
         el = self.xml_of(m)
-        ex = {e.get("name"): e.attrib for e in el.findall("expose")}
+        ex = {e.get("name"): e.attrib for e in el.find("graph").findall("expose")}
         self.assertEqual(ex["body_color"]["palette"], "1")
         self.assertEqual(ex["body_color"]["socket"], "Color")
         self.assertEqual((ex["gloss"]["min"], ex["gloss"]["max"]), ("0.2", "0.95"))
@@ -465,5 +467,5 @@ class TestSemantics(TempDirTest):
         t.ln(v, 0, out, "Volume")
         g = graph.build(m)
         self.assertEqual([i.severity for i in g.issues], ['WARNING'])
-        self.assertEqual(g.dropped, [("Volume Scatter", "VolumeScatter",
-                                      "volume shaders are not rendered")])
+        self.assertTrue(g.volume_dropped)
+        self.assertEqual(self.xml_of(m).find("graph/output").get("volume"), "1")
