@@ -878,7 +878,9 @@ def build_library(image_dir, with_unsupported=True):
 
 def write_scenes(mats, folder):
     """One .blend per material: a UV sphere wearing it over a grey floor, a camera, a sun, a
-    grey world (Cycles, 64 samples): the scenes of the Cycles agreement renders."""
+    grey world (Cycles, 64 samples, 256 x 256): the scenes of the Cycles agreement renders.
+    The file holds the library too; render its scene with
+    ``blender -b DIR/wood_oak.blend -S "agree_Wood Oak" -o OUT -f 1``."""
     os.makedirs(folder, exist_ok=True)
     keep = bpy.data.filepath
     for m in mats:
@@ -886,6 +888,7 @@ def write_scenes(mats, folder):
         scene.render.engine = 'CYCLES'
         scene.cycles.samples = 64
         scene.cycles.device = 'CPU'
+        scene.cycles.use_denoising = False   # Debian's Blender has no OpenImageDenoise
         scene.render.resolution_x = scene.render.resolution_y = 256
         bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=1.0)
         sph = bpy.context.active_object

@@ -241,6 +241,14 @@ class TestLibrary(TempDirTest):
             p = subprocess.run(["xmllint", "--noout", "--relaxng", RNG] + files,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             self.assertEqual(p.returncode, 0, p.stdout)
+            # the core reads every file and warns for each dropped node (graph-core merged)
+            cli = os.environ.get("SYNTHPIPE_CLI")
+            if cli and os.access(cli, os.X_OK):
+                p = subprocess.run([cli, "check", "--db", db], stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, text=True)
+                self.assertEqual(p.returncode, 0, p.stdout)
+                self.assertEqual(len(re.findall(r"warning: material '\w+' lost node", p.stdout)),
+                                 2, p.stdout)
         # the same file again: nothing written
         r = self.export(db, allow_unsupported=True)
         self.assertTrue(r.up_to_date, r.written)
