@@ -46,7 +46,6 @@ Blender 3.4 is tested.
 """
 
 import hashlib
-import math
 import os
 
 import bpy
