@@ -374,8 +374,9 @@ class SYNTHPIPE_SceneProps(bpy.types.PropertyGroup):
         description="Run 'synthpipe check' on the new database before it replaces the old one")
     allow_unsupported: BoolProperty(
         name="Allow unsupported nodes", default=False,
-        description="Export inputs driven by unsupported nodes as their unlinked constant "
-                    "instead of refusing the export")
+        description="Export node materials without their unsupported nodes (each dropped "
+                    "with a warning and recorded in the material file) instead of refusing "
+                    "the export")
     bake_resolution: IntProperty(
         name="Bake size", default=1024, min=8, max=16384,
         description="Width and height of the images baked for unsupported inputs")
