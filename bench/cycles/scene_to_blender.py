@@ -16,6 +16,8 @@ makes a choice that a Blender scene has to copy, the choice is named here.
   split normals (auto smooth on), a triangle with a zero vertex normal is
   flat, a mesh without normals is flat; UVs go to the UV map "UVMap";
   material index = slot.  matrix_world = the object's transform.
+- Graph materials (a slot with <graph>): the database material's shader graph built
+  node for node by graph_to_blender.py, the slot's <set> values on its exposed inputs.
 - Materials: one Principled BSDF (GGX) per slot.  Textures: Image Texture
   (Linear, Repeat, alpha Channel Packed so that alpha is filtered straight)
   after a Mapping node (Point: location = offset, rotation z = rotation,
@@ -165,6 +167,12 @@ def read_texture(el):
 
 def read_slot(el):
     s = {"name": el.get("name"), "material": el.get("material")}
+    g = el.find("graph")
+    if g is not None:
+        # a shader-graph material (docs/format-graph.md): the graph is the database's, the
+        # slot holds the values of its exposed inputs
+        s["graph_sets"] = {x.get("input"): x.get("value") for x in g.findall("set")}
+        return s
     bc = child(el, "base_color")
     s["base_color"] = nums(bc.get("value"), 3, "base_color")
     s["base_color_tex"] = read_texture(bc)
@@ -426,6 +434,26 @@ def multiply_color(nt, color_socket, rgb, x, y):
     nt.links.new(color_socket, mix.inputs["Color1"])
     mix.inputs["Color2"].default_value = (rgb[0], rgb[1], rgb[2], 1.0)
     return mix.outputs["Color"]
+
+
+def graph_material(name, s, db, images):
+    """A slot wearing a graph material: the database material's <graph> built as Blender nodes
+    (graph_to_blender.py), with the slot's <set> values on its exposed inputs."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from graph_to_blender import GraphError, build_graph_material
+    folder = os.path.join(db, "materials")
+    for f in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+        if not f.endswith(".xml"):
+            continue
+        el = ET.parse(os.path.join(folder, f)).getroot()
+        if el.get("id") == s["material"] and el.find("graph") is not None:
+            try:
+                return build_graph_material(name, el.find("graph"), db, s["graph_sets"],
+                                            images)
+            except GraphError as e:
+                raise SceneError(str(e))
+    raise SceneError("slot %r: the database has no graph material %r" % (s["name"],
+                                                                       s["material"]))
 
 
 def build_material(name, s, db, images):
@@ -763,8 +791,9 @@ def main():
                     spm_path = primitive_spm(a.prim_dump, o["primitive"][0], o["primitive"][1], tmp)
                 me = build_mesh("mesh_" + o["name"], read_spm(spm_path), len(o["slots"]))
                 for k, s in enumerate(o["slots"]):
-                    me.materials.append(build_material("%s.%s" % (o["name"], s["name"]), s,
-                                                       a.db, images))
+                    build = graph_material if "graph_sets" in s else build_material
+                    me.materials.append(build("%s.%s" % (o["name"], s["name"]), s, a.db,
+                                              images))
                 obj = bpy.data.objects.new(o["name"], me)
                 obj.matrix_world = Matrix(o["transform"])
                 scene.collection.objects.link(obj)

@@ -477,3 +477,99 @@ class TestSemantics(TempDirTest):
         self.assertEqual([i.severity for i in g.issues], ['WARNING'])
         self.assertTrue(g.volume_dropped)
         self.assertEqual(self.xml_of(m).find("graph/output").get("volume"), "1")
+
+
+def _load_builder():
+    spec = importlib.util.spec_from_file_location(
+        "graph_to_blender", os.path.join(ROOT, "bench", "cycles", "graph_to_blender.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+class TestRoundTrip(TempDirTest):
+    """Cycles is the oracle of the export's flattening: every supported material of the
+    library and the material rebuilt from its exported <graph> (bench/cycles/graph_to_blender.py:
+    no groups, no reroutes, no muted nodes, curves from their tables) render the same image."""
+
+    def render(self, scene, path):
+        scene.render.filepath = path
+        bpy.ops.render.render(write_still=True, scene=scene.name)
+        img = bpy.data.images.load(path, check_existing=False)
+        import numpy as np
+        px = np.array(img.pixels[:], dtype=np.float64).reshape(img.size[1], img.size[0], 4)
+        bpy.data.images.remove(img)
+        return px[..., :3]
+
+    def test_rebuilt_graphs_render_like_the_originals(self):
+        import numpy as np
+        from mathutils import Vector
+        build = _load_builder()
+        mats = LIB.build_library(os.path.join(self.tmp, "images"), with_unsupported=False)
+        db = os.path.join(self.tmp, "db")
+        self.export(db)
+        scene = bpy.context.scene
+        for o in list(scene.objects):
+            bpy.data.objects.remove(o)
+        cols, tile = 8, 24
+        rows = (len(mats) + cols - 1) // cols
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=0.45)
+        proto = bpy.context.active_object
+        for poly in proto.data.polygons:
+            poly.use_smooth = True
+        objs = []
+        for i, m in enumerate(mats):
+            o = proto.copy()
+            o.data = proto.data.copy()
+            o.data.materials.clear()
+            o.data.materials.append(m)
+            o.location = (i % cols - (cols - 1) / 2, (rows - 1) / 2 - i // cols, 0)
+            scene.collection.objects.link(o)
+            objs.append(o)
+        bpy.data.objects.remove(proto)
+        cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
+        cam.data.type = 'ORTHO'
+        cam.data.ortho_scale = cols
+        cam.location = (0, 0, 10)
+        scene.collection.objects.link(cam)
+        scene.camera = cam
+        sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", 'SUN'))
+        sun.data.energy = 3.0
+        sun.rotation_euler = (0.5, 0.3, 0.2)
+        scene.collection.objects.link(sun)
+        world = bpy.data.worlds.new("grey")
+        world.use_nodes = True
+        world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.2, 0.2, 0.2, 1)
+        scene.world = world
+        r = scene.render
+        r.engine = 'CYCLES'
+        r.resolution_x, r.resolution_y, r.resolution_percentage = cols * tile, rows * tile, 100
+        r.image_settings.file_format = 'OPEN_EXR'
+        r.image_settings.color_depth = '32'
+        scene.view_settings.view_transform = 'Standard'
+        c = scene.cycles
+        c.device, c.samples, c.use_denoising, c.seed = 'CPU', 16, False, 7
+        c.use_adaptive_sampling = False
+        a = self.render(scene, os.path.join(self.tmp, "original.exr"))
+        self.assertGreater(a.std(), 0.05)   # spheres of many materials, not an empty picture
+        images = {}
+        for o, m in zip(objs, mats):
+            el = ET.parse(os.path.join(db, "materials", validate.material_info(m).id
+                                       + ".xml")).getroot()
+            if el.find("graph") is None:
+                continue   # a plain material: scene_to_blender's own path
+            o.data.materials[0] = build.build_graph_material("rebuilt " + m.name,
+                                                             el.find("graph"), db, images=images)
+        b = self.render(scene, os.path.join(self.tmp, "rebuilt.exr"))
+        worst = (0.0, None)
+        for i, m in enumerate(mats):
+            y0 = (rows - 1 - i // cols) * tile   # pixels from the bottom row up
+            x0 = (i % cols) * tile
+            ta, tb = a[y0:y0 + tile, x0:x0 + tile], b[y0:y0 + tile, x0:x0 + tile]
+            rel = np.abs(ta - tb).mean() / max(ta.mean(), 1e-3)
+            if rel > worst[0]:
+                worst = (rel, m.name)
+            self.assertLess(rel, 0.01, "%s: rebuilt graph differs by %.4f (relative MAD)"
+                            % (m.name, rel))
+        print("\nround trip: %d materials, worst relative MAD %.2e (%s)"
+              % (len(mats), worst[0], worst[1]))
