@@ -199,6 +199,23 @@ class _Files:
         self.files[rel] = content
         return rel
 
+    def derived(self, image, folder, suffix, make):
+        """The relpath of a file made from ``image`` (``make()`` returns its bytes; added once
+        per image and suffix), named after the image: e.g. a colour conversion."""
+        key = (folder, image.name_full, suffix)
+        if key in self._images:
+            return self._images[key]
+        stem = os.path.splitext(_safe_name(os.path.basename(image.filepath_raw or "")
+                                           or image.name))[0]
+        rel, n = "%s/%s%s" % (folder, stem, suffix), 2
+        taken = set(self._images.values())
+        while rel in taken:
+            rel = "%s/%s_%d%s" % (folder, stem, n, suffix)
+            n += 1
+        self._images[key] = rel
+        self.files[rel] = make()
+        return rel
+
 
 # --------------------------------------------------------------------------- items
 
@@ -240,7 +257,12 @@ def material_xml(info, params, files, warnings, graph=None):
     lines = [XML_HEAD, "<material%s>\n" % attrs(head)]
     if graph is not None:
         from . import graph as graph_mod
-        lines += graph_mod.graph_xml(graph, lambda img: files.image(img, "textures", warnings))
+        def image_rel(img, convert):
+            if convert:
+                return files.derived(img, "textures", ".linear.exr",
+                                     lambda: graph_mod.linear_exr_bytes(img))
+            return files.image(img, "textures", warnings)
+        lines += graph_mod.graph_xml(graph, image_rel)
     for key in (() if graph is not None else _ORDER):
         p = params.get(key)
         if p is None:

@@ -98,6 +98,39 @@ def image_colorspace(image):
     return COLORSPACES.get(image.colorspace_settings.name.strip().lower())
 
 
+def blender_colorspaces():
+    """The colour space names of this Blender's OCIO configuration."""
+    items = bpy.types.ColorManagedInputColorspaceSettings.bl_rna.properties["name"].enum_items
+    return set(items.keys())
+
+
+def linear_exr_bytes(image):
+    """The image converted by Blender's colour management from its colour space to scene
+    linear (what Cycles does when it loads the texture), as a 32-bit float OpenEXR (ZIP)."""
+    import tempfile
+    scene = bpy.data.scenes.new("synthpipe_convert")
+    try:
+        scene.view_settings.view_transform = 'Standard'
+        scene.view_settings.look = 'None'
+        scene.view_settings.exposure = 0.0
+        scene.view_settings.gamma = 1.0
+        st = scene.render.image_settings
+        st.file_format = 'OPEN_EXR'
+        st.color_depth = '32'
+        st.exr_codec = 'ZIP'
+        st.color_mode = 'RGBA'
+        fd, path = tempfile.mkstemp(suffix=".exr", prefix="synthpipe-convert-")
+        os.close(fd)
+        try:
+            image.save_render(path, scene=scene)
+            with open(path, "rb") as f:
+                return f.read()
+        finally:
+            os.remove(path)
+    finally:
+        bpy.data.scenes.remove(scene)
+
+
 def node_type(bnode):
     idname = bnode.bl_idname
     t = idname[len(PREFIX):] if idname.startswith(PREFIX) else idname
@@ -127,7 +160,7 @@ class GraphIssue:
 class GNode:
     """A node of the flattened graph."""
     __slots__ = ("key", "type", "bnode", "label", "id", "props", "inputs", "links", "ramp",
-                 "curve", "image", "colorspace", "outputs", "synthetic")
+                 "curve", "image", "colorspace", "convert", "outputs", "synthetic")
 
     def __init__(self, key, type_, bnode, label):
         self.key = key
@@ -142,6 +175,8 @@ class GNode:
         self.curve = None
         self.image = None
         self.colorspace = None
+        self.convert = False  # the image is written converted to linear (a colour space the
+        #                       renderer does not decode, e.g. Filmic Log)
         self.outputs = []    # (identifier, type, value tuple): Value / RGB constants
         self.synthetic = False
 
@@ -522,10 +557,18 @@ class _Builder:
                            "exist" % (path, img.name, g.key), node, g.key)
                 return
         cs = image_colorspace(img)
+        name = img.colorspace_settings.name
+        if cs is None and name in blender_colorspaces():
+            # Filmic Log, Filmic sRGB, XYZ, ACES...: converted to linear by Blender
+            g.convert = True
+            cs = "linear"
+            self.issue('WARNING', 'WARNING', "image '%s' (node '%s', colour space '%s') is "
+                       "exported converted to linear (an OpenEXR)" % (img.name, g.key, name),
+                       node, g.key)
         if cs is None:
             self.issue('ERROR', 'ERROR', "image '%s' (node '%s') has the colour space '%s', "
-                       "which the database cannot express; use sRGB, Linear (Rec.709) or "
-                       "Non-Color" % (img.name, g.key, img.colorspace_settings.name), node, g.key)
+                       "which this Blender does not know; use sRGB, Linear (Rec.709) or "
+                       "Non-Color" % (img.name, g.key, name), node, g.key)
             return
         g.image = img
         g.colorspace = cs
@@ -760,7 +803,7 @@ def graph_xml(graph, image_rel, indent="  "):
                         % (i3, _q(_num(min_x)), _q(_num(max_x)), _q(extend), _q(_nums(table))))
         if g.image is not None:
             body.append('%s<image file=%s colorspace=%s/>\n'
-                        % (i3, _q(image_rel(g.image)), _q(g.colorspace)))
+                        % (i3, _q(image_rel(g.image, g.convert)), _q(g.colorspace)))
         if body:
             L.append(head + ">\n")
             L.extend(body)
@@ -798,12 +841,13 @@ def signature(graph, extra=()):
     """A hex digest of a graph's content (images by their bytes): the bake cache key."""
     h = hashlib.sha256()
 
-    def image_rel(img):
+    def image_rel(img, convert=False):
+        tag = img.colorspace_settings.name if convert else ""
         if img.packed_file is not None:
-            return hashlib.sha256(bytes(img.packed_file.data)).hexdigest()
+            return hashlib.sha256(bytes(img.packed_file.data)).hexdigest() + tag
         from .nodes import image_path
         with open(image_path(img), "rb") as f:
-            return hashlib.sha256(f.read()).hexdigest()
+            return hashlib.sha256(f.read()).hexdigest() + tag
     if graph.surface is not None:
         for line in graph_xml(graph, image_rel):
             h.update(line.encode("utf-8"))

@@ -380,13 +380,35 @@ class TestSemantics(TempDirTest):
             g = graph.build(m)
             self.assertEqual(g.issues, [], name)
             self.assertEqual(next(n for n in g.nodes if n.type == "TexImage").colorspace, want)
-        images["albedo"].colorspace_settings.name = "XYZ"
+        # a colour space the renderer does not decode: converted to linear by Blender
+        images["albedo"].colorspace_settings.name = "Filmic Log"
         probs = [p for p in validate.find_problems(validate.collect(bpy.context.scene,
                                                                     {'MATERIALS'}))
                  if p.id_name == "Spaces"]
-        self.assertEqual([p.code for p in probs], ['GRAPH_ERROR'], probs)
+        self.assertEqual([p.code for p in probs], ['NODE_WARNING'], probs)
         self.assertIn("image 'tiles_albedo'", probs[0].message)
-        self.assertIn("XYZ", probs[0].message)
+        self.assertIn("Filmic Log", probs[0].message)
+        db = os.path.join(self.tmp, "db")
+        m.synthpipe.universal = True
+        m.synthpipe.tags.add().name = "x"
+        r = self.export(db)
+        el = ET.parse(os.path.join(db, "materials", "spaces.xml")).getroot()
+        im = el.find("graph/node/image")
+        self.assertEqual((im.get("file"), im.get("colorspace")),
+                         ("textures/tiles_albedo.linear.exr", "linear"))
+        self.assertTrue(self.export(db).up_to_date)     # the conversion is deterministic
+        # the conversion path is Blender's colour management without a view transform: an
+        # sRGB image converts to the sRGB decoding formula
+        import numpy as np
+        src = np.array(images["albedo"].pixels[:]).reshape(-1, 4)[:, :3]
+        images["albedo"].colorspace_settings.name = "sRGB"
+        path = os.path.join(self.tmp, "srgb.exr")
+        with open(path, "wb") as f:
+            f.write(graph.linear_exr_bytes(images["albedo"]))
+        got = bpy.data.images.load(path)
+        lin = np.array(got.pixels[:]).reshape(-1, 4)[:, :3]
+        want = np.where(src <= 0.04045, src / 12.92, ((src + 0.055) / 1.055) ** 2.4)
+        self.assertLess(np.abs(lin - want).max(), 2e-3)
         # Blender 4's names map the same way
         self.assertEqual(graph.COLORSPACES["linear rec.709"], "linear")
 
