@@ -595,3 +595,27 @@ class TestRoundTrip(TempDirTest):
                             % (m.name, rel))
         print("\nround trip: %d materials, worst relative MAD %.2e (%s)"
               % (len(mats), worst[0], worst[1]))
+
+
+class TestAgreementKit(TempDirTest):
+    def test_agreement_database_and_scenarios(self):
+        """gen_graph_materials --agreement: the library with a ball and a floor model and one
+        scenario per material (the Cycles agreement scenes of issue 10); synthpipe check reads
+        them once the core reads graphs."""
+        mats = LIB.build_library(os.path.join(self.tmp, "images"), with_unsupported=False)
+        LIB.add_agreement_models()
+        db = os.path.join(self.tmp, "db")
+        r = export.export_database(bpy.context.scene, db, check=False, log=lambda *a: None)
+        self.assertEqual((r.counts["materials"], r.counts["models"]), (len(mats) + 1, 2))
+        folder = os.path.join(self.tmp, "scenarios")
+        LIB.write_agreement_scenarios(mats, folder)
+        names = sorted(os.listdir(folder))
+        self.assertEqual(len(names), len(mats))
+        ball = ET.parse(os.path.join(db, "models", "graph_ball.xml")).getroot()
+        self.assertEqual(ball.find("slot").get("tags"), "graph")
+        cli = os.environ.get("SYNTHPIPE_CLI")
+        if xmllint_graph_ok() and cli and os.access(cli, os.X_OK):
+            p = subprocess.run([cli, "check", "--db", db] + sum(
+                (["--scenario", os.path.join(folder, n)] for n in names), []),
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            self.assertEqual(p.returncode, 0, p.stdout)
