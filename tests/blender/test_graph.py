@@ -584,17 +584,20 @@ class TestRoundTrip(TempDirTest):
                                                              el.find("graph"), db, images=images)
         b = self.render(scene, os.path.join(self.tmp, "rebuilt.exr"))
         worst = (0.0, None)
+        rels = []
         for i, m in enumerate(mats):
             y0 = (rows - 1 - i // cols) * tile   # pixels from the bottom row up
             x0 = (i % cols) * tile
             ta, tb = a[y0:y0 + tile, x0:x0 + tile], b[y0:y0 + tile, x0:x0 + tile]
             rel = np.abs(ta - tb).mean() / max(ta.mean(), 1e-3)
+            rels.append((rel, m.name))
             if rel > worst[0]:
                 worst = (rel, m.name)
             self.assertLess(rel, 0.01, "%s: rebuilt graph differs by %.4f (relative MAD)"
                             % (m.name, rel))
-        print("\nround trip: %d materials, worst relative MAD %.2e (%s)"
-              % (len(mats), worst[0], worst[1]))
+        print("\nround trip: %d materials, worst relative MAD %.2e (%s); next: %s"
+              % (len(mats), worst[0], worst[1], ", ".join(
+                  "%s %.1e" % (n, r) for r, n in sorted(rels, reverse=True)[1:4])))
 
 
 class TestAgreementKit(TempDirTest):
