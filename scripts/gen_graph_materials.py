@@ -6,11 +6,12 @@ as shader graphs (issue 10; docs/format-graph.md).
         --out DIR [--save-blend FILE] [--scenes DIR] [--allow-unsupported] [--synthpipe PATH]
 
 In an empty file the script generates its images (an sRGB albedo, a Non-Color roughness and
-normal map, a Linear float EXR, a Raw mask; numpy patterns, no randomness), builds the materials
-of LIBRARY (metals and car paints from Mix Shader + Layer Weight / Fresnel, procedural wood,
-marble, brick, rust, fabric (Velvet, Sheen), glass, emissive screens, node groups (nested, with
-exposed inputs), bump and normal maps, image textures in several colour spaces, Math / Mix heavy
-trees, curves, muted nodes and reroutes, and a few nodes the renderer does not support), marks
+normal map, a Linear float EXR, a Raw mask, a Filmic sRGB poster; numpy patterns, no
+randomness), builds the materials of LIBRARY (metals and car paints from Mix Shader + Layer
+Weight / Fresnel, procedural wood, marble, brick, rust, fabric (Velvet, Sheen), glass, emissive
+screens, node groups (nested, with exposed inputs), bump and normal maps, image textures in
+those colour spaces, Math / Mix heavy trees, curves, muted nodes and reroutes, and a few nodes
+the renderer does not support), marks
 them finished and universal (tag ``graph``), gives every one a user (a plane per material) and
 exports the database with ``export_database()``.  For the Cycles agreement of issue 10:
 ``--agreement`` also exports a ball model (a dummy slot the library fills) and a floor, and
@@ -146,6 +147,11 @@ def make_images(folder):
                                  'Linear', fmt='OPEN_EXR', float_buffer=True)
     mask = np.stack([(np.hypot(x - 0.5, y - 0.5) < 0.35).astype(np.float32)] * 3 + [ones], axis=2)
     imgs["raw"] = _save_image("decal_mask", mask, os.path.join(folder, "decal_mask.png"), 'Raw')
+    # a poster graded for Filmic (the exporter converts it to linear with Blender's colour
+    # management: the renderer decodes sRGB, linear and non-colour images only)
+    poster = np.stack([0.2 + 0.6 * y, 0.5 + 0.3 * np.sin(6 * x), 0.7 - 0.5 * x, ones], axis=2)
+    imgs["filmic"] = _save_image("poster_filmic", poster,
+                                 os.path.join(folder, "poster_filmic.png"), 'Filmic sRGB')
     return imgs
 
 
@@ -515,6 +521,13 @@ def m_image_mapped(m, t, out, I):
     t.ln(p, 0, out, "Surface")
 
 
+def m_poster_filmic(m, t, out, I):
+    img = t.n("TexImage", image=I["filmic"])
+    p = t.n("BsdfPrincipled", inputs={"Roughness": 0.6})
+    t.ln(img, "Color", p, "Base Color")
+    t.ln(p, 0, out, "Surface")
+
+
 def m_decal_raw(m, t, out, I):
     mask = t.n("TexImage", image=I["raw"])
     df = t.n("BsdfDiffuse", inputs={"Color": (0.9, 0.9, 0.9, 1)})
@@ -835,6 +848,7 @@ LIBRARY = [
     ("Normal Tiles", m_normal_tiles, True),
     ("Image Mapped", m_image_mapped, True),
     ("Decal Raw", m_decal_raw, True),
+    ("Poster Filmic", m_poster_filmic, True),
     ("Math Heavy", m_math_heavy, True),
     ("Mix Heavy", m_mix_heavy, True),
     ("Voronoi Cells", m_voronoi_cells, True),
