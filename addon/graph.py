@@ -59,6 +59,9 @@ PREFIX = "ShaderNode"
 _SOCK_TYPES = {"VALUE": "FLOAT", "INT": "FLOAT", "BOOLEAN": "FLOAT", "VECTOR": "VECTOR",
                "RGBA": "COLOR", "SHADER": "SHADER"}
 
+# Blender 4.x's Principled BSDF v2 semantics (tests set it to check the translation).
+BLENDER_4 = bpy.app.version >= (4, 0, 0)
+
 # Blender 4.x input identifiers -> Blender 3.4 identifiers (docs/format-graph.md).
 V4_SOCKETS = {
     "BsdfPrincipled": {
@@ -72,13 +75,14 @@ V4_SOCKETS = {
     },
     "BsdfVelvet": {"Roughness": "Sigma"},
 }
-# 4.x inputs without a 3.4 counterpart: their neutral value (a different value or a link is a
-# warning: it is ignored).
-V4_NEUTRAL = {("BsdfPrincipled", "Coat IOR"): None, ("BsdfPrincipled", "Coat Tint"): None,
-              ("BsdfPrincipled", "Sheen Roughness"): None,
-              ("BsdfPrincipled", "Subsurface Scale"): None,
+# 4.x inputs without a 3.4 counterpart and Blender 4's default for them: a different value or a
+# link is a warning (the input is ignored).
+V4_NEUTRAL = {("BsdfPrincipled", "Coat IOR"): (1.5,),
+              ("BsdfPrincipled", "Coat Tint"): (1.0, 1.0, 1.0, 1.0),
+              ("BsdfPrincipled", "Sheen Roughness"): (0.5,),
+              ("BsdfPrincipled", "Subsurface Scale"): (0.05,),
               ("BsdfPrincipled", "Thin Film Thickness"): (0.0,),
-              ("BsdfPrincipled", "Thin Film IOR"): None}
+              ("BsdfPrincipled", "Thin Film IOR"): (1.33,)}
 # 4.x node types -> 3.4 types (same sockets after V4_SOCKETS)
 V4_TYPES = {"BsdfSheen": "BsdfVelvet"}
 
@@ -507,7 +511,7 @@ class _Builder:
             g.curve = _curve(node.mapping, typ)
         elif typ == "TexImage":
             self.image(g, node)
-        if typ == "BsdfPrincipled" and bpy.app.version >= (4, 0, 0):
+        if typ == "BsdfPrincipled" and BLENDER_4:
             self.principled_v4(g, node)
 
     def v4_ignored(self, g, typ, sock):
@@ -517,8 +521,8 @@ class _Builder:
                 self.issue('WARNING', 'WARNING', "input '%s' of node '%s' has no Blender 3.4 "
                            "counterpart and is ignored" % (sock.name, g.key), g.bnode, g.key)
             return
-        if sock.is_linked or (neutral is not None and hasattr(sock, "default_value")
-                              and _tuple(sock.default_value)[:len(neutral)] != neutral):
+        if sock.is_linked or (hasattr(sock, "default_value") and any(
+                abs(a - b) > 1e-6 for a, b in zip(_tuple(sock.default_value), neutral))):
             self.issue('WARNING', 'WARNING', "input '%s' of node '%s' (Blender 4.x) has no "
                        "3.4 counterpart and is ignored" % (sock.name, g.key), g.bnode, g.key)
 

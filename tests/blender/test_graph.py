@@ -622,3 +622,68 @@ class TestAgreementKit(TempDirTest):
                 (["--scenario", os.path.join(folder, n)] for n in names), []),
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             self.assertEqual(p.returncode, 0, p.stdout)
+
+
+class _Sock:
+    def __init__(self, identifier, type_, value, hide_value=False):
+        self.identifier = self.name = identifier
+        self.type = type_
+        self.default_value = value
+        self.enabled = True
+        self.hide_value = hide_value
+        self.links = []
+        self.is_linked = False
+
+
+class _Node:
+    """A stand-in for a Blender 4.x Principled BSDF v2 (its socket identifiers)."""
+    bl_idname = "ShaderNodeBsdfPrincipled"
+    bl_label = "Principled BSDF"
+    type = 'BSDF_PRINCIPLED'
+    mute = False
+    distribution = 'GGX'
+    subsurface_method = 'RANDOM_WALK'
+
+    def __init__(self, name, inputs):
+        self.name = name
+        self.inputs = inputs
+        self.outputs = [_Sock("BSDF", 'SHADER', None)]
+
+
+class TestBlender4Names(unittest.TestCase):
+    """The translation of Blender 4.x names, with simulated 4.x sockets (Blender 4 itself is
+    not tested: docs/format-graph.md#blender-versions)."""
+
+    def test_principled_v2_sockets_translated(self):
+        node = _Node("P4", [
+            _Sock("Base Color", 'RGBA', (0.8, 0.2, 0.1, 1.0)),
+            _Sock("Specular IOR Level", 'VALUE', 0.5),
+            _Sock("IOR", 'VALUE', 1.5),
+            _Sock("Emission Color", 'RGBA', (1.0, 1.0, 1.0, 1.0)),
+            _Sock("Emission Strength", 'VALUE', 0.0),
+            _Sock("Transmission Weight", 'VALUE', 0.25),
+            _Sock("Coat Weight", 'VALUE', 0.5),
+            _Sock("Coat IOR", 'VALUE', 1.5),
+            _Sock("Thin Film Thickness", 'VALUE', 10.0),
+            _Sock("Normal", 'VECTOR', (0.0, 0.0, 0.0), hide_value=True),
+        ])
+        saved = graph.BLENDER_4
+        graph.BLENDER_4 = True
+        try:
+            b = graph._Builder(None, {})
+            g = b.gnode((), node, 0)
+        finally:
+            graph.BLENDER_4 = saved
+        vals = {i: v for i, _, v in g.inputs}
+        self.assertEqual(vals["Emission"], (1.0, 1.0, 1.0, 1.0))
+        self.assertEqual(vals["Transmission"], (0.25,))
+        self.assertEqual(vals["Clearcoat"], (0.5,))
+        # 4.x level 0.5 at IOR 1.5 is F0 = 0.04, the 3.4 Specular 0.5
+        self.assertAlmostEqual(vals["Specular"][0], 0.5, places=6)
+        self.assertNotIn("Normal", vals)
+        self.assertFalse(any(k.startswith(("Coat", "Thin")) for k in vals))
+        msgs = " ".join(i.message for i in b.graph.issues)
+        self.assertIn("Thin Film Thickness", msgs)    # used: ignored with a warning
+        self.assertNotIn("Coat IOR", msgs)            # at Blender 4's default: nothing lost
+        self.assertEqual(graph.node_type(type("N", (), {"bl_idname": "ShaderNodeBsdfSheen"})),
+                         "BsdfVelvet")
