@@ -394,7 +394,7 @@ def m_screen_image(m, t, out, I):
 
 def m_screen_linear(m, t, out, I):
     uv = t.n("UVMap")
-    img = t.n("TexImage", image=I["linear"], interpolation='Closest', extension='EXTEND')
+    img = t.n("TexImage", image=I["linear"], interpolation='Cubic')
     t.ln(uv, "UV", img, "Vector")
     em = t.n("Emission", inputs={"Strength": 2.0})
     t.ln(img, "Color", em, "Color")
@@ -712,8 +712,8 @@ def m_blackbody_lamp(m, t, out, I):
     t.ln(mix, 0, out, "Surface")
 
 
-def m_vertex_random(m, t, out, I):
-    at = t.n("Attribute", attribute_name="Col")
+def m_attribute_random(m, t, out, I):
+    at = t.n("Attribute", attribute_name="UVMap")
     oi = t.n("ObjectInfo")
     hsv = t.n("HueSaturation")
     t.ln(oi, "Random", hsv, "Hue")
@@ -857,7 +857,7 @@ LIBRARY = [
     ("Leaf", m_leaf, True),
     ("Skin", m_skin, True),
     ("Blackbody Lamp", m_blackbody_lamp, True),
-    ("Vertex Random", m_vertex_random, True),
+    ("Attribute Random", m_attribute_random, True),
     ("Tangent Aniso", m_tangent_aniso, True),
     ("Displaced Stone", m_displaced_stone, True),
     ("Muted Reroutes", m_muted_reroutes, True),

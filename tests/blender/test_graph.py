@@ -489,6 +489,30 @@ class TestSemantics(TempDirTest):
         finally:
             del os.environ["SYNTHPIPE_BAKE_CACHE"]
 
+    def test_render_limits_are_unsupported(self):
+        """Settings the renderer refuses at compile time are unsupported nodes at export."""
+        images = LIB.make_images(os.path.join(self.tmp, "images"))
+        m, t, out = LIB.new_material("Limits")
+        img = t.n("TexImage", name="Img", image=images["albedo"])
+        at = t.n("Attribute", name="Attr", attribute_name="Col")
+        gl = t.n("BsdfGlossy", name="Gloss")
+        mix = t.n("MixRGB", name="Mix")
+        t.ln(img, "Color", mix, "Color1")
+        t.ln(at, "Color", mix, "Color2")
+        t.ln(mix, "Color", gl, "Color")
+        t.ln(gl, 0, out, "Surface")
+        self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Attr"])
+        at.attribute_name = "UVMap"
+        self.assertEqual(graph.build(m).unsupported(), [])
+        for prop, value in (("extension", 'EXTEND'), ("interpolation", 'Closest'),
+                            ("projection", 'BOX')):
+            setattr(img, prop, value)
+            self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Img"], prop)
+            setattr(img, prop, {"extension": 'REPEAT', "interpolation": 'Linear',
+                                "projection": 'FLAT'}[prop])
+        gl.distribution = 'ASHIKHMIN_SHIRLEY'
+        self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Gloss"])
+
     def test_volume_dropped_with_a_warning(self):
         m, t, out = LIB.new_material("Foggy")
         d = t.n("BsdfDiffuse")
