@@ -16,7 +16,9 @@ Material Output (Surface, Displacement).  ``sets``: exposed input name -> value 
 slot's <graph><set input value/></graph>), applied to the exposed socket.
 
 Used by tests/blender/test_graph.py (the export round trip: the original and the rebuilt
-material render the same in Cycles) and by scene_to_blender.py for slots with a <graph>.
+material render the same in Cycles, so Blender's own defaults are kept: the image alpha mode,
+float images in their colour space); scene_to_blender.py has its own builder following the
+renderer's conventions (docs/cycles-agreement.md) and takes curve_mapping() from here.
 """
 
 import os
@@ -69,7 +71,9 @@ def _prop(node, name, text, what):
         setattr(node, name, text)
 
 
-def _curve(node, el, what):
+def curve_mapping(node, el, what):
+    """Give a curve node the mapping that reproduces a <curve> table: 256 points with vector
+    handles at Cycles' sample positions (Cycles samples the same table again)."""
     mn, mx = float(el.get("min_x")), float(el.get("max_x"))
     vals = _floats(el.get("values"), what + " <curve values>")
     if len(vals) != 768:
@@ -143,7 +147,7 @@ def build_graph_material(name, graph_el, db, sets=None, images=None):
                 e.color = _floats(s.get("color"), what)[:4]
         c = el.find("curve")
         if c is not None:
-            _curve(node, c, what)
+            curve_mapping(node, c, what)
         im = el.find("image")
         if im is not None:
             path = os.path.normpath(os.path.join(db, im.get("file")))
