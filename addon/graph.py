@@ -511,8 +511,11 @@ class _Builder:
             t = table_in[ident][2]
             src = self.resolve_in(ctx, sock, depth + 1)
             if isinstance(src, _Const):
-                if sock.hide_value and src is not None and not sock.is_linked:
-                    continue   # no value in Blender: the implicit default (coordinates, normal)
+                if sock.hide_value:
+                    # no value in Blender: the implicit default (coordinates, normal), also when
+                    # a constant arrives through a group input or a muted node (Cycles keeps
+                    # the socket's default link then: ShaderGraph::remove_proxy_nodes)
+                    continue
                 g.inputs.append((ident, t, convert(src.value, src.type, t)))
             elif src is not None:
                 g.links.append((ident, src[0], src[1]))

@@ -477,6 +477,33 @@ def _nested_group():
     return g
 
 
+def _vector_group():
+    g = bpy.data.node_groups.get("Noise Layer")
+    if g is not None:
+        return g
+    g = bpy.data.node_groups.new("Noise Layer", "ShaderNodeTree")
+    t = T(g)
+    gi = t.n("NodeGroupInput")
+    go = t.n("NodeGroupOutput")
+    g.inputs.new("NodeSocketVector", "Vector")
+    g.inputs.new("NodeSocketFloat", "Scale").default_value = 9.0
+    g.outputs.new("NodeSocketColor", "Color")
+    noise = t.n("TexNoise")
+    t.ln(gi, "Vector", noise, "Vector")
+    t.ln(gi, "Scale", noise, "Scale")
+    t.ln(noise, "Color", go, "Color")
+    return g
+
+
+def m_group_vector(m, t, out, I):
+    """A group whose Vector input is unlinked: the noise inside sees the implicit Generated
+    coordinates, as in Cycles (not the input's zero)."""
+    gn = t.n("ShaderNodeGroup", node_tree=_vector_group())
+    p = t.n("BsdfDiffuse")
+    t.ln(gn, "Color", p, "Color")
+    t.ln(p, 0, out, "Surface")
+
+
 def m_group_nested(m, t, out, I):
     gn = t.n("ShaderNodeGroup", node_tree=_nested_group())
     t.ln(gn, "Shader", out, "Surface")
@@ -844,6 +871,7 @@ LIBRARY = [
     ("Screen Gradient", m_screen_gradient, True),
     ("Group Paint", m_group_paint, True),
     ("Group Nested", m_group_nested, True),
+    ("Group Vector", m_group_vector, True),
     ("Bump Plastic", m_bump_plastic, True),
     ("Normal Tiles", m_normal_tiles, True),
     ("Image Mapped", m_image_mapped, True),
