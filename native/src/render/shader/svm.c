@@ -108,13 +108,14 @@ static int run_pure_op(vm *m, const sp__svm_insn *ins)
         run_convert(m, ins);
         return 1;
     case SP__OP_TEX_NOISE:
-        sp__svm_tex_noise(ins->ip[0], X(m, ins->in[0]), F(1), F(2), F(3), F(4), F(5), &f, col);
+        sp__svm_tex_noise(ins->ip[0], X(m, ins->in[0]), F(1), F(2), F(3), F(4), F(5), &f,
+                          ins->out[1] != SP__SVM_NONE ? col : NULL);
         outf(m, ins, 0, f);
         outc(m, ins, 1, v3(col), 1);
         return 1;
     case SP__OP_TEX_VORONOI:
         sp__svm_tex_voronoi(ins->ip[0], ins->ip[1], ins->ip[2], X(m, ins->in[0]), F(1), F(2), F(3),
-                            F(4), F(5), &f, col, pos, &w, &rad);
+                            F(4), F(5), &f, ins->out[1] != SP__SVM_NONE ? col : NULL, pos, &w, &rad);
         outf(m, ins, 0, f);
         outc(m, ins, 1, v3(col), 1);
         outv(m, ins, 2, v3(pos));
@@ -154,7 +155,8 @@ static int run_pure_op(vm *m, const sp__svm_insn *ins)
         outf(m, ins, 1, f);
         return 1;
     case SP__OP_TEX_WHITE_NOISE:
-        sp__svm_tex_white_noise(ins->ip[0], X(m, ins->in[0]), F(1), &f, col);
+        sp__svm_tex_white_noise(ins->ip[0], X(m, ins->in[0]), F(1), &f,
+                                ins->out[1] != SP__SVM_NONE ? col : NULL);
         outf(m, ins, 0, f);
         outc(m, ins, 1, v3(col), 1);
         return 1;
@@ -404,7 +406,7 @@ static void run_closure(vm *m, const sp__svm_insn *ins)
         sp__v3 e = sp__v3_scale(V(19), F(20));
         if (w != 1.0f)
             e = sp__v3_scale(e, w);
-        if (sp__v3_max_component(e) > 0)
+        if (e.x != 0 || e.y != 0 || e.z != 0) /* as Cycles: any non-zero weight */
             res->emission = sp__v3_add(res->emission, e);
         if (alpha < 1.0f)
             add_closure(m, SP__CL_TRANSPARENT, sp__v3_make(1, 1, 1), w * (1.0f - alpha), 0);
@@ -474,7 +476,7 @@ static void run_closure(vm *m, const sp__svm_insn *ins)
         return;
     case SP__OP_EMISSION: {
         sp__v3 e = sp__v3_scale(V(0), F(1) * w);
-        if (sp__v3_max_component(e) > 0)
+        if (e.x != 0 || e.y != 0 || e.z != 0)
             res->emission = sp__v3_add(res->emission, e);
         return;
     }
@@ -518,10 +520,12 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
     case SP__OP_TEXCOORD: {
         sp__v3 po = m->Pobj[k];
         outv(m, ins, 0, generated(m, po));
-        outv(m, ins, 1, sp__v3_normalize(sp__xform_vector(c->to_object, N)));
+        outv(m, ins, 1, sp__v3_normalize(sp__xform_normal(c->to_world, N))); /* to object space */
         outv(m, ins, 2, sp__v3_make(m->uv[k][0], m->uv[k][1], 0));
         outv(m, ins, 3, po);
-        if (c->world_to_camera) {
+        if (ins->out[4] == SP__SVM_NONE && ins->out[5] == SP__SVM_NONE) {
+            /* nothing reads the camera-space outputs */
+        } else if (c->world_to_camera) {
             sp__v3 q = sp__xform_point(c->world_to_camera, m->P[k]);
             outv(m, ins, 4, sp__v3_make(q.x, q.y, -q.z));
             float z = -q.z;
