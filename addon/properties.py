@@ -156,6 +156,18 @@ def _tag_search(self, context, edit_text):
     return [s for s in validate.suggestions(kind, context) if needle in s.lower()]
 
 
+def _exposed_search(self, context, edit_text):
+    """The exposed colour inputs of the material (the palette colour candidates)."""
+    from . import graph
+    mat = self.id_data
+    try:
+        names = [e.name for e in graph.build(mat).exposes if e.type == "color"]
+    except Exception:  # never break the UI
+        names = []
+    needle = (edit_text or "").lower()
+    return sorted(n for n in names if needle in n.lower())
+
+
 _POOL_ITEMS = (
     ("TRAIN", "train", "May be used in the training split"),
     ("VAL", "val", "May be used in the validation split"),
@@ -201,6 +213,26 @@ class SYNTHPIPE_ClassItem(bpy.types.PropertyGroup):
                     "else no class check)",
         default=0.0, min=0.0, subtype='DISTANCE', unit='LENGTH',
     )
+
+
+class SYNTHPIPE_ExposedItem(bpy.types.PropertyGroup):
+    """A Value or RGB node of the material's node tree exposed as a named input
+    (docs/format-graph.md#exposed-inputs-randomisable-materials)."""
+    node: StringProperty(
+        name="Node",
+        description="The Value or RGB node (its name in the material's node tree)",
+        default="",
+    )
+    name: StringProperty(
+        name="Name",
+        description="The input's name in the database, a token (empty: a slug of the node name)",
+        default="",
+    )
+    use_range: BoolProperty(
+        name="Range", default=False,
+        description="Give the range a scenario should draw a value from (Value nodes)")
+    min: FloatProperty(name="Min", default=0.0, description="Smallest value")
+    max: FloatProperty(name="Max", default=1.0, description="Largest value")
 
 
 class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
@@ -250,6 +282,15 @@ class SYNTHPIPE_MaterialProps(bpy.types.PropertyGroup):
         description="Procedural effects (dirt, rust, scratches, icing) this material may wear "
                     "(none selected: none)",
         items=EFFECT_ITEMS, options={'ENUM_FLAG'}, default=set(),
+    )
+    exposed: CollectionProperty(type=SYNTHPIPE_ExposedItem, name="Exposed inputs")
+    exposed_index: IntProperty(name="Active exposed input", default=0)
+    palette_input: StringProperty(
+        name="Palette colour",
+        description="The exposed colour input a palette drives (its name; empty: none)",
+        default="",
+        search=_exposed_search,
+        search_options={'SUGGESTION', 'SORT'},
     )
     dummy_kind: EnumProperty(
         name="Placeholder kind",
@@ -341,8 +382,9 @@ class SYNTHPIPE_SceneProps(bpy.types.PropertyGroup):
         description="Run 'synthpipe check' on the new database before it replaces the old one")
     allow_unsupported: BoolProperty(
         name="Allow unsupported nodes", default=False,
-        description="Export inputs driven by unsupported nodes as their unlinked constant "
-                    "instead of refusing the export")
+        description="Export node materials without their unsupported nodes (each dropped "
+                    "with a warning and recorded in the material file) instead of refusing "
+                    "the export")
     bake_resolution: IntProperty(
         name="Bake size", default=1024, min=8, max=16384,
         description="Width and height of the images baked for unsupported inputs")
@@ -369,6 +411,7 @@ class SYNTHPIPE_SceneProps(bpy.types.PropertyGroup):
 classes = (
     SYNTHPIPE_TagItem,
     SYNTHPIPE_ClassItem,
+    SYNTHPIPE_ExposedItem,
     SYNTHPIPE_MaterialProps,
     SYNTHPIPE_ObjectProps,
     SYNTHPIPE_SceneProps,

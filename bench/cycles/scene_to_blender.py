@@ -20,7 +20,8 @@ makes a choice that a Blender scene has to copy, the choice is named here.
   rebuilt node for node (types, props, unlinked inputs, Value/RGB outputs,
   ramps, images, links, the surface and displacement outputs, displacement
   method Bump), with the slot's <set> values on the exposed sockets.  Curve
-  nodes are not converted yet (error).
+  nodes get a curve mapping that reproduces their table exactly
+  (graph_to_blender.curve_mapping).
 - Materials: one Principled BSDF (GGX) per slot.  Textures: Image Texture
   (Linear, Repeat, alpha Channel Packed so that alpha is filtered straight)
   after a Mapping node (Point: location = offset, rotation z = rotation,
@@ -538,7 +539,12 @@ def build_graph_material(name, s, db, images):
                 el.position = float(st.get("position"))
                 el.color = tuple(float(x) for x in st.get("color").split())
         if ne.find("curve") is not None:
-            raise SceneError("%s: curve nodes are not converted to Blender yet" % what)
+            sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+            from graph_to_blender import GraphError, curve_mapping
+            try:
+                curve_mapping(node, ne.find("curve"), what)
+            except GraphError as e:
+                raise SceneError(str(e))
         im = ne.find("image")
         if im is not None:
             node.image = graph_image(db, im, images, what + " image")
