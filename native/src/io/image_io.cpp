@@ -622,21 +622,13 @@ sp_status sp__image_info(const char *path, int *width, int *height,
     }
 }
 
-sp_status sp__png_write(const char *path, const float *pixels, int width,
-                        int height, int channels, int bits, int srgb,
-                        char **error)
+/* Quantise linear floats (sRGB-encoded when srgb, alpha left linear) to 8 or
+ * 16 bits and write them as `format` ("png", or "jpeg" at quality). */
+static sp_status quantise_and_write(const char *path, const float *pixels, int width,
+                                    int height, int channels, int bits, int srgb,
+                                    const char *format, int quality, char **error)
 {
-    if (error)
-        *error = nullptr;
-    sp_status st = check_write_args(path, pixels, width, height, error);
-    if (st != SP_OK)
-        return st;
-    if (channels < 1 || channels > 4 || (bits != 8 && bits != 16)) {
-        set_error(error, path, "invalid arguments: " + std::to_string(channels) +
-                                   " channels, " + std::to_string(bits) +
-                                   " bits (1..4 channels of 8 or 16 bits)");
-        return SP_ERROR_INVALID_ARGUMENT;
-    }
+    const std::string kind = quality ? "JPEG" : "PNG";
     try {
         const size_t nval = (size_t)width * (size_t)height * (size_t)channels;
         const int alpha = (channels == 2 || channels == 4) ? channels - 1 : -1;
@@ -658,20 +650,39 @@ sp_status sp__png_write(const char *path, const float *pixels, int width,
                 b16[i] = (uint16_t)q;
         }
         if (bits == 8)
-            return write_png(path, b8.data(), OIIO::TypeDesc::UINT8, width, height,
-                             channels, srgb != 0, error);
-        return write_png(path, b16.data(), OIIO::TypeDesc::UINT16, width, height,
-                         channels, srgb != 0, error);
+            return write_encoded(path, format, quality, b8.data(), OIIO::TypeDesc::UINT8, width,
+                                 height, channels, srgb != 0, error);
+        return write_encoded(path, format, quality, b16.data(), OIIO::TypeDesc::UINT16, width,
+                             height, channels, srgb != 0, error);
     } catch (const std::bad_alloc &) {
         set_error(error, path, "out of memory");
         return SP_ERROR_OUT_OF_MEMORY;
     } catch (const std::exception &e) {
-        set_error(error, path, std::string("cannot write PNG: ") + e.what());
+        set_error(error, path, "cannot write " + kind + ": " + e.what());
         return SP_ERROR_IO;
     } catch (...) {
-        set_error(error, path, "cannot write PNG: unknown error in OpenImageIO");
+        set_error(error, path, "cannot write " + kind + ": unknown error in OpenImageIO");
         return SP_ERROR_IO;
     }
+}
+
+sp_status sp__png_write(const char *path, const float *pixels, int width,
+                        int height, int channels, int bits, int srgb,
+                        char **error)
+{
+    if (error)
+        *error = nullptr;
+    sp_status st = check_write_args(path, pixels, width, height, error);
+    if (st != SP_OK)
+        return st;
+    if (channels < 1 || channels > 4 || (bits != 8 && bits != 16)) {
+        set_error(error, path, "invalid arguments: " + std::to_string(channels) +
+                                   " channels, " + std::to_string(bits) +
+                                   " bits (1..4 channels of 8 or 16 bits)");
+        return SP_ERROR_INVALID_ARGUMENT;
+    }
+    return quantise_and_write(path, pixels, width, height, channels, bits, srgb, "png", 0,
+                              error);
 }
 
 sp_status sp__jpeg_write(const char *path, const float *pixels, int width, int height,
@@ -687,27 +698,7 @@ sp_status sp__jpeg_write(const char *path, const float *pixels, int width, int h
                                    " (1..100)");
         return SP_ERROR_INVALID_ARGUMENT;
     }
-    try {
-        const size_t nval = (size_t)width * (size_t)height * 3;
-        std::vector<uint8_t> b8(nval);
-        for (size_t i = 0; i < nval; i++) {
-            float v = pixels[i];
-            if (srgb && v > 0.0f && v < 1.0f)
-                v = static_cast<float>(linear_to_srgb_d(v));
-            b8[i] = (uint8_t)quantise(v, 255u);
-        }
-        return write_encoded(path, "jpeg", quality, b8.data(), OIIO::TypeDesc::UINT8, width,
-                             height, 3, srgb != 0, error);
-    } catch (const std::bad_alloc &) {
-        set_error(error, path, "out of memory");
-        return SP_ERROR_OUT_OF_MEMORY;
-    } catch (const std::exception &e) {
-        set_error(error, path, std::string("cannot write JPEG: ") + e.what());
-        return SP_ERROR_IO;
-    } catch (...) {
-        set_error(error, path, "cannot write JPEG: unknown error in OpenImageIO");
-        return SP_ERROR_IO;
-    }
+    return quantise_and_write(path, pixels, width, height, 3, 8, srgb, "jpeg", quality, error);
 }
 
 sp_status sp__png_write_u16(const char *path, const uint16_t *ids, int width,

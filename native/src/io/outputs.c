@@ -438,6 +438,33 @@ static void camera_matrices(const sp_frame *f, float w2c[16], float w2ndc[16])
         }
 }
 
+/* The label passes of an EXR (Blender's multilayer names, VIEWLAYER.PASS.CHANNEL:
+ * docs/format-outputs.md): depth, normal, albedo, and the instance / class /
+ * material ids interleaved in ids (3 per pixel). */
+#define LABEL_CHANNELS 10
+static void label_channels(sp__exr_channel out[LABEL_CHANNELS], const float *depth,
+                           const float *normal, const float *albedo, const uint32_t *ids,
+                           uint32_t width)
+{
+    const size_t fs = sizeof(float), is = 3 * sizeof(uint32_t);
+    size_t row3 = 3 * fs * width, row1 = fs * width, rowid = is * width;
+#define VL VIEW_LAYER "."
+    const sp__exr_channel c[LABEL_CHANNELS] = {
+        {VL "Depth.Z", SP__EXR_FLOAT, depth, fs, row1},
+        {VL "Normal.X", SP__EXR_FLOAT, normal + 0, 3 * fs, row3},
+        {VL "Normal.Y", SP__EXR_FLOAT, normal + 1, 3 * fs, row3},
+        {VL "Normal.Z", SP__EXR_FLOAT, normal + 2, 3 * fs, row3},
+        {VL "Albedo.R", SP__EXR_HALF, albedo + 0, 3 * fs, row3},
+        {VL "Albedo.G", SP__EXR_HALF, albedo + 1, 3 * fs, row3},
+        {VL "Albedo.B", SP__EXR_HALF, albedo + 2, 3 * fs, row3},
+        {VL "IndexOB.X", SP__EXR_UINT, ids + 0, is, rowid},
+        {VL "IndexClass.X", SP__EXR_UINT, ids + 1, is, rowid},
+        {VL "IndexMA.X", SP__EXR_UINT, ids + 2, is, rowid},
+    };
+#undef VL
+    memcpy(out, c, sizeof c);
+}
+
 sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_diagnostics *diag)
 {
     if (sp__mkdirs(out_dir) != SP_OK) {
@@ -466,8 +493,7 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
         ids[3 * i + 2] = (uint32_t)f->material[i];
     }
     const size_t fs = sizeof(float);
-    size_t row4 = 4 * fs * f->width, row3 = 3 * fs * f->width, row1 = fs * f->width;
-    size_t rowid = 3 * sizeof(uint32_t) * f->width;
+    size_t row4 = 4 * fs * f->width;
     /* Blender's multilayer names: VIEWLAYER.PASS.CHANNEL (docs/format-outputs.md) */
 #define VL VIEW_LAYER "."
     sp__exr_channel ch[14 + CRYPTO_TYPES * CRYPTO_RANKS * 2] = {
@@ -475,18 +501,9 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
         {VL "Combined.G", SP__EXR_HALF, f->beauty + 1, 4 * fs, row4},
         {VL "Combined.B", SP__EXR_HALF, f->beauty + 2, 4 * fs, row4},
         {VL "Combined.A", SP__EXR_HALF, f->beauty + 3, 4 * fs, row4},
-        {VL "Depth.Z", SP__EXR_FLOAT, f->depth, fs, row1},
-        {VL "Normal.X", SP__EXR_FLOAT, f->normal + 0, 3 * fs, row3},
-        {VL "Normal.Y", SP__EXR_FLOAT, f->normal + 1, 3 * fs, row3},
-        {VL "Normal.Z", SP__EXR_FLOAT, f->normal + 2, 3 * fs, row3},
-        {VL "Albedo.R", SP__EXR_HALF, f->albedo + 0, 3 * fs, row3},
-        {VL "Albedo.G", SP__EXR_HALF, f->albedo + 1, 3 * fs, row3},
-        {VL "Albedo.B", SP__EXR_HALF, f->albedo + 2, 3 * fs, row3},
-        {VL "IndexOB.X", SP__EXR_UINT, ids + 0, 3 * sizeof(uint32_t), rowid},
-        {VL "IndexClass.X", SP__EXR_UINT, ids + 1, 3 * sizeof(uint32_t), rowid},
-        {VL "IndexMA.X", SP__EXR_UINT, ids + 2, 3 * sizeof(uint32_t), rowid},
     };
 #undef VL
+    label_channels(ch + 4, f->depth, f->normal, f->albedo, ids, f->width);
     size_t nch = 14;
     const size_t cstride = CRYPTO_TYPES * CRYPTO_RANKS * 2 * fs;
     for (int t = 0; t < CRYPTO_TYPES; t++)
@@ -524,20 +541,8 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
         for (size_t i = 0; i < np; i++)
             for (int k = 0; k < 3; k++)
                 ids[3 * i + k] = (uint32_t)f->post_ids[k][i];
-#define VL VIEW_LAYER "."
-        const sp__exr_channel pch[] = {
-            {VL "Depth.Z", SP__EXR_FLOAT, f->post_depth, fs, row1},
-            {VL "Normal.X", SP__EXR_FLOAT, f->post_normal + 0, 3 * fs, row3},
-            {VL "Normal.Y", SP__EXR_FLOAT, f->post_normal + 1, 3 * fs, row3},
-            {VL "Normal.Z", SP__EXR_FLOAT, f->post_normal + 2, 3 * fs, row3},
-            {VL "Albedo.R", SP__EXR_HALF, f->post_albedo + 0, 3 * fs, row3},
-            {VL "Albedo.G", SP__EXR_HALF, f->post_albedo + 1, 3 * fs, row3},
-            {VL "Albedo.B", SP__EXR_HALF, f->post_albedo + 2, 3 * fs, row3},
-            {VL "IndexOB.X", SP__EXR_UINT, ids + 0, 3 * sizeof(uint32_t), rowid},
-            {VL "IndexClass.X", SP__EXR_UINT, ids + 1, 3 * sizeof(uint32_t), rowid},
-            {VL "IndexMA.X", SP__EXR_UINT, ids + 2, 3 * sizeof(uint32_t), rowid},
-        };
-#undef VL
+        sp__exr_channel pch[LABEL_CHANNELS];
+        label_channels(pch, f->post_depth, f->post_normal, f->post_albedo, ids, f->width);
         /* the pinhole camera matrices and the Cryptomatte layers do not
          * describe the warped passes: only the primaries */
         sp__exr_options popt = SP__EXR_OPTIONS_DEFAULT;
