@@ -15,7 +15,6 @@
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
 
-#define PI 3.14159265358979323846
 
 typedef struct binder {
     sp_sampler *s;
@@ -1035,7 +1034,7 @@ static void cross3(const double a[3], const double b[3], double r[3])
     r[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static double rad(double deg) { return deg * (PI / 180.0); }
+static double rad(double deg) { return deg * (SP__PI_D / 180.0); }
 
 /* Camera on an orbit around the target; camera space looks down -Z with +Y
  * up (OpenGL and Blender convention). */

@@ -3,6 +3,7 @@
  * (effects.h, docs/effects.md).
  */
 #include "render/effects.h"
+#include "base/internal.h"
 
 #include <math.h>
 #include <string.h>
@@ -178,7 +179,7 @@ static void eval_scratches(const sp__effect_params *e, const sp__effect_hit *h, 
                             inv_scale);
     /* the main direction through double precision libm (rounded to float:
      * the same on every libm in practice); the per-scratch jitter by series */
-    double ang_d = (double)e->angle * (3.14159265358979323846 / 180.0);
+    double ang_d = (double)e->angle * (SP__PI_D / 180.0);
     float ca = (float)cos(ang_d), sa = (float)sin(ang_d);
     const float L = 2.0f, H = 0.5f;
     const uint32_t s0 = salt(e, 0), s1 = salt(e, 1), s2 = salt(e, 2);

@@ -12,8 +12,7 @@
 #include "base/internal.h"
 
 /* Cycles' M_PI_F and M_2PI_F */
-#define ENV_PI_F 3.14159265358979323846f
-#define ENV_2PI_F 6.28318530717958647692f
+#define ENV_2PI_F (2.0f * SP__PI) /* exactly the float nearest 2 pi */
 #define ENV_INV_4PI 0.07957747154594766788f
 
 struct sp__envmap {
@@ -32,7 +31,7 @@ static void set_error(char **error, const char *msg)
 sp__envmap_rotation sp__envmap_rotation_of(float deg)
 {
     /* cos, sin of the angle as float (Blender keeps radians as float) */
-    float a = (float)((double)deg * (3.14159265358979323846 / 180.0));
+    float a = (float)((double)deg * (SP__PI_D / 180.0));
     sp__envmap_rotation r = {cosf(a), sinf(a)};
     return r;
 }
@@ -61,8 +60,8 @@ static void map_uv(sp__v3 m, float len, float uv[2])
     }
     float z = m.z / len;
     z = z > 1.0f ? 1.0f : (z < -1.0f ? -1.0f : z);
-    uv[0] = (atan2f(m.y, m.x) - ENV_PI_F) / -ENV_2PI_F;
-    uv[1] = (acosf(z) - ENV_PI_F) / -ENV_PI_F;
+    uv[0] = (atan2f(m.y, m.x) - SP__PI) / -ENV_2PI_F;
+    uv[1] = (acosf(z) - SP__PI) / -SP__PI;
 }
 
 void sp__envmap_direction_to_uv(sp__v3 dir, float rotation_deg, float uv[2])
@@ -75,8 +74,8 @@ void sp__envmap_direction_to_uv(sp__v3 dir, float rotation_deg, float uv[2])
 /* Cycles' equirectangular_to_direction, in map space. */
 static sp__v3 uv_map_dir(float u, float v)
 {
-    float phi = -ENV_2PI_F * u + ENV_PI_F;
-    float theta = -ENV_PI_F * v + ENV_PI_F;
+    float phi = -ENV_2PI_F * u + SP__PI;
+    float theta = -SP__PI * v + SP__PI;
     float st = sinf(theta);
     return sp__v3_make(st * cosf(phi), st * sinf(phi), cosf(theta));
 }
@@ -112,7 +111,7 @@ static float pdf_uv(const sp__envmap *e, sp__v3 m, float len, const float uv[2])
     /* distribution space: x = u (left to right), y = 1 - v (top to bottom) */
     float xy[2] = {uv[0], 1.0f - uv[1]};
     float p = sp__distribution2d_pdf(&e->dist, xy);
-    return p / (2.0f * ENV_PI_F * ENV_PI_F * sin_theta);
+    return p / (2.0f * SP__PI * SP__PI * sin_theta);
 }
 
 /* Radiance (without the intensity) and, when pdf is not NULL, density of
@@ -248,7 +247,7 @@ static sp_status build_weights(const sp__texture *t, float **out)
         const float *a = acc + (size_t)yu * (size_t)w;
         const float *b = acc + (size_t)y * (size_t)w;
         const float *c = acc + (size_t)yd * (size_t)w;
-        float st = (float)sin(3.14159265358979323846 * ((double)y + 0.5) / (double)h);
+        float st = (float)sin(SP__PI_D * ((double)y + 0.5) / (double)h);
         float *o = lum + (size_t)y * (size_t)w;
         for (int x = 0; x < w; x++)
             o[x] = (0.125f * a[x] + 0.75f * b[x] + 0.125f * c[x]) * st;

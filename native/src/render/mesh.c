@@ -377,7 +377,7 @@ static void circle_point(uint32_t k, uint32_t n, double *c, double *s)
 {
     uint32_t q4 = n / 4;
     uint32_t quadrant = (k / q4) % 4, r = k % q4;
-    double a = 2.0 * 3.14159265358979323846 * (double)r / (double)n;
+    double a = 2.0 * SP__PI_D * (double)r / (double)n;
     double x = cos(a), y = sin(a);
     switch (quadrant) {
     case 0: *c = x; *s = y; break;

@@ -431,11 +431,11 @@ static void build_lights(sp_frame *f)
             /* Blender's sun: strength = irradiance (W/m^2) on a surface
              * facing it, spread uniformly over a disc of angular diameter
              * `angle`. */
-            double half = 0.5 * d->angle * (3.14159265358979323846 / 180.0);
+            double half = 0.5 * d->angle * (SP__PI_D / 180.0);
             if (half < 1e-4)
                 half = 1e-4;
             l->cos_half_angle = (float)cos(half);
-            l->solid_angle = (float)(2.0 * 3.14159265358979323846 * (1.0 - cos(half)));
+            l->solid_angle = (float)(2.0 * SP__PI_D * (1.0 - cos(half)));
             l->strength = (float)d->strength;
             break;
         }
@@ -443,7 +443,7 @@ static void build_lights(sp_frame *f)
             /* Blender's convention (Cycles 3.4, measured against it): a
              * point light of power P watts has the radiant intensity
              * P / (4 pi) W/sr. */
-            l->intensity = (float)(d->power / (4.0 * 3.14159265358979323846));
+            l->intensity = (float)(d->power / (4.0 * SP__PI_D));
             break;
         case SP__DESC_AREA: {
             /* Blender's area light (Cycles 3.4, measured against it): power
@@ -881,7 +881,7 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
         f->cy = d->cy;
         f->skew = d->skew;
     } else {
-        f->fx = f->fy = 0.5 * f->width / tan(0.5 * d->fov * (3.14159265358979323846 / 180.0));
+        f->fx = f->fy = 0.5 * f->width / tan(0.5 * d->fov * (SP__PI_D / 180.0));
         f->cx = 0.5 * f->width;
         f->cy = 0.5 * f->height;
         f->skew = 0;

@@ -3,6 +3,7 @@
  * see texture.h.
  */
 #include "render/texture.h"
+#include "base/internal.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -227,7 +228,7 @@ void sp__texture_lookup(const sp__texture *t, const sp_texture_ref *ref, const f
     float u = uv[0], v = uv[1];
     if (ref) {
         float su = u * ref->scale[0], sv = v * ref->scale[1];
-        float a = (float)((double)ref->rotation * (3.14159265358979323846 / 180.0));
+        float a = (float)((double)ref->rotation * (SP__PI_D / 180.0));
         float ca = 1.0f, sa = 0.0f; /* cosf(0), sinf(0): the usual unrotated case */
         if (a != 0.0f) {
             ca = cosf(a);
