@@ -187,12 +187,32 @@ static int tags_match(const sp__strlist *want, const char *const *tags, size_t n
                                 tags, n);
 }
 
-static void bind_models(binder *b, sp__bound *bd)
+/* One candidate of a model or environment selection, as the filters see it. */
+typedef struct item_view {
+    const char *id, *class_name;   /* class_name: NULL for environments */
+    const char *const *tags;
+    size_t tag_count;
+    unsigned pools;
+} item_view;
+
+static item_view view_of(const sp_database *db, int env, size_t i)
+{
+    if (env) {
+        const sp_environment_info *e = sp_database_environment(db, i);
+        return (item_view){e->id, NULL, e->tags, e->tag_count, e->pools};
+    }
+    const sp_model_info *m = sp_database_model(db, i);
+    return (item_view){m->id, m->class_name, m->tags, m->tag_count, m->pools};
+}
+
+/* The candidates of a model (env = 0) or environment (env = 1) selection
+ * in the split's pool, their weights' cdf, and the binding errors. */
+static void bind_items(binder *b, sp__bound *bd, int env)
 {
     const sp_database *db = b->s->db;
     const sp__selection *sel = bd->sel;
     unsigned pools = b->s->split->pools;
-    size_t n = sp_database_model_count(db);
+    size_t n = env ? sp_database_environment_count(db) : sp_database_model_count(db);
     bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
     double *w = malloc((n ? n : 1) * sizeof *w);
     if (!bd->cand || !w) {
@@ -202,26 +222,30 @@ static void bind_models(binder *b, sp__bound *bd)
     }
     int tag_known = 0;
     for (size_t i = 0; i < n; i++) {
-        const sp_model_info *m = sp_database_model(db, i);
-        if (tags_match(&sel->tags, m->tags, m->tag_count))
+        item_view v = view_of(db, env, i);
+        if (tags_match(&sel->tags, v.tags, v.tag_count))
             tag_known = 1;
-        if (!(m->pools & pools))
+        if (!(v.pools & pools))
             continue;
-        if (sel->classes.count && !in_strlist(&sel->classes, m->class_name))
+        if (!env && sel->classes.count && !in_strlist(&sel->classes, v.class_name))
             continue;
-        if (sel->ids.count && !in_strlist(&sel->ids, m->id))
+        if (sel->ids.count && !in_strlist(&sel->ids, v.id))
             continue;
-        if (!tags_match(&sel->tags, m->tags, m->tag_count))
+        if (!tags_match(&sel->tags, v.tags, v.tag_count))
             continue;
-        w[bd->ncand] = item_weight(sel, m->id, m->class_name, m->tags, m->tag_count);
+        w[bd->ncand] = item_weight(sel, v.id, v.class_name, v.tags, v.tag_count);
         bd->cand[bd->ncand++] = i;
     }
     const sp__param *q = bd->param;
+    const char *what = env ? "environment map" : "model";
     if (sel->tags.count && !tag_known) {
         char *t = joined(&sel->tags);
-        BERR(b, q->line, "%s: no model of the database has any of the tags %s",
-             q->name, t ? t : "");
+        BERR(b, q->line, "%s: no %s of the database has any of the tags %s", q->name, what,
+             t ? t : "");
         free(t);
+    } else if (bd->ncand == 0 && env) {
+        BERR(b, q->line, "%s: no environment map matches the filters in %s", q->name,
+             pool_name(pools));
     } else if (bd->ncand == 0) {
         char *c = joined(&sel->classes), *t = joined(&sel->tags), *d = joined(&sel->ids);
         BERR(b, q->line, "%s: no model matches%s%s%s%s%s%s in %s", q->name,
@@ -236,52 +260,6 @@ static void bind_models(binder *b, sp__bound *bd)
         int rc = build_cdf(w, bd->ncand, &bd->cdf);
         if (rc == -1)
             BERR(b, q->line, "%s: the weights of all candidates are zero", q->name);
-        else if (rc == -2)
-            b->oom = 1;
-    }
-    free(w);
-}
-
-static void bind_environments(binder *b, sp__bound *bd)
-{
-    const sp_database *db = b->s->db;
-    const sp__selection *sel = bd->sel;
-    unsigned pools = b->s->split->pools;
-    size_t n = sp_database_environment_count(db);
-    bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
-    double *w = malloc((n ? n : 1) * sizeof *w);
-    if (!bd->cand || !w) {
-        free(w);
-        b->oom = 1;
-        return;
-    }
-    int tag_known = 0;
-    for (size_t i = 0; i < n; i++) {
-        const sp_environment_info *e = sp_database_environment(db, i);
-        if (tags_match(&sel->tags, e->tags, e->tag_count))
-            tag_known = 1;
-        if (!(e->pools & pools))
-            continue;
-        if (sel->ids.count && !in_strlist(&sel->ids, e->id))
-            continue;
-        if (!tags_match(&sel->tags, e->tags, e->tag_count))
-            continue;
-        w[bd->ncand] = item_weight(sel, e->id, NULL, e->tags, e->tag_count);
-        bd->cand[bd->ncand++] = i;
-    }
-    const sp__param *q = bd->param;
-    if (sel->tags.count && !tag_known) {
-        char *t = joined(&sel->tags);
-        BERR(b, q->line, "environment: no environment map of the database has any of the tags %s",
-             t ? t : "");
-        free(t);
-    } else if (bd->ncand == 0) {
-        BERR(b, q->line, "environment: no environment map matches the filters in %s",
-             pool_name(pools));
-    } else {
-        int rc = build_cdf(w, bd->ncand, &bd->cdf);
-        if (rc == -1)
-            BERR(b, q->line, "environment: the weights of all candidates are zero");
         else if (rc == -2)
             b->oom = 1;
     }
@@ -811,9 +789,9 @@ sp_status sp_sampler_new(const sp_scenario *sc, const sp_database *db,
         goto done;
     for (size_t i = 0; i < sc->param_count && !b.oom; i++) {
         if (sc->params[i].kind == SP__PARAM_MODEL)
-            bind_models(&b, &s->bound[i]);
+            bind_items(&b, &s->bound[i], 0);
         else if (sc->params[i].kind == SP__PARAM_ENVIRONMENT)
-            bind_environments(&b, &s->bound[i]);
+            bind_items(&b, &s->bound[i], 1);
     }
     if (b.errors || b.oom)
         goto done;
