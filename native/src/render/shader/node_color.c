@@ -3,6 +3,7 @@
  * colour band evaluation (see node_color.h).
  */
 #include "render/shader/node_color.h"
+#include "render/shader/ident.h"
 
 #include <float.h>
 #include <stdlib.h>
@@ -10,27 +11,7 @@
 
 /* ---- identifier tables ------------------------------------------------- */
 
-typedef struct name_value {
-    const char *name;
-    int value;
-} name_value;
-
-static int lookup(const name_value *table, size_t n, const char *id, int *out)
-{
-    if (!id)
-        return -1;
-    for (size_t i = 0; i < n; i++) {
-        if (strcmp(table[i].name, id) == 0) {
-            *out = table[i].value;
-            return 0;
-        }
-    }
-    return -1;
-}
-
-#define LOOKUP(table, id, out) lookup(table, sizeof(table) / sizeof(table[0]), id, out)
-
-static const name_value blend_types[] = {
+static const sp__svm_ident blend_types[] = {
     {"MIX", SP__SVM_MIX_MIX},
     {"DARKEN", SP__SVM_MIX_DARKEN},
     {"MULTIPLY", SP__SVM_MIX_MULTIPLY},
@@ -51,9 +32,9 @@ static const name_value blend_types[] = {
     {"VALUE", SP__SVM_MIX_VALUE},
 };
 
-int sp__svm_mix_blend_type_parse(const char *id, int *out) { return LOOKUP(blend_types, id, out); }
+int sp__svm_mix_blend_type_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(blend_types, id, out); }
 
-static const name_value mix_data_types[] = {
+static const sp__svm_ident mix_data_types[] = {
     {"FLOAT", SP__SVM_MIX_DATA_FLOAT},
     {"VECTOR", SP__SVM_MIX_DATA_VECTOR},
     {"RGBA", SP__SVM_MIX_DATA_RGBA},
@@ -61,20 +42,20 @@ static const name_value mix_data_types[] = {
 
 int sp__svm_mix_data_type_parse(const char *id, int *out)
 {
-    return LOOKUP(mix_data_types, id, out);
+    return SP__SVM_IDENT_LOOKUP(mix_data_types, id, out);
 }
 
-static const name_value mix_factor_modes[] = {
+static const sp__svm_ident mix_factor_modes[] = {
     {"UNIFORM", SP__SVM_MIX_FACTOR_UNIFORM},
     {"NON_UNIFORM", SP__SVM_MIX_FACTOR_NON_UNIFORM},
 };
 
 int sp__svm_mix_factor_mode_parse(const char *id, int *out)
 {
-    return LOOKUP(mix_factor_modes, id, out);
+    return SP__SVM_IDENT_LOOKUP(mix_factor_modes, id, out);
 }
 
-static const name_value ramp_interpolations[] = {
+static const sp__svm_ident ramp_interpolations[] = {
     {"EASE", SP__SVM_RAMP_EASE},
     {"CARDINAL", SP__SVM_RAMP_CARDINAL},
     {"LINEAR", SP__SVM_RAMP_LINEAR},
@@ -84,10 +65,10 @@ static const name_value ramp_interpolations[] = {
 
 int sp__svm_ramp_interpolation_parse(const char *id, int *out)
 {
-    return LOOKUP(ramp_interpolations, id, out);
+    return SP__SVM_IDENT_LOOKUP(ramp_interpolations, id, out);
 }
 
-static const name_value ramp_color_modes[] = {
+static const sp__svm_ident ramp_color_modes[] = {
     {"RGB", SP__SVM_RAMP_COLOR_RGB},
     {"HSV", SP__SVM_RAMP_COLOR_HSV},
     {"HSL", SP__SVM_RAMP_COLOR_HSL},
@@ -95,10 +76,10 @@ static const name_value ramp_color_modes[] = {
 
 int sp__svm_ramp_color_mode_parse(const char *id, int *out)
 {
-    return LOOKUP(ramp_color_modes, id, out);
+    return SP__SVM_IDENT_LOOKUP(ramp_color_modes, id, out);
 }
 
-static const name_value ramp_hue_modes[] = {
+static const sp__svm_ident ramp_hue_modes[] = {
     {"NEAR", SP__SVM_RAMP_HUE_NEAR},
     {"FAR", SP__SVM_RAMP_HUE_FAR},
     {"CW", SP__SVM_RAMP_HUE_CW},
@@ -107,23 +88,23 @@ static const name_value ramp_hue_modes[] = {
 
 int sp__svm_ramp_hue_interpolation_parse(const char *id, int *out)
 {
-    return LOOKUP(ramp_hue_modes, id, out);
+    return SP__SVM_IDENT_LOOKUP(ramp_hue_modes, id, out);
 }
 
-static const name_value curve_extends[] = {
+static const sp__svm_ident curve_extends[] = {
     {"HORIZONTAL", 0},
     {"EXTRAPOLATED", 1},
 };
 
-int sp__svm_curve_extend_parse(const char *id, int *out) { return LOOKUP(curve_extends, id, out); }
+int sp__svm_curve_extend_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(curve_extends, id, out); }
 
-static const name_value color_modes[] = {
+static const sp__svm_ident color_modes[] = {
     {"RGB", SP__SVM_COLOR_MODE_RGB},
     {"HSV", SP__SVM_COLOR_MODE_HSV},
     {"HSL", SP__SVM_COLOR_MODE_HSL},
 };
 
-int sp__svm_color_mode_parse(const char *id, int *out) { return LOOKUP(color_modes, id, out); }
+int sp__svm_color_mode_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(color_modes, id, out); }
 
 /* ---- helpers ------------------------------------------------------------- */
 
@@ -702,13 +683,13 @@ float sp__svm_float_curve(const sp__svm_curve_table *table, float fac, float val
 
 /* ---- curves: Blender's curve mapping from the control points ------------- */
 
-static const name_value curve_handles[] = {
+static const sp__svm_ident curve_handles[] = {
     {"AUTO", SP__SVM_CURVE_HANDLE_AUTO},
     {"AUTO_CLAMPED", SP__SVM_CURVE_HANDLE_AUTO_CLAMPED},
     {"VECTOR", SP__SVM_CURVE_HANDLE_VECTOR},
 };
 
-int sp__svm_curve_handle_parse(const char *id, int *out) { return LOOKUP(curve_handles, id, out); }
+int sp__svm_curve_handle_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(curve_handles, id, out); }
 
 #define CM_RESOL 32
 #define CM_TABLE 256

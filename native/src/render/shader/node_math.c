@@ -3,33 +3,14 @@
  * socket conversions, with Cycles 3.4's semantics (see node_math.h).
  */
 #include "render/shader/node_math.h"
+#include "render/shader/ident.h"
 
 #include <float.h>
 #include <string.h>
 
 /* ---- identifier tables ------------------------------------------------- */
 
-typedef struct name_value {
-    const char *name;
-    int value;
-} name_value;
-
-static int lookup(const name_value *table, size_t n, const char *id, int *out)
-{
-    if (!id)
-        return -1;
-    for (size_t i = 0; i < n; i++) {
-        if (strcmp(table[i].name, id) == 0) {
-            *out = table[i].value;
-            return 0;
-        }
-    }
-    return -1;
-}
-
-#define LOOKUP(table, id, out) lookup(table, sizeof(table) / sizeof(table[0]), id, out)
-
-static const name_value math_ops[] = {
+static const sp__svm_ident math_ops[] = {
     {"ADD", SP__SVM_MATH_ADD},
     {"SUBTRACT", SP__SVM_MATH_SUBTRACT},
     {"MULTIPLY", SP__SVM_MATH_MULTIPLY},
@@ -72,9 +53,9 @@ static const name_value math_ops[] = {
     {"DEGREES", SP__SVM_MATH_DEGREES},
 };
 
-int sp__svm_math_operation_parse(const char *id, int *out) { return LOOKUP(math_ops, id, out); }
+int sp__svm_math_operation_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(math_ops, id, out); }
 
-static const name_value vmath_ops[] = {
+static const sp__svm_ident vmath_ops[] = {
     {"ADD", SP__SVM_VMATH_ADD},
     {"SUBTRACT", SP__SVM_VMATH_SUBTRACT},
     {"MULTIPLY", SP__SVM_VMATH_MULTIPLY},
@@ -106,10 +87,10 @@ static const name_value vmath_ops[] = {
 
 int sp__svm_vector_math_operation_parse(const char *id, int *out)
 {
-    return LOOKUP(vmath_ops, id, out);
+    return SP__SVM_IDENT_LOOKUP(vmath_ops, id, out);
 }
 
-static const name_value map_range_types[] = {
+static const sp__svm_ident map_range_types[] = {
     {"LINEAR", SP__SVM_MAP_RANGE_LINEAR},
     {"STEPPED", SP__SVM_MAP_RANGE_STEPPED},
     {"SMOOTHSTEP", SP__SVM_MAP_RANGE_SMOOTHSTEP},
@@ -118,27 +99,27 @@ static const name_value map_range_types[] = {
 
 int sp__svm_map_range_interpolation_type_parse(const char *id, int *out)
 {
-    return LOOKUP(map_range_types, id, out);
+    return SP__SVM_IDENT_LOOKUP(map_range_types, id, out);
 }
 
-static const name_value map_range_data[] = {
+static const sp__svm_ident map_range_data[] = {
     {"FLOAT", SP__SVM_MAP_RANGE_FLOAT},
     {"FLOAT_VECTOR", SP__SVM_MAP_RANGE_FLOAT_VECTOR},
 };
 
 int sp__svm_map_range_data_type_parse(const char *id, int *out)
 {
-    return LOOKUP(map_range_data, id, out);
+    return SP__SVM_IDENT_LOOKUP(map_range_data, id, out);
 }
 
-static const name_value clamp_types[] = {
+static const sp__svm_ident clamp_types[] = {
     {"MINMAX", SP__SVM_CLAMP_MINMAX},
     {"RANGE", SP__SVM_CLAMP_RANGE},
 };
 
-int sp__svm_clamp_type_parse(const char *id, int *out) { return LOOKUP(clamp_types, id, out); }
+int sp__svm_clamp_type_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(clamp_types, id, out); }
 
-static const name_value mapping_types[] = {
+static const sp__svm_ident mapping_types[] = {
     {"POINT", SP__SVM_MAPPING_POINT},
     {"TEXTURE", SP__SVM_MAPPING_TEXTURE},
     {"VECTOR", SP__SVM_MAPPING_VECTOR},
@@ -147,7 +128,7 @@ static const name_value mapping_types[] = {
 
 int sp__svm_mapping_vector_type_parse(const char *id, int *out)
 {
-    return LOOKUP(mapping_types, id, out);
+    return SP__SVM_IDENT_LOOKUP(mapping_types, id, out);
 }
 
 /* ---- scalar helpers (Cycles' "safe" conventions) ------------------------ */

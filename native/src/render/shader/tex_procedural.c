@@ -27,6 +27,7 @@
  * on whether the machine running synthpipe has an FMA unit.
  */
 #include "render/shader/tex_procedural.h"
+#include "render/shader/ident.h"
 
 /* The rounding is spelled out (fmaf where Blender fuses, plain operations
  * elsewhere): the compiler must not fuse on its own.  GCC does not in ISO C
@@ -87,103 +88,84 @@ static inline float floorfrac(float x, uint32_t *i)
  * Enum parsers
  * ====================================================================== */
 
-struct ident {
-    const char *name;
-    int value;
-};
-
-static int parse_ident(const struct ident *table, size_t n, const char *id, int *out)
-{
-    if (!id || !out)
-        return -1;
-    for (size_t i = 0; i < n; i++) {
-        if (strcmp(table[i].name, id) == 0) {
-            *out = table[i].value;
-            return 0;
-        }
-    }
-    return -1;
-}
-#define PARSE(table, id, out) parse_ident(table, sizeof(table) / sizeof(table[0]), id, out)
-
-static const struct ident dims_ids[] = {
+static const sp__svm_ident dims_ids[] = {
     {"1D", SP__SVM_DIM_1D}, {"2D", SP__SVM_DIM_2D}, {"3D", SP__SVM_DIM_3D}, {"4D", SP__SVM_DIM_4D}};
 
-int sp__svm_noise_dimensions_parse(const char *id, int *out) { return PARSE(dims_ids, id, out); }
-int sp__svm_white_noise_dimensions_parse(const char *id, int *out) { return PARSE(dims_ids, id, out); }
-int sp__svm_voronoi_dimensions_parse(const char *id, int *out) { return PARSE(dims_ids, id, out); }
-int sp__svm_musgrave_dimensions_parse(const char *id, int *out) { return PARSE(dims_ids, id, out); }
+int sp__svm_noise_dimensions_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(dims_ids, id, out); }
+int sp__svm_white_noise_dimensions_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(dims_ids, id, out); }
+int sp__svm_voronoi_dimensions_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(dims_ids, id, out); }
+int sp__svm_musgrave_dimensions_parse(const char *id, int *out) { return SP__SVM_IDENT_LOOKUP(dims_ids, id, out); }
 
 int sp__svm_voronoi_feature_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"F1", SP__SVM_VORONOI_F1},
+    static const sp__svm_ident t[] = {{"F1", SP__SVM_VORONOI_F1},
                                      {"F2", SP__SVM_VORONOI_F2},
                                      {"SMOOTH_F1", SP__SVM_VORONOI_SMOOTH_F1},
                                      {"DISTANCE_TO_EDGE", SP__SVM_VORONOI_DISTANCE_TO_EDGE},
                                      {"N_SPHERE_RADIUS", SP__SVM_VORONOI_N_SPHERE_RADIUS}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_voronoi_distance_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"EUCLIDEAN", SP__SVM_VORONOI_EUCLIDEAN},
+    static const sp__svm_ident t[] = {{"EUCLIDEAN", SP__SVM_VORONOI_EUCLIDEAN},
                                      {"MANHATTAN", SP__SVM_VORONOI_MANHATTAN},
                                      {"CHEBYCHEV", SP__SVM_VORONOI_CHEBYCHEV},
                                      {"MINKOWSKI", SP__SVM_VORONOI_MINKOWSKI}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_musgrave_type_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"MULTIFRACTAL", SP__SVM_MUSGRAVE_MULTIFRACTAL},
+    static const sp__svm_ident t[] = {{"MULTIFRACTAL", SP__SVM_MUSGRAVE_MULTIFRACTAL},
                                      {"FBM", SP__SVM_MUSGRAVE_FBM},
                                      {"HYBRID_MULTIFRACTAL", SP__SVM_MUSGRAVE_HYBRID_MULTIFRACTAL},
                                      {"RIDGED_MULTIFRACTAL", SP__SVM_MUSGRAVE_RIDGED_MULTIFRACTAL},
                                      {"HETERO_TERRAIN", SP__SVM_MUSGRAVE_HETERO_TERRAIN}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_wave_type_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"BANDS", SP__SVM_WAVE_BANDS}, {"RINGS", SP__SVM_WAVE_RINGS}};
-    return PARSE(t, id, out);
+    static const sp__svm_ident t[] = {{"BANDS", SP__SVM_WAVE_BANDS}, {"RINGS", SP__SVM_WAVE_RINGS}};
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_wave_bands_direction_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"X", SP__SVM_WAVE_BANDS_X},
+    static const sp__svm_ident t[] = {{"X", SP__SVM_WAVE_BANDS_X},
                                      {"Y", SP__SVM_WAVE_BANDS_Y},
                                      {"Z", SP__SVM_WAVE_BANDS_Z},
                                      {"DIAGONAL", SP__SVM_WAVE_BANDS_DIAGONAL}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_wave_rings_direction_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"X", SP__SVM_WAVE_RINGS_X},
+    static const sp__svm_ident t[] = {{"X", SP__SVM_WAVE_RINGS_X},
                                      {"Y", SP__SVM_WAVE_RINGS_Y},
                                      {"Z", SP__SVM_WAVE_RINGS_Z},
                                      {"SPHERICAL", SP__SVM_WAVE_RINGS_SPHERICAL}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_wave_profile_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {
+    static const sp__svm_ident t[] = {
         {"SIN", SP__SVM_WAVE_SIN}, {"SAW", SP__SVM_WAVE_SAW}, {"TRI", SP__SVM_WAVE_TRI}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 int sp__svm_gradient_type_parse(const char *id, int *out)
 {
-    static const struct ident t[] = {{"LINEAR", SP__SVM_GRADIENT_LINEAR},
+    static const sp__svm_ident t[] = {{"LINEAR", SP__SVM_GRADIENT_LINEAR},
                                      {"QUADRATIC", SP__SVM_GRADIENT_QUADRATIC},
                                      {"EASING", SP__SVM_GRADIENT_EASING},
                                      {"DIAGONAL", SP__SVM_GRADIENT_DIAGONAL},
                                      {"RADIAL", SP__SVM_GRADIENT_RADIAL},
                                      {"QUADRATIC_SPHERE", SP__SVM_GRADIENT_QUADRATIC_SPHERE},
                                      {"SPHERICAL", SP__SVM_GRADIENT_SPHERICAL}};
-    return PARSE(t, id, out);
+    return SP__SVM_IDENT_LOOKUP(t, id, out);
 }
 
 /* ======================================================================
