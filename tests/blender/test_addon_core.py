@@ -22,39 +22,13 @@ import bpy
 
 import synthpipe
 from synthpipe import export, meshio, nodes, validate
+from support import ROOT, CLI, find_cli, reset, work_dir
 
-ROOT = os.environ.get("SYNTHPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(
-    os.path.dirname(os.path.abspath(__file__))))
 DB_SRC = os.path.join(ROOT, "materials_db")
 ALBEDO = os.path.join(DB_SRC, "textures", "wood_grain_albedo.png")
 HDRI = os.path.join(DB_SRC, "hdri", "studio.exr")
 CLI_SCRIPT = os.path.join(ROOT, "addon", "cli.py")
 OLD_TIME = 1000000000  # 2001-09-09: mtimes set before an incremental export
-
-
-def find_cli():
-    for c in (os.environ.get("SYNTHPIPE_CLI"), shutil.which("synthpipe"),
-              os.path.join(ROOT, "build", "synthpipe")):
-        if c and os.path.isfile(c) and os.access(c, os.X_OK):
-            return c
-    return None
-
-
-CLI = find_cli()
-
-
-def work_dir(name):
-    base = os.environ.get("SYNTHPIPE_TEST_WORK")
-    if base:
-        d = os.path.join(base, name)
-        shutil.rmtree(d, ignore_errors=True)
-        os.makedirs(d)
-        return d, False
-    return tempfile.mkdtemp(prefix="synthpipe-%s-" % name), True
-
-
-def reset():
-    bpy.ops.wm.read_homefile(use_empty=True)
 
 
 def snapshot(root):

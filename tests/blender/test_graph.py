@@ -17,9 +17,8 @@ import xml.etree.ElementTree as ET
 import bpy
 
 from synthpipe import export, graph, graph_nodes, nodes, validate
+from support import ROOT, work_dir
 
-ROOT = os.environ.get("SYNTHPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(
-    os.path.dirname(os.path.abspath(__file__))))
 RNG = os.path.join(ROOT, "docs", "schemas", "database.rng")
 CORE_TABLE = os.path.join(ROOT, "native", "src", "dataset", "graph_nodes_table.inc")
 CLI_SCRIPT = os.path.join(ROOT, "addon", "cli.py")
@@ -34,16 +33,6 @@ def load_library():
 
 
 LIB = load_library()
-
-
-def work_dir(name):
-    base = os.environ.get("SYNTHPIPE_TEST_WORK")
-    if base:
-        d = os.path.join(base, name)
-        shutil.rmtree(d, ignore_errors=True)
-        os.makedirs(d)
-        return d, False
-    return tempfile.mkdtemp(prefix="synthpipe-%s-" % name), True
 
 
 class TempDirTest(unittest.TestCase):

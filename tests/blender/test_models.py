@@ -26,36 +26,10 @@ from mathutils import Matrix
 
 import synthpipe
 from synthpipe import export, importers, models, prepare, validate
+from support import ROOT, CLI, find_cli, reset, work_dir
 
-ROOT = os.environ.get("SYNTHPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(
-    os.path.dirname(os.path.abspath(__file__))))
 ALBEDO = os.path.join(ROOT, "materials_db", "textures", "wood_grain_albedo.png")
 CLI_SCRIPT = os.path.join(ROOT, "addon", "cli.py")
-
-
-def find_cli():
-    for c in (os.environ.get("SYNTHPIPE_CLI"), shutil.which("synthpipe"),
-              os.path.join(ROOT, "build", "synthpipe")):
-        if c and os.path.isfile(c) and os.access(c, os.X_OK):
-            return c
-    return None
-
-
-CLI = find_cli()
-
-
-def work_dir(name):
-    base = os.environ.get("SYNTHPIPE_TEST_WORK")
-    if base:
-        d = os.path.join(base, name)
-        shutil.rmtree(d, ignore_errors=True)
-        os.makedirs(d)
-        return d, False
-    return tempfile.mkdtemp(prefix="synthpipe-%s-" % name), True
-
-
-def reset():
-    bpy.ops.wm.read_homefile(use_empty=True)
 
 
 # --------------------------------------------------------------------------- scene
