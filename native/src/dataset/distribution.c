@@ -308,3 +308,35 @@ void sp__dist_free(sp__dist *d)
     d->values = d->weights = d->cdf = NULL;
     d->n = 0;
 }
+
+/* The smallest interval holding every value a prepared distribution can
+ * give. */
+void sp__dist_support(const sp__dist *d, double *lo, double *hi)
+{
+    switch (d->kind) {
+    case SP__DIST_UNIFORM:
+    case SP__DIST_LOGUNIFORM:
+    case SP__DIST_NORMAL:
+        *lo = d->min;
+        *hi = d->max;
+        return;
+    case SP__DIST_FIXED:
+        *lo = *hi = d->value;
+        return;
+    case SP__DIST_CHOICE:
+    case SP__DIST_TABULAR:
+        *lo = INFINITY;
+        *hi = -INFINITY;
+        for (size_t i = 0; i < d->n; i++) {
+            if (d->kind == SP__DIST_TABULAR && d->weights && !(d->weights[i] > 0))
+                continue;
+            if (d->values[i] < *lo)
+                *lo = d->values[i];
+            if (d->values[i] > *hi)
+                *hi = d->values[i];
+        }
+        return;
+    }
+    *lo = -INFINITY;
+    *hi = INFINITY;
+}

@@ -101,4 +101,8 @@ void sp__dist_free(sp__dist *d);
  * p = 1 - 2^-53 gives 8.21); NaN gives NaN. */
 double sp__inverse_normal_cdf(double p);
 
+/* The smallest interval [*lo, *hi] holding every value a prepared
+ * distribution can give (infinite bounds for an unknown kind). */
+void sp__dist_support(const sp__dist *d, double *lo, double *hi);
+
 #endif

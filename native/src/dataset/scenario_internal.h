@@ -1,6 +1,6 @@
 /*
- * scenario_internal.h - the parsed scenario, shared by scenario.c (parser)
- * and sampler.c (binding to a database, resolving samples).
+ * scenario_internal.h - the parsed scenario, shared by the scenario*.c files
+ * (parser) and the sampler (binding to a database, resolving samples).
  */
 #ifndef SP_SCENARIO_INTERNAL_H
 #define SP_SCENARIO_INTERNAL_H
@@ -214,8 +214,6 @@ struct sp_scenario {
 /* Find a param by canonical name; -1 when absent. */
 long sp__scenario_find_param(const sp_scenario *s, const char *name);
 void sp__selection_free(sp__selection *sel);
-/* The smallest interval holding every value a prepared distribution gives. */
-void sp__dist_support(const sp__dist *d, double *lo, double *hi);
 sp_status sp__selection_copy(sp__selection *dst, const sp__selection *src);
 
 #endif
