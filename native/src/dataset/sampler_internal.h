@@ -117,6 +117,38 @@ struct sp_scene {
     sp__buf xml;
 };
 
+/* One binding in progress (sp_sampler_new): the sampler being built, where
+ * messages go ("path:line: ..."), error and out-of-memory flags. */
+typedef struct sp__binder {
+    sp_sampler *s;
+    sp_diagnostics *diag;
+    const char *path;
+    int errors;
+    int oom;
+} sp__binder;
+
+#define BERR(b, line, ...)                                                    \
+    do {                                                                      \
+        sp__diag_addf((b)->diag, (b)->path, (line), __VA_ARGS__);             \
+        (b)->errors++;                                                        \
+    } while (0)
+
+/* sampler_bind.c: with the split and variant chosen, bind every parameter
+ * (overrides, filter names, palettes, model and environment candidates, the
+ * dummy slots of every candidate model, effects, post); errors go to b. */
+void sp__sampler_bind(sp__binder *b);
+
+/* sampler.c: the candidate position for coordinate u (weighted by cdf, or
+ * uniform over n when cdf is NULL). */
+size_t sp__sampler_choose(double u, const double *cdf, size_t n);
+/* sampler.c: the sequence point of sample index, and the restart model
+ * position (-1 without restart). */
+uint64_t sp__sampler_point_of(const sp_sampler *s, uint64_t index, long *restart_pos);
+/* sampler.c: map the coordinates u to the values of every parameter except
+ * materials (which depend on the chosen model). */
+void sp__sampler_map_values(const sp_sampler *s, const double *u, long restart_pos,
+                            sp__value *v);
+
 /* scene_writer.c */
 sp_status sp__scene_write(sp_scene *scene, sp__buf *out);
 
