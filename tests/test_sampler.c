@@ -1,6 +1,6 @@
 /*
  * test_sampler.c - binding a scenario to a database and resolving samples
- * (native/src/dataset/sampler.c, scene.c): binding errors with file:line, material
+ * (native/src/dataset/sampler*.c): binding errors with file:line, material
  * compatibility, distributions and weighted selections end to end, restart
  * per model, the render order, ablation variants, splits (points, pools),
  * determinism, the slot="*" rule, and the API's error paths.

@@ -1,5 +1,5 @@
 /*
- * test_scenario.c - parsing and checking scenarios (native/src/dataset/scenario.c):
+ * test_scenario.c - parsing and checking scenarios (native/src/dataset/scenario*.c):
  * coordinate assignment, canonical names, every distribution and selection
  * with its parameters, splits and variants, and one fixture per kind of
  * problem (tests/fixtures/scenarios/bad/), each reported with file, exact

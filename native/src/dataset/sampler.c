@@ -9,20 +9,17 @@
  * distribution or candidate list, then build the camera, object and light
  * transforms.  The render order is sampler_order.c.
  */
-#include <math.h>
+
 #include <stdlib.h>
 #include <string.h>
 
 #include "base/api_versions.h"
-#include "dataset/sequence_internal.h"
-#include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
 
 size_t sp__sampler_choose(double u, const double *cdf, size_t n)
 {
     return cdf ? sp__choose_weighted(u, cdf, n) : sp__choose_index(u, n);
 }
-
 
 void sp_sampler_free(sp_sampler *s)
 {

@@ -5,11 +5,11 @@
  * model), with its weights; effects and post as the split and variant see
  * them.  Every check that needs both files is here.
  */
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "base/api_versions.h"
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
@@ -86,7 +86,6 @@ static int build_cdf(const double *w, size_t n, double **cdf)
     *cdf = c;
     return 0;
 }
-
 
 /* Join a string list for messages ("a, b, c"); owned. */
 static char *joined(const sp__strlist *l)
@@ -425,7 +424,6 @@ static const sp__override *find_override(const sp__split *sp, size_t param)
             return &sp->overrides[i];
     return NULL;
 }
-
 
 /* effects -------------------------------------------------------------------- */
 

@@ -1,5 +1,5 @@
 /*
- * sampler_internal.h - a scenario bound to a database (sampler.c), and the
+ * sampler_internal.h - a scenario bound to a database (sampler*.c), and the
  * resolved scene that scene_writer.c writes as XML.
  */
 #ifndef SP_SAMPLER_INTERNAL_H

@@ -3,13 +3,10 @@
  * values of the scenario's <order by> parameters (stable, so equal keys keep
  * index order), for resource reuse.
  */
-#include <math.h>
+
 #include <stdlib.h>
 #include <string.h>
 
-#include "base/api_versions.h"
-#include "dataset/sequence_internal.h"
-#include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
 
 typedef struct order_key {

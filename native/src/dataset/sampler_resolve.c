@@ -3,11 +3,11 @@
  * materials of every slot, camera, object and light transforms, effects and
  * post; the scene's accessors and its XML (scene_writer.c).
  */
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "base/api_versions.h"
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
@@ -125,7 +125,6 @@ static double field_value(const sp_scene *scene, int param, double def)
 {
     return param >= 0 ? scene->values[param].value : def;
 }
-
 
 /* The image processing effects of the scene and their values
  * (docs/format-scenario.md#post).  A seed that is not declared is derived

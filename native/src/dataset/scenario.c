@@ -8,6 +8,7 @@
  * document order (scenario_parse.c), then coordinate assignment, name
  * resolution and value ranges (scenario_resolve.c).
  */
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -111,7 +112,6 @@ fail:
     sp__selection_free(dst);
     return st;
 }
-
 
 static void scenario_free_split(sp__split *sp)
 {
@@ -227,7 +227,6 @@ sp_status sp_scenario_load(const char *path, sp_diagnostics *diag,
     *out = s;
     return SP_OK;
 }
-
 
 const char *sp_scenario_name(const sp_scenario *s) { return s ? s->name : NULL; }
 const char *sp_scenario_path(const sp_scenario *s) { return s ? s->path : NULL; }

@@ -4,13 +4,10 @@
  * where a selection belongs, ...); schema messages on lines already
  * explained are then left out.
  */
-#include <errno.h>
-#include <math.h>
+
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-
-#include <libxml/tree.h>
 
 #include "dataset/effect_types.h"
 #include "dataset/scenario_parser.h"

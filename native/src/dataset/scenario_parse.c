@@ -5,13 +5,11 @@
  * sp__param entries in document order, with their distributions or
  * selections.  Coordinates are assigned afterwards (scenario_resolve.c).
  */
+
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-
-#include <libxml/tree.h>
 
 #include "dataset/effect_types.h"
 #include "dataset/scenario_parser.h"

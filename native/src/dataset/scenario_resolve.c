@@ -4,17 +4,12 @@
  * <order>, overrides and effects, and the value ranges of the built-in
  * numeric parameters.
  */
-#include <errno.h>
+
 #include <math.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <libxml/tree.h>
-
-#include "dataset/effect_types.h"
 #include "dataset/scenario_parser.h"
-
 
 void sp__scenario_assign_coordinates(sp__scenario_parser *p)
 {
@@ -62,7 +57,6 @@ void sp__scenario_assign_coordinates(sp__scenario_parser *p)
             s->dims, SP_SOBOL_MAX_DIMENSIONS);
     free(owner);
 }
-
 
 /* Value ranges of the built-in numeric parameters (free parameters,
  * user.*, are checked by the tools that read them; post.NAME.FIELD by the

@@ -6,7 +6,7 @@
  * What an effect is as data (type, parameters, defaults) is in
  * dataset/effect_types.h, shared with the data side (database, scenario,
  * sampler, scene writer: which slot gets which effect with which values);
- * this header is the shading side (effects.c, noise.c, render.c: what an
+ * this header is the shading side (effects.c, noise.c, shading.c: what an
  * effect does to a surface point).  A scene description carries, inside each <slot>,
  * zero or more resolved effects (docs/format-scene.md):
  *

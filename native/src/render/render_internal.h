@@ -1,6 +1,7 @@
 /*
- * render_internal.h - the renderer's frame state, shared by render.c (loading
- * and the path tracer) and outputs.c (EXR, PNG, annotations).
+ * render_internal.h - the renderer's frame state, shared by the render/*.c
+ * files (renderer, frame, resources, lights, shading, integrator, workers)
+ * and io/outputs.c (EXR, PNG, annotations).
  */
 #ifndef SP_RENDER_INTERNAL_H
 #define SP_RENDER_INTERNAL_H
@@ -145,6 +146,19 @@ struct sp_frame {
     float *post_depth, *post_normal, *post_albedo;
     float *post_ids[3];      /* instance, class, material */
 };
+
+/* frame_resources.c: the frame's models, textures and environment through
+ * the renderer's cache (pinned for the frame's lifetime); NULL with *st set
+ * and a message in diag on failure. */
+const sp__model_res *sp__frame_load_model(sp_frame *f, const sp__desc_object *o,
+                                          sp_diagnostics *diag, sp_status *st);
+const sp__texture *sp__frame_load_texture(sp_frame *f, const sp_texture_ref *ref,
+                                          sp_diagnostics *diag, sp_status *st);
+const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_status *st);
+/* lights.c: the scene's lights in render form; the emitter entries (every
+ * triangle of each object with an emitting slot) for next-event estimation. */
+void sp__frame_build_lights(sp_frame *f);
+sp_status sp__frame_build_emitters(sp_frame *f);
 
 /* frame_post.c: run the scene's image processing on the rendered frame
  * (after every sp_frame_render that completes); frees any earlier result. */

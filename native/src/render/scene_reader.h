@@ -1,6 +1,6 @@
 /*
  * scene_reader.h - a scene description (docs/format-scene.md) read back for
- * the renderer.  Parsing is kept apart from scene building (render.c): this
+ * the renderer.  Parsing is kept apart from scene building (frame.c): this
  * module only checks the file (well-formed, the scene schema, numbers) and
  * turns it into plain structs.
  *

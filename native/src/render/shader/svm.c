@@ -644,7 +644,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
     }
     case SP__OP_NORMAL_MAP: {
         /* 0 Strength 1 Color; tangent space as the parameter materials do it
-         * (render.c), on the outward normal */
+         * (shading.c), on the outward normal */
         sp__v3 col = V(1);
         sp__v3 tn = sp__v3_make(2 * col.x - 1, 2 * col.y - 1, 2 * col.z - 1);
         sp__v3 ns = c->backfacing ? sp__v3_neg(N) : N;

@@ -1,0 +1,455 @@
+/*
+ * frame.c - a frame: loading a scene description, building what the path
+ * tracer needs (film, objects, materials and shader programs, lights,
+ * BVH), its settings and accessors.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <inttypes.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dataset/sequence_internal.h"
+#include "base/api_versions.h"
+#include "render/shading.h"
+
+/* --- frames ------------------------------------------------------------------- */
+
+static void film_free(sp_frame *f)
+{
+    free(f->sum);
+    free(f->beauty);
+    free(f->depth);
+    free(f->normal);
+    free(f->albedo);
+    free(f->instance);
+    free(f->class_id);
+    free(f->material);
+    free(f->crypto);
+    f->crypto = NULL;
+    f->sum = NULL;
+    f->beauty = f->depth = f->normal = f->albedo = f->instance = f->class_id = f->material = NULL;
+}
+
+/* Bytes per pixel of a frame: the film (sum 4 doubles; beauty, depth,
+ * normal, albedo, instance, class and material: 14 floats) and the buffers
+ * of its outputs (3 ids, 16-bit ids, RGB). */
+#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 14 * 4 + 3 * 4 + 2 + 3 * 4)
+
+/* An image whose buffers cannot be had in this machine's memory is refused
+ * up front, with the figure, before any resource is loaded. */
+static sp_status film_check(uint32_t w, uint32_t h, const char *path, sp_diagnostics *diag)
+{
+    uint64_t need = (uint64_t)w * h * SP__FRAME_BYTES_PER_PIXEL;
+    uint64_t have = sp__physical_memory();
+    if (have && need > have) {
+        sp__diag_addf(diag, path, 0,
+                      "the image %" PRIu32 "x%" PRIu32 " needs %.1f GiB of frame buffers (%u "
+                      "bytes per pixel), more than this machine's memory (%.1f GiB)",
+                      w, h, (double)need / 1073741824.0, (unsigned)SP__FRAME_BYTES_PER_PIXEL,
+                      (double)have / 1073741824.0);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    return SP_OK;
+}
+
+static sp_status film_alloc(sp_frame *f)
+{
+    film_free(f);
+    size_t n = (size_t)f->width * f->height;
+    f->sum = calloc(n * 4, sizeof *f->sum);
+    f->beauty = calloc(n * 4, sizeof *f->beauty);
+    f->depth = calloc(n, sizeof(float));
+    f->normal = calloc(n * 3, sizeof(float));
+    f->albedo = calloc(n * 3, sizeof(float));
+    f->instance = calloc(n, sizeof(float));
+    f->class_id = calloc(n, sizeof(float));
+    f->material = calloc(n, sizeof(float));
+    f->crypto = calloc(n * SP__CRYPTO_ENTRIES, sizeof *f->crypto);
+    if (!f->sum || !f->beauty || !f->depth || !f->normal || !f->albedo || !f->instance ||
+        !f->class_id || !f->material || !f->crypto) {
+        film_free(f);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    f->samples = 0;
+    f->aovs_done = 0;
+    f->pending = 0;
+    f->pending_rows = 0;
+    f->pending_count = 0;
+    return SP_OK;
+}
+
+void sp_frame_free(sp_frame *f)
+{
+    if (!f)
+        return;
+    sp__tlas_free(f->tlas);
+    for (size_t i = 0; i < f->object_count; i++) {
+        for (size_t k = 0; f->objects[i].slots && k < f->objects[i].slot_count; k++) {
+            free(f->objects[i].slots[k].consts);
+            free(f->objects[i].slots[k].images);
+        }
+        free(f->objects[i].slots);
+    }
+    free(f->objects);
+    free(f->lights);
+    sp__distribution1d_free(&f->emit_dist);
+    free(f->emit_object);
+    free(f->emit_area);
+    free(f->emit_base);
+    for (size_t i = 0; i < f->pin_count; i++) {
+        sp__cache_release(f->renderer->cache, f->pins[i]);
+        free(f->pins[i]);
+    }
+    free(f->pins);
+    sp__pixel_sampler_free(&f->sampler);
+    sp__frame_post_free(f);
+    film_free(f);
+    sp__scene_desc_free(&f->desc);
+    free(f);
+}
+
+static void xform_from(const double m[16], sp__xform *x)
+{
+    for (int i = 0; i < 12; i++)
+        x->m[i] = (float)m[i];
+}
+
+/* The compiled program of graph material mi (compiled on first use). */
+static const sp__program *material_program(sp_renderer *r, size_t mi, sp_diagnostics *diag,
+                                           sp_status *st)
+{
+    static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+    const sp_material_info *m = sp_database_material(r->db, mi);
+    pthread_mutex_lock(&lock);
+    const sp__program *p = r->programs[mi];
+    if (!p && !r->program_failed[mi]) {
+        sp__program *np = NULL;
+        *st = sp__program_compile(m->graph, m->id, diag, &np);
+        if (*st == SP_OK)
+            p = r->programs[mi] = np;
+        else if (*st != SP_ERROR_OUT_OF_MEMORY)
+            r->program_failed[mi] = 1;
+    } else if (!p) {
+        sp__diag_addf(diag, m->source_file, m->graph->line,
+                      "material '%s': its graph could not be compiled (see above)", m->id);
+        *st = SP_ERROR_INVALID_INPUT;
+    }
+    pthread_mutex_unlock(&lock);
+    return p;
+}
+
+/* A slot whose material is a shader graph: its program, its constants
+ * with the slot's <set> values, its images; every problem reported. */
+static sp_status graph_slot(sp_frame *f, const sp__desc_object *o, const sp__desc_slot *s,
+                            sp__rslot *rs, const sp__robject *ro, sp_diagnostics *diag)
+{
+    sp_renderer *r = f->renderer;
+    const char *path = f->desc.path;
+    const sp_material_info *m = sp_database_material(r->db, rs->material_id - 1);
+    if (!m->graph) {
+        if (s->is_graph) {
+            sp__diag_addf(diag, path, s->line, "slot '%s': material '%s' is not a graph material, "
+                          "but the slot holds <graph>", s->name, m->id);
+            return SP_ERROR_INVALID_INPUT;
+        }
+        return SP_OK;
+    }
+    if (!s->is_graph) {
+        sp__diag_addf(diag, path, s->line, "slot '%s': material '%s' is a graph material: the "
+                      "slot must hold <graph> (sample the scene again)", s->name, m->id);
+        return SP_ERROR_INVALID_INPUT;
+    }
+    sp_status st = SP_OK;
+    const sp__program *p = material_program(r, rs->material_id - 1, diag, &st);
+    if (!p)
+        return st;
+    const sp__graph *g = m->graph;
+    const char **names = calloc(s->set_count ? s->set_count : 1, sizeof *names);
+    float (*vals)[4] = calloc(s->set_count ? s->set_count : 1, sizeof *vals);
+    rs->consts = malloc((p->constant_count ? p->constant_count : 1) * sizeof *rs->consts);
+    rs->images = calloc(p->image_count ? p->image_count : 1, sizeof *rs->images);
+    if (!names || !vals || !rs->consts || !rs->images) {
+        free(names);
+        free(vals);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (size_t i = 0; i < s->set_count; i++) {
+        const sp__desc_set *q = &s->sets[i];
+        long x = sp__graph_find_expose(g, q->input);
+        if (x < 0) {
+            sp__diag_addf(diag, path, q->line, "<set input=\"%s\">: material '%s' has no exposed "
+                          "input '%s'", q->input ? q->input : "", m->id, q->input ? q->input : "");
+            st = SP_ERROR_INVALID_INPUT;
+            continue;
+        }
+        int size = sp__socket_type_size(g->exposes[x].type);
+        if (q->count != size) {
+            sp__diag_addf(diag, path, q->line, "<set input=\"%s\">: a %s input takes %d number%s, "
+                          "not %d", q->input, sp__socket_type_name(g->exposes[x].type), size,
+                          size > 1 ? "s" : "", q->count);
+            st = SP_ERROR_INVALID_INPUT;
+            continue;
+        }
+        names[i] = q->input;
+        memcpy(vals[i], g->exposes[x].value, sizeof vals[i]);
+        memcpy(vals[i], q->value, (size_t)size * sizeof(float));
+    }
+    if (st == SP_OK)
+        sp__program_constants(p, g, names, (const float (*)[4])vals, s->set_count, rs->consts);
+    free(names);
+    free(vals);
+    for (size_t i = 0; i < p->image_count; i++) {
+        sp_texture_ref ref;
+        memset(&ref, 0, sizeof ref);
+        ref.file = p->images[i].file;
+        ref.colorspace = p->images[i].colorspace == SP__GRAPH_CS_SRGB ? SP_COLORSPACE_SRGB
+                                                                       : SP_COLORSPACE_LINEAR;
+        ref.scale[0] = ref.scale[1] = 1;
+        sp_status ts = SP_OK;
+        rs->images[i] = sp__frame_load_texture(f, &ref, diag, &ts);
+        if (!rs->images[i] && st == SP_OK)
+            st = ts;
+    }
+    if (p->uses_uv && ro->model && !ro->model->mesh.uvs && o->is_mesh) {
+        sp__diag_addf(diag, path, s->line, "object '%s': material '%s' (slot '%s') needs UVs, but "
+                      "the mesh '%s' has none", o->name, m->id, s->name, o->mesh_file);
+        st = SP_ERROR_INVALID_INPUT;
+    }
+    rs->prog = p;
+    rs->graph = g;
+    rs->has_alpha = 0; /* graph transparency is a closure */
+    return st;
+}
+
+static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
+{
+    sp_renderer *r = f->renderer;
+    const sp__scene_desc *d = &f->desc;
+    sp_status st = SP_OK, worst = SP_OK;
+    uint32_t crypto_items = 0;
+    f->width = d->width;
+    f->height = d->height;
+    f->target_spp = d->spp;
+    f->max_bounces = d->max_bounces;
+    if ((st = film_check(f->width, f->height, d->path, diag)) != SP_OK)
+        return st;
+    if (d->light_count > 63) {
+        sp__diag_addf(diag, d->path, 0, "%zu lights: at most 63 are supported", d->light_count);
+        return SP_ERROR_INVALID_INPUT;
+    }
+    f->objects = calloc(d->object_count ? d->object_count : 1, sizeof *f->objects);
+    f->lights = calloc(d->light_count ? d->light_count : 1, sizeof *f->lights);
+    if (!f->objects || !f->lights)
+        return SP_ERROR_OUT_OF_MEMORY;
+    /* every resource is loaded (or found) before anything is rendered, and
+     * every problem is reported */
+    for (size_t i = 0; i < d->object_count; i++) {
+        const sp__desc_object *o = &d->objects[i];
+        sp__robject *ro = &f->objects[f->object_count++];
+        ro->instance = o->instance;
+        ro->class_id = o->class_id;
+        xform_from(o->transform, &ro->to_world);
+        if (!sp__xform_inverse(&ro->to_world, &ro->to_object)) {
+            sp__diag_addf(diag, d->path, 0, "object '%s': its transform is singular", o->name);
+            worst = SP_ERROR_INVALID_INPUT;
+            continue;
+        }
+        ro->model = sp__frame_load_model(f, o, diag, &st);
+        if (!ro->model && worst == SP_OK)
+            worst = st;
+        ro->slots = calloc(o->slot_count ? o->slot_count : 1, sizeof *ro->slots);
+        if (!ro->slots)
+            return SP_ERROR_OUT_OF_MEMORY;
+        ro->slot_count = o->slot_count;
+        for (size_t k = 0; k < o->slot_count; k++) {
+            const sp__desc_slot *s = &o->slots[k];
+            sp__rslot *rs = &ro->slots[k];
+            rs->params = s->params;
+            size_t mi = 0;
+            rs->material_id = sp_database_find_material(r->db, s->material, &mi) == SP_OK
+                                  ? (uint32_t)mi + 1 : 0;
+            for (int t = 0; t < SP_PARAM_COUNT; t++) {
+                if (!s->params.texture[t].file)
+                    continue;
+                rs->texture[t] = sp__frame_load_texture(f, &s->params.texture[t], diag, &st);
+                if (!rs->texture[t] && worst == SP_OK)
+                    worst = st;
+            }
+            rs->has_alpha = s->params.alpha < 1.0f || rs->texture[SP_PARAM_ALPHA] != NULL;
+            rs->effects = s->effects;
+            rs->effect_count = s->effect_count;
+            if (rs->material_id && (st = graph_slot(f, o, s, rs, ro, diag)) != SP_OK) {
+                if (st == SP_ERROR_OUT_OF_MEMORY)
+                    return st;
+                if (worst == SP_OK)
+                    worst = st;
+            }
+        }
+        /* Cryptomatte items: every slot (the stand-in slot of an object
+         * without slots too), objects in order */
+        for (size_t k = 0; k < (o->slot_count ? o->slot_count : 1); k++)
+            ro->slots[k].crypto_item = ++crypto_items;
+        ro->random = sp__svm_object_random(o->name);
+        if (ro->model) { /* the world z range of the model's box, for effects */
+            const sp__mesh *m = &ro->model->mesh;
+            ro->world_zmin = INFINITY;
+            ro->world_zmax = -INFINITY;
+            for (int c = 0; c < 8; c++) {
+                sp__v3 q = sp__v3_make(c & 1 ? m->bounds_max[0] : m->bounds_min[0],
+                                       c & 2 ? m->bounds_max[1] : m->bounds_min[1],
+                                       c & 4 ? m->bounds_max[2] : m->bounds_min[2]);
+                float z = sp__xform_point(&ro->to_world, q).z;
+                ro->world_zmin = fminf(ro->world_zmin, z);
+                ro->world_zmax = fmaxf(ro->world_zmax, z);
+            }
+        }
+    }
+    if (d->has_environment) {
+        f->env = sp__frame_load_env(f, diag, &st);
+        if (!f->env && worst == SP_OK)
+            worst = st;
+        f->env_rotation = (float)d->env_rotation;
+        f->env_intensity = (float)d->env_intensity;
+        f->env_rot = sp__envmap_rotation_of(f->env_rotation);
+    }
+    sp__frame_build_lights(f);
+    if (worst != SP_OK)
+        return worst;
+    if ((st = sp__frame_build_emitters(f)) != SP_OK)
+        return st;
+
+    const sp__blas **blas = calloc(f->object_count ? f->object_count : 1, sizeof *blas);
+    sp__xform *xf = calloc(f->object_count ? f->object_count : 1, sizeof *xf);
+    if (!blas || !xf) {
+        free(blas);
+        free(xf);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (size_t i = 0; i < f->object_count; i++) {
+        blas[i] = f->objects[i].model->blas;
+        xf[i] = f->objects[i].to_world;
+    }
+    char *err = NULL;
+    st = sp__tlas_new(r->device, blas, xf, f->object_count, &f->tlas, &err);
+    free(blas);
+    free(xf);
+    if (st != SP_OK) {
+        sp__diag_addf(diag, d->path, 0, "%s", err ? err : sp_status_string(st));
+        free(err);
+        return st;
+    }
+    free(err);
+
+    /* camera */
+    xform_from(d->cam_matrix, &f->cam_to_world);
+    if (!sp__xform_inverse(&f->cam_to_world, &f->world_to_cam))
+        memset(&f->world_to_cam, 0, sizeof f->world_to_cam);
+    if (d->intrinsics) {
+        f->fx = d->fx;
+        f->fy = d->fy;
+        f->cx = d->cx;
+        f->cy = d->cy;
+        f->skew = d->skew;
+    } else {
+        f->fx = f->fy = 0.5 * f->width / tan(0.5 * d->fov * (SP__PI_D / 180.0));
+        f->cx = 0.5 * f->width;
+        f->cy = 0.5 * f->height;
+        f->skew = 0;
+    }
+    if ((st = sp__pixel_sampler_init(&f->sampler, sp__hash64(d->index + 0x5eed))) != SP_OK)
+        return st;
+    return film_alloc(f);
+}
+
+static sp_status frame_load(sp_renderer *r, sp_frame **out, sp_diagnostics *diag,
+                            sp_status read_status, sp__scene_desc *desc)
+{
+    if (read_status != SP_OK)
+        return read_status;
+    sp_frame *f = calloc(1, sizeof *f);
+    if (!f) {
+        sp__scene_desc_free(desc);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    f->renderer = r;
+    atomic_init(&f->cancel, 0);
+    f->desc = *desc;
+    sp_status st = frame_build(f, diag);
+    if (st != SP_OK) {
+        sp_frame_free(f);
+        return st;
+    }
+    *out = f;
+    return SP_OK;
+}
+
+sp_status sp_frame_load(sp_renderer *r, const char *path, sp_diagnostics *diag, sp_frame **out)
+{
+    if (!r || !path || !diag || !out)
+        return SP_ERROR_INVALID_ARGUMENT;
+    *out = NULL;
+    sp__scene_desc desc;
+    sp_status st = sp__scene_desc_read(path, diag, &desc);
+    return frame_load(r, out, diag, st, &desc);
+}
+
+sp_status sp_frame_load_memory(sp_renderer *r, const char *xml, size_t len, const char *name,
+                               sp_diagnostics *diag, sp_frame **out)
+{
+    if (!r || !xml || !name || !diag || !out)
+        return SP_ERROR_INVALID_ARGUMENT;
+    *out = NULL;
+    sp__scene_desc desc;
+    sp_status st = sp__scene_desc_read_memory(xml, len, name, diag, &desc);
+    return frame_load(r, out, diag, st, &desc);
+}
+
+sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
+{
+    static const sp_frame_settings def = SP_FRAME_SETTINGS_DEFAULT;
+    static const size_t versions[] = SP__FRAME_SETTINGS_SIZES;
+    sp_frame_settings given;
+    if (!f || !s ||
+        sp__options_read(&given, sizeof given, &def, s, versions,
+                         sizeof versions / sizeof *versions) != SP_OK)
+        return SP_ERROR_INVALID_ARGUMENT;
+    s = &given;
+    if (s->width > 65536 || s->height > 65536 || s->max_bounces > 1024)
+        return SP_ERROR_OUT_OF_RANGE;
+    uint32_t w = s->width ? s->width : f->desc.width;
+    uint32_t h = s->height ? s->height : f->desc.height;
+    if (w != f->width || h != f->height) {
+        /* rescale the intrinsics with the image */
+        double sx = (double)w / f->width, sy = (double)h / f->height;
+        f->fx *= sx;
+        f->cx *= sx;
+        f->skew *= sx;
+        f->fy *= sy;
+        f->cy *= sy;
+        f->width = w;
+        f->height = h;
+    }
+    if (s->spp)
+        f->target_spp = s->spp;
+    if (s->max_bounces)
+        f->max_bounces = s->max_bounces;
+    uint64_t have = sp__physical_memory();
+    if (have && (uint64_t)f->width * f->height * SP__FRAME_BYTES_PER_PIXEL > have)
+        return SP_ERROR_OUT_OF_MEMORY; /* refused before allocating */
+    return film_alloc(f);
+}
+
+void sp_frame_size(const sp_frame *f, uint32_t *w, uint32_t *h)
+{
+    if (w)
+        *w = f ? f->width : 0;
+    if (h)
+        *h = f ? f->height : 0;
+}
+
+uint32_t sp_frame_samples(const sp_frame *f) { return f ? f->samples : 0; }
+uint32_t sp_frame_target_samples(const sp_frame *f) { return f ? f->target_spp : 0; }

@@ -1,0 +1,516 @@
+/*
+ * integrator.c - a unidirectional path tracer with next-event estimation and
+ * multiple importance sampling (power heuristic), Russian roulette and a
+ * bounce limit; alpha cut-outs; the camera ray; the label passes at the
+ * pixel centre.  Every sample is a pure function of (scene, pixel, sample
+ * index).
+ */
+
+#include <math.h>
+
+#include "render/shading.h"
+
+static inline sp__v3 surf_eval(const sp__surf *s, sp__v3 wo_l, sp__v3 wi_l, sp__v3 wo_w, sp__v3 wi_w,
+                               float *pdf)
+{
+    if (!s->mix)
+        return sp__bsdf_eval(s->b, wo_l, wi_l, pdf);
+    float c = fabsf(wi_l.z);
+    if (!(c >= 1e-7f)) {
+        *pdf = 0;
+        return sp__v3_make(0, 0, 0);
+    }
+    return sp__v3_scale(sp__mix_eval(s->mix, wo_w, wi_w, pdf), 1.0f / c);
+}
+
+/* Alpha cut-out at 0.5: a surface point with alpha below it is not there. */
+int sp__alpha_test(void *user, uint32_t instance, uint32_t prim, float u, float v)
+{
+    const sp_frame *f = user;
+    const sp__robject *o = &f->objects[instance];
+    uint32_t k = o->model->mesh.slots[prim];
+    const sp__rslot *slot = k < o->slot_count ? &o->slots[k] : &o->slots[0];
+    if (!slot->has_alpha)
+        return 1;
+    float a = slot->params.alpha;
+    if (slot->texture[SP_PARAM_ALPHA]) { /* the texture replaces the constant */
+        sp__surface s;
+        sp__mesh_surface(&o->model->mesh, prim, u, v, &s);
+        float t[4];
+        sp__texture_lookup(slot->texture[SP_PARAM_ALPHA], &slot->params.texture[SP_PARAM_ALPHA],
+                           s.uv, t);
+        a = t[0];
+    }
+    return a >= 0.5f;
+}
+
+static float power_heuristic(float a, float b)
+{
+    float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0 ? a2 / (a2 + b2) : 0;
+}
+
+static sp__v3 offset_point(sp__v3 p, sp__v3 ng, sp__v3 dir)
+{
+    float s = sp__v3_dot(ng, dir) >= 0 ? 1.0f : -1.0f;
+    float scale = RAY_EPS * sp__fmaxf(1.0f, sp__fmaxf(fabsf(p.x), sp__fmaxf(fabsf(p.y), fabsf(p.z))));
+    return sp__v3_add(p, sp__v3_scale(ng, s * scale));
+}
+
+/* Radiance of directions that escape: the environment, plus the sun discs
+ * for rays that are not camera rays (a sun is not seen directly). */
+static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float bsdf_pdf, int specular)
+{
+    sp__v3 L = sp__v3_make(0, 0, 0);
+    if (f->env) {
+        int mis = !sp__camera_ray && !specular;
+        float lp;
+        sp__v3 e = sp__envmap_eval_pdf(f->env->envmap, dir, &f->env_rot, f->env_intensity,
+                                       mis ? &lp : NULL);
+        if (mis)
+            e = sp__v3_scale(e, power_heuristic(bsdf_pdf, lp));
+        L = sp__v3_add(L, e);
+    }
+    if (!sp__camera_ray)
+        for (size_t i = 0; i < f->light_count; i++) {
+            const sp__rlight *l = &f->lights[i];
+            if (l->type != SP__DESC_SUN || sp__v3_dot(dir, l->direction) < l->cos_half_angle)
+                continue;
+            float lp = 1.0f / l->solid_angle;
+            float w = specular ? 1.0f : power_heuristic(bsdf_pdf, lp);
+            L = sp__v3_add(L, sp__v3_scale(l->color, l->strength / l->solid_angle * w));
+        }
+    return L;
+}
+
+/* A direction in the cone around axis with cos(half angle) = cmax. */
+static sp__v3 sample_cone(sp__v3 axis, float cmax, float u1, float u2)
+{
+    float c = 1.0f - u1 * (1.0f - cmax);
+    float s = sqrtf(sp__fmaxf(0.0f, 1.0f - c * c));
+    float phi = 2.0f * SP__PI * u2;
+    sp__frame fr = sp__frame_from_normal(axis);
+    return sp__frame_to_world(&fr, sp__v3_make(cosf(phi) * s, sinf(phi) * s, c));
+}
+
+/* Next-event estimation from one surface point: every light once, and the
+ * environment by importance sampling, with MIS against the BSDF. */
+/* A direction is reflected or transmitted by the geometric surface, as in
+ * Cycles (which picks reflection or transmission by the side of the true
+ * normal): with a shading (interpolated or normal-mapped) normal the two
+ * can disagree, and such directions carry no light: no light leaks through
+ * the surface from below. */
+static int same_side(const sp__hitinfo *h, sp__v3 dir, sp__v3 wi_local, sp__v3 wo_world,
+                     sp__v3 wo_local)
+{
+    float geo = sp__v3_dot(dir, h->ng) * sp__v3_dot(wo_world, h->ng);
+    float shading = wi_local.z * wo_local.z;
+    return (geo > 0) == (shading > 0);
+}
+
+/* The solid-angle density with which emitter_light samples the point of
+ * hit (a hit of an emitting triangle at distance hit->t along the unit dir,
+ * geometric normal ng), for the MIS weight of a BSDF ray that found it. */
+static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir)
+{
+    size_t base = f->emit_base[hit->instance];
+    if (base == SIZE_MAX)
+        return 0;
+    size_t e = base + hit->prim;
+    float prob = sp__distribution1d_bin_probability(&f->emit_dist, (int)e);
+    float cl = fabsf(sp__v3_dot(ng, dir));
+    if (!(prob > 0) || !(f->emit_area[e] > 0))
+        return 0;
+    return prob / f->emit_area[e] * hit->t * hit->t / cl; /* cl = 0: infinite, weight 0 */
+}
+
+/* One light sample of the emitting triangles: a triangle by its weight
+ * (u[0]), a uniform point on it (u[1], u[2]), its emission (both sides, as
+ * where a path hits it) towards the shading point, MIS against the BSDF. */
+static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__surf *b,
+                            const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
+                            const float u[3])
+{
+    sp__v3 zero = sp__v3_make(0, 0, 0);
+    float prob;
+    int e = sp__distribution1d_sample_discrete(&f->emit_dist, u[0], &prob);
+    if (!(prob > 0) || !(f->emit_area[e] > 0))
+        return zero;
+    sp__hit lh;
+    lh.instance = f->emit_object[e];
+    lh.prim = (uint32_t)((size_t)e - f->emit_base[lh.instance]);
+    float r = sqrtf(u[1]);
+    lh.u = r * (1.0f - u[2]);
+    lh.v = r * u[2];
+    lh.t = 0;
+    if (!sp__alpha_test((void *)f, lh.instance, lh.prim, lh.u, lh.v))
+        return zero; /* a hole: no surface there */
+    sp__hitinfo l;
+    sp__surface_at(f, &lh, &l);
+    sp__bsdf_params lbp;
+    sp__v3 Le, lns;
+    int lmapped;
+    if (l.slot->prog) { /* a graph: its emission towards the shading point */
+        static const sp__pathinfo lp = {0, 0, 0, 0, 0, 0};
+        sp__mix lmix;
+        float lhold;
+        sp__v3 to = sp__v3_normalize(sp__v3_sub(h->p, l.p));
+        sp__graph_material(f, &l, to, &lp, &lbp, &Le, &lns, &lmapped, &lmix, &lhold);
+    } else {
+        sp__material_at(&l, &lbp, &Le, &lns, &lmapped);
+    }
+    if (!(sp__v3_max_component(Le) > 0))
+        return zero;
+    sp__v3 d = sp__v3_sub(l.p, h->p);
+    float d2 = sp__v3_dot(d, d);
+    if (!(d2 > 0))
+        return zero;
+    float dist = sqrtf(d2);
+    sp__v3 dir = sp__v3_scale(d, 1.0f / dist);
+    float cl = fabsf(sp__v3_dot(l.ng, dir));
+    if (!(cl > 0))
+        return zero;
+    float pdf = prob / f->emit_area[e] * d2 / cl;
+    sp__v3 wi = sp__frame_to_local(sf, dir);
+    if (!isfinite(pdf) || !same_side(h, dir, wi, wo_world, wo_local))
+        return zero;
+    float bpdf;
+    sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
+    if (!(sp__v3_max_component(fv) > 0))
+        return zero;
+    /* the shadow ray from the offset origin to the light point itself, so
+     * that it stops short of the emitter by its own margin */
+    sp__v3 o = offset_point(h->p, h->ng, dir);
+    sp__v3 od = sp__v3_sub(l.p, o);
+    float odist = sp__v3_length(od);
+    if (!(odist > 0) ||
+        sp__tlas_occluded(f->tlas, o, sp__v3_scale(od, 1.0f / odist), 0, odist * (1.0f - 1e-4f)))
+        return zero;
+    float w = power_heuristic(pdf, bpdf);
+    return sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf);
+}
+
+static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__surf *b,
+                           const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
+                           const float *u, int *ucount)
+{
+    sp__v3 L = sp__v3_make(0, 0, 0);
+    int k = 0;
+    if (f->env) {
+        sp__v3 dir;
+        float pdf;
+        sp__v3 e = sp__envmap_sample_rotated(f->env->envmap, u[k], u[k + 1], &f->env_rot,
+                                             f->env_intensity, &dir, &pdf);
+        k += 2;
+        if (pdf > 0 && sp__v3_max_component(e) > 0 &&
+            same_side(h, dir, sp__frame_to_local(sf, dir), wo_world, wo_local)) {
+            sp__v3 wi = sp__frame_to_local(sf, dir);
+            float bpdf;
+            sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
+            if (sp__v3_max_component(fv) > 0 &&
+                !sp__tlas_occluded(f->tlas, offset_point(h->p, h->ng, dir), dir, 0, INFINITY)) {
+                float w = power_heuristic(pdf, bpdf);
+                L = sp__v3_add(L, sp__v3_scale(sp__v3_mul(fv, e), fabsf(wi.z) * w / pdf));
+            }
+        }
+    }
+    for (size_t i = 0; i < f->light_count; i++) {
+        const sp__rlight *l = &f->lights[i];
+        float u1 = u[k], u2 = u[k + 1];
+        k += 2;
+        sp__v3 dir, Li;
+        float dist, pdf = 0;
+        int delta = 0;
+        if (l->type == SP__DESC_SUN) {
+            if (l->strength <= 0)
+                continue;
+            dir = sample_cone(l->direction, l->cos_half_angle, u1, u2);
+            pdf = 1.0f / l->solid_angle;
+            Li = sp__v3_scale(l->color, l->strength / l->solid_angle);
+            dist = INFINITY;
+        } else if (l->type == SP__DESC_POINT) {
+            sp__v3 d = sp__v3_sub(l->position, h->p);
+            float d2 = sp__v3_dot(d, d);
+            if (!(d2 > 0) || l->intensity <= 0)
+                continue;
+            dist = sqrtf(d2);
+            dir = sp__v3_scale(d, 1.0f / dist);
+            Li = sp__v3_scale(l->color, l->intensity / d2);
+            delta = 1;
+        } else {
+            if (l->radiance <= 0)
+                continue;
+            sp__v3 q = sp__v3_add(l->position,
+                                  sp__v3_add(sp__v3_scale(l->frame.t, (2 * u1 - 1) * l->half_size),
+                                             sp__v3_scale(l->frame.b, (2 * u2 - 1) * l->half_size)));
+            sp__v3 d = sp__v3_sub(q, h->p);
+            float d2 = sp__v3_dot(d, d);
+            if (!(d2 > 0))
+                continue;
+            dist = sqrtf(d2);
+            dir = sp__v3_scale(d, 1.0f / dist);
+            float cl = -sp__v3_dot(dir, l->direction);
+            if (cl <= 0)
+                continue;
+            float area = 4 * l->half_size * l->half_size;
+            /* solid-angle pdf of uniform area sampling; no MIS: BSDF rays
+             * do not hit lights */
+            pdf = d2 / (cl * area);
+            Li = sp__v3_scale(l->color, l->radiance);
+            delta = 1; /* weight 1 */
+        }
+        sp__v3 wi = sp__frame_to_local(sf, dir);
+        if (!same_side(h, dir, wi, wo_world, wo_local))
+            continue;
+        float bpdf;
+        sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
+        if (!(sp__v3_max_component(fv) > 0))
+            continue;
+        float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
+        if (sp__tlas_occluded(f->tlas, offset_point(h->p, h->ng, dir), dir, 0, tmax))
+            continue;
+        float w = delta ? 1.0f : power_heuristic(pdf, bpdf);
+        float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
+        L = sp__v3_add(L, sp__v3_scale(sp__v3_mul(fv, Li), scale));
+    }
+    if (f->emit_count) {
+        L = sp__v3_add(L, emitter_light(f, h, b, sf, wo_local, wo_world, u + k));
+        k += 3;
+    }
+    *ucount = k;
+    return L;
+}
+
+/* Dimensions per bounce: 2 BSDF + 1 lobe + 1 roulette, then 2 per light. */
+static float sample_dim(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, uint32_t dim,
+                        float cache[4], uint32_t *cached_group)
+{
+    uint32_t g = dim / 4;
+    if (g != *cached_group) {
+        sp__pixel_sample4_seeded(&f->sampler, seeds, index, g, cache);
+        *cached_group = g;
+    }
+    return cache[dim % 4];
+}
+
+void sp__camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp__v3 *dir)
+{
+    double yc = (py - f->cy) / f->fy;
+    double xc = (px - f->cx - f->skew * yc) / f->fx;
+    sp__v3 d = sp__v3_normalize(sp__v3_make((float)xc, (float)-yc, -1.0f));
+    *dir = sp__v3_normalize(sp__xform_vector(&f->cam_to_world, d));
+    *org = sp__v3_make(f->cam_to_world.m[3], f->cam_to_world.m[7], f->cam_to_world.m[11]);
+}
+
+/* One path: returns radiance; *alpha: the camera ray's coverage (0 missed,
+ * 1 hit, 1 - holdout for a holdout); *item: 0 when it missed, else the
+ * crypto_item of the slot it hit first. */
+sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
+                      sp__v3 dir, float *alpha, uint32_t *item)
+{
+    sp__v3 L = sp__v3_make(0, 0, 0), beta = sp__v3_make(1, 1, 1);
+    float last_pdf = 0;
+    int specular = 0;
+    uint32_t dim = 2, group = UINT32_MAX;
+    float cache[4];
+    size_t nlights = f->light_count + (f->env ? 1 : 0);
+    sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+    *alpha = 0;
+    *item = 0;
+    for (uint32_t bounce = 0;; bounce++) {
+        sp__hit hit;
+        if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit)) {
+            L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, bounce == 0, last_pdf, specular)));
+            break;
+        }
+        sp__hitinfo h;
+        sp__surface_at(f, &hit, &h);
+        if (bounce == 0) {
+            *alpha = 1;
+            *item = h.slot->crypto_item;
+        }
+        sp__bsdf_params bp;
+        sp__v3 emission, ns;
+        int mapped;
+        sp__v3 wo = sp__v3_neg(dir);
+        int use_mix = 0;
+        sp__mix mix;
+        if (h.slot->prog) {
+            float holdout;
+            pi.length = hit.t;
+            pi.depth = (int)bounce;
+            use_mix = sp__graph_material(f, &h, wo, &pi, &bp, &emission, &ns, &mapped, &mix, &holdout);
+            if (bounce == 0 && holdout > 0) /* a holdout: transparent in alpha, black */
+                *alpha = sp__fmaxf(0.0f, 1.0f - holdout);
+        } else {
+            sp__material_at(&h, &bp, &emission, &ns, &mapped);
+        }
+        /* emission counts where hit, on both sides as Cycles does; after a
+         * non-specular bounce with the MIS weight against its light
+         * sampling (direct_light) */
+        if (sp__v3_max_component(emission) > 0) {
+            if (bounce > 0 && !specular && f->emit_count)
+                emission = sp__v3_scale(
+                    emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir)));
+            L = sp__v3_add(L, sp__v3_mul(beta, emission));
+        }
+        if (bounce >= f->max_bounces)
+            break;
+        /* shading normal on the side of the geometric normal */
+        if (sp__v3_dot(ns, h.ng) < 0)
+            ns = sp__v3_neg(ns);
+        sp__frame sf = sp__frame_from_normal(ns);
+        sp__v3 wo_local = sp__frame_to_local(&sf, wo);
+        sp__bsdf b;
+        if (!use_mix) {
+            sp__bsdf_init(&b, &bp);
+            if (mapped) /* Cycles' bump shadowing of the diffuse lobe */
+                sp__bsdf_set_geometric_normal(&b, sp__frame_to_local(&sf, h.ng));
+        }
+        sp__surf sb = {&b, use_mix ? &mix : NULL};
+        /* the dimensions of a bounce, in order: the BSDF sample (3), the
+         * roulette (1), then two per light (the environment first) */
+        float u[3] = {sample_dim(f, seeds, index, dim, cache, &group),
+                      sample_dim(f, seeds, index, dim + 1, cache, &group),
+                      sample_dim(f, seeds, index, dim + 2, cache, &group)};
+        float rr = sample_dim(f, seeds, index, dim + 3, cache, &group);
+        dim += 4;
+        /* light sampling: 2 per light, then 3 for the emitting triangles */
+        float lu[2 * 64 + 3];
+        size_t nl = nlights < 64 ? nlights : 64;
+        size_t nu = 2 * nl + (f->emit_count ? 3 : 0);
+        for (size_t i = 0; i < nu; i++)
+            lu[i] = sample_dim(f, seeds, index, dim + (uint32_t)i, cache, &group);
+        dim += (uint32_t)nu;
+        int used;
+        sp__v3 Ld = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used);
+        if (sp__finite3(Ld))
+            L = sp__v3_add(L, sp__v3_mul(beta, Ld));
+        /* continue the path */
+        sp__v3 wi;
+        float pdf;
+        unsigned flags;
+        sp__v3 w, next;
+        if (!use_mix) {
+            w = sp__bsdf_sample(&b, wo_local, u, &wi, &pdf, &flags);
+            if (!(sp__v3_max_component(w) > 0) || !sp__finite3(w))
+                break;
+            next = sp__v3_normalize(sp__frame_to_world(&sf, wi));
+        } else {
+            w = sp__mix_sample(&mix, wo, u, &next, &pdf, &flags);
+            if (!(sp__v3_max_component(w) > 0) || !sp__finite3(w))
+                break;
+        }
+        /* what the next hit's Light Path node sees */
+        pi.flags = (flags & SP__BSDF_TRANSMIT) ? SP__PATH_TRANSMIT : SP__PATH_REFLECT;
+        if (flags & SP__BSDF_DIFFUSE) {
+            pi.flags |= SP__PATH_DIFFUSE;
+            pi.diffuse++;
+        } else {
+            pi.flags |= SP__PATH_GLOSSY | ((flags & SP__BSDF_SPECULAR) ? SP__PATH_SINGULAR : 0u);
+            pi.glossy++;
+        }
+        if (flags & SP__BSDF_TRANSMIT)
+            pi.transmission++;
+        beta = sp__v3_mul(beta, w);
+        specular = (flags & SP__BSDF_SPECULAR) != 0;
+        last_pdf = pdf;
+        dir = next;
+        org = offset_point(h.p, h.ng, dir);
+        if (bounce >= 3) {
+            float q = sp__fminf(0.95f, sp__v3_max_component(beta));
+            if (rr >= q)
+                break;
+            beta = sp__v3_scale(beta, 1.0f / q);
+        }
+    }
+    return L;
+}
+
+/* The ground-truth passes, from the ray through the pixel centre. */
+void sp__pixel_aovs(sp_frame *f, uint32_t x, uint32_t y)
+{
+    size_t i = (size_t)y * f->width + x;
+    sp__v3 org, dir;
+    sp__camera_ray(f, x + 0.5, y + 0.5, &org, &dir);
+    sp__hit hit;
+    f->depth[i] = INFINITY;
+    if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit))
+        return;
+    sp__hitinfo h;
+    sp__surface_at(f, &hit, &h);
+    sp__bsdf_params bp;
+    sp__v3 emission, ns;
+    int mapped, use_mix = 0;
+    sp__mix mix;
+    if (h.slot->prog) {
+        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+        sp__pathinfo p = pi;
+        float holdout;
+        p.length = hit.t;
+        use_mix = sp__graph_material(f, &h, sp__v3_neg(dir), &p, &bp, &emission, &ns, &mapped, &mix,
+                                 &holdout);
+    } else {
+        sp__material_at(&h, &bp, &emission, &ns, &mapped);
+    }
+    sp__v3 view = sp__v3_make(-f->cam_to_world.m[2], -f->cam_to_world.m[6], -f->cam_to_world.m[10]);
+    f->depth[i] = hit.t * sp__v3_dot(dir, sp__v3_normalize(view));
+    f->normal[3 * i] = ns.x;
+    f->normal[3 * i + 1] = ns.y;
+    f->normal[3 * i + 2] = ns.z;
+    sp__v3 a;
+    if (use_mix) {
+        a = sp__mix_albedo(&mix, sp__v3_neg(dir));
+    } else {
+        sp__bsdf b;
+        sp__bsdf_init(&b, &bp);
+        sp__v3 n = sp__v3_dot(ns, h.ng) < 0 ? sp__v3_neg(ns) : ns;
+        sp__frame sf = sp__frame_from_normal(n);
+        a = sp__bsdf_albedo(&b, sp__frame_to_local(&sf, sp__v3_neg(dir)));
+    }
+    f->albedo[3 * i] = a.x;
+    f->albedo[3 * i + 1] = a.y;
+    f->albedo[3 * i + 2] = a.z;
+    f->instance[i] = (float)h.obj->instance;
+    f->class_id[i] = (float)h.obj->class_id;
+    f->material[i] = (float)h.slot->material_id;
+}
+
+float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
+{
+    sp__v3 org, dir;
+    sp__camera_ray(f, px, py, &org, &dir);
+    sp__hit hit;
+    if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit))
+        return 0.0f;
+    sp__hitinfo h;
+    sp__surface_at(f, &hit, &h);
+    if (!h.slot->effect_count)
+        return 0.0f;
+    sp__bsdf_params bp;
+    sp__v3 emission, ns;
+    int mapped;
+    if (h.slot->prog) { /* a graph: the coverage over its first closure */
+        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+        sp__mix mix;
+        float holdout;
+        sp__rslot tmp = *h.slot;
+        tmp.effect_count = 0; /* evaluate without effects, then measure them */
+        sp__hitinfo h2 = h;
+        h2.slot = &tmp;
+        if (sp__graph_material(f, &h2, sp__v3_neg(dir), &pi, &bp, &emission, &ns, &mapped, &mix,
+                           &holdout)) {
+            bp.base_color = mix.count ? mix.c[0].weight : sp__v3_make(0, 0, 0);
+            bp.metallic = 0;
+            bp.roughness = 0.5f;
+            bp.specular = 0.5f;
+            bp.ior = 1.45f;
+            bp.transmission = 0;
+        }
+    } else {
+        sp__material_textured(&h, &bp, &emission, &ns, &mapped);
+    }
+    return sp__apply_effects(&h, &bp, &ns, &mapped);
+}
+
+/* One more sample of `item` in a pixel's Cryptomatte entries. */

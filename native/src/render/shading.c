@@ -1,0 +1,225 @@
+/*
+ * shading.c - the surface at a hit point: geometry (positions, normals,
+ * UVs, object space), parameter materials with textures and effects, and
+ * shader-graph materials evaluated by the VM into closures.
+ */
+
+#include <math.h>
+
+#include "render/shading.h"
+
+/* --- shading -------------------------------------------------------------- */
+
+static void lookup(const sp__rslot *s, int param, const float uv[2], float out[4])
+{
+    sp__texture_lookup(s->texture[param], &s->params.texture[param], uv, out);
+}
+
+void sp__surface_at(const sp_frame *f, const sp__hit *hit, sp__hitinfo *h)
+{
+    const sp__robject *o = &f->objects[hit->instance];
+    sp__surface s;
+    sp__mesh_surface(&o->model->mesh, hit->prim, hit->u, hit->v, &s);
+    h->obj = o;
+    h->slot = s.slot < o->slot_count ? &o->slots[s.slot] : &o->slots[0];
+    h->p = sp__xform_point(&o->to_world, s.p);
+    h->ng = sp__v3_normalize(sp__xform_normal(&o->to_object, s.ng));
+    h->ns = sp__v3_normalize(sp__xform_normal(&o->to_object, s.n));
+    h->dpdu = sp__xform_vector(&o->to_world, s.dpdu);
+    h->dpdv = sp__xform_vector(&o->to_world, s.dpdv);
+    h->uv[0] = s.uv[0];
+    h->uv[1] = s.uv[1];
+    h->p_obj = s.p;
+    h->n_obj = s.n;
+}
+
+/* The slot's surface effects (effects.h), after the textures: they read the
+ * textured material and the (normal-mapped) shading normal. */
+float sp__apply_effects(const sp__hitinfo *h, sp__bsdf_params *bp, sp__v3 *ns, int *mapped)
+{
+    const sp__robject *o = h->obj;
+    const sp__mesh *m = &o->model->mesh;
+    sp__effect_hit eh;
+    eh.p_object = h->p_obj;
+    eh.p_world = h->p;
+    eh.n_object = sp__v3_normalize(h->n_obj);
+    eh.ng_world = h->ng;
+    eh.ns_world = *ns;
+    eh.height_object = sp__effect_height(h->p_obj.z, m->bounds_min[2], m->bounds_max[2]);
+    eh.height_world = sp__effect_height(h->p.z, o->world_zmin, o->world_zmax);
+    eh.uv[0] = h->uv[0];
+    eh.uv[1] = h->uv[1];
+    eh.to_world = &o->to_world;
+    eh.to_object = &o->to_object;
+    return sp__effects_apply(h->slot->effects, h->slot->effect_count, &eh, bp, ns, mapped);
+}
+
+/* Material parameters at the hit, textures applied (not the effects). */
+void sp__material_textured(const sp__hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission,
+                           sp__v3 *ns, int *mapped)
+{
+    *mapped = 0;
+    const sp__rslot *s = h->slot;
+    const sp_material_params *p = &s->params;
+    float t[4];
+    bp->base_color = sp__v3_make(p->base_color[0], p->base_color[1], p->base_color[2]);
+    if (s->texture[SP_PARAM_BASE_COLOR]) {
+        lookup(s, SP_PARAM_BASE_COLOR, h->uv, t);
+        bp->base_color = sp__v3_mul(bp->base_color, sp__v3_make(t[0], t[1], t[2]));
+    }
+    bp->metallic = p->metallic;
+    bp->roughness = p->roughness;
+    bp->specular = p->specular;
+    bp->ior = p->ior;
+    bp->transmission = p->transmission;
+    float *scal[] = {&bp->metallic, &bp->roughness, &bp->specular, &bp->ior, &bp->transmission};
+    int idx[] = {SP_PARAM_METALLIC, SP_PARAM_ROUGHNESS, SP_PARAM_SPECULAR, SP_PARAM_IOR,
+                 SP_PARAM_TRANSMISSION};
+    for (int k = 0; k < 5; k++)
+        if (s->texture[idx[k]]) {
+            lookup(s, idx[k], h->uv, t);
+            *scal[k] = t[0];
+        }
+    *emission = sp__v3_scale(
+        sp__v3_make(p->emission_color[0], p->emission_color[1], p->emission_color[2]),
+        p->emission_strength);
+    if (s->texture[SP_PARAM_EMISSION]) {
+        lookup(s, SP_PARAM_EMISSION, h->uv, t);
+        *emission = sp__v3_mul(*emission, sp__v3_make(t[0], t[1], t[2]));
+    }
+    *ns = h->ns;
+    if (s->texture[SP_PARAM_NORMAL] && p->normal_strength > 0) {
+        lookup(s, SP_PARAM_NORMAL, h->uv, t);
+        sp__v3 tn = sp__v3_make(2 * t[0] - 1, 2 * t[1] - 1, 2 * t[2] - 1);
+        sp__v3 T = sp__v3_normalize(sp__v3_sub(h->dpdu, sp__v3_scale(h->ns, sp__v3_dot(h->dpdu, h->ns))));
+        sp__v3 B = sp__v3_cross(h->ns, T);
+        sp__v3 nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
+                                                sp__v3_scale(h->ns, tn.z)));
+        *ns = sp__v3_normalize(sp__v3_lerp(h->ns, nm, fminf(p->normal_strength, 1.0f)));
+        if (!(sp__v3_length(*ns) > 0.5f))
+            *ns = h->ns;
+        else
+            *mapped = 1;
+    }
+}
+
+/* Material parameters at the hit: textures, then the slot's effects. */
+void sp__material_at(const sp__hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns,
+                     int *mapped)
+{
+    sp__material_textured(h, bp, emission, ns, mapped);
+    if (h->slot->effect_count)
+        sp__apply_effects(h, bp, ns, mapped);
+}
+
+/* --- shader-graph materials --------------------------------------------- */
+
+/* Effects on a graph material: each Principled closure takes them as a
+ * parameter material does; any other closure c is covered by the effect's
+ * deposit: c's weight times (1 - coverage), plus a Principled closure with
+ * the effect applied to c's colour and roughness, weighted by the coverage. */
+static void graph_effects(const sp__hitinfo *h, sp__svm_result *r, int backfacing)
+{
+    int n = r->closure_count;
+    for (int i = 0; i < n; i++) {
+        sp__closure_desc *d = &r->closures[i];
+        sp__v3 nsd = backfacing ? sp__v3_neg(d->N) : d->N;
+        if (d->type == SP__CL_PRINCIPLED) {
+            sp__apply_effects(h, &d->p, &nsd, &d->mapped);
+            d->N = backfacing ? sp__v3_neg(nsd) : nsd;
+            continue;
+        }
+        if (d->type == SP__CL_TRANSPARENT)
+            continue;
+        float w = sp__v3_max_component(d->weight);
+        if (!(w > 0))
+            continue;
+        sp__bsdf_params bp;
+        bp.base_color = sp__v3_scale(d->weight, 1.0f / w);
+        bp.metallic = d->type == SP__CL_GLOSSY ? 1.0f : 0.0f;
+        bp.roughness = d->p.roughness;
+        bp.specular = 0.5f;
+        bp.ior = d->p.ior;
+        bp.transmission = d->type == SP__CL_GLASS || d->type == SP__CL_REFRACTION ? 1.0f : 0.0f;
+        int mapped = d->mapped;
+        float c = sp__apply_effects(h, &bp, &nsd, &mapped);
+        if (!(c > 0) || r->closure_count == SP__SVM_MAX_CLOSURES)
+            continue;
+        sp__closure_desc *e = &r->closures[r->closure_count++];
+        *e = *d;
+        e->type = SP__CL_PRINCIPLED;
+        e->p = bp;
+        e->N = backfacing ? sp__v3_neg(nsd) : nsd;
+        e->mapped = mapped;
+        e->weight = sp__v3_make(w * c, w * c, w * c);
+        d->weight = sp__v3_scale(d->weight, 1.0f - c);
+    }
+}
+
+/* Evaluate a graph slot at h seen from wo.  Returns 0 when the result is
+ * one Principled closure of weight 1 (then bp, ns, mapped are set and the
+ * plain Principled path renders it, exactly as a parameter material), 1
+ * when it is a mixture (mix set; ns the outward shading normal).  Always
+ * sets emission and *holdout. */
+int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const sp__pathinfo *pi,
+                       sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns, int *mapped,
+                       sp__mix *mix, float *holdout)
+{
+    const sp__rslot *s = h->slot;
+    const sp__robject *o = h->obj;
+    const sp__mesh *mesh = &o->model->mesh;
+    sp__svm_ctx c;
+    int back = sp__v3_dot(h->ng, wo) < 0;
+    c.P = h->p;
+    c.N = back ? sp__v3_neg(h->ns) : h->ns;
+    c.Ng = back ? sp__v3_neg(h->ng) : h->ng;
+    c.I = wo;
+    c.backfacing = back;
+    c.dpdu = h->dpdu;
+    c.dpdv = h->dpdv;
+    c.uv[0] = h->uv[0];
+    c.uv[1] = h->uv[1];
+    c.to_world = &o->to_world;
+    c.to_object = &o->to_object;
+    c.bbox_min = sp__v3_make(mesh->bounds_min[0], mesh->bounds_min[1], mesh->bounds_min[2]);
+    c.bbox_max = sp__v3_make(mesh->bounds_max[0], mesh->bounds_max[1], mesh->bounds_max[2]);
+    c.object_location = sp__v3_make(o->to_world.m[3], o->to_world.m[7], o->to_world.m[11]);
+    c.object_random = o->random;
+    c.object_index = 0;
+    c.material_index = 0;
+    c.world_to_camera = &f->world_to_cam;
+    c.fx = f->fx;
+    c.fy = f->fy;
+    c.cx = f->cx;
+    c.cy = f->cy;
+    c.width = f->width;
+    c.height = f->height;
+    c.path = pi->flags;
+    c.ray_length = pi->length;
+    c.ray_depth = pi->depth;
+    c.diffuse_depth = pi->diffuse;
+    c.glossy_depth = pi->glossy;
+    c.transmission_depth = pi->transmission;
+    c.transparent_depth = 0;
+    c.bump_step = 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x), sp__fmaxf(fabsf(h->p.y), fabsf(h->p.z))));
+    c.constants = s->consts;
+    c.images = s->images;
+    sp__svm_result r;
+    sp__svm_eval(s->prog, &c, &r);
+    *emission = r.emission;
+    *holdout = r.holdout;
+    if (s->effect_count)
+        graph_effects(h, &r, back);
+    const sp__closure_desc *d0 = &r.closures[0];
+    if (r.closure_count == 1 && d0->type == SP__CL_PRINCIPLED && d0->weight.x == 1.0f &&
+        d0->weight.y == 1.0f && d0->weight.z == 1.0f) {
+        *bp = d0->p;
+        *ns = back ? sp__v3_neg(d0->N) : d0->N;
+        *mapped = d0->mapped;
+        return 0;
+    }
+    *ns = back ? sp__v3_neg(r.normal) : r.normal;
+    *mapped = 0;
+    sp__mix_build(mix, r.closures, r.closure_count, h->ng, wo);
+    return 1;
+}
