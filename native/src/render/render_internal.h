@@ -1,5 +1,5 @@
 /*
- * render_internal.h - the renderer's frame state, shared by the render/*.c
+ * render_internal.h - the renderer's frame state, shared by the render .c
  * files (renderer, frame, resources, lights, shading, integrator, workers)
  * and io/outputs.c (EXR, PNG, annotations).
  */
