@@ -1,4 +1,4 @@
-# The CPython extension module _synthpipe (native/python/synthpipe_module.c,
+# The CPython extension module _synthpipe (native/python/*.c, module.h:
 # docs/python-module.md): the library inside Blender's Python.
 #
 #   SP_BUILD_PYTHON   build it (default ON when Python 3 development files
@@ -7,7 +7,7 @@
 #                     or /usr/bin/python3)
 #
 # The module is built against CPython's stable ABI for 3.11 (Py_LIMITED_API
-# 0x030B0000 in synthpipe_module.c, PEP 384): one file, _synthpipe.abi3.so,
+# 0x030B0000 in module.h, PEP 384): one file, _synthpipe.abi3.so,
 # loads in every CPython from 3.11 on, so in every Blender from 4.2 (3.11)
 # to 5.x (3.13).  The headers are those of /usr/bin/python3 (Debian's 3.11)
 # unless -DPython3_EXECUTABLE=... says otherwise (it must be 3.11 or later).
@@ -43,7 +43,8 @@ message(STATUS "_synthpipe Python module: stable ABI (abi3) of CPython 3.11, "
 # for tests/python.cmake (another directory: find_package results stay here)
 set(SP_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the Python of the _synthpipe module")
 
-Python3_add_library(synthpipe_python MODULE ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe_module.c)
+file(GLOB sp_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+Python3_add_library(synthpipe_python MODULE ${sp_python_sources})
 # A module of an older build (_synthpipe.cpython-311-*.so) would be found
 # first by some loaders: remove it.
 file(GLOB sp_stale_modules ${PROJECT_BINARY_DIR}/python/_synthpipe.cpython-*.so)
