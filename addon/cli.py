@@ -177,6 +177,7 @@ def main(argv):
     import bpy
     sp_mod = _addon()
     export, validate, nodes = sp_mod.export, sp_mod.validate, sp_mod.nodes
+    dbview, reference = sp_mod.dbview, sp_mod.reference
     scene = bpy.context.scene
     if args.scene:
         scene = bpy.data.scenes.get(args.scene)
@@ -192,7 +193,7 @@ def main(argv):
     scope = _scope(args)
 
     if args.command == "validate":
-        ref = validate.read_db(os.path.abspath(args.db)) if args.db else None
+        ref = reference.read_db(os.path.abspath(args.db)) if args.db else None
         probs = validate.problems(scene, scope, ref)
         for p in probs:
             print("%s: %s" % (p.severity.lower(), p), file=sys.stderr)
@@ -205,7 +206,7 @@ def main(argv):
         sp = scene.synthpipe
         size = args.bake_size or sp.bake_resolution
         samples = args.bake_samples or sp.bake_samples
-        for mat in validate.file_materials():
+        for mat in dbview.file_materials():
             ex = nodes.material_export(mat)
             if ex.kind == 'GRAPH' and any(i.bakeable for i in ex.graph.unsupported()):
                 before = dict(nodes.BAKE_STATS)

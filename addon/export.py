@@ -41,51 +41,27 @@ and the image and mesh files under ``textures/``, ``meshes/`` and ``hdri/``
 database does not reference are dropped.
 """
 
-import ctypes
-import errno
-import filecmp
 import os
-import re
 import shutil
-import subprocess
-import sys
 import tempfile
-from xml.sax.saxutils import quoteattr
 
 import bpy
-import numpy as np
 
-from . import meshio, models, nodes, validate
-from .properties import effect_list, pool_list
+from . import dbview, meshio, models, nodes, reference, validate
+from .check_cli import find_cli, run_check
+from .dbfolder import ITEM_DIRS, list_tree, managed, recover, safe_rel, same_bytes, swap
+from .export_errors import ExportError
+from .export_items import (Files, database_xml, environment_xml, exporter_version, material_xml,
+                           model_xml, scene_classes)
+from .xmlout import Src
 
-ASSET_DIRS = ("textures", "meshes", "hdri")
-ASSET_EXTS = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".tga", ".bmp",
-              ".webp", ".spm", ".j2c", ".jp2", ".cin", ".dpx"}
-ITEM_DIRS = ("materials", "models", "environments")
+
 SCOPE_DIRS = {"MATERIALS": "materials", "MODELS": "models", "ENVIRONMENTS": "environments"}
-FORMAT_EXT = {'PNG': ".png", 'JPEG': ".jpg", 'OPEN_EXR': ".exr", 'OPEN_EXR_MULTILAYER': ".exr",
-              'HDR': ".hdr", 'TARGA': ".tga", 'TARGA_RAW': ".tga", 'TIFF': ".tif", 'BMP': ".bmp",
-              'WEBP': ".webp", 'JPEG2000': ".jp2"}
+
 
 # Test hook: called as _write_hook(relpath, index, total) before each file is
 # written into the new tree (raise from it to simulate an interruption).
 _write_hook = None
-
-
-class ExportError(Exception):
-    """The export was refused (bad input) or its check failed; the database is untouched."""
-
-    def __init__(self, message, problems=(), check_output=""):
-        super().__init__(message)
-        self.problems = list(problems)
-        self.check_output = check_output
-
-    def details(self):
-        lines = [str(self)]
-        lines += ["  " + str(p) for p in self.problems if p.severity == 'ERROR']
-        if self.check_output:
-            lines += ["  " + l for l in self.check_output.rstrip().splitlines()]
-        return "\n".join(lines)
 
 
 class ExportResult:
@@ -122,442 +98,6 @@ class ExportResult:
         return s
 
 
-# --------------------------------------------------------------------------- formatting
-
-
-def num(x):
-    """Shortest decimal that reads back as the same 32-bit float (the format stores float32)."""
-    f = np.float32(x)
-    if f == 0 or not np.isfinite(f):
-        return "0"
-    return np.format_float_positional(f, unique=True, trim='-')
-
-
-def nums(v):
-    return " ".join(num(x) for x in v)
-
-
-def attrs(pairs):
-    return "".join(" %s=%s" % (k, quoteattr(str(v))) for k, v in pairs if v is not None)
-
-
-XML_HEAD = '<?xml version="1.0" encoding="UTF-8"?>\n'
-
-
-class _Src:
-    """File content to copy from a path (instead of bytes in memory)."""
-    __slots__ = ("path",)
-
-    def __init__(self, path):
-        self.path = path
-
-
-# --------------------------------------------------------------------------- textures
-
-
-def _safe_name(name):
-    name = re.sub(r"[^A-Za-z0-9_.\-]+", "_", os.path.basename(name)).strip("_") or "image"
-    if name.startswith("."):
-        name = "img" + name
-    return name
-
-
-class _Files:
-    """The planned files of the new database: relpath -> bytes or _Src."""
-
-    def __init__(self):
-        self.files = {}
-        self._images = {}  # image name_full -> relpath
-
-    def add(self, rel, content):
-        self.files[rel] = content
-
-    def image(self, image, folder, warnings):
-        """The relpath of ``image`` inside the new database (added once per image)."""
-        key = (folder, image.name_full)
-        if key in self._images:
-            return self._images[key]
-        if image.packed_file is not None:
-            base = os.path.basename(image.filepath_raw or image.filepath or "") or image.name
-            stem, ext = os.path.splitext(_safe_name(base))
-            if ext.lower() not in ASSET_EXTS:
-                stem, ext = _safe_name(base), FORMAT_EXT.get(image.file_format, ".png")
-            content = bytes(image.packed_file.data)
-        else:
-            path = nodes.image_path(image)
-            if not os.path.isfile(path):
-                raise ExportError("the file '%s' of image '%s' does not exist" % (path, image.name))
-            if image.is_dirty:
-                warnings.append("image '%s' has unsaved changes: the file on disk is exported"
-                                % image.name)
-            stem, ext = os.path.splitext(_safe_name(path))
-            content = _Src(path)
-        rel, n = "%s/%s%s" % (folder, stem, ext), 2
-        taken = set(self._images.values())
-        while rel in taken:
-            rel = "%s/%s_%d%s" % (folder, stem, n, ext)
-            n += 1
-        self._images[key] = rel
-        self.files[rel] = content
-        return rel
-
-    def derived(self, image, folder, suffix, make):
-        """The relpath of a file made from ``image`` (``make()`` returns its bytes; added once
-        per image and suffix), named after the image: e.g. a colour conversion."""
-        key = (folder, image.name_full, suffix)
-        if key in self._images:
-            return self._images[key]
-        stem = os.path.splitext(_safe_name(os.path.basename(image.filepath_raw or "")
-                                           or image.name))[0]
-        rel, n = "%s/%s%s" % (folder, stem, suffix), 2
-        taken = set(self._images.values())
-        while rel in taken:
-            rel = "%s/%s_%d%s" % (folder, stem, n, suffix)
-            n += 1
-        self._images[key] = rel
-        self.files[rel] = make()
-        return rel
-
-
-# --------------------------------------------------------------------------- items
-
-
-def _clamp(name, value, lo, hi, what, warnings):
-    v = float(value)
-    c = min(max(v, lo), hi)
-    if c != v:
-        warnings.append("material '%s': %s %g clamped to %g" % (name, what, v, c))
-    return c
-
-
-_SCALAR_RANGES = {"metallic": (0, 1), "roughness": (0, 1), "specular": (0, 1),
-                  "ior": (1, float("inf")), "transmission": (0, 1), "alpha": (0, 1)}
-_ORDER = ("base_color", "metallic", "roughness", "specular", "ior", "transmission", "emission",
-          "alpha", "normal")
-
-
-def _texture_xml(files, tex, warnings):
-    rel = files.image(tex.image, "textures", warnings)
-    a = [("file", rel), ("colorspace", tex.colorspace)]
-    if tuple(np.float32(tex.scale)) != (1.0, 1.0):
-        a.append(("scale", nums(tex.scale)))
-    if tuple(np.float32(tex.offset)) != (0.0, 0.0):
-        a.append(("offset", nums(tex.offset)))
-    if np.float32(tex.rotation) != 0.0:
-        a.append(("rotation", num(tex.rotation)))
-    return "<texture%s/>" % attrs(a)
-
-
-def material_xml(info, params, files, warnings, graph=None):
-    """The bytes of materials/<id>.xml for a MatInfo and its nodes.Param dict, or for its
-    graph.Graph (docs/format-graph.md) when ``graph`` is given."""
-    name = info.name
-    head = [("id", info.id), ("name", name if name != info.id else None), ("kind", info.kind),
-            ("tags", " ".join(info.tags) or None) if info.universal else ("tags", None),
-            ("targets", " ".join(info.targets) or None) if info.targeted else ("targets", None),
-            ("pool", pool_list(info.pool) or None)]
-    lines = [XML_HEAD, "<material%s>\n" % attrs(head)]
-    if graph is not None:
-        from . import graph as graph_mod
-        def image_rel(img, convert):
-            if convert:
-                return files.derived(img, "textures", ".linear.exr",
-                                     lambda: graph_mod.linear_exr_bytes(img))
-            return files.image(img, "textures", warnings)
-        lines += graph_mod.graph_xml(graph, image_rel)
-    for key in (() if graph is not None else _ORDER):
-        p = params.get(key)
-        if p is None:
-            continue
-        tex = _texture_xml(files, p.texture, warnings) if p.texture is not None else ""
-        if key in ("base_color", "emission"):
-            a = []
-            val = None
-            if p.value is not None:
-                val = [_clamp(name, c, 0.0, float("inf"), key.replace("_", " "), warnings)
-                       for c in p.value]
-                if p.texture is not None and all(np.float32(c) == 1.0 for c in val):
-                    val = None  # white: the texture as it is
-            if key == "emission":
-                strength = _clamp(name, p.strength or 0.0, 0.0, float("inf"),
-                                  "emission strength", warnings)
-                if p.texture is None and (strength == 0.0 or not any(val or [])):
-                    continue  # emits nothing: leave the element out
-                if val is not None:
-                    a.append(("color", nums(val)))
-                a.append(("strength", num(strength)))
-            elif val is not None:
-                a.append(("value", nums(val)))
-        elif key == "normal":
-            if p.texture is None:
-                continue
-            a = [("strength", num(_clamp(name, p.strength if p.strength is not None else 1.0,
-                                         0.0, float("inf"), "normal strength", warnings)))]
-        else:
-            lo, hi = _SCALAR_RANGES[key]
-            a = [] if p.texture is not None else [("value", num(_clamp(name, p.value, lo, hi,
-                                                                         key, warnings)))]
-        if tex:
-            lines.append("  <%s%s>%s</%s>\n" % (key, attrs(a), tex, key))
-        else:
-            lines.append("  <%s%s/>\n" % (key, attrs(a)))
-    if info.effects is not None:
-        lines.append("  <effects%s/>\n" % attrs([("accept", info.effects)]))
-    lines.append("</material>\n")
-    return "".join(lines).encode("utf-8")
-
-
-def model_xml(info, mesh_rel):
-    head = [("id", info.id), ("name", info.name if info.name != info.id else None),
-            ("class", info.cls), ("tags", " ".join(info.tags) or None),
-            ("pool", pool_list(info.pool) or None)]
-    lines = [XML_HEAD, "<model%s>\n" % attrs(head), "  <mesh%s/>\n" % attrs([("file", mesh_rel)])]
-    for s in info.slots:
-        if s.kind == 'TAGS':
-            a = [("name", s.name), ("tags", " ".join(s.tags))]
-        elif s.kind == 'TARGET':
-            a = [("name", s.name), ("target", s.target)]
-        else:
-            a = [("name", s.name), ("material", s.material_id)]
-        lines.append("  <slot%s/>\n" % attrs(a))
-    lines.append("</model>\n")
-    return "".join(lines).encode("utf-8")
-
-
-def environment_xml(info, file_rel):
-    a = [("id", info.id), ("name", info.name if info.name != info.id else None),
-         ("file", file_rel), ("intensity", num(info.intensity)),
-         ("tags", " ".join(info.tags) or None), ("pool", pool_list(info.pool) or None)]
-    return (XML_HEAD + "<environment%s/>\n" % attrs(a)).encode("utf-8")
-
-
-def database_xml(name, classes, meta):
-    """database.xml for classes (name, id, effects list or None) and meta pairs."""
-    lines = [XML_HEAD, "<database%s>\n" % attrs([("format", "1"), ("name", name)])]
-    for cname, cid, effects in sorted(classes, key=lambda c: c[1]):
-        lines.append("  <class%s/>\n" % attrs([("name", cname), ("id", str(cid)),
-                                               ("effects", effects or None)]))
-    for k, v in meta:
-        lines.append("  <meta%s/>\n" % attrs([("key", k), ("value", v)]))
-    lines.append("</database>\n")
-    return "".join(lines).encode("utf-8")
-
-
-def _classes(scene, view, refdb):
-    """(name, id, effects) of database.xml: the scene's classes with their effects, then the
-    classes the models use that the scene does not declare (id and effects of the reference
-    database when it has them)."""
-    declared = []
-    seen = set()
-    for c in scene.synthpipe.classes:
-        n = c.name.strip()
-        if n and n not in seen:
-            declared.append((n, c.class_id, effect_list(c.effects)))
-            seen.add(n)
-    taken = {cid for _, cid, _ in declared}
-    next_id = max(list(taken) + list(refdb.classes.values()) + [0]) + 1
-    for n in sorted({m.cls for m in view.models if m.cls} - seen):
-        cid = refdb.classes.get(n)
-        if cid is None or cid in taken:
-            cid = next_id
-            next_id += 1
-        declared.append((n, cid, refdb.class_effects.get(n)))
-        taken.add(cid)
-    return declared
-
-
-def _version():
-    from . import bl_info
-    return ".".join(str(x) for x in bl_info["version"])
-
-
-# --------------------------------------------------------------------------- old tree
-
-
-def _safe_rel(rel):
-    if not rel or rel.startswith("/") or "\\" in rel or ":" in rel:
-        return False
-    parts = rel.split("/")
-    return all(p not in ("", ".", "..") for p in parts)
-
-
-def _list_tree(root):
-    """relpath -> 'file' | 'link' for every file and symlink under root (not following links)."""
-    out = {}
-    if not os.path.isdir(root):
-        return out
-    for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
-        reldir = os.path.relpath(dirpath, root)
-        reldir = "" if reldir == "." else reldir.replace(os.sep, "/") + "/"
-        for d in list(dirnames):
-            if os.path.islink(os.path.join(dirpath, d)):
-                out[reldir + d] = 'link'
-                dirnames.remove(d)
-        for f in filenames:
-            full = os.path.join(dirpath, f)
-            out[reldir + f] = 'link' if os.path.islink(full) else 'file'
-    return out
-
-
-def _managed(rel):
-    """True for the paths the exporter owns (rebuilt from the file, not carried over)."""
-    if rel == "database.xml":
-        return True
-    parts = rel.split("/")
-    if len(parts) == 2 and parts[0] in ITEM_DIRS and parts[1].endswith(".xml"):
-        return True
-    if parts[0] in ASSET_DIRS and os.path.splitext(rel)[1].lower() in ASSET_EXTS:
-        return True
-    return ".tmp-" in parts[-1]
-
-
-def _same_bytes(content, old_path):
-    try:
-        st = os.lstat(old_path)
-    except OSError:
-        return False
-    if not os.path.isfile(old_path) or os.path.islink(old_path):
-        return False
-    if isinstance(content, _Src):
-        if os.path.abspath(content.path) == os.path.abspath(old_path):
-            return True
-        try:
-            return os.path.getsize(content.path) == st.st_size and \
-                filecmp.cmp(content.path, old_path, shallow=False)
-        except OSError:
-            return False
-    if st.st_size != len(content):
-        return False
-    with open(old_path, "rb") as f:
-        return f.read() == content
-
-
-def _pid_alive(pid):
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def _siblings(db_dir, kind):
-    """[(path, pid)] of DIR.new-PID-* or DIR.old-PID-* beside db_dir."""
-    parent, base = os.path.split(db_dir)
-    pat = re.compile(re.escape(base) + r"\.%s-(\d+)-" % kind)
-    out = []
-    try:
-        for e in os.listdir(parent):
-            m = pat.match(e)
-            if m:
-                out.append((os.path.join(parent, e), int(m.group(1))))
-    except OSError:
-        pass
-    return out
-
-
-def _recover(db_dir, log):
-    """Undo what an interrupted export left beside db_dir."""
-    if not os.path.lexists(db_dir):
-        olds = [p for p, pid in _siblings(db_dir, "old") if not _pid_alive(pid)]
-        if olds:
-            olds.sort(key=lambda p: os.path.getmtime(p))
-            os.rename(olds[-1], db_dir)
-            log("synthpipe: restored %s from %s (an export was interrupted)" % (db_dir, olds[-1]))
-    for kind in ("new", "old"):
-        for p, pid in _siblings(db_dir, kind):
-            if not _pid_alive(pid):
-                shutil.rmtree(p, ignore_errors=True)
-
-
-_RENAME_EXCHANGE = 2
-_AT_FDCWD = -100
-
-
-def _exchange(a, b):
-    """Atomically swap two paths with renameat2(RENAME_EXCHANGE); False if unsupported."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        fn = libc.renameat2
-    except (OSError, AttributeError):
-        return False
-    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
-    fn.restype = ctypes.c_int
-    if fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
-        return True
-    err = ctypes.get_errno()
-    if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP):
-        return False
-    raise OSError(err, "cannot swap %s and %s: %s" % (a, b, os.strerror(err)))
-
-
-def _fsync_dir(path):
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def _swap(new_dir, db_dir, log):
-    if not os.path.lexists(db_dir):
-        os.rename(new_dir, db_dir)
-    elif _exchange(new_dir, db_dir):
-        shutil.rmtree(new_dir, ignore_errors=True)  # new_dir now holds the old tree
-    else:
-        parent, base = os.path.split(db_dir)
-        old = tempfile.mkdtemp(prefix="%s.old-%d-" % (base, os.getpid()), dir=parent)
-        os.rmdir(old)
-        os.rename(db_dir, old)
-        os.rename(new_dir, db_dir)
-        shutil.rmtree(old, ignore_errors=True)
-    _fsync_dir(os.path.dirname(db_dir))
-
-
-# --------------------------------------------------------------------------- the CLI check
-
-
-def find_cli(explicit=None, scene=None):
-    """The synthpipe program: explicit path, Scene.synthpipe.cli_path, $SYNTHPIPE_CLI, PATH."""
-    cands = [explicit]
-    if scene is not None and scene.synthpipe.cli_path:
-        cands.append(bpy.path.abspath(scene.synthpipe.cli_path))
-    cands += [os.environ.get("SYNTHPIPE_CLI"), shutil.which("synthpipe")]
-    for c in cands:
-        if c and os.path.isfile(c) and os.access(c, os.X_OK):
-            return os.path.abspath(c)
-        if c and c is explicit:
-            raise ExportError("the synthpipe program '%s' does not exist or is not executable"
-                              % c)
-    return None
-
-
-def run_check(cli, db_dir, shown_dir=None):
-    """(status, output) of `synthpipe check --db db_dir`, db_dir shown as shown_dir."""
-    try:
-        r = subprocess.run([cli, "check", "--db", db_dir], stdout=subprocess.PIPE,
-                           stderr=subprocess.STDOUT, timeout=600)
-    except (OSError, subprocess.TimeoutExpired) as exc:
-        return 1, "cannot run %s: %s" % (cli, exc)
-    text = r.stdout.decode("utf-8", "replace")
-    if shown_dir:
-        text = text.replace(db_dir, shown_dir)
-    return r.returncode, text
-
-
-# --------------------------------------------------------------------------- export
-
-
 def _scene_of(arg):
     if isinstance(arg, bpy.types.Scene):
         return arg
@@ -576,8 +116,8 @@ def _depsgraph(scene):
 
 
 def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
-    """The files of the new database: dict relpath -> bytes or _Src."""
-    files = _Files()
+    """The files of the new database: dict relpath -> bytes or Src."""
+    files = Files()
     w = result.warnings
     if 'MATERIALS' in scope:
         for info in view.materials:
@@ -611,7 +151,7 @@ def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
         for info in view.environments:
             rel = files.image(info.image, "hdri", w)
             files.add("environments/%s.xml" % info.id, environment_xml(info, rel))
-    old = _list_tree(db_dir)
+    old = list_tree(db_dir)
     # kinds out of scope: the old items and what they reference
     for kind, folder in SCOPE_DIRS.items():
         if kind in scope:
@@ -621,18 +161,18 @@ def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
         for rel in old:
             parts = rel.split("/")
             if len(parts) == 2 and parts[0] == folder and parts[1].endswith(".xml"):
-                files.files.setdefault(rel, _Src(os.path.join(db_dir, rel)))
+                files.files.setdefault(rel, Src(os.path.join(db_dir, rel)))
         for d in items:
             for ref in d["refs"]:
-                if _safe_rel(ref) and old.get(ref) == 'file':
-                    files.files.setdefault(ref, _Src(os.path.join(db_dir, ref)))
+                if safe_rel(ref) and old.get(ref) == 'file':
+                    files.files.setdefault(ref, Src(os.path.join(db_dir, ref)))
     # everything that is not the exporter's
     for rel, what in old.items():
-        if not _managed(rel):
-            files.files.setdefault(rel, _Src(os.path.join(db_dir, rel)))
-    classes = _classes(scene, view, refdb)
+        if not managed(rel):
+            files.files.setdefault(rel, Src(os.path.join(db_dir, rel)))
+    classes = scene_classes(scene, view, refdb)
     meta = [(k, v) for k, v in refdb.meta if k not in ("exporter", "source")]
-    meta.append(("exporter", "synthpipe Blender add-on %s" % _version()))
+    meta.append(("exporter", "synthpipe Blender add-on %s" % exporter_version()))
     if bpy.data.filepath:
         meta.append(("source", os.path.basename(bpy.data.filepath)))
     dbname = name or scene.synthpipe.db_name.strip() or refdb.name or \
@@ -650,7 +190,7 @@ def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
 def _place(content, old_kind, old_path, new_path, unchanged):
     """Put one file into the new tree: link the old one if unchanged, else write it."""
     os.makedirs(os.path.dirname(new_path), exist_ok=True)
-    if old_kind == 'link' and isinstance(content, _Src) and \
+    if old_kind == 'link' and isinstance(content, Src) and \
             os.path.abspath(content.path) == os.path.abspath(old_path):
         os.symlink(os.readlink(old_path), new_path)
         return
@@ -660,7 +200,7 @@ def _place(content, old_kind, old_path, new_path, unchanged):
         except OSError:
             shutil.copy2(old_path, new_path)
         return
-    if isinstance(content, _Src):
+    if isinstance(content, Src):
         shutil.copyfile(content.path, new_path)
         return
     with open(new_path, "xb") as f:
@@ -688,9 +228,9 @@ def export_database(scene, db_dir, scope=None, cli=None, check=None, allow_unsup
     if not db_dir:
         raise ExportError("no database folder given (Scene > synthpipe > Database)")
     db_dir = os.path.realpath(os.path.abspath(bpy.path.abspath(db_dir))).rstrip(os.sep)
-    scope = set(validate.scene_scope(scene) if scope is None else scope)
-    if not scope <= set(validate.SCOPES):
-        raise ExportError("unknown export scope %s" % sorted(scope - set(validate.SCOPES)))
+    scope = set(dbview.scene_scope(scene) if scope is None else scope)
+    if not scope <= set(dbview.SCOPES):
+        raise ExportError("unknown export scope %s" % sorted(scope - set(dbview.SCOPES)))
     check = sp.run_check if check is None else check
     allow_unsupported = sp.allow_unsupported if allow_unsupported is None else allow_unsupported
     result = ExportResult(db_dir)
@@ -698,7 +238,7 @@ def export_database(scene, db_dir, scope=None, cli=None, check=None, allow_unsup
     parent = os.path.dirname(db_dir)
     if not os.path.isdir(parent):
         raise ExportError("the parent folder of %s does not exist" % db_dir)
-    _recover(db_dir, log)
+    recover(db_dir, log)
     if os.path.lexists(db_dir):
         if not os.path.isdir(db_dir):
             raise ExportError("%s exists and is not a folder" % db_dir)
@@ -706,8 +246,8 @@ def export_database(scene, db_dir, scope=None, cli=None, check=None, allow_unsup
             raise ExportError("%s is not empty and has no database.xml: refusing to replace a "
                               "folder that is not a synthpipe database" % db_dir)
 
-    refdb = validate.read_db(db_dir)
-    view = validate.collect(scene, scope, refdb)
+    refdb = reference.read_db(db_dir)
+    view = dbview.collect(scene, scope, refdb)
     probs = validate.find_problems(view)
     blocking = [p for p in probs if p.severity == 'ERROR'
                 and not (allow_unsupported and p.code == 'UNSUPPORTED_NODE')]
@@ -722,8 +262,8 @@ def export_database(scene, db_dir, scope=None, cli=None, check=None, allow_unsup
     files, old = plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result)
     status = {}
     for rel in sorted(files):
-        status[rel] = _same_bytes(files[rel], os.path.join(db_dir, rel)) if rel in old else False
-        if old.get(rel) == 'link' and isinstance(files[rel], _Src):
+        status[rel] = same_bytes(files[rel], os.path.join(db_dir, rel)) if rel in old else False
+        if old.get(rel) == 'link' and isinstance(files[rel], Src):
             status[rel] = True
     result.unchanged = sorted(r for r, same in status.items() if same)
     result.written = sorted(r for r, same in status.items() if not same)
@@ -761,14 +301,11 @@ def export_database(scene, db_dir, scope=None, cli=None, check=None, allow_unsup
                 raise ExportError("synthpipe check failed: the new database was not installed "
                                   "and %s is unchanged" % db_dir,
                                   check_output=result.check_output)
-        _swap(new_dir, db_dir, log)
+        swap(new_dir, db_dir, log)
     except BaseException:
         shutil.rmtree(new_dir, ignore_errors=True)
         raise
     return result
-
-
-# --------------------------------------------------------------------------- operator
 
 
 class SYNTHPIPE_OT_export(bpy.types.Operator):

@@ -786,7 +786,7 @@ def build(mat):
 # --------------------------------------------------------------------------- XML
 
 def _num(x):
-    from .export import num
+    from .xmlout import num
     return num(x)
 
 

@@ -510,7 +510,7 @@ def size_problems(extent, cls, scene=None):
 def model_problems(view):
     """The model problems of the view's models from the file (validate.Problem list):
     what the model is made of, empty slots, UVs, sizes."""
-    from . import validate
+    from . import dbview, validate
     P = []
     Problem = validate.Problem
     mat_uv = {}
@@ -567,7 +567,7 @@ def model_problems(view):
         for s in mo.slots:
             why = None
             if s.kind in ('TAGS', 'TARGET', 'FIXED'):
-                for cand in validate.slot_candidates(view, s):
+                for cand in dbview.slot_candidates(view, s):
                     why = info_uv(cand)
                     if why:
                         if s.kind != 'FIXED':
@@ -597,11 +597,11 @@ def model_problems(view):
 
 def slot_uv_reasons(view, info):
     """{model slot index: what needs UVs} of a ModelInfo from the file (export)."""
-    from . import validate
+    from . import dbview
     db_uv = {d["id"]: bool(d["refs"]) for d in view.refdb.materials}
     out = {}
     for s in info.slots:
-        for cand in validate.slot_candidates(view, s):
+        for cand in dbview.slot_candidates(view, s):
             if cand.material is not None:
                 users = material_uv_users(cand.material)
                 why = ("material '%s' (%s)" % (cand.material.name, users[0])) if users else None

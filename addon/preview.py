@@ -72,13 +72,13 @@ def is_dummy(mat):
 
 
 def finished_materials():
-    """The finished materials an export writes (validate.file_materials: role
+    """The finished materials an export writes (dbview.file_materials: role
     FINISHED, with users) as sampling.Material, ``ref`` = the Blender material,
     in byte-wise id order (equal ids, an export error, by material name)."""
-    from . import validate
+    from . import dbview
     out = []
-    for mat in validate.file_materials():
-        info = validate.material_info(mat)
+    for mat in dbview.file_materials():
+        info = dbview.material_info(mat)
         out.append(sampling.Material(
             info.id, universal=info.universal, targeted=info.targeted,
             tags=info.tags, targets=info.targets, pools=sampling.pool_mask(info.pool),
@@ -89,11 +89,11 @@ def finished_materials():
 
 def object_slots(obj):
     """sampling.Slot per material slot of ``obj``, named as the exporter names
-    them (validate.object_slots: the slug of the slot material's name, made
+    them (dbview.object_slots: the slug of the slot material's name, made
     unique with _2, _3, ...); None for an empty slot."""
-    from . import validate
+    from . import dbview
     out = []
-    for si in validate.object_slots(obj):
+    for si in dbview.object_slots(obj):
         if si.kind == 'TAGS':
             out.append(sampling.Slot(si.name, "tags", tags=si.tags))
         elif si.kind == 'TARGET':

@@ -6,7 +6,7 @@ datablock they belong to."""
 import bpy
 from bpy.props import EnumProperty, IntProperty, StringProperty
 
-from . import nodes, validate
+from . import dbview, nodes, reference, validate
 from .properties import material_db_id, material_kind, object_db_id
 
 # which collection a tag operator edits: (ID kind, collection, active index)
@@ -142,9 +142,9 @@ class SYNTHPIPE_OT_classes_from_models(bpy.types.Operator):
     def execute(self, context):
         sp = context.scene.synthpipe
         have = {c.name for c in sp.classes}
-        db = validate.reference_db(validate.scene_db_path(context.scene))
+        db = reference.reference_db(reference.scene_db_path(context.scene))
         for name in sorted({o.synthpipe.semantic_class.strip()
-                            for o in validate.export_objects(context.scene)} - have - {""}):
+                            for o in dbview.export_objects(context.scene)} - have - {""}):
             item = sp.classes.add()
             item.name = name
             taken = {c.class_id for c in sp.classes if c is not item}
@@ -366,8 +366,8 @@ class SYNTHPIPE_PT_material(bpy.types.Panel):
                 _tag_list(layout, mat, 'DUMMY_TAGS', "Slot tags (any universal material with one)")
             else:
                 layout.prop(p, "dummy_target")
-            view = validate.collect(context.scene)
-            cands = validate.slot_candidates(view, validate.dummy_slot(mat))
+            view = dbview.collect(context.scene)
+            cands = dbview.slot_candidates(view, dbview.dummy_slot(mat))
             if cands:
                 text = ", ".join(c.id for c in cands[:6]) + (" ..." if len(cands) > 6 else "")
                 layout.label(text="%d candidates: %s" % (len(cands), text), icon='CHECKMARK')
@@ -410,8 +410,8 @@ class SYNTHPIPE_PT_object(bpy.types.Panel):
             box.label(text="Model of %d parts%s" % (len(ps), (", %d not exported" % len(skipped))
                                                      if skipped else ""), icon='OUTLINER')
         box.label(text="Slots")
-        view = validate.collect(context.scene)
-        for s in validate.object_slots(obj):
+        view = dbview.collect(context.scene)
+        for s in dbview.object_slots(obj):
             if s.kind == 'EMPTY':
                 box.label(text="%d %s: empty" % (s.index, s.name), icon='ERROR')
                 continue
@@ -421,7 +421,7 @@ class SYNTHPIPE_PT_object(bpy.types.Panel):
                 desc = "tags: %s" % (" ".join(s.tags) or "-")
             else:
                 desc = "target: %s" % (s.target or "-")
-            n = len(validate.slot_candidates(view, s))
+            n = len(dbview.slot_candidates(view, s))
             box.label(text="%d %s: %s (%d candidates)" % (s.index, s.name, desc, n),
                       icon='CHECKMARK' if n else 'ERROR')
         _draw_problems(col, validate.problems_of_object(_problems(context), obj))
@@ -439,7 +439,7 @@ class SYNTHPIPE_PT_scene(bpy.types.Panel):
         sp = context.scene.synthpipe
         layout.prop(sp, "db_path")
         layout.prop(sp, "db_name")
-        db = validate.reference_db(validate.scene_db_path(context.scene))
+        db = reference.reference_db(reference.scene_db_path(context.scene))
         if db.exists:
             layout.label(text="%d materials, %d models, %d environments, %d classes" % (
                 len(db.materials), len(db.models), len(db.environments), len(db.classes)),

@@ -17,7 +17,7 @@ fresh folder and then again into the same folder:
 Printed per export: the wall time of export_database() without the
 `synthpipe check` run, the CPU time of Blender's process (all its threads;
 the check runs in a child process and is not counted), the check's time
-apart (when --synthpipe is given or found), and the breakdown of the wall time: problems (validate.read_db / collect /
+apart (when --synthpipe is given or found), and the breakdown of the wall time: problems (read_db / collect /
 find_problems), meshes (meshio.mesh_arrays: evaluation, triangulation, vertex
 splitting), .spm bytes (meshio.spm_bytes), materials (material XML, texture
 planning), comparison with the old tree, writing the files.  Goal: the

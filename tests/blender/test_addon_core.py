@@ -21,7 +21,7 @@ import xml.etree.ElementTree as ET
 import bpy
 
 import synthpipe
-from synthpipe import export, meshio, nodes, validate
+from synthpipe import dbview, export, meshio, nodes, reference, safexml, validate
 from support import ROOT, CLI, find_cli, reset, work_dir
 
 DB_SRC = os.path.join(ROOT, "materials_db")
@@ -408,8 +408,8 @@ class TestProperties(TempDirTest):
         self.assertTrue(d.synthpipe.dummy_tags[0].name)
 
     def test_doctype_refused(self):
-        with self.assertRaises(validate.XMLRefused):
-            validate.parse_xml_bytes(b'<?xml version="1.0"?><!DOCTYPE x [<!ENTITY a "b">]>'
+        with self.assertRaises(safexml.XMLRefused):
+            safexml.parse_xml_bytes(b'<?xml version="1.0"?><!DOCTYPE x [<!ENTITY a "b">]>'
                                      b'<material id="x" kind="fixed">&a;</material>')
         db = os.path.join(self.tmp, "db")
         os.makedirs(os.path.join(db, "materials"))
@@ -418,7 +418,7 @@ class TestProperties(TempDirTest):
         with open(os.path.join(db, "materials", "evil.xml"), "w") as f:
             f.write('<!DOCTYPE m [<!ENTITY e SYSTEM "file:///etc/passwd">]>'
                     '<material id="e" kind="universal" tags="&e;"/>')
-        ref = validate.read_db(db)
+        ref = reference.read_db(db)
         self.assertEqual(ref.classes, {"a": 1})
         self.assertEqual(ref.materials, [])
         self.assertTrue(any("DOCTYPE" in e for e in ref.errors))
@@ -573,9 +573,9 @@ class TestValidation(unittest.TestCase):
         self.assertIn('NO_CLASS', {p.code for p in validate.problems_of_object(probs, o)})
         self.assertEqual(validate.problems_of_material(probs, bpy.data.materials["Oak"]), [])
         # the candidates follow the rule, in id order
-        view = validate.collect(bpy.context.scene)
-        self.assertEqual([m.id for m in validate.slot_candidates(
-            view, validate.dummy_slot(bpy.data.materials["woody"]))], ["dup", "dup", "oak"])
+        view = dbview.collect(bpy.context.scene)
+        self.assertEqual([m.id for m in dbview.slot_candidates(
+            view, dbview.dummy_slot(bpy.data.materials["woody"]))], ["dup", "dup", "oak"])
 
     def test_duplicate_model_ids_and_empty_slot(self):
         reset()

@@ -16,7 +16,7 @@ import xml.etree.ElementTree as ET
 
 import bpy
 
-from synthpipe import export, graph, graph_nodes, nodes, validate
+from synthpipe import dbview, export, export_items, graph, graph_nodes, nodes, validate
 from support import ROOT, work_dir
 
 RNG = os.path.join(ROOT, "docs", "schemas", "database.rng")
@@ -206,7 +206,7 @@ class TestLibrary(TempDirTest):
         clean = 0
         kinds = {}
         for m in mats:
-            mid = validate.material_info(m).id
+            mid = dbview.material_info(m).id
             path = os.path.join(db, "materials", mid + ".xml")
             el, g = check_graph_file(self, path)
             kinds[m.name] = "graph" if g is not None else "plain"
@@ -214,7 +214,7 @@ class TestLibrary(TempDirTest):
                 clean += 1
         unsupported = [n for n, _, s in LIB.LIBRARY if not s]
         for name in unsupported:
-            el = ET.parse(os.path.join(db, "materials", validate.material_info(
+            el = ET.parse(os.path.join(db, "materials", dbview.material_info(
                 bpy.data.materials[name]).id + ".xml")).getroot()
             self.assertEqual(len(el.findall("graph/dropped")), 1, name)
         share = clean / len(mats)
@@ -275,8 +275,8 @@ class TestSemantics(TempDirTest):
         return m, graph.build(m)
 
     def xml_of(self, m):
-        files = export._Files()
-        data = export.material_xml(validate.material_info(m), {}, files, [],
+        files = export_items.Files()
+        data = export_items.material_xml(dbview.material_info(m), {}, files, [],
                                    graph=nodes.material_export(m).graph)
         return ET.fromstring(data)
 
@@ -371,7 +371,7 @@ class TestSemantics(TempDirTest):
             self.assertEqual(next(n for n in g.nodes if n.type == "TexImage").colorspace, want)
         # a colour space the renderer does not decode: converted to linear by Blender
         images["albedo"].colorspace_settings.name = "Filmic Log"
-        probs = [p for p in validate.find_problems(validate.collect(bpy.context.scene,
+        probs = [p for p in validate.find_problems(dbview.collect(bpy.context.scene,
                                                                     {'MATERIALS'}))
                  if p.id_name == "Spaces"]
         self.assertEqual([p.code for p in probs], ['NODE_WARNING'], probs)
@@ -589,7 +589,7 @@ class TestRoundTrip(TempDirTest):
         self.assertGreater(a.std(), 0.05)   # spheres of many materials, not an empty picture
         images = {}
         for o, m in zip(objs, mats):
-            el = ET.parse(os.path.join(db, "materials", validate.material_info(m).id
+            el = ET.parse(os.path.join(db, "materials", dbview.material_info(m).id
                                        + ".xml")).getroot()
             if el.find("graph") is None:
                 continue   # a plain material: scene_to_blender's own path

@@ -25,7 +25,7 @@ import numpy as np
 from mathutils import Matrix
 
 import synthpipe
-from synthpipe import export, importers, models, prepare, validate
+from synthpipe import dbview, export, importers, models, prepare, validate
 from support import ROOT, CLI, find_cli, reset, work_dir
 
 ALBEDO = os.path.join(ROOT, "materials_db", "textures", "wood_grain_albedo.png")
@@ -341,7 +341,7 @@ class ModelTest(unittest.TestCase):
         the exported triangles."""
         got, got_names, spm, el = exported(db, model_id)
         want, want_names = blender_soup(root)
-        names = [s.name for s in validate.object_slots(root)]
+        names = [s.name for s in dbview.object_slots(root)]
         mats = [m for (_, _, m) in models.assign_slots(models.parts(root)[0])]
         slot_mat = {n: (m.name if m is not None else None) for n, m in zip(names, mats)}
         self.assertEqual([s.get("name") for s in el.findall("slot")], names)
@@ -457,7 +457,7 @@ class TestHierarchyExport(ModelTest):
         self.assertTrue(any("'Lamp'" in m and "light" in m for m in skipped_msgs), skipped_msgs)
         self.assertTrue(any("'Helper'" in m and "hidden" in m for m in skipped_msgs))
         # slots: the materials of the parts, each once (four legs: one 'frame' slot)
-        self.assertEqual([s.name for s in validate.object_slots(root)],
+        self.assertEqual([s.name for s in dbview.object_slots(root)],
                          ["paint", "seat", "frame"])
         db = os.path.join(self.tmp, "db")
         r = self.export(db)
