@@ -251,28 +251,32 @@ class ModuleTest(unittest.TestCase):
     # --- threads -----------------------------------------------------------------
 
     def test_gil_released_while_rendering(self):
-        stop = threading.Event()
-        count = [0]
+        # No clock: Python code runs in this thread while the renderer reports a
+        # render in progress, which is only possible with the GIL released (with
+        # it held, this thread would wake up only after the whole render, when
+        # busy is false again).  The render is far too long to end by itself
+        # and is cancelled.
+        f = self.r.load(self.sampler.scene(3), width=16, height=12, spp=1000000)
+        res = {}
 
-        def busy():
-            while not stop.is_set():
-                count[0] += 1
-        t = threading.Thread(target=busy)
+        def run():
+            res["complete"] = f.render(step=1000)
+        t = threading.Thread(target=run)
         t.start()
+        ran = 0
         try:
-            time.sleep(0.05)
-            before = count[0]
-            t0 = time.monotonic()
-            self.r.render(self.sampler.scene(3), width=160, height=120, spp=16, step=16)
-            took = time.monotonic() - t0
-            during = count[0] - before
+            while not self.r.busy and t.is_alive():
+                time.sleep(0.001)
+            for _ in range(10000):
+                if not self.r.busy:
+                    break
+                ran += 1
         finally:
-            stop.set()
+            f.cancel()
             t.join()
-        # with the GIL held through the render the thread could not run at all
-        self.assertGreater(took, 0.05)
-        self.assertGreater(during, 1000, "busy thread ran %d iterations in %.2f s of render"
-                           % (during, took))
+        self.assertEqual(ran, 10000, "this thread ran only %d steps during the render" % ran)
+        self.assertIs(res["complete"], False)
+        self.assertLess(f.samples, 1000000)
 
     def test_cancel_stops_the_render(self):
         # No bound on how long the stop takes (a loaded machine could miss
