@@ -194,9 +194,14 @@ static int cmd_check(int argc, char **argv)
         }
         goto done;
     }
-    printf("%s: %zu materials, %zu models, %zu environments, %zu classes: ok\n",
-           db_dir, sp_database_material_count(db), sp_database_model_count(db),
-           sp_database_environment_count(db), sp_database_class_count(db));
+    {   /* backgrounds are named only where there are some */
+        char bg[48] = "";
+        if (sp_database_background_count(db))
+            snprintf(bg, sizeof bg, " %zu backgrounds,", sp_database_background_count(db));
+        printf("%s: %zu materials, %zu models, %zu environments,%s %zu classes: ok\n", db_dir,
+               sp_database_material_count(db), sp_database_model_count(db),
+               sp_database_environment_count(db), bg, sp_database_class_count(db));
+    }
     {   /* warnings (e.g. nodes a graph material lost in the export) */
         sp_diagnostics *dw = NULL;
         if (sp_diagnostics_new(&dw) == SP_OK) {

@@ -7,13 +7,16 @@
  *   materials/ *.xml        one <material> per file
  *   models/ *.xml           one <model> per file
  *   environments/ *.xml     one <environment> per file
+ *   backgrounds/ *.xml      one <background> per file: a real photo with its
+ *                           camera (compositing, docs/format-database.md)
  *   textures/, meshes/, hdri/ ...  the files those refer to
  *
  * sp_database_open() reads and validates everything (well-formedness, the
  * RelaxNG schemas of docs/schemas, cross references, files that must exist
  * inside the folder) and records every problem in the diagnostics.
  *
- * Order: materials, models, environments and classes are held sorted by id
+ * Order: materials, models, environments, backgrounds and classes are held
+ * sorted by id
  * (byte-wise strcmp), whatever the order of files on disk, so the index of
  * an item, and therefore every candidate list, is the same on every machine.
  *
@@ -42,6 +45,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "synthpipe/camera.h"
 #include "synthpipe/status.h"
 
 #ifdef __cplusplus
@@ -237,6 +241,57 @@ typedef struct sp_environment_info {
     int source_line;
 } sp_environment_info;
 
+/* A polyline marked on a background photo (a lane, a path), in pixels. */
+typedef struct sp_background_trajectory {
+    const char *name;              /* may be NULL */
+    const double *points;          /* u0 v0 u1 v1 ...: 2 * point_count numbers */
+    size_t point_count;            /* >= 2 */
+    int source_line;
+} sp_background_trajectory;
+
+typedef enum sp_background_labels {
+    SP_BACKGROUND_LABELS_NONE = 0,
+    SP_BACKGROUND_LABELS_COCO = 1,   /* a COCO instances file and the photo's file_name */
+    SP_BACKGROUND_LABELS_KITTI = 2   /* a KITTI label file */
+} sp_background_labels;
+
+/*
+ * A background: a real photo and what is known about it (docs/format-
+ * database.md#backgrounds).  The camera is always in synthpipe's pixel
+ * convention (synthpipe/camera.h), whatever the file gave; cam_to_world is
+ * always set (from <ground> or <pose>).
+ */
+typedef struct sp_background_info {
+    const char *id;
+    const char *name;
+    const char *image;             /* the photo, relative to the folder */
+    uint32_t width, height;        /* its size in pixels */
+    const char *const *tags;       /* sorted */
+    size_t tag_count;
+    unsigned pools;
+    sp_intrinsics camera;
+    int has_distortion;            /* OpenCV / Brown-Conrady k1 k2 p1 p2 k3 */
+    double distortion[5];
+    int has_ground;                /* the pose came from <ground> */
+    double ground_height, ground_pitch, ground_roll;   /* metres, degrees */
+    double cam_to_world[16];       /* row-major; the ground is z = 0 */
+    const char *depth;             /* depth map, relative; NULL when none */
+    double depth_scale;            /* metres per stored unit (default 1) */
+    const char *occupancy;         /* free-floor mask, relative; NULL when none */
+    const sp_background_trajectory *trajectories;
+    size_t trajectory_count;
+    const char *environment;       /* lighting: an environment id; NULL for none */
+    double environment_rotation;   /* degrees */
+    int has_sun;
+    double sun_direction[3];       /* unit, towards the sun (world) */
+    double sun_strength;
+    sp_background_labels labels;
+    const char *labels_file;       /* relative; NULL without labels */
+    const char *labels_image;      /* COCO: the photo's file_name in it */
+    const char *source_file;
+    int source_line;
+} sp_background_info;
+
 typedef struct sp_class_info {
     const char *name;
     uint32_t id;                   /* >= 1, unique; 0 is background */
@@ -271,6 +326,8 @@ const sp_model_info *sp_database_model(const sp_database *db, size_t i);
 size_t sp_database_environment_count(const sp_database *db);
 const sp_environment_info *sp_database_environment(const sp_database *db,
                                                    size_t i);
+size_t sp_database_background_count(const sp_database *db);
+const sp_background_info *sp_database_background(const sp_database *db, size_t i);
 size_t sp_database_class_count(const sp_database *db);
 const sp_class_info *sp_database_class(const sp_database *db, size_t i);
 
@@ -281,6 +338,8 @@ sp_status sp_database_find_model(const sp_database *db, const char *id,
                                  size_t *index);
 sp_status sp_database_find_environment(const sp_database *db, const char *id,
                                        size_t *index);
+sp_status sp_database_find_background(const sp_database *db, const char *id,
+                                      size_t *index);
 sp_status sp_database_find_class(const sp_database *db, const char *name,
                                  size_t *index);
 

@@ -33,6 +33,7 @@
 #include <strings.h>
 
 #include "synthpipe/database.h"
+#include "synthpipe/kitti.h"
 #include "dataset/effect_types.h"
 #include "dataset/graph.h"
 #include "base/internal.h"
@@ -69,6 +70,8 @@ struct sp_database {
     size_t model_count, model_capacity;
     sp_environment_info *environments;
     size_t environment_count, environment_capacity;
+    sp_background_info *backgrounds;
+    size_t background_count, background_capacity;
     sp__graph **graphs;         /* every graph read (owned), in reading order */
     size_t graph_count, graph_capacity;
     arena_chunk *arena;
@@ -127,6 +130,7 @@ void sp_database_free(sp_database *db)
     free(db->materials);
     free(db->models);
     free(db->environments);
+    free(db->backgrounds);
     free(db);
 }
 
@@ -655,6 +659,7 @@ static int item_line(const item_access *a, const void *item)
 ITEM_CMP(material_cmp, sp_material_info)
 ITEM_CMP(model_cmp, sp_model_info)
 ITEM_CMP(environment_cmp, sp_environment_info)
+ITEM_CMP(background_cmp, sp_background_info)
 
 /* Sort items, report every later definition of an id, keep the first. */
 static void sort_unique_items(loader *L, void *items, size_t *count,
@@ -1101,6 +1106,329 @@ static void read_environment(loader *L, const char *path)
 }
 
 /* ---------------------------------------------------------------------- */
+/* backgrounds/ *.xml                                                      */
+
+/* Attribute attr of node as one finite double in range r.  1 when read, 0
+ * when absent (out unchanged), -1 after reporting. */
+static int get_double(loader *L, const char *file, xml_node *node, const char *attr,
+                      range_kind r, double *out)
+{
+    char *text = sp__xml_attr(node, attr);
+    if (!text)
+        return 0;
+    double v;
+    int rc = 1;
+    if (sp__parse_double(text, &v) != 0) {
+        report(L, file, sp__xml_line(node), "<%s> %s '%s' is not a finite number",
+               sp__xml_name(node), attr, text);
+        rc = -1;
+    } else if (!in_range(v, r)) {
+        report(L, file, sp__xml_line(node), "<%s> %s '%s' is out of range: %s",
+               sp__xml_name(node), attr, text, range_text(r, 1));
+        rc = -1;
+    } else {
+        *out = v;
+    }
+    free(text);
+    return rc;
+}
+
+/* A file reference attribute, checked (inside the folder, existing); the
+ * arena copy or NULL after reporting (or when absent and !required). */
+static const char *get_file(loader *L, const char *file, xml_node *node, const char *attr,
+                            const char *what)
+{
+    char *ref = get_attr(L, node, attr);
+    if (!ref)
+        return NULL;
+    return check_file_ref(L, file, sp__xml_line(node), what, ref) == 0 ? ref : NULL;
+}
+
+static void read_background_camera(loader *L, const char *path, xml_node *c,
+                                   sp_background_info *b)
+{
+    int line = sp__xml_line(c);
+    const char *kitti = get_file(L, path, c, "kitti", "KITTI calibration file");
+    char *kitti_attr = sp__xml_attr(c, "kitti");
+    if (kitti_attr) {
+        free(kitti_attr);
+        if (!kitti)
+            return;
+        double index = 2;
+        if (get_double(L, path, c, "camera", RANGE_NONNEG, &index) < 0)
+            return;
+        if (index != 0 && index != 1 && index != 2 && index != 3) {
+            report(L, path, line, "<camera camera=\"%g\">: KITTI cameras are 0 to 3", index);
+            return;
+        }
+        char *full = sp__path_join(L->db->dir, kitti);
+        sp_kitti_calib cal;
+        sp_status st = full ? sp_kitti_calib_read(full, L->diag, &cal) : SP_ERROR_OUT_OF_MEMORY;
+        free(full);
+        if (st == SP_ERROR_OUT_OF_MEMORY) {
+            L->oom = 1;
+            return;
+        }
+        double t[3];
+        if (st != SP_OK) {
+            report(L, path, line, "<camera kitti=\"%s\">: the calibration file is not usable "
+                   "(see above)", kitti);
+            return;
+        }
+        if (sp_kitti_camera(cal.P[(int)index], &b->camera, t) != SP_OK)
+            report(L, path, line, "<camera>: P%d of '%s' is not K [I | t]", (int)index, kitti);
+        return;
+    }
+    char *conv = sp__xml_attr(c, "convention");
+    double v[5] = {0, 0, 0, 0, 0};
+    static const char *const names[5] = {"fx", "fy", "cx", "cy", "skew"};
+    int bad = 0;
+    for (int i = 0; i < 5; i++) {
+        int rc = get_double(L, path, c, names[i], i < 2 ? RANGE_POSITIVE : RANGE_ANY, &v[i]);
+        if (rc < 0)
+            bad = 1;
+        else if (rc == 0 && i < 4) {
+            report(L, path, line, "<camera> needs fx, fy, cx and cy (or kitti=\"FILE\"); "
+                   "%s is missing", names[i]);
+            bad = 1;
+        }
+    }
+    int opencv = conv && strcmp(conv, "opencv") == 0;
+    if (!conv || (!opencv && strcmp(conv, "synthpipe") != 0)) {
+        report(L, path, line, "<camera> needs convention=\"opencv\" (pixel centres at integer "
+               "coordinates, as OpenCV and KITTI write K) or convention=\"synthpipe\" (pixel "
+               "(i, j) covers [i, i+1) x [j, j+1))");
+        bad = 1;
+    }
+    free(conv);
+    if (bad)
+        return;
+    b->camera = (sp_intrinsics){v[0], v[1], v[2] + (opencv ? 0.5 : 0),
+                                v[3] + (opencv ? 0.5 : 0), v[4]};
+}
+
+static void read_background(loader *L, const char *path)
+{
+    struct _xmlDoc *doc = open_file(L, path, "background", "backgrounds/");
+    if (!doc)
+        return;
+    sp_database *db = L->db;
+    xml_node *root = sp__xml_root(doc);
+    int line = sp__xml_line(root);
+    sp_background_info *b = PUSH(L, db->backgrounds, db->background_count,
+                                 db->background_capacity);
+    if (!b) {
+        sp__xml_free(doc);
+        return;
+    }
+    b->source_file = path;
+    b->source_line = line;
+    b->id = get_attr(L, root, "id");
+    b->name = get_attr(L, root, "name");
+    if (!b->id) { /* only under OOM: the schema requires it */
+        db->background_count--;
+        sp__xml_free(doc);
+        return;
+    }
+    if (!b->name)
+        b->name = b->id;
+    get_list(L, root, "tags", &b->tags, &b->tag_count, NULL);
+    b->pools = get_pools(L, root);
+    b->depth_scale = 1;
+    b->image = get_file(L, path, root, "image", "background image");
+    double w = 0, h = 0;
+    get_double(L, path, root, "width", RANGE_AT_LEAST_1, &w);
+    get_double(L, path, root, "height", RANGE_AT_LEAST_1, &h);
+    if (w != floor(w) || h != floor(h) || w > 65536 || h > 65536)
+        report(L, path, line, "<background> width and height must be whole numbers of "
+               "pixels from 1 to 65536");
+    else {
+        b->width = (uint32_t)w;
+        b->height = (uint32_t)h;
+    }
+    int cameras = 0, poses = 0, lights = 0, labels = 0;
+    size_t ntraj = 0;
+    for (xml_node *c = sp__xml_first_child(root); c; c = sp__xml_next(c))
+        ntraj += sp__xml_is(c, "trajectory");
+    sp_background_trajectory *traj =
+        ntraj ? arena_alloc(db, ntraj * sizeof *traj) : NULL;
+    if (ntraj && !traj)
+        L->oom = 1;
+    for (xml_node *c = sp__xml_first_child(root); c && !L->oom; c = sp__xml_next(c)) {
+        int cl = sp__xml_line(c);
+        if (sp__xml_is(c, "camera")) {
+            if (cameras++)
+                report(L, path, cl, "<background> has more than one <camera>");
+            else
+                read_background_camera(L, path, c, b);
+        } else if (sp__xml_is(c, "distortion")) {
+            static const char *const k[5] = {"k1", "k2", "p1", "p2", "k3"};
+            b->has_distortion = 1;
+            for (int i = 0; i < 5; i++)
+                get_double(L, path, c, k[i], RANGE_ANY, &b->distortion[i]);
+        } else if (sp__xml_is(c, "ground") || sp__xml_is(c, "pose")) {
+            if (poses++) {
+                report(L, path, cl, "<background>: give one <ground> or one <pose>");
+                continue;
+            }
+            if (sp__xml_is(c, "ground")) {
+                b->has_ground = 1;
+                get_double(L, path, c, "height", RANGE_POSITIVE, &b->ground_height);
+                get_double(L, path, c, "pitch", RANGE_ANY, &b->ground_pitch);
+                get_double(L, path, c, "roll", RANGE_ANY, &b->ground_roll);
+                if (b->ground_height > 0 &&
+                    sp_camera_ground_pose(b->ground_height, b->ground_pitch, b->ground_roll,
+                                          b->cam_to_world) != SP_OK)
+                    report(L, path, cl, "<ground>: the pitch must be within (-90, 90) degrees");
+            } else {
+                char *text = sp__xml_attr(c, "matrix");
+                double m[16];
+                if (!text || sp__parse_doubles(text, m, 16) != 0)
+                    report(L, path, cl, "<pose matrix>: the camera-to-world matrix, 16 "
+                           "numbers, row-major");
+                else {
+                    double dummy[3];
+                    const double px[2] = {0, 0};
+                    sp_intrinsics unit = {1, 1, 0, 0, 0};
+                    if (sp_camera_pixel_to_plane(&unit, m, px, 0, dummy, NULL) ==
+                        SP_ERROR_INVALID_INPUT)
+                        report(L, path, cl, "<pose> must be rigid (a rotation and a "
+                               "translation, last row 0 0 0 1)");
+                    else
+                        memcpy(b->cam_to_world, m, sizeof m);
+                }
+                free(text);
+            }
+        } else if (sp__xml_is(c, "depth")) {
+            b->depth = get_file(L, path, c, "file", "depth map");
+            get_double(L, path, c, "scale", RANGE_POSITIVE, &b->depth_scale);
+        } else if (sp__xml_is(c, "occupancy")) {
+            b->occupancy = get_file(L, path, c, "file", "occupancy map");
+        } else if (sp__xml_is(c, "trajectory")) {
+            sp_background_trajectory *t = &traj[b->trajectory_count++];
+            t->name = get_attr(L, c, "name");
+            t->source_line = cl;
+            char *text = sp__xml_attr(c, "points");
+            sp__strlist tok = {0};
+            if (text && sp__strlist_split(&tok, text) != SP_OK)
+                L->oom = 1;
+            size_t n = tok.count;
+            double *pts = n ? arena_alloc(db, n * sizeof *pts) : NULL;
+            int bad = n < 4 || n % 2 != 0 || !pts;
+            for (size_t i = 0; i < n && !bad; i++)
+                bad = sp__parse_double(tok.items[i], &pts[i]) != 0;
+            if (bad)
+                report(L, path, cl, "<trajectory points>: at least two points, each as "
+                       "\"u v\" in pixels");
+            else {
+                for (size_t i = 0; i < n; i += 2)
+                    if (b->width && (pts[i] < 0 || pts[i] > b->width || pts[i + 1] < 0 ||
+                                     pts[i + 1] > b->height)) {
+                        report(L, path, cl, "<trajectory>: point %zu (%g, %g) is outside "
+                               "the %ux%u image", i / 2 + 1, pts[i], pts[i + 1], b->width,
+                               b->height);
+                        bad = 1;
+                        break;
+                    }
+                t->points = pts;
+                t->point_count = n / 2;
+            }
+            sp__strlist_free(&tok);
+            free(text);
+        } else if (sp__xml_is(c, "lighting")) {
+            if (lights++) {
+                report(L, path, cl, "<background> has more than one <lighting>");
+                continue;
+            }
+            b->environment = get_attr(L, c, "environment");
+            get_double(L, path, c, "rotation", RANGE_ANY, &b->environment_rotation);
+            char *sun = sp__xml_attr(c, "sun");
+            if (sun) {
+                double d[3];
+                double len = 0;
+                if (sp__parse_doubles(sun, d, 3) == 0)
+                    len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                if (!(len > 0))
+                    report(L, path, cl, "<lighting sun>: a direction towards the sun, "
+                           "3 numbers, not all 0");
+                else {
+                    b->has_sun = 1;
+                    for (int i = 0; i < 3; i++)
+                        b->sun_direction[i] = d[i] / len;
+                    b->sun_strength = 1;
+                    get_double(L, path, c, "strength", RANGE_NONNEG, &b->sun_strength);
+                }
+                free(sun);
+            }
+            if (!b->environment && !b->has_sun)
+                report(L, path, cl, "<lighting> needs environment=\"ID\" or sun=\"x y z\"");
+        } else if (sp__xml_is(c, "labels")) {
+            if (labels++) {
+                report(L, path, cl, "<background> has more than one <labels>");
+                continue;
+            }
+            char *coco = sp__xml_attr(c, "coco"), *kit = sp__xml_attr(c, "kitti");
+            if (!!coco == !!kit)
+                report(L, path, cl, "<labels> needs one of coco=\"FILE\" (with "
+                       "image=\"FILE_NAME\") or kitti=\"FILE\"");
+            else if (coco) {
+                b->labels = SP_BACKGROUND_LABELS_COCO;
+                b->labels_file = get_file(L, path, c, "coco", "COCO labels file");
+                b->labels_image = get_attr(L, c, "image");
+                if (!b->labels_image)
+                    report(L, path, cl, "<labels coco>: image=\"FILE_NAME\" names the photo "
+                           "in the COCO file");
+            } else {
+                b->labels = SP_BACKGROUND_LABELS_KITTI;
+                b->labels_file = get_file(L, path, c, "kitti", "KITTI label file");
+                if (b->labels_file) {
+                    char *full = sp__path_join(db->dir, b->labels_file);
+                    sp_kitti_label *kl = NULL;
+                    size_t kn = 0;
+                    sp_status st = full ? sp_kitti_labels_read(full, L->diag, &kl, &kn)
+                                        : SP_ERROR_OUT_OF_MEMORY;
+                    free(full);
+                    sp_kitti_labels_free(kl);
+                    if (st == SP_ERROR_OUT_OF_MEMORY)
+                        L->oom = 1;
+                    else if (st != SP_OK)
+                        report(L, path, cl, "<labels kitti=\"%s\">: the label file is not "
+                               "usable (see above)", b->labels_file);
+                }
+            }
+            free(coco);
+            free(kit);
+        }
+    }
+    b->trajectories = traj;
+    if (!cameras)
+        report(L, path, line, "<background> '%s' has no <camera>: a background needs the "
+               "photo's calibration (fx fy cx cy, or kitti=\"calib file\")", b->id);
+    else if (b->width && sp_intrinsics_check(&b->camera, b->width, b->height) != SP_OK &&
+             b->camera.fx > 0)
+        report(L, path, line, "<background> '%s': the camera is not usable", b->id);
+    if (!poses)
+        report(L, path, line, "<background> '%s' has neither <ground> nor <pose>: objects "
+               "cannot be placed without the camera's position", b->id);
+    sp__xml_free(doc);
+}
+
+/* Lighting environments refer to environments: checked once both are read. */
+static void check_background_refs(loader *L)
+{
+    sp_database *db = L->db;
+    for (size_t i = 0; i < db->background_count; i++) {
+        const sp_background_info *b = &db->backgrounds[i];
+        size_t k;
+        if (b->environment &&
+            sp_database_find_environment(db, b->environment, &k) != SP_OK)
+            report(L, b->source_file, b->source_line,
+                   "<background> '%s': <lighting environment=\"%s\">: no such environment",
+                   b->id, b->environment);
+    }
+}
+
+/* ---------------------------------------------------------------------- */
 /* Opening                                                                */
 
 static void read_folder(loader *L, const char *folder,
@@ -1145,6 +1473,8 @@ sp_status sp_database_open(const char *dir, sp_diagnostics *diag,
     static const item_access model_access = ITEM_ACCESS(sp_model_info, "model");
     static const item_access environment_access =
         ITEM_ACCESS(sp_environment_info, "environment");
+    static const item_access background_access =
+        ITEM_ACCESS(sp_background_info, "background");
 
     read_database_xml(&L);
     if (!db->name && !L.oom)
@@ -1166,6 +1496,13 @@ sp_status sp_database_open(const char *dir, sp_diagnostics *diag,
         sort_unique_items(&L, db->environments, &db->environment_count,
                           sizeof *db->environments, environment_cmp,
                           &environment_access);
+    if (!L.oom)
+        read_folder(&L, "backgrounds", read_background);
+    if (!L.oom)
+        sort_unique_items(&L, db->backgrounds, &db->background_count,
+                          sizeof *db->backgrounds, background_cmp, &background_access);
+    if (!L.oom)
+        check_background_refs(&L);
 
     if (L.oom) {
         sp_database_free(db);
@@ -1243,6 +1580,16 @@ const sp_environment_info *sp_database_environment(const sp_database *db,
     return db && i < db->environment_count ? &db->environments[i] : NULL;
 }
 
+size_t sp_database_background_count(const sp_database *db)
+{
+    return db ? db->background_count : 0;
+}
+
+const sp_background_info *sp_database_background(const sp_database *db, size_t i)
+{
+    return db && i < db->background_count ? &db->backgrounds[i] : NULL;
+}
+
 size_t sp_database_class_count(const sp_database *db)
 {
     return db ? db->class_count : 0;
@@ -1302,6 +1649,15 @@ sp_status sp_database_find_environment(const sp_database *db, const char *id,
     return find_sorted(db->environments, db->environment_count,
                        sizeof *db->environments,
                        offsetof(sp_environment_info, id), id, index);
+}
+
+sp_status sp_database_find_background(const sp_database *db, const char *id,
+                                      size_t *index)
+{
+    if (!db || !id || !index)
+        return SP_ERROR_INVALID_ARGUMENT;
+    return find_sorted(db->backgrounds, db->background_count, sizeof *db->backgrounds,
+                       offsetof(sp_background_info, id), id, index);
 }
 
 sp_status sp_database_find_class(const sp_database *db, const char *name,

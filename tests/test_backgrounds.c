@@ -1,0 +1,237 @@
+/*
+ * test_backgrounds.c - backgrounds/ *.xml in the database (synthpipe/
+ * database.h, docs/format-database.md#backgrounds): a photo with its camera
+ * as K (both pixel conventions) or a KITTI calibration, a ground plane or a
+ * pose, depth, occupancy, trajectories, lighting and labels, read into
+ * sp_background_info; and every bad background refused with file:line
+ * (missing calibration, zero focal length, a trajectory outside the image,
+ * no ground, an unknown lighting environment, unusable KITTI files).
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "synthpipe/database.h"
+#include "testutil.h"
+
+static char *dir;
+
+static void put(const char *rel, const char *text)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", dir, rel);
+    for (char *p = path + strlen(dir) + 1; *p; p++)
+        if (*p == '/') {
+            *p = '\0';
+            mkdir(path, 0755);
+            *p = '/';
+        }
+    assert_int_equal(tu_write(path, text), 0);
+}
+
+static const char *CALIB =
+    "P0: 7.215377e+02 0 6.095593e+02 0 0 7.215377e+02 1.72854e+02 0 0 0 1 0\n"
+    "P1: 7.215377e+02 0 6.095593e+02 -3.875744e+02 0 7.215377e+02 1.72854e+02 0 0 0 1 0\n"
+    "P2: 7.215377e+02 0 6.095593e+02 4.485728e+01 0 7.215377e+02 1.72854e+02 2.163791e-01 "
+    "0 0 1 2.745884e-03\n"
+    "P3: 7.215377e+02 0 6.095593e+02 -3.395242e+02 0 7.215377e+02 1.72854e+02 2.199936e+00 "
+    "0 0 1 2.729905e-03\n";
+
+/* A small database: one environment, the files backgrounds refer to. */
+static int setup(void **state)
+{
+    (void)state;
+    dir = tu_mkdtemp();
+    if (!dir)
+        return -1;
+    put("database.xml", "<?xml version=\"1.0\"?>\n<database format=\"1\" name=\"bg\">\n"
+                        "  <class name=\"car\" id=\"1\"/>\n</database>\n");
+    put("environments/forest.xml",
+        "<environment id=\"forest\" file=\"hdri/forest.exr\"/>\n");
+    put("hdri/forest.exr", "not read here");
+    put("photos/000000.png", "not read here");
+    put("photos/000000_depth.png", "not read here");
+    put("photos/000000_free.png", "not read here");
+    put("calib/000000.txt", CALIB);
+    put("label_2/000000.txt",
+        "Car 0.00 0 -1.57 599.41 156.40 629.75 189.25 2.85 2.63 12.34 0.47 1.49 69.44 -1.56\n"
+        "DontCare -1 -1 -10 503.89 169.71 590.61 190.13 -1 -1 -1 -1000 -1000 -1000 -10\n");
+    put("labels/instances.json", "{}");
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    tu_rmtree(dir);
+    free(dir);
+    return 0;
+}
+
+static void clear_backgrounds(void)
+{
+    char cmd[4200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s/backgrounds'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static void good_backgrounds(void **state)
+{
+    (void)state;
+    clear_backgrounds();
+    put("backgrounds/street.xml",
+        "<?xml version=\"1.0\"?>\n"
+        "<background id=\"street\" image=\"photos/000000.png\" width=\"1242\" height=\"375\"\n"
+        "            tags=\"street day\" pool=\"train\">\n"
+        "  <camera kitti=\"calib/000000.txt\" camera=\"2\"/>\n"
+        "  <ground height=\"1.65\" pitch=\"0.5\" roll=\"-0.25\"/>\n"
+        "  <depth file=\"photos/000000_depth.png\" scale=\"0.00390625\"/>\n"
+        "  <occupancy file=\"photos/000000_free.png\"/>\n"
+        "  <trajectory name=\"lane\" points=\"600 375 610 250 615 200\"/>\n"
+        "  <trajectory points=\"0 375 1242 300\"/>\n"
+        "  <lighting environment=\"forest\" rotation=\"30\"/>\n"
+        "  <labels kitti=\"label_2/000000.txt\"/>\n"
+        "</background>\n");
+    put("backgrounds/room.xml",
+        "<background id=\"room\" image=\"photos/000000.png\" width=\"640\" height=\"480\">\n"
+        "  <camera convention=\"opencv\" fx=\"518.86\" fy=\"519.47\" cx=\"325.58\" cy=\"253.74\""
+        " skew=\"0.5\"/>\n"
+        "  <distortion k1=\"0.2\" k2=\"-0.5\" p1=\"0.001\" p2=\"-0.002\" k3=\"0.1\"/>\n"
+        "  <pose matrix=\"1 0 0 0.5 0 0 1 -2 0 -1 0 1.2 0 0 0 1\"/>\n"
+        "  <lighting sun=\"0 3 4\" strength=\"2.5\"/>\n"
+        "  <labels coco=\"labels/instances.json\" image=\"0001.png\"/>\n"
+        "</background>\n");
+    sp_diagnostics *d;
+    sp_database *db = NULL;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    sp_status st = sp_database_open(dir, d, &db);
+    if (st != SP_OK)
+        sp_diagnostics_print(d, stderr);
+    assert_int_equal(st, SP_OK);
+    assert_int_equal(sp_database_background_count(db), 2);
+    /* sorted by id: room, street */
+    const sp_background_info *r = sp_database_background(db, 0);
+    const sp_background_info *s = sp_database_background(db, 1);
+    assert_string_equal(r->id, "room");
+    assert_string_equal(s->id, "street");
+    size_t k;
+    assert_int_equal(sp_database_find_background(db, "street", &k), SP_OK);
+    assert_int_equal(k, 1);
+    assert_int_equal(sp_database_find_background(db, "nope", &k), SP_ERROR_NOT_FOUND);
+    /* street: KITTI P2, ground pose, files, trajectories, lighting, labels */
+    assert_true(s->width == 1242 && s->height == 375);
+    assert_true(s->camera.fx == 721.5377 && s->camera.cx == 609.5593 + 0.5 &&
+                s->camera.cy == 172.854 + 0.5 && s->camera.skew == 0);
+    assert_true(s->has_ground && s->ground_height == 1.65 && s->ground_roll == -0.25);
+    assert_true(s->cam_to_world[11] == 1.65 && s->cam_to_world[15] == 1);
+    assert_string_equal(s->depth, "photos/000000_depth.png");
+    assert_true(s->depth_scale == 0.00390625);
+    assert_string_equal(s->occupancy, "photos/000000_free.png");
+    assert_int_equal(s->trajectory_count, 2);
+    assert_string_equal(s->trajectories[0].name, "lane");
+    assert_int_equal(s->trajectories[0].point_count, 3);
+    assert_true(s->trajectories[0].points[5] == 200);
+    assert_null(s->trajectories[1].name);
+    assert_string_equal(s->environment, "forest");
+    assert_true(s->environment_rotation == 30 && !s->has_sun);
+    assert_int_equal(s->labels, SP_BACKGROUND_LABELS_KITTI);
+    assert_string_equal(s->labels_file, "label_2/000000.txt");
+    assert_int_equal(s->tag_count, 2);
+    assert_string_equal(s->tags[0], "day");
+    /* room: OpenCV K shifted by half a pixel, distortion, pose, sun, COCO */
+    assert_true(r->camera.cx == 325.58 + 0.5 && r->camera.cy == 253.74 + 0.5 &&
+                r->camera.skew == 0.5);
+    assert_true(r->has_distortion && r->distortion[1] == -0.5 && r->distortion[4] == 0.1);
+    assert_true(!r->has_ground && r->cam_to_world[3] == 0.5 && r->cam_to_world[9] == -1);
+    assert_true(r->has_sun && fabs(r->sun_direction[1] - 0.6) < 1e-15 &&
+                fabs(r->sun_direction[2] - 0.8) < 1e-15 && r->sun_strength == 2.5);
+    assert_null(r->environment);
+    assert_int_equal(r->labels, SP_BACKGROUND_LABELS_COCO);
+    assert_string_equal(r->labels_image, "0001.png");
+    assert_null(r->depth);
+    assert_int_equal(r->trajectory_count, 0);
+    sp_database_free(db);
+    sp_diagnostics_free(d);
+}
+
+/* One bad background: the database is refused, and the message names the
+ * file and line. */
+static void expect_bad(const char *xml, int line, const char *words)
+{
+    clear_backgrounds();
+    put("backgrounds/bad.xml", xml);
+    sp_diagnostics *d;
+    sp_database *db = NULL;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    assert_int_equal(sp_database_open(dir, d, &db), SP_ERROR_INVALID_INPUT);
+    assert_null(db);
+    char file[4200];
+    snprintf(file, sizeof file, "%s/backgrounds/bad.xml", dir);
+    int found = 0;
+    for (size_t i = 0; i < sp_diagnostics_count(d) && !found; i++)
+        found = !strcmp(sp_diagnostics_file(d, i), file) && sp_diagnostics_line(d, i) == line &&
+                strstr(sp_diagnostics_message(d, i), words);
+    if (!found) {
+        fprintf(stderr, "wanted %s:%d: ...%s...; got:\n", file, line, words);
+        sp_diagnostics_print(d, stderr);
+    }
+    sp_diagnostics_free(d);
+    assert_true(found);
+}
+
+#define HEAD "<background id=\"b\" image=\"photos/000000.png\" width=\"640\" height=\"480\">\n"
+#define CAM "  <camera convention=\"opencv\" fx=\"500\" fy=\"500\" cx=\"319.5\" cy=\"239.5\"/>\n"
+#define GROUND "  <ground height=\"1.5\"/>\n"
+
+static void bad_backgrounds(void **state)
+{
+    (void)state;
+    expect_bad(HEAD GROUND "</background>\n", 1, "has no <camera>");
+    expect_bad(HEAD "  <camera convention=\"opencv\" fx=\"0\" fy=\"500\" cx=\"1\" cy=\"1\"/>\n"
+               GROUND "</background>\n", 2, "fx '0' is out of range");
+    expect_bad(HEAD "  <camera fx=\"500\" fy=\"500\" cx=\"1\" cy=\"1\" convention=\"opencv\"/>\n"
+               "</background>\n", 1, "neither <ground> nor <pose>");
+    expect_bad(HEAD CAM GROUND "  <trajectory points=\"10 10 700 20\"/>\n</background>\n", 4,
+               "outside the 640x480 image");
+    expect_bad(HEAD CAM GROUND "  <trajectory points=\"10 10\"/>\n</background>\n", 4,
+               "at least two points");
+    expect_bad(HEAD CAM GROUND "  <lighting environment=\"moon\"/>\n</background>\n", 1,
+               "no such environment");
+    expect_bad(HEAD CAM "  <ground height=\"1.5\" pitch=\"95\"/>\n</background>\n", 3,
+               "pitch must be within");
+    expect_bad(HEAD CAM "  <pose matrix=\"2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\"/>\n</background>\n",
+               3, "must be rigid");
+    expect_bad(HEAD "  <camera kitti=\"calib/missing.txt\"/>\n" GROUND "</background>\n", 2,
+               "does not exist");
+    put("calib/short.txt", "P0: 1 0 0 0 0 1 0 0 0 0 1 0\n");
+    expect_bad(HEAD "  <camera kitti=\"calib/short.txt\"/>\n" GROUND "</background>\n", 2,
+               "not usable");
+    expect_bad(HEAD "  <camera kitti=\"calib/000000.txt\" camera=\"5\"/>\n" GROUND
+               "</background>\n", 2, "cameras are 0 to 3");
+    put("label_2/bad.txt", "Car 0 9 0 0 0 1 1 1 1 1 0 0 5 0\n");
+    expect_bad(HEAD CAM GROUND "  <labels kitti=\"label_2/bad.txt\"/>\n</background>\n", 4,
+               "label file is not usable");
+    expect_bad(HEAD CAM GROUND "  <depth file=\"../outside.png\"/>\n</background>\n", 4,
+               "depth map");
+    expect_bad("<background id=\"b\" image=\"photos/none.png\" width=\"640\" height=\"480\">\n"
+               CAM GROUND "</background>\n", 1, "does not exist");
+    expect_bad("<background id=\"b\" image=\"photos/000000.png\" width=\"640.5\" "
+               "height=\"480\">\n" CAM GROUND "</background>\n", 1, "whole numbers");
+    clear_backgrounds();
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(good_backgrounds),
+        cmocka_unit_test(bad_backgrounds),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
