@@ -5,7 +5,9 @@
  * pose, depth, occupancy, trajectories, lighting and labels, read into
  * sp_background_info; and every bad background refused with file:line
  * (missing calibration, zero focal length, a trajectory outside the image,
- * no ground, an unknown lighting environment, unusable KITTI files).
+ * no ground, an unknown lighting environment, unusable KITTI files); the
+ * images against their declared size (sp_database_check_backgrounds and
+ * synthpipe check: exit 2 for a depth map of another size).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -18,7 +20,9 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "io/image_io.h"
 #include "synthpipe/database.h"
+#include "synthpipe/images.h"
 #include "testutil.h"
 
 static char *dir;
@@ -189,6 +193,7 @@ static void expect_bad(const char *xml, int line, const char *words)
 #define HEAD "<background id=\"b\" image=\"photos/000000.png\" width=\"640\" height=\"480\">\n"
 #define CAM "  <camera convention=\"opencv\" fx=\"500\" fy=\"500\" cx=\"319.5\" cy=\"239.5\"/>\n"
 #define GROUND "  <ground height=\"1.5\"/>\n"
+#define HEAD_A "<background id=\"a\" image=\"photos/a.png\" width=\"64\" height=\"48\">\n"
 
 static void bad_backgrounds(void **state)
 {
@@ -227,11 +232,80 @@ static void bad_backgrounds(void **state)
     clear_backgrounds();
 }
 
+
+static void png(const char *rel, int w, int h)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, rel);
+    float *px = calloc((size_t)w * h * 3, sizeof *px);
+    assert_non_null(px);
+    char *err = NULL;
+    assert_int_equal(sp__png_write(path, px, w, h, 3, 8, 1, &err), SP_OK);
+    free(err);
+    free(px);
+}
+
+static int check_cli(char **out)
+{
+    char cmd[4400];
+    snprintf(cmd, sizeof cmd, "'%s' check --db '%s' 2>&1", SP_CLI_PATH, dir);
+    return tu_run(cmd, out);
+}
+
+static void image_sizes(void **state)
+{
+    (void)state;
+    clear_backgrounds();
+    png("photos/a.png", 64, 48);
+    png("photos/a_depth.png", 64, 48);
+    png("photos/a_free.png", 32, 24);
+    put("backgrounds/a.xml", HEAD_A CAM GROUND "  <depth file=\"photos/a_depth.png\"/>\n"
+                             "</background>\n");
+    sp_diagnostics *d;
+    sp_database *db = NULL;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    assert_int_equal(sp_database_open(dir, d, &db), SP_OK);
+    uint32_t w, h;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/photos/a_free.png", dir);
+    assert_int_equal(sp_image_size(path, &w, &h, d), SP_OK);
+    assert_true(w == 32 && h == 24);
+    snprintf(path, sizeof path, "%s/hdri/forest.exr", dir);   /* not an image */
+    assert_int_not_equal(sp_image_size(path, &w, &h, d), SP_OK);
+    sp_diagnostics_clear(d);
+    assert_int_equal(sp_database_check_backgrounds(db, d), SP_OK);
+    assert_int_equal(sp_diagnostics_count(d), 0);
+    sp_database_free(db);
+    char *out = NULL;
+    assert_int_equal(check_cli(&out), 0);
+    assert_non_null(strstr(out, "1 backgrounds,"));
+    free(out);
+    /* the occupancy map is 32x24, the background 64x48 */
+    put("backgrounds/a.xml", HEAD_A CAM GROUND "  <occupancy file=\"photos/a_free.png\"/>\n"
+                             "</background>\n");
+    assert_int_equal(sp_database_open(dir, d, &db), SP_OK);
+    assert_int_equal(sp_database_check_backgrounds(db, d), SP_ERROR_INVALID_INPUT);
+    char file[4200];
+    snprintf(file, sizeof file, "%s/backgrounds/a.xml", dir);
+    assert_string_equal(sp_diagnostics_file(d, 0), file);
+    assert_int_equal(sp_diagnostics_line(d, 0), 1);
+    assert_non_null(strstr(sp_diagnostics_message(d, 0), "is 32x24, but the background is "
+                                                          "declared 64x48"));
+    sp_database_free(db);
+    sp_diagnostics_free(d);
+    int rc = check_cli(&out);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(out, "a.xml:1: background 'a': the occupancy map"));
+    free(out);
+    clear_backgrounds();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(good_backgrounds),
         cmocka_unit_test(bad_backgrounds),
+        cmocka_unit_test(image_sizes),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -17,6 +17,7 @@
 #include "args.h"
 #include "cli.h"
 #include "synthpipe/database.h"
+#include "synthpipe/images.h"
 #include "synthpipe/manifest.h"
 #include "synthpipe/numbers.h"
 #include "synthpipe/sampler.h"
@@ -192,6 +193,12 @@ static int cmd_check(int argc, char **argv)
                 rc = EXIT_INTERNAL;
             sp_scenario_free(sc);
         }
+        goto done;
+    }
+    /* the background images against their declared sizes (render library) */
+    st = sp_database_check_backgrounds(db, diag);
+    if (st != SP_OK) {
+        rc = report(diag, st, db_dir);
         goto done;
     }
     {   /* backgrounds are named only where there are some */

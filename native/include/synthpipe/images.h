@@ -1,0 +1,43 @@
+/*
+ * synthpipe/images.h - image files as the renderer reads them (OpenImageIO:
+ * PNG, JPEG, OpenEXR, TIFF, HDR, ...): their size, and the check of a
+ * database's background images against what the backgrounds declare.
+ *
+ * Part of the render library (synthpipe_render).  Ownership: plain values;
+ * messages are added to the caller's diagnostics.
+ */
+#ifndef SYNTHPIPE_IMAGES_H
+#define SYNTHPIPE_IMAGES_H
+
+#include <stdint.h>
+
+#include "synthpipe/database.h"
+#include "synthpipe/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/*
+ * sp_image_size - the width and height of the image file at path (its
+ * header only; no pixels are decoded).  SP_ERROR_IO when the file cannot be
+ * opened, SP_ERROR_INVALID_INPUT when it is not an image OpenImageIO reads;
+ * the reason is added to diag (may be NULL) as "path: why".
+ */
+sp_status sp_image_size(const char *path, uint32_t *width, uint32_t *height,
+                        sp_diagnostics *diag);
+
+/*
+ * sp_database_check_backgrounds - for every background of db
+ * (backgrounds/ *.xml), its photo, depth map and occupancy map are read
+ * (headers) and must be the declared width x height.  Every problem is
+ * added to diag as the background file's "file:line: ..."; the status is
+ * SP_ERROR_INVALID_INPUT when there was one, else SP_OK.
+ */
+sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *diag);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,72 @@
+/*
+ * images.c - image sizes and the check of background images
+ * (synthpipe/images.h), through io/image_io (OpenImageIO).
+ */
+#include <stdlib.h>
+
+#include "base/internal.h"
+#include "io/image_io.h"
+#include "synthpipe/images.h"
+
+sp_status sp_image_size(const char *path, uint32_t *width, uint32_t *height,
+                        sp_diagnostics *diag)
+{
+    if (!path || !width || !height)
+        return SP_ERROR_INVALID_ARGUMENT;
+    int w = 0, h = 0;
+    char *why = NULL;
+    sp_status st = sp__image_info(path, &w, &h, NULL, &why);
+    if (st == SP_OK && (w <= 0 || h <= 0))
+        st = SP_ERROR_INVALID_INPUT;
+    if (st != SP_OK) {
+        if (diag)
+            sp__diag_addf(diag, path, 0, "%s", why ? why : "not a readable image");
+        free(why);
+        *width = *height = 0;
+        return st;
+    }
+    free(why);
+    *width = (uint32_t)w;
+    *height = (uint32_t)h;
+    return SP_OK;
+}
+
+sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *diag)
+{
+    if (!db || !diag)
+        return SP_ERROR_INVALID_ARGUMENT;
+    int bad = 0;
+    for (size_t i = 0; i < sp_database_background_count(db); i++) {
+        const sp_background_info *b = sp_database_background(db, i);
+        const char *files[3] = {b->image, b->depth, b->occupancy};
+        static const char *const what[3] = {"image", "depth map", "occupancy map"};
+        for (int k = 0; k < 3; k++) {
+            if (!files[k])
+                continue;
+            char *full = sp__path_join(sp_database_dir(db), files[k]);
+            if (!full)
+                return SP_ERROR_OUT_OF_MEMORY;
+            uint32_t w, h;
+            int w0 = 0, h0 = 0;
+            char *why = NULL;
+            sp_status st = sp__image_info(full, &w0, &h0, NULL, &why);
+            free(full);
+            w = w0 > 0 ? (uint32_t)w0 : 0;
+            h = h0 > 0 ? (uint32_t)h0 : 0;
+            if (st != SP_OK || !w || !h) {
+                sp__diag_addf(diag, b->source_file, b->source_line,
+                              "background '%s': the %s '%s' is not a readable image: %s",
+                              b->id, what[k], files[k], why ? why : sp_status_string(st));
+                bad = 1;
+            } else if (w != b->width || h != b->height) {
+                sp__diag_addf(diag, b->source_file, b->source_line,
+                              "background '%s': the %s '%s' is %ux%u, but the background is "
+                              "declared %ux%u",
+                              b->id, what[k], files[k], w, h, b->width, b->height);
+                bad = 1;
+            }
+            free(why);
+        }
+    }
+    return bad ? SP_ERROR_INVALID_INPUT : SP_OK;
+}
