@@ -14,6 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "synthpipe/planes.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"
 
@@ -37,12 +38,23 @@ typedef struct sp__frame_settings_v1 {
     uint32_t max_bounces;
 } sp__frame_settings_v1;
 
+typedef struct sp__plane_options_v1 {
+    size_t struct_size;
+    double depth_scale, voxel;
+    uint32_t neighbours;
+    double outlier_ratio, distance, normal_angle;
+    uint32_t iterations, min_points, max_planes;
+    double level_angle;
+    uint64_t seed;
+} sp__plane_options_v1;
+
 /* The accepted struct_size values, oldest first; the last is the current
  * layout's sizeof (checked below, so a field added without a new entry
  * fails to compile). */
 #define SP__SAMPLER_OPTIONS_SIZES {sizeof(sp__sampler_options_v1)}
 #define SP__RENDER_OPTIONS_SIZES {sizeof(sp__render_options_v1)}
 #define SP__FRAME_SETTINGS_SIZES {sizeof(sp__frame_settings_v1)}
+#define SP__PLANE_OPTIONS_SIZES {sizeof(sp__plane_options_v1)}
 
 _Static_assert(sizeof(sp__sampler_options_v1) == sizeof(sp_sampler_options),
                "sp_sampler_options changed: freeze the old layout and add its size");
@@ -50,5 +62,7 @@ _Static_assert(sizeof(sp__render_options_v1) == sizeof(sp_render_options),
                "sp_render_options changed: freeze the old layout and add its size");
 _Static_assert(sizeof(sp__frame_settings_v1) == sizeof(sp_frame_settings),
                "sp_frame_settings changed: freeze the old layout and add its size");
+_Static_assert(sizeof(sp__plane_options_v1) == sizeof(sp_plane_options),
+               "sp_plane_options changed: freeze the old layout and add its size");
 
 #endif
