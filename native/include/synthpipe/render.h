@@ -162,6 +162,21 @@ typedef struct sp_object_annotation {
     const char *name, *model, *class_name;
     uint32_t x, y, width, height;
     uint64_t pixels;         /* visible pixel count */
+    /* The amodal labels (docs/format-outputs.md#amodal-labels): the object
+     * rendered alone, camera rays through pixel centres as the instance
+     * pass.  Set (amodal = 1) for annotated objects (class id >= 1) of a
+     * rendered frame; otherwise amodal = 0 and the fields below are 0. */
+    int amodal;
+    uint64_t amodal_pixels;  /* pixels the object alone covers in the frame (>= pixels) */
+    uint32_t amodal_x, amodal_y, amodal_width, amodal_height;   /* their box */
+    uint64_t projection_pixels;  /* pixels it covers on the overscanned grid (the
+                                    frame extended by its size on every side) */
+    int projection_clipped;  /* its projection may reach beyond the overscan window */
+    double occlusion;        /* 1 - pixels / amodal_pixels; NaN when amodal_pixels = 0 */
+    double truncation;       /* 1 - (pinhole frame pixels) / projection_pixels;
+                                NaN when projection_pixels = 0 */
+    int kitti_occluded;      /* 0 fully visible, 1 partly, 2 largely occluded, 3 unknown */
+    double kitti_truncated;  /* truncation, 1 when projection_pixels = 0 */
 } sp_object_annotation;
 
 sp_status sp_frame_annotations(const sp_frame *frame, sp_object_annotation **out,

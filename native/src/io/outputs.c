@@ -44,6 +44,36 @@ static void json_number(sp__buf *b, double v)
     sp__buf_puts(b, t);
 }
 
+/* KITTI's `occluded` levels from the occlusion fraction o (our thresholds:
+ * KITTI's annotators judged by eye): 0 fully visible (o < 0.05), 1 partly
+ * occluded (o < 0.5), 2 largely occluded, 3 unknown (nothing of the object
+ * in the frame). */
+#define KITTI_PARTLY 0.05
+#define KITTI_LARGELY 0.5
+
+/* The amodal fields of an annotation from the instance-alone counts. */
+static void amodal_labels(const sp__amodal *m, sp_object_annotation *a)
+{
+    if (!m->computed)
+        return;
+    a->amodal = 1;
+    a->amodal_pixels = m->pixels;
+    a->amodal_x = m->x;
+    a->amodal_y = m->y;
+    a->amodal_width = m->width;
+    a->amodal_height = m->height;
+    a->projection_pixels = m->full_pixels;
+    a->projection_clipped = m->clipped;
+    /* a visible pixel is always an amodal one (the same rays); the clamp
+     * only keeps the fraction in [0, 1] should that ever fail */
+    a->occlusion = m->pixels ? 1.0 - (a->pixels < m->pixels ? (double)a->pixels / m->pixels : 1.0)
+                             : NAN;
+    a->truncation = m->full_pixels ? 1.0 - (double)m->frame_pixels / m->full_pixels : NAN;
+    a->kitti_occluded = !m->pixels ? 3 : a->occlusion < KITTI_PARTLY ? 0
+                                       : a->occlusion < KITTI_LARGELY ? 1 : 2;
+    a->kitti_truncated = m->full_pixels ? a->truncation : 1.0;
+}
+
 sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, size_t *count)
 {
     if (!f || !out || !count)
@@ -96,6 +126,8 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
             a[i].height = minx[4 * i + 3] - minx[4 * i + 1] + 1;
         }
     free(minx);
+    for (size_t i = 0; i < n && f->amodal && i < f->object_count; i++)
+        amodal_labels(&f->amodal[i], &a[i]);
     *out = a;
     *count = n;
     return SP_OK;
@@ -212,9 +244,26 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
         json_string(&b, a[i].model);
         sp__buf_puts(&b, ", \"class\": ");
         json_string(&b, a[i].class_name);
-        sp__buf_printf(&b, ", \"class_id\": %u, \"pixels\": %llu, \"bbox\": [%u, %u, %u, %u]}",
+        sp__buf_printf(&b, ", \"class_id\": %u, \"pixels\": %llu, \"bbox\": [%u, %u, %u, %u]",
                        a[i].class_id, (unsigned long long)a[i].pixels, a[i].x, a[i].y,
                        a[i].width, a[i].height);
+        if (a[i].amodal) {
+            sp__buf_printf(&b, ",\n     \"amodal_pixels\": %llu, \"amodal_bbox\": [%u, %u, %u, %u], "
+                               "\"projection_pixels\": %llu, \"projection_clipped\": %s, "
+                               "\"occlusion\": ",
+                           (unsigned long long)a[i].amodal_pixels, a[i].amodal_x, a[i].amodal_y,
+                           a[i].amodal_width, a[i].amodal_height,
+                           (unsigned long long)a[i].projection_pixels,
+                           a[i].projection_clipped ? "true" : "false");
+            json_number(&b, a[i].occlusion);
+            sp__buf_puts(&b, ", \"truncation\": ");
+            json_number(&b, a[i].truncation);
+            sp__buf_printf(&b, ", \"kitti\": {\"occluded\": %d, \"truncated\": ",
+                           a[i].kitti_occluded);
+            json_number(&b, a[i].kitti_truncated);
+            sp__buf_puts(&b, "}");
+        }
+        sp__buf_puts(&b, "}");
     }
     sp__buf_puts(&b, "\n  ]\n}\n");
     free(a);
@@ -694,6 +743,19 @@ sp_status sp_coco_add(sp_coco *c, const sp_frame *f, const char *image_file)
                        a[i].class_id, a[i].x, a[i].y, a[i].width, a[i].height,
                        (unsigned long long)a[i].pixels, a[i].instance);
         rle(&c->annotations, f, a[i].instance);
+        if (a[i].amodal) { /* extra fields: COCO readers ignore them */
+            sp__buf_printf(&c->annotations,
+                           ", \"amodal_bbox\": [%u, %u, %u, %u], \"amodal_area\": %llu, "
+                           "\"occlusion\": ",
+                           a[i].amodal_x, a[i].amodal_y, a[i].amodal_width, a[i].amodal_height,
+                           (unsigned long long)a[i].amodal_pixels);
+            json_number(&c->annotations, a[i].occlusion);
+            sp__buf_puts(&c->annotations, ", \"truncation\": ");
+            json_number(&c->annotations, a[i].truncation);
+            sp__buf_printf(&c->annotations, ", \"kitti_occluded\": %d, \"kitti_truncated\": ",
+                           a[i].kitti_occluded);
+            json_number(&c->annotations, a[i].kitti_truncated);
+        }
         sp__buf_puts(&c->annotations, "}");
     }
     free(a);

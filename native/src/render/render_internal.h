@@ -8,6 +8,7 @@
 #include <stdatomic.h>
 
 #include "render/accel.h"
+#include "render/amodal.h"
 #include "render/bsdf.h"
 #include "render/cache.h"
 #include "render/distribution2d.h"
@@ -144,6 +145,9 @@ struct sp_frame {
     int post_geometric;      /* pixels moved: the labels below differ */
     float *post_depth, *post_normal, *post_albedo;
     float *post_ids[3];      /* instance, class, material */
+    /* the instance-alone labels (amodal.h): one per object, NULL until the
+     * first complete render of the film */
+    sp__amodal *amodal;
 };
 
 /* frame_post.c: run the scene's image processing on the rendered frame
@@ -159,6 +163,10 @@ const float *sp__frame_label_pass(const sp_frame *frame, int which);
  * (0,0) the top-left corner of the image); 0 when the ray misses or the slot
  * has none.  For tests and docs: which pixels an effect can touch. */
 float sp__frame_effect_coverage(const sp_frame *f, double px, double py);
+
+/* The alpha cut-out test of the camera and shadow rays (sp__alpha_fn; user:
+ * the frame, instance: the object index): 0 where a slot's alpha is below 0.5. */
+int sp__frame_alpha(void *frame, uint32_t instance, uint32_t prim, float u, float v);
 
 /* outputs.c */
 sp_status sp__frame_write_outputs(const sp_frame *frame, const char *out_dir,
