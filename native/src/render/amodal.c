@@ -12,6 +12,7 @@
 
 #include "post/post.h"
 #include "render/render_internal.h"
+#include "render/shading.h"
 
 /* The overscan window: this many image widths (heights) on each side. */
 #define OVERSCAN 1
@@ -24,17 +25,6 @@ int sp__amodal_annotated(const sp_frame *f, size_t object)
            f->desc.objects[object].class_id >= 1 && f->objects[object].model;
 }
 
-/* The ray through pixel position (px, py): the renderer's camera ray
- * (render.c), the same arithmetic, so the same rays as the index passes. */
-static void camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp__v3 *dir)
-{
-    double yc = (py - f->cy) / f->fy;
-    double xc = (px - f->cx - f->skew * yc) / f->fx;
-    sp__v3 d = sp__v3_normalize(sp__v3_make((float)xc, (float)-yc, -1.0f));
-    *dir = sp__v3_normalize(sp__xform_vector(&f->cam_to_world, d));
-    *org = sp__v3_make(f->cam_to_world.m[3], f->cam_to_world.m[7], f->cam_to_world.m[11]);
-}
-
 /* The cut-out test of one object in its own TLAS (instance 0 there). */
 typedef struct alpha_user {
     const sp_frame *f;
@@ -45,7 +35,7 @@ static int alpha_one(void *user, uint32_t instance, uint32_t prim, float u, floa
 {
     (void)instance;
     const alpha_user *a = user;
-    return sp__frame_alpha((void *)a->f, a->object, prim, u, v);
+    return sp__alpha_test((void *)a->f, a->object, prim, u, v);
 }
 
 /* One traced object. */
@@ -88,7 +78,7 @@ static void trace_row(const sp_frame *f, target *t, int32_t j, row_result *r)
     int row_in = j >= 0 && j < (int32_t)f->height;
     for (int32_t i = t->x0; i < t->x1; i++) {
         sp__v3 org, dir;
-        camera_ray(f, i + 0.5, j + 0.5, &org, &dir);
+        sp__camera_ray(f, i + 0.5, j + 0.5, &org, &dir); /* the index passes' rays */
         sp__hit hit;
         if (!sp__tlas_intersect(t->tlas, org, dir, 0, INFINITY, &hit))
             continue;

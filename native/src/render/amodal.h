@@ -5,7 +5,7 @@
  * For every annotated object (a class id >= 1) the renderer traces the
  * camera rays through pixel centres against that object's geometry alone:
  * a TLAS holding only its instance, the object's own alpha cut-outs kept.
- * The rays are those of the index passes (the same camera_ray, the same
+ * The rays are those of the index passes (the same sp__camera_ray, the same
  * pixel-centre rule: pixel (i, j) is covered when the ray through
  * (i + 0.5, j + 0.5) hits), so a pixel the instance pass gives to the object
  * is always covered here, and the counts compare exactly with the visible
@@ -57,7 +57,7 @@ int sp__amodal_annotated(const sp_frame *f, size_t object);
 
 /* Compute f->amodal (one entry per object, scene order) after the passes are
  * rendered (and the image processing has run: its lens map is used).  The
- * objects' alpha cut-outs are the renderer's (sp__frame_alpha).  Does
+ * objects' alpha cut-outs are the renderer's (sp__alpha_test).  Does
  * nothing when f->amodal is already there.  SP_ERROR_OUT_OF_MEMORY,
  * SP_ERROR_INVALID_INPUT (an Embree failure). */
 sp_status sp__frame_amodal(sp_frame *f);

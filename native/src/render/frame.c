@@ -29,6 +29,7 @@ static void film_free(sp_frame *f)
     free(f->class_id);
     free(f->material);
     free(f->crypto);
+    sp__frame_amodal_free(f);
     f->crypto = NULL;
     f->sum = NULL;
     f->beauty = f->depth = f->normal = f->albedo = f->instance = f->class_id = f->material = NULL;

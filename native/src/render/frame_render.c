@@ -162,7 +162,8 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
         samples = f->target_spp > f->samples ? f->target_spp - f->samples : 0;
     if (st == SP_OK && samples == 0 && f->aovs_done) {
         normalize(f);
-        return sp__frame_post(f);
+        st = sp__frame_post(f);
+        return st == SP_OK ? sp__frame_amodal(f) : st;
     }
     /* passes of a few samples (at most 16, so that a row of a pass, the
      * unit of sp_frame_cancel(), stays short), so progress and cancellation
@@ -188,6 +189,9 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
     normalize(f);
     if (st == SP_OK)
         st = sp__frame_post(f);
+    /* the instance-alone labels, once per film (amodal.h) */
+    if (st == SP_OK && f->aovs_done)
+        st = sp__frame_amodal(f);
     return st;
 }
 

@@ -178,10 +178,6 @@ const float *sp__frame_label_pass(const sp_frame *frame, int which);
  * has none.  For tests and docs: which pixels an effect can touch. */
 float sp__frame_effect_coverage(const sp_frame *f, double px, double py);
 
-/* The alpha cut-out test of the camera and shadow rays (sp__alpha_fn; user:
- * the frame, instance: the object index): 0 where a slot's alpha is below 0.5. */
-int sp__frame_alpha(void *frame, uint32_t instance, uint32_t prim, float u, float v);
-
 /* outputs.c */
 sp_status sp__frame_write_outputs(const sp_frame *frame, const char *out_dir,
                                   sp_diagnostics *diag);
