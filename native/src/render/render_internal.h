@@ -9,6 +9,7 @@
 #include <stdatomic.h>
 
 #include "render/accel.h"
+#include "render/amodal.h"
 #include "render/bsdf.h"
 #include "render/cache.h"
 #include "render/distribution2d.h"
@@ -145,6 +146,9 @@ struct sp_frame {
     int post_geometric;      /* pixels moved: the labels below differ */
     float *post_depth, *post_normal, *post_albedo;
     float *post_ids[3];      /* instance, class, material */
+    /* the instance-alone labels (amodal.h): one per object, NULL until the
+     * first complete render of the film */
+    sp__amodal *amodal;
 };
 
 /* frame_resources.c: the frame's models, textures and environment through
