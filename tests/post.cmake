@@ -30,3 +30,11 @@ add_test(NAME post_render
                  $<TARGET_FILE:synthpipe_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/post_render)
 set_tests_properties(post_render PROPERTIES TIMEOUT 600)
+
+# synthpipe post: frames re-processed from their EXRs equal direct renders
+# byte for byte; bad input refused.
+add_test(NAME post_cmd
+         COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_cmd.py
+                 $<TARGET_FILE:synthpipe_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/post_cmd)
+set_tests_properties(post_cmd PROPERTIES TIMEOUT 600)

@@ -6,8 +6,34 @@
  * memory. */
 char *cli_join_path(const char *dir, const char *name);
 
+#include <stddef.h>
+
+#include "synthpipe/status.h"
+
+/* A growable list of owned strings (scene files). */
+typedef struct path_list {
+    char **items;
+    size_t count, capacity;
+} path_list;
+/* Append a copy of s: 0, or -1 when out of memory. */
+int list_push(path_list *l, const char *s);
+void list_free(path_list *l);
+
+/* The scene files of the operands (render_cmd.c): files as they are,
+ * folders by their manifest(s) (or every scene_*.xml by name); a missing
+ * one goes to diag (SP_ERROR_INVALID_INPUT). */
+sp_status cli_collect_scenes(const path_list *inputs, path_list *scenes, sp_diagnostics *diag);
+
+/* Create and take the output folder (an flock held until the process ends);
+ * the descriptor, or -1 after a message "synthpipe CMD: ...". */
+int cli_lock_out_dir(const char *cmd, const char *out_dir);
+
 /* `synthpipe render` (render_cmd.c). */
 extern const char cli_usage_render[];
 int cli_cmd_render(int argc, char **argv);
+
+/* `synthpipe post` (post_cmd.c). */
+extern const char cli_usage_post[];
+int cli_cmd_post(int argc, char **argv);
 
 #endif

@@ -33,6 +33,7 @@ static const char usage_main[] =
     "  check    validate a materials database and scenarios\n"
     "  sample   resolve a scenario's samples into scene descriptions\n"
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
+    "  post     re-process rendered frames with other image processing (<post>)\n"
     "  help     show help for a command\n"
     "\n"
     "  synthpipe --version    print the version\n"
@@ -489,6 +490,8 @@ int main(int argc, char **argv)
             fputs(usage_sample, stdout);
         else if (!strcmp(topic, "render"))
             fputs(cli_usage_render, stdout);
+        else if (!strcmp(topic, "post"))
+            fputs(cli_usage_post, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -501,6 +504,8 @@ int main(int argc, char **argv)
         return cmd_sample(argc - 2, argv + 2);
     if (!strcmp(cmd, "render"))
         return cli_cmd_render(argc - 2, argv + 2);
+    if (!strcmp(cmd, "post"))
+        return cli_cmd_post(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }

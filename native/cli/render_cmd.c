@@ -34,13 +34,7 @@ const char cli_usage_render[] =
     "  --cache-mb N    resource cache budget in MiB (default 2048)\n"
     "  --quiet         no progress or summary\n";
 
-/* A growable list of owned strings: the scene files to render. */
-typedef struct path_list {
-    char **items;
-    size_t count, capacity;
-} path_list;
-
-static int list_push(path_list *l, const char *s)
+int list_push(path_list *l, const char *s)
 {
     if (l->count == l->capacity) {
         size_t cap = l->capacity ? 2 * l->capacity : 16;
@@ -56,7 +50,7 @@ static int list_push(path_list *l, const char *s)
     return 0;
 }
 
-static void list_free(path_list *l)
+void list_free(path_list *l)
 {
     for (size_t i = 0; i < l->count; i++)
         free(l->items[i]);
@@ -90,6 +84,23 @@ static sp_status folder_scenes(const char *dir, path_list *out, sp_diagnostics *
     return st;
 }
 
+sp_status cli_collect_scenes(const path_list *inputs, path_list *scenes, sp_diagnostics *diag)
+{
+    sp_status st = SP_OK;
+    for (size_t i = 0; i < inputs->count && st == SP_OK; i++) {
+        const char *in = inputs->items[i];
+        if (is_dir(in))
+            st = folder_scenes(in, scenes, diag);
+        else if (is_file(in))
+            st = list_push(scenes, in) == 0 ? SP_OK : SP_ERROR_OUT_OF_MEMORY;
+        else
+            st = sp_diagnostics_add(diag, in, 0, "no such scene file or folder") == SP_OK
+                     ? SP_ERROR_INVALID_INPUT
+                     : SP_ERROR_OUT_OF_MEMORY;
+    }
+    return st;
+}
+
 /* mkdir -p: 0, or -1 with errno set. */
 static int make_dirs(const char *dir)
 {
@@ -120,17 +131,17 @@ static int make_dirs(const char *dir)
  * when the process exits or is killed, so a stale lock file never blocks).
  * Two renders into one folder would each write coco_instances.json with
  * only their own images.  Returns the descriptor, or -1 with a message. */
-static int lock_out_dir(const char *out_dir)
+int cli_lock_out_dir(const char *cmd, const char *out_dir)
 {
     if (make_dirs(out_dir) != 0) {
-        fprintf(stderr, "synthpipe render: %s: cannot create the folder: %s\n", out_dir,
+        fprintf(stderr, "synthpipe %s: %s: cannot create the folder: %s\n", cmd, out_dir,
                 strerror(errno));
         return -1;
     }
     char *path = cli_join_path(out_dir, ".synthpipe.lock");
     int fd = path ? open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666) : -1;
     if (fd < 0) {
-        fprintf(stderr, "synthpipe render: %s: cannot create the lock file: %s\n",
+        fprintf(stderr, "synthpipe %s: %s: cannot create the lock file: %s\n", cmd,
                 path ? path : out_dir, path ? strerror(errno) : "out of memory");
         free(path);
         return -1;
@@ -142,11 +153,11 @@ static int lock_out_dir(const char *out_dir)
         pid[n > 0 ? n : 0] = '\0';
         pid[strcspn(pid, "\n")] = '\0';
         if (e == EWOULDBLOCK)
-            fprintf(stderr, "synthpipe render: %s is in use by another synthpipe render%s%s%s; "
+            fprintf(stderr, "synthpipe %s: %s is in use by another synthpipe render or post%s%s%s; "
                             "wait for it to finish or choose another --out\n",
-                    out_dir, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
+                    cmd, out_dir, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
         else
-            fprintf(stderr, "synthpipe render: %s: cannot lock: %s\n", path, strerror(e));
+            fprintf(stderr, "synthpipe %s: %s: cannot lock: %s\n", cmd, path, strerror(e));
         close(fd);
         free(path);
         return -1;
@@ -231,23 +242,12 @@ int cli_cmd_render(int argc, char **argv)
         rc = st == SP_ERROR_INVALID_INPUT ? 2 : 1;
         goto done;
     }
-    for (size_t i = 0; i < inputs.count; i++) {
-        const char *in = inputs.items[i];
-        if (is_dir(in))
-            st = folder_scenes(in, &scenes, diag);
-        else if (is_file(in))
-            st = list_push(&scenes, in) == 0 ? SP_OK : SP_ERROR_OUT_OF_MEMORY;
-        else
-            st = sp_diagnostics_add(diag, in, 0, "no such scene file or folder") == SP_OK
-                     ? SP_ERROR_INVALID_INPUT
-                     : SP_ERROR_OUT_OF_MEMORY;
-        if (st != SP_OK) {
-            sp_diagnostics_print(diag, stderr);
-            rc = st == SP_ERROR_INVALID_INPUT ? 2 : 1;
-            goto done;
-        }
+    if ((st = cli_collect_scenes(&inputs, &scenes, diag)) != SP_OK) {
+        sp_diagnostics_print(diag, stderr);
+        rc = st == SP_ERROR_INVALID_INPUT ? 2 : 1;
+        goto done;
     }
-    if ((lock_fd = lock_out_dir(out_dir)) < 0) {
+    if ((lock_fd = cli_lock_out_dir("render", out_dir)) < 0) {
         rc = 1;
         goto done;
     }

@@ -479,6 +479,82 @@ unsigned quantise(float v, unsigned max)
     return (unsigned)((double)v * max + 0.5);
 }
 
+/* The named channels of a file (sp__image_read_named), each into its own
+ * strided float destination. */
+sp_status read_named(const char *path, const sp__named_channel *channels, size_t count,
+                     int width, int height, const char *const *attributes,
+                     size_t attribute_count, char **values, char **error)
+{
+    std::unique_ptr<OIIO::ImageInput> in;
+    sp_status st = open_input(path, in, error);
+    if (st != SP_OK)
+        return st;
+    const OIIO::ImageSpec spec = in->spec();
+    if (spec.width != width || spec.height != height || spec.x != 0 || spec.y != 0) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the image is %d x %d pixels (at %d, %d), not %d x %d",
+                      spec.width, spec.height, spec.x, spec.y, width, height);
+        set_error(error, path, buf);
+        return SP_ERROR_INVALID_INPUT;
+    }
+    const size_t npix = (size_t)width * (size_t)height;
+    raw_buffer raw(npix * 4);
+    if (!raw) {
+        set_error(error, path, "out of memory");
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (size_t k = 0; k < count; k++) {
+        int ch = -1;
+        for (int c = 0; c < spec.nchannels && ch < 0; c++)
+            if (spec.channel_name(c) == channels[k].name)
+                ch = c;
+        if (ch < 0) {
+            set_error(error, path, std::string("no channel \"") + channels[k].name + "\"");
+            return SP_ERROR_NOT_FOUND;
+        }
+        const OIIO::TypeDesc t = spec.channelformat(ch);
+        const bool is_uint = t == OIIO::TypeDesc::UINT32;
+        if (!is_uint && t != OIIO::TypeDesc::HALF && t != OIIO::TypeDesc::FLOAT) {
+            set_error(error, path, "channel \"" + std::string(channels[k].name) + "\" holds " +
+                                       t.c_str() + " values, not half, float or uint");
+            return SP_ERROR_INVALID_INPUT;
+        }
+        /* natively for ids (OIIO would normalise integers to [0,1]) */
+        const OIIO::TypeDesc fmt = is_uint ? OIIO::TypeDesc::UINT32 : OIIO::TypeDesc::FLOAT;
+        if (!in->read_image(0, 0, ch, ch + 1, fmt, raw.data())) {
+            set_error(error, path, "corrupt or truncated image: " + oiio_message(in->geterror()));
+            return SP_ERROR_INVALID_INPUT;
+        }
+        for (size_t i = 0; i < npix; i++) {
+            float v;
+            if (is_uint) {
+                uint32_t u;
+                std::memcpy(&u, &raw[i * 4], 4);
+                v = (float)u;
+            } else {
+                std::memcpy(&v, &raw[i * 4], 4);
+            }
+            channels[k].data[i * channels[k].stride] = v;
+        }
+    }
+    for (size_t a = 0; a < attribute_count; a++) {
+        const OIIO::ParamValue *pv = spec.find_attribute(attributes[a], OIIO::TypeDesc::STRING);
+        if (pv) {
+            std::string v = pv->get_string();
+            char *s = static_cast<char *>(std::malloc(v.size() + 1));
+            if (!s) {
+                set_error(error, path, "out of memory");
+                return SP_ERROR_OUT_OF_MEMORY;
+            }
+            std::memcpy(s, v.c_str(), v.size() + 1);
+            values[a] = s;
+        }
+    }
+    in->close();
+    (void)in->geterror();
+    return SP_OK;
+}
+
 } // namespace
 
 /* --- the C API ----------------------------------------------------------- */
@@ -578,6 +654,48 @@ sp_status sp__image_read_ids(const char *path, const char *channel,
         set_error(error, path, "cannot read: unknown error in OpenImageIO");
         return SP_ERROR_INVALID_INPUT;
     }
+}
+
+sp_status sp__image_read_named(const char *path, const sp__named_channel *channels,
+                               size_t count, int width, int height,
+                               const char *const *attributes, size_t attribute_count,
+                               char **values, char **error)
+{
+    if (error)
+        *error = nullptr;
+    for (size_t a = 0; values && a < attribute_count; a++)
+        values[a] = nullptr;
+    if (!path || (count && !channels) || width < 1 || height < 1 ||
+        (attribute_count && (!attributes || !values))) {
+        set_error(error, path, "invalid arguments");
+        return SP_ERROR_INVALID_ARGUMENT;
+    }
+    for (size_t k = 0; k < count; k++)
+        if (!channels[k].name || !channels[k].data || channels[k].stride < 1) {
+            set_error(error, path, "invalid arguments: a channel without name or buffer");
+            return SP_ERROR_INVALID_ARGUMENT;
+        }
+    sp_status st;
+    try {
+        st = read_named(path, channels, count, width, height, attributes, attribute_count,
+                        values, error);
+    } catch (const std::bad_alloc &) {
+        OIIO::geterror();
+        set_error(error, path, "out of memory");
+        st = SP_ERROR_OUT_OF_MEMORY;
+    } catch (const std::exception &e) {
+        OIIO::geterror();
+        set_error(error, path, std::string("cannot read: ") + e.what());
+        st = SP_ERROR_INVALID_INPUT;
+    } catch (...) {
+        set_error(error, path, "cannot read: unknown error in OpenImageIO");
+        st = SP_ERROR_INVALID_INPUT;
+    }
+    for (size_t a = 0; st != SP_OK && a < attribute_count; a++) {
+        std::free(values[a]);
+        values[a] = nullptr;
+    }
+    return st;
 }
 
 sp_status sp__image_info(const char *path, int *width, int *height,

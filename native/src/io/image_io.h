@@ -131,6 +131,34 @@ sp_status sp__image_read_ids(const char *path, const char *channel,
                              char **error);
 
 /*
+ * sp__image_read_named - named channels of a multi-channel file (the EXR
+ * passes of sp__exr_write: "ViewLayer.Combined.R", "ViewLayer.IndexOB.X",
+ * ...) as stored: half and float channels as their float values, uint
+ * channels as (float)value (not normalised; exact below 2^24).  The file
+ * must be width x height pixels with its data window at (0, 0).  Value of
+ * pixel i of channel k: channels[k].data[i * channels[k].stride] (caller's
+ * buffers, width * height pixels).
+ *
+ * attributes: the names of attribute_count string attributes of the header,
+ * whose values are returned in values[] (each owned, free(); NULL when the
+ * file has no such attribute; all NULL after a failure).
+ *
+ * Statuses as sp__image_read, and SP_ERROR_NOT_FOUND (no such channel),
+ * SP_ERROR_INVALID_INPUT also for another size or a channel of another type.
+ * After a failure the buffers may hold part of the values.
+ */
+typedef struct sp__named_channel {
+    const char *name;
+    float *data;
+    size_t stride;   /* floats between pixels, >= 1 */
+} sp__named_channel;
+
+sp_status sp__image_read_named(const char *path, const sp__named_channel *channels,
+                               size_t count, int width, int height,
+                               const char *const *attributes, size_t attribute_count,
+                               char **values, char **error);
+
+/*
  * sp__png_write - write a PNG from linear float pixels (`channels` 1..4:
  * gray, gray+alpha, RGB, RGBA, interleaved, top row first).
  *

@@ -5,8 +5,11 @@
  * boxes, and the batch's COCO instances file.  Every file is written to a
  * temporary name and renamed.
  */
-#include <math.h>
+#define _POSIX_C_SOURCE 200809L /* stat */
 #include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <sys/stat.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -465,6 +468,26 @@ static void label_channels(sp__exr_channel out[LABEL_CHANNELS], const float *dep
     memcpy(out, c, sizeof c);
 }
 
+/* Copy src to dst (atomically); nothing when they are the same file. */
+static sp_status copy_file(const char *src, const char *dst, char **err)
+{
+    struct stat a, b;
+    if (stat(src, &a) == 0 && stat(dst, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino)
+        return SP_OK;
+    char *data = NULL;
+    size_t len = 0;
+    sp_status st = sp__read_file(src, &data, &len);
+    if (st != SP_OK) {
+        *err = sp__asprintf("cannot read %s: %s", src, strerror(errno));
+        return st;
+    }
+    st = sp__write_file_atomic(dst, data, len);
+    if (st != SP_OK)
+        *err = sp__asprintf("cannot write: %s", strerror(errno));
+    free(data);
+    return st;
+}
+
 sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_diagnostics *diag)
 {
     if (sp__mkdirs(out_dir) != SP_OK) {
@@ -480,7 +503,12 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     float *rgb = malloc(np * 3 * sizeof *rgb);
     char *path = NULL, *err = NULL;
     crypto cm;
-    sp_status st = crypto_build(f, &cm);
+    /* a frame made from an EXR copies it: no Cryptomatte to build */
+    sp_status st = SP_OK;
+    if (f->source_exr)
+        memset(&cm, 0, sizeof cm);
+    else
+        st = crypto_build(f, &cm);
     if (st != SP_OK)
         goto done;
     if (!ids || !ids16 || !rgb) {
@@ -514,14 +542,19 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
                                               cstride, cstride * f->width};
     /* header: Rec.709 primaries and D65 (the beauty is linear Rec.709), the
      * camera, the Cryptomatte metadata */
-    sp__exr_attribute attr[3 + 4 * CRYPTO_TYPES] = {
+    char key[17], samples[16];
+    snprintf(key, sizeof key, "%016" PRIx64, f->desc.render_key);
+    snprintf(samples, sizeof samples, "%" PRIu32, f->samples);
+    sp__exr_attribute attr[5 + 4 * CRYPTO_TYPES] = {
         {"chromaticities", SP__EXR_ATTR_CHROMATICITIES, NULL,
          {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}},
         {"worldToCamera", SP__EXR_ATTR_M44F, NULL, {0}},
         {"worldToNDC", SP__EXR_ATTR_M44F, NULL, {0}},
+        {sp__exr_attr_render_key, SP__EXR_ATTR_STRING, key, {0}},
+        {sp__exr_attr_samples, SP__EXR_ATTR_STRING, samples, {0}},
     };
     camera_matrices(f, attr[1].values, attr[2].values);
-    size_t nattr = 3;
+    size_t nattr = 5;
     for (int t = 0; t < CRYPTO_TYPES; t++) {
         const char *values[4] = {cm.layer_name[t], "MurmurHash3_32", "uint32_to_float32",
                                  cm.manifest[t].data};
@@ -533,8 +566,15 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     opt.attributes = attr;
     opt.attribute_count = nattr;
     path = sp__asprintf("%s/%s.exr", out_dir, base);
-    if (!path || (st = sp__exr_write(path, w, h, ch, nch, &opt, &err)) != SP_OK)
+    if (!path)
         goto fail;
+    if (f->source_exr) {
+        /* a frame made from an EXR (sp_frame_load_rendered): that EXR */
+        if ((st = copy_file(f->source_exr, path, &err)) != SP_OK)
+            goto fail;
+    } else if ((st = sp__exr_write(path, w, h, ch, nch, &opt, &err)) != SP_OK) {
+        goto fail;
+    }
     free(path);
     if (f->post_geometric) {
         /* the label passes as the processed picture shows them */
@@ -557,11 +597,11 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     path = sp__asprintf("%s/%s.%s", out_dir, base, image_ext(f));
     /* the picture is opaque (background included); coverage is in the
      * EXR's A channel.  With <post>: the processed picture. */
-    const float *pic = f->post_rgba ? f->post_rgba : f->beauty;
     int encode = !(f->post_rgba && f->post_display);   /* sRGB-encode linear values */
     for (size_t i = 0; i < np; i++)
         for (int k = 0; k < 3; k++)
-            rgb[3 * i + k] = pic[4 * i + k];
+            rgb[3 * i + k] = f->post_rgba ? f->post_rgba[4 * i + k]
+                                          : sp__frame_picture_value(f->beauty[4 * i + k]);
     if (!path)
         goto fail;
     if ((f->desc.post.enabled >> SP__POST_JPEG) & 1u)

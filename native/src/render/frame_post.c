@@ -3,12 +3,29 @@
  * (render_internal.h, post/post.h, docs/post.md): copies of the passes go
  * through the scene's <post> effects; the rendered passes stay as they are
  * (they are the linear input that `synthpipe post` re-processes).
+ *
+ * The picture is made from the beauty as the EXR stores it: each value
+ * rounded to a half float (what the EXR's Combined channels hold), values
+ * beyond the half range (+-inf in the EXR) taken as +-65504.  So the
+ * picture, ids, boxes and JSON of a render are a function of the scene
+ * description and its EXR alone, and `synthpipe post` re-making them from
+ * the EXR writes the same bytes.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/exr.h"
 #include "post/post.h"
 #include "render/render_internal.h"
+
+float sp__frame_picture_value(float v)
+{
+    float h = sp__half_to_float(sp__float_to_half(v));
+    if (isinf(h))
+        return h > 0 ? 65504.0f : -65504.0f;
+    return h;
+}
 
 void sp__frame_post_free(sp_frame *f)
 {
@@ -35,10 +52,14 @@ sp_status sp__frame_post(sp_frame *f)
 {
     sp__frame_post_free(f);
     const sp__post_params *pp = &f->desc.post;
+    size_t n = (size_t)f->width * f->height;
+    f->post_rgba = malloc(4 * n * sizeof *f->post_rgba);
+    if (!f->post_rgba)
+        return SP_ERROR_OUT_OF_MEMORY;
+    for (size_t i = 0; i < 4 * n; i++)
+        f->post_rgba[i] = sp__frame_picture_value(f->beauty[i]);
     if (!pp->enabled)
         return SP_OK;
-    size_t n = (size_t)f->width * f->height;
-    f->post_rgba = copy(f->beauty, 4 * n);
     f->post_geometric = sp__post_is_geometric(pp);
     if (f->post_geometric) {
         f->post_depth = copy(f->depth, n);

@@ -136,20 +136,33 @@ struct sp_frame {
     float *depth, *normal, *albedo, *instance, *class_id, *material;
     sp__crypto_entry *crypto; /* SP__CRYPTO_ENTRIES per pixel, same samples as sum */
     int aovs_done;
-    /* the image processing stage (frame_post.c), when the scene has <post>:
-     * the processed picture and the label passes that follow it; NULL when
-     * the scene has none (the outputs use the passes above) */
+    /* the image processing stage (frame_post.c): the picture (the beauty as
+     * the EXR stores it, through the scene's <post> when it has one) and the
+     * label passes that follow it (NULL unless post_geometric: the outputs
+     * use the passes above) */
     float *post_rgba;        /* 4 per pixel; display values when post_display */
     int post_display;        /* a tone curve ran (else linear) */
     int post_geometric;      /* pixels moved: the labels below differ */
     float *post_depth, *post_normal, *post_albedo;
     float *post_ids[3];      /* instance, class, material */
+    /* a frame of sp_frame_load_rendered (frame_rendered.c): the EXR its
+     * passes come from, copied by sp_frame_write; NULL for a rendered frame */
+    char *source_exr;
 };
+
+/* The EXR attributes that tie a rendered EXR to its scene (frame_rendered.c,
+ * written by outputs.c): the scene's render key (sp__scene_desc.render_key,
+ * 16 hex digits) and the samples per pixel taken. */
+extern const char sp__exr_attr_render_key[];
+extern const char sp__exr_attr_samples[];
 
 /* frame_post.c: run the scene's image processing on the rendered frame
  * (after every sp_frame_render that completes); frees any earlier result. */
 sp_status sp__frame_post(sp_frame *frame);
 void sp__frame_post_free(sp_frame *frame);
+/* A beauty value as the picture sees it: rounded to a half float as the
+ * EXR stores it, +-inf taken as +-65504 (frame_post.c). */
+float sp__frame_picture_value(float v);
 /* The instance / class / material pass the labels come from: processed
  * when the scene's post moved pixels, else the rendered one. */
 const float *sp__frame_label_pass(const sp_frame *frame, int which);

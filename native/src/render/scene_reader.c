@@ -405,8 +405,80 @@ static void read_post(reader *r, xmlNodePtr n, sp__scene_desc *d)
     d->post_choice[kind] = choice;
 }
 
+/* --- the render key --------------------------------------------------------- */
+
+static void key_bytes(uint64_t *h, const void *data, size_t n)
+{
+    const unsigned char *c = data;
+    for (size_t i = 0; i < n; i++) { /* FNV-1a 64 */
+        *h ^= c[i];
+        *h *= 0x100000001b3ull;
+    }
+}
+
+/* A string with its whitespace runs as one space, none at the ends, and a
+ * terminator (so that "a" "bc" and "ab" "c" differ). */
+static void key_text(uint64_t *h, const xmlChar *t)
+{
+    int space = 0, any = 0;
+    for (; t && *t; t++) {
+        if (*t == ' ' || *t == '\t' || *t == '\n' || *t == '\r') {
+            space = any;
+            continue;
+        }
+        if (space)
+            key_bytes(h, " ", 1);
+        key_bytes(h, t, 1);
+        space = 0;
+        any = 1;
+    }
+    key_bytes(h, "", 1);
+}
+
+static void key_node(uint64_t *h, xmlNodePtr n)
+{
+    key_text(h, n->name);
+    for (xmlAttrPtr a = n->properties; a; a = a->next) {
+        xmlChar *v = xmlNodeListGetString(n->doc, a->children, 1);
+        key_text(h, a->name);
+        key_text(h, v);
+        xmlFree(v);
+    }
+    int elements = 0;
+    for (xmlNodePtr c = n->children; c; c = c->next)
+        if (c->type == XML_ELEMENT_NODE) {
+            key_node(h, c);
+            elements = 1;
+        }
+    if (!elements) {
+        xmlChar *t = xmlNodeGetContent(n);
+        key_text(h, t);
+        xmlFree(t);
+    }
+    key_bytes(h, "/", 1);
+}
+
+/* sp__scene_desc.render_key: what the renderer reads, without the image
+ * processing and the records of the sampling. */
+static uint64_t render_key(xmlNodePtr root)
+{
+    uint64_t h = 0xcbf29ce484222325ull;
+    static const char *const root_attrs[] = {"format", "database", "index"};
+    for (size_t i = 0; i < sizeof root_attrs / sizeof *root_attrs; i++) {
+        xmlChar *v = xmlGetProp(root, (const xmlChar *)root_attrs[i]);
+        key_text(&h, (const xmlChar *)root_attrs[i]);
+        key_text(&h, v);
+        xmlFree(v);
+    }
+    for (xmlNodePtr c = sp__xml_first_child(root); c; c = sp__xml_next(c))
+        if (!sp__xml_is(c, "post") && !sp__xml_is(c, "parameters") && !sp__xml_is(c, "sample"))
+            key_node(&h, c);
+    return h;
+}
+
 static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
 {
+    d->render_key = render_key(root);
     sp__post_params_default(&d->post);
     d->scenario = str(r, root, "scenario");
     d->database = str(r, root, "database");

@@ -109,6 +109,13 @@ typedef struct sp__scene_desc {
     double post_field[SP__POST_KIND_COUNT][SP__POST_MAX_FIELDS];
     size_t post_field_count[SP__POST_KIND_COUNT];
     int post_choice[SP__POST_KIND_COUNT];
+    /* A 64-bit hash of everything in the file that the render depends on:
+     * the root's format, database and index, and every element but
+     * <sample>, <parameters> and <post> (names, attributes, text with its
+     * whitespace runs as one space).  Two scenes with the same key render
+     * the same passes; their image processing may differ (a variant that
+     * disables a <post>).  In the EXR as synthpipe/renderKey. */
+    uint64_t render_key;
 } sp__scene_desc;
 
 /* Read and check the scene description at path (or in memory: data/len,
