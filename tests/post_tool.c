@@ -9,6 +9,15 @@
  *                                                   pinhole image) -> stdout the
  *                                                   distorted image (bilinear)
  *
+ *   post_tool chart OUT W H ISO READ SIGMA QUALITY SEED
+ *                                                   a test chart (flat patches of
+ *                                                   24 levels, slanted edges) through
+ *                                                   the stage: blur SIGMA (0: none),
+ *                                                   noise ISO READ (ISO 0: none), the
+ *                                                   sRGB tone curve; written as PNG,
+ *                                                   or JPEG at QUALITY (> 0), for
+ *                                                   tests/test_post_fit.py
+ *
  * MODEL brown: C = k1 k2 p1 p2 [k3 [k4 k5 k6]] (OpenCV's order);
  * MODEL fisheye: C = k1 k2 k3 k4.  K in synthpipe's pixel convention
  * (pixel centres at i + 0.5).
@@ -17,7 +26,91 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <math.h>
+
+#include "io/image_io.h"
 #include "post/lens.h"
+#include "post/post.h"
+
+/* The chart's linear value at (x, y) (continuous pixel coordinates) of a
+ * W x H chart: the top 60 % flat patches in 8 columns x 3 rows, levels
+ * uniform in display value; below, a bright half-plane on a dark one whose
+ * edges are tilted 5 degrees from vertical (left half) and from horizontal
+ * (right half). */
+static float chart_value(double x, double y, int w, int h)
+{
+    int top = (int)(0.6 * h) / 24 * 24;
+    if (y < top) {
+        int col = (int)(x * 8 / w), row = (int)(y * 3 / top);
+        double v = 0.04 + 0.92 * (row * 8 + col) / 23.0;   /* display value */
+        return (float)(v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4));
+    }
+    const double t = tan(5.0 * 3.14159265358979 / 180.0), dark = 0.03, bright = 0.5;
+    double yc = 0.5 * (top + h);
+    if (x < 0.5 * w) {
+        double xe = 0.25 * w + t * (y - yc);
+        return (float)(x > xe ? bright : dark);
+    }
+    double ye = yc + t * (x - 0.75 * w);
+    return (float)(y > ye ? bright : dark);
+}
+
+static int chart(int argc, char **argv)
+{
+    if (argc != 10)
+        return 2;
+    const char *out = argv[2];
+    int w = atoi(argv[3]), h = atoi(argv[4]);
+    double iso = atof(argv[5]), read = atof(argv[6]), sigma = atof(argv[7]);
+    int quality = atoi(argv[8]);
+    double seed = atof(argv[9]);
+    size_t n = (size_t)w * h;
+    float *rgba = malloc(4 * n * sizeof *rgba), *rgb = malloc(3 * n * sizeof *rgb);
+    if (!rgba || !rgb)
+        return 1;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            /* the pixel's box: 16 x 16 samples, as a render's box filter */
+            double sum = 0;
+            for (int j = 0; j < 16; j++)
+                for (int i = 0; i < 16; i++)
+                    sum += chart_value(x + (i + 0.5) / 16, y + (j + 0.5) / 16, w, h);
+            float v = (float)(sum / 256);
+            float *p = &rgba[4 * ((size_t)y * w + x)];
+            p[0] = p[1] = p[2] = v;
+            p[3] = 1;
+        }
+    sp__post_params pp;
+    sp__post_params_default(&pp);
+    if (sigma > 0) {
+        double f[1] = {sigma};
+        sp__post_params_set(&pp, SP__POST_BLUR, 0, f);
+    }
+    if (iso > 0) {
+        double f[4] = {iso, 10000, read, seed};
+        sp__post_params_set(&pp, SP__POST_NOISE, 0, f);
+    }
+    double g[1] = {2.2};
+    sp__post_params_set(&pp, SP__POST_TONE, 0, g); /* srgb */
+    sp__post_layers l = {(uint32_t)w, (uint32_t)h, rgba, NULL, NULL, NULL, {NULL, NULL, NULL},
+                         {w, w, 0.5 * w, 0.5 * h, 0}, 0};
+    if (sp__post_apply(&pp, &l) != SP_OK)
+        return 1;
+    for (size_t i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++)
+            rgb[3 * i + c] = rgba[4 * i + c];
+    char *err = NULL;
+    sp_status st = quality > 0 ? sp__jpeg_write(out, rgb, w, h, 0, quality, &err)
+                               : sp__png_write(out, rgb, w, h, 3, 8, 0, &err);
+    if (st != SP_OK) {
+        fprintf(stderr, "%s\n", err ? err : "cannot write");
+        return 1;
+    }
+    free(err);
+    free(rgba);
+    free(rgb);
+    return 0;
+}
 
 static int parse_lens(int argc, char **argv, int at, sp__lens *lens, sp__pinhole *k)
 {
@@ -94,6 +187,8 @@ int main(int argc, char **argv)
         free(map);
         return 0;
     }
-    fprintf(stderr, "usage: post_tool distort|map|warp ... (see the source)\n");
+    if (argc >= 2 && !strcmp(argv[1], "chart"))
+        return chart(argc, argv);
+    fprintf(stderr, "usage: post_tool distort|map|warp|chart ... (see the source)\n");
     return 2;
 }

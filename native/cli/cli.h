@@ -36,4 +36,8 @@ int cli_cmd_render(int argc, char **argv);
 extern const char cli_usage_post[];
 int cli_cmd_post(int argc, char **argv);
 
+/* `synthpipe post-fit` (post_fit_cmd.c). */
+extern const char cli_usage_post_fit[];
+int cli_cmd_post_fit(int argc, char **argv);
+
 #endif

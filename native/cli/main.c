@@ -34,6 +34,7 @@ static const char usage_main[] =
     "  sample   resolve a scenario's samples into scene descriptions\n"
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
     "  post     re-process rendered frames with other image processing (<post>)\n"
+    "  post-fit estimate noise, blur and JPEG quality from photos as <post> elements\n"
     "  help     show help for a command\n"
     "\n"
     "  synthpipe --version    print the version\n"
@@ -492,6 +493,8 @@ int main(int argc, char **argv)
             fputs(cli_usage_render, stdout);
         else if (!strcmp(topic, "post"))
             fputs(cli_usage_post, stdout);
+        else if (!strcmp(topic, "post-fit"))
+            fputs(cli_usage_post_fit, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -506,6 +509,8 @@ int main(int argc, char **argv)
         return cli_cmd_render(argc - 2, argv + 2);
     if (!strcmp(cmd, "post"))
         return cli_cmd_post(argc - 2, argv + 2);
+    if (!strcmp(cmd, "post-fit"))
+        return cli_cmd_post_fit(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }
