@@ -961,6 +961,101 @@ static void test_bad_mesh_and_texture(void **state)
     free(xml);
 }
 
+/* Progress callback that cancels after the first chunk of a render. */
+static int cancel_after_first(void *user, double fraction)
+{
+    (void)fraction;
+    return ++*(int *)user >= 1;
+}
+
+static int same_file(const char *a, const char *b)
+{
+    size_t na = 0, nb = 0;
+    char *da = tu_read(a, &na), *db = tu_read(b, &nb);
+    int same = da && db && na == nb && memcmp(da, db, na) == 0;
+    free(da);
+    free(db);
+    return same;
+}
+
+/* The image processing runs when a frame is written, on the film as it is
+ * then: a frame written at 8 samples, refined by a render cancelled after
+ * its first chunk (10 samples), writes what a frame rendered to 10 samples
+ * at once writes (the picture, labels and JSON of its own film, not of an
+ * earlier pass).  A frame made from the EXR (sp_frame_load_rendered) writes
+ * the same picture and refuses to render or be configured. */
+static void test_post_at_write_time(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, SCENARIO_HEAD
+        "  <image width=\"40\" height=\"30\" spp=\"8\"/>\n"
+        "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
+        "  <environment ids=\"white\"/>\n"
+        "  <camera><distance><fixed value=\"3\"/></distance></camera>\n"
+        "  <post name=\"lens\" type=\"distortion\"><k1><fixed value=\"-0.3\"/></k1></post>\n"
+        "  <post name=\"soft\" type=\"blur\"><sigma><fixed value=\"0.7\"/></sigma></post>\n"
+        "  <post name=\"sensor\" type=\"noise\"><iso><fixed value=\"1600\"/></iso></post>\n"
+        "</scenario>\n");
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    opt.threads = 2;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    sp_frame *a, *b;
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_load_memory(r, xml, strlen(xml), "scene.xml", c->diag, &a), SP_OK);
+    assert_int_equal(sp_frame_load_memory(r, xml, strlen(xml), "scene.xml", c->diag, &b), SP_OK);
+    char d8[1024], da[1024], dbb[1024];
+    snprintf(d8, sizeof d8, "%s/out8", c->dir);
+    snprintf(da, sizeof da, "%s/outA", c->dir);
+    snprintf(dbb, sizeof dbb, "%s/outB", c->dir);
+    assert_int_equal(sp_frame_render(a, 8, NULL, NULL), SP_OK);
+    assert_int_equal(sp_frame_write(a, d8, c->diag), SP_OK);
+    int calls = 0;
+    assert_int_equal(sp_frame_render(a, 16, cancel_after_first, &calls), SP_ERROR_CANCELLED);
+    assert_int_equal(sp_frame_samples(a), 10);
+    assert_int_equal(sp_frame_write(a, da, c->diag), SP_OK);
+    assert_int_equal(sp_frame_render(b, 10, NULL, NULL), SP_OK);
+    assert_int_equal(sp_frame_write(b, dbb, c->diag), SP_OK);
+    static const char *const files[] = {"scene_00000000.png", "scene_00000000_instance.png",
+                                        "scene_00000000_post.exr", "scene_00000000.json",
+                                        "scene_00000000.exr"};
+    char pa[1200], pb[1200], p8[1200];
+    for (size_t i = 0; i < sizeof files / sizeof *files; i++) {
+        snprintf(pa, sizeof pa, "%s/%s", da, files[i]);
+        snprintf(pb, sizeof pb, "%s/%s", dbb, files[i]);
+        if (!same_file(pa, pb))
+            fail_msg("%s: a frame refined to 10 samples writes another file than one "
+                     "rendered to 10 at once", files[i]);
+    }
+    snprintf(pa, sizeof pa, "%s/scene_00000000.png", da);
+    snprintf(p8, sizeof p8, "%s/scene_00000000.png", d8);
+    assert_false(same_file(pa, p8)); /* the 8-sample picture is another one */
+    /* from the EXR: the same picture; no rendering */
+    char scene[1024], exr[1200], dc[1024];
+    snprintf(scene, sizeof scene, "%s/scene.xml", c->dir);
+    assert_int_equal(tu_write(scene, xml), 0);
+    snprintf(exr, sizeof exr, "%s/scene_00000000.exr", dbb);
+    snprintf(dc, sizeof dc, "%s/outC", c->dir);
+    sp_frame *e;
+    assert_int_equal(sp_frame_load_rendered(scene, exr, c->diag, &e), SP_OK);
+    assert_int_equal(sp_frame_samples(e), 10);
+    assert_int_equal(sp_frame_render(e, 1, NULL, NULL), SP_ERROR_INVALID_ARGUMENT);
+    sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
+    assert_int_equal(sp_frame_configure(e, &fs), SP_ERROR_INVALID_ARGUMENT);
+    assert_int_equal(sp_frame_write(e, dc, c->diag), SP_OK);
+    for (size_t i = 0; i < 3; i++) {
+        snprintf(pa, sizeof pa, "%s/%s", dc, files[i]);
+        snprintf(pb, sizeof pb, "%s/%s", dbb, files[i]);
+        if (!same_file(pa, pb))
+            fail_msg("%s: the frame made from the EXR writes another file", files[i]);
+    }
+    sp_frame_free(e);
+    sp_frame_free(a);
+    sp_frame_free(b);
+    sp_renderer_free(r);
+    free(xml);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -971,6 +1066,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_determinism, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cryptomatte, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cancel, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_post_at_write_time, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cancel_from_thread, setup, teardown),
         cmocka_unit_test_setup_teardown(test_bad_resources, setup, teardown),
         cmocka_unit_test_setup_teardown(test_emission, setup, teardown),

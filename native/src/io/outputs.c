@@ -53,6 +53,9 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
         return SP_ERROR_INVALID_ARGUMENT;
     *out = NULL;
     *count = 0;
+    sp_status pst = sp__frame_post_ensure(f);   /* the labels of the processed picture */
+    if (pst != SP_OK)
+        return pst;
     size_t n = f->desc.object_count;
     sp_object_annotation *a = calloc(n ? n : 1, sizeof *a);
     uint32_t *minx = malloc((n ? n : 1) * 4 * sizeof *minx);

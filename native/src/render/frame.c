@@ -59,6 +59,7 @@ static sp_status film_check(uint32_t w, uint32_t h, const char *path, sp_diagnos
 static sp_status film_alloc(sp_frame *f)
 {
     film_free(f);
+    sp__frame_post_free(f); /* of the old film */
     size_t n = (size_t)f->width * f->height;
     f->sum = calloc(n * 4, sizeof *f->sum);
     f->beauty = calloc(n * 4, sizeof *f->beauty);
@@ -109,6 +110,7 @@ void sp_frame_free(sp_frame *f)
     sp__frame_post_free(f);
     film_free(f);
     sp__scene_desc_free(&f->desc);
+    free(f->source_exr);
     free(f);
 }
 
@@ -413,7 +415,7 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
     static const sp_frame_settings def = SP_FRAME_SETTINGS_DEFAULT;
     static const size_t versions[] = SP__FRAME_SETTINGS_SIZES;
     sp_frame_settings given;
-    if (!f || !s ||
+    if (!f || !s || f->source_exr ||   /* a frame made from an EXR keeps its passes */
         sp__options_read(&given, sizeof given, &def, s, versions,
                          sizeof versions / sizeof *versions) != SP_OK)
         return SP_ERROR_INVALID_ARGUMENT;

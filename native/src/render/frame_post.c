@@ -38,6 +38,15 @@ void sp__frame_post_free(sp_frame *f)
     f->post_rgba = f->post_depth = f->post_normal = f->post_albedo = NULL;
     f->post_ids[0] = f->post_ids[1] = f->post_ids[2] = NULL;
     f->post_display = f->post_geometric = 0;
+    f->post_done = 0;
+}
+
+sp_status sp__frame_post_ensure(const sp_frame *f)
+{
+    /* the result is a cache of the frame's passes: computing it on a frame
+     * seen as const is the write path's lazy evaluation (the frame was
+     * allocated writable; one thread at a time, render.h) */
+    return f->post_done ? SP_OK : sp__frame_post((sp_frame *)f);
 }
 
 static float *copy(const float *src, size_t n)
@@ -58,8 +67,10 @@ sp_status sp__frame_post(sp_frame *f)
         return SP_ERROR_OUT_OF_MEMORY;
     for (size_t i = 0; i < 4 * n; i++)
         f->post_rgba[i] = sp__frame_picture_value(f->beauty[i]);
-    if (!pp->enabled)
+    if (!pp->enabled) {
+        f->post_done = 1;
         return SP_OK;
+    }
     f->post_geometric = sp__post_is_geometric(pp);
     if (f->post_geometric) {
         f->post_depth = copy(f->depth, n);
@@ -87,6 +98,7 @@ sp_status sp__frame_post(sp_frame *f)
         return st;
     }
     f->post_display = l.display;
+    f->post_done = 1;
     return SP_OK;
 }
 

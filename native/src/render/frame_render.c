@@ -146,8 +146,11 @@ void sp_frame_cancel(sp_frame *f)
 
 sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress, void *user)
 {
-    if (!f)
+    if (!f || f->source_exr)   /* a frame made from an EXR has nothing to trace */
         return SP_ERROR_INVALID_ARGUMENT;
+    /* the image processing runs when the frame is written, on the samples
+     * it has then (frame_post.c): not after every progressive pass */
+    sp__frame_post_free(f);
     /* the cut-out filter costs every hit: only where some slot has alpha */
     int any_alpha = 0;
     for (size_t i = 0; i < f->object_count; i++)
@@ -162,7 +165,7 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
         samples = f->target_spp > f->samples ? f->target_spp - f->samples : 0;
     if (st == SP_OK && samples == 0 && f->aovs_done) {
         normalize(f);
-        return sp__frame_post(f);
+        return SP_OK;
     }
     /* passes of a few samples (at most 16, so that a row of a pass, the
      * unit of sp_frame_cancel(), stays short), so progress and cancellation
@@ -186,8 +189,6 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
         }
     }
     normalize(f);
-    if (st == SP_OK)
-        st = sp__frame_post(f);
     return st;
 }
 
@@ -210,5 +211,8 @@ sp_status sp_frame_write(const sp_frame *f, const char *out_dir, sp_diagnostics 
 {
     if (!f || !out_dir || !diag)
         return SP_ERROR_INVALID_ARGUMENT;
+    sp_status st = sp__frame_post_ensure(f);
+    if (st != SP_OK)
+        return st;
     return sp__frame_write_outputs(f, out_dir, diag);
 }

@@ -146,10 +146,6 @@ sp_status sp_frame_load_rendered(const char *scene_path, const char *exr_path,
         return st != SP_OK ? st : SP_ERROR_OUT_OF_MEMORY;
     }
     f->aovs_done = 1;
-    if ((st = sp__frame_post(f)) != SP_OK) {
-        sp_frame_free(f);
-        return st;
-    }
     *out = f;
     return SP_OK;
 }

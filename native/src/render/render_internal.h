@@ -146,6 +146,8 @@ struct sp_frame {
     int post_geometric;      /* pixels moved: the labels below differ */
     float *post_depth, *post_normal, *post_albedo;
     float *post_ids[3];      /* instance, class, material */
+    int post_done;           /* the fields above hold the stage's result for
+                                the film as it is (0: computed when needed) */
     /* a frame of sp_frame_load_rendered (frame_rendered.c): the EXR its
      * passes come from, copied by sp_frame_write; NULL for a rendered frame */
     char *source_exr;
@@ -170,10 +172,15 @@ const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_stat
 void sp__frame_build_lights(sp_frame *f);
 sp_status sp__frame_build_emitters(sp_frame *f);
 
-/* frame_post.c: run the scene's image processing on the rendered frame
- * (after every sp_frame_render that completes); frees any earlier result. */
+/* frame_post.c: run the scene's image processing on the frame's film; frees
+ * any earlier result.  Run when the frame is written (sp_frame_write,
+ * sp_frame_annotations, sp_coco_add: sp__frame_post_ensure), not per
+ * progressive pass: sp_frame_render() drops the result (_free). */
 sp_status sp__frame_post(sp_frame *frame);
 void sp__frame_post_free(sp_frame *frame);
+/* sp__frame_post unless its result is current (the frame's post fields are
+ * a cache: filled in on a frame seen as const). */
+sp_status sp__frame_post_ensure(const sp_frame *frame);
 /* A beauty value as the picture sees it: rounded to a half float as the
  * EXR stores it, +-inf taken as +-65504 (frame_post.c). */
 float sp__frame_picture_value(float v);
