@@ -38,3 +38,12 @@ add_test(NAME post_cmd
                  $<TARGET_FILE:synthpipe_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/post_cmd)
 set_tests_properties(post_cmd PROPERTIES TIMEOUT 600)
+
+# synthpipe post-fit: noise, blur and JPEG quality recovered within 10 % from
+# charts made by the stage itself (post_tool chart), JPEGs of OpenImageIO,
+# OpenCV and synthpipe post.
+add_test(NAME post_fit
+         COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_fit.py
+                 $<TARGET_FILE:synthpipe_cli> $<TARGET_FILE:post_tool> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/post_fit)
+set_tests_properties(post_fit PROPERTIES TIMEOUT 900)

@@ -291,9 +291,15 @@ static int levels(sp_post_fit *f)
             continue;
         qsort(vars, n, sizeof *vars, cmp_float);
         double p = vars[(size_t)(NOISE_PERCENTILE * (double)(n - 1) + 0.5)] / ratio;
+        double mean = msum / (double)n, var = p - qsum / (double)n;
+        /* near 0 or 1 some pixels clip, and their blocks are left out: the
+         * rest is biased towards less noise */
+        double sd = sqrt(var > 0 ? var : 0);
+        if (mean - 3 * sd <= 0 || mean + 3 * sd >= 1)
+            continue;
         size_t k = f->level_count++;
-        f->level_mean[k] = msum / (double)n;
-        f->level_var[k] = p - qsum / (double)n;
+        f->level_mean[k] = mean;
+        f->level_var[k] = var;
         f->level_blocks[k] = n;
     }
     free(vars);
