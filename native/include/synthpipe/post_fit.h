@@ -54,7 +54,9 @@ void sp_post_fit_free(sp_post_fit *fit);   /* NULL is allowed */
 sp_status sp_post_fit_add(sp_post_fit *fit, const char *path, sp_diagnostics *diag);
 
 /* The estimates.  Size-tagged (struct_size, as the option structs of
- * render.h): fields are only ever appended. */
+ * render.h): fields are only ever appended; a caller built against an older
+ * header gets the fields it knows, a struct_size larger than this library's
+ * is refused (SP_ERROR_INVALID_ARGUMENT).  Version 1: the layout below. */
 typedef struct sp_post_fit_result {
     size_t struct_size;        /* sizeof(sp_post_fit_result) */
     size_t images;             /* photos added */

@@ -628,8 +628,11 @@ static double quantile(double *v, size_t n, double p)
 
 sp_status sp_post_fit_get(const sp_post_fit *cf, sp_post_fit_result *out)
 {
-    if (!cf || !out || out->struct_size < sizeof *out)
+    /* an older caller's smaller struct gets the fields it knows; a newer
+     * (larger) one is refused (render.h's rule for size-tagged structs) */
+    if (!cf || !out || out->struct_size < sizeof(size_t) || out->struct_size > sizeof *out)
         return SP_ERROR_INVALID_ARGUMENT;
+    size_t given = out->struct_size;
     sp_post_fit *f = (sp_post_fit *)cf; /* the level table is a cache */
     sp_post_fit_result r;
     memset(&r, 0, sizeof r);
@@ -675,7 +678,8 @@ sp_status sp_post_fit_get(const sp_post_fit *cf, sp_post_fit_result *out)
         r.jpeg_quality_max = q[f->quality_count - 1];
         free(q);
     }
-    *out = r;
+    r.struct_size = given;
+    memcpy(out, &r, given);
     return SP_OK;
 }
 
