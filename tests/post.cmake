@@ -30,3 +30,20 @@ add_test(NAME post_render
                  $<TARGET_FILE:synthpipe_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/post_render)
 set_tests_properties(post_render PROPERTIES TIMEOUT 600)
+
+# synthpipe post: frames re-processed from their EXRs equal direct renders
+# byte for byte; bad input refused.
+add_test(NAME post_cmd
+         COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_cmd.py
+                 $<TARGET_FILE:synthpipe_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/post_cmd)
+set_tests_properties(post_cmd PROPERTIES TIMEOUT 600)
+
+# synthpipe post-fit: noise, blur and JPEG quality recovered within 10 % from
+# charts made by the stage itself (post_tool chart), JPEGs of OpenImageIO,
+# OpenCV and synthpipe post.
+add_test(NAME post_fit
+         COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_fit.py
+                 $<TARGET_FILE:synthpipe_cli> $<TARGET_FILE:post_tool> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/post_fit)
+set_tests_properties(post_fit PROPERTIES TIMEOUT 900)

@@ -138,9 +138,10 @@ struct sp_frame {
     float *depth, *normal, *albedo, *instance, *class_id, *material;
     sp__crypto_entry *crypto; /* SP__CRYPTO_ENTRIES per pixel, same samples as sum */
     int aovs_done;
-    /* the image processing stage (frame_post.c), when the scene has <post>:
-     * the processed picture and the label passes that follow it; NULL when
-     * the scene has none (the outputs use the passes above) */
+    /* the image processing stage (frame_post.c): the picture (the beauty as
+     * the EXR stores it, through the scene's <post> when it has one) and the
+     * label passes that follow it (NULL unless post_geometric: the outputs
+     * use the passes above) */
     float *post_rgba;        /* 4 per pixel; display values when post_display */
     int post_display;        /* a tone curve ran (else linear) */
     int post_geometric;      /* pixels moved: the labels below differ */
@@ -149,7 +150,18 @@ struct sp_frame {
     /* the instance-alone labels (amodal.h): one per object, NULL until the
      * first complete render of the film */
     sp__amodal *amodal;
+    int post_done;           /* the fields above hold the stage's result for
+                                the film as it is (0: computed when needed) */
+    /* a frame of sp_frame_load_rendered (frame_rendered.c): the EXR its
+     * passes come from, copied by sp_frame_write; NULL for a rendered frame */
+    char *source_exr;
 };
+
+/* The EXR attributes that tie a rendered EXR to its scene (frame_rendered.c,
+ * written by outputs.c): the scene's render key (sp__scene_desc.render_key,
+ * 16 hex digits) and the samples per pixel taken. */
+extern const char sp__exr_attr_render_key[];
+extern const char sp__exr_attr_samples[];
 
 /* frame_resources.c: the frame's models, textures and environment through
  * the renderer's cache (pinned for the frame's lifetime); NULL with *st set
@@ -164,10 +176,18 @@ const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_stat
 void sp__frame_build_lights(sp_frame *f);
 sp_status sp__frame_build_emitters(sp_frame *f);
 
-/* frame_post.c: run the scene's image processing on the rendered frame
- * (after every sp_frame_render that completes); frees any earlier result. */
+/* frame_post.c: run the scene's image processing on the frame's film; frees
+ * any earlier result.  Run when the frame is written (sp_frame_write,
+ * sp_frame_annotations, sp_coco_add: sp__frame_post_ensure), not per
+ * progressive pass: sp_frame_render() drops the result (_free). */
 sp_status sp__frame_post(sp_frame *frame);
 void sp__frame_post_free(sp_frame *frame);
+/* sp__frame_post unless its result is current (the frame's post fields are
+ * a cache: filled in on a frame seen as const). */
+sp_status sp__frame_post_ensure(const sp_frame *frame);
+/* A beauty value as the picture sees it: rounded to a half float as the
+ * EXR stores it, +-inf taken as +-65504 (frame_post.c). */
+float sp__frame_picture_value(float v);
 /* The instance / class / material pass the labels come from: processed
  * when the scene's post moved pixels, else the rendered one. */
 const float *sp__frame_label_pass(const sp_frame *frame, int which);
