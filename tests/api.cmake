@@ -12,7 +12,7 @@ find_package(Python3 COMPONENTS Development.Module QUIET)
 add_test(NAME api_public_includes
          COMMAND ${CMAKE_COMMAND}
                  -DCC=${CMAKE_C_COMPILER}
-                 -DSOURCES=${PROJECT_SOURCE_DIR}/native/cli/main.c|${PROJECT_SOURCE_DIR}/native/cli/render_cmd.c|${PROJECT_SOURCE_DIR}/native/cli/args.c|${PROJECT_SOURCE_DIR}/native/python/synthpipe_module.c
+                 -DSOURCES=${PROJECT_SOURCE_DIR}/native/cli/main.c|${PROJECT_SOURCE_DIR}/native/cli/render_cmd.c|${PROJECT_SOURCE_DIR}/native/cli/run_cmd.c|${PROJECT_SOURCE_DIR}/native/cli/dataset_util.c|${PROJECT_SOURCE_DIR}/native/cli/args.c|${PROJECT_SOURCE_DIR}/native/python/synthpipe_module.c
                  -DINCLUDES=${PROJECT_SOURCE_DIR}/native/include|${PROJECT_BINARY_DIR}/generated/include
                  -DPYTHON_INCLUDES=${Python3_INCLUDE_DIRS}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/api/public_includes.cmake)

@@ -10,4 +10,10 @@ char *cli_join_path(const char *dir, const char *name);
 extern const char cli_usage_render[];
 int cli_cmd_render(int argc, char **argv);
 
+/* `synthpipe run` and `synthpipe merge` (run_cmd.c). */
+extern const char cli_usage_run[];
+extern const char cli_usage_merge[];
+int cli_cmd_run(int argc, char **argv);
+int cli_cmd_merge(int argc, char **argv);
+
 #endif

@@ -32,6 +32,8 @@ static const char usage_main[] =
     "commands:\n"
     "  check    validate a materials database and scenarios\n"
     "  sample   resolve a scenario's samples into scene descriptions\n"
+    "  run      scenario to finished dataset: sample, render, post, annotate (resumable)\n"
+    "  merge    join the folders of sharded runs into one dataset\n"
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
     "  help     show help for a command\n"
     "\n"
@@ -489,6 +491,10 @@ int main(int argc, char **argv)
             fputs(usage_sample, stdout);
         else if (!strcmp(topic, "render"))
             fputs(cli_usage_render, stdout);
+        else if (!strcmp(topic, "run"))
+            fputs(cli_usage_run, stdout);
+        else if (!strcmp(topic, "merge"))
+            fputs(cli_usage_merge, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -501,6 +507,10 @@ int main(int argc, char **argv)
         return cmd_sample(argc - 2, argv + 2);
     if (!strcmp(cmd, "render"))
         return cli_cmd_render(argc - 2, argv + 2);
+    if (!strcmp(cmd, "run"))
+        return cli_cmd_run(argc - 2, argv + 2);
+    if (!strcmp(cmd, "merge"))
+        return cli_cmd_merge(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }

@@ -150,6 +150,20 @@ sp_status sp_frame_pass(const sp_frame *frame, sp_pass pass, const float **pixel
  * processed image (docs/post.md).  Atomic. */
 sp_status sp_frame_write(const sp_frame *frame, const char *out_dir, sp_diagnostics *diag);
 
+/* The same files named NAME.exr, NAME.png, ... instead of scene_NNNNNNNN.*
+ * (what `synthpipe run` writes, docs/format-dataset.md).  name is a plain
+ * file name: not empty, no '/', '\' or '"', printable ASCII, at most 200
+ * bytes (else SP_ERROR_INVALID_ARGUMENT).  Each file is atomic; a failure
+ * can leave some of the frame's files whole and the rest missing. */
+sp_status sp_frame_write_as(const sp_frame *frame, const char *out_dir, const char *name,
+                            sp_diagnostics *diag);
+
+/* The file name suffixes sp_frame_write_as() writes for this frame, in the
+ * order it writes them (".exr", "_post.exr" when image processing moves
+ * pixels, ".png" or ".jpg", "_instance.png", "_class.png", ".json"): the
+ * count, and *suffixes set to a static array. */
+size_t sp_frame_output_suffixes(const sp_frame *frame, const char *const **suffixes);
+
 /* Per-object annotations from the instance pass: every object of the scene
  * (also those not visible: pixels 0, box 0 0 0 0), in scene order.  The box
  * is the visible bounding box in pixels: x, y of the top-left pixel, width,
@@ -183,6 +197,24 @@ void sp_coco_free(sp_coco *coco);
 sp_status sp_coco_add(sp_coco *coco, const sp_frame *frame, const char *image_file);
 /* Write the JSON file (atomically). */
 sp_status sp_coco_write(const sp_coco *coco, const char *path);
+
+/* The COCO instances file of one frame (docs/format-dataset.md "COCO
+ * files"), written atomically to path: the image with id image_id
+ * (1 <= image_id <= 2^47) and file name image_file, an annotation per visible
+ * object with id image_id * 65536 + instance (SP_ERROR_OUT_OF_RANGE for an
+ * instance above 65535), the renderer's database's classes.  One entry per
+ * line, for sp_coco_join(). */
+sp_status sp_coco_write_image(const sp_frame *frame, const char *image_file, uint64_t image_id,
+                              const char *path);
+/* Join count files written by sp_coco_write_image() into one COCO file at
+ * path, in the given order, ids kept; categories those of the first file
+ * (none when count is 0).  Streams: memory does not grow with count.
+ * Atomic.  SP_ERROR_IO (errno set) when a file cannot be read or path
+ * written, SP_ERROR_INVALID_INPUT when a file is not one
+ * sp_coco_write_image() wrote; *failed_file (may be NULL) then names it
+ * (a pointer into image_files). */
+sp_status sp_coco_join(const char *const *image_files, size_t count, const char *path,
+                       const char **failed_file);
 
 #ifdef __cplusplus
 }

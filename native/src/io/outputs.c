@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "io/cryptomatte.h"
 #include "io/exr.h"
@@ -465,14 +466,61 @@ static void label_channels(sp__exr_channel out[LABEL_CHANNELS], const float *dep
     memcpy(out, c, sizeof c);
 }
 
+static sp_status write_outputs(const sp_frame *f, const char *out_dir, const char *base,
+                               sp_diagnostics *diag);
+
 sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_diagnostics *diag)
+{
+    char base[40];
+    frame_name(f, base, sizeof base);
+    return write_outputs(f, out_dir, base, diag);
+}
+
+/* A name for files: no folder, no "." or "..", nothing but printable ASCII
+ * without quotes or backslashes (it goes into JSON). */
+static int plain_name(const char *s)
+{
+    if (!*s || !strcmp(s, ".") || !strcmp(s, ".."))
+        return 0;
+    for (; *s; s++)
+        if (*s == '/' || *s == '\\' || *s == '"' || (unsigned char)*s < 0x20 ||
+            (unsigned char)*s > 0x7e)
+            return 0;
+    return 1;
+}
+
+sp_status sp_frame_write_as(const sp_frame *f, const char *out_dir, const char *name,
+                            sp_diagnostics *diag)
+{
+    if (!f || !out_dir || !name || !diag || !plain_name(name) || strlen(name) > 200)
+        return SP_ERROR_INVALID_ARGUMENT;
+    return write_outputs(f, out_dir, name, diag);
+}
+
+size_t sp_frame_output_suffixes(const sp_frame *f, const char *const **suffixes)
+{
+    static const char *const png[] = {".exr", ".png", "_instance.png", "_class.png", ".json"};
+    static const char *const jpg[] = {".exr", ".jpg", "_instance.png", "_class.png", ".json"};
+    static const char *const png_post[] = {".exr", "_post.exr", ".png", "_instance.png",
+                                           "_class.png", ".json"};
+    static const char *const jpg_post[] = {".exr", "_post.exr", ".jpg", "_instance.png",
+                                           "_class.png", ".json"};
+    int jpeg = (f->desc.post.enabled >> SP__POST_JPEG) & 1u;
+    if (f->post_geometric) {
+        *suffixes = jpeg ? jpg_post : png_post;
+        return 6;
+    }
+    *suffixes = jpeg ? jpg : png;
+    return 5;
+}
+
+static sp_status write_outputs(const sp_frame *f, const char *out_dir, const char *base,
+                               sp_diagnostics *diag)
 {
     if (sp__mkdirs(out_dir) != SP_OK) {
         sp__diag_addf(diag, out_dir, 0, "cannot create the output folder");
         return SP_ERROR_IO;
     }
-    char base[40];
-    frame_name(f, base, sizeof base);
     size_t np = (size_t)f->width * f->height;
     int w = (int)f->width, h = (int)f->height;
     uint32_t *ids = malloc(np * 3 * sizeof *ids);
@@ -659,6 +707,50 @@ static void rle(sp__buf *b, const sp_frame *f, uint32_t id)
     sp__buf_printf(b, "%s%llu]}", first ? "" : ", ", (unsigned long long)run);
 }
 
+/* Append the image entry of f to images and its annotations (visible
+ * objects) to annotations, each entry preceded by sep_* when the list is not
+ * empty.  ann_id(k, instance) gives the annotation ids: next_id counts them
+ * up when id_base is 0 (sp_coco_add), else id_base * 65536 + instance. */
+static sp_status coco_entries(const sp_frame *f, const char *image_file, uint64_t image_id,
+                              uint64_t id_base, sp__buf *images, uint64_t *image_count,
+                              sp__buf *annotations, uint64_t *annotation_count,
+                              const char *sep)
+{
+    sp_object_annotation *a;
+    size_t n;
+    sp_status st = sp_frame_annotations(f, &a, &n);
+    if (st != SP_OK)
+        return st;
+    for (size_t i = 0; i < n && id_base; i++)
+        if (a[i].instance > 65535) {
+            free(a);
+            return SP_ERROR_OUT_OF_RANGE;
+        }
+    sp__buf_puts(images, *image_count ? sep : sep + 1);
+    sp__buf_printf(images, "{\"id\": %llu, \"file_name\": ", (unsigned long long)image_id);
+    json_string(images, image_file);
+    sp__buf_printf(images, ", \"width\": %u, \"height\": %u}", f->width, f->height);
+    (*image_count)++;
+    for (size_t i = 0; i < n; i++) {
+        if (!a[i].pixels)
+            continue;
+        sp__buf_puts(annotations, *annotation_count ? sep : sep + 1);
+        (*annotation_count)++;
+        uint64_t id = id_base ? id_base * 65536u + a[i].instance : *annotation_count;
+        sp__buf_printf(annotations,
+                       "{\"id\": %llu, \"image_id\": %llu, \"category_id\": %u, "
+                       "\"bbox\": [%u, %u, %u, %u], \"area\": %llu, \"iscrowd\": 0, "
+                       "\"instance\": %u, \"segmentation\": ",
+                       (unsigned long long)id, (unsigned long long)image_id,
+                       a[i].class_id, a[i].x, a[i].y, a[i].width, a[i].height,
+                       (unsigned long long)a[i].pixels, a[i].instance);
+        rle(annotations, f, a[i].instance);
+        sp__buf_puts(annotations, "}");
+    }
+    free(a);
+    return images->failed || annotations->failed ? SP_ERROR_OUT_OF_MEMORY : SP_OK;
+}
+
 sp_status sp_coco_add(sp_coco *c, const sp_frame *f, const char *image_file)
 {
     if (!c || !f)
@@ -670,34 +762,179 @@ sp_status sp_coco_add(sp_coco *c, const sp_frame *f, const char *image_file)
         strcat(own, image_ext(f));
         image_file = own;
     }
-    sp_object_annotation *a;
-    size_t n;
-    sp_status st = sp_frame_annotations(f, &a, &n);
-    if (st != SP_OK)
-        return st;
-    uint64_t image_id = f->desc.index;
-    sp__buf_puts(&c->images, c->image_count ? ",\n    " : "\n    ");
-    sp__buf_printf(&c->images, "{\"id\": %llu, \"file_name\": ", (unsigned long long)image_id);
-    json_string(&c->images, image_file);
-    sp__buf_printf(&c->images, ", \"width\": %u, \"height\": %u}", f->width, f->height);
-    c->image_count++;
-    for (size_t i = 0; i < n; i++) {
-        if (!a[i].pixels)
-            continue;
-        sp__buf_puts(&c->annotations, c->annotation_count ? ",\n    " : "\n    ");
-        c->annotation_count++;
-        sp__buf_printf(&c->annotations,
-                       "{\"id\": %llu, \"image_id\": %llu, \"category_id\": %u, "
-                       "\"bbox\": [%u, %u, %u, %u], \"area\": %llu, \"iscrowd\": 0, "
-                       "\"instance\": %u, \"segmentation\": ",
-                       (unsigned long long)c->annotation_count, (unsigned long long)image_id,
-                       a[i].class_id, a[i].x, a[i].y, a[i].width, a[i].height,
-                       (unsigned long long)a[i].pixels, a[i].instance);
-        rle(&c->annotations, f, a[i].instance);
-        sp__buf_puts(&c->annotations, "}");
+    return coco_entries(f, image_file, f->desc.index, 0, &c->images, &c->image_count,
+                        &c->annotations, &c->annotation_count, ",\n    ");
+}
+
+/* The categories: the database's classes, one per line. */
+static void coco_categories(sp__buf *b, const sp_database *db, const char *sep)
+{
+    for (size_t i = 0; i < sp_database_class_count(db); i++) {
+        const sp_class_info *cl = sp_database_class(db, i);
+        sp__buf_printf(b, "%s{\"id\": %u, \"name\": ", i ? sep : sep + 1, (unsigned)cl->id);
+        json_string(b, cl->name);
+        sp__buf_puts(b, "}");
     }
-    free(a);
-    return c->images.failed || c->annotations.failed ? SP_ERROR_OUT_OF_MEMORY : SP_OK;
+}
+
+/* The one-image file (docs/format-dataset.md), one entry per line so that
+ * sp_coco_join() can take it apart without a JSON parser:
+ *   {"images": [
+ *   IMAGE
+ *   ], "annotations": [
+ *   ANNOTATION,          (zero or more; every line but the last ends in ',')
+ *   ], "categories": [
+ *   CATEGORY,
+ *   ]}
+ */
+#define FRAG_IMAGES "{\"images\": ["
+#define FRAG_ANNOTATIONS "], \"annotations\": ["
+#define FRAG_CATEGORIES "], \"categories\": ["
+#define FRAG_END "]}"
+
+sp_status sp_coco_write_image(const sp_frame *f, const char *image_file, uint64_t image_id,
+                              const char *path)
+{
+    if (!f || !image_file || !path || image_id == 0 || image_id > (UINT64_C(1) << 47))
+        return SP_ERROR_INVALID_ARGUMENT;
+    sp__buf images = {0}, annotations = {0}, b = {0};
+    uint64_t ni = 0, na = 0;
+    sp_status st = coco_entries(f, image_file, image_id, image_id, &images, &ni, &annotations,
+                                &na, ",\n");
+    if (st == SP_OK) {
+        /* every entry list starts with its own "\n" */
+        sp__buf_puts(&b, FRAG_IMAGES);
+        sp__buf_puts(&b, images.data);
+        sp__buf_puts(&b, "\n" FRAG_ANNOTATIONS);
+        if (annotations.data)
+            sp__buf_puts(&b, annotations.data);
+        sp__buf_puts(&b, "\n" FRAG_CATEGORIES);
+        coco_categories(&b, f->renderer->db, ",\n");
+        sp__buf_puts(&b, "\n" FRAG_END "\n");
+        st = b.failed ? SP_ERROR_OUT_OF_MEMORY : sp__write_file_atomic(path, b.data, b.len);
+    }
+    int e = errno;
+    sp__buf_free(&images);
+    sp__buf_free(&annotations);
+    sp__buf_free(&b);
+    errno = e;
+    return st;
+}
+
+/* One line of a file: without its '\n' and without a trailing ','. */
+static int read_line(FILE *in, sp__buf *line)
+{
+    line->len = 0;
+    if (line->data)
+        line->data[0] = '\0';
+    int c, any = 0;
+    while ((c = getc(in)) != EOF && c != '\n') {
+        char ch = (char)c;
+        sp__buf_append(line, &ch, 1);
+        any = 1;
+    }
+    if (!any && c == EOF)
+        return 0;
+    if (line->len && line->data[line->len - 1] == ',')
+        line->data[--line->len] = '\0';
+    if (!line->data)
+        sp__buf_puts(line, "");
+    return 1;
+}
+
+/* Copy the entries of one section of the one-image file at path (section
+ * 0 images, 1 annotations, 2 categories) to out, each preceded by ",\n    "
+ * when *count is nonzero (else by "\n    ").  SP_ERROR_INVALID_INPUT when
+ * the file is not one sp_coco_write_image() wrote. */
+static sp_status copy_section(const char *path, int section, FILE *out, uint64_t *count)
+{
+    static const char *const heads[] = {FRAG_IMAGES, FRAG_ANNOTATIONS, FRAG_CATEGORIES, FRAG_END};
+    FILE *in = fopen(path, "rb");
+    if (!in)
+        return SP_ERROR_IO;
+    sp__buf line = {0};
+    sp_status st = SP_OK;
+    int where = -1, ended = 0;
+    while (st == SP_OK && read_line(in, &line)) {
+        if (line.failed) {
+            st = SP_ERROR_OUT_OF_MEMORY;
+            break;
+        }
+        if (where < 3 && !strcmp(line.data, heads[where + 1])) {
+            where++;
+            ended = where == 3;
+            continue;
+        }
+        if (where < 0 || where == 3) {
+            st = SP_ERROR_INVALID_INPUT;
+            break;
+        }
+        if (where == section) {
+            if (fputs(*count ? ",\n    " : "\n    ", out) < 0 || fputs(line.data, out) < 0)
+                st = SP_ERROR_IO;
+            (*count)++;
+        }
+    }
+    if (st == SP_OK && ferror(in))
+        st = SP_ERROR_IO;
+    if (st == SP_OK && !ended)
+        st = SP_ERROR_INVALID_INPUT;
+    int e = errno;
+    fclose(in);
+    sp__buf_free(&line);
+    errno = e;
+    return st;
+}
+
+sp_status sp_coco_join(const char *const *image_files, size_t count, const char *path,
+                       const char **failed_file)
+{
+    if ((!image_files && count) || !path)
+        return SP_ERROR_INVALID_ARGUMENT;
+    if (failed_file)
+        *failed_file = NULL;
+    char *tmp = sp__asprintf("%s.tmp-%ld", path, (long)getpid());
+    if (!tmp)
+        return SP_ERROR_OUT_OF_MEMORY;
+    FILE *out = fopen(tmp, "wb");
+    if (!out) {
+        int e = errno;
+        free(tmp);
+        errno = e;
+        return SP_ERROR_IO;
+    }
+    sp_status st = SP_OK;
+    static const char *const heads[] = {"\n  ],\n  \"annotations\": [", "\n  ],\n  \"categories\": [",
+                                        "\n  ]\n}\n"};
+    if (fputs("{\n  \"info\": {\"description\": \"synthpipe run\", \"version\": \"1\"},\n"
+              "  \"images\": [", out) < 0)
+        st = SP_ERROR_IO;
+    for (int section = 0; section < 3 && st == SP_OK; section++) {
+        uint64_t n = 0;
+        /* categories: those of the first file (every file has the database's) */
+        size_t end = section == 2 ? (count ? 1 : 0) : count;
+        for (size_t i = 0; i < end && st == SP_OK; i++) {
+            st = copy_section(image_files[i], section, out, &n);
+            if (st != SP_OK && failed_file && st != SP_ERROR_OUT_OF_MEMORY)
+                *failed_file = image_files[i];
+        }
+        if (st == SP_OK && fputs(heads[section], out) < 0)
+            st = SP_ERROR_IO;
+    }
+    int e = errno;
+    if (fclose(out) != 0 && st == SP_OK) {
+        st = SP_ERROR_IO;
+        e = errno;
+    }
+    if (st == SP_OK && rename(tmp, path) != 0) {
+        st = SP_ERROR_IO;
+        e = errno;
+    }
+    if (st != SP_OK)
+        remove(tmp);
+    free(tmp);
+    errno = e;
+    return st;
 }
 
 sp_status sp_coco_write(const sp_coco *c, const char *path)
@@ -713,12 +950,7 @@ sp_status sp_coco_write(const sp_coco *c, const char *path)
     if (c->annotations.data)
         sp__buf_puts(&b, c->annotations.data);
     sp__buf_puts(&b, "\n  ],\n  \"categories\": [");
-    for (size_t i = 0; i < sp_database_class_count(c->db); i++) {
-        const sp_class_info *cl = sp_database_class(c->db, i);
-        sp__buf_printf(&b, "%s{\"id\": %u, \"name\": ", i ? ",\n    " : "\n    ", (unsigned)cl->id);
-        json_string(&b, cl->name);
-        sp__buf_puts(&b, "}");
-    }
+    coco_categories(&b, c->db, ",\n    ");
     sp__buf_puts(&b, "\n  ]\n}\n");
     sp_status st = b.failed ? SP_ERROR_OUT_OF_MEMORY : sp__write_file_atomic(path, b.data, b.len);
     int e = errno;
