@@ -539,6 +539,13 @@ int cli_cmd_run(int argc, char **argv)
         goto done;
     }
     /* scan: keep what is done and whole, clear the rest */
+    ds_remove_temporaries(a.out);
+    {
+        char *bk = ds_printf("%s/.synthpipe", a.out);
+        if (bk)
+            ds_remove_temporaries(bk);
+        free(bk);
+    }
     for (size_t g = 0; g < info.group_count; g++) {
         char *dir = ds_printf("%s/%s", a.out, info.groups[g].folder);
         if (dir)
@@ -928,6 +935,14 @@ int cli_cmd_merge(int argc, char **argv)
     if ((lock_fd = ds_lock("merge", out)) < 0) {
         rc = EXIT_INTERNAL;
         goto done;
+    }
+    ds_remove_temporaries(out);
+    for (size_t g = 0; g <= m.group_count; g++) {
+        char *d = g < m.group_count ? ds_printf("%s/%s", out, m.groups[g].folder)
+                                    : ds_printf("%s/.synthpipe", out);
+        if (d)
+            ds_remove_temporaries(d);
+        free(d);
     }
     char *manifest = ds_printf("%s/dataset.json", out);
     if (manifest)
