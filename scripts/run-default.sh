@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled default: build synthpipe, validate the bundled
-# database and scenarios/default.xml, resolve the scenario's samples into
-# scene descriptions under out/default/, and render them into
-# out/default-render/.
+# database and scenarios/default.xml, and run the scenario into the dataset
+# folder out/default/ (synthpipe run: scene descriptions, renders, labels,
+# COCO, the manifest dataset.json).
 #
 # On a fresh Debian 12 run it as root (scripts/install-deps.sh installs what
 # is missing).  Exits non-zero at the first step that fails and names it.
@@ -32,25 +32,9 @@ step "install dependencies" bash scripts/install-deps.sh
 step "build (build/)" bash scripts/build.sh --target synthpipe_cli build \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSP_WERROR=ON
 step "check $db and $scenario" build/synthpipe check --db "$db" --scenario "$scenario"
-# Sample into a fresh folder beside the old output and swap it in only on
-# success: no scene of an earlier run is left beside the new ones, and a
-# failed run leaves the previous output intact.
-rm -rf -- "$out.new"
-step "sample $scenario into $out" build/synthpipe sample "$scenario" --db "$db" --out "$out.new" --quiet
-rm -rf -- "$out"
-mv -- "$out.new" "$out"
-
-if [[ ! -d $out ]]; then
-    echo "run-default.sh: FAILED: synthpipe sample succeeded but wrote no $out/" >&2
-    exit 1
-fi
-count=$(find "$out" -type f -name 'scene_*.xml' | wc -l)
-echo "scene descriptions: $out ($count files)"
-
-render=out/default-render
-rm -rf -- "$render.new"
-step "render $out into $render" build/synthpipe render "$out" --db "$db" --out "$render.new"
-rm -rf -- "$render"
-mv -- "$render.new" "$render"
-images=$(find "$render" -type f -name 'scene_*[0-9].png' | wc -l)
-echo "images: $render ($images scenes: scene_NNNNNNNN.png, .exr passes, _instance.png, _class.png, .json; coco_instances.json)"
+# One command from scenario to dataset: sample, render, post, annotate every
+# split and variant into $out (docs/format-dataset.md).  Run again, it
+# resumes: finished frames are checked and kept, the rest rendered.
+step "run $scenario into $out" build/synthpipe run "$scenario" --db "$db" --out "$out"
+frames=$(find "$out" -type f -name '*.sha256' | wc -l)
+echo "dataset: $out ($frames frames: per frame the scene .xml, .exr passes, .png, _instance.png, _class.png, .json, _coco.json; per split coco_instances.json; dataset.json)"

@@ -413,6 +413,44 @@ def case_shards():
     check(p.returncode == 2 and "are in none of the shards" in p.stderr,
           f"merge with a shard missing: {p.returncode} {p.stderr}")
     print("merge without shard 1/3: refused, exit 2")
+    # progress: a bar on a terminal, lines otherwise, nothing with --quiet
+    import pty
+    tty = os.path.join(WORK, "tty")
+    shutil.rmtree(tty, ignore_errors=True)
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([CLI, "run", SCENARIO, "--db", DB, "--out", tty],
+                            stdout=subprocess.PIPE, stderr=slave)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    summary = proc.stdout.read().decode()
+    check(proc.wait() == 0, "run on a terminal")
+    os.close(master)
+    bars = [b for b in seen.decode().split("\r") if b.startswith("[")]
+    check(len(bars) >= 2 and all("frames/s" in b and "ETA" in b for b in bars) and
+          f"] {FRAMES}/{FRAMES} frames" in bars[-1], f"progress bar: {seen[-300:]!r}")
+    check(summary.startswith(f"synthpipe run: {FRAMES} frames into {tty} in ") and
+          "cache: " in summary, f"summary: {summary}")
+    lines = os.path.join(WORK, "lines")
+    shutil.rmtree(lines, ignore_errors=True)
+    p = run(lines)
+    plain = p.stderr.splitlines()
+    check(plain and all(l.startswith("synthpipe run: ") and "frames/s, ETA" in l for l in plain) and
+          plain[-1].startswith(f"synthpipe run: {FRAMES}/{FRAMES} frames") and "\r" not in p.stderr,
+          f"plain progress lines: {p.stderr}")
+    quiet = os.path.join(WORK, "quiet")
+    shutil.rmtree(quiet, ignore_errors=True)
+    p = run(quiet, "--quiet")
+    check(p.stdout == "" and p.stderr == "", f"--quiet: {p.stdout!r} {p.stderr!r}")
+    print(f"progress: {len(bars)} bar updates on a terminal, {len(plain)} plain lines otherwise, "
+          "nothing with --quiet; summary with time, frames, failures, cache")
     # ids, names, hashes
     d = json.load(open(os.path.join(ref, "dataset.json")))
     check([f["id"] for f in d["frames"]] == list(range(1, FRAMES + 1)), "frame ids 1..T")
