@@ -95,6 +95,13 @@ int ds_write_atomic(const char *path, const char *data, size_t len)
             done += (size_t)w;
         }
     }
+    /* on disk before the rename: a record or the bookkeeping survives a
+     * power loss whole or not at all (the library's outputs are not synced;
+     * their hashes in the record catch what a power loss did to them) */
+    if (ok && fsync(fd) != 0) {
+        e = errno;
+        ok = 0;
+    }
     if (fd >= 0 && close(fd) != 0 && ok) {
         e = errno;
         ok = 0;
