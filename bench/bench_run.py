@@ -2,15 +2,22 @@
 """`synthpipe run`: throughput and memory over long runs (bench/README.md).
 
     bench_run.py SYNTHPIPE [--throughput-frames N] [--memory-frames N]
-                 [--memory-size WxH] [--skip-throughput] [--skip-memory]
+                 [--memory-size WxH] [--keep-order] [--skip-throughput] [--skip-memory]
 
 Throughput: the bundled default (scenarios/default.xml) at 640x480 and its
 own 32 spp, the first N frames of its frame order (`--shard`, default 16 of
-64), in a fresh folder: wall seconds, CPU seconds, frames per hour.
+64), in a fresh folder: wall seconds, CPU seconds, frames per hour; then
+the same command again (a resume that finds every frame done): the time to
+check the finished files.
 
 Memory: the default's scene content with N samples (default 10 000) on a
 small image (default 32x24 at 1 spp, so that 10 000 frames fit in minutes),
-one split: the process's resident set (VmRSS of /proc/PID/status) sampled
+one split, without the default's <order by="environment object.model">
+(unless --keep-order) so that every environment map and model is loaded
+within the first frames -- with the order the resource cache fills one
+environment group after the other, up to the end of the run, and the RSS
+grows with it in ~10 MiB steps (8 environments), bounded by the content,
+not by the frames: the process's resident set (VmRSS of /proc/PID/status) sampled
 every 0.25 s and matched with the run's progress lines to give the RSS when
 1 000, 2 000, ... frames were done, and the peak (VmHWM).  Flat means the
 figure at 10 000 frames is that at 1 000.
@@ -37,8 +44,10 @@ def opt(name, default):
     return args[args.index(name) + 1] if name in args else default
 
 
-def scenario_copy(path, samples=None, image=None):
+def scenario_copy(path, samples=None, image=None, order=True):
     text = open(os.path.join(ROOT, "scenarios", "default.xml")).read()
+    if not order:
+        text = re.sub(r'\s*<order [^>]*/>', '', text, count=1)
     if samples:
         text = re.sub(r'samples="\d+"', f'samples="{samples}"', text, count=1)
     if image:
@@ -78,12 +87,21 @@ try:
               f"{wall:.1f} s wall, {cpu:.1f} s CPU, {wall / n:.2f} s/frame, "
               f"{3600 * n / wall:.0f} frames/hour ({os.cpu_count()} cores; "
               f"{3600 * n / cpu:.0f} frames per CPU-hour)")
+        # a resume of the finished folder: every finished file hashed again
+        size = sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(out) for f in fs)
+        t0 = time.monotonic()
+        subprocess.run(cmd)
+        print(f"resume of the finished folder (every file checked against its SHA-256): "
+              f"{time.monotonic() - t0:.1f} s for {size / 1048576:.1f} MiB "
+              f"({size / n / 1048576:.2f} MiB per frame)")
         sys.stdout.flush()
     if "--skip-memory" not in args:
         n = int(opt("--memory-frames", "10000"))
         w, h = opt("--memory-size", "32x24").split("x")
         sc = os.path.join(work, "default-long.xml")
-        scenario_copy(sc, samples=n, image=f'<image width="{w}" height="{h}" spp="1"/>')
+        keep = "--keep-order" in args
+        scenario_copy(sc, samples=n, image=f'<image width="{w}" height="{h}" spp="1"/>',
+                      order=keep)
         out = os.path.join(work, "memory")
         p = subprocess.Popen([CLI, "run", sc, "--db", DB, "--out", out],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -110,7 +128,7 @@ try:
         th.join()
         summary = p.stdout.read()
         wall = time.monotonic() - t0
-        print(f"memory: default scene content, {w}x{h} at 1 spp, {n} frames: exit "
+        print(f"memory: default scene content{'' if keep else ' without <order>'}, {w}x{h} at 1 spp, {n} frames: exit "
               f"{p.returncode}, {wall:.0f} s ({3600 * n / wall:.0f} frames/hour)")
         print("  " + summary.strip().replace("\n", "\n  "))
 
