@@ -247,8 +247,10 @@ static frame_result render_frame(const run_args *a, const ds_info *info, const r
         if (!text || !err || ds_write_atomic(err, text, strlen(text)) != 0) {
             fprintf(stderr, "%s: cannot write: %s\n", err ? err : dir, strerror(errno));
         } else {
-            fprintf(stderr, "synthpipe run: frame %llu (%s) failed:\n%s",
-                    (unsigned long long)fr->id, stem, text);
+            /* on a terminal, over the progress bar (redrawn after) */
+            fprintf(stderr, "%ssynthpipe run: frame %llu (%s) failed:\n%s",
+                    isatty(STDERR_FILENO) ? "\r\033[K" : "", (unsigned long long)fr->id, stem,
+                    text);
             res = FRAME_FAILED;
         }
         free(text);
