@@ -40,4 +40,10 @@ int cli_cmd_post(int argc, char **argv);
 extern const char cli_usage_post_fit[];
 int cli_cmd_post_fit(int argc, char **argv);
 
+/* `synthpipe run` and `synthpipe merge` (run_cmd.c). */
+extern const char cli_usage_run[];
+extern const char cli_usage_merge[];
+int cli_cmd_run(int argc, char **argv);
+int cli_cmd_merge(int argc, char **argv);
+
 #endif

@@ -33,6 +33,8 @@ static const char usage_main[] =
     "commands:\n"
     "  check    validate a materials database and scenarios\n"
     "  sample   resolve a scenario's samples into scene descriptions\n"
+    "  run      scenario to finished dataset: sample, render, post, annotate (resumable)\n"
+    "  merge    join the folders of sharded runs into one dataset\n"
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
     "  post     re-process rendered frames with other image processing (<post>)\n"
     "  post-fit estimate noise, blur and JPEG quality from photos as <post> elements\n"
@@ -507,6 +509,10 @@ int main(int argc, char **argv)
             fputs(cli_usage_post, stdout);
         else if (!strcmp(topic, "post-fit"))
             fputs(cli_usage_post_fit, stdout);
+        else if (!strcmp(topic, "run"))
+            fputs(cli_usage_run, stdout);
+        else if (!strcmp(topic, "merge"))
+            fputs(cli_usage_merge, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -523,6 +529,10 @@ int main(int argc, char **argv)
         return cli_cmd_post(argc - 2, argv + 2);
     if (!strcmp(cmd, "post-fit"))
         return cli_cmd_post_fit(argc - 2, argv + 2);
+    if (!strcmp(cmd, "run"))
+        return cli_cmd_run(argc - 2, argv + 2);
+    if (!strcmp(cmd, "merge"))
+        return cli_cmd_merge(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }
