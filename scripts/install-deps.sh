@@ -34,6 +34,9 @@ packages=(
     # the Cycles agreement check (tests/cycles.cmake, docs/cycles-agreement.md):
     # Blender 3.4 renders the reference images with Cycles
     blender
+    # a single-node Slurm cluster that tests/slurm.cmake starts and stops
+    # itself (scripts/slurm/local-cluster.sh, docs/cluster.md)
+    slurm-wlm munge
 )
 
 die() { printf 'install-deps: error: %s\n' "$*" >&2; exit 1; }

@@ -12,6 +12,8 @@
 #   local-cluster.sh start DIR
 #       Start a cluster in the new or empty folder DIR and return once its node
 #       is idle; prints the `export SLURM_CONF=...` line for the clients.
+#   local-cluster.sh check
+#       Exit 0 when a cluster can be started here, else 77 with the reason.
 #   local-cluster.sh stop DIR
 #       Cancel its jobs, stop its daemons (only the processes it started,
 #       recognised by pid and command line) and leave DIR.
@@ -23,9 +25,9 @@
 # A `run` started after an earlier one was killed (kill -9, so it could not
 # clean up) first stops that cluster's daemons and removes its folder.
 #
-# Exit status: that of COMMAND for `run`, 0 for start/stop; 77 when slurm-wlm
-# or munge is not installed (the message says what to install; ctest counts
-# 77 as skipped); 1 when the cluster does not come up (the daemons' log tails
+# Exit status: that of COMMAND for `run`, 0 for start/stop/check; 77 when
+# slurm-wlm or munge is not installed (the message says what to install) or
+# when not run as root (ctest counts 77 as skipped); 1 when the cluster does not come up (the daemons' log tails
 # are printed on stderr).
 set -euo pipefail
 
@@ -46,6 +48,10 @@ require_programs() {
         printf '%s: not installed: %s; install the Debian packages slurm-wlm and munge ' \
             "$prog" "${missing[*]}" >&2
         printf '(scripts/install-deps.sh as root)\n' >&2
+        exit 77
+    fi
+    if ((EUID != 0)); then
+        printf '%s: needs root: the daemons run the jobs as root (SlurmUser=root)\n' "$prog" >&2
         exit 77
     fi
 }
@@ -106,7 +112,9 @@ stepd_pids() {
 
 # pid_of DIR NAME: the pid recorded for daemon NAME, or nothing.
 pid_of() {
-    [[ -f "$1/pids/$2" ]] && cat "$1/pids/$2" || true
+    if [[ -f "$1/pids/$2" ]]; then
+        cat "$1/pids/$2"
+    fi
 }
 
 tail_logs() {
@@ -217,7 +225,6 @@ alive() {
 start_cluster() {
     local dir=$1 ports
     require_programs
-    ((EUID == 0)) || die "must run as root (the daemons run jobs as root: SlurmUser=root)"
     mkdir -p -- "$dir"
     dir=$(cd -- "$dir" && pwd)
     [[ -z "$(ls -A -- "$dir")" ]] || die "$dir: not empty (stop the cluster there first)"
@@ -326,11 +333,14 @@ finish() {
     exit $rc
 }
 
-(($# > 0)) || die "usage: $prog run [--keep] -- COMMAND... | start DIR | stop DIR"
+(($# > 0)) || die "usage: $prog run [--keep] -- COMMAND... | start DIR | stop DIR | check"
 case $1 in
 run)
     shift
     cmd_run "$@"
+    ;;
+check)
+    require_programs
     ;;
 start)
     (($# == 2)) || die "usage: $prog start DIR"
@@ -342,6 +352,6 @@ stop)
     stop_cluster "$(cd -- "$2" && pwd)"
     ;;
 *)
-    die "unknown command '$1' (usage: $prog run [--keep] -- COMMAND... | start DIR | stop DIR)"
+    die "unknown command '$1' (usage: $prog run [--keep] -- COMMAND... | start DIR | stop DIR | check)"
     ;;
 esac

@@ -9,7 +9,7 @@
 #      stopped and removed;
 #   4. a run killed with SIGKILL (no chance to clean up) leaves its daemons,
 #      and the next run stops them and removes that folder.
-# Exit 77 (skipped) only when slurm-wlm or munge is not installed.
+# Exit 77 (skipped) only when slurm-wlm or munge is not installed (or not root).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -18,6 +18,9 @@ work=${1:?usage: harness.sh WORKDIR}
 rm -rf -- "$work"
 mkdir -p -- "$work"
 work=$(cd -- "$work" && pwd)
+
+# Skipped (77, with the reason on stderr) when no cluster can be started here.
+bash "$root/scripts/slurm/local-cluster.sh" check || exit $?
 
 fail() { printf 'slurm_harness: FAIL: %s\n' "$*" >&2; exit 1; }
 
