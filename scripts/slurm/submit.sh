@@ -150,7 +150,7 @@ report_shards() {
             note "shard $id: $state (exit code $code), log $shards_dir/logs/shard-${array}_$id.out"
             bad=$((bad + 1))
         fi
-    done < <(scontrol show job -o "$array" 2>/dev/null || true)
+    done < <(scontrol show job -o "$array" 2>/dev/null | sort -t= -k4,4n || true)
     ((bad > 0)) || note "every shard of job $array completed"
 }
 
