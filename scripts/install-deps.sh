@@ -37,6 +37,8 @@ packages=(
     # a single-node Slurm cluster that tests/slurm.cmake starts and stops
     # itself (scripts/slurm/local-cluster.sh, docs/cluster.md)
     slurm-wlm munge
+    # the Kubernetes manifests' check (tests/kubernetes/manifests.py)
+    python3-yaml
 )
 
 die() { printf 'install-deps: error: %s\n' "$*" >&2; exit 1; }
