@@ -13,7 +13,12 @@
 #      frames, and the merge started after the last of them ended;
 #   4. a submission whose shards fail (the program exits 1) is not merged:
 #      submit.sh --wait exits 1 naming the failed shards, and the merge job is
-#      cancelled, not left pending.
+#      cancelled, not left pending;
+#   5. frames that fail (a copy of the database with one HDRI zeroed: 2 of
+#      the 16 frames, in shards 0 and 1) do not stop the array: their shards'
+#      tasks complete, the merge runs, submit.sh --wait exits 3 like the
+#      one-process run, and the two datasets (the failures recorded in
+#      dataset.json) are equal byte for byte.
 # Exit 77 (skipped) only when slurm-wlm or munge is not installed (or not root).
 set -euo pipefail
 
@@ -37,6 +42,17 @@ work=$(cd -- "$work" && pwd)
 "$synthpipe" run "$scenario" --db "$db" --out "$work/single" --threads 2 --quiet ||
     fail "synthpipe run (one process) exited with status $?"
 
+# The database of 5: one HDRI zeroed (same size, so `check` passes and the
+# frames under it fail when rendered).
+cp -rL -- "$db" "$work/bad-db"
+hdri=$work/bad-db/hdri/city.exr
+head -c "$(stat -c %s "$hdri")" /dev/zero >"$hdri.new"
+mv -- "$hdri.new" "$hdri"
+rc=0
+"$synthpipe" run "$scenario" --db "$work/bad-db" --out "$work/bad-single" --threads 2 --quiet \
+    2>"$work/bad-single-stderr.txt" || rc=$?
+((rc == 3)) || fail "synthpipe run with a zeroed HDRI exited $rc, not 3"
+
 # 2. The array and the merge on the cluster.
 cat >"$work/drive.sh" <<'EOF'
 #!/bin/bash
@@ -55,6 +71,14 @@ bash "$ROOT/scripts/slurm/submit.sh" --shards 4 --synthpipe /bin/false --wait --
 read -r array merge <"$WORK/failing-ids.txt"
 scontrol show job -o "$merge" >"$WORK/failing-merge-job.txt"
 printf '%s\n' "$rc" >"$WORK/failing-status.txt"
+
+# 5. Frames that fail: merged all the same, status 3.
+rc=0
+ids=$(bash "$ROOT/scripts/slurm/submit.sh" --shards 4 --synthpipe "$SYNTHPIPE" --wait --poll 1 \
+    -- "$SCENARIO" --db "$WORK/bad-db" --out "$WORK/bad-merged" 2>"$WORK/bad-stderr.txt") || rc=$?
+printf '%s\n' "$rc" >"$WORK/bad-status.txt"
+read -r array merge <<<"$ids"
+scontrol show job -o "$array" >"$WORK/bad-array-jobs.txt"
 EOF
 ROOT=$root SYNTHPIPE=$synthpipe SCENARIO=$scenario DB=$db WORK=$work \
     bash "$root/scripts/slurm/local-cluster.sh" run -- bash "$work/drive.sh" || {
@@ -125,3 +149,17 @@ grep -q 'JobState=CANCELLED' "$work/failing-merge-job.txt" ||
     fail "the merge of failed shards is not cancelled: $(cat "$work/failing-merge-job.txt")"
 [[ ! -e "$work/failing" ]] || fail "the failed submission wrote $work/failing"
 echo "slurm_array: failing shards: submit.sh exited 1 naming them, the merge was cancelled, nothing merged"
+
+# 5. Failed frames.
+rc=$(cat "$work/bad-status.txt")
+((rc == 3)) || fail "submit.sh --wait with failing frames exited $rc, not 3: $(cat "$work/bad-stderr.txt")"
+grep -q 'some frames failed' "$work/bad-stderr.txt" ||
+    fail "submit.sh did not say frames failed: $(cat "$work/bad-stderr.txt")"
+[[ $(grep -c 'JobState=COMPLETED' "$work/bad-array-jobs.txt") == 4 ]] ||
+    fail "not every shard task completed with failing frames: $(cat "$work/bad-array-jobs.txt")"
+diff -r -x .synthpipe "$work/bad-single" "$work/bad-merged" >"$work/bad-diff.txt" 2>&1 ||
+    fail "with failing frames the merged dataset differs from the one-process run: $(head -n 20 "$work/bad-diff.txt")"
+failed=$(python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); print(d["frames_failed"])' \
+    "$work/bad-merged/dataset.json")
+((failed > 0)) || fail "the zeroed HDRI failed no frame (the case proves nothing)"
+echo "slurm_array: $failed failed frames: every shard task completed, the merge ran, status 3, equal to the one-process run"
