@@ -4,11 +4,11 @@
 #   1. a trivial array job of 4 tasks runs, each task once with its own
 #      SLURM_ARRAY_TASK_ID, and a job depending on it (afterok) runs after all
 #      of them; the cluster's folder and every daemon are gone afterwards;
-#   2. a second run works the same (fresh ports, fresh folder);
-#   3. COMMAND's failure is the run's exit status, and the cluster is still
+#   2. COMMAND's failure is the run's exit status, and the cluster is still
 #      stopped and removed;
-#   4. a run killed with SIGKILL (no chance to clean up) leaves its daemons,
-#      and the next run stops them and removes that folder.
+#   3. a run killed with SIGKILL (no chance to clean up) leaves its daemons,
+#      and the next run stops them, removes that folder and works as the
+#      first did (a second cluster: fresh ports, fresh folder).
 # Exit 77 (skipped) only when slurm-wlm or munge is not installed (or not root).
 set -euo pipefail
 
@@ -74,11 +74,10 @@ one_run() {
         "$out" "$dir"
 }
 
-# 1 and 2
+# 1
 one_run "$work/first"
-one_run "$work/second"
 
-# 3: COMMAND's status passes through and the cluster is still stopped.
+# 2: COMMAND's status passes through and the cluster is still stopped.
 mkdir -p "$work/failing"
 rc=0
 OUT=$work/failing bash "$cluster" run -- \
@@ -87,7 +86,7 @@ OUT=$work/failing bash "$cluster" run -- \
 assert_gone "$(cat "$work/failing/cluster-dir")"
 echo 'slurm_harness: a failing command: status 3 passed through, cluster removed'
 
-# 4: kill -9 the harness from inside; its cluster stays until the next run.
+# 3: kill -9 the harness from inside; its cluster stays until the next run.
 mkdir -p "$work/killed"
 rc=0
 OUT=$work/killed bash "$cluster" run -- \
