@@ -34,6 +34,11 @@ packages=(
     # the Cycles agreement check (tests/cycles.cmake, docs/cycles-agreement.md):
     # Blender 3.4 renders the reference images with Cycles
     blender
+    # a single-node Slurm cluster that tests/slurm.cmake starts and stops
+    # itself (scripts/slurm/local-cluster.sh, docs/cluster.md)
+    slurm-wlm munge
+    # the Kubernetes manifests' check (tests/kubernetes/manifests.py)
+    python3-yaml
 )
 
 die() { printf 'install-deps: error: %s\n' "$*" >&2; exit 1; }
