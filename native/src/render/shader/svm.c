@@ -545,7 +545,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         outv(m, ins, 2, radial_tangent(m, 2));
         outv(m, ins, 3, c->Ng);
         outv(m, ins, 4, c->I);
-        outv(m, ins, 5, sp__v3_make(1.0f - m->uv[k][0] - m->uv[k][1], m->uv[k][0], 0));
+        outv(m, ins, 5, sp__v3_make(1.0f - c->bary[0] - c->bary[1], c->bary[0], 0));
         outf(m, ins, 6, c->backfacing ? 1.0f : 0.0f);
         outf(m, ins, 7, 0.5f);
         outf(m, ins, 8, 0.0f);
@@ -749,4 +749,49 @@ float sp__svm_object_random(const char *name)
     for (const unsigned char *s = (const unsigned char *)name; s && *s; s++)
         h = h * 37u + *s;
     return sp__hash_uint2_to_float(h, 0);
+}
+
+void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *cam,
+                         const sp__svm_path *path, const float *constants,
+                         const sp__texture *const *images, sp__svm_ctx *c)
+{
+    memset(c, 0, sizeof *c);
+    int back = sp__v3_dot(h->ng, wo) < 0;
+    c->P = h->p;
+    c->N = back ? sp__v3_neg(h->ns) : h->ns;
+    c->Ng = back ? sp__v3_neg(h->ng) : h->ng;
+    c->I = wo;
+    c->backfacing = back;
+    c->dpdu = h->dpdu;
+    c->dpdv = h->dpdv;
+    c->uv[0] = h->uv[0];
+    c->uv[1] = h->uv[1];
+    c->bary[0] = h->bary[0];
+    c->bary[1] = h->bary[1];
+    c->to_world = h->to_world;
+    c->to_object = h->to_object;
+    c->bbox_min = sp__v3_make(h->bbox_min[0], h->bbox_min[1], h->bbox_min[2]);
+    c->bbox_max = sp__v3_make(h->bbox_max[0], h->bbox_max[1], h->bbox_max[2]);
+    c->object_location = sp__v3_make(h->to_world->m[3], h->to_world->m[7], h->to_world->m[11]);
+    c->object_random = h->object_random;
+    c->object_index = 0;
+    c->material_index = 0;
+    c->world_to_camera = cam->world_to_camera;
+    c->fx = cam->fx;
+    c->fy = cam->fy;
+    c->cx = cam->cx;
+    c->cy = cam->cy;
+    c->width = cam->width;
+    c->height = cam->height;
+    c->path = path->flags;
+    c->ray_length = path->length;
+    c->ray_depth = path->depth;
+    c->diffuse_depth = path->diffuse;
+    c->glossy_depth = path->glossy;
+    c->transmission_depth = path->transmission;
+    c->transparent_depth = path->transparent;
+    c->bump_step = 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x), sp__fmaxf(fabsf(h->p.y),
+                                                                           fabsf(h->p.z))));
+    c->constants = constants;
+    c->images = images;
 }

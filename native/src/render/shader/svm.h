@@ -44,6 +44,8 @@ typedef struct sp__svm_ctx {
     int backfacing;              /* the ray hit the back of the surface */
     sp__v3 dpdu, dpdv;           /* world surface tangents (UV parameterisation) */
     float uv[2];
+    float bary[2];               /* the triangle's barycentrics (u, v) as Embree gives them:
+                                    P = (1-u-v) p0 + u p1 + v p2 (Parametric) */
     const sp__xform *to_world, *to_object;
     sp__v3 bbox_min, bbox_max;   /* object space, for Generated */
     sp__v3 object_location;      /* world */
@@ -70,6 +72,35 @@ typedef struct sp__svm_result {
 } sp__svm_result;
 
 void sp__svm_eval(const sp__program *p, const sp__svm_ctx *ctx, sp__svm_result *out);
+
+/* What the renderer knows of a hit, for sp__svm_ctx_for_hit.  World space;
+ * ng and ns the outward (front-side) normals. */
+typedef struct sp__svm_hit {
+    sp__v3 p, ng, ns, dpdu, dpdv;
+    float uv[2], bary[2];
+    const sp__xform *to_world, *to_object;
+    const float *bbox_min, *bbox_max; /* object space, 3 floats each */
+    float object_random;
+} sp__svm_hit;
+
+typedef struct sp__svm_camera {
+    const sp__xform *world_to_camera;
+    double fx, fy, cx, cy, width, height;
+} sp__svm_camera;
+
+typedef struct sp__svm_path {
+    unsigned flags;              /* SP__PATH_* */
+    float length;
+    int depth, diffuse, glossy, transmission, transparent;
+} sp__svm_path;
+
+/* The shading point of hit h seen along wo (unit, towards the viewer): N
+ * and Ng turned to the viewer's side, the bump step from the position's
+ * magnitude.  constants and images as in sp__svm_ctx.  The one place the
+ * renderer (and tests/geom_nodes_eval.c) builds a context. */
+void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *cam,
+                         const sp__svm_path *path, const float *constants,
+                         const sp__texture *const *images, sp__svm_ctx *c);
 
 /* Object Info Random of an object named `name`, as Cycles computes it for a
  * Blender object of that name: hash_uint2(hash_string(name), 0) / 0xFFFFFFFF. */
