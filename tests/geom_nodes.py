@@ -71,9 +71,14 @@ def gen_cases():
         cases.append(case("lightpath_" + o.lower().replace(" ", "_"), [("a", "LightPath")],
                           "a." + o))
     for ax in ["X", "Y", "Z"]:
-        cases.append(case("tangent_radial_" + ax.lower(),
-                          [("a", "Tangent", {"direction_type": "RADIAL", "axis": ax})],
-                          "a.Tangent"))
+        c = case("tangent_radial_" + ax.lower(),
+                 [("a", "Tangent", {"direction_type": "RADIAL", "axis": ax})], "a.Tangent")
+        if ax != "Z":
+            # the plane (object 2) lies in its object's XY plane: the tangent around X or Y
+            # is along its normal, and cross(N, normalize(cross(T, N))) is rounding noise
+            # (a different direction in Blender and here)
+            c["exclude_objects"] = [2]
+        cases.append(c)
     cases.append(case("tangent_uvmap", [("a", "Tangent", {"direction_type": "UV_MAP",
                                                            "uv_map": "UVMap"})], "a.Tangent"))
     for o in ["Location", "Color", "Alpha", "Object Index", "Material Index", "Random"]:
@@ -250,19 +255,20 @@ def main():
         raise SystemExit("geom_nodes: an object is not seen")
     rows, bad = [], 0
     for c in cases:
-        b = d["case/" + c["id"]][sel]
-        o = ours[c["id"]]
+        keep = ~np.isin(obj[sel], c.get("exclude_objects", []))
+        b = d["case/" + c["id"]][sel][keep]
+        o = ours[c["id"]][keep]
         nan_b, nan_o = np.isnan(b), np.isnan(o)
         diff = np.where(nan_b & nan_o, 0.0, np.abs(o.astype(np.float64) - b))
         diff = np.where(nan_b ^ nan_o, np.inf, diff)
         scaled = diff / np.maximum(1.0, np.abs(b))
         worst = np.unravel_index(np.argmax(scaled), scaled.shape)
         nfail = int((scaled > args.tol).any(1).sum())
-        px = sel[worst[0]]
+        px = sel[keep][worst[0]]
         rows.append((c["id"], float(diff.max()), float(scaled.max()), nfail))
         flag = "FAIL" if nfail else "ok"
         print("%-44s max abs %.3g scaled %.3g beyond %d/%d %s (pixel %d obj %d: ours %s "
-              "blender %s)" % (c["id"], diff.max(), scaled.max(), nfail, len(sel), flag, px,
+              "blender %s)" % (c["id"], diff.max(), scaled.max(), nfail, len(b), flag, px,
                                obj[px], o[worst[0]].tolist(), b[worst[0]].tolist()))
         bad += nfail > 0
     if args.table:

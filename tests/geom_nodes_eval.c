@@ -210,7 +210,8 @@ int main(int argc, char **argv)
             sp__svm_hit hit;
             hit.p = sp__xform_point(&o->to_world, s.p);
             hit.ng = sp__v3_normalize(sp__xform_normal(&o->to_object, s.ng));
-            hit.ns = sp__v3_normalize(sp__xform_normal(&o->to_object, s.n));
+            hit.ns = sp__mesh_normal_world(&o->mesh, (uint32_t)pix[i].tri, u, v, &s,
+                                           &o->to_object);
             hit.dpdu = sp__xform_vector(&o->to_world, s.dpdu);
             hit.dpdv = sp__xform_vector(&o->to_world, s.dpdv);
             hit.uv[0] = s.uv[0];
@@ -227,7 +228,8 @@ int main(int argc, char **argv)
             wo = sp__v3_scale(wo, 1.0f / dist);
             sp__svm_camera camera = {&world_to_cam, fx, fx, width / 2.0, height / 2.0, width,
                                      height};
-            sp__svm_path path = {SP__PATH_CAMERA, dist, 0, 0, 0, 0, 0};
+            sp__svm_path path = {SP__PATH_CAMERA, dist, 0, 0, 0, 0, 0,
+                                 sp__svm_camera_spread(&camera, sp__v3_neg(wo)), dist};
             sp__svm_ctx c;
             sp__svm_ctx_for_hit(&hit, wo, &camera, &path, progs[ci]->constants, NULL, &c);
             sp__svm_result r;

@@ -209,7 +209,7 @@ def run(args):
     cam_data.lens = lens
     cam_data.sensor_fit = "HORIZONTAL"
     cam_data.sensor_width = 36.0
-    cam_data.clip_start = 1e-3
+    cam_data.clip_start = 1e-5  # Cycles measures Ray Length from the near clip plane
     cam = bpy.data.objects.new("sp_cam", cam_data)
     scene.collection.objects.link(cam)
     from mathutils import Vector

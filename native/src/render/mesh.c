@@ -652,3 +652,37 @@ void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp_
         out->dpdv = f.b;
     }
 }
+
+/* Whether the 3x3 part of t is a rotation times a uniform scale (columns
+ * orthogonal and of equal length, to float rounding). */
+static int is_similarity(const sp__xform *t)
+{
+    const float *m = t->m;
+    sp__v3 a = sp__v3_make(m[0], m[4], m[8]), b = sp__v3_make(m[1], m[5], m[9]),
+           c = sp__v3_make(m[2], m[6], m[10]);
+    float la = sp__v3_dot(a, a), lb = sp__v3_dot(b, b), lc = sp__v3_dot(c, c);
+    float tol = 1e-6f * (la + lb + lc);
+    return fabsf(la - lb) <= tol && fabsf(la - lc) <= tol && fabsf(sp__v3_dot(a, b)) <= tol &&
+           fabsf(sp__v3_dot(a, c)) <= tol && fabsf(sp__v3_dot(b, c)) <= tol;
+}
+
+sp__v3 sp__mesh_normal_world(const sp__mesh *mesh, uint32_t prim, float u, float v,
+                             const sp__surface *s, const sp__xform *to_object)
+{
+    sp__v3 flat = sp__v3_normalize(sp__xform_normal(to_object, s->n));
+    if (!mesh->normals || is_similarity(to_object))
+        return flat;
+    const uint32_t *tri = mesh->indices + 3 * (size_t)prim;
+    sp__v3 n[3];
+    for (int k = 0; k < 3; k++) {
+        n[k] = load3(mesh->normals, tri[k]);
+        if (is_zero3(n[k]))
+            return flat;
+        n[k] = sp__v3_normalize(sp__xform_normal(to_object, n[k]));
+    }
+    float w = 1.0f - u - v;
+    sp__v3 r = sp__v3_add(sp__v3_add(sp__v3_scale(n[0], w), sp__v3_scale(n[1], u)),
+                          sp__v3_scale(n[2], v));
+    float l = sp__v3_length(r);
+    return l > 1e-12f && isfinite(l) ? sp__v3_scale(r, 1.0f / l) : flat;
+}

@@ -111,6 +111,21 @@ typedef struct sp__surface {
 } sp__surface;
 void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp__surface *out);
 
+/*
+ * The world-space shading normal at the hit s = sp__mesh_surface(mesh,
+ * prim, u, v) of an object with the inverse transform to_object, as Cycles
+ * computes it: Cycles applies the object transform to the vertices and
+ * vertex normals of a mesh (every mesh of a final render that one object
+ * uses), so it interpolates the *world* vertex normals, each transformed by
+ * the inverse transpose and normalised, and normalises the sum.  Under a
+ * rotation with uniform scale that is the transformed interpolated normal
+ * (what this returns then, computed that way); under non-uniform scale the
+ * two differ (by up to 0.008 on a sphere scaled 1 : 0.8 : 1.2).  Flat
+ * triangles (s->n == s->ng): the transformed geometric normal.  Unit.
+ */
+sp__v3 sp__mesh_normal_world(const sp__mesh *mesh, uint32_t prim, float u, float v,
+                             const sp__surface *s, const sp__xform *to_object);
+
 #ifdef __cplusplus
 }
 #endif

@@ -303,24 +303,40 @@ void sp__svm_run_pure(const sp__program *p, const sp__svm_insn *ins, float *r, c
 
 /* --- shading-point nodes -------------------------------------------------------- */
 
+/* Cycles' make_orthonormals: a unit a orthogonal to n (from (1,1,1) x n, or
+ * (-1,1,1) x n when n's components are all equal) and b = n x a. */
+static void orthonormals(sp__v3 n, sp__v3 *a, sp__v3 *b)
+{
+    if (n.x != n.y || n.x != n.z)
+        *a = sp__v3_make(n.z - n.y, n.x - n.z, n.y - n.x);
+    else
+        *a = sp__v3_make(n.z - n.y, n.x + n.z, -n.y - n.x);
+    *a = sp__v3_normalize(*a);
+    *b = sp__v3_cross(n, *a);
+}
+
+/* The bump's evaluation points, as Cycles' compact ray differentials give
+ * them: P + w a and P + w b, (a, b) the orthonormals of Ng and w the
+ * footprint (bump_step); the UVs move with the point in the triangle's
+ * plane (by the UV gradient along the offset). */
 static void point_at(vm *m, int k)
 {
     const sp__svm_ctx *c = m->c;
     if (!m->have[k]) {
-        sp__v3 P = c->P;
-        float u = c->uv[0], v = c->uv[1];
-        sp__v3 d = k == 1 ? c->dpdu : c->dpdv;
-        float len = sp__v3_length(d);
         float s = c->bump_step > 0 ? c->bump_step : 1e-3f;
-        if (len > 0 && isfinite(len)) {
-            P = sp__v3_add(P, sp__v3_scale(d, s / len));
-            if (k == 1)
-                u += s / len;
-            else
-                v += s / len;
-        } else {
-            sp__frame f = sp__frame_from_normal(c->N);
-            P = sp__v3_add(P, sp__v3_scale(k == 1 ? f.t : f.b, s));
+        sp__v3 a, b;
+        orthonormals(c->Ng, &a, &b);
+        sp__v3 d = sp__v3_scale(k == 1 ? a : b, s);
+        sp__v3 P = sp__v3_add(c->P, d);
+        float u = c->uv[0], v = c->uv[1];
+        /* d = du dpdu + dv dpdv (least squares in the plane) */
+        float g11 = sp__v3_dot(c->dpdu, c->dpdu), g12 = sp__v3_dot(c->dpdu, c->dpdv),
+              g22 = sp__v3_dot(c->dpdv, c->dpdv);
+        float r1 = sp__v3_dot(c->dpdu, d), r2 = sp__v3_dot(c->dpdv, d);
+        float det = g11 * g22 - g12 * g12;
+        if (det != 0 && isfinite(det)) {
+            u += (g22 * r1 - g12 * r2) / det;
+            v += (g11 * r2 - g12 * r1) / det;
         }
         m->P[k] = P;
         m->Pobj[k] = sp__xform_point(c->to_object, P);
@@ -354,7 +370,7 @@ static sp__v3 radial_tangent(const vm *m, int axis)
     sp__v3 t = axis == 0   ? sp__v3_make(0, -(g.z - 0.5f), g.y - 0.5f)
                : axis == 1 ? sp__v3_make(-(g.z - 0.5f), 0, g.x - 0.5f)
                            : sp__v3_make(-(g.y - 0.5f), g.x - 0.5f, 0);
-    t = sp__xform_vector(c->to_world, t);
+    t = sp__xform_normal(c->to_object, t);
     sp__v3 n = v3(m->r + 0);
     return sp__v3_normalize(sp__v3_cross(n, sp__v3_normalize(sp__v3_cross(t, n))));
 }
@@ -363,6 +379,47 @@ static sp__v3 uv_tangent(const vm *m, sp__v3 n)
 {
     sp__v3 d = m->c->dpdu;
     return sp__v3_normalize(sp__v3_sub(d, sp__v3_scale(n, sp__v3_dot(d, n))));
+}
+
+/* Cycles' ensure_valid_reflection (kernel/geom/geom.h, after Schuessler et
+ * al. 2017, "Microfacet-based normal mapping"): a mapped normal N whose
+ * mirror reflection of I would dip below the surface (below
+ * min(0.9 dot(Ng, I), 0.01) against the true normal Ng) is turned towards Ng,
+ * in the plane of Ng and N, just far enough; Ng when no such normal exists.
+ * Ng and I on the viewer's side, unit. */
+static sp__v3 valid_reflection(sp__v3 Ng, sp__v3 I, sp__v3 N)
+{
+    sp__v3 R = sp__v3_sub(sp__v3_scale(N, 2.0f * sp__v3_dot(N, I)), I);
+    float t = sp__fminf(0.9f * sp__v3_dot(Ng, I), 0.01f);
+    if (sp__v3_dot(Ng, R) >= t)
+        return N;
+    /* frame: z = Ng, x = the part of N orthogonal to Ng */
+    sp__v3 X = sp__v3_normalize(sp__v3_sub(N, sp__v3_scale(Ng, sp__v3_dot(N, Ng))));
+    float ix = sp__v3_dot(I, X), iz = sp__v3_dot(I, Ng);
+    float ix2 = ix * ix, iz2 = iz * iz, a = ix2 + iz2;
+    /* the new normal (x, z) in that plane solves 2 (x ix + z iz) z - iz = t
+     * with x^2 + z^2 = 1: z^2 = (c +- b) / 2a */
+    float b = sqrtf(sp__fmaxf(ix2 * (a - t * t), 0.0f));
+    float cc = iz * t + a;
+    float fac = 0.5f / a, z1 = fac * (b + cc), z2 = fac * (cc - b);
+    int ok1 = z1 > 1e-5f && z1 <= 1.0f + 1e-5f, ok2 = z2 > 1e-5f && z2 <= 1.0f + 1e-5f;
+    float nx, nz;
+    if (ok1 && ok2) {
+        float x1 = sqrtf(sp__fmaxf(1.0f - z1, 0.0f)), q1 = sqrtf(sp__fmaxf(z1, 0.0f));
+        float x2 = sqrtf(sp__fmaxf(1.0f - z2, 0.0f)), q2 = sqrtf(sp__fmaxf(z2, 0.0f));
+        float r1 = 2.0f * (x1 * ix + q1 * iz) * q1 - iz, r2 = 2.0f * (x2 * ix + q2 * iz) * q2 - iz;
+        int v1 = r1 >= 1e-5f, v2 = r2 >= 1e-5f;
+        int first = v1 && v2 ? r1 < r2 : r1 > r2; /* both: the shallower; else the positive */
+        nx = first ? x1 : x2;
+        nz = first ? q1 : q2;
+    } else if (ok1 || ok2) {
+        float z = ok1 ? z1 : z2;
+        nx = sqrtf(sp__fmaxf(1.0f - z, 0.0f));
+        nz = sqrtf(sp__fmaxf(z, 0.0f));
+    } else {
+        return Ng;
+    }
+    return sp__v3_add(sp__v3_scale(X, nx), sp__v3_scale(Ng, nz));
 }
 
 /* --- closures --------------------------------------------------------------------- */
@@ -594,7 +651,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         sp__v3 uv = sp__v3_make(m->uv[k][0], m->uv[k][1], 0);
         outc(m, ins, 0, uv, 1);
         outv(m, ins, 1, uv);
-        outf(m, ins, 2, (uv.x + uv.y) / 3.0f);
+        outf(m, ins, 2, uv.x); /* a float2 attribute's Fac is its first component */
         outf(m, ins, 3, 1.0f);
         return;
     }
@@ -633,20 +690,23 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         float strength = sp__fmaxf(F(0), 0.0f), dist = F(1);
         if (ins->ip[0])
             dist = -dist;
-        float sgn = det < 0 ? -1.0f : 1.0f;
+        float sgn = det < 0 ? -1.0f : det > 0 ? 1.0f : 0.0f;
         sp__v3 n = sp__v3_normalize(sp__v3_sub(sp__v3_scale(nin, fabsf(det)),
                                                sp__v3_scale(grad, dist * sgn)));
-        n = sp__v3_normalize(sp__v3_add(sp__v3_scale(n, strength), sp__v3_scale(nin, 1.0f - strength)));
-        if (!(sp__v3_length(n) > 0.5f))
+        if (sp__v3_length(n) > 0.5f)
+            n = sp__v3_normalize(sp__v3_add(sp__v3_scale(n, strength),
+                                            sp__v3_scale(nin, 1.0f - strength)));
+        else
             n = nin;
-        outv(m, ins, 0, n);
+        outv(m, ins, 0, valid_reflection(c->Ng, c->I, n));
         return;
     }
     case SP__OP_NORMAL_MAP: {
-        /* 0 Strength 1 Color; tangent space as the parameter materials do it
-         * (render.c), on the outward normal */
+        /* 0 Strength 1 Color; as Cycles' svm_node_normal_map: the map's
+         * normal on the outward side, turned to the viewer's side for a
+         * back face, mixed with N by Strength (when it is not 1) */
         sp__v3 col = V(1);
-        sp__v3 tn = sp__v3_make(2 * col.x - 1, 2 * col.y - 1, 2 * col.z - 1);
+        sp__v3 tn = sp__v3_make(2 * (col.x - 0.5f), 2 * (col.y - 0.5f), 2 * (col.z - 0.5f));
         sp__v3 ns = c->backfacing ? sp__v3_neg(N) : N;
         sp__v3 nm;
         switch (ins->ip[0]) {
@@ -657,7 +717,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
                                              sp__v3_scale(ns, tn.z)));
             break;
         }
-        case 1: case 3: /* object */
+        case 1: case 3: /* object (Blender's convention: y and z negated) */
             if (ins->ip[0] == 3)
                 tn = sp__v3_make(tn.x, -tn.y, -tn.z);
             nm = sp__v3_normalize(sp__xform_normal(c->to_object, tn));
@@ -668,39 +728,46 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
             nm = sp__v3_normalize(tn);
             break;
         }
-        sp__v3 r = sp__v3_normalize(sp__v3_lerp(ns, nm, sp__fmaxf(F(0), 0.0f)));
-        if (!(sp__v3_length(r) > 0.5f))
-            r = ns;
-        outv(m, ins, 0, c->backfacing ? sp__v3_neg(r) : r);
+        if (c->backfacing)
+            nm = sp__v3_neg(nm);
+        float strength = F(0);
+        if (strength != 1.0f) {
+            strength = sp__fmaxf(strength, 0.0f);
+            nm = sp__v3_normalize(sp__v3_add(N, sp__v3_scale(sp__v3_sub(nm, N), strength)));
+        }
+        if (nm.x == 0 && nm.y == 0 && nm.z == 0)
+            nm = N;
+        outv(m, ins, 0, nm); /* no ensure_valid_reflection here (Cycles 3.4) */
         return;
     }
     case SP__OP_VECTOR_TRANSFORM: {
-        /* vector_type POINT VECTOR NORMAL; spaces WORLD OBJECT CAMERA */
+        /* vector_type POINT VECTOR NORMAL; spaces WORLD OBJECT CAMERA.  As
+         * Cycles: Vector and Normal both transform as directions (the normal
+         * is normalised after, not transformed by the inverse transpose);
+         * camera space is Cycles' (x right, y up, z forward: Blender's camera
+         * space with z negated). */
         sp__v3 v = V(0);
-        int type = ins->ip[0], from = ins->ip[1], to = ins->ip[2];
-        sp__xform cam_to_world;
-        int have_cam = c->world_to_camera && sp__xform_inverse(c->world_to_camera, &cam_to_world);
-        const sp__xform *to_w = from == 1 ? c->to_world : from == 2 && have_cam ? &cam_to_world : NULL;
-        const sp__xform *from_w = to == 1 ? c->to_object : to == 2 ? c->world_to_camera : NULL;
-        const sp__xform *inv_to_w = from == 1 ? c->to_object : from == 2 ? c->world_to_camera : NULL;
-        const sp__xform *inv_from_w = to == 1 ? c->to_world : to == 2 && have_cam ? &cam_to_world : NULL;
-        if (type == 0) {
-            if (to_w)
-                v = sp__xform_point(to_w, v);
-            if (from_w)
-                v = sp__xform_point(from_w, v);
-        } else if (type == 1) {
-            if (to_w)
-                v = sp__xform_vector(to_w, v);
-            if (from_w)
-                v = sp__xform_vector(from_w, v);
-        } else {
-            if (to_w && inv_to_w)
-                v = sp__xform_normal(inv_to_w, v);
-            if (from_w && inv_from_w)
-                v = sp__xform_normal(inv_from_w, v);
-            v = sp__v3_normalize(v);
+        int dir = ins->ip[0] != 0, from = ins->ip[1], to = ins->ip[2];
+        if (from != to) {
+            if (from == 1)
+                v = dir ? sp__xform_vector(c->to_world, v) : sp__xform_point(c->to_world, v);
+            else if (from == 2) {
+                sp__xform cam_to_world;
+                if (c->world_to_camera && sp__xform_inverse(c->world_to_camera, &cam_to_world)) {
+                    v.z = -v.z;
+                    v = dir ? sp__xform_vector(&cam_to_world, v) : sp__xform_point(&cam_to_world, v);
+                }
+            }
+            if (to == 1)
+                v = dir ? sp__xform_vector(c->to_object, v) : sp__xform_point(c->to_object, v);
+            else if (to == 2 && c->world_to_camera) {
+                v = dir ? sp__xform_vector(c->world_to_camera, v)
+                        : sp__xform_point(c->world_to_camera, v);
+                v.z = -v.z;
+            }
         }
+        if (ins->ip[0] == 2)
+            v = sp__v3_normalize(v);
         outv(m, ins, 0, v);
         return;
     }
@@ -790,8 +857,26 @@ void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *
     c->glossy_depth = path->glossy;
     c->transmission_depth = path->transmission;
     c->transparent_depth = path->transparent;
-    c->bump_step = 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x), sp__fmaxf(fabsf(h->p.y),
-                                                                           fabsf(h->p.z))));
+    float fp = path->spread * path->distance;
+    c->bump_step = fp > 0 && isfinite(fp)
+                       ? fp
+                       : 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x),
+                                                           sp__fmaxf(fabsf(h->p.y), fabsf(h->p.z))));
     c->constants = constants;
     c->images = images;
+}
+
+float sp__svm_camera_spread(const sp__svm_camera *cam, sp__v3 dir)
+{
+    if (!cam->world_to_camera || !(cam->fx > 0) || !(cam->fy > 0))
+        return 0;
+    sp__v3 q = sp__xform_vector(cam->world_to_camera, dir);
+    if (!(q.z < 0))
+        return 0;
+    /* on the plane one unit in front: one pixel is 1/fx by 1/fy */
+    sp__v3 D = sp__v3_make(q.x / -q.z, q.y / -q.z, 1.0f);
+    sp__v3 n = sp__v3_normalize(D);
+    sp__v3 nx = sp__v3_normalize(sp__v3_make(D.x + (float)(1.0 / cam->fx), D.y, 1.0f));
+    sp__v3 ny = sp__v3_normalize(sp__v3_make(D.x, D.y + (float)(1.0 / cam->fy), 1.0f));
+    return 0.5f * (sp__v3_length(sp__v3_sub(nx, n)) + sp__v3_length(sp__v3_sub(ny, n)));
 }

@@ -12,12 +12,12 @@
  * the image (origin bottom-left), 0; Reflection = the mirror of I about N
  * (world).
  *
- * Bump: the height is evaluated at P, P + dPdx and P + dPdy, dPdx / dPdy
- * the surface tangents along u and v scaled to `bump_step` (world units;
- * the UVs shift accordingly), and Cycles' svm_node_set_bump formula turns
- * the differences into a normal.  Cycles uses the ray differentials (the
- * pixel footprint) for the offsets; a small step gives the unfiltered
- * gradient (the same for heights that are smooth at pixel scale).
+ * Bump: the height is evaluated at P, P + dPdx and P + dPdy, as Cycles 3.4
+ * does with its compact ray differentials: dPdx, dPdy = bump_step times
+ * the orthonormal pair of Ng (make_orthonormals), bump_step the pixel
+ * footprint at the point (sp__svm_path); the UVs shift with the point.
+ * Cycles' svm_node_set_bump formula turns the differences into a normal,
+ * then ensure_valid_reflection.
  *
  * Pure and thread-safe: everything is in the arguments.
  */
@@ -90,9 +90,19 @@ typedef struct sp__svm_camera {
 
 typedef struct sp__svm_path {
     unsigned flags;              /* SP__PATH_* */
-    float length;
+    float length;                /* of the ray that found the point (Ray Length) */
     int depth, diffuse, glossy, transmission, transparent;
+    /* the pixel footprint at the point is spread x distance (Cycles' compact
+     * ray differential: the camera's spread, sp__svm_camera_spread, times
+     * the path's length from the camera); <= 0: unknown (then a step of
+     * 1e-3 x max(1, |P|)) */
+    float spread, distance;
 } sp__svm_path;
+
+/* Cycles' compact differential of a camera ray's direction dir (world,
+ * unit): the mean length of the change of the normalised direction over one
+ * pixel in x and in y.  0 without a camera or for a direction not in front. */
+float sp__svm_camera_spread(const sp__svm_camera *cam, sp__v3 dir);
 
 /* The shading point of hit h seen along wo (unit, towards the viewer): N
  * and Ng turned to the viewer's side, the bump step from the position's
