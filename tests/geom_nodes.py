@@ -52,10 +52,16 @@ def gen_cases():
                           "a." + o))
     for o in ["Generated", "Normal", "UV", "Object", "Camera", "Window", "Reflection"]:
         cases.append(case("texcoord_" + o.lower(), [("a", "TexCoord")], "a." + o))
-    for b in [0.0, 0.2, 0.5, 0.75, 1.0]:
+    for b in [0.0, 0.2, 0.5, 0.75, 0.95, 1.0]:
         for o in ["Fresnel", "Facing"]:
-            cases.append(case("layerweight_%s_%g" % (o.lower(), b),
-                              [("a", "LayerWeight", {}, {"Blend": b})], "a." + o))
+            c = case("layerweight_%s_%g" % (o.lower(), b),
+                     [("a", "LayerWeight", {}, {"Blend": b})], "a." + o)
+            if o == "Facing" and b == 1.0:
+                # Facing = 1 - |cos|^50000 (Blend clamped to 1 - 1e-5): one float32 ulp of the
+                # cosine (6e-8 near 0.95) moves the result by up to 50000 * 0.04 * 6e-8 / 0.95
+                # = 1.3e-4 where |cos|^50000 is ~0.04; allowed: 2 ulps' worth
+                c["tol"] = 3e-4
+            cases.append(c)
     for o in ["Fresnel", "Facing"]:  # the Normal input: the true normal
         cases.append(case("layerweight_%s_ng" % o.lower(),
                           [("g", "NewGeometry"), ("a", "LayerWeight", {}, {"Blend": 0.3})],
@@ -263,7 +269,7 @@ def main():
         diff = np.where(nan_b ^ nan_o, np.inf, diff)
         scaled = diff / np.maximum(1.0, np.abs(b))
         worst = np.unravel_index(np.argmax(scaled), scaled.shape)
-        nfail = int((scaled > args.tol).any(1).sum())
+        nfail = int((scaled > c.get("tol", args.tol)).any(1).sum())
         px = sel[keep][worst[0]]
         rows.append((c["id"], float(diff.max()), float(scaled.max()), nfail))
         flag = "FAIL" if nfail else "ok"

@@ -161,6 +161,8 @@ int main(int argc, char **argv)
                 ntri == 0 || ntri > 1000000 || read_object(in, &objs[nobj], ntri))
                 return fail("bad object");
             objs[nobj].random = sp__svm_object_random(objs[nobj].name);
+            if (sp__mesh_tangents(&objs[nobj].mesh) != SP_OK)
+                return fail("out of memory");
             nobj++;
         } else if (strcmp(word, "case") == 0) {
             char path[4096];
@@ -216,6 +218,8 @@ int main(int argc, char **argv)
             hit.dpdv = sp__xform_vector(&o->to_world, s.dpdv);
             hit.uv[0] = s.uv[0];
             hit.uv[1] = s.uv[1];
+            hit.tangent_obj = sp__mesh_tangent_at(&o->mesh, (uint32_t)pix[i].tri, u, v,
+                                                  &hit.tangent_sign, &hit.normal_obj);
             hit.bary[0] = u;
             hit.bary[1] = v;
             hit.to_world = &o->to_world;

@@ -94,6 +94,7 @@ void sp__mesh_free(sp__mesh *mesh)
     free(mesh->uvs);
     free(mesh->indices);
     free(mesh->slots);
+    free(mesh->tangents);
     memset(mesh, 0, sizeof *mesh);
 }
 
@@ -685,4 +686,141 @@ sp__v3 sp__mesh_normal_world(const sp__mesh *mesh, uint32_t prim, float u, float
                           sp__v3_scale(n[2], v));
     float l = sp__v3_length(r);
     return l > 1e-12f && isfinite(l) ? sp__v3_scale(r, 1.0f / l) : flat;
+}
+
+/* --- tangents (MikkTSpace) ---------------------------------------------- */
+
+typedef struct corner_key {
+    float k[8];     /* position, normal, uv */
+    int orient;     /* 1: the UV triangle is counter-clockwise */
+    uint32_t corner;
+} corner_key;
+
+static int cmp_corner(const void *a, const void *b)
+{
+    const corner_key *x = a, *y = b;
+    int c = memcmp(x->k, y->k, sizeof x->k);
+    if (c)
+        return c;
+    if (x->orient != y->orient)
+        return x->orient < y->orient ? -1 : 1;
+    return x->corner < y->corner ? -1 : x->corner > y->corner;
+}
+
+static sp__v3 project_unit(sp__v3 v, sp__v3 n)
+{
+    return sp__v3_normalize(sp__v3_sub(v, sp__v3_scale(n, sp__v3_dot(n, v))));
+}
+
+sp_status sp__mesh_tangents(sp__mesh *mesh)
+{
+    free(mesh->tangents);
+    mesh->tangents = NULL;
+    if (!mesh->uvs || mesh->triangle_count == 0)
+        return SP_OK;
+    size_t nc = 3 * (size_t)mesh->triangle_count;
+    float *tan = calloc(4 * nc, sizeof(float));
+    corner_key *keys = malloc(nc * sizeof *keys);
+    sp__v3 *contrib = malloc(nc * sizeof *contrib);
+    if (!tan || !keys || !contrib) {
+        free(tan);
+        free(keys);
+        free(contrib);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (uint32_t t = 0; t < mesh->triangle_count; t++) {
+        const uint32_t *tri = mesh->indices + 3 * (size_t)t;
+        sp__v3 p[3], n[3];
+        const float *uv[3];
+        for (int j = 0; j < 3; j++) {
+            p[j] = load3(mesh->positions, tri[j]);
+            uv[j] = mesh->uvs + 2 * (size_t)tri[j];
+        }
+        sp__v3 d1 = sp__v3_sub(p[1], p[0]), d2 = sp__v3_sub(p[2], p[0]);
+        sp__v3 ng = sp__v3_normalize(sp__v3_cross(d1, d2));
+        int smooth = mesh->normals != NULL;
+        for (int j = 0; j < 3 && smooth; j++)
+            smooth = !is_zero3(load3(mesh->normals, tri[j]));
+        for (int j = 0; j < 3; j++)
+            n[j] = smooth ? load3(mesh->normals, tri[j]) : ng;
+        float t21x = uv[1][0] - uv[0][0], t21y = uv[1][1] - uv[0][1];
+        float t31x = uv[2][0] - uv[0][0], t31y = uv[2][1] - uv[0][1];
+        float area = t21x * t31y - t21y * t31x;
+        int orient = area > 0;
+        sp__v3 os = sp__v3_sub(sp__v3_scale(d1, t31y), sp__v3_scale(d2, t21y));
+        float los = sp__v3_length(os);
+        int ok = area != 0 && los > 0 && isfinite(los);
+        if (ok)
+            os = sp__v3_scale(os, (orient ? 1.0f : -1.0f) / los);
+        for (int j = 0; j < 3; j++) {
+            size_t c = 3 * (size_t)t + j;
+            corner_key *k = &keys[c];
+            memset(k, 0, sizeof *k);
+            k->k[0] = p[j].x, k->k[1] = p[j].y, k->k[2] = p[j].z;
+            k->k[3] = n[j].x, k->k[4] = n[j].y, k->k[5] = n[j].z;
+            k->k[6] = uv[j][0], k->k[7] = uv[j][1];
+            for (int q = 0; q < 8; q++)
+                if (k->k[q] == 0.0f)
+                    k->k[q] = 0.0f; /* -0 and +0 weld */
+            k->orient = orient;
+            k->corner = (uint32_t)c;
+            contrib[c] = sp__v3_make(0, 0, 0);
+            if (!ok)
+                continue;
+            sp__v3 v1 = project_unit(sp__v3_sub(p[(j + 2) % 3], p[j]), n[j]);
+            sp__v3 v2 = project_unit(sp__v3_sub(p[(j + 1) % 3], p[j]), n[j]);
+            float cs = sp__v3_dot(v1, v2);
+            cs = cs > 1.0f ? 1.0f : cs < -1.0f ? -1.0f : cs;
+            contrib[c] = sp__v3_scale(project_unit(os, n[j]), acosf(cs));
+        }
+    }
+    qsort(keys, nc, sizeof *keys, cmp_corner);
+    for (size_t a = 0; a < nc;) {
+        size_t b = a + 1;
+        while (b < nc && memcmp(keys[a].k, keys[b].k, sizeof keys[a].k) == 0 &&
+               keys[a].orient == keys[b].orient)
+            b++;
+        sp__v3 sum = sp__v3_make(0, 0, 0);
+        for (size_t i = a; i < b; i++)
+            sum = sp__v3_add(sum, contrib[keys[i].corner]);
+        sum = sp__v3_normalize(sum);
+        for (size_t i = a; i < b; i++) {
+            float *o = tan + 4 * (size_t)keys[i].corner;
+            o[0] = sum.x, o[1] = sum.y, o[2] = sum.z;
+            o[3] = keys[i].orient ? 1.0f : -1.0f;
+        }
+        a = b;
+    }
+    free(keys);
+    free(contrib);
+    mesh->tangents = tan;
+    mesh->bytes += 4 * nc * sizeof(float);
+    return SP_OK;
+}
+
+sp__v3 sp__mesh_tangent_at(const sp__mesh *mesh, uint32_t prim, float u, float v, float *sign,
+                           sp__v3 *normal)
+{
+    const uint32_t *tri = mesh->indices + 3 * (size_t)prim;
+    float w = 1.0f - u - v;
+    sp__v3 n[3];
+    int smooth = mesh->normals != NULL;
+    for (int j = 0; j < 3 && smooth; j++)
+        smooth = !is_zero3(n[j] = load3(mesh->normals, tri[j]));
+    if (smooth) {
+        *normal = sp__v3_add(sp__v3_add(sp__v3_scale(n[0], w), sp__v3_scale(n[1], u)),
+                             sp__v3_scale(n[2], v));
+    } else {
+        sp__v3 p0 = load3(mesh->positions, tri[0]);
+        *normal = sp__v3_normalize(sp__v3_cross(sp__v3_sub(load3(mesh->positions, tri[1]), p0),
+                                                sp__v3_sub(load3(mesh->positions, tri[2]), p0)));
+    }
+    if (!mesh->tangents) {
+        *sign = 1.0f;
+        return sp__v3_make(0, 0, 0);
+    }
+    const float *t = mesh->tangents + 12 * (size_t)prim;
+    *sign = w * t[3] + u * t[7] + v * t[11];
+    return sp__v3_make(w * t[0] + u * t[4] + v * t[8], w * t[1] + u * t[5] + v * t[9],
+                       w * t[2] + u * t[6] + v * t[10]);
 }

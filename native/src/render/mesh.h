@@ -46,6 +46,8 @@ typedef struct sp__mesh {
     float *uvs;          /* 2 per vertex; NULL: none (uv = 0) */
     uint32_t *indices;   /* 3 per triangle, counter-clockwise seen from the front */
     uint16_t *slots;     /* per triangle, < slot_count */
+    float *tangents;     /* 4 per triangle corner (x y z sign), object space, or NULL:
+                            sp__mesh_tangents computes them */
     float bounds_min[3], bounds_max[3];  /* of all vertices */
     size_t bytes;        /* heap bytes held, for the resource cache */
 } sp__mesh;
@@ -83,6 +85,31 @@ sp_status sp__mesh_primitive(sp_primitive shape, float size, sp__mesh *out);
  * with a message naming path).  SP_ERROR_IO when the file cannot be written.
  */
 sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error);
+
+/*
+ * sp__mesh_tangents - the UV map's tangents per triangle corner, as Blender
+ * computes them for Cycles (MikkTSpace, Mikkelsen 2008): each triangle's
+ * tangent is the direction of dP/du (sign: the orientation of its UV
+ * triangle); a corner's tangent is the sum of the tangents, projected onto
+ * the plane of the corner's normal and weighted by the corner angle in that
+ * plane, of the triangles that share the corner's position, normal and UV
+ * and have the same orientation, normalised; the sign is the orientation
+ * (+1 or -1).  (MikkTSpace also splits such a fan where it is not connected
+ * by edges, and fills degenerate triangles from their neighbours: not done;
+ * a triangle without UV area gets zero tangents.)  Sets mesh->tangents
+ * (replaced if there); a mesh without UVs gets none (SP_OK, NULL).
+ * SP_ERROR_OUT_OF_MEMORY.  Not thread-safe on the mesh: call before sharing
+ * it.
+ */
+sp_status sp__mesh_tangents(sp__mesh *mesh);
+
+/* The interpolated (not normalised) tangent of the corner tangents at the
+ * barycentrics (u, v) of prim, its interpolated sign, and the interpolated
+ * (not normalised) vertex normal there (the unit geometric normal of a flat
+ * triangle), all object space, as Cycles' tangent-space normal map reads
+ * them; tangent (0,0,0) and sign 1 without tangents. */
+sp__v3 sp__mesh_tangent_at(const sp__mesh *mesh, uint32_t prim, float u, float v, float *sign,
+                           sp__v3 *normal);
 
 /* Free the arrays and zero the struct.  NULL and zeroed meshes are allowed. */
 void sp__mesh_free(sp__mesh *mesh);

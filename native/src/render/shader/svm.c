@@ -375,10 +375,17 @@ static sp__v3 radial_tangent(const vm *m, int axis)
     return sp__v3_normalize(sp__v3_cross(n, sp__v3_normalize(sp__v3_cross(t, n))));
 }
 
+/* The Tangent node's UV map tangent: the interpolated MikkTSpace tangent
+ * (object space) through the normal transform, made orthogonal to N as
+ * Cycles does it; 0 without tangents. */
 static sp__v3 uv_tangent(const vm *m, sp__v3 n)
 {
-    sp__v3 d = m->c->dpdu;
-    return sp__v3_normalize(sp__v3_sub(d, sp__v3_scale(n, sp__v3_dot(d, n))));
+    const sp__svm_ctx *c = m->c;
+    sp__v3 t = c->tangent_obj;
+    if (t.x == 0 && t.y == 0 && t.z == 0)
+        return t;
+    t = sp__xform_normal(c->to_object, t);
+    return sp__v3_normalize(sp__v3_cross(n, sp__v3_normalize(sp__v3_cross(t, n))));
 }
 
 /* Cycles' ensure_valid_reflection (kernel/geom/geom.h, after Schuessler et
@@ -707,14 +714,21 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
          * back face, mixed with N by Strength (when it is not 1) */
         sp__v3 col = V(1);
         sp__v3 tn = sp__v3_make(2 * (col.x - 0.5f), 2 * (col.y - 0.5f), 2 * (col.z - 0.5f));
-        sp__v3 ns = c->backfacing ? sp__v3_neg(N) : N;
         sp__v3 nm;
         switch (ins->ip[0]) {
         case 0: {
-            sp__v3 T = sp__v3_normalize(sp__v3_sub(c->dpdu, sp__v3_scale(ns, sp__v3_dot(c->dpdu, ns))));
-            sp__v3 B = sp__v3_cross(ns, T);
+            /* in object space, with the interpolated (not normalised)
+             * MikkTSpace tangent and vertex normal; without tangents (no UV
+             * map) Cycles gives 0, then N */
+            sp__v3 T = c->tangent_obj, n0 = c->normal_obj;
+            if (T.x == 0 && T.y == 0 && T.z == 0) {
+                nm = sp__v3_make(0, 0, 0);
+                break;
+            }
+            sp__v3 B = sp__v3_scale(sp__v3_cross(n0, T), c->tangent_sign);
             nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
-                                             sp__v3_scale(ns, tn.z)));
+                                             sp__v3_scale(n0, tn.z)));
+            nm = sp__v3_normalize(sp__xform_normal(c->to_object, nm));
             break;
         }
         case 1: case 3: /* object (Blender's convention: y and z negated) */
@@ -833,6 +847,9 @@ void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *
     c->dpdv = h->dpdv;
     c->uv[0] = h->uv[0];
     c->uv[1] = h->uv[1];
+    c->tangent_obj = h->tangent_obj;
+    c->normal_obj = h->normal_obj;
+    c->tangent_sign = h->tangent_sign;
     c->bary[0] = h->bary[0];
     c->bary[1] = h->bary[1];
     c->to_world = h->to_world;

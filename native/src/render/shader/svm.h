@@ -44,6 +44,10 @@ typedef struct sp__svm_ctx {
     int backfacing;              /* the ray hit the back of the surface */
     sp__v3 dpdu, dpdv;           /* world surface tangents (UV parameterisation) */
     float uv[2];
+    /* object space, as sp__mesh_tangent_at gives them: the UV map's tangent
+     * (0,0,0: none) and sign, the interpolated vertex normal (not normalised) */
+    sp__v3 tangent_obj, normal_obj;
+    float tangent_sign;
     float bary[2];               /* the triangle's barycentrics (u, v) as Embree gives them:
                                     P = (1-u-v) p0 + u p1 + v p2 (Parametric) */
     const sp__xform *to_world, *to_object;
@@ -77,6 +81,8 @@ void sp__svm_eval(const sp__program *p, const sp__svm_ctx *ctx, sp__svm_result *
  * ng and ns the outward (front-side) normals. */
 typedef struct sp__svm_hit {
     sp__v3 p, ng, ns, dpdu, dpdv;
+    sp__v3 tangent_obj, normal_obj; /* see sp__svm_ctx */
+    float tangent_sign;
     float uv[2], bary[2];
     const sp__xform *to_world, *to_object;
     const float *bbox_min, *bbox_max; /* object space, 3 floats each */
