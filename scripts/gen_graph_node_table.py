@@ -38,6 +38,12 @@ CHILDREN = {"ValToRGB": "ramp", "RGBCurve": "curve", "VectorCurve": "curve",
             "FloatCurve": "curve", "TexImage": "image"}
 
 
+
+# enum items of later Blender versions (as scripts/gen_graph_nodes.py): a 4.x file may carry them
+LATER_ITEMS = {
+    ("ShaderNodeTexImage", "extension"): ["MIRROR"],  # Blender 3.5
+}
+
 def _default(s):
     v = getattr(s, "default_value", None)
     if v is None:
@@ -62,7 +68,10 @@ def table():
                 continue
             val = getattr(node, p.identifier)
             if p.type == "ENUM":
-                props[p.identifier] = ("enum", tuple(i.identifier for i in p.enum_items), val)
+                items = [i.identifier for i in p.enum_items]
+                items += [i for i in LATER_ITEMS.get((node.bl_idname, p.identifier), [])
+                          if i not in items]
+                props[p.identifier] = ("enum", tuple(items), val)
             elif p.type == "BOOLEAN":
                 props[p.identifier] = ("bool", None, "1" if val else "0")
             elif p.type == "INT":

@@ -34,6 +34,12 @@ CHILDREN = {"ValToRGB": "RAMP", "RGBCurve": "CURVE", "VectorCurve": "CURVE",
             "FloatCurve": "CURVE", "TexImage": "IMAGE"}
 
 
+# enum items of later Blender versions that the core reads too (a 4.x file may carry them)
+LATER_ITEMS = {
+    ("ShaderNodeTexImage", "extension"): ["MIRROR"],  # Blender 3.5
+}
+
+
 def c_str(s):
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -81,6 +87,8 @@ def main():
             val = getattr(node, p.identifier)
             if p.type == "ENUM":
                 items = [i.identifier for i in p.enum_items]
+                items += [i for i in LATER_ITEMS.get((node.bl_idname, p.identifier), [])
+                          if i not in items]
                 lines.append("static const char *const %s_%s_items[] = {%s, NULL};" % (
                     sym, p.identifier, ", ".join(c_str(i) for i in items)))
                 props.append("    {%s, SP__PROP_ENUM, %s_%s_items, %s}," % (

@@ -37,11 +37,66 @@ ORACLE = os.path.join(HERE, "blender", "geom_oracle.py")
 
 
 def case(cid, nodes, probe, links=()):
-    """nodes: [(id, type, props, inputs)]."""
+    """nodes: [(id, type, props, inputs[, image])]."""
     return {"id": cid,
             "nodes": [{"id": n[0], "type": n[1], "props": n[2] if len(n) > 2 else {},
-                       "inputs": n[3] if len(n) > 3 else {}} for n in nodes],
+                       "inputs": n[3] if len(n) > 3 else {},
+                       "image": n[4] if len(n) > 4 else None} for n in nodes],
             "links": [list(x) for x in links], "probe": probe}
+
+
+def write_png(path, rgb):
+    """An 8-bit RGB PNG (rgb: (h, w, 3) uint8, top row first), written with zlib only."""
+    import struct
+    import zlib
+    h, w, _ = rgb.shape
+    raw = b"".join(b"\0" + rgb[r].tobytes() for r in range(h))
+
+    def chunk(tag, data):
+        c = struct.pack(">I", len(data)) + tag + data
+        return c + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
+           chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+    with open(path, "wb") as f:
+        f.write(png)
+
+
+IMAGE = "sp_tex.png"  # written into the graphs folder by main()
+
+
+def image_cases(image_path):
+    """Image Texture: every interpolation x extension on the UV map scaled to [-0.8, 1.8]
+    (outside the image on every side), the projections on the Generated coordinates."""
+    cases = []
+    uvs = [("uv", "UVMap", {"uv_map": "UVMap"}),
+           ("sc", "VectorMath", {"operation": "MULTIPLY_ADD"},
+            {"Vector_001": [2.6, 2.6, 1.0], "Vector_002": [-0.8, -0.8, 0.0]})]
+    uv_links = [("uv.UV", "sc.Vector"), ("sc.Vector", "t.Vector")]
+    for interp in ["Linear", "Closest", "Cubic", "Smart"]:
+        for ext in ["REPEAT", "EXTEND", "CLIP"]:
+            for o in ["Color", "Alpha"]:
+                if o == "Alpha" and ext != "CLIP":
+                    continue  # 1 everywhere: an RGB image
+                c = case("image_%s_%s_%s" % (interp.lower(), ext.lower(), o.lower()),
+                         uvs + [("t", "TexImage", {"interpolation": interp,
+                                                   "extension": ext}, {},
+                                 [image_path, "sRGB"])],
+                         "t." + o, uv_links)
+                if ext == "CLIP" and o == "Color":
+                    # the colour is divided by the filtered alpha: where that is float rounding
+                    # noise (a cubic weight that is 0 in exact arithmetic, ~1e-8), so is the
+                    # colour; compared where Blender's alpha is at least 1e-6
+                    c["mask"] = ("image_%s_clip_alpha" % interp.lower(), 1e-6)
+                cases.append(c)
+    for proj, blend in [("BOX", 0.0), ("BOX", 0.25), ("BOX", 1.0), ("SPHERE", 0.0),
+                        ("TUBE", 0.0)]:
+        cases.append(case("image_%s_%g" % (proj.lower(), blend),
+                          [("tc", "TexCoord"),
+                           ("t", "TexImage", {"projection": proj, "projection_blend": blend,
+                                              "interpolation": "Linear", "extension": "REPEAT"},
+                            {}, [image_path, "Non-Color"])],
+                          "t.Color", [("tc.Generated", "t.Vector")]))
+    return cases
 
 
 def gen_cases():
@@ -161,6 +216,10 @@ def graph_xml(c):
             out.append('    <prop name="%s" value="%s"/>' % (k, fmt(v)))
         for k, v in n["inputs"].items():
             out.append('    <input name="%s" value="%s"/>' % (k, fmt(v)))
+        if n.get("image"):
+            cs = {"sRGB": "srgb", "Non-Color": "non-color", "Linear": "linear"}[n["image"][1]]
+            out.append('    <image file="%s" colorspace="%s"/>' % (
+                os.path.basename(n["image"][0]), cs))
         out.append("  </node>")
     out.append('  <node id="sp_emit" type="Emission">')
     out.append('    <input name="Strength" value="1"/>')
@@ -232,7 +291,12 @@ def main():
     ap.add_argument("-k", action="append", default=[])
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
-    cases = gen_cases()
+    gdir = os.path.join(args.work, "graphs")
+    os.makedirs(gdir, exist_ok=True)
+    rng = np.random.default_rng(7)
+    image_path = os.path.join(gdir, IMAGE)
+    write_png(image_path, rng.integers(0, 256, (5, 7, 3)).astype(np.uint8))
+    cases = gen_cases() + image_cases(image_path)
     if args.k:
         cases = [c for c in cases if any(k in c["id"] for k in args.k)]
     spec = os.path.join(args.work, "cases.json")
@@ -244,8 +308,6 @@ def main():
     d = np.load(npz)
     obj = d["px/obj"]
     sel = np.nonzero(obj >= 0)[0]
-    gdir = os.path.join(args.work, "graphs")
-    os.makedirs(gdir, exist_ok=True)
     ein = os.path.join(args.work, "eval_in.txt")
     eout = os.path.join(args.work, "eval_out.txt")
     write_eval_input(ein, d, cases, gdir, sel)
@@ -262,6 +324,8 @@ def main():
     rows, bad = [], 0
     for c in cases:
         keep = ~np.isin(obj[sel], c.get("exclude_objects", []))
+        if c.get("mask"):
+            keep &= d["case/" + c["mask"][0]][sel][:, 0] >= c["mask"][1]
         b = d["case/" + c["id"]][sel][keep]
         o = ours[c["id"]][keep]
         nan_b, nan_o = np.isnan(b), np.isnan(o)

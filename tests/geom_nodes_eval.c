@@ -31,6 +31,7 @@
 #include "base/internal.h"
 #include "dataset/graph.h"
 #include "render/mesh.h"
+#include "render/texture.h"
 #include "render/shader/compile.h"
 #include "render/shader/svm.h"
 
@@ -113,7 +114,36 @@ static int read_object(FILE *f, object *o, unsigned ntri)
     return 0;
 }
 
-static sp__program *load_graph(const char *path)
+#define MAX_IMAGES 8
+
+typedef struct loaded {
+    sp__program *p;
+    sp__texture tex[MAX_IMAGES];
+    const sp__texture *ptr[MAX_IMAGES];
+} loaded;
+
+/* The program's images, from the graph's folder dir. */
+static int load_images(loaded *l, const char *dir)
+{
+    if (l->p->image_count > MAX_IMAGES)
+        return -1;
+    for (size_t i = 0; i < l->p->image_count; i++) {
+        char path[8192];
+        snprintf(path, sizeof path, "%s/%s", dir, l->p->images[i].file);
+        sp_colorspace cs = l->p->images[i].colorspace == SP__GRAPH_CS_SRGB ? SP_COLORSPACE_SRGB
+                                                                         : SP_COLORSPACE_LINEAR;
+        char *err = NULL;
+        if (sp__texture_load(path, cs, &l->tex[i], &err) != SP_OK) {
+            fprintf(stderr, "geom_nodes_eval: %s\n", err ? err : path);
+            free(err);
+            return -1;
+        }
+        l->ptr[i] = &l->tex[i];
+    }
+    return 0;
+}
+
+static sp__program *load_graph(const char *path, const char *dir)
 {
     sp_diagnostics *d;
     if (sp_diagnostics_new(&d) != SP_OK)
@@ -121,7 +151,7 @@ static sp__program *load_graph(const char *path)
     sp__program *p = NULL;
     struct _xmlDoc *doc = sp__xml_read(path, d);
     sp__graph *g = NULL;
-    if (doc && sp__graph_parse(sp__xml_root(doc), path, "/", d, &g) == SP_OK &&
+    if (doc && sp__graph_parse(sp__xml_root(doc), path, dir, d, &g) == SP_OK &&
         sp__program_compile(g, "case", d, &p) != SP_OK)
         p = NULL;
     if (!p)
@@ -142,7 +172,7 @@ int main(int argc, char **argv)
         return fail("cannot open the input");
     static object objs[MAX_OBJECTS];
     static char case_id[MAX_CASES][128];
-    static sp__program *progs[MAX_CASES];
+    static loaded progs[MAX_CASES];
     int nobj = 0, ncase = 0;
     size_t npix = 0, cappix = 0;
     pixel *pix = NULL;
@@ -168,8 +198,17 @@ int main(int argc, char **argv)
             char path[4096];
             if (ncase == MAX_CASES || fscanf(in, "%127s %4095s", case_id[ncase], path) != 2)
                 return fail("bad case line");
-            if (!(progs[ncase] = load_graph(path)))
+            char dir[4096];
+            snprintf(dir, sizeof dir, "%s", path);
+            char *slash = strrchr(dir, '/');
+            if (slash)
+                *slash = 0;
+            else
+                snprintf(dir, sizeof dir, ".");
+            if (!(progs[ncase].p = load_graph(path, dir)))
                 return fail("a case's graph does not compile");
+            if (load_images(&progs[ncase], dir))
+                return fail("a case's image does not load");
             ncase++;
         } else if (strcmp(word, "pixel") == 0) {
             pixel p;
@@ -235,16 +274,20 @@ int main(int argc, char **argv)
             sp__svm_path path = {SP__PATH_CAMERA, dist, 0, 0, 0, 0, 0,
                                  sp__svm_camera_spread(&camera, sp__v3_neg(wo)), dist};
             sp__svm_ctx c;
-            sp__svm_ctx_for_hit(&hit, wo, &camera, &path, progs[ci]->constants, NULL, &c);
+            sp__svm_ctx_for_hit(&hit, wo, &camera, &path, progs[ci].p->constants,
+                                progs[ci].ptr, &c);
             sp__svm_result r;
-            sp__svm_eval(progs[ci], &c, &r);
+            sp__svm_eval(progs[ci].p, &c, &r);
             fprintf(out, "%.9g %.9g %.9g\n", r.emission.x, r.emission.y, r.emission.z);
         }
     }
     if (fclose(out) != 0)
         rc = fail("cannot write the output");
-    for (int ci = 0; ci < ncase; ci++)
-        sp__program_free(progs[ci]);
+    for (int ci = 0; ci < ncase; ci++) {
+        for (size_t k = 0; k < progs[ci].p->image_count; k++)
+            sp__texture_free(&progs[ci].tex[k]);
+        sp__program_free(progs[ci].p);
+    }
     for (int k = 0; k < nobj; k++)
         sp__mesh_free(&objs[k].mesh);
     free(pix);

@@ -391,6 +391,47 @@ static void test_bundled_png(void **state)
     sp__texture_free(&t);
 }
 
+/* MIRROR (Blender 3.5's extension, not in the 3.4 oracle of
+ * tests/geom_nodes.py, which checks the other modes against Cycles): inside
+ * [0, 1]^2 it is REPEAT; it is even about u = 0 and v = 0 and 2-periodic, so
+ * outside it is the image mirrored every other period; for every
+ * interpolation. */
+static void test_mirror(void **state)
+{
+    (void)state;
+    sp__texture t = make_texture(12, 8, 4);
+    for (int interp = SP__TEX_LINEAR; interp <= SP__TEX_CUBIC; interp++)
+        for (int i = 0; i < 200; i++) {
+            float u = (float)(i % 20) / 20.0f + 0.013f, v = (float)(i / 20) / 10.0f + 0.021f;
+            float a[4], b[4];
+            if (interp == SP__TEX_CLOSEST ||
+                (u > 2.0f / 12 && u < 1 - 2.0f / 12 && v > 2.0f / 8 && v < 1 - 2.0f / 8)) {
+                /* two texels from the edges the filters see no texel outside */
+                sp__texture_sample(&t, u, v, interp, SP__TEX_MIRROR, a);
+                sp__texture_sample(&t, u, v, interp, SP__TEX_REPEAT, b);
+                for (int k = 0; k < 4; k++)
+                    assert_close(a[k], b[k], 1e-5);
+            }
+            sp__texture_sample(&t, u, v, interp, SP__TEX_MIRROR, a);
+            const float us[3] = {-u, u + 2.0f, 2.0f - u}, vs[3] = {-v, v - 2.0f, 2.0f - v};
+            for (int m = 0; m < 3; m++) {
+                sp__texture_sample(&t, us[m], v, interp, SP__TEX_MIRROR, b);
+                for (int k = 0; k < 4; k++)
+                    assert_close(a[k], b[k], 1e-4);
+                sp__texture_sample(&t, u, vs[m], interp, SP__TEX_MIRROR, b);
+                for (int k = 0; k < 4; k++)
+                    assert_close(a[k], b[k], 1e-4);
+            }
+        }
+    /* the texel just outside the left edge is the first texel (not the last) */
+    float a[4], b[4];
+    sp__texture_sample(&t, -0.5f / 12.0f, 0.5f, SP__TEX_CLOSEST, SP__TEX_MIRROR, a);
+    sp__texture_sample(&t, 0.5f / 12.0f, 0.5f, SP__TEX_CLOSEST, SP__TEX_REPEAT, b);
+    for (int k = 0; k < 4; k++)
+        assert_close(a[k], b[k], 0);
+    sp__texture_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -404,6 +445,7 @@ int main(void)
         cmocka_unit_test(test_bad_images),
         cmocka_unit_test(test_srgb_png),
         cmocka_unit_test(test_bundled_png),
+        cmocka_unit_test(test_mirror),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

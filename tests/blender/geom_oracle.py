@@ -24,7 +24,7 @@ CASES.json: {"cases": [{"id": "geo_normal",
                         "links": [["a.Position", "b.Vector"], ...],
                         "probe": "a.Normal"}, ...]}
 Node types are format-graph.md's (bl_idname without "ShaderNode"); sockets by identifier or
-"#N" (node_oracle.find_socket).
+"#N" (node_oracle.find_socket); an Image Texture node has "image": [path, colour space].
 
 VALUES.npz: "case/<id>" (H*W, 3) float32 (a float output in all three columns), the pixel state
 "px/obj" (H*W,) int32 (-1: background), "px/tri", "px/bary" (H*W, 2: Parametric x, y),
@@ -134,6 +134,10 @@ def add_node(nt, spec, cid):
         setattr(node, k, v)
     for k, v in spec.get("inputs", {}).items():
         node_oracle.find_socket(node.inputs, k, "input", cid).default_value = v
+    if spec.get("image"):  # Image Texture: [path, Blender colour space]
+        img = bpy.data.images.load(spec["image"][0], check_existing=False)
+        img.colorspace_settings.name = spec["image"][1]
+        node.image = img
     return node
 
 

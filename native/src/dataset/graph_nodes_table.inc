@@ -290,7 +290,7 @@ static const sp__prop_def uvmap_props[] = {
 
 static const char *const teximage_projection_items[] = {"FLAT", "BOX", "SPHERE", "TUBE", NULL};
 static const char *const teximage_interpolation_items[] = {"Linear", "Closest", "Cubic", "Smart", NULL};
-static const char *const teximage_extension_items[] = {"REPEAT", "EXTEND", "CLIP", NULL};
+static const char *const teximage_extension_items[] = {"REPEAT", "EXTEND", "CLIP", "MIRROR", NULL};
 static const sp__socket_def teximage_in[] = {
     {"Vector", "Vector", SP__SOCK_VECTOR, {0.0f, 0.0f, 0.0f, 0.0f}},
 };

@@ -255,3 +255,157 @@ void sp__texture_lookup(const sp__texture *t, const sp_texture_ref *ref, const f
                  ty * (1.0f - tx) * c[k] + ty * tx * d[k];
     decode(t, out);
 }
+
+/* Texel index i of n under an extension; -1: outside (CLIP). */
+static int extend_index(int i, int n, int ext)
+{
+    switch (ext) {
+    case SP__TEX_EXTEND:
+        return i < 0 ? 0 : i >= n ? n - 1 : i;
+    case SP__TEX_CLIP:
+        return i < 0 || i >= n ? -1 : i;
+    case SP__TEX_MIRROR: {
+        long long m = ((long long)i + (i < 0)) % (2LL * n);
+        if (m < 0)
+            m = -m;
+        return m >= n ? (int)(2LL * n - m - 1) : (int)m;
+    }
+    default:
+        return wrap(i, n);
+    }
+}
+
+/* Texel (x, y) in Blender's rows (from the bottom), already extended; zero
+ * when either is -1. */
+static void fetch_ext(const sp__texture *t, int x, int y, float o[4])
+{
+    if (x < 0 || y < 0) {
+        o[0] = o[1] = o[2] = o[3] = 0.0f;
+        return;
+    }
+    fetch(t, x, t->height - 1 - y, o);
+}
+
+/* floor of a continuous texel coordinate, kept in int range */
+static int floor_index(float x, float *frac)
+{
+    if (isnan(x))
+        x = 0.0f;
+    x = x < -1e9f ? -1e9f : x > 1e9f ? 1e9f : x;
+    float f = floorf(x);
+    *frac = x - f;
+    return (int)f;
+}
+
+/* CLIP at the border: Cycles filters associated (premultiplied) colour, in
+ * which the texels outside are (0, 0, 0, 0), and divides the colour by the
+ * filtered alpha after; with our straight filtering that is the colour
+ * renormalised over the texels inside (weight sum `in`), the alpha as
+ * filtered.  (Before the sRGB decoding, as Cycles.) */
+static void unclip(float c[4], float in)
+{
+    if (in > 0.0f && in != 1.0f)
+        for (int k = 0; k < 3; k++)
+            c[k] /= in;
+}
+
+static void cubic_weights(float t, float w[4])
+{
+    /* Horner with fused multiply-adds, as Blender's AVX2 kernel contracts
+     * them (docs/shader-nodes.md, "Rounding"): it decides whether a weight
+     * that is 0 in exact arithmetic (t = 1) is a tiny non-zero, which
+     * matters for CLIP, where the colour is divided by the alpha */
+    w[0] = fmaf(fmaf(fmaf(-1.0f / 6.0f, t, 0.5f), t, -0.5f), t, 1.0f / 6.0f);
+    w[1] = fmaf(fmaf(0.5f, t, -1.0f) * t, t, 2.0f / 3.0f);
+    w[2] = fmaf(fmaf(fmaf(-0.5f, t, 0.5f), t, 0.5f), t, 1.0f / 6.0f);
+    w[3] = (1.0f / 6.0f) * t * t * t;
+}
+
+void sp__texture_sample(const sp__texture *t, float u, float v, int interpolation, int extension,
+                        float out[4])
+{
+    if (!t || !t->texels || t->width < 1 || t->height < 1) {
+        out[0] = 1.0f, out[1] = 0.0f, out[2] = 1.0f, out[3] = 1.0f;
+        return;
+    }
+    if (interpolation == SP__TEX_LINEAR && extension == SP__TEX_REPEAT) {
+        float uv[2] = {u, v};
+        sp__texture_lookup(t, NULL, uv, out);
+        return;
+    }
+    int w = t->width, h = t->height;
+    if (isnan(u))
+        u = 0.0f;
+    if (isnan(v))
+        v = 0.0f;
+    if (extension == SP__TEX_REPEAT) { /* only the fraction matters */
+        if (!(fabsf(u) < 1e6f))
+            u = isfinite(u) ? u - floorf(u) : 0.0f;
+        if (!(fabsf(v) < 1e6f))
+            v = isfinite(v) ? v - floorf(v) : 0.0f;
+    }
+    float tx, ty;
+    if (interpolation == SP__TEX_CLOSEST) {
+        if (extension == SP__TEX_CLIP && (u < 0.0f || v < 0.0f || u > 1.0f || v > 1.0f)) {
+            out[0] = out[1] = out[2] = out[3] = 0.0f;
+            return;
+        }
+        int ix = floor_index(u * (float)w, &tx), iy = floor_index(v * (float)h, &ty);
+        /* Closest under CLIP inside [0, 1]: u = 1 is the last texel (extended) */
+        int e = extension == SP__TEX_CLIP ? SP__TEX_EXTEND : extension;
+        fetch_ext(t, extend_index(ix, w, e), extend_index(iy, h, e), out);
+        decode(t, out);
+        return;
+    }
+    int ix = floor_index(u * (float)w - 0.5f, &tx), iy = floor_index(v * (float)h - 0.5f, &ty);
+    if (interpolation == SP__TEX_CUBIC) {
+        float wu[4], wv[4];
+        cubic_weights(tx, wu);
+        cubic_weights(ty, wv);
+        int xs[4], ys[4];
+        for (int k = 0; k < 4; k++) {
+            xs[k] = extend_index(ix - 1 + k, w, extension);
+            ys[k] = extend_index(iy - 1 + k, h, extension);
+        }
+        float acc[4] = {0, 0, 0, 0};
+        for (int j = 0; j < 4; j++) {
+            float row[4] = {0, 0, 0, 0};
+            for (int i = 0; i < 4; i++) {
+                float q[4];
+                fetch_ext(t, xs[i], ys[j], q);
+                for (int k = 0; k < 4; k++)
+                    row[k] += wu[i] * q[k];
+            }
+            for (int k = 0; k < 4; k++)
+                acc[k] += wv[j] * row[k];
+        }
+        if (extension == SP__TEX_CLIP) {
+            float in = 0;
+            for (int j = 0; j < 4; j++)
+                for (int i = 0; i < 4; i++)
+                    in += xs[i] >= 0 && ys[j] >= 0 ? wu[i] * wv[j] : 0.0f;
+            unclip(acc, in);
+        }
+        memcpy(out, acc, sizeof acc);
+        decode(t, out);
+        return;
+    }
+    int x0 = extend_index(ix, w, extension), x1 = extend_index(ix + 1, w, extension);
+    int y0 = extend_index(iy, h, extension), y1 = extend_index(iy + 1, h, extension);
+    float a[4], b[4], c[4], d[4];
+    fetch_ext(t, x0, y0, a);
+    fetch_ext(t, x1, y0, b);
+    fetch_ext(t, x0, y1, c);
+    fetch_ext(t, x1, y1, d);
+    for (int k = 0; k < 4; k++)
+        out[k] = (1.0f - ty) * (1.0f - tx) * a[k] + (1.0f - ty) * tx * b[k] +
+                 ty * (1.0f - tx) * c[k] + ty * tx * d[k];
+    if (extension == SP__TEX_CLIP) {
+        float in = (x0 >= 0 && y0 >= 0 ? (1.0f - ty) * (1.0f - tx) : 0.0f) +
+                   (x1 >= 0 && y0 >= 0 ? (1.0f - ty) * tx : 0.0f) +
+                   (x0 >= 0 && y1 >= 0 ? ty * (1.0f - tx) : 0.0f) +
+                   (x1 >= 0 && y1 >= 0 ? ty * tx : 0.0f);
+        unclip(out, in);
+    }
+    decode(t, out);
+}

@@ -89,6 +89,28 @@ void sp__texture_free(sp__texture *t);
 void sp__texture_lookup(const sp__texture *t, const sp_texture_ref *ref, const float uv[2],
                         float out[4]);
 
+/*
+ * The Image Texture node's lookup at (u, v) (Blender coordinates, as
+ * above; no reference transform) with Cycles 3.4's CPU interpolation and
+ * extension (kernel/device/cpu/image.h):
+ *   SP__TEX_LINEAR   bilinear (as sp__texture_lookup, bit for bit with REPEAT);
+ *   SP__TEX_CLOSEST  the texel floor(u w), floor(v h);
+ *   SP__TEX_CUBIC    the uniform cubic B-spline over 4 x 4 texels (Cycles'
+ *                    "Cubic" and, on the CPU, "Smart"; it smooths: at a
+ *                    texel centre it is (t[-1] + 4 t[0] + t[1]) / 6 per axis);
+ * and for texels outside the image
+ *   SP__TEX_REPEAT   periodic;  SP__TEX_EXTEND  the nearest edge texel;
+ *   SP__TEX_CLIP     transparent black (0, 0, 0, 0): texels outside count
+ *                    as zero, and Closest gives zero outside [0, 1]^2;
+ *   SP__TEX_MIRROR   mirrored every other period (Blender 3.5's Mirror:
+ *                    texel i < 0 is texel -1 - i).
+ * sRGB-encoded textures are decoded after the filtering, as above.
+ */
+enum { SP__TEX_LINEAR = 0, SP__TEX_CLOSEST = 1, SP__TEX_CUBIC = 2 };
+enum { SP__TEX_REPEAT = 0, SP__TEX_EXTEND = 1, SP__TEX_CLIP = 2, SP__TEX_MIRROR = 3 };
+void sp__texture_sample(const sp__texture *t, float u, float v, int interpolation, int extension,
+                        float out[4]);
+
 /* The linear RGBA value of texel (x, y), y counted from the TOP row
  * (x, y wrapped periodically), expanded as the lookup does. */
 void sp__texture_texel(const sp__texture *t, int x, int y, float out[4]);

@@ -423,15 +423,23 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
         p->uses_uv = 1;
         break;
     case SP__OP_TEX_IMAGE: {
-        if (strcmp(prop(n, "projection"), "FLAT") != 0)
-            cerr(C, n->line, "node '%s' (TexImage): projection '%s' is not supported (only FLAT)",
-                 n->id, prop(n, "projection"));
-        if (strcmp(prop(n, "extension"), "REPEAT") != 0)
-            cerr(C, n->line, "node '%s' (TexImage): extension '%s' is not supported (only REPEAT)",
-                 n->id, prop(n, "extension"));
-        if (strcmp(prop(n, "interpolation"), "Closest") == 0)
-            cerr(C, n->line, "node '%s' (TexImage): interpolation 'Closest' is not supported "
-                 "(Linear; Cubic and Smart are rendered as Linear)", n->id);
+        /* the registry accepts only these items */
+        static const char *const interp[] = {"Linear", "Closest", "Cubic", "Smart", NULL};
+        static const char *const ext[] = {"REPEAT", "EXTEND", "CLIP", "MIRROR", NULL};
+        static const char *const proj[] = {"FLAT", "BOX", "SPHERE", "TUBE", NULL};
+        const char *vi = prop(n, "interpolation"), *ve = prop(n, "extension"),
+                   *vp = prop(n, "projection");
+        for (int k = 0; interp[k]; k++)
+            if (strcmp(vi, interp[k]) == 0)
+                in->ip[0] = k == 3 ? 2 : k; /* Smart is Cubic on Cycles' CPU */
+        for (int k = 0; ext[k]; k++)
+            if (strcmp(ve, ext[k]) == 0)
+                in->ip[1] = k;
+        for (int k = 0; proj[k]; k++)
+            if (strcmp(vp, proj[k]) == 0)
+                in->ip[2] = k;
+        double blend = 0;
+        in->fp[0] = sp__parse_double(prop(n, "projection_blend"), &blend) == 0 ? (float)blend : 0;
         if (sp__grow((void **)&p->images, &C->image_cap, p->image_count + 1, sizeof *p->images) !=
             SP_OK) {
             C->oom = 1;

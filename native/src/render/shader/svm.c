@@ -429,6 +429,61 @@ static sp__v3 valid_reflection(sp__v3 Ng, sp__v3 I, sp__v3 N)
     return sp__v3_add(sp__v3_scale(X, nx), sp__v3_scale(Ng, nz));
 }
 
+/* Cycles' box projection (svm_node_tex_image_box): the object-space normal
+ * n picks the planar lookups of the cube's faces and their weights (a
+ * single face near the axes, blends of two or three within `blend`). */
+static void image_box(const sp__texture *img, int interp, int ext, sp__v3 co, sp__v3 n,
+                      float blend, float out[4])
+{
+    sp__v3 sn = n;
+    n = sp__v3_make(fabsf(n.x), fabsf(n.y), fabsf(n.z));
+    float sum = n.x + n.y + n.z;
+    n = sp__v3_scale(n, 1.0f / sum);
+    float wx = 0, wy = 0, wz = 0;
+    float limit = 0.5f * (1.0f + blend);
+    if (n.x > limit * (n.x + n.y) && n.x > limit * (n.x + n.z)) {
+        wx = 1;
+    } else if (n.y > limit * (n.x + n.y) && n.y > limit * (n.y + n.z)) {
+        wy = 1;
+    } else if (n.z > limit * (n.x + n.z) && n.z > limit * (n.y + n.z)) {
+        wz = 1;
+    } else if (blend > 0) {
+        if (n.z < (1.0f - limit) * (n.y + n.x)) {
+            wx = clamp01((n.x / (n.x + n.y) - 0.5f * (1.0f - blend)) / blend);
+            wy = 1.0f - wx;
+        } else if (n.x < (1.0f - limit) * (n.y + n.z)) {
+            wy = clamp01((n.y / (n.y + n.z) - 0.5f * (1.0f - blend)) / blend);
+            wz = 1.0f - wy;
+        } else if (n.y < (1.0f - limit) * (n.x + n.z)) {
+            wx = clamp01((n.x / (n.x + n.z) - 0.5f * (1.0f - blend)) / blend);
+            wz = 1.0f - wx;
+        } else {
+            wx = ((2.0f - limit) * n.x + (limit - 1.0f)) / (2.0f * limit - 1.0f);
+            wy = ((2.0f - limit) * n.y + (limit - 1.0f)) / (2.0f * limit - 1.0f);
+            wz = ((2.0f - limit) * n.z + (limit - 1.0f)) / (2.0f * limit - 1.0f);
+        }
+    } else {
+        wx = 1;
+    }
+    float acc[4] = {0, 0, 0, 0}, t[4];
+    if (wx > 0) {
+        sp__texture_sample(img, sn.x < 0 ? 1.0f - co.y : co.y, co.z, interp, ext, t);
+        for (int k = 0; k < 4; k++)
+            acc[k] += wx * t[k];
+    }
+    if (wy > 0) {
+        sp__texture_sample(img, sn.y > 0 ? 1.0f - co.x : co.x, co.z, interp, ext, t);
+        for (int k = 0; k < 4; k++)
+            acc[k] += wy * t[k];
+    }
+    if (wz > 0) {
+        sp__texture_sample(img, sn.z > 0 ? 1.0f - co.y : co.y, co.x, interp, ext, t);
+        for (int k = 0; k < 4; k++)
+            acc[k] += wz * t[k];
+    }
+    memcpy(out, acc, sizeof acc);
+}
+
 /* --- closures --------------------------------------------------------------------- */
 
 static sp__closure_desc *add_closure(vm *m, sp__closure_type t, sp__v3 color, float w,
@@ -677,10 +732,39 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         outf(m, ins, 5, c->object_random);
         return;
     case SP__OP_TEX_IMAGE: {
-        const float *v = X(m, ins->in[0]);
-        float uv[2] = {v[0], v[1]}, t[4];
-        static const sp_texture_ref identity = {NULL, SP_COLORSPACE_LINEAR, {1, 1}, {0, 0}, 0};
-        sp__texture_lookup(c->images ? c->images[ins->data] : NULL, &identity, uv, t);
+        sp__v3 co = V(0);
+        float t[4];
+        const sp__texture *img = c->images ? c->images[ins->data] : NULL;
+        int interp = ins->ip[0], ext = ins->ip[1];
+        switch (ins->ip[2]) {
+        case 1: /* BOX: three planar lookups blended by the object-space normal */
+            image_box(img, interp, ext, co, sp__xform_normal(c->to_world, N), ins->fp[0], t);
+            break;
+        case 2: /* SPHERE */
+        case 3: { /* TUBE */
+            sp__v3 d = sp__v3_make(2.0f * (co.x - 0.5f), 2.0f * (co.y - 0.5f), 2.0f * (co.z - 0.5f));
+            float u = 0, v = 0;
+            if (ins->ip[2] == 3) {
+                float len = sqrtf(d.x * d.x + d.y * d.y);
+                if (len > 0) {
+                    u = (1.0f - atan2f(d.x / len, d.y / len) / SP__PI) * 0.5f;
+                    v = (d.z + 1.0f) * 0.5f;
+                }
+            } else {
+                float len = sp__v3_length(d);
+                if (len > 0) {
+                    u = d.x == 0 && d.y == 0 ? 0.0f : (1.0f - atan2f(d.x, d.y) / SP__PI) * 0.5f;
+                    float z = d.z / len;
+                    v = 1.0f - (z >= 1.0f ? 0.0f : z <= -1.0f ? SP__PI : acosf(z)) / SP__PI;
+                }
+            }
+            sp__texture_sample(img, u, v, interp, ext, t);
+            break;
+        }
+        default:
+            sp__texture_sample(img, co.x, co.y, interp, ext, t);
+            break;
+        }
         outc(m, ins, 0, v3(t), t[3]);
         outf(m, ins, 1, t[3]);
         return;
