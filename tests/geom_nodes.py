@@ -151,6 +151,10 @@ def gen_cases():
         cases.append(case("attribute_uvmap_" + o.lower(),
                           [("a", "Attribute", {"attribute_type": "GEOMETRY",
                                                "attribute_name": "UVMap"})], "a." + o))
+        # the colour attribute (the cube has none: Cycles' missing attribute)
+        cases.append(case("attribute_color_" + o.lower(),
+                          [("a", "Attribute", {"attribute_type": "GEOMETRY",
+                                               "attribute_name": "Col"})], "a." + o))
 
     # Bump: heights from the position (world), linear and curved
     lin = [("g", "NewGeometry"),
@@ -248,11 +252,14 @@ def write_eval_input(path, d, cases, gdir, sel):
                                            float(p[1]), int(p[2]), int(p[3])))
         for i in range(nobj):
             co, no, uv = d["obj%d/co" % i], d["obj%d/no" % i], d["obj%d/uv" % i]
-            f.write("object %d %s\n%s\n" % (len(co), str(d["obj%d/name" % i]),
-                                           fmt(d["obj%d/matrix" % i].reshape(-1))))
+            col = d["obj%d/col" % i] if "obj%d/col" % i in d.files else None
+            f.write("object %d %s %d\n%s\n" % (len(co), str(d["obj%d/name" % i]),
+                                              col is not None,
+                                              fmt(d["obj%d/matrix" % i].reshape(-1))))
             for t in range(len(co)):
-                f.write("%s %s %s\n" % (fmt(co[t].reshape(-1)), fmt(no[t].reshape(-1)),
-                                        fmt(uv[t].reshape(-1))))
+                f.write("%s %s %s%s\n" % (fmt(co[t].reshape(-1)), fmt(no[t].reshape(-1)),
+                                          fmt(uv[t].reshape(-1)),
+                                          "" if col is None else " " + fmt(col[t].reshape(-1))))
         for c in cases:
             g = os.path.join(gdir, c["id"] + ".xml")
             with open(g, "w") as gf:

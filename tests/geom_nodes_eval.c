@@ -8,9 +8,10 @@
  *
  * IN is text:
  *   camera m00 .. m33 lens_mm sensor_mm width height   (Blender's matrix_world)
- *   object NTRI NAME
+ *   object NTRI NAME HASCOL
  *   m00 .. m33                                     (the object's matrix_world)
- *   NTRI lines: x y z of the 3 corners, their normals (zero: flat), their uvs
+ *   NTRI lines: x y z of the 3 corners, their normals (zero: flat), their uvs,
+ *               with HASCOL their colours (RGBA)
  *   case ID GRAPH.xml                              (any number)
  *   pixel OBJ TRI A B                              (any number; A, B Cycles'
  *                                                   Parametric output)
@@ -71,7 +72,7 @@ static int read_floats(FILE *f, float *v, int n)
     return 0;
 }
 
-static int read_object(FILE *f, object *o, unsigned ntri)
+static int read_object(FILE *f, object *o, unsigned ntri, int hascol)
 {
     float m[16];
     if (read_floats(f, m, 16))
@@ -87,18 +88,22 @@ static int read_object(FILE *f, object *o, unsigned ntri)
     me->positions = calloc(9 * (size_t)ntri + 1, sizeof(float));
     me->normals = calloc(9 * (size_t)ntri, sizeof(float));
     me->uvs = calloc(6 * (size_t)ntri, sizeof(float));
+    me->colors = hascol ? calloc(12 * (size_t)ntri, sizeof(float)) : NULL;
     me->indices = calloc(3 * (size_t)ntri, sizeof(uint32_t));
     me->slots = calloc(ntri, sizeof(uint16_t));
-    if (!me->positions || !me->normals || !me->uvs || !me->indices || !me->slots)
+    if (!me->positions || !me->normals || !me->uvs || !me->indices || !me->slots ||
+        (hascol && !me->colors))
         return -1;
     for (int k = 0; k < 3; k++) {
         me->bounds_min[k] = INFINITY;
         me->bounds_max[k] = -INFINITY;
     }
     for (unsigned t = 0; t < ntri; t++) {
-        float row[24];
-        if (read_floats(f, row, 24))
+        float row[36];
+        if (read_floats(f, row, hascol ? 36 : 24))
             return -1;
+        if (hascol)
+            memcpy(me->colors + 12 * t, row + 24, 12 * sizeof(float));
         memcpy(me->positions + 9 * t, row, 9 * sizeof(float));
         memcpy(me->normals + 9 * t, row + 9, 9 * sizeof(float));
         memcpy(me->uvs + 6 * t, row + 18, 6 * sizeof(float));
@@ -187,8 +192,10 @@ int main(int argc, char **argv)
             have_cam = 1;
         } else if (strcmp(word, "object") == 0) {
             unsigned ntri;
-            if (nobj == MAX_OBJECTS || fscanf(in, "%u %127s", &ntri, objs[nobj].name) != 2 ||
-                ntri == 0 || ntri > 1000000 || read_object(in, &objs[nobj], ntri))
+            int hascol;
+            if (nobj == MAX_OBJECTS ||
+                fscanf(in, "%u %127s %d", &ntri, objs[nobj].name, &hascol) != 3 || ntri == 0 ||
+                ntri > 1000000 || read_object(in, &objs[nobj], ntri, hascol))
                 return fail("bad object");
             objs[nobj].random = sp__svm_object_random(objs[nobj].name);
             if (sp__mesh_tangents(&objs[nobj].mesh) != SP_OK)
@@ -257,6 +264,8 @@ int main(int argc, char **argv)
             hit.dpdv = sp__xform_vector(&o->to_world, s.dpdv);
             hit.uv[0] = s.uv[0];
             hit.uv[1] = s.uv[1];
+            memcpy(hit.color, s.color, sizeof hit.color);
+            hit.has_color = o->mesh.colors != NULL;
             hit.tangent_obj = sp__mesh_tangent_at(&o->mesh, (uint32_t)pix[i].tri, u, v,
                                                   &hit.tangent_sign, &hit.normal_obj);
             hit.bary[0] = u;

@@ -30,7 +30,8 @@ VALUES.npz: "case/<id>" (H*W, 3) float32 (a float output in all three columns), 
 "px/obj" (H*W,) int32 (-1: background), "px/tri", "px/bary" (H*W, 2: Parametric x, y),
 "px/position" (H*W, 3: Geometry Position); per object i "obj<i>/co", "obj<i>/no" (ntri, 3, 3;
 corner normals: the vertex normals of a smooth face, zero for a flat one), "obj<i>/uv"
-(ntri, 3, 2), "obj<i>/matrix" (4, 4), "obj<i>/name"; "cam/matrix" (4, 4), "cam/params"
+(ntri, 3, 2), "obj<i>/col" (ntri, 3, 4; the colour attribute "Col", FLOAT_COLOR on the
+corners of the sphere and the plane; the cube has none), "obj<i>/matrix" (4, 4), "obj<i>/name"; "cam/matrix" (4, 4), "cam/params"
 (lens mm, sensor width mm, width px, height px).
 """
 
@@ -93,6 +94,10 @@ def make_object(idx, name, prim, loc, rot, scale, smooth):
     a.data.foreach_set("value", np.full(n, float(idx + 1), np.float32))
     a = me.attributes.new("sp_tri", "FLOAT", "FACE")
     a.data.foreach_set("value", np.arange(n, dtype=np.float32))
+    if idx != 1:  # a colour attribute on the ball and the plane, none on the box
+        rng = np.random.default_rng(11 + idx)
+        a = me.attributes.new("Col", "FLOAT_COLOR", "CORNER")
+        a.data.foreach_set("color", rng.uniform(0.0, 1.0, 4 * len(me.loops)).astype(np.float32))
     return ob
 
 
@@ -114,13 +119,18 @@ def export_object(ob):
     me.loop_triangles.foreach_get("vertices", tri_v.reshape(-1))
     me.loop_triangles.foreach_get("loops", tri_l.reshape(-1))
     me.loop_triangles.foreach_get("polygon_index", poly)
+    col = None
+    if "Col" in me.attributes:
+        lc = np.empty((len(me.loops), 4), np.float32)
+        me.attributes["Col"].data.foreach_get("color", lc.reshape(-1))
+        col = lc[tri_l]
     if not (poly == np.arange(n)).all():
         raise node_oracle.OracleError("%s: loop triangles not in face order" % ob.name)
     smooth = np.empty(n, bool)
     me.polygons.foreach_get("use_smooth", smooth)
     no = vn[tri_v] * smooth[:, None, None]
     m = np.array([list(r) for r in ob.matrix_world], np.float32)
-    return co[tri_v], no.astype(np.float32), uvl[tri_l], m
+    return co[tri_v], no.astype(np.float32), uvl[tri_l], m, col
 
 
 def add_node(nt, spec, cid):
@@ -201,7 +211,9 @@ def run(args):
     bpy.context.view_layer.update()
     for i, (name, *_rest) in enumerate(OBJECTS):
         ob = bpy.data.objects[name]
-        co, no, uv, m = export_object(ob)
+        co, no, uv, m, col = export_object(ob)
+        if col is not None:
+            result["obj%d/col" % i] = col
         result["obj%d/co" % i] = co
         result["obj%d/no" % i] = no
         result["obj%d/uv" % i] = uv

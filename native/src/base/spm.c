@@ -61,11 +61,12 @@ sp_status sp__spm_check_counts(uint32_t v, uint32_t t, uint32_t slot_count, char
 
 
 /* Bytes of the file for these counts (64-bit: cannot overflow for 32-bit
- * counts: at most 28 + 2^32 * 32 + 2^32 * 14 + 2). */
+ * counts: at most 28 + 2^32 * 48 + 2^32 * 14 + 2). */
 uint64_t sp__spm_file_bytes(uint32_t flags, uint64_t v, uint64_t t)
 {
     uint64_t per_vertex = 12 + ((flags & SP__MESH_FLAG_NORMALS) ? 12 : 0) +
-                          ((flags & SP__MESH_FLAG_UVS) ? 8 : 0);
+                          ((flags & SP__MESH_FLAG_UVS) ? 8 : 0) +
+                          ((flags & SP__MESH_FLAG_COLORS) ? 16 : 0);
     return SP__MESH_HEADER_BYTES + v * per_vertex + t * 14 + (t & 1) * 2;
 }
 
@@ -113,9 +114,10 @@ sp_status sp__spm_read_header(FILE *f, uint32_t model_slot_count, sp__spm_header
                   SP__MESH_VERSION);
         goto done;
     }
-    if (flags & ~(SP__MESH_FLAG_NORMALS | SP__MESH_FLAG_UVS)) {
-        st = why_fail(why, SP_ERROR_INVALID_INPUT, 
-                      "unknown flags 0x%" PRIx32 " (defined: 0x1 normals, 0x2 uvs)", flags);
+    if (flags & ~(SP__MESH_FLAG_NORMALS | SP__MESH_FLAG_UVS | SP__MESH_FLAG_COLORS)) {
+        st = why_fail(why, SP_ERROR_INVALID_INPUT,
+                      "unknown flags 0x%" PRIx32 " (defined: 0x1 normals, 0x2 uvs, 0x4 colours)",
+                      flags);
         goto done;
     }
     st = sp__spm_check_counts(h->vertex_count, h->triangle_count, h->slot_count, why);

@@ -24,6 +24,7 @@
 /* Header flags of the file (and meaning of normals/uvs != NULL). */
 #define SP__MESH_FLAG_NORMALS 1u
 #define SP__MESH_FLAG_UVS 2u
+#define SP__MESH_FLAG_COLORS 4u  /* one colour attribute, RGBA per vertex */
 
 typedef struct sp__spm_header {
     uint32_t flags, vertex_count, triangle_count, slot_count;

@@ -92,6 +92,7 @@ void sp__mesh_free(sp__mesh *mesh)
     free(mesh->positions);
     free(mesh->normals);
     free(mesh->uvs);
+    free(mesh->colors);
     free(mesh->indices);
     free(mesh->slots);
     free(mesh->tangents);
@@ -100,7 +101,7 @@ void sp__mesh_free(sp__mesh *mesh)
 
 /* Allocate the arrays of *m for its counts (positions with one float of
  * padding, zeroed).  0 on success. */
-static int mesh_alloc(sp__mesh *m, int normals, int uvs)
+static int mesh_alloc(sp__mesh *m, int normals, int uvs, int colors)
 {
     size_t v = m->vertex_count, t = m->triangle_count;
     if (v > (SIZE_MAX / sizeof(float) - 1) / 3 || t > SIZE_MAX / sizeof(uint32_t) / 3)
@@ -108,19 +109,21 @@ static int mesh_alloc(sp__mesh *m, int normals, int uvs)
     size_t pos_bytes = (3 * v + 1) * sizeof(float);
     size_t nrm_bytes = normals ? 3 * v * sizeof(float) : 0;
     size_t uv_bytes = uvs ? 2 * v * sizeof(float) : 0;
+    size_t col_bytes = colors ? 4 * v * sizeof(float) : 0;
     size_t idx_bytes = 3 * t * sizeof(uint32_t);
     size_t slot_bytes = t * sizeof(uint16_t);
     m->positions = calloc(1, pos_bytes);
     m->normals = normals ? malloc(nrm_bytes ? nrm_bytes : 1) : NULL;
     m->uvs = uvs ? malloc(uv_bytes ? uv_bytes : 1) : NULL;
+    m->colors = colors ? malloc(col_bytes ? col_bytes : 1) : NULL;
     m->indices = malloc(idx_bytes ? idx_bytes : 1);
     m->slots = malloc(slot_bytes ? slot_bytes : 1);
-    if (!m->positions || (normals && !m->normals) || (uvs && !m->uvs) || !m->indices ||
-        !m->slots) {
+    if (!m->positions || (normals && !m->normals) || (uvs && !m->uvs) ||
+        (colors && !m->colors) || !m->indices || !m->slots) {
         sp__mesh_free(m);
         return -1;
     }
-    m->bytes = pos_bytes + nrm_bytes + uv_bytes + idx_bytes + slot_bytes;
+    m->bytes = pos_bytes + nrm_bytes + uv_bytes + col_bytes + idx_bytes + slot_bytes;
     return 0;
 }
 
@@ -175,6 +178,15 @@ static sp_status check_arrays(const sp__mesh *m, char **why)
             if (!isfinite(uv[0]) || !isfinite(uv[1])) {
                 *why = sp__asprintf("vertex %" PRIu32 ": uv is not finite (%g %g)", i,
                                     (double)uv[0], (double)uv[1]);
+                return SP_ERROR_INVALID_INPUT;
+            }
+        }
+    if (m->colors)
+        for (uint32_t i = 0; i < m->vertex_count; i++) {
+            const float *c = m->colors + 4 * (size_t)i;
+            if (!finite3(c) || !isfinite(c[3])) {
+                *why = sp__asprintf("vertex %" PRIu32 ": colour is not finite (%g %g %g %g)", i,
+                                    (double)c[0], (double)c[1], (double)c[2], (double)c[3]);
                 return SP_ERROR_INVALID_INPUT;
             }
         }
@@ -261,7 +273,8 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
     m.slot_count = hd.slot_count;
     uint64_t expected = hd.file_bytes;
     if (expected > SIZE_MAX ||
-        mesh_alloc(&m, (flags & SP__MESH_FLAG_NORMALS) != 0, (flags & SP__MESH_FLAG_UVS) != 0)) {
+        mesh_alloc(&m, (flags & SP__MESH_FLAG_NORMALS) != 0, (flags & SP__MESH_FLAG_UVS) != 0,
+                   (flags & SP__MESH_FLAG_COLORS) != 0)) {
         st = fail(error, SP_ERROR_OUT_OF_MEMORY, path, "out of memory (%" PRIu64 " bytes)",
                   expected);
         goto done;
@@ -269,7 +282,8 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
     size_t v = m.vertex_count, t = m.triangle_count;
     unsigned char pad[2] = {0, 0};
     if (!read_exact(f, m.positions, 12 * v) || (m.normals && !read_exact(f, m.normals, 12 * v)) ||
-        (m.uvs && !read_exact(f, m.uvs, 8 * v)) || !read_exact(f, m.indices, 12 * t) ||
+        (m.uvs && !read_exact(f, m.uvs, 8 * v)) || (m.colors && !read_exact(f, m.colors, 16 * v)) ||
+        !read_exact(f, m.indices, 12 * t) ||
         !read_exact(f, m.slots, 2 * t) || !read_exact(f, pad, (t & 1) * 2)) {
         st = fail(error, SP_ERROR_IO, path, "read error (was the file changed while reading?)");
         goto done;
@@ -284,6 +298,8 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
         swap32(m.normals, 3 * v);
     if (m.uvs)
         swap32(m.uvs, 2 * v);
+    if (m.colors)
+        swap32(m.colors, 4 * v);
     swap32(m.indices, 3 * t);
     swap16(m.slots, t);
     st = check_arrays(&m, &why);
@@ -335,7 +351,8 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error)
         return r;
     }
     uint32_t flags = (mesh->normals ? SP__MESH_FLAG_NORMALS : 0) |
-                     (mesh->uvs ? SP__MESH_FLAG_UVS : 0);
+                     (mesh->uvs ? SP__MESH_FLAG_UVS : 0) |
+                     (mesh->colors ? SP__MESH_FLAG_COLORS : 0);
     uint64_t total = sp__spm_file_bytes(flags, mesh->vertex_count, mesh->triangle_count);
     if (total > SIZE_MAX)
         return fail(error, SP_ERROR_OUT_OF_MEMORY, path, "out of memory (%" PRIu64 " bytes)",
@@ -357,6 +374,8 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error)
         p = put_array(p, mesh->normals, 12 * v, 4);
     if (mesh->uvs)
         p = put_array(p, mesh->uvs, 8 * v, 4);
+    if (mesh->colors)
+        p = put_array(p, mesh->colors, 16 * v, 4);
     p = put_array(p, mesh->indices, 12 * t, 4);
     p = put_array(p, mesh->slots, 2 * t, 2);
     assert((uint64_t)(p - buf) + (t & 1) * 2 == total);
@@ -559,7 +578,7 @@ sp_status sp__mesh_primitive(sp_primitive shape, float size, sp__mesh *out)
     default: return SP_ERROR_INVALID_ARGUMENT;
     }
     m.slot_count = 1;
-    if (mesh_alloc(&m, 1, 1))
+    if (mesh_alloc(&m, 1, 1, 0))
         return SP_ERROR_OUT_OF_MEMORY;
     builder b = {&m, 0, 0};
     double h = 0.5 * (double)size;
@@ -617,6 +636,15 @@ void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp_
             if (l > 1e-12f)
                 out->n = sp__v3_scale(n, 1.0f / l);
         }
+    }
+
+    if (mesh->colors) {
+        const float *c0 = mesh->colors + 4 * (size_t)i0, *c1 = mesh->colors + 4 * (size_t)i1,
+                    *c2 = mesh->colors + 4 * (size_t)i2;
+        for (int k = 0; k < 4; k++)
+            out->color[k] = w * c0[k] + u * c1[k] + v * c2[k];
+    } else {
+        out->color[0] = out->color[1] = out->color[2] = out->color[3] = 0.0f;
     }
 
     int have_tangents = 0;

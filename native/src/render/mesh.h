@@ -44,6 +44,7 @@ typedef struct sp__mesh {
                             needs (16-byte loads of the last vertex) */
     float *normals;      /* 3 per vertex, unit or (0,0,0); NULL: flat shading */
     float *uvs;          /* 2 per vertex; NULL: none (uv = 0) */
+    float *colors;       /* 4 per vertex (RGBA, linear): the colour attribute; NULL: none */
     uint32_t *indices;   /* 3 per triangle, counter-clockwise seen from the front */
     uint16_t *slots;     /* per triangle, < slot_count */
     float *tangents;     /* 4 per triangle corner (x y z sign), object space, or NULL:
@@ -124,6 +125,7 @@ void sp__mesh_free(sp__mesh *mesh);
  *         ng when the mesh has no normals, when one of the triangle's three
  *         vertex normals is zero, or when the interpolation is zero;
  *   uv    interpolated UVs ((0,0) without UVs);
+ *   color interpolated colour attribute (RGBA; (0,0,0,0) without one);
  *   dpdu, dpdv  dp/du and dp/dv of the triangle's UV mapping (not
  *         normalized: metres per UV unit), for normal mapping; when the UVs
  *         are degenerate (no UVs, zero UV area, or parallel results) an
@@ -134,6 +136,7 @@ void sp__mesh_free(sp__mesh *mesh);
 typedef struct sp__surface {
     sp__v3 p, n, ng, dpdu, dpdv;
     float uv[2];
+    float color[4];
     uint32_t slot;
 } sp__surface;
 void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp__surface *out);

@@ -401,14 +401,21 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
         parse_prop(C, n, "distribution", parse_dist, &in->ip[0]);
         break;
     case SP__OP_ATTRIBUTE: {
+        /* synthpipe meshes carry one UV map and at most one colour
+         * attribute (docs/format-mesh.md): the UV map's names read the UV
+         * map, any other name the colour attribute (the exporter checks that
+         * the name is the mesh's colour attribute) */
         const char *name = prop(n, "attribute_name");
         const char *at = prop(n, "attribute_type");
-        if (strcmp(at, "GEOMETRY") != 0 ||
-            !(name[0] == 0 || strcmp(name, "UVMap") == 0 || strcmp(name, "uv") == 0))
-            cerr(C, n->line, "node '%s' (Attribute): attribute '%s' (%s) is not available: "
-                 "synthpipe meshes carry one UV map (name it UVMap) and no vertex colours",
-                 n->id, name, at);
-        p->uses_uv = 1;
+        if (strcmp(at, "GEOMETRY") != 0)
+            cerr(C, n->line, "node '%s' (Attribute): attribute type %s is not available "
+                 "(only GEOMETRY: the mesh's UV map and colour attribute)", n->id, at);
+        if (name[0] == 0 || strcmp(name, "UVMap") == 0 || strcmp(name, "uv") == 0) {
+            p->uses_uv = 1;
+        } else {
+            in->ip[0] = 1;
+            p->uses_color = 1;
+        }
         break;
     }
     case SP__OP_TANGENT: {

@@ -79,6 +79,7 @@ typedef struct sp__program {
     sp__svm_image *images;       /* loaded by the renderer per frame (cache) */
     size_t image_count;
     int uses_uv;                 /* some node reads the UV map */
+    int uses_color;              /* some Attribute node reads the colour attribute */
     int has_emission;            /* some closure may emit */
     float emission_rgb[3];       /* the sum of the constant emissions (colour x
                                     strength x weight), for emitter sampling */

@@ -710,6 +710,15 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         return;
     }
     case SP__OP_ATTRIBUTE: {
+        if (ins->ip[0] == 1) { /* the colour attribute: Fac is the mean of RGB */
+            sp__v3 col = sp__v3_make(c->color[0], c->color[1], c->color[2]);
+            float a = c->has_color ? c->color[3] : 1.0f; /* missing: (0, 0, 0), alpha 1 */
+            outc(m, ins, 0, col, a);
+            outv(m, ins, 1, col);
+            outf(m, ins, 2, (col.x + col.y + col.z) / 3.0f);
+            outf(m, ins, 3, a);
+            return;
+        }
         sp__v3 uv = sp__v3_make(m->uv[k][0], m->uv[k][1], 0);
         outc(m, ins, 0, uv, 1);
         outv(m, ins, 1, uv);
@@ -931,6 +940,8 @@ void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *
     c->dpdv = h->dpdv;
     c->uv[0] = h->uv[0];
     c->uv[1] = h->uv[1];
+    memcpy(c->color, h->color, sizeof c->color);
+    c->has_color = h->has_color;
     c->tangent_obj = h->tangent_obj;
     c->normal_obj = h->normal_obj;
     c->tangent_sign = h->tangent_sign;

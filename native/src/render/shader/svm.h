@@ -44,6 +44,8 @@ typedef struct sp__svm_ctx {
     int backfacing;              /* the ray hit the back of the surface */
     sp__v3 dpdu, dpdv;           /* world surface tangents (UV parameterisation) */
     float uv[2];
+    float color[4];              /* the mesh's colour attribute (RGBA), 0 without one */
+    int has_color;
     /* object space, as sp__mesh_tangent_at gives them: the UV map's tangent
      * (0,0,0: none) and sign, the interpolated vertex normal (not normalised) */
     sp__v3 tangent_obj, normal_obj;
@@ -83,6 +85,8 @@ typedef struct sp__svm_hit {
     sp__v3 p, ng, ns, dpdu, dpdv;
     sp__v3 tangent_obj, normal_obj; /* see sp__svm_ctx */
     float tangent_sign;
+    float color[4];
+    int has_color;
     float uv[2], bary[2];
     const sp__xform *to_world, *to_object;
     const float *bbox_min, *bbox_max; /* object space, 3 floats each */
