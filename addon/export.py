@@ -597,11 +597,14 @@ def plan(scene, db_dir, scope, refdb, view, allow_unsupported, name, result):
         for info in view.models:
             uv = models.slot_uv_reasons(view, info)
             try:
-                pos, nrm, uvs, idx, slots = models.model_arrays(
-                    info.obj, dg, len(info.slots), w, needs_uv=uv.get)
+                color = models.model_color_name(view, info)
+                arr = models.model_arrays(info.obj, dg, len(info.slots), w, needs_uv=uv.get,
+                                          color=color)
             except (models.ModelError, meshio.MeshError) as exc:
                 raise ExportError("object '%s': %s" % (info.name, exc)) from None
-            data = meshio.spm_bytes(pos, idx, slots, len(info.slots), nrm, uvs)
+            pos, nrm, uvs, idx, slots = arr[:5]
+            data = meshio.spm_bytes(pos, idx, slots, len(info.slots), nrm, uvs,
+                                    arr[5] if color is not None else None)
             mesh_rel = shared.get(data)
             if mesh_rel is None:
                 mesh_rel = shared[data] = "meshes/%s.spm" % info.id

@@ -465,19 +465,10 @@ class _Builder:
         # compile.c, docs/format-graph.md#validation)
         if getattr(node, "distribution", None) == 'ASHIKHMIN_SHIRLEY':
             return "uses the Ashikhmin-Shirley distribution, which the renderer does not have"
-        if typ == "Attribute" and (node.attribute_type != 'GEOMETRY' or node.attribute_name
-                                   not in ("", "UVMap", "uv")):
-            return "reads the %s attribute '%s': the exported meshes carry one UV map (name " \
-                   "it UVMap) and no other attributes" % (node.attribute_type.lower(),
-                                                          node.attribute_name)
-        if typ == "TexImage":
-            if node.projection != 'FLAT':
-                return "uses %s projection; the renderer supports flat (UV) projection only" \
-                    % node.projection.lower()
-            if node.extension != 'REPEAT':
-                return "uses extension %s; the renderer repeats images" % node.extension.title()
-            if node.interpolation == 'Closest':
-                return "uses Closest interpolation; the renderer filters images linearly"
+        if typ == "Attribute" and node.attribute_type != 'GEOMETRY':
+            return "reads the %s attribute '%s': the exported meshes carry their UV map and " \
+                   "one colour attribute (Geometry attributes) only" % (
+                       node.attribute_type.lower(), node.attribute_name)
         return None
 
     def fill(self, ctx, g, node, spec, depth):

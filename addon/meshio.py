@@ -33,6 +33,7 @@ import numpy as np
 MAGIC = b"SPMESH1\0"
 FLAG_NORMALS = 0x1
 FLAG_UVS = 0x2
+FLAG_COLORS = 0x4
 
 
 class MeshError(ValueError):
@@ -129,8 +130,23 @@ def _numpy_corner_normals(mesh, co, loop_vert):
     return out
 
 
-def arrays_from_mesh(mesh, slot_count):
-    """(positions, normals, uvs or None, indices, slots) of a Blender mesh."""
+def _loop_colors(mesh, name, loop_vert):
+    """The colour attribute ``name`` per loop ((nl, 4) float32, linear), or None when the mesh
+    has no colour attribute of that name."""
+    a = mesh.attributes.get(name)
+    if a is None or a.data_type not in ('FLOAT_COLOR', 'BYTE_COLOR') or \
+            a.domain not in ('POINT', 'CORNER'):
+        return None
+    vals = np.empty(len(a.data) * 4, dtype=np.float32)
+    a.data.foreach_get("color", vals)   # linear for both (BYTE_COLOR: decoded from sRGB)
+    vals = vals.reshape(-1, 4)
+    return vals[loop_vert] if a.domain == 'POINT' else vals
+
+
+def arrays_from_mesh(mesh, slot_count, color=None):
+    """(positions, normals, uvs or None, indices, slots) of a Blender mesh; with ``color`` (a
+    colour attribute's name) a sixth array, its RGBA per vertex ((0, 0, 0, 1) where the mesh has
+    no such attribute: Cycles' value of a missing attribute)."""
     if slot_count < 1:
         raise MeshError("the model has no material slots")
     if slot_count > 65535:
@@ -161,6 +177,12 @@ def arrays_from_mesh(mesh, slot_count):
         uv_layer.data.foreach_get("uv", loop_uv)
         loop_uv = loop_uv.reshape(-1, 2)
 
+    loop_col = None
+    if color is not None:
+        loop_col = _loop_colors(mesh, color, loop_vert)
+        if loop_col is None:
+            loop_col = np.tile(np.array([0, 0, 0, 1], np.float32), (nl, 1))
+
     # One vertex per distinct (Blender vertex, normal, uv) among the corners.  The key
     # is built per loop (corners of one loop are equal); +0.0 turns -0.0 into 0.0 so that
     # the bit patterns compare like the values.  Sorted with lexsort on the integer
@@ -171,6 +193,9 @@ def arrays_from_mesh(mesh, slot_count):
     if loop_uv is not None:
         loop_uv = loop_uv + np.float32(0.0)
         cols += [loop_uv[:, k].view(np.uint32) for k in range(2)]
+    if loop_col is not None:
+        loop_col = loop_col + np.float32(0.0)
+        cols += [loop_col[:, k].view(np.uint32) for k in range(4)]
     order = np.lexsort(cols[::-1])                      # primary key: the vertex
     new = np.ones(nl, dtype=bool)
     same = np.ones(max(nl - 1, 0), dtype=bool)
@@ -202,24 +227,33 @@ def arrays_from_mesh(mesh, slot_count):
         raise MeshError("a UV coordinate is not finite")
     if positions.shape[0] > 2**31 - 1 or indices.shape[0] > 2**31 - 1:
         raise MeshError("the mesh is too large for the .spm format")
+    if color is not None:
+        colors = loop_col[corner_loops]
+        if not np.all(np.isfinite(colors)):
+            raise MeshError("colour attribute '%s': a value is not finite" % color)
+        return positions, normals, uvs, indices, slots, colors
     return positions, normals, uvs, indices, slots
 
 
-def mesh_arrays(obj, depsgraph, slot_count):
-    """The .spm arrays of ``obj`` evaluated in ``depsgraph`` (modifiers applied)."""
+def mesh_arrays(obj, depsgraph, slot_count, color=None):
+    """The .spm arrays of ``obj`` evaluated in ``depsgraph`` (modifiers applied); with
+    ``color`` also the colour attribute of that name (arrays_from_mesh)."""
     obj_eval = obj.evaluated_get(depsgraph)
     mesh = obj_eval.to_mesh(preserve_all_data_layers=False, depsgraph=depsgraph)
     if mesh is None:
         raise MeshError("the object has no mesh")
     try:
-        return arrays_from_mesh(mesh, slot_count)
+        if color is None:
+            return arrays_from_mesh(mesh, slot_count)
+        return arrays_from_mesh(mesh, slot_count, color)
     finally:
         obj_eval.to_mesh_clear()
 
 
-def spm_bytes(positions, indices, slots, slot_count, normals=None, uvs=None):
+def spm_bytes(positions, indices, slots, slot_count, normals=None, uvs=None, colors=None):
     """The bytes of a .spm file (version 1) for the arrays."""
-    flags = (FLAG_NORMALS if normals is not None else 0) | (FLAG_UVS if uvs is not None else 0)
+    flags = (FLAG_NORMALS if normals is not None else 0) | (FLAG_UVS if uvs is not None else 0) \
+        | (FLAG_COLORS if colors is not None else 0)
     V, T = len(positions), len(indices)
     parts = [MAGIC, np.array([1, flags, V, T, slot_count], dtype="<u4").tobytes(),
              np.ascontiguousarray(positions, dtype="<f4").tobytes()]
@@ -227,6 +261,8 @@ def spm_bytes(positions, indices, slots, slot_count, normals=None, uvs=None):
         parts.append(np.ascontiguousarray(normals, dtype="<f4").tobytes())
     if uvs is not None:
         parts.append(np.ascontiguousarray(uvs, dtype="<f4").tobytes())
+    if colors is not None:
+        parts.append(np.ascontiguousarray(colors, dtype="<f4").tobytes())
     parts.append(np.ascontiguousarray(indices, dtype="<u4").tobytes())
     parts.append(np.ascontiguousarray(slots, dtype="<u2").tobytes())
     if T % 2:
@@ -235,7 +271,8 @@ def spm_bytes(positions, indices, slots, slot_count, normals=None, uvs=None):
 
 
 def expected_size(flags, V, T):
-    per_vertex = 12 + (12 if flags & FLAG_NORMALS else 0) + (8 if flags & FLAG_UVS else 0)
+    per_vertex = 12 + (12 if flags & FLAG_NORMALS else 0) + (8 if flags & FLAG_UVS else 0) + \
+        (16 if flags & FLAG_COLORS else 0)
     return 28 + V * per_vertex + 14 * T + 2 * (T % 2)
 
 

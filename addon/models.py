@@ -241,13 +241,14 @@ class ModelError(ValueError):
     pass
 
 
-def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None):
+def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None, color=None):
     """The .spm arrays (positions, normals, uvs or None, indices, slots) of the model of
     ``root`` in model space, every part concatenated.  ``needs_uv(model_slot) -> text or
     None`` names what needs UVs on a slot (a part without UVs using it is an error).
     Parts without faces are left out with a message in ``warnings`` (the objects that are no
-    parts at all are validation warnings, model_problems).  Raises ModelError (the message
-    names the part)."""
+    parts at all are validation warnings, model_problems).  With ``color`` (a colour
+    attribute's name) a sixth array: its RGBA per vertex (meshio.arrays_from_mesh).  Raises
+    ModelError (the message names the part)."""
     from . import meshio
     ps, skipped, slots = model_slot_sources(root, depsgraph)
     if slot_count is None:
@@ -269,11 +270,15 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
             key = (part.obj.data.name_full, max(n_own, 1))
         try:
             if key in cache:
-                pos, nrm, uvs, idx, sl = cache[key]
+                pos, nrm, uvs, idx, sl, col = cache[key]
             else:
-                pos, nrm, uvs, idx, sl = meshio.mesh_arrays(part.obj, depsgraph, max(n_own, 1))
+                arr = meshio.mesh_arrays(part.obj, depsgraph, max(n_own, 1), color) \
+                    if color is not None else meshio.mesh_arrays(part.obj, depsgraph,
+                                                                 max(n_own, 1))
+                pos, nrm, uvs, idx, sl = arr[:5]
+                col = arr[5] if color is not None else None
                 if key is not None:
-                    cache[key] = (pos, nrm, uvs, idx, sl)
+                    cache[key] = (pos, nrm, uvs, idx, sl, col)
         except meshio.MeshError as exc:
             if lone:
                 raise ModelError(str(exc)) from None
@@ -298,11 +303,11 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
                     raise ModelError("%s has no UV map but %s needs UVs: add a UV map "
                                      "(UV > Unwrap or Smart UV Project)" % (what, why))
         pos, nrm, idx = transform_arrays(part.matrix, pos, nrm, idx)
-        chunks.append((pos, nrm, uvs, idx, sl))
+        chunks.append((pos, nrm, uvs, idx, sl, col))
     if not chunks:
         raise ModelError("the model has no part with faces")
     if len(chunks) == 1:
-        return chunks[0]
+        return chunks[0] if color is not None else chunks[0][:5]
     any_uv = any(c[2] is not None for c in chunks)
     pos = np.concatenate([c[0] for c in chunks])
     nrm = np.concatenate([c[1] for c in chunks])
@@ -313,6 +318,9 @@ def model_arrays(root, depsgraph, slot_count=None, warnings=None, needs_uv=None)
     if len(pos) > 2**31 - 1 or len(idx) > 2**31 - 1:
         raise ModelError("the model is too large for the .spm format")
     sl = np.concatenate([c[4] for c in chunks])
+    if color is not None:
+        col = np.concatenate([c[5] for c in chunks])
+        return pos, nrm, uvs, idx.astype(np.uint32), sl, col
     return pos, nrm, uvs, idx.astype(np.uint32), sl
 
 
@@ -365,8 +373,14 @@ def size(root):
 # --------------------------------------------------------------------------- UVs
 
 
-def _uv_walk(tree, start, seen, depth=0):
-    """Names of the nodes reachable backwards from ``start`` that need the mesh's UVs."""
+# Attribute node names that read the UV map (the core's rule, render/shader/compile.c): any
+# other name is the mesh's colour attribute
+UV_ATTRIBUTE_NAMES = ("", "UVMap", "uv")
+
+
+def _uv_walk(tree, start, seen, depth=0, colors=None):
+    """Names of the nodes reachable backwards from ``start`` that need the mesh's UVs; the
+    colour attributes that Attribute nodes read are added to ``colors`` (a set) if given."""
     found = []
     stack = [(start, None)]
     while stack:
@@ -386,11 +400,14 @@ def _uv_walk(tree, start, seen, depth=0):
             found.append("Normal Map '%s' (tangent space)" % node.name)
         elif t == 'TANGENT' and node.direction_type == 'UV_MAP':
             found.append("Tangent '%s' (UV map)" % node.name)
+        elif t == 'ATTRIBUTE' and colors is not None and node.attribute_type == 'GEOMETRY' \
+                and node.attribute_name not in UV_ATTRIBUTE_NAMES:
+            colors.add(node.attribute_name)
         elif t == 'GROUP' and node.node_tree is not None and depth < 16:
             inner = node.node_tree
             outs = [n for n in inner.nodes if n.type == 'GROUP_OUTPUT']
             for o in outs:
-                found += _uv_walk(inner, o, seen, depth + 1)
+                found += _uv_walk(inner, o, seen, depth + 1, colors)
         for s in node.inputs:
             for link in s.links:
                 if link.is_muted:
@@ -413,6 +430,38 @@ def material_uv_users(mat):
     if out is None:
         return []
     return sorted(set(_uv_walk(tree, out, set())))
+
+
+def material_color_names(mat):
+    """The colour attributes that the material's active output reads (Attribute nodes): a
+    sorted list of names."""
+    if mat is None or not mat.use_nodes or mat.node_tree is None:
+        return []
+    tree = mat.node_tree
+    outs = [n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL']
+    out = next((n for n in outs if n.is_active_output), outs[0] if outs else None)
+    if out is None:
+        return []
+    names = set()
+    _uv_walk(tree, out, set(), colors=names)
+    return sorted(names)
+
+
+def model_color_name(view, info):
+    """The colour attribute a ModelInfo's mesh must carry: the one name the Attribute nodes of
+    its slots' materials read, or None.  Raises ModelError when they read more than one (a
+    .spm mesh carries one colour attribute)."""
+    from . import validate
+    names = {}
+    for s in info.slots:
+        for cand in validate.slot_candidates(view, s):
+            for n in material_color_names(cand.material):
+                names.setdefault(n, cand.material.name)
+    if len(names) > 1:
+        raise ModelError("its materials read the colour attributes %s; a synthpipe mesh carries "
+                         "one: use one name" % ", ".join("'%s' (material '%s')" % kv
+                                                         for kv in sorted(names.items())))
+    return next(iter(names)) if names else None
 
 
 def mesh_has_uvs(obj):

@@ -446,6 +446,50 @@ static void test_load_fixture(void **state)
 
 /* File -> load -> write gives the same bytes; mesh -> write -> load gives
  * the same arrays. */
+/* The colour attribute (flag 0x4): written, read back bit for bit, checked
+ * for finiteness, interpolated by sp__mesh_surface; the file size as
+ * docs/format-mesh.md gives it. */
+static void test_colors(void **state)
+{
+    (void)state;
+    char *dir = tu_mkdtemp();
+    assert_non_null(dir);
+    sp__mesh m;
+    char *err = NULL, *path = join(dir, "col.spm");
+    assert_int_equal(sp__mesh_primitive(SP_PRIMITIVE_CUBE, 1.0f, &m), SP_OK);
+    m.colors = malloc(16 * (size_t)m.vertex_count);
+    assert_non_null(m.colors);
+    for (uint32_t i = 0; i < 4 * m.vertex_count; i++)
+        m.colors[i] = (float)(i % 7) / 7.0f + 0.01f * (float)(i / 4);
+    assert_int_equal(sp__mesh_write(path, &m, &err), SP_OK);
+    size_t len;
+    unsigned char *bytes = read_bytes(path, &len);
+    assert_int_equal(len, 28 + m.vertex_count * (12 + 12 + 8 + 16) + 14 * m.triangle_count +
+                              2 * (m.triangle_count % 2));
+    assert_int_equal(bytes[12], 7); /* normals, uvs, colours */
+    free(bytes);
+    sp__mesh back;
+    assert_int_equal(sp__mesh_load(path, 1, &back, &err), SP_OK);
+    assert_non_null(back.colors);
+    assert_memory_equal(back.colors, m.colors, 16 * (size_t)m.vertex_count);
+    const uint32_t *tri = back.indices + 3 * 5;
+    sp__surface s;
+    sp__mesh_surface(&back, 5, 0.25f, 0.5f, &s);
+    for (int k = 0; k < 4; k++) {
+        float want = 0.25f * back.colors[4 * tri[0] + k] + 0.25f * back.colors[4 * tri[1] + k] +
+                     0.5f * back.colors[4 * tri[2] + k];
+        assert_true(fabsf(s.color[k] - want) <= 1e-6f);
+    }
+    sp__mesh_free(&back);
+    m.colors[6] = NAN;
+    assert_int_not_equal(sp__mesh_write(path, &m, &err), SP_OK);
+    assert_non_null(strstr(err, "vertex 1: colour is not finite"));
+    free(err);
+    sp__mesh_free(&m);
+    free(path);
+    free(dir);
+}
+
 static void test_round_trip(void **state)
 {
     (void)state;
@@ -653,10 +697,10 @@ static void test_bad_files(void **state)
     expect_load_error(path, 2, SP_ERROR_INVALID_INPUT,
                       "unsupported version 2 (this synthpipe reads version 1)");
     RESET();
-    set_u32(buf, OFF_FLAGS, 7);
+    set_u32(buf, OFF_FLAGS, 0xF);
     write_bytes(path, buf, len);
     expect_load_error(path, 2, SP_ERROR_INVALID_INPUT,
-                      "unknown flags 0x7 (defined: 0x1 normals, 0x2 uvs)");
+                      "unknown flags 0xf (defined: 0x1 normals, 0x2 uvs, 0x4 colours)");
     RESET();
     set_u32(buf, OFF_FLAGS, 1);   /* claims no uvs: 56 bytes too many */
     write_bytes(path, buf, len);
@@ -903,6 +947,7 @@ int main(void)
         cmocka_unit_test(test_primitive_arguments),
         cmocka_unit_test(test_load_fixture),
         cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_colors),
         cmocka_unit_test(test_normalize),
         cmocka_unit_test(test_surface),
         cmocka_unit_test(test_bad_files),

@@ -490,15 +490,17 @@ class TestSemantics(TempDirTest):
         t.ln(at, "Color", mix, "Color2")
         t.ln(mix, "Color", gl, "Color")
         t.ln(gl, 0, out, "Surface")
-        self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Attr"])
-        at.attribute_name = "UVMap"
+        # a colour attribute is the mesh's (exported with it); other attribute types are not
         self.assertEqual(graph.build(m).unsupported(), [])
-        for prop, value in (("extension", 'EXTEND'), ("interpolation", 'Closest'),
-                            ("projection", 'BOX')):
+        at.attribute_type = 'OBJECT'
+        self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Attr"])
+        at.attribute_type = 'GEOMETRY'
+        # every interpolation, extension and projection of Image Texture is rendered
+        for prop, value in (("extension", 'EXTEND'), ("extension", 'CLIP'),
+                            ("interpolation", 'Closest'), ("interpolation", 'Cubic'),
+                            ("projection", 'BOX'), ("projection", 'SPHERE')):
             setattr(img, prop, value)
-            self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Img"], prop)
-            setattr(img, prop, {"extension": 'REPEAT', "interpolation": 'Linear',
-                                "projection": 'FLAT'}[prop])
+            self.assertEqual(graph.build(m).unsupported(), [], prop)
         gl.distribution = 'ASHIKHMIN_SHIRLEY'
         self.assertEqual([i.node for i in graph.build(m).unsupported()], ["Gloss"])
 

@@ -167,10 +167,16 @@ def read_spm(path):
     if flags & 2:
         uv = np.frombuffer(data, "<f4", 2 * V, off).reshape(-1, 2)
         off += 8 * V
+    col = None
+    if flags & 4:
+        col = np.frombuffer(data, "<f4", 4 * V, off).reshape(-1, 4)
+        off += 16 * V
     idx = np.frombuffer(data, "<u4", 3 * T, off).reshape(-1, 3)
     off += 12 * T
     slots = np.frombuffer(data, "<u2", T, off)
-    return dict(pos=pos, nrm=nrm, uv=uv, idx=idx, slots=slots, slot_count=int(S))
+    off += 2 * T + 2 * (T % 2)
+    assert off == len(data), (off, len(data))
+    return dict(pos=pos, nrm=nrm, uv=uv, col=col, idx=idx, slots=slots, slot_count=int(S))
 
 
 def exported(db, model_id):
@@ -506,6 +512,47 @@ class TestHierarchyExport(ModelTest):
         got = self.check_model(db, c, "boxc")
         ext = got.reshape(-1, 3).max(axis=0) - got.reshape(-1, 3).min(axis=0)
         np.testing.assert_allclose(ext, [1.0, 0.4, 0.6], atol=1e-6)   # turned up, scaled
+
+    def test_colour_attribute_exported(self):
+        """A material that reads a colour attribute (Attribute node 'Col' -> Emission) makes
+        the model's .spm carry it (flag 0x4): every exported corner has the colour Blender has
+        at that corner (FLOAT_COLOR on the corners, one vertex per distinct colour), and a
+        model whose materials read no colour attribute gets none."""
+        reset()
+        finish_roles(self)
+        dye = bpy.data.materials.new("Dye")
+        dye.use_nodes = True
+        nt = dye.node_tree
+        nt.nodes.clear()
+        out = nt.nodes.new("ShaderNodeOutputMaterial")
+        em = nt.nodes.new("ShaderNodeEmission")
+        at = nt.nodes.new("ShaderNodeAttribute")
+        at.attribute_name = "Col"
+        nt.links.new(at.outputs["Color"], em.inputs["Color"])
+        nt.links.new(em.outputs["Emission"], out.inputs["Surface"])
+        me = cube_mesh("Dyed", (0.4, 0.3, 0.2), [dye])
+        rng = np.random.default_rng(3)
+        a = me.attributes.new("Col", "FLOAT_COLOR", "CORNER")
+        want = rng.uniform(0, 1, (len(me.loops), 4)).astype(np.float32)
+        a.data.foreach_set("color", want.reshape(-1))
+        ob = link(bpy.data.objects.new("Dyed", me))
+        plain = link(bpy.data.objects.new("Plain", cube_mesh("PlainBox", (0.3, 0.3, 0.3),
+                                                             [bpy.data.materials["Oak"]])))
+        plain.location = (2, 0, 0)
+        for o in (ob, plain):
+            o.synthpipe.export = True
+            o.synthpipe.semantic_class = "box"
+        bpy.context.view_layer.update()
+        db = os.path.join(self.tmp, "db")
+        self.export(db)
+        _, _, spm, _ = exported(db, "dyed")
+        self.assertIsNotNone(spm["col"])
+        # Blender's (position, colour) of every corner against the file's vertices
+        co = np.array([me.vertices[lp.vertex_index].co[:] for lp in me.loops], np.float32)
+        have = {tuple(np.round(np.concatenate([p, c]), 5)) for p, c in zip(spm["pos"], spm["col"])}
+        need = {tuple(np.round(np.concatenate([p, c]), 5)) for p, c in zip(co, want)}
+        self.assertEqual(have, need)
+        self.assertIsNone(exported(db, "plain")[2]["col"])
 
     def test_shared_meshes_evaluated_once_same_bytes(self):
         """Parts sharing a mesh (no modifiers) are evaluated once and transformed per part:

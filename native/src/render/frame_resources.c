@@ -160,6 +160,8 @@ static const sp__model_res *load_model_key(sp_frame *f, const sp__desc_object *o
     }
     free(err);
     err = NULL;
+    if (*st == SP_OK) /* the UV map's tangents (MikkTSpace), for graph materials */
+        *st = sp__mesh_tangents(&m->mesh);
     if (*st == SP_OK) {
         *st = sp__blas_new(f->renderer->device, &m->mesh, &m->blas, &err);
         if (*st != SP_OK)

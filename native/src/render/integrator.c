@@ -151,7 +151,7 @@ static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__s
     sp__v3 Le, lns;
     int lmapped;
     if (l.slot->prog) { /* a graph: its emission towards the shading point */
-        static const sp__pathinfo lp = {0, 0, 0, 0, 0, 0};
+        static const sp__pathinfo lp = {0, 0, 0, 0, 0, 0, 0, 0};
         sp__mix lmix;
         float lhold;
         sp__v3 to = sp__v3_normalize(sp__v3_sub(h->p, l.p));
@@ -314,7 +314,7 @@ sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index,
     uint32_t dim = 2, group = UINT32_MAX;
     float cache[4];
     size_t nlights = f->light_count + (f->env ? 1 : 0);
-    sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+    sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, sp__camera_spread(f, dir), 0};
     *alpha = 0;
     *item = 0;
     for (uint32_t bounce = 0;; bounce++) {
@@ -339,6 +339,7 @@ sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index,
             float holdout;
             pi.length = hit.t;
             pi.depth = (int)bounce;
+            pi.distance += hit.t;
             use_mix = sp__graph_material(f, &h, wo, &pi, &bp, &emission, &ns, &mapped, &mix, &holdout);
             if (bounce == 0 && holdout > 0) /* a holdout: transparent in alpha, black */
                 *alpha = sp__fmaxf(0.0f, 1.0f - holdout);
@@ -444,10 +445,11 @@ void sp__pixel_aovs(sp_frame *f, uint32_t x, uint32_t y)
     int mapped, use_mix = 0;
     sp__mix mix;
     if (h.slot->prog) {
-        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, 0, 0};
         sp__pathinfo p = pi;
         float holdout;
-        p.length = hit.t;
+        p.length = p.distance = hit.t;
+        p.spread = sp__camera_spread(f, dir);
         use_mix = sp__graph_material(f, &h, sp__v3_neg(dir), &p, &bp, &emission, &ns, &mapped, &mix,
                                  &holdout);
     } else {
@@ -491,7 +493,7 @@ float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
     sp__v3 emission, ns;
     int mapped;
     if (h.slot->prog) { /* a graph: the coverage over its first closure */
-        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0};
+        sp__pathinfo pi = {SP__PATH_CAMERA, hit.t, 0, 0, 0, 0, sp__camera_spread(f, dir), hit.t};
         sp__mix mix;
         float holdout;
         sp__rslot tmp = *h.slot;

@@ -5,6 +5,7 @@
  */
 
 #include <math.h>
+#include <string.h>
 
 #include "render/shading.h"
 
@@ -24,13 +25,19 @@ void sp__surface_at(const sp_frame *f, const sp__hit *hit, sp__hitinfo *h)
     h->slot = s.slot < o->slot_count ? &o->slots[s.slot] : &o->slots[0];
     h->p = sp__xform_point(&o->to_world, s.p);
     h->ng = sp__v3_normalize(sp__xform_normal(&o->to_object, s.ng));
-    h->ns = sp__v3_normalize(sp__xform_normal(&o->to_object, s.n));
+    /* Cycles' smooth normal: the world vertex normals interpolated (differs
+     * from the transformed interpolated normal under non-uniform scale) */
+    h->ns = sp__mesh_normal_world(&o->model->mesh, hit->prim, hit->u, hit->v, &s, &o->to_object);
     h->dpdu = sp__xform_vector(&o->to_world, s.dpdu);
     h->dpdv = sp__xform_vector(&o->to_world, s.dpdv);
     h->uv[0] = s.uv[0];
     h->uv[1] = s.uv[1];
     h->p_obj = s.p;
     h->n_obj = s.n;
+    h->bary[0] = hit->u;
+    h->bary[1] = hit->v;
+    memcpy(h->color, s.color, sizeof h->color);
+    h->prim = hit->prim;
 }
 
 /* The slot's surface effects (effects.h), after the textures: they read the
@@ -90,16 +97,22 @@ void sp__material_textured(const sp__hitinfo *h, sp__bsdf_params *bp, sp__v3 *em
     *ns = h->ns;
     if (s->texture[SP_PARAM_NORMAL] && p->normal_strength > 0) {
         lookup(s, SP_PARAM_NORMAL, h->uv, t);
-        sp__v3 tn = sp__v3_make(2 * t[0] - 1, 2 * t[1] - 1, 2 * t[2] - 1);
-        sp__v3 T = sp__v3_normalize(sp__v3_sub(h->dpdu, sp__v3_scale(h->ns, sp__v3_dot(h->dpdu, h->ns))));
-        sp__v3 B = sp__v3_cross(h->ns, T);
-        sp__v3 nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
-                                                sp__v3_scale(h->ns, tn.z)));
-        *ns = sp__v3_normalize(sp__v3_lerp(h->ns, nm, fminf(p->normal_strength, 1.0f)));
-        if (!(sp__v3_length(*ns) > 0.5f))
+        /* as Cycles' Normal Map node in tangent space (MikkTSpace; the same
+         * function as the graphs'), strength as its (clamped to 1 here) */
+        sp__v3 tn = sp__v3_make(2 * (t[0] - 0.5f), 2 * (t[1] - 0.5f), 2 * (t[2] - 0.5f));
+        const sp__mesh *mesh = &h->obj->model->mesh;
+        float sign;
+        sp__v3 n0, T = sp__mesh_tangent_at(mesh, h->prim, h->bary[0], h->bary[1], &sign, &n0);
+        sp__v3 nm = sp__svm_tangent_space_normal(T, sign, n0, &h->obj->to_object, tn);
+        float st = fminf(p->normal_strength, 1.0f);
+        if (st != 1.0f)
+            nm = sp__v3_normalize(sp__v3_add(h->ns, sp__v3_scale(sp__v3_sub(nm, h->ns), st)));
+        if (nm.x == 0 && nm.y == 0 && nm.z == 0) {
             *ns = h->ns;
-        else
+        } else {
+            *ns = nm;
             *mapped = 1;
+        }
     }
 }
 
@@ -168,42 +181,31 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
     const sp__rslot *s = h->slot;
     const sp__robject *o = h->obj;
     const sp__mesh *mesh = &o->model->mesh;
-    sp__svm_ctx c;
+    sp__svm_hit sh;
     int back = sp__v3_dot(h->ng, wo) < 0;
-    c.P = h->p;
-    c.N = back ? sp__v3_neg(h->ns) : h->ns;
-    c.Ng = back ? sp__v3_neg(h->ng) : h->ng;
-    c.I = wo;
-    c.backfacing = back;
-    c.dpdu = h->dpdu;
-    c.dpdv = h->dpdv;
-    c.uv[0] = h->uv[0];
-    c.uv[1] = h->uv[1];
-    c.to_world = &o->to_world;
-    c.to_object = &o->to_object;
-    c.bbox_min = sp__v3_make(mesh->bounds_min[0], mesh->bounds_min[1], mesh->bounds_min[2]);
-    c.bbox_max = sp__v3_make(mesh->bounds_max[0], mesh->bounds_max[1], mesh->bounds_max[2]);
-    c.object_location = sp__v3_make(o->to_world.m[3], o->to_world.m[7], o->to_world.m[11]);
-    c.object_random = o->random;
-    c.object_index = 0;
-    c.material_index = 0;
-    c.world_to_camera = &f->world_to_cam;
-    c.fx = f->fx;
-    c.fy = f->fy;
-    c.cx = f->cx;
-    c.cy = f->cy;
-    c.width = f->width;
-    c.height = f->height;
-    c.path = pi->flags;
-    c.ray_length = pi->length;
-    c.ray_depth = pi->depth;
-    c.diffuse_depth = pi->diffuse;
-    c.glossy_depth = pi->glossy;
-    c.transmission_depth = pi->transmission;
-    c.transparent_depth = 0;
-    c.bump_step = 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x), sp__fmaxf(fabsf(h->p.y), fabsf(h->p.z))));
-    c.constants = s->consts;
-    c.images = s->images;
+    sh.p = h->p;
+    sh.ng = h->ng;
+    sh.ns = h->ns;
+    sh.dpdu = h->dpdu;
+    sh.dpdv = h->dpdv;
+    sh.uv[0] = h->uv[0];
+    sh.uv[1] = h->uv[1];
+    sh.bary[0] = h->bary[0];
+    sh.bary[1] = h->bary[1];
+    memcpy(sh.color, h->color, sizeof sh.color);
+    sh.has_color = mesh->colors != NULL;
+    sh.tangent_obj = sp__mesh_tangent_at(mesh, h->prim, h->bary[0], h->bary[1], &sh.tangent_sign,
+                                         &sh.normal_obj);
+    sh.to_world = &o->to_world;
+    sh.to_object = &o->to_object;
+    sh.bbox_min = mesh->bounds_min;
+    sh.bbox_max = mesh->bounds_max;
+    sh.object_random = o->random;
+    sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->width, f->height};
+    sp__svm_path path = {pi->flags, pi->length, pi->depth, pi->diffuse, pi->glossy,
+                         pi->transmission, 0, pi->spread, pi->distance};
+    sp__svm_ctx c;
+    sp__svm_ctx_for_hit(&sh, wo, &cam, &path, s->consts, s->images, &c);
     sp__svm_result r;
     sp__svm_eval(s->prog, &c, &r);
     *emission = r.emission;
@@ -222,4 +224,10 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
     *mapped = 0;
     sp__mix_build(mix, r.closures, r.closure_count, h->ng, wo);
     return 1;
+}
+
+float sp__camera_spread(const sp_frame *f, sp__v3 dir)
+{
+    sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->width, f->height};
+    return sp__svm_camera_spread(&cam, dir);
 }

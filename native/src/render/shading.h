@@ -22,6 +22,9 @@ typedef struct sp__hitinfo {
     sp__v3 dpdu, dpdv;
     sp__v3 p_obj, n_obj;    /* object space: position, shading normal (effects) */
     float uv[2];
+    float bary[2];          /* the hit's barycentrics (Embree's u, v) */
+    float color[4];         /* the mesh's colour attribute there (0 without) */
+    uint32_t prim;
     const sp__robject *obj;
     const sp__rslot *slot;
 } sp__hitinfo;
@@ -31,6 +34,10 @@ typedef struct sp__pathinfo {
     unsigned flags;          /* SP__PATH_* */
     float length;
     int depth, diffuse, glossy, transmission;
+    /* the pixel footprint at the point: spread (the camera ray's
+     * sp__svm_camera_spread) x distance (the path's length from the camera);
+     * 0: unknown (light samples) */
+    float spread, distance;
 } sp__pathinfo;
 
 /* The surface's scattering: the plain Principled BSDF (b) or a graph's
@@ -48,6 +55,8 @@ static inline int sp__finite3(sp__v3 v)
 }
 
 void sp__surface_at(const sp_frame *f, const sp__hit *hit, sp__hitinfo *h);
+/* The camera's spread for a camera ray of direction dir (sp__pathinfo). */
+float sp__camera_spread(const sp_frame *f, sp__v3 dir);
 float sp__apply_effects(const sp__hitinfo *h, sp__bsdf_params *bp, sp__v3 *ns, int *mapped);
 void sp__material_textured(const sp__hitinfo *h, sp__bsdf_params *bp, sp__v3 *emission,
                            sp__v3 *ns, int *mapped);

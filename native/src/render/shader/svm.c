@@ -813,15 +813,8 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
             /* in object space, with the interpolated (not normalised)
              * MikkTSpace tangent and vertex normal; without tangents (no UV
              * map) Cycles gives 0, then N */
-            sp__v3 T = c->tangent_obj, n0 = c->normal_obj;
-            if (T.x == 0 && T.y == 0 && T.z == 0) {
-                nm = sp__v3_make(0, 0, 0);
-                break;
-            }
-            sp__v3 B = sp__v3_scale(sp__v3_cross(n0, T), c->tangent_sign);
-            nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
-                                             sp__v3_scale(n0, tn.z)));
-            nm = sp__v3_normalize(sp__xform_normal(c->to_object, nm));
+            nm = sp__svm_tangent_space_normal(c->tangent_obj, c->tangent_sign, c->normal_obj,
+                                              c->to_object, tn);
             break;
         }
         case 1: case 3: /* object (Blender's convention: y and z negated) */
@@ -991,4 +984,15 @@ float sp__svm_camera_spread(const sp__svm_camera *cam, sp__v3 dir)
     sp__v3 nx = sp__v3_normalize(sp__v3_make(D.x + (float)(1.0 / cam->fx), D.y, 1.0f));
     sp__v3 ny = sp__v3_normalize(sp__v3_make(D.x, D.y + (float)(1.0 / cam->fy), 1.0f));
     return 0.5f * (sp__v3_length(sp__v3_sub(nx, n)) + sp__v3_length(sp__v3_sub(ny, n)));
+}
+
+sp__v3 sp__svm_tangent_space_normal(sp__v3 T, float sign, sp__v3 n0, const sp__xform *to_object,
+                                    sp__v3 tn)
+{
+    if (T.x == 0 && T.y == 0 && T.z == 0)
+        return T;
+    sp__v3 B = sp__v3_scale(sp__v3_cross(n0, T), sign);
+    sp__v3 nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
+                                            sp__v3_scale(n0, tn.z)));
+    return sp__v3_normalize(sp__xform_normal(to_object, nm));
 }

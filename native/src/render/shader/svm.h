@@ -122,6 +122,15 @@ void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *
                          const sp__svm_path *path, const float *constants,
                          const sp__texture *const *images, sp__svm_ctx *c);
 
+/* A tangent-space normal map's normal (outward, world, unit) from the map's
+ * value tn in [-1, 1]^3, as Cycles' Normal Map node computes it: in object
+ * space from the interpolated (not normalised) MikkTSpace tangent and sign
+ * and vertex normal (sp__mesh_tangent_at), then through the normal
+ * transform.  (0, 0, 0) without a tangent.  Shared by the VM and the
+ * parameter materials' normal textures. */
+sp__v3 sp__svm_tangent_space_normal(sp__v3 tangent_obj, float sign, sp__v3 normal_obj,
+                                    const sp__xform *to_object, sp__v3 tn);
+
 /* Object Info Random of an object named `name`, as Cycles computes it for a
  * Blender object of that name: hash_uint2(hash_string(name), 0) / 0xFFFFFFFF. */
 float sp__svm_object_random(const char *name);
