@@ -220,6 +220,8 @@ static sp_status graph_slot(sp_frame *f, const sp__desc_object *o, const sp__des
         st = SP_ERROR_INVALID_INPUT;
     }
     rs->prog = p;
+    if (p->has_transparency)
+        f->transparent_shadows = 1;
     rs->graph = g;
     rs->has_alpha = 0; /* graph transparency is a closure */
     return st;

@@ -57,6 +57,42 @@ static sp__v3 offset_point(sp__v3 p, sp__v3 ng, sp__v3 dir)
     return sp__v3_add(p, sp__v3_scale(ng, s * scale));
 }
 
+/* Cycles' transparent shadows: a shadow ray from org along dir (unit) up to
+ * tmax passes through surfaces whose graph has Transparent closures, times
+ * their summed weight (evaluated there as seen along the ray, Light Path
+ * Is Shadow Ray set), and stops at anything else.  *T: the throughput;
+ * returns 0 when blocked.  At most SHADOW_LAYERS surfaces (Cycles' default
+ * for transparent bounces is 8 in the UI; the comparison scenes set 1024,
+ * where 64 layers are never reached). */
+#define SHADOW_LAYERS 64
+static int shadow(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, sp__v3 *T)
+{
+    *T = sp__v3_make(1, 1, 1);
+    if (!f->transparent_shadows)
+        return !sp__tlas_occluded(f->tlas, org, dir, 0, tmax);
+    for (int layer = 0; layer < SHADOW_LAYERS; layer++) {
+        sp__hit hit;
+        if (!sp__tlas_intersect(f->tlas, org, dir, 0, tmax, &hit))
+            return 1;
+        sp__hitinfo h;
+        sp__surface_at(f, &hit, &h);
+        if (!h.slot->prog || !h.slot->prog->has_transparency)
+            return 0;
+        sp__pathinfo pi = {SP__PATH_SHADOW, hit.t, 0, 0, 0, 0, 0, 0};
+        sp__v3 t = sp__graph_transparency(f, &h, sp__v3_neg(dir), &pi);
+        *T = sp__v3_mul(*T, t);
+        if (!(sp__v3_max_component(*T) > 0))
+            return 0;
+        org = offset_point(h.p, h.ng, dir);
+        if (isfinite(tmax))
+            tmax -= sp__v3_length(sp__v3_sub(org, h.p)) + hit.t;
+        if (!(tmax > 0))
+            return 1;
+    }
+    return 0;
+}
+
+
 /* Radiance of directions that escape: the environment, plus the sun discs
  * for rays that are not camera rays (a sun is not seen directly). */
 static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float bsdf_pdf, int specular)
@@ -183,11 +219,12 @@ static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__s
     sp__v3 o = offset_point(h->p, h->ng, dir);
     sp__v3 od = sp__v3_sub(l.p, o);
     float odist = sp__v3_length(od);
+    sp__v3 T;
     if (!(odist > 0) ||
-        sp__tlas_occluded(f->tlas, o, sp__v3_scale(od, 1.0f / odist), 0, odist * (1.0f - 1e-4f)))
+        !shadow(f, o, sp__v3_scale(od, 1.0f / odist), odist * (1.0f - 1e-4f), &T))
         return zero;
     float w = power_heuristic(pdf, bpdf);
-    return sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf);
+    return sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf));
 }
 
 static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__surf *b,
@@ -207,10 +244,12 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             sp__v3 wi = sp__frame_to_local(sf, dir);
             float bpdf;
             sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
+            sp__v3 T;
             if (sp__v3_max_component(fv) > 0 &&
-                !sp__tlas_occluded(f->tlas, offset_point(h->p, h->ng, dir), dir, 0, INFINITY)) {
+                shadow(f, offset_point(h->p, h->ng, dir), dir, INFINITY, &T)) {
                 float w = power_heuristic(pdf, bpdf);
-                L = sp__v3_add(L, sp__v3_scale(sp__v3_mul(fv, e), fabsf(wi.z) * w / pdf));
+                L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, e),
+                                                             fabsf(wi.z) * w / pdf)));
             }
         }
     }
@@ -267,11 +306,12 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
         if (!(sp__v3_max_component(fv) > 0))
             continue;
         float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
-        if (sp__tlas_occluded(f->tlas, offset_point(h->p, h->ng, dir), dir, 0, tmax))
+        sp__v3 T;
+        if (!shadow(f, offset_point(h->p, h->ng, dir), dir, tmax, &T))
             continue;
         float w = delta ? 1.0f : power_heuristic(pdf, bpdf);
         float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
-        L = sp__v3_add(L, sp__v3_scale(sp__v3_mul(fv, Li), scale));
+        L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Li), scale)));
     }
     if (f->emit_count) {
         L = sp__v3_add(L, emitter_light(f, h, b, sf, wo_local, wo_world, u + k));

@@ -119,6 +119,9 @@ struct sp_frame {
     uint32_t *emit_object;   /* per entry: the object */
     float *emit_area;        /* per entry: the triangle's world-space area */
     size_t *emit_base;       /* per object: its first entry, SIZE_MAX: none */
+    /* some slot's graph has a Transparent closure (or Principled alpha):
+     * shadow rays pass through such surfaces (integrator.c) */
+    int transparent_shadows;
     /* camera */
     sp__xform cam_to_world, world_to_cam;
     double fx, fy, cx, cy, skew;

@@ -174,15 +174,14 @@ static void graph_effects(const sp__hitinfo *h, sp__svm_result *r, int backfacin
  * plain Principled path renders it, exactly as a parameter material), 1
  * when it is a mixture (mix set; ns the outward shading normal).  Always
  * sets emission and *holdout. */
-int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const sp__pathinfo *pi,
-                       sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns, int *mapped,
-                       sp__mix *mix, float *holdout)
+/* The VM's context for slot graph of h seen from wo. */
+static void graph_ctx(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const sp__pathinfo *pi,
+                      sp__svm_ctx *c)
 {
     const sp__rslot *s = h->slot;
     const sp__robject *o = h->obj;
     const sp__mesh *mesh = &o->model->mesh;
     sp__svm_hit sh;
-    int back = sp__v3_dot(h->ng, wo) < 0;
     sh.p = h->p;
     sh.ng = h->ng;
     sh.ns = h->ns;
@@ -204,8 +203,31 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
     sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->width, f->height};
     sp__svm_path path = {pi->flags, pi->length, pi->depth, pi->diffuse, pi->glossy,
                          pi->transmission, 0, pi->spread, pi->distance};
+    sp__svm_ctx_for_hit(&sh, wo, &cam, &path, s->consts, s->images, c);
+}
+
+sp__v3 sp__graph_transparency(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo,
+                              const sp__pathinfo *pi)
+{
     sp__svm_ctx c;
-    sp__svm_ctx_for_hit(&sh, wo, &cam, &path, s->consts, s->images, &c);
+    graph_ctx(f, h, wo, pi, &c);
+    sp__svm_result r;
+    sp__svm_eval(h->slot->prog, &c, &r);
+    sp__v3 t = sp__v3_make(0, 0, 0);
+    for (int i = 0; i < r.closure_count; i++)
+        if (r.closures[i].type == SP__CL_TRANSPARENT)
+            t = sp__v3_add(t, r.closures[i].weight);
+    return t;
+}
+
+int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const sp__pathinfo *pi,
+                       sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns, int *mapped,
+                       sp__mix *mix, float *holdout)
+{
+    const sp__rslot *s = h->slot;
+    int back = sp__v3_dot(h->ng, wo) < 0;
+    sp__svm_ctx c;
+    graph_ctx(f, h, wo, pi, &c);
     sp__svm_result r;
     sp__svm_eval(s->prog, &c, &r);
     *emission = r.emission;

@@ -66,6 +66,11 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
                        sp__bsdf_params *bp, sp__v3 *emission, sp__v3 *ns, int *mapped,
                        sp__mix *mix, float *holdout);
 
+/* The summed weight of the Transparent closures of h's graph seen from wo:
+ * what a shadow ray passes through there (Cycles' transparent shadows). */
+sp__v3 sp__graph_transparency(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo,
+                              const sp__pathinfo *pi);
+
 /* integrator.c: the alpha cut-out (an Embree filter), the camera ray through
  * film position (px, py), one path's radiance (alpha: camera-ray coverage,
  * item: the first surface's ids), the label passes of pixel (x, y). */

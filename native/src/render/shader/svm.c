@@ -695,7 +695,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
     case SP__OP_LIGHT_PATH: {
         unsigned f = c->path;
         outf(m, ins, 0, (f & SP__PATH_CAMERA) ? 1.0f : 0.0f);
-        outf(m, ins, 1, 0.0f);
+        outf(m, ins, 1, (f & SP__PATH_SHADOW) ? 1.0f : 0.0f);
         outf(m, ins, 2, (f & SP__PATH_DIFFUSE) ? 1.0f : 0.0f);
         outf(m, ins, 3, (f & SP__PATH_GLOSSY) ? 1.0f : 0.0f);
         outf(m, ins, 4, (f & SP__PATH_SINGULAR) ? 1.0f : 0.0f);

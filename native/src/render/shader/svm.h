@@ -36,6 +36,7 @@
 #define SP__PATH_SINGULAR 8u
 #define SP__PATH_REFLECT 16u
 #define SP__PATH_TRANSMIT 32u
+#define SP__PATH_SHADOW 64u
 
 #define SP__SVM_MAX_CLOSURES 16  /* descriptions a program may emit per point */
 
