@@ -285,10 +285,10 @@ def read_spm(path):
     if len(data) < 28 or data[:8] != b"SPMESH1\0":
         raise SceneError("%s: not a synthpipe mesh" % path)
     version, flags, V, T, slot_count = np.frombuffer(data, "<u4", 5, 8).tolist()
-    if version != 1 or flags & ~3:
+    if version != 1 or flags & ~7:
         raise SceneError("%s: unsupported version %d or flags %#x" % (path, version, flags))
-    has_n, has_uv = bool(flags & 1), bool(flags & 2)
-    size = 28 + V * (12 + 12 * has_n + 8 * has_uv) + 14 * T + 2 * (T % 2)
+    has_n, has_uv, has_col = bool(flags & 1), bool(flags & 2), bool(flags & 4)
+    size = 28 + V * (12 + 12 * has_n + 8 * has_uv + 16 * has_col) + 14 * T + 2 * (T % 2)
     if len(data) != size or V == 0 or T == 0:
         raise SceneError("%s: expected %d bytes, found %d" % (path, size, len(data)))
     off = 28
@@ -300,6 +300,7 @@ def read_spm(path):
     pos = take("<f4", V, 3).astype(np.float64)
     nor = take("<f4", V, 3).astype(np.float64) if has_n else None
     uv = take("<f4", V, 2).astype(np.float64) if has_uv else None
+    col = take("<f4", V, 4) if has_col else None
     idx = take("<u4", T, 3).astype(np.int64)
     slots = take("<u2", T, 1).astype(np.int64)
     if idx.max() >= V or slots.max() >= slot_count:
@@ -307,11 +308,27 @@ def read_spm(path):
     if not (np.isfinite(pos).all() and (nor is None or np.isfinite(nor).all())
             and (uv is None or np.isfinite(uv).all())):
         raise SceneError("%s: non-finite vertex data" % path)
-    return pos, nor, uv, idx, slots
+    return pos, nor, uv, idx, slots, col
+
+
+def add_colors(me, col, mats):
+    """The mesh's colour attribute (docs/format-mesh.md) under every name the materials'
+    Attribute nodes read (the renderer reads it by any name but the UV map's)."""
+    names = set()
+    for m in mats:
+        if m.node_tree is None:
+            continue
+        for n in m.node_tree.nodes:
+            if n.bl_idname == "ShaderNodeAttribute" and n.attribute_type == "GEOMETRY" and \
+                    n.attribute_name not in ("", "UVMap", "uv"):
+                names.add(n.attribute_name)
+    for name in sorted(names):
+        a = me.attributes.new(name, "FLOAT_COLOR", "POINT")
+        a.data.foreach_set("color", np.ascontiguousarray(col, np.float32).ravel())
 
 
 def build_mesh(name, spm, slot_count):
-    pos, nor, uv, idx, slots = spm
+    pos, nor, uv, idx, slots, _ = spm
     # a triangle naming a vertex twice has zero area (never hit by the
     # renderer) and is not a valid Blender face: leave it out
     ok = (idx[:, 0] != idx[:, 1]) & (idx[:, 1] != idx[:, 2]) & (idx[:, 0] != idx[:, 2])
@@ -905,10 +922,13 @@ def main():
                     spm_path = db_file(a.db, o["mesh"], "mesh file of object %r" % o["name"])
                 else:
                     spm_path = primitive_spm(a.prim_dump, o["primitive"][0], o["primitive"][1], tmp)
-                me = build_mesh("mesh_" + o["name"], read_spm(spm_path), len(o["slots"]))
+                spm = read_spm(spm_path)
+                me = build_mesh("mesh_" + o["name"], spm, len(o["slots"]))
                 for k, s in enumerate(o["slots"]):
                     me.materials.append(build_material("%s.%s" % (o["name"], s["name"]), s,
                                                        a.db, images))
+                if spm[5] is not None:
+                    add_colors(me, spm[5], me.materials)
                 obj = bpy.data.objects.new(o["name"], me)
                 obj.matrix_world = Matrix(o["transform"])
                 scene.collection.objects.link(obj)
