@@ -39,6 +39,10 @@ Displacement VectorTransform
 SKIP_PROPS = {"object", "image", "from_instancer"}
 TYPES = {"VALUE": "FLOAT", "INT": "FLOAT", "VECTOR": "VECTOR", "RGBA": "COLOR",
          "SHADER": "SHADER"}
+# enum items of later Blender versions that both tables list too (a 4.x file may carry them)
+LATER_ITEMS = {
+    ("ShaderNodeTexImage", "extension"): ["MIRROR"],  # Blender 3.5
+}
 # the node-specific child element of a node type
 CHILDREN = {"ValToRGB": "ramp", "RGBCurve": "curve", "VectorCurve": "curve",
             "FloatCurve": "curve", "TexImage": "image"}
@@ -79,7 +83,12 @@ def scan():
                 continue
             if p.type not in ("ENUM", "BOOLEAN", "INT", "FLOAT", "STRING"):
                 continue
-            items = tuple(i.identifier for i in p.enum_items) if p.type == "ENUM" else None
+            items = None
+            if p.type == "ENUM":
+                items = [i.identifier for i in p.enum_items]
+                items += [i for i in LATER_ITEMS.get((node.bl_idname, p.identifier), [])
+                          if i not in items]
+                items = tuple(items)
             props.append((p.identifier, p.type, items, getattr(node, p.identifier)))
         out[name] = {
             "label": node.bl_label,

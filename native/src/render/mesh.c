@@ -92,14 +92,16 @@ void sp__mesh_free(sp__mesh *mesh)
     free(mesh->positions);
     free(mesh->normals);
     free(mesh->uvs);
+    free(mesh->colors);
     free(mesh->indices);
     free(mesh->slots);
+    free(mesh->tangents);
     memset(mesh, 0, sizeof *mesh);
 }
 
 /* Allocate the arrays of *m for its counts (positions with one float of
  * padding, zeroed).  0 on success. */
-static int mesh_alloc(sp__mesh *m, int normals, int uvs)
+static int mesh_alloc(sp__mesh *m, int normals, int uvs, int colors)
 {
     size_t v = m->vertex_count, t = m->triangle_count;
     if (v > (SIZE_MAX / sizeof(float) - 1) / 3 || t > SIZE_MAX / sizeof(uint32_t) / 3)
@@ -107,19 +109,21 @@ static int mesh_alloc(sp__mesh *m, int normals, int uvs)
     size_t pos_bytes = (3 * v + 1) * sizeof(float);
     size_t nrm_bytes = normals ? 3 * v * sizeof(float) : 0;
     size_t uv_bytes = uvs ? 2 * v * sizeof(float) : 0;
+    size_t col_bytes = colors ? 4 * v * sizeof(float) : 0;
     size_t idx_bytes = 3 * t * sizeof(uint32_t);
     size_t slot_bytes = t * sizeof(uint16_t);
     m->positions = calloc(1, pos_bytes);
     m->normals = normals ? malloc(nrm_bytes ? nrm_bytes : 1) : NULL;
     m->uvs = uvs ? malloc(uv_bytes ? uv_bytes : 1) : NULL;
+    m->colors = colors ? malloc(col_bytes ? col_bytes : 1) : NULL;
     m->indices = malloc(idx_bytes ? idx_bytes : 1);
     m->slots = malloc(slot_bytes ? slot_bytes : 1);
-    if (!m->positions || (normals && !m->normals) || (uvs && !m->uvs) || !m->indices ||
-        !m->slots) {
+    if (!m->positions || (normals && !m->normals) || (uvs && !m->uvs) ||
+        (colors && !m->colors) || !m->indices || !m->slots) {
         sp__mesh_free(m);
         return -1;
     }
-    m->bytes = pos_bytes + nrm_bytes + uv_bytes + idx_bytes + slot_bytes;
+    m->bytes = pos_bytes + nrm_bytes + uv_bytes + col_bytes + idx_bytes + slot_bytes;
     return 0;
 }
 
@@ -174,6 +178,15 @@ static sp_status check_arrays(const sp__mesh *m, char **why)
             if (!isfinite(uv[0]) || !isfinite(uv[1])) {
                 *why = sp__asprintf("vertex %" PRIu32 ": uv is not finite (%g %g)", i,
                                     (double)uv[0], (double)uv[1]);
+                return SP_ERROR_INVALID_INPUT;
+            }
+        }
+    if (m->colors)
+        for (uint32_t i = 0; i < m->vertex_count; i++) {
+            const float *c = m->colors + 4 * (size_t)i;
+            if (!finite3(c) || !isfinite(c[3])) {
+                *why = sp__asprintf("vertex %" PRIu32 ": colour is not finite (%g %g %g %g)", i,
+                                    (double)c[0], (double)c[1], (double)c[2], (double)c[3]);
                 return SP_ERROR_INVALID_INPUT;
             }
         }
@@ -260,7 +273,8 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
     m.slot_count = hd.slot_count;
     uint64_t expected = hd.file_bytes;
     if (expected > SIZE_MAX ||
-        mesh_alloc(&m, (flags & SP__MESH_FLAG_NORMALS) != 0, (flags & SP__MESH_FLAG_UVS) != 0)) {
+        mesh_alloc(&m, (flags & SP__MESH_FLAG_NORMALS) != 0, (flags & SP__MESH_FLAG_UVS) != 0,
+                   (flags & SP__MESH_FLAG_COLORS) != 0)) {
         st = fail(error, SP_ERROR_OUT_OF_MEMORY, path, "out of memory (%" PRIu64 " bytes)",
                   expected);
         goto done;
@@ -268,7 +282,8 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
     size_t v = m.vertex_count, t = m.triangle_count;
     unsigned char pad[2] = {0, 0};
     if (!read_exact(f, m.positions, 12 * v) || (m.normals && !read_exact(f, m.normals, 12 * v)) ||
-        (m.uvs && !read_exact(f, m.uvs, 8 * v)) || !read_exact(f, m.indices, 12 * t) ||
+        (m.uvs && !read_exact(f, m.uvs, 8 * v)) || (m.colors && !read_exact(f, m.colors, 16 * v)) ||
+        !read_exact(f, m.indices, 12 * t) ||
         !read_exact(f, m.slots, 2 * t) || !read_exact(f, pad, (t & 1) * 2)) {
         st = fail(error, SP_ERROR_IO, path, "read error (was the file changed while reading?)");
         goto done;
@@ -283,6 +298,8 @@ sp_status sp__mesh_load(const char *path, uint32_t model_slot_count, sp__mesh *o
         swap32(m.normals, 3 * v);
     if (m.uvs)
         swap32(m.uvs, 2 * v);
+    if (m.colors)
+        swap32(m.colors, 4 * v);
     swap32(m.indices, 3 * t);
     swap16(m.slots, t);
     st = check_arrays(&m, &why);
@@ -334,7 +351,8 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error)
         return r;
     }
     uint32_t flags = (mesh->normals ? SP__MESH_FLAG_NORMALS : 0) |
-                     (mesh->uvs ? SP__MESH_FLAG_UVS : 0);
+                     (mesh->uvs ? SP__MESH_FLAG_UVS : 0) |
+                     (mesh->colors ? SP__MESH_FLAG_COLORS : 0);
     uint64_t total = sp__spm_file_bytes(flags, mesh->vertex_count, mesh->triangle_count);
     if (total > SIZE_MAX)
         return fail(error, SP_ERROR_OUT_OF_MEMORY, path, "out of memory (%" PRIu64 " bytes)",
@@ -356,6 +374,8 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error)
         p = put_array(p, mesh->normals, 12 * v, 4);
     if (mesh->uvs)
         p = put_array(p, mesh->uvs, 8 * v, 4);
+    if (mesh->colors)
+        p = put_array(p, mesh->colors, 16 * v, 4);
     p = put_array(p, mesh->indices, 12 * t, 4);
     p = put_array(p, mesh->slots, 2 * t, 2);
     assert((uint64_t)(p - buf) + (t & 1) * 2 == total);
@@ -558,7 +578,7 @@ sp_status sp__mesh_primitive(sp_primitive shape, float size, sp__mesh *out)
     default: return SP_ERROR_INVALID_ARGUMENT;
     }
     m.slot_count = 1;
-    if (mesh_alloc(&m, 1, 1))
+    if (mesh_alloc(&m, 1, 1, 0))
         return SP_ERROR_OUT_OF_MEMORY;
     builder b = {&m, 0, 0};
     double h = 0.5 * (double)size;
@@ -618,6 +638,15 @@ void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp_
         }
     }
 
+    if (mesh->colors) {
+        const float *c0 = mesh->colors + 4 * (size_t)i0, *c1 = mesh->colors + 4 * (size_t)i1,
+                    *c2 = mesh->colors + 4 * (size_t)i2;
+        for (int k = 0; k < 4; k++)
+            out->color[k] = w * c0[k] + u * c1[k] + v * c2[k];
+    } else {
+        out->color[0] = out->color[1] = out->color[2] = out->color[3] = 0.0f;
+    }
+
     int have_tangents = 0;
     if (mesh->uvs) {
         const float *t0 = mesh->uvs + 2 * (size_t)i0, *t1 = mesh->uvs + 2 * (size_t)i1,
@@ -651,4 +680,175 @@ void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp_
         out->dpdu = f.t;
         out->dpdv = f.b;
     }
+}
+
+/* Whether the 3x3 part of t is a rotation times a uniform scale (columns
+ * orthogonal and of equal length, to float rounding). */
+static int is_similarity(const sp__xform *t)
+{
+    const float *m = t->m;
+    sp__v3 a = sp__v3_make(m[0], m[4], m[8]), b = sp__v3_make(m[1], m[5], m[9]),
+           c = sp__v3_make(m[2], m[6], m[10]);
+    float la = sp__v3_dot(a, a), lb = sp__v3_dot(b, b), lc = sp__v3_dot(c, c);
+    float tol = 1e-6f * (la + lb + lc);
+    return fabsf(la - lb) <= tol && fabsf(la - lc) <= tol && fabsf(sp__v3_dot(a, b)) <= tol &&
+           fabsf(sp__v3_dot(a, c)) <= tol && fabsf(sp__v3_dot(b, c)) <= tol;
+}
+
+sp__v3 sp__mesh_normal_world(const sp__mesh *mesh, uint32_t prim, float u, float v,
+                             const sp__surface *s, const sp__xform *to_object)
+{
+    sp__v3 flat = sp__v3_normalize(sp__xform_normal(to_object, s->n));
+    if (!mesh->normals || is_similarity(to_object))
+        return flat;
+    const uint32_t *tri = mesh->indices + 3 * (size_t)prim;
+    sp__v3 n[3];
+    for (int k = 0; k < 3; k++) {
+        n[k] = load3(mesh->normals, tri[k]);
+        if (is_zero3(n[k]))
+            return flat;
+        n[k] = sp__v3_normalize(sp__xform_normal(to_object, n[k]));
+    }
+    float w = 1.0f - u - v;
+    sp__v3 r = sp__v3_add(sp__v3_add(sp__v3_scale(n[0], w), sp__v3_scale(n[1], u)),
+                          sp__v3_scale(n[2], v));
+    float l = sp__v3_length(r);
+    return l > 1e-12f && isfinite(l) ? sp__v3_scale(r, 1.0f / l) : flat;
+}
+
+/* --- tangents (MikkTSpace) ---------------------------------------------- */
+
+typedef struct corner_key {
+    float k[8];     /* position, normal, uv */
+    int orient;     /* 1: the UV triangle is counter-clockwise */
+    uint32_t corner;
+} corner_key;
+
+static int cmp_corner(const void *a, const void *b)
+{
+    const corner_key *x = a, *y = b;
+    int c = memcmp(x->k, y->k, sizeof x->k);
+    if (c)
+        return c;
+    if (x->orient != y->orient)
+        return x->orient < y->orient ? -1 : 1;
+    return x->corner < y->corner ? -1 : x->corner > y->corner;
+}
+
+static sp__v3 project_unit(sp__v3 v, sp__v3 n)
+{
+    return sp__v3_normalize(sp__v3_sub(v, sp__v3_scale(n, sp__v3_dot(n, v))));
+}
+
+sp_status sp__mesh_tangents(sp__mesh *mesh)
+{
+    free(mesh->tangents);
+    mesh->tangents = NULL;
+    if (!mesh->uvs || mesh->triangle_count == 0)
+        return SP_OK;
+    size_t nc = 3 * (size_t)mesh->triangle_count;
+    float *tan = calloc(4 * nc, sizeof(float));
+    corner_key *keys = malloc(nc * sizeof *keys);
+    sp__v3 *contrib = malloc(nc * sizeof *contrib);
+    if (!tan || !keys || !contrib) {
+        free(tan);
+        free(keys);
+        free(contrib);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (uint32_t t = 0; t < mesh->triangle_count; t++) {
+        const uint32_t *tri = mesh->indices + 3 * (size_t)t;
+        sp__v3 p[3], n[3];
+        const float *uv[3];
+        for (int j = 0; j < 3; j++) {
+            p[j] = load3(mesh->positions, tri[j]);
+            uv[j] = mesh->uvs + 2 * (size_t)tri[j];
+        }
+        sp__v3 d1 = sp__v3_sub(p[1], p[0]), d2 = sp__v3_sub(p[2], p[0]);
+        sp__v3 ng = sp__v3_normalize(sp__v3_cross(d1, d2));
+        int smooth = mesh->normals != NULL;
+        for (int j = 0; j < 3 && smooth; j++)
+            smooth = !is_zero3(load3(mesh->normals, tri[j]));
+        for (int j = 0; j < 3; j++)
+            n[j] = smooth ? load3(mesh->normals, tri[j]) : ng;
+        float t21x = uv[1][0] - uv[0][0], t21y = uv[1][1] - uv[0][1];
+        float t31x = uv[2][0] - uv[0][0], t31y = uv[2][1] - uv[0][1];
+        float area = t21x * t31y - t21y * t31x;
+        int orient = area > 0;
+        sp__v3 os = sp__v3_sub(sp__v3_scale(d1, t31y), sp__v3_scale(d2, t21y));
+        float los = sp__v3_length(os);
+        int ok = area != 0 && los > 0 && isfinite(los);
+        if (ok)
+            os = sp__v3_scale(os, (orient ? 1.0f : -1.0f) / los);
+        for (int j = 0; j < 3; j++) {
+            size_t c = 3 * (size_t)t + j;
+            corner_key *k = &keys[c];
+            memset(k, 0, sizeof *k);
+            k->k[0] = p[j].x, k->k[1] = p[j].y, k->k[2] = p[j].z;
+            k->k[3] = n[j].x, k->k[4] = n[j].y, k->k[5] = n[j].z;
+            k->k[6] = uv[j][0], k->k[7] = uv[j][1];
+            for (int q = 0; q < 8; q++)
+                if (k->k[q] == 0.0f)
+                    k->k[q] = 0.0f; /* -0 and +0 weld */
+            k->orient = orient;
+            k->corner = (uint32_t)c;
+            contrib[c] = sp__v3_make(0, 0, 0);
+            if (!ok)
+                continue;
+            sp__v3 v1 = project_unit(sp__v3_sub(p[(j + 2) % 3], p[j]), n[j]);
+            sp__v3 v2 = project_unit(sp__v3_sub(p[(j + 1) % 3], p[j]), n[j]);
+            float cs = sp__v3_dot(v1, v2);
+            cs = cs > 1.0f ? 1.0f : cs < -1.0f ? -1.0f : cs;
+            contrib[c] = sp__v3_scale(project_unit(os, n[j]), acosf(cs));
+        }
+    }
+    qsort(keys, nc, sizeof *keys, cmp_corner);
+    for (size_t a = 0; a < nc;) {
+        size_t b = a + 1;
+        while (b < nc && memcmp(keys[a].k, keys[b].k, sizeof keys[a].k) == 0 &&
+               keys[a].orient == keys[b].orient)
+            b++;
+        sp__v3 sum = sp__v3_make(0, 0, 0);
+        for (size_t i = a; i < b; i++)
+            sum = sp__v3_add(sum, contrib[keys[i].corner]);
+        sum = sp__v3_normalize(sum);
+        for (size_t i = a; i < b; i++) {
+            float *o = tan + 4 * (size_t)keys[i].corner;
+            o[0] = sum.x, o[1] = sum.y, o[2] = sum.z;
+            o[3] = keys[i].orient ? 1.0f : -1.0f;
+        }
+        a = b;
+    }
+    free(keys);
+    free(contrib);
+    mesh->tangents = tan;
+    mesh->bytes += 4 * nc * sizeof(float);
+    return SP_OK;
+}
+
+sp__v3 sp__mesh_tangent_at(const sp__mesh *mesh, uint32_t prim, float u, float v, float *sign,
+                           sp__v3 *normal)
+{
+    const uint32_t *tri = mesh->indices + 3 * (size_t)prim;
+    float w = 1.0f - u - v;
+    sp__v3 n[3];
+    int smooth = mesh->normals != NULL;
+    for (int j = 0; j < 3 && smooth; j++)
+        smooth = !is_zero3(n[j] = load3(mesh->normals, tri[j]));
+    if (smooth) {
+        *normal = sp__v3_add(sp__v3_add(sp__v3_scale(n[0], w), sp__v3_scale(n[1], u)),
+                             sp__v3_scale(n[2], v));
+    } else {
+        sp__v3 p0 = load3(mesh->positions, tri[0]);
+        *normal = sp__v3_normalize(sp__v3_cross(sp__v3_sub(load3(mesh->positions, tri[1]), p0),
+                                                sp__v3_sub(load3(mesh->positions, tri[2]), p0)));
+    }
+    if (!mesh->tangents) {
+        *sign = 1.0f;
+        return sp__v3_make(0, 0, 0);
+    }
+    const float *t = mesh->tangents + 12 * (size_t)prim;
+    *sign = w * t[3] + u * t[7] + v * t[11];
+    return sp__v3_make(w * t[0] + u * t[4] + v * t[8], w * t[1] + u * t[5] + v * t[9],
+                       w * t[2] + u * t[6] + v * t[10]);
 }

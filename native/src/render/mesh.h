@@ -44,8 +44,11 @@ typedef struct sp__mesh {
                             needs (16-byte loads of the last vertex) */
     float *normals;      /* 3 per vertex, unit or (0,0,0); NULL: flat shading */
     float *uvs;          /* 2 per vertex; NULL: none (uv = 0) */
+    float *colors;       /* 4 per vertex (RGBA, linear): the colour attribute; NULL: none */
     uint32_t *indices;   /* 3 per triangle, counter-clockwise seen from the front */
     uint16_t *slots;     /* per triangle, < slot_count */
+    float *tangents;     /* 4 per triangle corner (x y z sign), object space, or NULL:
+                            sp__mesh_tangents computes them */
     float bounds_min[3], bounds_max[3];  /* of all vertices */
     size_t bytes;        /* heap bytes held, for the resource cache */
 } sp__mesh;
@@ -84,6 +87,31 @@ sp_status sp__mesh_primitive(sp_primitive shape, float size, sp__mesh *out);
  */
 sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error);
 
+/*
+ * sp__mesh_tangents - the UV map's tangents per triangle corner, as Blender
+ * computes them for Cycles (MikkTSpace, Mikkelsen 2008): each triangle's
+ * tangent is the direction of dP/du (sign: the orientation of its UV
+ * triangle); a corner's tangent is the sum of the tangents, projected onto
+ * the plane of the corner's normal and weighted by the corner angle in that
+ * plane, of the triangles that share the corner's position, normal and UV
+ * and have the same orientation, normalised; the sign is the orientation
+ * (+1 or -1).  (MikkTSpace also splits such a fan where it is not connected
+ * by edges, and fills degenerate triangles from their neighbours: not done;
+ * a triangle without UV area gets zero tangents.)  Sets mesh->tangents
+ * (replaced if there); a mesh without UVs gets none (SP_OK, NULL).
+ * SP_ERROR_OUT_OF_MEMORY.  Not thread-safe on the mesh: call before sharing
+ * it.
+ */
+sp_status sp__mesh_tangents(sp__mesh *mesh);
+
+/* The interpolated (not normalised) tangent of the corner tangents at the
+ * barycentrics (u, v) of prim, its interpolated sign, and the interpolated
+ * (not normalised) vertex normal there (the unit geometric normal of a flat
+ * triangle), all object space, as Cycles' tangent-space normal map reads
+ * them; tangent (0,0,0) and sign 1 without tangents. */
+sp__v3 sp__mesh_tangent_at(const sp__mesh *mesh, uint32_t prim, float u, float v, float *sign,
+                           sp__v3 *normal);
+
 /* Free the arrays and zero the struct.  NULL and zeroed meshes are allowed. */
 void sp__mesh_free(sp__mesh *mesh);
 
@@ -97,6 +125,7 @@ void sp__mesh_free(sp__mesh *mesh);
  *         ng when the mesh has no normals, when one of the triangle's three
  *         vertex normals is zero, or when the interpolation is zero;
  *   uv    interpolated UVs ((0,0) without UVs);
+ *   color interpolated colour attribute (RGBA; (0,0,0,0) without one);
  *   dpdu, dpdv  dp/du and dp/dv of the triangle's UV mapping (not
  *         normalized: metres per UV unit), for normal mapping; when the UVs
  *         are degenerate (no UVs, zero UV area, or parallel results) an
@@ -107,9 +136,25 @@ void sp__mesh_free(sp__mesh *mesh);
 typedef struct sp__surface {
     sp__v3 p, n, ng, dpdu, dpdv;
     float uv[2];
+    float color[4];
     uint32_t slot;
 } sp__surface;
 void sp__mesh_surface(const sp__mesh *mesh, uint32_t prim, float u, float v, sp__surface *out);
+
+/*
+ * The world-space shading normal at the hit s = sp__mesh_surface(mesh,
+ * prim, u, v) of an object with the inverse transform to_object, as Cycles
+ * computes it: Cycles applies the object transform to the vertices and
+ * vertex normals of a mesh (every mesh of a final render that one object
+ * uses), so it interpolates the *world* vertex normals, each transformed by
+ * the inverse transpose and normalised, and normalises the sum.  Under a
+ * rotation with uniform scale that is the transformed interpolated normal
+ * (what this returns then, computed that way); under non-uniform scale the
+ * two differ (by up to 0.008 on a sphere scaled 1 : 0.8 : 1.2).  Flat
+ * triangles (s->n == s->ng): the transformed geometric normal.  Unit.
+ */
+sp__v3 sp__mesh_normal_world(const sp__mesh *mesh, uint32_t prim, float u, float v,
+                             const sp__surface *s, const sp__xform *to_object);
 
 #ifdef __cplusplus
 }

@@ -401,14 +401,21 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
         parse_prop(C, n, "distribution", parse_dist, &in->ip[0]);
         break;
     case SP__OP_ATTRIBUTE: {
+        /* synthpipe meshes carry one UV map and at most one colour
+         * attribute (docs/format-mesh.md): the UV map's names read the UV
+         * map, any other name the colour attribute (the exporter checks that
+         * the name is the mesh's colour attribute) */
         const char *name = prop(n, "attribute_name");
         const char *at = prop(n, "attribute_type");
-        if (strcmp(at, "GEOMETRY") != 0 ||
-            !(name[0] == 0 || strcmp(name, "UVMap") == 0 || strcmp(name, "uv") == 0))
-            cerr(C, n->line, "node '%s' (Attribute): attribute '%s' (%s) is not available: "
-                 "synthpipe meshes carry one UV map (name it UVMap) and no vertex colours",
-                 n->id, name, at);
-        p->uses_uv = 1;
+        if (strcmp(at, "GEOMETRY") != 0)
+            cerr(C, n->line, "node '%s' (Attribute): attribute type %s is not available "
+                 "(only GEOMETRY: the mesh's UV map and colour attribute)", n->id, at);
+        if (name[0] == 0 || strcmp(name, "UVMap") == 0 || strcmp(name, "uv") == 0) {
+            p->uses_uv = 1;
+        } else {
+            in->ip[0] = 1;
+            p->uses_color = 1;
+        }
         break;
     }
     case SP__OP_TANGENT: {
@@ -423,15 +430,23 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
         p->uses_uv = 1;
         break;
     case SP__OP_TEX_IMAGE: {
-        if (strcmp(prop(n, "projection"), "FLAT") != 0)
-            cerr(C, n->line, "node '%s' (TexImage): projection '%s' is not supported (only FLAT)",
-                 n->id, prop(n, "projection"));
-        if (strcmp(prop(n, "extension"), "REPEAT") != 0)
-            cerr(C, n->line, "node '%s' (TexImage): extension '%s' is not supported (only REPEAT)",
-                 n->id, prop(n, "extension"));
-        if (strcmp(prop(n, "interpolation"), "Closest") == 0)
-            cerr(C, n->line, "node '%s' (TexImage): interpolation 'Closest' is not supported "
-                 "(Linear; Cubic and Smart are rendered as Linear)", n->id);
+        /* the registry accepts only these items */
+        static const char *const interp[] = {"Linear", "Closest", "Cubic", "Smart", NULL};
+        static const char *const ext[] = {"REPEAT", "EXTEND", "CLIP", "MIRROR", NULL};
+        static const char *const proj[] = {"FLAT", "BOX", "SPHERE", "TUBE", NULL};
+        const char *vi = prop(n, "interpolation"), *ve = prop(n, "extension"),
+                   *vp = prop(n, "projection");
+        for (int k = 0; interp[k]; k++)
+            if (strcmp(vi, interp[k]) == 0)
+                in->ip[0] = k == 3 ? 2 : k; /* Smart is Cubic on Cycles' CPU */
+        for (int k = 0; ext[k]; k++)
+            if (strcmp(ve, ext[k]) == 0)
+                in->ip[1] = k;
+        for (int k = 0; proj[k]; k++)
+            if (strcmp(vp, proj[k]) == 0)
+                in->ip[2] = k;
+        double blend = 0;
+        in->fp[0] = sp__parse_double(prop(n, "projection_blend"), &blend) == 0 ? (float)blend : 0;
         if (sp__grow((void **)&p->images, &C->image_cap, p->image_count + 1, sizeof *p->images) !=
             SP_OK) {
             C->oom = 1;

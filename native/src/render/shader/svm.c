@@ -303,24 +303,40 @@ void sp__svm_run_pure(const sp__program *p, const sp__svm_insn *ins, float *r, c
 
 /* --- shading-point nodes -------------------------------------------------------- */
 
+/* Cycles' make_orthonormals: a unit a orthogonal to n (from (1,1,1) x n, or
+ * (-1,1,1) x n when n's components are all equal) and b = n x a. */
+static void orthonormals(sp__v3 n, sp__v3 *a, sp__v3 *b)
+{
+    if (n.x != n.y || n.x != n.z)
+        *a = sp__v3_make(n.z - n.y, n.x - n.z, n.y - n.x);
+    else
+        *a = sp__v3_make(n.z - n.y, n.x + n.z, -n.y - n.x);
+    *a = sp__v3_normalize(*a);
+    *b = sp__v3_cross(n, *a);
+}
+
+/* The bump's evaluation points, as Cycles' compact ray differentials give
+ * them: P + w a and P + w b, (a, b) the orthonormals of Ng and w the
+ * footprint (bump_step); the UVs move with the point in the triangle's
+ * plane (by the UV gradient along the offset). */
 static void point_at(vm *m, int k)
 {
     const sp__svm_ctx *c = m->c;
     if (!m->have[k]) {
-        sp__v3 P = c->P;
-        float u = c->uv[0], v = c->uv[1];
-        sp__v3 d = k == 1 ? c->dpdu : c->dpdv;
-        float len = sp__v3_length(d);
         float s = c->bump_step > 0 ? c->bump_step : 1e-3f;
-        if (len > 0 && isfinite(len)) {
-            P = sp__v3_add(P, sp__v3_scale(d, s / len));
-            if (k == 1)
-                u += s / len;
-            else
-                v += s / len;
-        } else {
-            sp__frame f = sp__frame_from_normal(c->N);
-            P = sp__v3_add(P, sp__v3_scale(k == 1 ? f.t : f.b, s));
+        sp__v3 a, b;
+        orthonormals(c->Ng, &a, &b);
+        sp__v3 d = sp__v3_scale(k == 1 ? a : b, s);
+        sp__v3 P = sp__v3_add(c->P, d);
+        float u = c->uv[0], v = c->uv[1];
+        /* d = du dpdu + dv dpdv (least squares in the plane) */
+        float g11 = sp__v3_dot(c->dpdu, c->dpdu), g12 = sp__v3_dot(c->dpdu, c->dpdv),
+              g22 = sp__v3_dot(c->dpdv, c->dpdv);
+        float r1 = sp__v3_dot(c->dpdu, d), r2 = sp__v3_dot(c->dpdv, d);
+        float det = g11 * g22 - g12 * g12;
+        if (det != 0 && isfinite(det)) {
+            u += (g22 * r1 - g12 * r2) / det;
+            v += (g11 * r2 - g12 * r1) / det;
         }
         m->P[k] = P;
         m->Pobj[k] = sp__xform_point(c->to_object, P);
@@ -354,15 +370,118 @@ static sp__v3 radial_tangent(const vm *m, int axis)
     sp__v3 t = axis == 0   ? sp__v3_make(0, -(g.z - 0.5f), g.y - 0.5f)
                : axis == 1 ? sp__v3_make(-(g.z - 0.5f), 0, g.x - 0.5f)
                            : sp__v3_make(-(g.y - 0.5f), g.x - 0.5f, 0);
-    t = sp__xform_vector(c->to_world, t);
+    t = sp__xform_normal(c->to_object, t);
     sp__v3 n = v3(m->r + 0);
     return sp__v3_normalize(sp__v3_cross(n, sp__v3_normalize(sp__v3_cross(t, n))));
 }
 
+/* The Tangent node's UV map tangent: the interpolated MikkTSpace tangent
+ * (object space) through the normal transform, made orthogonal to N as
+ * Cycles does it; 0 without tangents. */
 static sp__v3 uv_tangent(const vm *m, sp__v3 n)
 {
-    sp__v3 d = m->c->dpdu;
-    return sp__v3_normalize(sp__v3_sub(d, sp__v3_scale(n, sp__v3_dot(d, n))));
+    const sp__svm_ctx *c = m->c;
+    sp__v3 t = c->tangent_obj;
+    if (t.x == 0 && t.y == 0 && t.z == 0)
+        return t;
+    t = sp__xform_normal(c->to_object, t);
+    return sp__v3_normalize(sp__v3_cross(n, sp__v3_normalize(sp__v3_cross(t, n))));
+}
+
+/* Cycles' ensure_valid_reflection (kernel/geom/geom.h, after Schuessler et
+ * al. 2017, "Microfacet-based normal mapping"): a mapped normal N whose
+ * mirror reflection of I would dip below the surface (below
+ * min(0.9 dot(Ng, I), 0.01) against the true normal Ng) is turned towards Ng,
+ * in the plane of Ng and N, just far enough; Ng when no such normal exists.
+ * Ng and I on the viewer's side, unit. */
+static sp__v3 valid_reflection(sp__v3 Ng, sp__v3 I, sp__v3 N)
+{
+    sp__v3 R = sp__v3_sub(sp__v3_scale(N, 2.0f * sp__v3_dot(N, I)), I);
+    float t = sp__fminf(0.9f * sp__v3_dot(Ng, I), 0.01f);
+    if (sp__v3_dot(Ng, R) >= t)
+        return N;
+    /* frame: z = Ng, x = the part of N orthogonal to Ng */
+    sp__v3 X = sp__v3_normalize(sp__v3_sub(N, sp__v3_scale(Ng, sp__v3_dot(N, Ng))));
+    float ix = sp__v3_dot(I, X), iz = sp__v3_dot(I, Ng);
+    float ix2 = ix * ix, iz2 = iz * iz, a = ix2 + iz2;
+    /* the new normal (x, z) in that plane solves 2 (x ix + z iz) z - iz = t
+     * with x^2 + z^2 = 1: z^2 = (c +- b) / 2a */
+    float b = sqrtf(sp__fmaxf(ix2 * (a - t * t), 0.0f));
+    float cc = iz * t + a;
+    float fac = 0.5f / a, z1 = fac * (b + cc), z2 = fac * (cc - b);
+    int ok1 = z1 > 1e-5f && z1 <= 1.0f + 1e-5f, ok2 = z2 > 1e-5f && z2 <= 1.0f + 1e-5f;
+    float nx, nz;
+    if (ok1 && ok2) {
+        float x1 = sqrtf(sp__fmaxf(1.0f - z1, 0.0f)), q1 = sqrtf(sp__fmaxf(z1, 0.0f));
+        float x2 = sqrtf(sp__fmaxf(1.0f - z2, 0.0f)), q2 = sqrtf(sp__fmaxf(z2, 0.0f));
+        float r1 = 2.0f * (x1 * ix + q1 * iz) * q1 - iz, r2 = 2.0f * (x2 * ix + q2 * iz) * q2 - iz;
+        int v1 = r1 >= 1e-5f, v2 = r2 >= 1e-5f;
+        int first = v1 && v2 ? r1 < r2 : r1 > r2; /* both: the shallower; else the positive */
+        nx = first ? x1 : x2;
+        nz = first ? q1 : q2;
+    } else if (ok1 || ok2) {
+        float z = ok1 ? z1 : z2;
+        nx = sqrtf(sp__fmaxf(1.0f - z, 0.0f));
+        nz = sqrtf(sp__fmaxf(z, 0.0f));
+    } else {
+        return Ng;
+    }
+    return sp__v3_add(sp__v3_scale(X, nx), sp__v3_scale(Ng, nz));
+}
+
+/* Cycles' box projection (svm_node_tex_image_box): the object-space normal
+ * n picks the planar lookups of the cube's faces and their weights (a
+ * single face near the axes, blends of two or three within `blend`). */
+static void image_box(const sp__texture *img, int interp, int ext, sp__v3 co, sp__v3 n,
+                      float blend, float out[4])
+{
+    sp__v3 sn = n;
+    n = sp__v3_make(fabsf(n.x), fabsf(n.y), fabsf(n.z));
+    float sum = n.x + n.y + n.z;
+    n = sp__v3_scale(n, 1.0f / sum);
+    float wx = 0, wy = 0, wz = 0;
+    float limit = 0.5f * (1.0f + blend);
+    if (n.x > limit * (n.x + n.y) && n.x > limit * (n.x + n.z)) {
+        wx = 1;
+    } else if (n.y > limit * (n.x + n.y) && n.y > limit * (n.y + n.z)) {
+        wy = 1;
+    } else if (n.z > limit * (n.x + n.z) && n.z > limit * (n.y + n.z)) {
+        wz = 1;
+    } else if (blend > 0) {
+        if (n.z < (1.0f - limit) * (n.y + n.x)) {
+            wx = clamp01((n.x / (n.x + n.y) - 0.5f * (1.0f - blend)) / blend);
+            wy = 1.0f - wx;
+        } else if (n.x < (1.0f - limit) * (n.y + n.z)) {
+            wy = clamp01((n.y / (n.y + n.z) - 0.5f * (1.0f - blend)) / blend);
+            wz = 1.0f - wy;
+        } else if (n.y < (1.0f - limit) * (n.x + n.z)) {
+            wx = clamp01((n.x / (n.x + n.z) - 0.5f * (1.0f - blend)) / blend);
+            wz = 1.0f - wx;
+        } else {
+            wx = ((2.0f - limit) * n.x + (limit - 1.0f)) / (2.0f * limit - 1.0f);
+            wy = ((2.0f - limit) * n.y + (limit - 1.0f)) / (2.0f * limit - 1.0f);
+            wz = ((2.0f - limit) * n.z + (limit - 1.0f)) / (2.0f * limit - 1.0f);
+        }
+    } else {
+        wx = 1;
+    }
+    float acc[4] = {0, 0, 0, 0}, t[4];
+    if (wx > 0) {
+        sp__texture_sample(img, sn.x < 0 ? 1.0f - co.y : co.y, co.z, interp, ext, t);
+        for (int k = 0; k < 4; k++)
+            acc[k] += wx * t[k];
+    }
+    if (wy > 0) {
+        sp__texture_sample(img, sn.y > 0 ? 1.0f - co.x : co.x, co.z, interp, ext, t);
+        for (int k = 0; k < 4; k++)
+            acc[k] += wy * t[k];
+    }
+    if (wz > 0) {
+        sp__texture_sample(img, sn.z > 0 ? 1.0f - co.y : co.y, co.x, interp, ext, t);
+        for (int k = 0; k < 4; k++)
+            acc[k] += wz * t[k];
+    }
+    memcpy(out, acc, sizeof acc);
 }
 
 /* --- closures --------------------------------------------------------------------- */
@@ -545,7 +664,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         outv(m, ins, 2, radial_tangent(m, 2));
         outv(m, ins, 3, c->Ng);
         outv(m, ins, 4, c->I);
-        outv(m, ins, 5, sp__v3_make(1.0f - m->uv[k][0] - m->uv[k][1], m->uv[k][0], 0));
+        outv(m, ins, 5, sp__v3_make(1.0f - c->bary[0] - c->bary[1], c->bary[0], 0));
         outf(m, ins, 6, c->backfacing ? 1.0f : 0.0f);
         outf(m, ins, 7, 0.5f);
         outf(m, ins, 8, 0.0f);
@@ -576,7 +695,7 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
     case SP__OP_LIGHT_PATH: {
         unsigned f = c->path;
         outf(m, ins, 0, (f & SP__PATH_CAMERA) ? 1.0f : 0.0f);
-        outf(m, ins, 1, 0.0f);
+        outf(m, ins, 1, (f & SP__PATH_SHADOW) ? 1.0f : 0.0f);
         outf(m, ins, 2, (f & SP__PATH_DIFFUSE) ? 1.0f : 0.0f);
         outf(m, ins, 3, (f & SP__PATH_GLOSSY) ? 1.0f : 0.0f);
         outf(m, ins, 4, (f & SP__PATH_SINGULAR) ? 1.0f : 0.0f);
@@ -591,10 +710,19 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         return;
     }
     case SP__OP_ATTRIBUTE: {
+        if (ins->ip[0] == 1) { /* the colour attribute: Fac is the mean of RGB */
+            sp__v3 col = sp__v3_make(c->color[0], c->color[1], c->color[2]);
+            float a = c->has_color ? c->color[3] : 1.0f; /* missing: (0, 0, 0), alpha 1 */
+            outc(m, ins, 0, col, a);
+            outv(m, ins, 1, col);
+            outf(m, ins, 2, (col.x + col.y + col.z) / 3.0f);
+            outf(m, ins, 3, a);
+            return;
+        }
         sp__v3 uv = sp__v3_make(m->uv[k][0], m->uv[k][1], 0);
         outc(m, ins, 0, uv, 1);
         outv(m, ins, 1, uv);
-        outf(m, ins, 2, (uv.x + uv.y) / 3.0f);
+        outf(m, ins, 2, uv.x); /* a float2 attribute's Fac is its first component */
         outf(m, ins, 3, 1.0f);
         return;
     }
@@ -613,10 +741,39 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         outf(m, ins, 5, c->object_random);
         return;
     case SP__OP_TEX_IMAGE: {
-        const float *v = X(m, ins->in[0]);
-        float uv[2] = {v[0], v[1]}, t[4];
-        static const sp_texture_ref identity = {NULL, SP_COLORSPACE_LINEAR, {1, 1}, {0, 0}, 0};
-        sp__texture_lookup(c->images ? c->images[ins->data] : NULL, &identity, uv, t);
+        sp__v3 co = V(0);
+        float t[4];
+        const sp__texture *img = c->images ? c->images[ins->data] : NULL;
+        int interp = ins->ip[0], ext = ins->ip[1];
+        switch (ins->ip[2]) {
+        case 1: /* BOX: three planar lookups blended by the object-space normal */
+            image_box(img, interp, ext, co, sp__xform_normal(c->to_world, N), ins->fp[0], t);
+            break;
+        case 2: /* SPHERE */
+        case 3: { /* TUBE */
+            sp__v3 d = sp__v3_make(2.0f * (co.x - 0.5f), 2.0f * (co.y - 0.5f), 2.0f * (co.z - 0.5f));
+            float u = 0, v = 0;
+            if (ins->ip[2] == 3) {
+                float len = sqrtf(d.x * d.x + d.y * d.y);
+                if (len > 0) {
+                    u = (1.0f - atan2f(d.x / len, d.y / len) / SP__PI) * 0.5f;
+                    v = (d.z + 1.0f) * 0.5f;
+                }
+            } else {
+                float len = sp__v3_length(d);
+                if (len > 0) {
+                    u = d.x == 0 && d.y == 0 ? 0.0f : (1.0f - atan2f(d.x, d.y) / SP__PI) * 0.5f;
+                    float z = d.z / len;
+                    v = 1.0f - (z >= 1.0f ? 0.0f : z <= -1.0f ? SP__PI : acosf(z)) / SP__PI;
+                }
+            }
+            sp__texture_sample(img, u, v, interp, ext, t);
+            break;
+        }
+        default:
+            sp__texture_sample(img, co.x, co.y, interp, ext, t);
+            break;
+        }
         outc(m, ins, 0, v3(t), t[3]);
         outf(m, ins, 1, t[3]);
         return;
@@ -633,31 +790,34 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         float strength = sp__fmaxf(F(0), 0.0f), dist = F(1);
         if (ins->ip[0])
             dist = -dist;
-        float sgn = det < 0 ? -1.0f : 1.0f;
+        float sgn = det < 0 ? -1.0f : det > 0 ? 1.0f : 0.0f;
         sp__v3 n = sp__v3_normalize(sp__v3_sub(sp__v3_scale(nin, fabsf(det)),
                                                sp__v3_scale(grad, dist * sgn)));
-        n = sp__v3_normalize(sp__v3_add(sp__v3_scale(n, strength), sp__v3_scale(nin, 1.0f - strength)));
-        if (!(sp__v3_length(n) > 0.5f))
+        if (sp__v3_length(n) > 0.5f)
+            n = sp__v3_normalize(sp__v3_add(sp__v3_scale(n, strength),
+                                            sp__v3_scale(nin, 1.0f - strength)));
+        else
             n = nin;
-        outv(m, ins, 0, n);
+        outv(m, ins, 0, valid_reflection(c->Ng, c->I, n));
         return;
     }
     case SP__OP_NORMAL_MAP: {
-        /* 0 Strength 1 Color; tangent space as the parameter materials do it
-         * (shading.c), on the outward normal */
+        /* 0 Strength 1 Color; as Cycles' svm_node_normal_map: the map's
+         * normal on the outward side, turned to the viewer's side for a
+         * back face, mixed with N by Strength (when it is not 1) */
         sp__v3 col = V(1);
-        sp__v3 tn = sp__v3_make(2 * col.x - 1, 2 * col.y - 1, 2 * col.z - 1);
-        sp__v3 ns = c->backfacing ? sp__v3_neg(N) : N;
+        sp__v3 tn = sp__v3_make(2 * (col.x - 0.5f), 2 * (col.y - 0.5f), 2 * (col.z - 0.5f));
         sp__v3 nm;
         switch (ins->ip[0]) {
         case 0: {
-            sp__v3 T = sp__v3_normalize(sp__v3_sub(c->dpdu, sp__v3_scale(ns, sp__v3_dot(c->dpdu, ns))));
-            sp__v3 B = sp__v3_cross(ns, T);
-            nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
-                                             sp__v3_scale(ns, tn.z)));
+            /* in object space, with the interpolated (not normalised)
+             * MikkTSpace tangent and vertex normal; without tangents (no UV
+             * map) Cycles gives 0, then N */
+            nm = sp__svm_tangent_space_normal(c->tangent_obj, c->tangent_sign, c->normal_obj,
+                                              c->to_object, tn);
             break;
         }
-        case 1: case 3: /* object */
+        case 1: case 3: /* object (Blender's convention: y and z negated) */
             if (ins->ip[0] == 3)
                 tn = sp__v3_make(tn.x, -tn.y, -tn.z);
             nm = sp__v3_normalize(sp__xform_normal(c->to_object, tn));
@@ -668,39 +828,46 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
             nm = sp__v3_normalize(tn);
             break;
         }
-        sp__v3 r = sp__v3_normalize(sp__v3_lerp(ns, nm, sp__fmaxf(F(0), 0.0f)));
-        if (!(sp__v3_length(r) > 0.5f))
-            r = ns;
-        outv(m, ins, 0, c->backfacing ? sp__v3_neg(r) : r);
+        if (c->backfacing)
+            nm = sp__v3_neg(nm);
+        float strength = F(0);
+        if (strength != 1.0f) {
+            strength = sp__fmaxf(strength, 0.0f);
+            nm = sp__v3_normalize(sp__v3_add(N, sp__v3_scale(sp__v3_sub(nm, N), strength)));
+        }
+        if (nm.x == 0 && nm.y == 0 && nm.z == 0)
+            nm = N;
+        outv(m, ins, 0, nm); /* no ensure_valid_reflection here (Cycles 3.4) */
         return;
     }
     case SP__OP_VECTOR_TRANSFORM: {
-        /* vector_type POINT VECTOR NORMAL; spaces WORLD OBJECT CAMERA */
+        /* vector_type POINT VECTOR NORMAL; spaces WORLD OBJECT CAMERA.  As
+         * Cycles: Vector and Normal both transform as directions (the normal
+         * is normalised after, not transformed by the inverse transpose);
+         * camera space is Cycles' (x right, y up, z forward: Blender's camera
+         * space with z negated). */
         sp__v3 v = V(0);
-        int type = ins->ip[0], from = ins->ip[1], to = ins->ip[2];
-        sp__xform cam_to_world;
-        int have_cam = c->world_to_camera && sp__xform_inverse(c->world_to_camera, &cam_to_world);
-        const sp__xform *to_w = from == 1 ? c->to_world : from == 2 && have_cam ? &cam_to_world : NULL;
-        const sp__xform *from_w = to == 1 ? c->to_object : to == 2 ? c->world_to_camera : NULL;
-        const sp__xform *inv_to_w = from == 1 ? c->to_object : from == 2 ? c->world_to_camera : NULL;
-        const sp__xform *inv_from_w = to == 1 ? c->to_world : to == 2 && have_cam ? &cam_to_world : NULL;
-        if (type == 0) {
-            if (to_w)
-                v = sp__xform_point(to_w, v);
-            if (from_w)
-                v = sp__xform_point(from_w, v);
-        } else if (type == 1) {
-            if (to_w)
-                v = sp__xform_vector(to_w, v);
-            if (from_w)
-                v = sp__xform_vector(from_w, v);
-        } else {
-            if (to_w && inv_to_w)
-                v = sp__xform_normal(inv_to_w, v);
-            if (from_w && inv_from_w)
-                v = sp__xform_normal(inv_from_w, v);
-            v = sp__v3_normalize(v);
+        int dir = ins->ip[0] != 0, from = ins->ip[1], to = ins->ip[2];
+        if (from != to) {
+            if (from == 1)
+                v = dir ? sp__xform_vector(c->to_world, v) : sp__xform_point(c->to_world, v);
+            else if (from == 2) {
+                sp__xform cam_to_world;
+                if (c->world_to_camera && sp__xform_inverse(c->world_to_camera, &cam_to_world)) {
+                    v.z = -v.z;
+                    v = dir ? sp__xform_vector(&cam_to_world, v) : sp__xform_point(&cam_to_world, v);
+                }
+            }
+            if (to == 1)
+                v = dir ? sp__xform_vector(c->to_object, v) : sp__xform_point(c->to_object, v);
+            else if (to == 2 && c->world_to_camera) {
+                v = dir ? sp__xform_vector(c->world_to_camera, v)
+                        : sp__xform_point(c->world_to_camera, v);
+                v.z = -v.z;
+            }
         }
+        if (ins->ip[0] == 2)
+            v = sp__v3_normalize(v);
         outv(m, ins, 0, v);
         return;
     }
@@ -749,4 +916,83 @@ float sp__svm_object_random(const char *name)
     for (const unsigned char *s = (const unsigned char *)name; s && *s; s++)
         h = h * 37u + *s;
     return sp__hash_uint2_to_float(h, 0);
+}
+
+void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *cam,
+                         const sp__svm_path *path, const float *constants,
+                         const sp__texture *const *images, sp__svm_ctx *c)
+{
+    memset(c, 0, sizeof *c);
+    int back = sp__v3_dot(h->ng, wo) < 0;
+    c->P = h->p;
+    c->N = back ? sp__v3_neg(h->ns) : h->ns;
+    c->Ng = back ? sp__v3_neg(h->ng) : h->ng;
+    c->I = wo;
+    c->backfacing = back;
+    c->dpdu = h->dpdu;
+    c->dpdv = h->dpdv;
+    c->uv[0] = h->uv[0];
+    c->uv[1] = h->uv[1];
+    memcpy(c->color, h->color, sizeof c->color);
+    c->has_color = h->has_color;
+    c->tangent_obj = h->tangent_obj;
+    c->normal_obj = h->normal_obj;
+    c->tangent_sign = h->tangent_sign;
+    c->bary[0] = h->bary[0];
+    c->bary[1] = h->bary[1];
+    c->to_world = h->to_world;
+    c->to_object = h->to_object;
+    c->bbox_min = sp__v3_make(h->bbox_min[0], h->bbox_min[1], h->bbox_min[2]);
+    c->bbox_max = sp__v3_make(h->bbox_max[0], h->bbox_max[1], h->bbox_max[2]);
+    c->object_location = sp__v3_make(h->to_world->m[3], h->to_world->m[7], h->to_world->m[11]);
+    c->object_random = h->object_random;
+    c->object_index = 0;
+    c->material_index = 0;
+    c->world_to_camera = cam->world_to_camera;
+    c->fx = cam->fx;
+    c->fy = cam->fy;
+    c->cx = cam->cx;
+    c->cy = cam->cy;
+    c->width = cam->width;
+    c->height = cam->height;
+    c->path = path->flags;
+    c->ray_length = path->length;
+    c->ray_depth = path->depth;
+    c->diffuse_depth = path->diffuse;
+    c->glossy_depth = path->glossy;
+    c->transmission_depth = path->transmission;
+    c->transparent_depth = path->transparent;
+    float fp = path->spread * path->distance;
+    c->bump_step = fp > 0 && isfinite(fp)
+                       ? fp
+                       : 1e-3f * sp__fmaxf(1.0f, sp__fmaxf(fabsf(h->p.x),
+                                                           sp__fmaxf(fabsf(h->p.y), fabsf(h->p.z))));
+    c->constants = constants;
+    c->images = images;
+}
+
+float sp__svm_camera_spread(const sp__svm_camera *cam, sp__v3 dir)
+{
+    if (!cam->world_to_camera || !(cam->fx > 0) || !(cam->fy > 0))
+        return 0;
+    sp__v3 q = sp__xform_vector(cam->world_to_camera, dir);
+    if (!(q.z < 0))
+        return 0;
+    /* on the plane one unit in front: one pixel is 1/fx by 1/fy */
+    sp__v3 D = sp__v3_make(q.x / -q.z, q.y / -q.z, 1.0f);
+    sp__v3 n = sp__v3_normalize(D);
+    sp__v3 nx = sp__v3_normalize(sp__v3_make(D.x + (float)(1.0 / cam->fx), D.y, 1.0f));
+    sp__v3 ny = sp__v3_normalize(sp__v3_make(D.x, D.y + (float)(1.0 / cam->fy), 1.0f));
+    return 0.5f * (sp__v3_length(sp__v3_sub(nx, n)) + sp__v3_length(sp__v3_sub(ny, n)));
+}
+
+sp__v3 sp__svm_tangent_space_normal(sp__v3 T, float sign, sp__v3 n0, const sp__xform *to_object,
+                                    sp__v3 tn)
+{
+    if (T.x == 0 && T.y == 0 && T.z == 0)
+        return T;
+    sp__v3 B = sp__v3_scale(sp__v3_cross(n0, T), sign);
+    sp__v3 nm = sp__v3_normalize(sp__v3_add(sp__v3_add(sp__v3_scale(T, tn.x), sp__v3_scale(B, tn.y)),
+                                            sp__v3_scale(n0, tn.z)));
+    return sp__v3_normalize(sp__xform_normal(to_object, nm));
 }
