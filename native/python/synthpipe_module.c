@@ -901,6 +901,55 @@ static PyObject *Sampler_order(SamplerObject *self, PyObject *Py_UNUSED(ignored)
     return out;
 }
 
+/* param_map(name, us): sp_sampler_param_map for every u of the iterable us. */
+static PyObject *Sampler_param_map(SamplerObject *self, PyObject *args)
+{
+    const char *name;
+    PyObject *us;
+    if (!sampler_ready(self) || !PyArg_ParseTuple(args, "sO:param_map", &name, &us))
+        return NULL;
+    PyObject *it = PyObject_GetIter(us);
+    if (!it)
+        return NULL;
+    PyObject *out = PyList_New(0), *item;
+    while (out && (item = PyIter_Next(it))) {
+        double u = PyFloat_AsDouble(item);
+        Py_DECREF(item);
+        if (u == -1.0 && PyErr_Occurred()) {
+            Py_CLEAR(out);
+            break;
+        }
+        double value;
+        const char *id = NULL;
+        sp_status status = sp_sampler_param_map(self->sampler, name, u, &value, &id);
+        if (status == SP_ERROR_NOT_FOUND) {
+            PyErr_Format(PyExc_KeyError, "the scenario has no parameter '%s'", name);
+            Py_CLEAR(out);
+            break;
+        }
+        if (status == SP_ERROR_INVALID_ARGUMENT) {
+            PyErr_Format(PyExc_ValueError,
+                         "'%s' has no distribution of its own (a material rule or palette "
+                         "colour: its candidates depend on the model)", name);
+            Py_CLEAR(out);
+            break;
+        }
+        if (status != SP_OK) {
+            raise_status(state_of((PyObject *)self), status, NULL, "sp_sampler_param_map");
+            Py_CLEAR(out);
+            break;
+        }
+        PyObject *v = id ? PyUnicode_FromString(id) : PyFloat_FromDouble(value);
+        if (!v || PyList_Append(out, v) < 0)
+            Py_CLEAR(out);
+        Py_XDECREF(v);
+    }
+    Py_DECREF(it);
+    if (out && PyErr_Occurred())
+        Py_CLEAR(out);
+    return out;
+}
+
 static PyObject *Sampler_get(SamplerObject *self, void *closure)
 {
     if (!sampler_ready(self))
@@ -927,6 +976,11 @@ static PyMethodDef Sampler_methods[] = {
      "vector(index) -> tuple of float\n\nThe raw sample vector in [0,1)^dimensions."},
     {"order", (PyCFunction)Sampler_order, METH_NOARGS,
      "order() -> list of int\n\nThe render order (a permutation of the indices)."},
+    {"param_map", (PyCFunction)Sampler_param_map, METH_VARARGS,
+     "param_map(name, us) -> list\n\nThe value parameter `name` takes at each coordinate u of "
+     "`us` under this split and variant (sp_sampler_param_map): a float for numbers, the id "
+     "(str) for models and environments.  KeyError for an unknown name, ValueError for "
+     "material rules and palette colours."},
     {NULL, NULL, 0, NULL}};
 
 static PyGetSetDef Sampler_getset[] = {

@@ -131,6 +131,28 @@ class ModuleTest(unittest.TestCase):
         # the dict is the scene text read back: parse_scene gives the same
         self.assertEqual(sp.parse_scene(d["xml"]), d)
 
+    def test_param_map_is_the_samplers_mapping(self):
+        # every sample's resolved value is param_map at the sample's u
+        sc = self.sampler.scenario
+        for i in range(len(self.sampler)):
+            params = self.sampler.scene(i)["params"]
+            for name in sc.params:
+                p = params[name]
+                if name == "object.material.*":
+                    with self.assertRaises(ValueError):
+                        self.sampler.param_map(name, [p["u"]])
+                    continue
+                (v,) = self.sampler.param_map(name, [p["u"]])
+                self.assertEqual(v, p["value"], (i, name))
+        # the distributions' ends: camera.elevation is normal(20, 10) clamped to [2, 60]
+        lo, mid, hi = self.sampler.param_map("camera.elevation", [0.0, 0.5, 1.0])
+        self.assertEqual((lo, mid), (2.0, 20.0))
+        self.assertLessEqual(hi, 60.0)
+        with self.assertRaises(KeyError):
+            self.sampler.param_map("camera.nothing", [0.5])
+        with self.assertRaises(TypeError):
+            self.sampler.param_map("camera.fov", ["x"])
+
     def test_scene_dict_effects(self):
         xml = self.sampler.xml(5)
         self.assertEqual(sp.parse_scene(xml)["objects"][0]["effects"], {})

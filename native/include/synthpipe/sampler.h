@@ -104,6 +104,20 @@ sp_status sp_scene_xml(sp_scene *scene, const char **xml, size_t *len);
 sp_status sp_scene_param(const sp_scene *scene, const char *name,
                          double *value, const char **id);
 
+/* The value the parameter `name` takes at coordinate u under this sampler's
+ * split and variant (its effective distribution or selection, on its own):
+ * numbers give their value (u clamped as in the sampler); models and
+ * environments give the candidate's position in the candidate list and *id
+ * its id (owned by the database; may be NULL).  Evaluated over evenly spaced
+ * u it gives the distribution the scenario asks for (the dataset report).
+ * With <restart> the restart parameter's value comes from the sample index,
+ * not from u; this gives the u mapping all the same.  SP_ERROR_NOT_FOUND for
+ * a name the scenario does not declare; SP_ERROR_INVALID_ARGUMENT for
+ * material rules and palette colours (their candidates depend on the chosen
+ * model). */
+sp_status sp_sampler_param_map(const sp_sampler *sampler, const char *name,
+                               double u, double *value, const char **id);
+
 #ifdef __cplusplus
 }
 #endif
