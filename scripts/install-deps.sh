@@ -34,6 +34,12 @@ packages=(
     # the Cycles agreement check (tests/cycles.cmake, docs/cycles-agreement.md):
     # Blender 3.4 renders the reference images with Cycles
     blender
+    # the dataset report (synthpipe report, docs/report.md): plots with
+    # matplotlib, the report's test opens the page in headless Chromium
+    python3-matplotlib chromium
+    # the training loaders (native/python/synthpipe/torch.py, docs/training.md)
+    # and the example detector of their smoke test
+    python3-torch python3-torchvision
 )
 
 die() { printf 'install-deps: error: %s\n' "$*" >&2; exit 1; }
