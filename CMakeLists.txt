@@ -147,6 +147,15 @@ file(GLOB SP_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/native/cli/*.c)
 add_executable(synthpipe_cli ${SP_CLI_SOURCES})
 set_target_properties(synthpipe_cli PROPERTIES OUTPUT_NAME synthpipe)
 target_link_libraries(synthpipe_cli PRIVATE synthpipe)
+# `synthpipe report` and `yolo` run the Python package synthpipe
+# (native/python/synthpipe, native/cli/python_cmd.c) with this interpreter,
+# found beside the program (build/python/) or at its installed place.
+set(SP_TOOLS_PYTHON "/usr/bin/python3" CACHE STRING
+    "the Python that runs synthpipe report and synthpipe yolo (needs numpy, matplotlib, OpenImageIO)")
+set(SP_PYTHON_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/synthpipe/python)
+file(RELATIVE_PATH sp_cli_python_rel /sp/${CMAKE_INSTALL_BINDIR} /sp/${SP_PYTHON_PACKAGE_DIR})
+target_compile_definitions(synthpipe_cli PRIVATE SP_CLI_PYTHON="${SP_TOOLS_PYTHON}"
+                           SP_CLI_PYTHON_REL="${sp_cli_python_rel}")
 
 # The Python module _synthpipe and the build tree's add-on (native/python).
 add_subdirectory(native/python)

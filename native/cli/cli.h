@@ -10,4 +10,12 @@ char *cli_join_path(const char *dir, const char *name);
 extern const char cli_usage_render[];
 int cli_cmd_render(int argc, char **argv);
 
+/* `synthpipe report` and `synthpipe yolo` (python_cmd.c): run the Python
+ * program synthpipe.MODULE of the package shipped with the program, in place
+ * of this process; returns only on failure (exit status 1) or for --help. */
+extern const char cli_usage_report[];
+extern const char cli_usage_yolo[];
+int cli_cmd_python(const char *command, const char *module, const char *usage, int argc,
+                   char **argv);
+
 #endif

@@ -33,6 +33,8 @@ static const char usage_main[] =
     "  check    validate a materials database and scenarios\n"
     "  sample   resolve a scenario's samples into scene descriptions\n"
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
+    "  report   write an HTML report of a dataset (plots; Python)\n"
+    "  yolo     write YOLO text labels of a dataset (Python)\n"
     "  help     show help for a command\n"
     "\n"
     "  synthpipe --version    print the version\n"
@@ -489,6 +491,10 @@ int main(int argc, char **argv)
             fputs(usage_sample, stdout);
         else if (!strcmp(topic, "render"))
             fputs(cli_usage_render, stdout);
+        else if (!strcmp(topic, "report"))
+            fputs(cli_usage_report, stdout);
+        else if (!strcmp(topic, "yolo"))
+            fputs(cli_usage_yolo, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -501,6 +507,10 @@ int main(int argc, char **argv)
         return cmd_sample(argc - 2, argv + 2);
     if (!strcmp(cmd, "render"))
         return cli_cmd_render(argc - 2, argv + 2);
+    if (!strcmp(cmd, "report"))
+        return cli_cmd_python("report", "report", cli_usage_report, argc - 2, argv + 2);
+    if (!strcmp(cmd, "yolo"))
+        return cli_cmd_python("yolo", "yolo", cli_usage_yolo, argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }

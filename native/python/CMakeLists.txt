@@ -16,6 +16,26 @@
 #   build/addon/synthpipe/                  a copy of addon/ with the module in
 #                                           _native/, ready to link or copy into
 #                                           Blender's add-ons folder
+
+# The pure-Python package synthpipe (dataset reader, report, YOLO labels,
+# PyTorch loaders: docs/report.md, docs/training.md) beside the module, in
+# every build: build/python/synthpipe/, installed into
+# PREFIX/${SP_PYTHON_PACKAGE_DIR}/synthpipe/ (with the module when it is
+# built), where `synthpipe report` and `synthpipe yolo` find it.
+file(GLOB SP_PY_PACKAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/synthpipe/*.py)
+set(sp_py_package_out "")
+foreach(f IN LISTS SP_PY_PACKAGE_FILES)
+  get_filename_component(n ${f} NAME)
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/python/synthpipe/${n}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${f} ${PROJECT_BINARY_DIR}/python/synthpipe/${n}
+                     DEPENDS ${f} VERBATIM)
+  list(APPEND sp_py_package_out ${PROJECT_BINARY_DIR}/python/synthpipe/${n})
+endforeach()
+add_custom_target(synthpipe_py_package ALL DEPENDS ${sp_py_package_out})
+if(SP_INSTALL)
+  install(FILES ${SP_PY_PACKAGE_FILES} DESTINATION ${SP_PYTHON_PACKAGE_DIR}/synthpipe)
+endif()
+
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python of Blender (for _synthpipe)")
 endif()
@@ -63,6 +83,10 @@ target_link_libraries(synthpipe_python PRIVATE synthpipe)
 # only PyInit__synthpipe is exported: the static library's symbols stay inside
 target_link_options(synthpipe_python PRIVATE -Wl,--exclude-libs,ALL)
 target_link_libraries(synthpipe_python PRIVATE Python3::Module)
+
+if(SP_INSTALL)
+  install(TARGETS synthpipe_python LIBRARY DESTINATION ${SP_PYTHON_PACKAGE_DIR})
+endif()
 
 # The build tree's add-on: addon/ plus the module in _native/.
 file(GLOB SP_ADDON_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/addon/*.py
