@@ -6,12 +6,14 @@ Two layouts are accepted, found by what the folder holds:
 - the output folder of ``synthpipe render`` (docs/format-outputs.md): the
   per-frame ``scene_NNNNNNNN.json`` files beside their pictures, passes and
   id maps, and ``coco_instances.json``;
-- a dataset of ``synthpipe run`` (docs/format-dataset.md), and generally any
-  folder tree holding such frames (one folder per split or shard): every
-  per-frame JSON below the folder is a frame.
+- a dataset of ``synthpipe run`` (docs/format-dataset.md), recognised by its
+  manifest ``dataset.json``: its done frames in frame-id order (paths from
+  the manifest, kept inside the folder), its failed frames in ``failed``.
 
-A per-frame JSON is recognised by its content (``"format"``, ``"image"`` and
-``"objects"``), not by its name.  Frames come sorted by (split, variant,
+Without a manifest, every per-frame JSON below the folder is a frame (so a
+tree of render folders, one per split, reads as one dataset): a per-frame
+JSON is recognised by its content (``"format"``, ``"image"`` and
+``"objects"``), not by its name, and frames come sorted by (split, variant,
 index, file name), so the order does not depend on the file system.
 
 Pixels are read with OpenImageIO's Python binding (Debian
@@ -22,10 +24,6 @@ import json
 import os
 
 __all__ = ["DatasetError", "Dataset", "Frame", "open_dataset"]
-
-# The file names of the whole-batch files that are never frames.
-_NOT_FRAMES = {"coco_instances.json"}
-
 
 class DatasetError(Exception):
     """A folder that is not a dataset, or a frame whose files are missing:
@@ -54,6 +52,7 @@ class Frame:
         self.variant = meta.get("variant")
         self.index = int(meta.get("index", 0))
         self.objects = list(meta.get("objects", []))
+        self.id = None                    # a run dataset's frame id
 
     @property
     def visible_objects(self):
@@ -126,7 +125,8 @@ class Dataset:
         self.frames = frames
         self.categories = categories      # {class id: name}
         self.kind = kind                  # "render" or "run"
-        self.info = info                  # what the dataset says of itself
+        self.info = info                  # a run dataset's manifest, else {}
+        self.failed = []                  # a run dataset's failed frame entries
 
     def __len__(self):
         return len(self.frames)
@@ -142,7 +142,9 @@ class Dataset:
         """The frames of one split (and variant), as a Dataset."""
         fr = [f for f in self.frames
               if (split is None or f.split == split) and (variant is None or f.variant == variant)]
-        return Dataset(self.root, fr, self.categories, self.kind, self.info)
+        ds = Dataset(self.root, fr, self.categories, self.kind, self.info)
+        ds.failed = self.failed
+        return ds
 
 
 def _frame_meta(path):
@@ -157,20 +159,66 @@ def _frame_meta(path):
 
 
 def _run_manifest(root):
-    """What a ``synthpipe run`` dataset says of itself (docs/format-dataset.md):
-    the dataset manifest's fields, or {} for a plain render folder."""
-    for name in ("dataset.json", "manifest.json"):
-        p = os.path.join(root, name)
-        if os.path.isfile(p):
-            try:
-                with open(p, encoding="utf-8") as fh:
-                    d = json.load(fh)
-            except (OSError, ValueError) as e:
-                raise DatasetError("%s: %s" % (p, e)) from None
-            if isinstance(d, dict):
-                d["_file"] = p
-                return d
-    return {}
+    """The manifest ``dataset.json`` of a ``synthpipe run`` dataset
+    (docs/format-dataset.md), or {} for a plain render folder."""
+    p = os.path.join(root, "dataset.json")
+    if not os.path.isfile(p):
+        return {}
+    try:
+        with open(p, encoding="utf-8") as fh:
+            d = json.load(fh)
+    except (OSError, ValueError) as e:
+        raise DatasetError("%s: %s" % (p, e)) from None
+    if not isinstance(d, dict) or "frames" not in d or not isinstance(d["frames"], list):
+        raise DatasetError("%s: not a synthpipe dataset manifest (no frames list)" % p)
+    return d
+
+
+def _inside(root, rel, manifest):
+    """root/rel, refused when rel leaves the folder."""
+    p = os.path.normpath(os.path.join(root, rel))
+    if os.path.isabs(rel) or not (p + os.sep).startswith(root + os.sep):
+        raise DatasetError("%s: path '%s' leaves the dataset folder" % (manifest, rel))
+    return p
+
+
+def _read_categories(p, categories):
+    try:
+        with open(p, encoding="utf-8") as fh:
+            coco = json.load(fh)
+        for c in coco.get("categories", []):
+            categories[int(c["id"])] = c["name"]
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        raise DatasetError("%s: not a COCO instances file" % p) from None
+
+
+def _frames_of_manifest(root, info):
+    """The done frames the manifest lists (in id order) and the failed ones."""
+    mp = os.path.join(root, "dataset.json")
+    frames, failed = [], []
+    for e in info["frames"]:
+        if not isinstance(e, dict):
+            raise DatasetError("%s: a frame entry is not an object" % mp)
+        if e.get("status") != "done":
+            failed.append(e)
+            continue
+        try:
+            rel = e["files"]["meta"]["path"]
+        except (KeyError, TypeError):
+            raise DatasetError("%s: frame %s has no meta file" % (mp, e.get("id"))) from None
+        p = _inside(root, rel, mp)
+        meta = _frame_meta(p)
+        if meta is None:
+            raise DatasetError("%s: not a per-frame JSON (frame %s of %s)" % (p, e.get("id"), mp))
+        f = Frame(p, meta)
+        f.id = e.get("id")
+        # a run names the split `all` when the scenario has none
+        if f.split is None:
+            f.split = e.get("split")
+        if f.variant is None:
+            f.variant = e.get("variant")
+        frames.append(f)
+    return frames, failed
 
 
 def open_dataset(path):
@@ -179,25 +227,27 @@ def open_dataset(path):
         raise DatasetError("%s: not a folder" % path)
     root = os.path.abspath(path)
     info = _run_manifest(root)
-    frames, categories = [], {}
-    for d, subdirs, files in os.walk(root):
-        subdirs.sort()
-        for name in sorted(files):
-            p = os.path.join(d, name)
-            if name == "coco_instances.json" or (name.startswith("coco") and name.endswith(".json")):
-                try:
-                    with open(p, encoding="utf-8") as fh:
-                        coco = json.load(fh)
-                    for c in coco.get("categories", []):
-                        categories[int(c["id"])] = c["name"]
-                except (OSError, ValueError, KeyError, TypeError, AttributeError):
-                    raise DatasetError("%s: not a COCO instances file" % p) from None
-                continue
-            if not name.endswith(".json") or name in _NOT_FRAMES or ".tmp-" in name:
-                continue
-            meta = _frame_meta(p)
-            if meta is not None:
-                frames.append(Frame(p, meta))
+    frames, categories, failed = [], {}, []
+    if info:
+        frames, failed = _frames_of_manifest(root, info)
+        for g in info.get("groups", []):
+            coco = g.get("coco") if isinstance(g, dict) else None
+            if coco and os.path.isfile(_inside(root, coco, "dataset.json")):
+                _read_categories(_inside(root, coco, "dataset.json"), categories)
+    else:
+        for d, subdirs, files in os.walk(root):
+            subdirs.sort()
+            for name in sorted(files):
+                p = os.path.join(d, name)
+                if name == "coco_instances.json":
+                    _read_categories(p, categories)
+                    continue
+                if not name.endswith(".json") or ".tmp-" in name or name.endswith("_coco.json"):
+                    continue
+                meta = _frame_meta(p)
+                if meta is not None:
+                    frames.append(Frame(p, meta))
+        frames.sort(key=lambda f: (f.split or "", f.variant or "", f.index, f.json_path))
     if not frames:
         raise DatasetError("%s: no frames (no per-frame JSON of synthpipe render or run "
                            "below this folder)" % path)
@@ -205,9 +255,10 @@ def open_dataset(path):
         for o in f.objects:
             if "class_id" in o and int(o["class_id"]) not in categories:
                 categories[int(o["class_id"])] = o.get("class", str(o["class_id"]))
-    frames.sort(key=lambda f: (f.split or "", f.variant or "", f.index, f.json_path))
     kind = "run" if info else "render"
-    return Dataset(root, frames, dict(sorted(categories.items())), kind, info)
+    ds = Dataset(root, frames, dict(sorted(categories.items())), kind, info)
+    ds.failed = failed
+    return ds
 
 
 # --- OpenImageIO -------------------------------------------------------------

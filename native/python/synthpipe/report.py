@@ -17,9 +17,11 @@ module: ``Sampler.param_map(name, us)`` (``sp_sampler_param_map``) maps
 ``M`` evenly spaced coordinates ``u = (k + 0.5) / M`` through the split's and
 variant's effective distribution; the histogram of those values is the
 distribution's mass per bin to within 1/M per bin edge.  No distribution is
-re-implemented here.  Without ``--scenario``/``--db`` (and without them in a
-``run`` dataset's manifest) or without the module, the values are shown
-alone and the page says why.
+re-implemented here.  Without ``--scenario``/``--db`` (a ``run`` dataset records
+the scenario's file name and hash, not its folder) or without the module,
+the values are shown alone and the page says why; a scenario whose SHA-256
+differs from the one a run dataset records is drawn all the same, with a
+warning on the page.
 
 Exit status: 0 written, 2 bad input (not a dataset, missing scenario), 1 an
 I/O error.  The page is written to ``FILE.tmp-PID`` and renamed.
@@ -128,8 +130,18 @@ def _samplers(frames, scenario, db, native):
         raise ReportError(str(e)) from None
     out = {}
     for key in sorted({(f.split, f.variant) for f in frames}, key=lambda k: (k[0] or "", k[1] or "")):
+        split = key[0]
+        if split is not None and split not in sc.splits:
+            if split == "all" and not sc.splits:
+                split = None          # a run names the one implicit split `all`
+            else:
+                raise ReportError("%s: the dataset's split '%s' is not in the scenario"
+                                  % (scenario, split))
+        if key[1] is not None and key[1] not in sc.variants:
+            raise ReportError("%s: the dataset's variant '%s' is not in the scenario"
+                              % (scenario, key[1]))
         try:
-            out[key] = native.Sampler(sc, dbase, split=key[0], variant=key[1])
+            out[key] = native.Sampler(sc, dbase, split=split, variant=key[1])
         except native.Error as e:
             raise ReportError(str(e)) from None
     # keep the objects alive with the samplers
@@ -427,12 +439,26 @@ def build(dataset, scenario=None, db=None, tiles=24, native=None):
             ("sequence", "%s, seed %s" % (meta0.get("sequence", "?"), meta0.get("seed", "?"))),
             ("image size", ", ".join(sizes)),
             ("visible objects", str(nobj))]
-    failed = dataset.info.get("failed") if isinstance(dataset.info, dict) else None
-    if isinstance(failed, (int, list)):
-        rows.append(("failed frames", str(failed if isinstance(failed, int) else len(failed))))
+    if dataset.kind == "run":
+        rows.append(("frames total", str(dataset.info.get("frames_total", "?"))))
+        rows.append(("failed frames", str(len(dataset.failed))))
+        if "shard" in dataset.info:
+            sh = dataset.info["shard"]
+            rows.append(("shard", "%s/%s" % (sh.get("index"), sh.get("count"))))
+        rows.append(("generator", str(dataset.info.get("generator", "?"))))
     table = "<table>" + "".join("<tr><th>%s</th><td>%s</td></tr>" % (html.escape(a), html.escape(b))
                                 for a, b in rows) + "</table>"
     parts.append(_section("summary", "Summary", table))
+    if dataset.failed:
+        shown = dataset.failed[:50]
+        rows = "".join("<tr><td>%s</td><td>%s</td><td><pre>%s</pre></td></tr>" % (
+            html.escape(str(e.get("id", ""))), html.escape(str(e.get("stem", ""))),
+            html.escape(str(e.get("error", "")))) for e in shown)
+        parts.append(_section("failed", "Failed frames",
+                              "<table><tr><th>id</th><th>frame</th><th>error</th></tr>%s</table>"
+                              % rows, "%d failed frames%s." % (
+                                  len(dataset.failed),
+                                  ", the first 50 shown" if len(dataset.failed) > 50 else "")))
 
     uri, n = contact_sheet(frames, dataset.categories, tiles)
     parts.append(_section("contact", "Contact sheet",
@@ -507,6 +533,9 @@ def build(dataset, scenario=None, db=None, tiles=24, native=None):
             "<code>sp_sampler_param_map</code>), scaled to the number of frames.  Material rules "
             "have no distribution of their own (their candidates depend on the model): their "
             "coordinate u is shown against the uniform distribution.")
+    mismatch = _scenario_check(dataset, scenario)
+    if mismatch:
+        note += ' <span id="scenario-mismatch" class="missing">%s</span>' % html.escape(mismatch)
     if dist_note:
         note += ' <span id="distribution-missing" class="missing">%s</span>' % html.escape(dist_note)
     parts.append(_section("parameters", "Scenario parameters",
@@ -529,22 +558,20 @@ def build(dataset, scenario=None, db=None, tiles=24, native=None):
             "</body></html>\n" % (title, CSS, title, "\n".join(parts)))
 
 
-def _scenario_from_info(dataset):
-    """The scenario file and database folder a run dataset's manifest names,
-    when they still exist (docs/format-dataset.md)."""
-    info = dataset.info if isinstance(dataset.info, dict) else {}
-
-    def find(*keys):
-        for k in keys:
-            v = info.get(k)
-            if isinstance(v, dict):
-                v = v.get("path") or v.get("file")
-            if isinstance(v, str):
-                for c in (v, os.path.join(dataset.root, v)):
-                    if os.path.exists(c):
-                        return c
+def _scenario_check(dataset, scenario):
+    """A note when the scenario given is not the one a run dataset records
+    (docs/format-dataset.md: the manifest's scenario.sha256), else None."""
+    rec = dataset.info.get("scenario") if isinstance(dataset.info, dict) else None
+    if not scenario or not isinstance(rec, dict) or not rec.get("sha256"):
         return None
-    return find("scenario_path", "scenario"), find("database_path", "database", "db")
+    import hashlib
+    with open(scenario, "rb") as fh:
+        h = hashlib.sha256(fh.read()).hexdigest()
+    if h != rec["sha256"]:
+        return ("%s is not the scenario this dataset was run from (%s, SHA-256 %s...): the "
+                "distributions drawn are those of the file given" % (scenario, rec.get("file", "?"),
+                                                                    rec["sha256"][:12]))
+    return None
 
 
 def main(argv=None):
@@ -570,12 +597,7 @@ def main(argv=None):
             return 2
     try:
         ds = open_dataset(a.dataset)
-        scenario, db = a.scenario, a.db
-        if not scenario:
-            scenario, db = _scenario_from_info(ds)
-            if not (scenario and db):
-                scenario = db = None
-        page = build(ds, scenario, db, a.tiles)
+        page = build(ds, a.scenario, a.db, a.tiles)
     except (DatasetError, ReportError) as e:
         print("synthpipe report: %s" % e, file=sys.stderr)
         return 2
