@@ -32,6 +32,8 @@ static const char usage_main[] =
     "commands:\n"
     "  check    validate a materials database and scenarios\n"
     "  sample   resolve a scenario's samples into scene descriptions\n"
+    "  run      scenario to finished dataset: sample, render, post, annotate (resumable)\n"
+    "  merge    join the folders of sharded runs into one dataset\n"
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
     "  report   write an HTML report of a dataset (plots; Python)\n"
     "  yolo     write YOLO text labels of a dataset (Python)\n"
@@ -491,6 +493,10 @@ int main(int argc, char **argv)
             fputs(usage_sample, stdout);
         else if (!strcmp(topic, "render"))
             fputs(cli_usage_render, stdout);
+        else if (!strcmp(topic, "run"))
+            fputs(cli_usage_run, stdout);
+        else if (!strcmp(topic, "merge"))
+            fputs(cli_usage_merge, stdout);
         else if (!strcmp(topic, "report"))
             fputs(cli_usage_report, stdout);
         else if (!strcmp(topic, "yolo"))
@@ -507,6 +513,10 @@ int main(int argc, char **argv)
         return cmd_sample(argc - 2, argv + 2);
     if (!strcmp(cmd, "render"))
         return cli_cmd_render(argc - 2, argv + 2);
+    if (!strcmp(cmd, "run"))
+        return cli_cmd_run(argc - 2, argv + 2);
+    if (!strcmp(cmd, "merge"))
+        return cli_cmd_merge(argc - 2, argv + 2);
     if (!strcmp(cmd, "report"))
         return cli_cmd_python("report", "report", cli_usage_report, argc - 2, argv + 2);
     if (!strcmp(cmd, "yolo"))
