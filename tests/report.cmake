@@ -3,17 +3,19 @@
 # the native module is built (not in sanitizer builds): the report draws the
 # scenario's distributions through it.
 #
-#   report_dataset    tests/report/make_dataset.py: samples 0-15 of the
-#                     bundled default rendered by the CLI at 2 spp into
-#                     build/tests/report/render (fixture of the others)
-#   report_page       tests/report/test_report.py: `synthpipe report` on it,
-#                     the page opened in headless Chromium (Debian chromium),
-#                     DOM ids and the screenshot's plot areas checked
-#   training_loaders  tests/training/test_loaders.py: synthpipe.torch against
-#                     the files (boxes, masks, depth, pictures), `synthpipe
-#                     yolo` labels back to the boxes
+#   report_dataset    tests/report/make_dataset.py: the first 16 samples of
+#                     the bundled default at 2 spp, as a `synthpipe run`
+#                     dataset (build/tests/report/run) and as a `synthpipe
+#                     render` folder (build/tests/report/render): the fixture
+#                     of the others
+#   report_page       tests/report/test_report.py: `synthpipe report` on both,
+#                     the run's page opened in headless Chromium (Debian
+#                     chromium), DOM ids and the screenshot's plot areas checked
+#   training_loaders  tests/training/test_loaders.py: synthpipe.torch on both
+#                     against the files (boxes, masks, depth, pictures),
+#                     `synthpipe yolo` labels back to the boxes
 #   train_detector    examples/train_detector.py: a tiny Faster R-CNN trained
-#                     for 12 iterations on the dataset (finite losses, the
+#                     for 12 iterations on the run dataset (finite losses, the
 #                     loss going down, detections of the right form)
 if(NOT TARGET synthpipe_python)
   return()
@@ -26,7 +28,7 @@ endif()
 set(sp_report_work ${CMAKE_CURRENT_BINARY_DIR}/report)
 set(sp_report_env
     "SYNTHPIPE_CLI=$<TARGET_FILE:synthpipe_cli>;SYNTHPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    "SP_REPORT_DATASET=${sp_report_work}/render;CHROMIUM=${SP_CHROMIUM}"
+    "SP_REPORT_DATA=${sp_report_work};CHROMIUM=${SP_CHROMIUM}"
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 add_test(NAME report_dataset
          COMMAND ${SP_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report/make_dataset.py
@@ -47,6 +49,6 @@ set_tests_properties(training_loaders PROPERTIES FIXTURES_REQUIRED sp_report_dat
                      ENVIRONMENT "${sp_report_env};SP_REPORT_WORK=${sp_report_work}/loaders")
 add_test(NAME train_detector
          COMMAND ${SP_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/train_detector.py
-                 ${sp_report_work}/render --iterations 12 --check-decrease --threads 2)
+                 ${sp_report_work}/run --iterations 12 --check-decrease --threads 2)
 set_tests_properties(train_detector PROPERTIES FIXTURES_REQUIRED sp_report_dataset TIMEOUT 900
                      LABELS python ENVIRONMENT "${sp_report_env}")

@@ -1,18 +1,18 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Tests of `synthpipe report` (docs/report.md; tests/report.cmake).
 
-    SYNTHPIPE_CLI=build/synthpipe SYNTHPIPE_SOURCE_DIR=. SP_REPORT_DATASET=DIR \\
+    SYNTHPIPE_CLI=build/synthpipe SYNTHPIPE_SOURCE_DIR=. SP_REPORT_DATA=DIR \\
     SP_REPORT_WORK=DIR CHROMIUM=/usr/bin/chromium /usr/bin/python3 -m unittest test_report
 
-The dataset is the small render of make_dataset.py (16 frames of the
-default).  The page is opened in headless Chromium (Debian's `chromium`):
+The datasets are those of make_dataset.py in SP_REPORT_DATA: 16 frames of
+the default as a `synthpipe run` dataset (run/, from default16.xml) and as a
+`synthpipe render` folder (render/, the same samples).  The page is opened in headless Chromium (Debian's `chromium`):
 once with --dump-dom on a copy carrying a measuring script (the element
 rectangles, image sizes and page height; the page itself has no script),
 then with --screenshot at the page's full height, and the plots'
 rectangles of the screenshot are checked for what matplotlib drew there.
 """
 import base64
-import glob
 import html.parser
 import json
 import os
@@ -25,10 +25,10 @@ import numpy as np
 
 CLI = os.environ["SYNTHPIPE_CLI"]
 SRC = os.environ["SYNTHPIPE_SOURCE_DIR"]
-DATASET = os.environ["SP_REPORT_DATASET"]
+DATA = os.environ["SP_REPORT_DATA"]
 WORK = os.environ["SP_REPORT_WORK"]
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-SCENARIO = os.path.join(SRC, "scenarios", "default.xml")
+DEFAULT = os.path.join(SRC, "scenarios", "default.xml")
 DB = os.path.join(SRC, "materials_db")
 WIDTH = 1400
 
@@ -70,18 +70,29 @@ class Ids(html.parser.HTMLParser):
                 self.links.append(a[k])
 
 
-def run_report(out, *extra):
-    return subprocess.run([CLI, "report", DATASET, "--out", out, "--quiet"] + list(extra),
+def run_report(dataset, out, *extra):
+    return subprocess.run([CLI, "report", dataset, "--out", out, "--quiet"] + list(extra),
                           capture_output=True, text=True)
 
 
-def param_names():
+def frame_jsons(dataset):
+    """The per-frame JSON documents below the folder, read here on their own."""
+    out = []
+    for d, _, files in sorted(os.walk(dataset)):
+        for n in sorted(files):
+            if n.endswith(".json") and not n.endswith("_coco.json") and n not in (
+                    "coco_instances.json", "dataset.json"):
+                with open(os.path.join(d, n)) as fh:
+                    out.append(json.load(fh))
+    return out
+
+
+def param_names(dataset):
     names = []
-    for p in sorted(glob.glob(os.path.join(DATASET, "scene_*.json"))):
-        with open(p) as fh:
-            for k in json.load(fh)["parameters"]:
-                if k not in names:
-                    names.append(k)
+    for meta in frame_jsons(dataset):
+        for k in meta["parameters"]:
+            if k not in names:
+                names.append(k)
     return names
 
 
@@ -96,12 +107,17 @@ def chromium(*args):
     return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=300)
 
 
-class ReportTest(unittest.TestCase):
+class RunReportTest(unittest.TestCase):
+    """The report of the `synthpipe run` dataset."""
+    DATASET = os.path.join(DATA, "run")
+    SCENARIO = os.path.join(DATA, "default16.xml")
+    NAME = "run"
+
     @classmethod
     def setUpClass(cls):
         os.makedirs(WORK, exist_ok=True)
-        cls.page = os.path.join(WORK, "report.html")
-        r = run_report(cls.page, "--scenario", SCENARIO, "--db", DB)
+        cls.page = os.path.join(WORK, cls.NAME + ".html")
+        r = run_report(cls.DATASET, cls.page, "--scenario", cls.SCENARIO, "--db", DB)
         if r.returncode != 0:
             raise AssertionError("synthpipe report failed (%d): %s" % (r.returncode, r.stderr))
         with open(cls.page, encoding="utf-8") as fh:
@@ -115,16 +131,16 @@ class ReportTest(unittest.TestCase):
                   "coords"):
             self.assertEqual(ids.get(i), "img" if i != "summary" else "section", i)
         # occlusion: plots when the objects carry the fields, else the words
-        with open(sorted(glob.glob(os.path.join(DATASET, "scene_*.json")))[0]) as fh:
-            obj = json.load(fh)["objects"][0]
+        obj = frame_jsons(self.DATASET)[0]["objects"][0]
         has_occ = any(re.search("occlu|visib|trunc", k, re.I) for k in obj)
         if has_occ:
             self.assertIn("occlusion-plots", ids)
         else:
             self.assertIn("occlusion-missing", ids)
             self.assertIn("not in this dataset", self.text)
-        names = param_names()
+        names = param_names(self.DATASET)
         self.assertEqual(len(names), 11)
+        self.assertIn("<td>16</td>", self.text)   # frames
         for n in names:
             self.assertEqual(ids.get("param-" + slug(n)), "img", n)
         # the module and the scenario were there: the distributions are drawn
@@ -143,15 +159,15 @@ class ReportTest(unittest.TestCase):
         self.assertIsNone(m, m and self.text[max(0, m.start() - 80):m.end() + 80])
 
     def test_same_inputs_same_page(self):
-        again = os.path.join(WORK, "again.html")
-        r = run_report(again, "--scenario", SCENARIO, "--db", DB)
+        again = os.path.join(WORK, self.NAME + "-again.html")
+        r = run_report(self.DATASET, again, "--scenario", self.SCENARIO, "--db", DB)
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(again, encoding="utf-8") as fh:
             self.assertEqual(fh.read(), self.text)
 
     def test_without_the_scenario(self):
-        out = os.path.join(WORK, "noscenario.html")
-        r = run_report(out)
+        out = os.path.join(WORK, self.NAME + "-noscenario.html")
+        r = run_report(self.DATASET, out)
         self.assertEqual(r.returncode, 0, r.stderr)
         p = Ids()
         with open(out, encoding="utf-8") as fh:
@@ -166,17 +182,28 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("no frames", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(empty, "report.html")))
-        r = subprocess.run([CLI, "report", DATASET, "--scenario", SCENARIO],
+        r = subprocess.run([CLI, "report", self.DATASET, "--scenario", self.SCENARIO],
                            capture_output=True, text=True)
         self.assertEqual(r.returncode, 2)
         self.assertIn("--db", r.stderr)
         r = subprocess.run([CLI, "report", "--help"], capture_output=True, text=True)
         self.assertEqual(r.returncode, 0)
         self.assertIn("usage: synthpipe report", r.stdout)
-        r = subprocess.run([CLI, "report", DATASET, "--out", os.path.join(WORK, "no", "such", "r.html")],
+        r = subprocess.run([CLI, "report", self.DATASET, "--out",
+                            os.path.join(WORK, "no", "such", "r.html")],
                            capture_output=True, text=True)
         self.assertEqual(r.returncode, 1)
         self.assertIn("No such file", r.stderr)
+
+    def test_another_scenario_is_flagged(self):
+        # the run came from default16.xml: the 64-sample default has another hash
+        out = os.path.join(WORK, self.NAME + "-mismatch.html")
+        r = run_report(self.DATASET, out, "--scenario", DEFAULT, "--db", DB)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        p = Ids()
+        with open(out, encoding="utf-8") as fh:
+            p.feed(fh.read())
+        self.assertIn("scenario-mismatch", p.ids)
 
     def test_chromium_shows_the_plots(self):
         measured = os.path.join(WORK, "measure.html")
@@ -226,13 +253,25 @@ class ReportTest(unittest.TestCase):
         self.assertGreater(float(np.mean(np.any(region("contact-sheet") < 240, axis=2))), 0.5)
         # bars of the dataset's values
         for k in ["hist-classes", "hist-materials", "box-sizes"] + [
-                "param-" + slug(n) for n in param_names()]:
+                "param-" + slug(n) for n in param_names(self.DATASET)]:
             self.assertGreater(share(region(k), BLUE), 0.02, k)
         # the scenario's distribution drawn over the values of each parameter
-        for n in param_names():
+        for n in param_names(self.DATASET):
             self.assertGreater(share(region("param-" + slug(n)), RED), 0.0005, n)
         # the coordinate pairs: points
         self.assertGreater(share(region("coords"), np.array([0x1F, 0x77, 0xB4]), 20), 0.001)
+
+
+
+class RenderReportTest(RunReportTest):
+    """The same page of a `synthpipe render` folder (the same 16 samples)."""
+    DATASET = os.path.join(DATA, "render")
+    SCENARIO = DEFAULT
+    NAME = "render"
+
+    # the render folder carries no scenario hash; Chromium once is enough
+    test_another_scenario_is_flagged = None
+    test_chromium_shows_the_plots = None
 
 
 if __name__ == "__main__":
