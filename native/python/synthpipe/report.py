@@ -576,7 +576,7 @@ def _scenario_check(dataset, scenario):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(
-        prog="synthpipe report",
+        prog="synthpipe report", allow_abbrev=False,
         description="Write a self-contained HTML report of a synthpipe dataset (docs/report.md).")
     ap.add_argument("dataset", metavar="DATASET",
                     help="a `synthpipe run` dataset or a `synthpipe render` output folder")

@@ -114,7 +114,7 @@ def write(dataset, out, images="link"):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="synthpipe yolo",
+    ap = argparse.ArgumentParser(prog="synthpipe yolo", allow_abbrev=False,
                                  description="Write YOLO text labels of a synthpipe dataset "
                                              "(docs/training.md).")
     ap.add_argument("dataset", metavar="DATASET",
