@@ -1652,6 +1652,70 @@ static void test_effects_ablation_example(void **state)
     sp_scenario_free(sc);
 }
 
+/* sp_sampler_param_map: the sampler's own mapping, at any u.  For every
+ * sample of the default, every numeric, model and environment parameter at
+ * the sample's coordinate gives the value sp_scene_param resolved; material
+ * rules have none; the ends of the distributions; bad arguments. */
+static void test_param_map(void **state)
+{
+    (void)state;
+    sp_scenario *sc = load("scenarios/default.xml");
+    sp_sampler *s = bind(sc, g_db, NULL, NULL);
+    const size_t np = sp_scenario_param_count(sc);
+    double u[11];
+    assert_int_equal(sp_sampler_dimensions(s), 11);
+    for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
+        sp_scene *scene = resolve(s, i);
+        assert_int_equal(sp_sampler_vector(s, i, u), SP_OK);
+        for (size_t k = 0; k < np; k++) {
+            const char *name = sp_scenario_param_name(sc, k);
+            double uk = u[sp_scenario_param_coordinate(sc, k)];
+            double mv = -1, sv = -2;
+            const char *mid = NULL, *sid = NULL;
+            sp_status st = sp_sampler_param_map(s, name, uk, &mv, &mid);
+            if (strstr(name, ".material.")) {
+                assert_int_equal(st, SP_ERROR_INVALID_ARGUMENT);
+                continue;
+            }
+            assert_int_equal(st, SP_OK);
+            sv = pvalue(scene, name, &sid);
+            if (mv != sv)
+                fail_msg("sample %llu, %s: param_map %.17g, resolved %.17g",
+                         (unsigned long long)i, name, mv, sv);
+            if (sid || mid) {
+                assert_non_null(sid);
+                assert_non_null(mid);
+                assert_string_equal(mid, sid);
+            }
+        }
+        sp_scene_free(scene);
+    }
+    /* the normal elevation: mean 20 at u = 0.5, clamped into [2, 60] */
+    double v;
+    assert_int_equal(sp_sampler_param_map(s, "camera.elevation", 0.5, &v, NULL), SP_OK);
+    assert_true(v == 20.0);
+    assert_int_equal(sp_sampler_param_map(s, "camera.elevation", 0.0, &v, NULL), SP_OK);
+    assert_true(v == 2.0);
+    assert_int_equal(sp_sampler_param_map(s, "camera.elevation", 1.0, &v, NULL), SP_OK);
+    assert_true(v <= 60.0 && v > 40.0);
+    /* uniform yaw in [0, 360): u clamped below 1 */
+    assert_int_equal(sp_sampler_param_map(s, "object.yaw", 0.25, &v, NULL), SP_OK);
+    assert_true(v == 90.0);
+    assert_int_equal(sp_sampler_param_map(s, "object.yaw", 2.0, &v, NULL), SP_OK);
+    assert_true(v < 360.0);
+    const char *id = NULL;
+    assert_int_equal(sp_sampler_param_map(s, "environment", 0.0, &v, &id), SP_OK);
+    assert_true(v == 0.0);
+    assert_non_null(id);
+    assert_int_equal(sp_sampler_param_map(s, "environment", 0.0, NULL, NULL), SP_OK);
+    assert_int_equal(sp_sampler_param_map(NULL, "camera.fov", 0.5, &v, NULL),
+                     SP_ERROR_INVALID_ARGUMENT);
+    assert_int_equal(sp_sampler_param_map(s, NULL, 0.5, &v, NULL), SP_ERROR_INVALID_ARGUMENT);
+    assert_int_equal(sp_sampler_param_map(s, "camera.zoom", 0.5, &v, NULL), SP_ERROR_NOT_FOUND);
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1668,6 +1732,7 @@ int main(void)
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_catch_all_rule),
         cmocka_unit_test(test_api_errors),
+        cmocka_unit_test(test_param_map),
         cmocka_unit_test(test_effects_resolve),
         cmocka_unit_test(test_effects_variants),
         cmocka_unit_test(test_effects_bind_errors),
