@@ -139,9 +139,11 @@ class Dataset:
         return sorted({f.split for f in self.frames if f.split is not None})
 
     def subset(self, split=None, variant=None):
-        """The frames of one split (and variant), as a Dataset."""
+        """The frames of one split (and variant), as a Dataset.  None: every
+        split (every variant); variant "": the base scenario's frames only."""
         fr = [f for f in self.frames
-              if (split is None or f.split == split) and (variant is None or f.variant == variant)]
+              if (split is None or f.split == split) and
+              (variant is None or f.variant == (variant or None))]
         ds = Dataset(self.root, fr, self.categories, self.kind, self.info)
         ds.failed = self.failed
         return ds

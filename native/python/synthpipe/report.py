@@ -434,7 +434,8 @@ def build(dataset, scenario=None, db=None, tiles=24, native=None):
             ("scenario", meta0.get("scenario", "?") + (" (%s)" % scenario if scenario else "")),
             ("database", meta0.get("database", "?") + (" (%s)" % db if db else "")),
             ("frames", str(len(frames))),
-            ("splits", ", ".join("%s: %d" % (k[0] or "-", n) for k, n in sorted(
+            ("splits", ", ".join("%s: %d" % ((k[0] or "-") + ("+" + k[1] if k[1] else ""), n)
+                                 for k, n in sorted(
                 groups.items(), key=lambda kv: (kv[0][0] or "", kv[0][1] or "")))),
             ("sequence", "%s, seed %s" % (meta0.get("sequence", "?"), meta0.get("seed", "?"))),
             ("image size", ", ".join(sizes)),

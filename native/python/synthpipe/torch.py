@@ -41,7 +41,8 @@ class SynthpipeDetection(torch.utils.data.Dataset):
     ``synthpipe render`` output folder) for detection and segmentation.
 
     split, variant: only the frames of that split (a run dataset without
-    splits names its one split ``all``) and variant.  masks, depth: read
+    splits names its one split ``all``) and variant (None: every split,
+    every variant; variant ``""``: the base scenario's frames only).  masks, depth: read
     the instance masks and the depth pass.  transforms: a callable
     ``(image, target) -> (image, target)`` applied last.  empty: keep frames
     without visible objects (torchvision's detectors accept them)."""
