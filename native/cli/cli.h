@@ -46,4 +46,12 @@ extern const char cli_usage_merge[];
 int cli_cmd_run(int argc, char **argv);
 int cli_cmd_merge(int argc, char **argv);
 
+/* `synthpipe report` and `synthpipe yolo` (python_cmd.c): run the Python
+ * program synthpipe.MODULE of the package shipped with the program, in place
+ * of this process; returns only on failure (exit status 1) or for --help. */
+extern const char cli_usage_report[];
+extern const char cli_usage_yolo[];
+int cli_cmd_python(const char *command, const char *module, const char *usage, int argc,
+                   char **argv);
+
 #endif

@@ -38,6 +38,8 @@ static const char usage_main[] =
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
     "  post     re-process rendered frames with other image processing (<post>)\n"
     "  post-fit estimate noise, blur and JPEG quality from photos as <post> elements\n"
+    "  report   write an HTML report of a dataset (plots; Python)\n"
+    "  yolo     write YOLO text labels of a dataset (Python)\n"
     "  help     show help for a command\n"
     "\n"
     "  synthpipe --version    print the version\n"
@@ -513,6 +515,10 @@ int main(int argc, char **argv)
             fputs(cli_usage_run, stdout);
         else if (!strcmp(topic, "merge"))
             fputs(cli_usage_merge, stdout);
+        else if (!strcmp(topic, "report"))
+            fputs(cli_usage_report, stdout);
+        else if (!strcmp(topic, "yolo"))
+            fputs(cli_usage_yolo, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -533,6 +539,10 @@ int main(int argc, char **argv)
         return cli_cmd_run(argc - 2, argv + 2);
     if (!strcmp(cmd, "merge"))
         return cli_cmd_merge(argc - 2, argv + 2);
+    if (!strcmp(cmd, "report"))
+        return cli_cmd_python("report", "report", cli_usage_report, argc - 2, argv + 2);
+    if (!strcmp(cmd, "yolo"))
+        return cli_cmd_python("yolo", "yolo", cli_usage_yolo, argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }
