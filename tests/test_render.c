@@ -1037,7 +1037,7 @@ static void test_post_at_write_time(void **state)
     snprintf(exr, sizeof exr, "%s/scene_00000000.exr", dbb);
     snprintf(dc, sizeof dc, "%s/outC", c->dir);
     sp_frame *e;
-    assert_int_equal(sp_frame_load_rendered(scene, exr, c->diag, &e), SP_OK);
+    assert_int_equal(sp_frame_load_rendered(r, scene, exr, c->diag, &e), SP_OK);
     assert_int_equal(sp_frame_samples(e), 10);
     assert_int_equal(sp_frame_render(e, 1, NULL, NULL), SP_ERROR_INVALID_ARGUMENT);
     sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;

@@ -97,6 +97,7 @@ int cli_cmd_post(int argc, char **argv)
     sp_diagnostics *diag = NULL;
     sp_database *db = NULL;
     sp_coco *coco = NULL;
+    sp_renderer *r = NULL;
     char *exr = NULL;
     if (sp_diagnostics_new(&diag) != SP_OK) {
         rc = 1;
@@ -114,7 +115,7 @@ int cli_cmd_post(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    if ((st = sp_coco_new(db, &coco)) != SP_OK) {
+    if ((st = sp_coco_new(db, &coco)) != SP_OK || (st = sp_renderer_new(db, NULL, &r)) != SP_OK) {
         fprintf(stderr, "synthpipe post: %s\n", sp_status_string(st));
         rc = 1;
         goto done;
@@ -135,7 +136,7 @@ int cli_cmd_post(int argc, char **argv)
         sp_scene_desc_free(sd);
         sp_frame *f = NULL;
         if (st == SP_OK)
-            st = sp_frame_load_rendered(scenes.items[i], exr, diag, &f);
+            st = sp_frame_load_rendered(r, scenes.items[i], exr, diag, &f);
         if (st == SP_OK)
             st = sp_frame_write(f, out_dir, diag);
         if (st == SP_OK)
@@ -167,6 +168,7 @@ done:
         close(lock_fd);
     free(exr);
     sp_coco_free(coco);
+    sp_renderer_free(r);
     sp_database_free(db);
     sp_diagnostics_free(diag);
     list_free(&inputs);

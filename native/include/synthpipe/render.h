@@ -93,15 +93,19 @@ void sp_frame_free(sp_frame *frame);
  * and <sample> records, e.g. the same sample of another variant): the EXR's
  * render key must be the scene's.  The image size is the EXR's (the
  * intrinsics scaled as sp_frame_configure() scales them), the samples its
- * count.  The frame has no geometry: sp_frame_render() and
- * sp_frame_configure() refuse it (SP_ERROR_INVALID_ARGUMENT); the other
+ * count.  The frame is loaded through renderer as sp_frame_load() loads it
+ * (models and acceleration structure: the instance-alone labels are traced
+ * from them), then its passes are the EXR's; it is never path traced:
+ * sp_frame_render() and sp_frame_configure() refuse it
+ * (SP_ERROR_INVALID_ARGUMENT); the other
  * calls work as on a rendered frame, and sp_frame_write() writes exactly the
  * files a render of scene_path would have written (the EXR copied byte for
  * byte, the picture, labels and JSON through scene_path's <post>).
  * Problems (a bad scene file, a missing EXR or channel, an EXR of another
  * scene) go to diag and give SP_ERROR_INVALID_INPUT.  The frame keeps no
  * pointer to the arguments; free it with sp_frame_free(). */
-sp_status sp_frame_load_rendered(const char *scene_path, const char *exr_path,
+sp_status sp_frame_load_rendered(sp_renderer *renderer, const char *scene_path,
+                                 const char *exr_path,
                                  sp_diagnostics *diag, sp_frame **out);
 
 typedef struct sp_frame_settings {

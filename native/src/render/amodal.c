@@ -312,7 +312,9 @@ sp_status sp__frame_amodal(sp_frame *f)
         free(t);
         return SP_ERROR_OUT_OF_MEMORY;
     }
-    int warped = f->post_geometric && f->post_ids[0];
+    /* the lens of the scene's image processing (the post result itself is made
+     * lazily, when the frame is written) */
+    int warped = sp__post_is_geometric(&f->desc.post);
     sp_status st = SP_OK;
     size_t nt = 0;
     for (size_t i = 0; i < n && st == SP_OK; i++) {

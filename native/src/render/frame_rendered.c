@@ -3,9 +3,11 @@
  * tracer (sp_frame_load_rendered, synthpipe/render.h; `synthpipe post`,
  * docs/post.md): the scene description gives the camera, the objects and the
  * image processing, the EXR that sp_frame_write wrote gives the passes.
- * Such a frame has no geometry (no models, no acceleration structure); its
- * outputs are written from the passes exactly as for a rendered frame, and
- * its EXR is copied byte for byte (sp_frame.source_exr, outputs.c).
+ * The frame is loaded as for a render (models and acceleration structure:
+ * the instance-alone labels of amodal.c trace them), then its passes are
+ * replaced by the EXR's; it is not path traced.  Its outputs are written
+ * from the passes exactly as for a rendered frame, and its EXR is copied
+ * byte for byte (sp_frame.source_exr, outputs.c).
  */
 #include <inttypes.h>
 #include <math.h>
@@ -15,27 +17,12 @@
 
 #include "base/internal.h"
 #include "io/image_io.h"
+#include "render/amodal.h"
 #include "render/render_internal.h"
 
 /* The EXR header attributes that tie an EXR to its scene (outputs.c). */
 const char sp__exr_attr_render_key[] = "synthpipe/renderKey";
 const char sp__exr_attr_samples[] = "synthpipe/samples";
-
-static sp_status film(sp_frame *f)
-{
-    size_t n = (size_t)f->width * f->height;
-    f->beauty = malloc(n * 4 * sizeof(float));
-    f->depth = malloc(n * sizeof(float));
-    f->normal = malloc(n * 3 * sizeof(float));
-    f->albedo = malloc(n * 3 * sizeof(float));
-    f->instance = malloc(n * sizeof(float));
-    f->class_id = malloc(n * sizeof(float));
-    f->material = malloc(n * sizeof(float));
-    return f->beauty && f->depth && f->normal && f->albedo && f->instance && f->class_id &&
-                   f->material
-               ? SP_OK
-               : SP_ERROR_OUT_OF_MEMORY;
-}
 
 static sp_status read_passes(sp_frame *f, const char *exr, sp_diagnostics *diag)
 {
@@ -87,65 +74,48 @@ static sp_status read_passes(sp_frame *f, const char *exr, sp_diagnostics *diag)
     return st;
 }
 
-sp_status sp_frame_load_rendered(const char *scene_path, const char *exr_path,
+sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const char *exr_path,
                                  sp_diagnostics *diag, sp_frame **out)
 {
-    if (!scene_path || !exr_path || !diag || !out)
+    if (!r || !scene_path || !exr_path || !diag || !out)
         return SP_ERROR_INVALID_ARGUMENT;
     *out = NULL;
-    sp_frame *f = calloc(1, sizeof *f);
-    if (!f)
-        return SP_ERROR_OUT_OF_MEMORY;
-    atomic_init(&f->cancel, 0);
-    sp_status st = sp__scene_desc_read(scene_path, diag, &f->desc);
-    if (st != SP_OK) {
-        free(f);
-        return st;
-    }
-    const sp__scene_desc *d = &f->desc;
     int w = 0, h = 0;
     char *err = NULL;
-    if ((st = sp__image_info(exr_path, &w, &h, NULL, &err)) != SP_OK) {
+    sp_status st = sp__image_info(exr_path, &w, &h, NULL, &err);
+    if (st != SP_OK) {
         sp__diag_addf(diag, exr_path, 0, "%s",
                       st == SP_ERROR_IO ? "no such rendered EXR (or it cannot be read)"
                       : err             ? err
                                         : sp_status_string(st));
         free(err);
-        sp_frame_free(f);
         return st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT;
     }
-    f->width = (uint32_t)w;
-    f->height = (uint32_t)h;
-    f->target_spp = d->spp;
-    f->max_bounces = d->max_bounces;
-    /* the camera of the scene, its intrinsics scaled with the image as
-     * sp_frame_configure scales them for a render at another size */
-    if (d->intrinsics) {
-        f->fx = d->fx;
-        f->fy = d->fy;
-        f->cx = d->cx;
-        f->cy = d->cy;
-        f->skew = d->skew;
-    } else {
-        f->fx = f->fy = 0.5 * d->width / tan(0.5 * d->fov * (SP__PI_D / 180.0));
-        f->cx = 0.5 * d->width;
-        f->cy = 0.5 * d->height;
-        f->skew = 0;
+    free(err);
+    /* the scene's geometry as for a render (the instance-alone labels need
+     * it), at the EXR's size (sp_frame_configure scales the intrinsics) */
+    sp_frame *f = NULL;
+    if ((st = sp_frame_load(r, scene_path, diag, &f)) != SP_OK)
+        return st;
+    if ((uint32_t)w != f->width || (uint32_t)h != f->height) {
+        sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
+        fs.width = (uint32_t)w;
+        fs.height = (uint32_t)h;
+        if ((st = sp_frame_configure(f, &fs)) != SP_OK) {
+            sp_frame_free(f);
+            return st;
+        }
     }
-    if (f->width != d->width || f->height != d->height) {
-        double sx = (double)f->width / d->width, sy = (double)f->height / d->height;
-        f->fx *= sx;
-        f->cx *= sx;
-        f->skew *= sx;
-        f->fy *= sy;
-        f->cy *= sy;
-    }
-    if ((st = film(f)) != SP_OK || (st = read_passes(f, exr_path, diag)) != SP_OK ||
+    if ((st = read_passes(f, exr_path, diag)) != SP_OK ||
         !(f->source_exr = sp__strdup(exr_path))) {
         sp_frame_free(f);
         return st != SP_OK ? st : SP_ERROR_OUT_OF_MEMORY;
     }
     f->aovs_done = 1;
+    if ((st = sp__frame_amodal(f)) != SP_OK) {
+        sp_frame_free(f);
+        return st;
+    }
     *out = f;
     return SP_OK;
 }
