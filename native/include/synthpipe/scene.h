@@ -6,7 +6,7 @@
  * sp_scene_desc_read() checks the file (well-formed, the scene schema, every
  * number) and holds its content: the header (scenario, split, sample index,
  * sequence point and vector), the resolved parameters, the image settings,
- * the camera, the environment, the lights and the objects with their
+ * the camera, the environment, the ground, the lights and the objects with their
  * material slots and procedural effects.  Nothing is resolved against a
  * database: ids and file names are as written (files relative to the
  * database folder; the renderer checks them when it loads the scene).
@@ -162,6 +162,25 @@ typedef struct sp_scene_object_info {
     double transform[16];          /* object to world, row-major */
     size_t slot_count;
 } sp_scene_object_info;
+
+/* The ground (<ground>, docs/format-scene.md#ground): the square
+ * |x|, |y| <= size/2 of the plane z = 0, facing +Z. */
+typedef enum sp_ground_mode {
+    SP_GROUND_NONE = 0,            /* no ground (sp_scene_desc_ground() gives NULL) */
+    SP_GROUND_SURFACE = 1,         /* a visible surface */
+    SP_GROUND_CATCHER = 2          /* a shadow catcher: invisible to camera rays */
+} sp_ground_mode;
+
+typedef struct sp_scene_ground_info {
+    sp_ground_mode mode;
+    const char *mode_name;         /* "surface", "catcher" */
+    double size;                   /* metres, the edge of the square */
+    const sp_scene_slot_info *slot;  /* its material (slot name "ground");
+                                        NULL: a catcher with the default material */
+} sp_scene_ground_info;
+
+/* NULL when the scene has no ground.  Owned by desc, like every struct here. */
+const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *desc);
 
 size_t sp_scene_desc_object_count(const sp_scene_desc *desc);
 const sp_scene_object_info *sp_scene_desc_object(const sp_scene_desc *desc, size_t i);

@@ -107,6 +107,10 @@ struct sp_scene {
     int has_env;
     size_t env;
     double env_field[SP__ENV_FIELDS];
+    /* the ground's material (scenario ground_material_param): database
+     * index and position in the candidate list; has_ground_material 0: none */
+    int has_ground_material;
+    size_t ground_material, ground_position;
     sp__object_res *objects;
     sp__light_res *lights;
     double *effect_field;          /* effect_count x SP__FX_FIELDS: resolved

@@ -191,6 +191,15 @@ struct sp_scenario {
     size_t environment_param;
     int env_field[SP__ENV_FIELDS];
 
+    /* <ground> (docs/format-scenario.md#ground): mode 0 none (also without
+     * the element), 1 surface, 2 catcher; the edge of the square in metres;
+     * its material rule ground.material (a MATERIAL param, object -1) */
+    int ground_mode;
+    int ground_line;
+    double ground_size;
+    int has_ground_material;
+    size_t ground_material_param;
+
     sp__object *objects;
     size_t object_count;
     sp__light *lights;

@@ -304,6 +304,25 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         sp__buf_puts(b, "/>\n");
     }
 
+    if (sc->ground_mode != 0) {
+        sp__buf_puts(b, "  <ground");
+        attr(b, "mode", sc->ground_mode == 2 ? "catcher" : "surface");
+        attr_num(b, "size", sc->ground_size);
+        if (!scene->has_ground_material) {
+            sp__buf_puts(b, "/>\n");
+        } else {
+            const sp__param *q = &sc->params[sc->ground_material_param];
+            const sp_material_info *mat = sp_database_material(db, scene->ground_material);
+            sp__buf_puts(b, ">\n    <slot name=\"ground\"");
+            attr(b, "material", mat->id);
+            attr(b, "rule", q->name);
+            attr_num(b, "u", scene->values[sc->ground_material_param].u);
+            sp__buf_printf(b, " candidate=\"%zu\">\n", scene->ground_position);
+            material_params(b, &mat->params, mat->params.base_color);
+            sp__buf_puts(b, "    </slot>\n  </ground>\n");
+        }
+    }
+
     for (size_t li = 0; li < sc->light_count; li++) {
         const sp__light *l = &sc->lights[li];
         const sp__light_res *r = &scene->lights[li];

@@ -26,6 +26,8 @@ struct sp_scene_desc {
     sp_scene_desc_info header;
     sp_scene_camera_info camera;
     sp_scene_environment_info environment;
+    sp_scene_ground_info ground;
+    sp_scene_slot_info ground_slot;
     sp_scene_param_info *params;
     double *param_numbers;          /* 16 per parameter */
     sp_scene_light_info *lights;
@@ -93,6 +95,13 @@ static sp_status build(sp_scene_desc *h)
     memcpy(c->matrix, d->cam_matrix, sizeof c->matrix);
     h->environment = (sp_scene_environment_info){d->env_id, d->env_file, d->env_rotation,
                                                  d->env_intensity};
+
+    h->ground_slot = (sp_scene_slot_info){d->ground_slot.name, d->ground_slot.material,
+                                          &d->ground_slot.params, d->ground_slot.effect_count};
+    h->ground = (sp_scene_ground_info){
+        (sp_ground_mode)d->ground_mode,
+        d->ground_mode == SP__GROUND_CATCHER ? "catcher" : "surface", d->ground_size,
+        d->has_ground_slot ? &h->ground_slot : NULL};
 
     size_t np = d->param_count ? d->param_count : 1;
     h->params = calloc(np, sizeof *h->params);
@@ -263,6 +272,11 @@ const sp_scene_camera_info *sp_scene_desc_camera(const sp_scene_desc *h)
 const sp_scene_environment_info *sp_scene_desc_environment(const sp_scene_desc *h)
 {
     return h && h->d.has_environment ? &h->environment : NULL;
+}
+
+const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *h)
+{
+    return h && h->d.ground_mode != SP__GROUND_NONE ? &h->ground : NULL;
 }
 
 size_t sp_scene_desc_light_count(const sp_scene_desc *h)

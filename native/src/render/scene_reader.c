@@ -478,6 +478,23 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
             d->env_file = str(r, c, "file");
             d->env_rotation = num(r, c, "rotation");
             d->env_intensity = num(r, c, "intensity");
+        } else if (sp__xml_is(c, "ground")) {
+            char *mode = sp__xml_attr(c, "mode");
+            d->ground_mode = mode && strcmp(mode, "catcher") == 0 ? SP__GROUND_CATCHER
+                                                                  : SP__GROUND_SURFACE;
+            free(mode);
+            d->ground_line = sp__xml_line(c);
+            d->ground_size = num(r, c, "size");
+            if (!(d->ground_size > 0) || !isfinite(d->ground_size))
+                bad(r, c, "<ground size>: the size must be a positive number of metres");
+            xmlNodePtr s = child(c, "slot");
+            if (s) {
+                d->has_ground_slot = 1;
+                read_slot(r, s, &d->ground_slot);
+            } else if (d->ground_mode == SP__GROUND_SURFACE) {
+                bad(r, c, "<ground mode=\"surface\">: a visible ground needs a <slot> "
+                          "with its material");
+            }
         } else if (sp__xml_is(c, "light")) {
             read_light(r, c, &d->lights[d->light_count++]);
         } else if (sp__xml_is(c, "object")) {
@@ -488,22 +505,26 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
     }
 }
 
+static void slot_free(sp__desc_slot *s)
+{
+    free(s->name);
+    free(s->material);
+    free(s->effects);
+    for (size_t q = 0; q < s->set_count; q++)
+        free(s->sets[q].input);
+    free(s->sets);
+    for (int t = 0; t < SP_PARAM_COUNT; t++)
+        free((char *)s->params.texture[t].file);
+}
+
 void sp__scene_desc_free(sp__scene_desc *d)
 {
     if (!d)
         return;
     for (size_t i = 0; i < d->object_count; i++) {
         sp__desc_object *o = &d->objects[i];
-        for (size_t k = 0; k < o->slot_count; k++) {
-            free(o->slots[k].name);
-            free(o->slots[k].material);
-            free(o->slots[k].effects);
-            for (size_t q = 0; q < o->slots[k].set_count; q++)
-                free(o->slots[k].sets[q].input);
-            free(o->slots[k].sets);
-            for (int t = 0; t < SP_PARAM_COUNT; t++)
-                free((char *)o->slots[k].params.texture[t].file);
-        }
+        for (size_t k = 0; k < o->slot_count; k++)
+            slot_free(&o->slots[k]);
         free(o->slots);
         free(o->name);
         free(o->model);
@@ -528,6 +549,8 @@ void sp__scene_desc_free(sp__scene_desc *d)
     free(d->sequence);
     free(d->env_id);
     free(d->env_file);
+    if (d->has_ground_slot)
+        slot_free(&d->ground_slot);
     memset(d, 0, sizeof *d);
 }
 

@@ -58,6 +58,13 @@ typedef struct sp__desc_object {
     size_t slot_count;
 } sp__desc_object;
 
+/* The ground (<ground>): the square |x|, |y| <= size/2 of the plane z = 0. */
+typedef enum sp__desc_ground_mode {
+    SP__GROUND_NONE = 0,        /* no <ground>: no ground */
+    SP__GROUND_SURFACE = 1,     /* visible to every ray */
+    SP__GROUND_CATCHER = 2      /* a shadow catcher: invisible to camera rays */
+} sp__desc_ground_mode;
+
 typedef enum sp__desc_light_type { SP__DESC_SUN, SP__DESC_POINT, SP__DESC_AREA } sp__desc_light_type;
 
 typedef struct sp__desc_light {
@@ -100,6 +107,11 @@ typedef struct sp__scene_desc {
     int has_environment;
     char *env_id, *env_file;
     double env_rotation, env_intensity;
+    sp__desc_ground_mode ground_mode;
+    double ground_size;             /* metres, the square's edge */
+    int ground_line;
+    int has_ground_slot;            /* else the default material (catcher only) */
+    sp__desc_slot ground_slot;
     sp__desc_light *lights;
     size_t light_count;
     sp__desc_object *objects;
