@@ -1553,7 +1553,7 @@ static PyObject *Frame_cancel(FrameObject *self, PyObject *Py_UNUSED(ignored))
 }
 
 static const char *const pass_names[SP_PASS_COUNT] = {"beauty",   "depth", "normal",  "albedo",
-                                                      "instance", "class", "material"};
+                                                      "instance", "class", "material", "shadow_catcher"};
 
 static PyObject *frame_pixels(FrameObject *self, int pass, int flip)
 {

@@ -133,6 +133,9 @@ typedef enum sp_pass {
     SP_PASS_INSTANCE,     /* 1: instance id (the object's 1-based position), 0 background */
     SP_PASS_CLASS,        /* 1: class id of database.xml, 0 background */
     SP_PASS_MATERIAL,     /* 1: material id: 1 + the material's index in the database (id order) */
+    SP_PASS_SHADOW_CATCHER, /* 3: the shadow catcher's light with the objects / without them
+                               (docs/renderer.md#shadow-catcher); 1 1 1 where no camera sample
+                               saw a catcher, and everywhere in scenes without one */
     SP_PASS_COUNT
 } sp_pass;
 

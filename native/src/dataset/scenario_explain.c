@@ -126,7 +126,14 @@ int sp__scenario_explain_and_validate(xmlDocPtr doc, const char *path, sp_diagno
             else if (sp__xml_is(c, "camera"))
                 explain_fields(&e, c, "camera.", sp__cam_field_names, SP__CAM_FIELDS,
                                cam_extra, 1);
-            else if (sp__xml_is(c, "environment"))
+            else if (sp__xml_is(c, "ground")) {
+                char *mode = sp__xml_attr(c, "mode");
+                if (mode && strcmp(mode, "none") != 0 && strcmp(mode, "surface") != 0 &&
+                    strcmp(mode, "catcher") != 0)
+                    explain(&e, c, "<ground mode=\"%s\">: unknown mode (the modes are none, "
+                            "surface, catcher)", mode);
+                free(mode);
+            } else if (sp__xml_is(c, "environment"))
                 explain_fields(&e, c, "environment.", sp__env_field_names, SP__ENV_FIELDS,
                                env_extra, 1);
             else if (sp__xml_is(c, "light"))

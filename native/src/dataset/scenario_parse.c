@@ -478,6 +478,52 @@ static void parse_environment(sp__scenario_parser *p, xmlNodePtr n)
     }
 }
 
+/* <ground mode size>[<material/>] (docs/format-scenario.md#ground): the
+ * material rule ground.material draws by the tag rule (binding, sampler.c). */
+static void parse_ground(sp__scenario_parser *p, xmlNodePtr n)
+{
+    sp_scenario *s = p->s;
+    if (s->ground_line) {
+        ERR(p, sp__xml_line(n), "only one <ground> is allowed (first at line %d)",
+            s->ground_line);
+        return;
+    }
+    s->ground_line = sp__xml_line(n);
+    char *mode = sp__xml_attr(n, "mode");
+    s->ground_mode = !mode ? 0 : strcmp(mode, "surface") == 0 ? 1
+                               : strcmp(mode, "catcher") == 0 ? 2 : 0;
+    s->ground_size = 100;
+    char *size = sp__xml_attr(n, "size");
+    if (size && (sp__parse_double(size, &s->ground_size) != 0 || !(s->ground_size > 0) ||
+                 !isfinite(s->ground_size)))
+        ERR(p, s->ground_line, "<ground size=\"%s\">: the size must be a positive number "
+            "of metres", size);
+    xmlNodePtr m = sp__xml_first_child(n);
+    if (m && strcmp(mode ? mode : "", "none") == 0)
+        ERR(p, sp__xml_line(m), "<ground mode=\"none\"> has no material");
+    else if (!m && s->ground_mode == 1)
+        ERR(p, s->ground_line, "<ground mode=\"surface\"> needs a <material> (e.g. "
+            "<material tags=\"asphalt\"/>): the tags its material may have");
+    else if (m) {
+        long i = parse_selection(p, m, "ground.material", SP__PARAM_MATERIAL, -1);
+        if (i >= 0) {
+            sp__param *q = &s->params[i];
+            if (q->sel.classes.count)
+                ERR(p, sp__xml_line(m), "ground.material: classes apply to models only");
+            if (!q->sel.tags.count && !q->sel.ids.count)
+                ERR(p, sp__xml_line(m), "ground.material: give the tags (or ids) of the "
+                    "materials the ground may have, e.g. tags=\"asphalt\"");
+            q->slot = sp__strdup("ground");
+            if (!q->slot)
+                p->oom = 1;
+            s->has_ground_material = 1;
+            s->ground_material_param = (size_t)i;
+        }
+    }
+    free(size);
+    free(mode);
+}
+
 /* Which fields each light type takes. */
 static int light_field_allowed(sp__light_type t, int f)
 {
@@ -960,6 +1006,8 @@ void sp__scenario_parse_document(sp__scenario_parser *p, xmlNodePtr root)
             parse_object(p, c);
         } else if (sp__xml_is(c, "environment")) {
             parse_environment(p, c);
+        } else if (sp__xml_is(c, "ground")) {
+            parse_ground(p, c);
         } else if (sp__xml_is(c, "light")) {
             parse_light(p, c);
         } else if (sp__xml_is(c, "param")) {

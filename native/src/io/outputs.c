@@ -496,7 +496,7 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
     size_t row4 = 4 * fs * f->width;
     /* Blender's multilayer names: VIEWLAYER.PASS.CHANNEL (docs/format-outputs.md) */
 #define VL VIEW_LAYER "."
-    sp__exr_channel ch[14 + CRYPTO_TYPES * CRYPTO_RANKS * 2] = {
+    sp__exr_channel ch[17 + CRYPTO_TYPES * CRYPTO_RANKS * 2] = {
         {VL "Combined.R", SP__EXR_HALF, f->beauty + 0, 4 * fs, row4},
         {VL "Combined.G", SP__EXR_HALF, f->beauty + 1, 4 * fs, row4},
         {VL "Combined.B", SP__EXR_HALF, f->beauty + 2, 4 * fs, row4},
@@ -512,6 +512,15 @@ sp_status sp__frame_write_outputs(const sp_frame *f, const char *out_dir, sp_dia
                 ch[nch++] = (sp__exr_channel){cm.channel_name[t][l][k], SP__EXR_FLOAT,
                                               cm.pixels + t * CRYPTO_RANKS * 2 + 4 * l + k,
                                               cstride, cstride * f->width};
+    if (f->ground_mode == SP__GROUND_CATCHER) {
+        /* Blender's name of Cycles' shadow catcher pass */
+        static const char *const sc[3] = {VIEW_LAYER ".Shadow Catcher.R",
+                                          VIEW_LAYER ".Shadow Catcher.G",
+                                          VIEW_LAYER ".Shadow Catcher.B"};
+        for (int k = 0; k < 3; k++)
+            ch[nch++] = (sp__exr_channel){sc[k], SP__EXR_FLOAT, f->shadow + k, 3 * fs,
+                                          3 * fs * f->width};
+    }
     /* header: Rec.709 primaries and D65 (the beauty is linear Rec.709), the
      * camera, the Cryptomatte metadata */
     sp__exr_attribute attr[3 + 4 * CRYPTO_TYPES] = {

@@ -110,6 +110,12 @@ struct sp_frame {
     sp__envmap_rotation env_rot; /* env_rotation's cosine and sine */
     sp__rlight *lights;
     size_t light_count;
+    /* the ground (desc.ground_mode, docs/renderer.md#ground): objects[object_count]
+     * is its object (instance and class 0, no Cryptomatte item) and TLAS
+     * instance object_count; its square and BLAS, and its slot, are the frame's */
+    sp__desc_ground_mode ground_mode;
+    sp__model_res ground_model;
+    sp__rslot ground_slot;
     /* emitting triangles, light-sampled: one entry per triangle of every
      * object with an emitting slot (weight: world area x the slot's
      * emission luminance; 0 for the triangles of other slots) */
@@ -135,6 +141,13 @@ struct sp_frame {
     float *beauty;           /* 4 per pixel: sum / samples */
     float *depth, *normal, *albedo, *instance, *class_id, *material;
     sp__crypto_entry *crypto; /* SP__CRYPTO_ENTRIES per pixel, same samples as sum */
+    /* shadow catcher (ground_mode CATCHER; else NULL): 9 per pixel, sums over
+     * the camera samples whose first hit was the catcher of its radiance
+     * towards the camera with the objects (RGB), without them (RGB), and of
+     * what the camera sees through it (RGB) */
+    double *catcher_sum;
+    float *shadow;           /* 3 per pixel: the Shadow Catcher pass, with / without
+                                (1 where no sample saw the catcher) */
     int aovs_done;
     /* the image processing stage (frame_post.c), when the scene has <post>:
      * the processed picture and the label passes that follow it; NULL when
