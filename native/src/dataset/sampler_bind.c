@@ -246,6 +246,57 @@ static void bind_items(sp__binder *b, sp__bound *bd, int env)
     free(w);
 }
 
+/* The ground's material rule (ground.material, docs/format-scenario.md#ground):
+ * the slot-less tag rule, i.e. the universal parameter materials that have
+ * one of the rule's tags and pass its ids, in the split's pool, weighted. */
+static void bind_ground(sp__binder *b, sp__bound *bd)
+{
+    const sp_database *db = b->s->db;
+    const sp__selection *sel = bd->sel;
+    unsigned pools = b->s->split->pools;
+    size_t n = sp_database_material_count(db);
+    bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
+    double *w = malloc((n ? n : 1) * sizeof *w);
+    if (!bd->cand || !w) {
+        free(w);
+        b->oom = 1;
+        return;
+    }
+    int tag_known = 0;
+    for (size_t i = 0; i < n; i++) {
+        const sp_material_info *m = sp_database_material(db, i);
+        if (!(m->kinds & SP_KIND_UNIVERSAL) || m->graph)
+            continue;
+        if (!tags_match(&sel->tags, m->tags, m->tag_count))
+            continue;
+        tag_known = 1;
+        if (!(m->pools & pools) || (sel->ids.count && !in_strlist(&sel->ids, m->id)))
+            continue;
+        w[bd->ncand] = item_weight(sel, m->id, NULL, m->tags, m->tag_count);
+        bd->cand[bd->ncand++] = i;
+    }
+    const sp__param *q = bd->param;
+    char *t = joined(&sel->tags), *d = joined(&sel->ids);
+    if (sel->tags.count && !tag_known)
+        BERR(b, q->line, "%s: no universal material of the database has any of the tags %s "
+             "(ground material not found)", q->name, t ? t : "");
+    else if (bd->ncand == 0)
+        BERR(b, q->line, "%s: no ground material matches%s%s%s%s in %s (universal parameter "
+             "materials only)", q->name, sel->tags.count ? " tags=" : "",
+             sel->tags.count && t ? t : "", sel->ids.count ? " ids=" : "",
+             sel->ids.count && d ? d : "", pool_name(pools));
+    else {
+        int rc = build_cdf(w, bd->ncand, &bd->cdf);
+        if (rc == -1)
+            BERR(b, q->line, "%s: the weights of all candidates are zero", q->name);
+        else if (rc == -2)
+            b->oom = 1;
+    }
+    free(t);
+    free(d);
+    free(w);
+}
+
 static double rgb_distance(const float a[3], const double b[3])
 {
     double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
@@ -688,6 +739,8 @@ void sp__sampler_bind(sp__binder *b)
         else if (sc->params[i].kind == SP__PARAM_ENVIRONMENT)
             bind_items(b, &s->bound[i], 1);
     }
+    if (sc->has_ground_material && !b->errors && !b->oom)
+        bind_ground(b, &s->bound[sc->ground_material_param]);
     if (b->errors || b->oom)
         return;
     bind_objects(b);

@@ -266,6 +266,14 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
             scene->env_field[f] = field_value(scene, sc->env_field[f], sp__env_field_defaults[f]);
     }
 
+    if (sc->has_ground_material) {
+        const sp__bound *gb = &s->bound[sc->ground_material_param];
+        size_t pos = sp__sampler_choose(scene->values[sc->ground_material_param].u, gb->cdf, gb->ncand);
+        scene->has_ground_material = 1;
+        scene->ground_position = pos;
+        scene->ground_material = gb->cand[pos];
+    }
+
     for (size_t li = 0; li < sc->light_count; li++) {
         const sp__light *l = &sc->lights[li];
         sp__light_res *r = &scene->lights[li];
@@ -382,6 +390,11 @@ sp_status sp_scene_param(const sp_scene *scene, const char *name, double *value,
     else if (q->kind == SP__PARAM_MATERIAL) {
         /* the first slot this rule filled */
         rid = NULL;
+        if (s->scenario->has_ground_material && (size_t)i == s->scenario->ground_material_param &&
+            scene->has_ground_material) {
+            rid = sp_database_material(s->db, scene->ground_material)->id;
+            val = (double)scene->ground_position;
+        }
         for (size_t oi = 0; oi < s->scenario->object_count && !rid; oi++)
             for (size_t k = 0; k < scene->objects[oi].slot_count; k++)
                 if (scene->objects[oi].slots[k].rule == (int)i) {
