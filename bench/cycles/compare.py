@@ -13,7 +13,8 @@ For each scenario (one sample, docs/format-scenario.md):
    with Blender/Cycles through bench/cycles/scene_to_blender.py at the same
    spp (WORK/NAME/cycles.exr),
 3. read both beauty images (linear RGB; EXRs read with oiiotool --dumpdata,
-   no OpenImageIO Python module needed) and report
+   no OpenImageIO Python module needed; for a scene with a shadow catcher,
+   <ground mode="catcher">, both Shadow Catcher passes instead) and report
 
        rel_mad  = mean over pixels and channels |synthpipe - cycles|
                   / mean over pixels and channels of cycles
@@ -52,7 +53,8 @@ SCRIPT = os.path.join(HERE, "scene_to_blender.py")
 # Samples per pixel of each comparison scene, chosen so that the noise of the
 # two images together stays well below the 3 % criterion at 96 x 72 and each
 # scene takes well under a minute on 2 cores (docs/cycles-agreement.md).
-DEFAULT_SPP = {"diffuse_env": 1024, "metal_env": 1024, "glass_env": 2048, "texture_sun": 512}
+DEFAULT_SPP = {"diffuse_env": 1024, "metal_env": 1024, "glass_env": 2048, "texture_sun": 512,
+               "shadow_catcher": 512}
 
 
 class ToolError(Exception):
@@ -209,14 +211,23 @@ def compare_scene(a, scenario, size=None, pictures=None):
     scene = sample_scene(a, scenario, work, size)
     sp_exr, t_sp = render_synthpipe(a, scene, work, spp)
     cy_exr, t_cy = render_cycles(a, scene, work, spp)
-    sp = read_rgb(a.oiiotool, sp_exr, work, "ViewLayer.Combined.")
-    cy = read_rgb(a.oiiotool, cy_exr, work)
+    # a scene with a shadow catcher compares the Shadow Catcher pass (in
+    # both multilayer EXRs), the ratio of the catcher's light with and
+    # without the objects; every other scene the beauty
+    catcher = '<ground mode="catcher"' in open(scene, encoding="utf-8").read()
+    if catcher:
+        sp = read_rgb(a.oiiotool, sp_exr, work, "ViewLayer.Shadow Catcher.")
+        cy = read_rgb(a.oiiotool, cy_exr, work, "ViewLayer.Shadow Catcher.")
+    else:
+        sp = read_rgb(a.oiiotool, sp_exr, work, "ViewLayer.Combined.")
+        cy = read_rgb(a.oiiotool, cy_exr, work)
     m = metrics(sp, cy)
     m.update(name=name, spp=spp, size="%dx%d" % (sp.shape[1], sp.shape[0]),
              t_synthpipe=t_sp, t_cycles=t_cy)
     if a.noise_floor:
         cy2_exr, _ = render_cycles(a, scene, work, spp, seed=1, name="cycles-seed1")
-        cy2 = read_rgb(a.oiiotool, cy2_exr, work)
+        cy2 = read_rgb(a.oiiotool, cy2_exr, work,
+                       "ViewLayer.Shadow Catcher." if catcher else "")
         m["noise_floor"] = float(np.abs(cy2 - cy).mean() / cy.mean())
     if pictures:
         side_by_side(sp, cy, os.path.join(pictures, "cycles-%s.png" % name))

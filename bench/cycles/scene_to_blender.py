@@ -33,6 +33,15 @@ makes a choice that a Blender scene has to copy, the choice is named here.
 - World: Texture Coordinate Generated -> Mapping (Point, rotation z = +the
   scene's rotation) -> Environment Texture (equirectangular, Linear) ->
   Background (strength = intensity).  No environment: a black world.
+- Ground (<ground>, docs/format-scene.md#ground): the square plane of the
+  scene's size at z = 0 (prim_dump's plane, so the same two triangles), UVs
+  in metres (u = x, v = y, as our renderer), with its slot's material or,
+  for a catcher without one, Blender's default Principled BSDF (our
+  sp_material_params_default: base 0.8, roughness 0.5, specular 0.5, IOR
+  1.45).  mode="catcher": the object's is_shadow_catcher, and the view
+  layer's Shadow Catcher pass, written with Combined into a multilayer
+  OpenEXR (ViewLayer.Combined.*, ViewLayer.Shadow Catcher.*: the names of
+  our renderer's EXR).
 - Lights: sun (strength W/m^2, angle), point (power W, radius = soft size),
   area (square, size, power), pointing along -Z of their object: the sun's
   -Z is the opposite of its `direction` (towards the sun), the area light's
@@ -224,6 +233,10 @@ def read_scene(path):
     sc["environment"] = None if env is None else {
         "file": env.get("file"), "rotation": num(env, "rotation"),
         "intensity": num(env, "intensity")}
+    g = root.find("ground")
+    sc["ground"] = None if g is None else {
+        "mode": g.get("mode"), "size": g.get("size"),
+        "slot": None if g.find("slot") is None else read_slot(g.find("slot"))}
     sc["lights"] = []
     for l in root.findall("light"):
         d = {"name": l.get("name"), "type": l.get("type"),
@@ -823,6 +836,25 @@ def build_camera(scene, c, width, height, scene_w, scene_h):
 # --- render settings ------------------------------------------------------------
 
 
+def build_ground(scene, g, a, images, tmp):
+    pos, nor, _uv, idx, slots = read_spm(primitive_spm(a.prim_dump, "plane", g["size"], tmp))
+    # UVs in metres, as our renderer
+    me = build_mesh("mesh_ground", (pos, nor, pos[:, :2].copy(), idx, slots), 1)
+    slot = g["slot"] or {
+        "name": "ground", "material": "default", "base_color": [0.8, 0.8, 0.8],
+        "base_color_tex": None, "metallic": 0.0, "roughness": 0.5, "specular": 0.5,
+        "ior": 1.45, "transmission": 0.0, "alpha": 1.0, "emission_color": [0, 0, 0],
+        "emission_strength": 0.0, "emission_tex": None, "normal_strength": 1.0,
+        "normal_tex": None}
+    for k in ("metallic", "roughness", "specular", "ior", "transmission", "alpha"):
+        slot.setdefault(k + "_tex", None)
+    me.materials.append(build_material("ground", slot, a.db, images))
+    obj = bpy.data.objects.new("ground", me)
+    scene.collection.objects.link(obj)
+    if g["mode"] == "catcher":
+        obj.is_shadow_catcher = True
+
+
 def setup_render(scene, sc, a, width, height):
     r = scene.render
     r.engine = "CYCLES"
@@ -876,6 +908,10 @@ def setup_render(scene, sc, a, width, height):
     scene.view_settings.gamma = 1.0
     im = r.image_settings
     im.file_format = "OPEN_EXR"
+    if sc.get("ground") and sc["ground"]["mode"] == "catcher":
+        scene.view_layers[0].name = "ViewLayer"
+        scene.view_layers[0].cycles.use_pass_shadow_catcher = True
+        im.file_format = "OPEN_EXR_MULTILAYER"
     im.color_mode = "RGBA"
     im.color_depth = "32"
     im.exr_codec = "ZIP"
@@ -912,6 +948,8 @@ def main():
                 obj = bpy.data.objects.new(o["name"], me)
                 obj.matrix_world = Matrix(o["transform"])
                 scene.collection.objects.link(obj)
+            if sc["ground"]:
+                build_ground(scene, sc["ground"], a, images, tmp)
         build_world(scene, sc["environment"], a.db, images)
         for l in sc["lights"]:
             build_light(scene, l)
