@@ -121,7 +121,7 @@ MATERIALS = [
     ("fabric_linen", "Linen", "fabric furniture", "",
      dict(base=(0.55, 0.48, 0.38), roughness=0.9, specular=0.3)),
     ("floor_tiles", "Floor tiles", "floor ground tiles", "",
-     dict(base=(0.7, 0.68, 0.64), base_tex=("checker.png", 8), roughness=0.3, specular=0.5)),
+     dict(base=(0.7, 0.68, 0.64), base_tex=("checker.png", 0.5), roughness=0.3, specular=0.5)),
     ("glass_clear", "Clear glass", "glass", "",
      dict(base=(1, 1, 1), roughness=0, ior=1.5, transmission=1)),
     ("grass", "Grass", "grass ground", "",
