@@ -29,7 +29,7 @@
 #include "testutil.h"
 
 #define DB SP_SOURCE_DIR "/materials_db"
-#define SCENARIO SP_SOURCE_DIR "/scenarios/default.xml"
+#define SCENARIO SP_SOURCE_DIR "/tests/fixtures/scenarios/one-object.xml"  /* one object */
 
 static void test_status_values(void **state)
 {

@@ -158,7 +158,7 @@ static void test_cache_keys_exact(void **state)
             strcat(longdir, "d");
     }
     run0("cd %s && cp -R %s db && mkdir -p db/%s && %s sample %s --db db --out s --range 0:2 "
-         "--quiet", dir, DB, longdir, CLI, SCEN("default.xml"));
+         "--quiet", dir, DB, longdir, CLI, SP_SOURCE_DIR "/tests/fixtures/scenarios/one-object.xml");
     /* scene 0 and 1 use different meshes: copy each under the long folder */
     run0("cd %s && m0=$(sed -n 's/.*<mesh file=\"\\([^\"]*\\)\".*/\\1/p' s/scene_00000000.xml) && "
          "m1=$(sed -n 's/.*<mesh file=\"\\([^\"]*\\)\".*/\\1/p' s/scene_00000001.xml) && "

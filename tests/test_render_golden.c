@@ -4,7 +4,11 @@
  * its materials did not change").  Sample 0 of each bundled scenario is
  * resolved (its scene XML hashed) and rendered small (every pass hashed);
  * the hashes were recorded with the renderer of commit f673992, before
- * shader graphs existed (FNV-1a 64 of the bytes).  A change of the
+ * shader graphs existed (FNV-1a 64 of the bytes), and re-recorded for issue
+ * 11 (the Shadow Catcher pass joined the hashed passes, the ground
+ * materials shifted the database's material ids, the default scenario was
+ * reworked, street.xml and tabletop.xml were added; the beauty of the other
+ * scenarios was checked unchanged byte for byte).  A change of the
  * parameter-material path, the sampler or the scene writer shows up here.
  *
  * To record new hashes after an intended change of the images:
@@ -42,10 +46,12 @@ typedef struct golden {
 } golden;
 
 static const golden goldens[] = {
-    {"default.xml", NULL, 0x2795d159dfbb9c16ull, 0x17cdcc482ad56414ull},
-    {"car-hdri.xml", "train", 0xbc591825767a2356ull, 0xd0c57a25f624feebull},
-    {"effects-ablation.xml", NULL, 0x9aaffb5591ddfce3ull, 0x6cd5e52b7c67095cull},
-    {"street-ablation.xml", NULL, 0xa9c5f28168f35703ull, 0x03102eca35128b1aull},
+    {"default.xml", NULL, 0x03bf63eac8a4b822ull, 0xd52cc00eb65d23a8ull},
+    {"car-hdri.xml", "train", 0xbc591825767a2356ull, 0xc62004a6112fa073ull},
+    {"effects-ablation.xml", NULL, 0x9aaffb5591ddfce3ull, 0xaf41e844ff47d184ull},
+    {"street-ablation.xml", NULL, 0xa9c5f28168f35703ull, 0xe32073573855f8c5ull},
+    {"street.xml", NULL, 0x27be793ba272e089ull, 0x3ed489e3cefe13bdull},
+    {"tabletop.xml", NULL, 0x2eeddf561550c381ull, 0x24564325ae02965eull},
 };
 
 static void render_hashes(sp_database *db, const char *scenario, const char *split,

@@ -1318,7 +1318,7 @@ static void test_catch_all_rule(void **state)
 static void test_api_errors(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("scenarios/default.xml");
+    sp_scenario *sc = load("tests/fixtures/scenarios/one-object.xml");
     sp_diagnostics *d = NULL;
     assert_int_equal(sp_diagnostics_new(&d), SP_OK);
     sp_sampler *s = NULL;

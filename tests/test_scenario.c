@@ -225,7 +225,7 @@ static void test_explicit_and_auto_coordinates(void **state)
 static void test_all_auto_coordinates(void **state)
 {
     (void)state;
-    sp_scenario *s = load_ok("scenarios/default.xml");
+    sp_scenario *s = load_ok("tests/fixtures/scenarios/one-object.xml");
     static const char *const order[] = {
         "object.model", "object.yaw", "object.material.*", "environment",
         "environment.rotation", "environment.intensity", "camera.azimuth",

@@ -32,7 +32,7 @@ import numpy as np
 ROOT = os.environ.get("SYNTHPIPE_SOURCE_DIR") or os.path.dirname(
     os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DB = os.path.join(ROOT, "materials_db")
-SCENARIO = os.path.join(ROOT, "scenarios", "default.xml")
+SCENARIO = os.path.join(ROOT, "tests", "fixtures", "scenarios", "one-object.xml")
 
 
 def load_module():
