@@ -207,6 +207,16 @@ typedef enum sp_primitive {
     SP_PRIMITIVE_COUNT
 } sp_primitive;
 
+/* A support surface of a model: a horizontal rectangle of the model's own
+ * space, min..max in x and y at height z, on which the scenario's <place><on>
+ * sets other objects (a table top, a shelf; docs/format-database.md#support). */
+typedef struct sp_support_info {
+    const char *name;              /* token, unique within the model */
+    float min[2], max[2];          /* metres, min <= max */
+    float z;                       /* metres */
+    int source_line;
+} sp_support_info;
+
 typedef struct sp_model_info {
     const char *id;
     const char *name;
@@ -223,6 +233,8 @@ typedef struct sp_model_info {
     size_t slot_count;
     const char *source_file;
     int source_line;
+    const sp_support_info *supports;  /* in file order; may be empty */
+    size_t support_count;
 } sp_model_info;
 
 typedef struct sp_environment_info {

@@ -172,6 +172,16 @@ void sp__diag_addf(sp_diagnostics *diag, const char *file, int line,
     va_start(ap, fmt);
     char *msg = sp__vasprintf(fmt, ap);
     va_end(ap);
+    /* the same message at the same place once (instance slots of an
+     * <object max="M"> share their declarations) */
+    for (size_t i = 0; msg && i < diag->count; i++) {
+        const diag_entry *e = &diag->items[i];
+        if (e->line == line && strcmp(e->message, msg) == 0 &&
+            strcmp(e->file, file ? file : "") == 0) {
+            free(msg);
+            return;
+        }
+    }
     if (msg)
         sp_diagnostics_add(diag, file, line, msg);
     free(msg);

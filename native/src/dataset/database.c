@@ -988,9 +988,18 @@ static void read_model(loader *L, const char *path)
     }
     m->primitive_size = 1.0f;
 
-    size_t nslots = 0;
-    for (xml_node *n = sp__xml_first_child(root); n; n = sp__xml_next(n))
+    size_t nslots = 0, nsup = 0;
+    for (xml_node *n = sp__xml_first_child(root); n; n = sp__xml_next(n)) {
         nslots += sp__xml_is(n, "slot");
+        nsup += sp__xml_is(n, "support");
+    }
+    sp_support_info *sups = nsup ? arena_alloc(db, nsup * sizeof *sups) : NULL;
+    if (nsup && !sups) {
+        L->oom = 1;
+        sp__xml_free(doc);
+        return;
+    }
+    m->supports = sups;
     sp_slot_info *slots =
         nslots ? arena_alloc(db, nslots * sizeof *slots) : NULL;
     if (nslots && !slots) {
@@ -1016,6 +1025,30 @@ static void read_model(loader *L, const char *path)
             free(shape);
             get_numbers(L, path, n, "size", 1, RANGE_POSITIVE,
                         &m->primitive_size);
+        } else if (sp__xml_is(n, "support") && m->support_count < nsup) {
+            sp_support_info *su = &sups[m->support_count];
+            memset(su, 0, sizeof *su);
+            su->source_line = nline;
+            su->name = get_attr(L, n, "name");
+            if (!su->name)
+                continue; /* only under OOM */
+            get_numbers(L, path, n, "min", 2, RANGE_ANY, su->min);
+            get_numbers(L, path, n, "max", 2, RANGE_ANY, su->max);
+            get_numbers(L, path, n, "z", 1, RANGE_ANY, &su->z);
+            int dup = 0;
+            for (size_t j = 0; j < m->support_count && !dup; j++)
+                if (strcmp(sups[j].name, su->name) == 0) {
+                    report(L, path, nline,
+                           "model '%s': support name '%s' is already used at line %d",
+                           m->id, su->name, sups[j].source_line);
+                    dup = 1;
+                }
+            if (dup)
+                continue;
+            if (!(su->min[0] <= su->max[0] && su->min[1] <= su->max[1]))
+                report(L, path, nline, "model '%s': support '%s': min must not exceed max",
+                       m->id, su->name);
+            m->support_count++;
         } else if (sp__xml_is(n, "slot") && k < nslots) {
             sp_slot_info *s = &slots[k];
             memset(s, 0, sizeof *s);

@@ -143,8 +143,15 @@ void sp_scenario_free(sp_scenario *s)
     for (size_t i = 0; i < s->object_count; i++) {
         free(s->objects[i].name);
         free(s->objects[i].material_params);
+        if (s->objects[i].place && s->objects[i].slot == 0) {
+            sp__region_free(&s->objects[i].place->region);
+            free(s->objects[i].place->support_object);
+            sp__strlist_free(&s->objects[i].place->support_surfaces);
+            free(s->objects[i].place);
+        }
     }
     free(s->objects);
+    free(s->aim_object);
     for (size_t i = 0; i < s->light_count; i++)
         free(s->lights[i].name);
     free(s->lights);
@@ -191,7 +198,7 @@ sp_status sp_scenario_load(const char *path, sp_diagnostics *diag,
         sp__xml_free(doc);
         return SP_ERROR_OUT_OF_MEMORY;
     }
-    sp__scenario_parser p = {s, diag, path, 0, 0};
+    sp__scenario_parser p = {s, diag, path, 0, 0, 0};
     s->path = sp__strdup(path);
     xmlNodePtr root = sp__xml_root(doc);
     s->name = sp__xml_attr(root, "name");
@@ -203,6 +210,7 @@ sp_status sp_scenario_load(const char *path, sp_diagnostics *diag,
     s->max_bounces = 8;
     for (int f = 0; f < SP__CAM_FIELDS; f++)
         s->camera_field[f] = -1;
+    s->aim_param = -1;
     for (int f = 0; f < SP__ENV_FIELDS; f++)
         s->env_field[f] = -1;
     if (!s->path || !s->name)

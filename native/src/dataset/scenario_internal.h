@@ -6,6 +6,7 @@
 #define SP_SCENARIO_INTERNAL_H
 
 #include "dataset/distribution.h"
+#include "dataset/placement.h"
 #include "dataset/post_types.h"
 #include "base/internal.h"
 #include "synthpipe/database.h"
@@ -59,6 +60,13 @@ typedef struct sp__param {
     size_t color_param;  /* MATERIAL with palette override: its COLOR param */
     int has_color_param;
     int material_param;  /* COLOR: index of the MATERIAL param it colors */
+    /* Instances (<object max="M">, docs/format-scenario.md#counts-and-instances):
+     * every parameter of such an object exists once per instance slot; the
+     * slot-1 parameter (instance 0) binds M consecutive coordinates (span),
+     * slot k+1 the coordinate coord + k of its group's. */
+    uint32_t span;       /* instance 0: number of slots (1 for the others) */
+    uint32_t instance;   /* 0-based instance slot */
+    long group;          /* instance > 0: index of the slot-1 parameter, else -1 */
 } sp__param;
 
 /* Fields of objects, the camera, lights, environment: indices into params,
@@ -88,6 +96,23 @@ extern const char *const sp__env_field_names[SP__ENV_FIELDS];
 extern const double sp__env_field_defaults[SP__ENV_FIELDS];
 extern const char *const sp__fx_field_names[SP__FX_FIELDS];  /* "on", "amount", ... */
 
+/* <place> in an <object> (docs/format-scenario.md#place): shared by the
+ * instance slots of the object, owned by slot 1. */
+typedef struct sp__place_decl {
+    int line;
+    int on_support;            /* <on object="..."/> instead of a region */
+    sp__region region;         /* rect, disk, polygon, polyline */
+    char *support_object;      /* <on object>: an earlier object's name */
+    sp__strlist support_surfaces;  /* <on surface="...">: names, empty: any */
+    size_t support_first;      /* resolved: first object index (slot 1) */
+    double spacing;            /* metres, >= 0 */
+    unsigned attempts;         /* tries per instance, >= 1 */
+    int rest;                  /* lowest point on the ground or surface */
+    int along;                 /* polyline: heading along the line */
+} sp__place_decl;
+
+enum { SP__AIM_NONE = 0, SP__AIM_GROUP, SP__AIM_INSTANCE };
+
 typedef struct sp__object {
     char *name;
     int line;
@@ -95,6 +120,15 @@ typedef struct sp__object {
     int field[SP__OBJ_FIELDS];
     size_t *material_params;   /* MATERIAL params of this object */
     size_t material_count;
+    /* instances: an <object max="M"> is M consecutive sp__objects */
+    uint32_t max;              /* M, the declared maximum (1 by default) */
+    uint32_t slot;             /* 0-based instance slot */
+    size_t first;              /* index of slot 0 */
+    int count_param;           /* slot 0: OBJECT.count, -1: fixed_count */
+    uint32_t fixed_count;      /* count="N" (default M) */
+    int annotated;             /* 0: annotated="false" (a distractor) */
+    sp__place_decl *place;     /* NULL: not placed; owned by slot 0 */
+    int place_param[2];        /* OBJECT.place.s, OBJECT.place.t, -1: none */
 } sp__object;
 
 typedef enum sp__light_type { SP__LIGHT_SUN, SP__LIGHT_POINT, SP__LIGHT_AREA } sp__light_type;
@@ -184,6 +218,17 @@ struct sp_scenario {
     size_t param_count, param_capacity;
 
     int camera_field[SP__CAM_FIELDS];
+    /* <camera aim="group|instance"> and <framing> (docs/format-scenario.md#aim-and-framing) */
+    int cam_aim;                 /* SP__AIM_* */
+    char *aim_object;            /* aim="instance": the object's name */
+    size_t aim_first;            /* resolved: its slot-0 object index */
+    int aim_param;               /* camera.aim: which present instance, -1: none */
+    int aim_line;
+    int has_framing;
+    int framing_line;
+    int framing_inside;          /* every annotated instance inside the frame */
+    double framing_visible;      /* the least visible fraction, in [0, 1] */
+    unsigned framing_attempts;   /* camera tries, >= 1 */
     int has_intrinsics;
     double fx, fy, cx, cy, skew;
 

@@ -147,7 +147,8 @@ static long add_param(sp__scenario_parser *p, xmlNodePtr n, const char *name,
                       sp__param_kind kind)
 {
     sp_scenario *s = p->s;
-    if (sp__scenario_find_param(s, name) >= 0) {
+    long group = p->instance > 0 ? sp__scenario_find_param(s, name) : -1;
+    if (group < 0 && sp__scenario_find_param(s, name) >= 0) {
         long prev = sp__scenario_find_param(s, name);
         ERR(p, sp__xml_line(n), "parameter '%s' is already defined at line %d",
             name, s->params[prev].line);
@@ -169,6 +170,11 @@ static long add_param(sp__scenario_parser *p, xmlNodePtr n, const char *name,
     q->line = sp__xml_line(n);
     q->object = -1;
     q->material_param = -1;
+    q->span = 1;
+    q->group = group;
+    q->instance = group >= 0 ? p->instance : 0;
+    if (group >= 0)
+        s->params[group].span = p->instance + 1;
     uint64_t c = 0;
     if (attr_u64(p, n, "coord", &c) == 1) {
         if (c >= SP_SOBOL_MAX_DIMENSIONS)
@@ -332,7 +338,53 @@ static long parse_selection(sp__scenario_parser *p, xmlNodePtr n, const char *na
 static void parse_camera(sp__scenario_parser *p, xmlNodePtr n)
 {
     sp_scenario *s = p->s;
+    /* aim="group|instance" (docs/format-scenario.md#aim-and-framing) */
+    char *aim = sp__xml_attr(n, "aim");
+    s->aim_line = sp__xml_line(n);
+    if (aim && strcmp(aim, "group") == 0)
+        s->cam_aim = SP__AIM_GROUP;
+    else if (aim && strcmp(aim, "instance") == 0)
+        s->cam_aim = SP__AIM_INSTANCE;
+    free(aim);
+    s->aim_object = sp__xml_attr(n, "object");
+    if (s->cam_aim == SP__AIM_INSTANCE && !s->aim_object)
+        ERR(p, s->aim_line, "<camera aim=\"instance\">: name the object (object=\"...\")");
+    if (s->cam_aim != SP__AIM_INSTANCE && s->aim_object)
+        ERR(p, s->aim_line, "<camera object>: only with aim=\"instance\"");
+    if (s->cam_aim == SP__AIM_INSTANCE) {
+        long i = add_param(p, n, "camera.aim", SP__PARAM_NUMBER);
+        if (i >= 0) {
+            sp__param *q = &s->params[i];
+            q->explicit_coord = 0;
+            q->dist.kind = SP__DIST_UNIFORM;
+            q->dist.min = 0;
+            q->dist.max = 1;
+            sp__dist_prepare(&q->dist, NULL);
+            s->aim_param = (int)i;
+        }
+    }
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        if (sp__xml_is(c, "framing")) {
+            if (s->has_framing)
+                ERR(p, sp__xml_line(c), "<camera> has more than one <framing>");
+            s->has_framing = 1;
+            s->framing_line = sp__xml_line(c);
+            s->framing_attempts = 16;
+            char *in = sp__xml_attr(c, "inside");
+            s->framing_inside = in && strcmp(in, "true") == 0;
+            free(in);
+            attr_double(p, c, "visible", &s->framing_visible);
+            if (!(s->framing_visible >= 0 && s->framing_visible <= 1))
+                ERR(p, s->framing_line, "<framing visible>: give a fraction in [0, 1]");
+            uint64_t a;
+            if (attr_u64(p, c, "attempts", &a) == 1) {
+                if (a < 1 || a > 10000)
+                    ERR(p, s->framing_line, "<framing attempts>: give 1 to 10000 tries");
+                else
+                    s->framing_attempts = (unsigned)a;
+            }
+            continue;
+        }
         if (sp__xml_is(c, "intrinsics")) {
             if (s->has_intrinsics)
                 ERR(p, sp__xml_line(c), "<camera> has more than one <intrinsics>");
@@ -363,6 +415,98 @@ static void parse_camera(sp__scenario_parser *p, xmlNodePtr n)
         ERR(p, sp__xml_line(n), "<camera>: give either <fov> or <intrinsics>, not both");
 }
 
+/* <place>: a region on the ground or <on object>, spacing, tries, resting
+ * (docs/format-scenario.md#place). */
+static sp__place_decl *parse_place(sp__scenario_parser *p, xmlNodePtr n, const char *oname)
+{
+    sp__place_decl *d = calloc(1, sizeof *d);
+    if (!d) {
+        p->oom = 1;
+        return NULL;
+    }
+    d->line = sp__xml_line(n);
+    d->attempts = 32;
+    d->rest = 1;
+    d->along = 1;
+    attr_double(p, n, "spacing", &d->spacing);
+    if (!(d->spacing >= 0))
+        ERR(p, d->line, "%s: <place spacing>: must not be negative", oname);
+    uint64_t a;
+    if (attr_u64(p, n, "attempts", &a) == 1) {
+        if (a < 1 || a > 100000)
+            ERR(p, d->line, "%s: <place attempts>: give 1 to 100000 tries", oname);
+        else
+            d->attempts = (unsigned)a;
+    }
+    char *v = sp__xml_attr(n, "rest");
+    if (v && strcmp(v, "false") == 0)
+        d->rest = 0;
+    free(v);
+    v = sp__xml_attr(n, "heading");
+    if (v && strcmp(v, "free") == 0)
+        d->along = 0;
+    free(v);
+    xmlNodePtr c = sp__xml_first_child(n);
+    if (!c)
+        return d; /* the schema requires one */
+    int line = sp__xml_line(c);
+    sp__region *r = &d->region;
+    size_t npts = 0;
+    if (sp__xml_is(c, "on")) {
+        d->on_support = 1;
+        d->support_object = sp__xml_attr(c, "object");
+        char *surf = sp__xml_attr(c, "surface");
+        if (surf && sp__strlist_split(&d->support_surfaces, surf) != SP_OK)
+            p->oom = 1;
+        free(surf);
+        if (!d->support_object)
+            p->oom = 1;
+        return d;
+    }
+    if (sp__xml_is(c, "rect")) {
+        r->kind = SP__REGION_RECT;
+        double *lo = attr_numbers(p, c, "min", &npts);
+        if (lo && npts == 2)
+            memcpy(r->min, lo, sizeof r->min);
+        else
+            ERR(p, line, "%s: <rect min>: give 2 numbers (x y)", oname);
+        free(lo);
+        double *hi = attr_numbers(p, c, "max", &npts);
+        if (hi && npts == 2)
+            memcpy(r->max, hi, sizeof r->max);
+        else
+            ERR(p, line, "%s: <rect max>: give 2 numbers (x y)", oname);
+        free(hi);
+    } else if (sp__xml_is(c, "disk")) {
+        r->kind = SP__REGION_DISK;
+        double *ce = attr_numbers(p, c, "center", &npts);
+        if (ce && npts == 2)
+            memcpy(r->center, ce, sizeof r->center);
+        else if (ce)
+            ERR(p, line, "%s: <disk center>: give 2 numbers (x y)", oname);
+        free(ce);
+        attr_double(p, c, "radius", &r->radius);
+        attr_double(p, c, "inner", &r->inner);
+    } else {
+        r->kind = sp__xml_is(c, "polygon") ? SP__REGION_POLYGON : SP__REGION_POLYLINE;
+        r->pts = attr_numbers(p, c, "points", &npts);
+        if (r->pts && npts % 2)
+            ERR(p, line, "%s: <%s points>: give pairs of numbers (x y x y ...), got %zu numbers",
+                oname, sp__xml_name(c), npts);
+        r->npts = npts / 2;
+        if (r->kind == SP__REGION_POLYLINE)
+            attr_double(p, c, "width", &r->width);
+    }
+    const char *why = sp__region_prepare(r);
+    if (why)
+        ERR(p, line, "%s: <%s>: %s", oname, sp__xml_name(c), why);
+    return d;
+}
+
+static void parse_object_slot(sp__scenario_parser *p, xmlNodePtr n, char *oname,
+                              uint32_t islot, size_t first, uint32_t max, uint32_t fixed_count,
+                              int annotated);
+
 static void parse_object(sp__scenario_parser *p, xmlNodePtr n)
 {
     sp_scenario *s = p->s;
@@ -385,6 +529,63 @@ static void parse_object(sp__scenario_parser *p, xmlNodePtr n)
         strcmp(oname, "light") == 0 || strcmp(oname, "effect") == 0 ||
         strcmp(oname, "post") == 0 || strcmp(oname, "user") == 0)
         ERR(p, sp__xml_line(n), "object name '%s' is reserved", oname);
+    /* instances: max, count, annotated */
+    uint64_t max = 1, count = 0;
+    int has_max = attr_u64(p, n, "max", &max) == 1;
+    int has_count = attr_u64(p, n, "count", &count) == 1;
+    int has_count_elem = 0;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c))
+        has_count_elem |= sp__xml_is(c, "count");
+    if (!has_max)
+        max = has_count ? count : 1;
+    if (has_count && has_count_elem)
+        ERR(p, sp__xml_line(n), "object '%s': give either count=\"N\" or <count>, not both", oname);
+    if (has_count_elem && !has_max)
+        ERR(p, sp__xml_line(n), "object '%s': a <count> distribution needs the declared "
+            "maximum max=\"M\" (it reserves the coordinates of M instances)", oname);
+    if (max < 1 || max > 4096) {
+        ERR(p, sp__xml_line(n), "object '%s': max=\"%llu\": give 1 to 4096 instances", oname,
+            (unsigned long long)max);
+        max = 1;
+    }
+    if (has_count && count > max)
+        ERR(p, sp__xml_line(n), "object '%s': count=\"%llu\" exceeds max=\"%llu\"", oname,
+            (unsigned long long)count, (unsigned long long)max);
+    char *an = sp__xml_attr(n, "annotated");
+    int annotated = !(an && strcmp(an, "false") == 0);
+    free(an);
+    size_t first = s->object_count;
+    /* instance slots 2..M repeat the walk quietly: their problems are the
+     * first slot's */
+    sp_diagnostics *loud = p->diag, *quiet = NULL;
+    for (uint32_t k = 0; k < (uint32_t)max && !p->oom; k++) {
+        char *nm = k == 0 ? oname : sp__strdup(oname);
+        if (!nm) {
+            p->oom = 1;
+            break;
+        }
+        if (k == 1) {
+            if (sp_diagnostics_new(&quiet) != SP_OK) {
+                free(nm);
+                p->oom = 1;
+                break;
+            }
+            p->diag = quiet;
+        }
+        p->instance = k;
+        parse_object_slot(p, n, nm, k, first, (uint32_t)max,
+                          has_count ? (uint32_t)count : (uint32_t)max, annotated);
+    }
+    p->instance = 0;
+    p->diag = loud;
+    sp_diagnostics_free(quiet);
+}
+
+static void parse_object_slot(sp__scenario_parser *p, xmlNodePtr n, char *oname,
+                              uint32_t islot, size_t first, uint32_t max, uint32_t fixed_count,
+                              int annotated)
+{
+    sp_scenario *s = p->s;
     sp__object *no = realloc(s->objects, (s->object_count + 1) * sizeof *no);
     if (!no) {
         free(oname);
@@ -399,6 +600,13 @@ static void parse_object(sp__scenario_parser *p, xmlNodePtr n)
     o->line = sp__xml_line(n);
     for (int f = 0; f < SP__OBJ_FIELDS; f++)
         o->field[f] = -1;
+    o->max = max;
+    o->slot = islot;
+    o->first = first;
+    o->count_param = -1;
+    o->fixed_count = fixed_count;
+    o->annotated = annotated;
+    o->place_param[0] = o->place_param[1] = -1;
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
         char *name = NULL;
         if (sp__xml_is(c, "model")) {
@@ -437,6 +645,39 @@ static void parse_object(sp__scenario_parser *p, xmlNodePtr n)
                 }
             }
             free(slot);
+        } else if (sp__xml_is(c, "count")) {
+            if (islot == 0) {
+                name = sp__asprintf("%s.count", oname);
+                long i = name ? parse_numeric(p, c, name) : -1;
+                if (i >= 0) {
+                    s->objects[oi].count_param = (int)i;
+                    s->params[i].object = (int)oi;
+                }
+            } else {
+                name = sp__strdup("");
+            }
+        } else if (sp__xml_is(c, "place")) {
+            if (islot == 0)
+                s->objects[oi].place = parse_place(p, c, oname);
+            else
+                s->objects[oi].place = s->objects[first].place;
+            static const char *const st[2] = {"s", "t"};
+            for (int k = 0; k < 2 && !p->oom; k++) {
+                char *pn = sp__asprintf("%s.place.%s", oname, st[k]);
+                long i = pn ? add_param(p, c, pn, SP__PARAM_NUMBER) : -1;
+                if (!pn)
+                    p->oom = 1;
+                free(pn);
+                if (i < 0)
+                    continue;
+                sp__param *q = &s->params[i];
+                q->dist.kind = SP__DIST_UNIFORM;
+                q->dist.min = 0;
+                q->dist.max = 1;
+                sp__dist_prepare(&q->dist, NULL);
+                s->objects[oi].place_param[k] = (int)i;
+            }
+            name = sp__strdup("");
         } else {
             int f = sp__scenario_field_index(sp__obj_field_names, SP__OBJ_FIELDS, sp__xml_name(c));
             if (f < 0)
@@ -450,6 +691,12 @@ static void parse_object(sp__scenario_parser *p, xmlNodePtr n)
             p->oom = 1;
         free(name);
     }
+    o = &s->objects[oi];
+    if (o->place && !o->place->on_support &&
+        (o->field[SP__OBJ_X] >= 0 || o->field[SP__OBJ_Y] >= 0))
+        ERR(p, o->line, "object '%s': <x> and <y> are given by <place>; remove them", oname);
+    if (o->place && o->place->on_support && o->field[SP__OBJ_X] >= 0)
+        ERR(p, o->line, "object '%s': <x> and <y> are given by <place>; remove them", oname);
 }
 
 static void parse_environment(sp__scenario_parser *p, xmlNodePtr n)

@@ -25,6 +25,7 @@ typedef struct sp__scenario_parser {
     const char *path;
     int errors;
     int oom;
+    uint32_t instance;  /* the instance slot being walked (<object max>) */
 } sp__scenario_parser;
 
 /* Report "path:line: message" and count it as an error. */

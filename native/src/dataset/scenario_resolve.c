@@ -18,12 +18,20 @@
 
 void sp__scenario_assign_coordinates(sp__scenario_parser *p)
 {
+    /* A parameter of an object with max="M" binds M consecutive coordinates
+     * (its span): instance slot k uses coord + k (the slot-1 parameter's
+     * coord).  Everything else binds one (span 1). */
     sp_scenario *s = p->s;
-    uint32_t maxc = 0;
-    for (size_t i = 0; i < s->param_count; i++)
-        if (s->params[i].explicit_coord && s->params[i].coord + 1 > maxc)
-            maxc = s->params[i].coord + 1;
-    size_t cap = maxc + s->param_count + 1;
+    uint64_t maxc = 0, total = 0;
+    for (size_t i = 0; i < s->param_count; i++) {
+        const sp__param *q = &s->params[i];
+        if (q->group >= 0)
+            continue;
+        total += q->span;
+        if (q->explicit_coord && (uint64_t)q->coord + q->span > maxc)
+            maxc = (uint64_t)q->coord + q->span;
+    }
+    size_t cap = (size_t)(maxc + total + 1);
     long *owner = malloc(cap * sizeof *owner);
     if (!owner) {
         p->oom = 1;
@@ -33,36 +41,54 @@ void sp__scenario_assign_coordinates(sp__scenario_parser *p)
         owner[i] = -1;
     for (size_t i = 0; i < s->param_count; i++) {
         sp__param *q = &s->params[i];
-        if (!q->explicit_coord)
+        if (!q->explicit_coord || q->group >= 0)
             continue;
-        if (owner[q->coord] >= 0)
-            ERR(p, q->line, "coordinate %u is bound twice: to '%s' (line %d) and to '%s'",
-                q->coord, s->params[owner[q->coord]].name,
-                s->params[owner[q->coord]].line, q->name);
-        else
-            owner[q->coord] = (long)i;
+        for (uint32_t k = 0; k < q->span; k++) {
+            uint32_t c = q->coord + k;
+            if (owner[c] >= 0) {
+                ERR(p, q->line, "coordinate %u is bound twice: to '%s' (line %d) and to '%s'",
+                    c, s->params[owner[c]].name, s->params[owner[c]].line, q->name);
+                break;
+            }
+            owner[c] = (long)i;
+        }
     }
     uint32_t next = 0;
     for (size_t i = 0; i < s->param_count; i++) {
         sp__param *q = &s->params[i];
-        if (q->explicit_coord)
+        if (q->explicit_coord || q->group >= 0)
             continue;
         while (owner[next] >= 0)
             next++;
-        q->coord = next;
-        owner[next] = (long)i;
+        /* the lowest free run of span coordinates */
+        uint32_t c = next;
+        for (;;) {
+            uint32_t k = 0;
+            while (k < q->span && owner[c + k] < 0)
+                k++;
+            if (k == q->span)
+                break;
+            c += k + 1;
+        }
+        q->coord = c;
+        for (uint32_t k = 0; k < q->span; k++)
+            owner[c + k] = (long)i;
     }
-    uint32_t dims = 0;
+    for (size_t i = 0; i < s->param_count; i++) {
+        sp__param *q = &s->params[i];
+        if (q->group >= 0)
+            q->coord = s->params[q->group].coord + q->instance;
+    }
+    uint64_t dims = 0;
     for (size_t i = 0; i < s->param_count; i++)
-        if (s->params[i].coord + 1 > dims)
-            dims = s->params[i].coord + 1;
-    s->dims = dims ? dims : 1;
+        if ((uint64_t)s->params[i].coord + 1 > dims)
+            dims = (uint64_t)s->params[i].coord + 1;
+    s->dims = dims ? (uint32_t)(dims > UINT32_MAX ? UINT32_MAX : dims) : 1;
     if (s->dims > SP_SOBOL_MAX_DIMENSIONS)
         ERR(p, 0, "the scenario needs %u coordinates; at most %u are supported",
             s->dims, SP_SOBOL_MAX_DIMENSIONS);
     free(owner);
 }
-
 
 /* Value ranges of the built-in numeric parameters (free parameters,
  * user.*, are checked by the tools that read them; post.NAME.FIELD by the
@@ -142,6 +168,21 @@ static void check_range(sp__scenario_parser *p, const sp__param *q, const sp__di
     /* a distribution that is invalid in itself has been reported already */
     if (sp__dist_prepare((sp__dist *)d, NULL) != 0)
         return;
+    long qi = q - p->s->params;
+    if (q->object >= 0 && p->s->objects[q->object].count_param == qi) {
+        /* OBJECT.count: rounded to the nearest integer, in [0, max] */
+        double lo, hi;
+        sp__dist_support(d, &lo, &hi);
+        uint32_t max = p->s->objects[q->object].max;
+        if (!(floor(lo + 0.5) >= 0) || !(floor(hi + 0.5) <= (double)max)) {
+            char a[32], b[32];
+            sp__snprintf(a, sizeof a, "%g", lo);
+            sp__snprintf(b, sizeof b, "%g", hi);
+            ERR(p, line, "%s must be a number of instances in [0, max=%u], but its "
+                "distribution reaches [%s, %s]", q->name, max, a, b);
+        }
+        return;
+    }
     value_range pr;
     int is_post = post_range(p->s, q->name, &pr);
     for (size_t r = 0; r < sizeof ranges / sizeof *ranges + 1; r++) {
@@ -273,6 +314,35 @@ void sp__scenario_resolve_names(sp__scenario_parser *p, xmlNodePtr root)
                         d->effect = e;
                 }
             }
+    /* <place><on object>: an object declared earlier (its instances are
+     * placed first); <camera aim="instance" object> */
+    for (size_t oi = 0; oi < s->object_count; oi++) {
+        sp__object *o = &s->objects[oi];
+        if (o->slot != 0 || !o->place || !o->place->on_support)
+            continue;
+        size_t k = 0;
+        while (k < s->object_count && strcmp(s->objects[k].name, o->place->support_object))
+            k++;
+        if (k == s->object_count)
+            ERR(p, o->place->line, "object '%s': <on object=\"%s\">: unknown support: the "
+                "scenario has no object '%s'", o->name, o->place->support_object,
+                o->place->support_object);
+        else if (k >= oi)
+            ERR(p, o->place->line, "object '%s': <on object=\"%s\">: the support must be "
+                "declared before the objects standing on it", o->name, o->place->support_object);
+        else
+            o->place->support_first = s->objects[k].first;
+    }
+    if (s->cam_aim == SP__AIM_INSTANCE && s->aim_object) {
+        size_t k = 0;
+        while (k < s->object_count && strcmp(s->objects[k].name, s->aim_object))
+            k++;
+        if (k == s->object_count)
+            ERR(p, s->aim_line, "<camera aim=\"instance\" object=\"%s\">: the scenario has "
+                "no object '%s'", s->aim_object, s->aim_object);
+        else
+            s->aim_first = k;
+    }
     for (size_t e = 0; e < s->effect_count; e++) {
         const sp__effect *fx = &s->effects[e];
         for (size_t k = 0; k < fx->objects.count; k++) {
