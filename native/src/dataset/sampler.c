@@ -17,6 +17,7 @@
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_place.h"
 
 size_t sp__sampler_choose(double u, const double *cdf, size_t n)
 {
@@ -61,6 +62,7 @@ void sp_sampler_free(sp_sampler *s)
     free(s->post_disabled);
     sp_diagnostics_free(s->warnings);
     sp_sequence_free(s->sequence);
+    sp__place_bind_free(s->place_bind);
     free(s);
 }
 

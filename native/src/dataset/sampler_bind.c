@@ -13,6 +13,7 @@
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_place.h"
 
 static int list_has(const char *const *list, size_t n, const char *s)
 {
@@ -416,6 +417,13 @@ static void bind_objects(sp__binder *b)
     free(rule_used);
 }
 
+/* The overrides of a split or variant name the slot-1 parameter of an
+ * <object max>: its other instance slots look them up by their group. */
+static size_t override_key(const sp_scenario *sc, size_t param)
+{
+    return sc->params[param].group >= 0 ? (size_t)sc->params[param].group : param;
+}
+
 static const sp__override *find_override(const sp__split *sp, size_t param)
 {
     if (!sp)
@@ -441,9 +449,9 @@ static int disabled_in(const sp__split *sp, size_t index, int post)
 /* The line to report a parameter's effective distribution at. */
 static int param_line(const sp_sampler *s, size_t param)
 {
-    const sp__override *o = find_override(s->variant, param);
+    const sp__override *o = find_override(s->variant, override_key(s->scenario, param));
     if (!o)
-        o = find_override(s->split, param);
+        o = find_override(s->split, override_key(s->scenario, param));
     return o ? o->line : s->scenario->params[param].line;
 }
 
@@ -618,8 +626,8 @@ void sp__sampler_bind(sp__binder *b)
         bd->dist = &q->dist;
         bd->sel = &q->sel;
         int line = q->line;
-        const sp__override *o = find_override(s->split, i);
-        const sp__override *v = find_override(s->variant, i);
+        const sp__override *o = find_override(s->split, override_key(sc, i));
+        const sp__override *v = find_override(s->variant, override_key(sc, i));
         if (v)
             o = v;
         if (o) {
@@ -648,9 +656,9 @@ void sp__sampler_bind(sp__binder *b)
         int base_override = q->sel.palette_count && !q->sel.palette_filter;
         int eff_override = sel->palette_count && !sel->palette_filter;
         if (base_override != eff_override) {
-            const sp__override *o = find_override(s->variant, i);
+            const sp__override *o = find_override(s->variant, override_key(sc, i));
             if (!o)
-                o = find_override(s->split, i);
+                o = find_override(s->split, override_key(sc, i));
             BERR(b, o ? o->line : q->line,
                  base_override
                      ? "%s: the rule draws a color from an override-mode palette (a "
@@ -695,6 +703,14 @@ void sp__sampler_bind(sp__binder *b)
         bind_effects(b);
     if (!b->errors && !b->oom)
         bind_posts(b);
+    if (!b->errors && !b->oom) {
+        /* model bounds and supports for placement and framing */
+        int pe = sp__sampler_bind_place(s, b->diag, b->path);
+        if (pe < 0)
+            b->oom = 1;
+        else
+            b->errors += pe;
+    }
     for (size_t k = 0; k < sc->order_count; k++) {
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)

@@ -60,6 +60,7 @@ struct sp_sampler {
     sp_sequence *sequence;
     uint64_t count;
     uint32_t dims;
+    struct sp__place_bind *place_bind;  /* sampler_place.c */
 };
 
 typedef struct sp__value {
@@ -114,6 +115,7 @@ struct sp_scene {
     double *post_field;            /* post_count x SP__POST_MAX_FIELDS: resolved
                                       values or the fields' defaults */
     unsigned char *post_on;        /* per <post>: applied in this scene */
+    struct sp__scene_place *place; /* counts, placement, framing (sampler_place.c) */
     sp__buf xml;
 };
 
@@ -148,6 +150,10 @@ uint64_t sp__sampler_point_of(const sp_sampler *s, uint64_t index, long *restart
  * materials (which depend on the chosen model). */
 void sp__sampler_map_values(const sp_sampler *s, const double *u, long restart_pos,
                             sp__value *v);
+
+/* sampler_resolve.c: the camera matrix, position and up vector from
+ * scene->cam (the orbit around the target). */
+void sp__scene_build_camera(sp_scene *scene);
 
 /* scene_writer.c */
 sp_status sp__scene_write(sp_scene *scene, sp__buf *out);

@@ -32,7 +32,7 @@ void sp__place_bind_free(sp__place_bind *b)
     free(b);
 }
 
-int sp__place_bind(sp_sampler *s, sp_diagnostics *diag, const char *path)
+int sp__sampler_bind_place(sp_sampler *s, sp_diagnostics *diag, const char *path)
 {
     const sp_scenario *sc = s->scenario;
     size_t nm = sp_database_model_count(s->db);
@@ -266,7 +266,7 @@ static sp_status frame(sp_scene *scene, sp__box *boxes, size_t *index, size_t nb
     return SP_OK;
 }
 
-sp_status sp__scene_place(sp_scene *scene)
+sp_status sp__scene_resolve_place(sp_scene *scene)
 {
     const sp_sampler *s = scene->sampler;
     const sp_scenario *sc = s->scenario;
@@ -292,6 +292,8 @@ sp_status sp__scene_place(sp_scene *scene)
         double c = g->count_param >= 0 ? floor(scene->values[g->count_param].value + 0.5)
                                        : (double)g->fixed_count;
         pl->present[oi] = (double)o->slot < c;
+        if (o->slot == 0 && g->count_param >= 0)
+            scene->values[g->count_param].value = c; /* the count, as an integer */
     }
     if (!pb || !pb->active) {
         free(supports);

@@ -41,14 +41,14 @@ typedef struct sp__scene_place {
  * model when the scenario places or frames, and checks <on> supports.
  * Problems go to diag ("path:line: ..."); returns the number of errors,
  * -1 when out of memory. */
-int sp__place_bind(struct sp_sampler *s, sp_diagnostics *diag, const char *path);
+int sp__sampler_bind_place(struct sp_sampler *s, sp_diagnostics *diag, const char *path);
 void sp__place_bind_free(sp__place_bind *b);
 
 /* Resolving, after the object matrices and the camera are built: the
  * instance counts, the placement, the camera's aim and framing (camera and
  * object matrices rebuilt, the used coordinates written back into the
  * scene's values). */
-sp_status sp__scene_place(struct sp_scene *scene);
+sp_status sp__scene_resolve_place(struct sp_scene *scene);
 void sp__scene_place_free(sp__scene_place *p);
 
 #endif

@@ -11,6 +11,7 @@
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_place.h"
 
 /* geometry ------------------------------------------------------------------ */
 
@@ -35,7 +36,7 @@ static double rad(double deg) { return deg * (SP__PI_D / 180.0); }
 
 /* Camera on an orbit around the target; camera space looks down -Z with +Y
  * up (OpenGL and Blender convention). */
-static void build_camera(sp_scene *sc)
+void sp__scene_build_camera(sp_scene *sc)
 {
     double az = rad(sc->cam[SP__CAM_AZIMUTH]), el = rad(sc->cam[SP__CAM_ELEVATION]);
     double d = sc->cam[SP__CAM_DISTANCE];
@@ -111,6 +112,7 @@ void sp_scene_free(sp_scene *scene)
             free(scene->objects[i].effect_seed);
         }
     free(scene->objects);
+    sp__scene_place_free(scene->place);
     free(scene->effect_field);
     free(scene->post_field);
     free(scene->post_on);
@@ -257,7 +259,7 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
 
     for (int f = 0; f < SP__CAM_FIELDS; f++)
         scene->cam[f] = field_value(scene, sc->camera_field[f], sp__cam_field_defaults[f]);
-    build_camera(scene);
+    sp__scene_build_camera(scene);
 
     if (sc->has_environment) {
         scene->has_env = 1;
@@ -335,7 +337,8 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
             }
         }
     }
-    if (resolve_effects(s, scene) != SP_OK || resolve_posts(s, scene) != SP_OK) {
+    if (sp__scene_resolve_place(scene) != SP_OK || resolve_effects(s, scene) != SP_OK ||
+        resolve_posts(s, scene) != SP_OK) {
         sp_scene_free(scene);
         return SP_ERROR_OUT_OF_MEMORY;
     }

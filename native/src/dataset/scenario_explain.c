@@ -109,8 +109,8 @@ int sp__scenario_explain_and_validate(xmlDocPtr doc, const char *path, sp_diagno
     explainer e = {diag, path, NULL, 0, 0};
     xmlNodePtr root = sp__xml_root(doc);
     if (sp__xml_is(root, "scenario")) {
-        static const char *const obj_extra[] = {"model", "material"};
-        static const char *const cam_extra[] = {"intrinsics"};
+        static const char *const obj_extra[] = {"model", "material", "count", "place"};
+        static const char *const cam_extra[] = {"intrinsics", "framing"};
         static const char *const env_extra[] = {"weight"};
         static const char *const fx_extra[] = {"probability"};
         for (xmlNodePtr c = sp__xml_first_child(root); c; c = sp__xml_next(c)) {
@@ -122,10 +122,10 @@ int sp__scenario_explain_and_validate(xmlDocPtr doc, const char *path, sp_diagno
             free(nm);
             if (sp__xml_is(c, "object"))
                 explain_fields(&e, c, prefix ? prefix : "", sp__obj_field_names,
-                               SP__OBJ_FIELDS, obj_extra, 2);
+                               SP__OBJ_FIELDS, obj_extra, 4);
             else if (sp__xml_is(c, "camera"))
                 explain_fields(&e, c, "camera.", sp__cam_field_names, SP__CAM_FIELDS,
-                               cam_extra, 1);
+                               cam_extra, 2);
             else if (sp__xml_is(c, "environment"))
                 explain_fields(&e, c, "environment.", sp__env_field_names, SP__ENV_FIELDS,
                                env_extra, 1);

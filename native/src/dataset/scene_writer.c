@@ -11,6 +11,7 @@
 #include "dataset/effect_types.h"
 #include "dataset/post_types.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_place.h"
 
 static void num(sp__buf *b, double v)
 {
@@ -116,8 +117,21 @@ static void mparam(sp__buf *b, const char *indent, const char *name,
 
 /* A graph material's slot: <graph> with every exposed input's value (its
  * own, or the palette colour for the palette input). */
+/* Parameter pi (a slot-1 parameter) as instance slot k of its object sees
+ * it. */
+static long instance_param(const sp_scenario *sc, long pi, uint32_t k)
+{
+    if (pi < 0 || k == 0)
+        return pi;
+    for (size_t j = (size_t)pi + 1; j < sc->param_count; j++)
+        if (sc->params[j].group == pi && sc->params[j].instance == k)
+            return (long)j;
+    return pi;
+}
+
 static void graph_sets(sp__buf *b, const sp_graph *g, const float *palette_color,
-                       const sp_scene *scene, const char *object, const char *slot)
+                       const sp_scene *scene, const char *object, const char *slot,
+                       uint32_t islot)
 {
     const sp_scenario *sc = scene->sampler->scenario;
     size_t n = sp_graph_expose_count(g);
@@ -138,7 +152,7 @@ static void graph_sets(sp__buf *b, const sp_graph *g, const float *palette_color
          * colour (not the alpha) */
         for (int star = 0; star < 2; star++) {
             char *pn = sp__asprintf("%s.material.%s.input.%s", object, star ? "*" : slot, x.name);
-            long pi = pn ? sp__scenario_find_param(sc, pn) : -1;
+            long pi = instance_param(sc, pn ? sp__scenario_find_param(sc, pn) : -1, islot);
             free(pn);
             if (pi < 0 || sc->params[pi].kind != SP__PARAM_NUMBER)
                 continue;
@@ -208,6 +222,55 @@ static void effect(sp__buf *b, const sp_scene *scene, size_t oi, size_t e)
     sp__buf_puts(b, "/>\n");
 }
 
+/* <placement> (when the scenario places anything) and <framing> (when
+ * the camera aims or frames): docs/format-scene.md#placement. */
+static void placement_record(sp__buf *b, const sp_scene *scene)
+{
+    const sp_scenario *sc = scene->sampler->scenario;
+    const sp__scene_place *pl = scene->place;
+    if (!pl)
+        return;
+    int places = 0;
+    for (size_t oi = 0; oi < sc->object_count; oi++)
+        places |= sc->objects[oi].place != NULL;
+    if (places) {
+        sp__buf_printf(b, "  <placement requested=\"%zu\" placed=\"%zu\"", pl->requested,
+                       pl->placed);
+        if (pl->requested == pl->placed) {
+            sp__buf_puts(b, "/>\n");
+        } else {
+            sp__buf_puts(b, ">\n");
+            for (size_t oi = 0; oi < sc->object_count; oi++) {
+                const sp__place_item *it = &pl->items[oi];
+                if (!sc->objects[oi].place || !it->present || it->placed)
+                    continue;
+                sp__buf_puts(b, "    <failed");
+                attr(b, "object", sc->objects[oi].name);
+                sp__buf_printf(b, " instance=\"%zu\"", oi + 1);
+                attr(b, "reason", it->fail == SP__PLACE_NO_SUPPORT ? "no-support" : "overlap");
+                sp__buf_printf(b, " attempts=\"%u\"/>\n", it->attempts);
+            }
+            sp__buf_puts(b, "  </placement>\n");
+        }
+    }
+    if (pl->framing) {
+        sp__buf_puts(b, "  <framing");
+        attr(b, "aim", sc->cam_aim == SP__AIM_GROUP      ? "group"
+                       : sc->cam_aim == SP__AIM_INSTANCE ? "instance"
+                                                         : "target");
+        if (pl->aim >= 0)
+            sp__buf_printf(b, " instance=\"%ld\"", pl->aim + 1);
+        sp__buf_printf(b, " attempts=\"%u\" chosen=\"%u\"", pl->frame_attempts,
+                       pl->frame_chosen);
+        if (sc->has_framing) {
+            attr(b, "satisfied", pl->frame_ok ? "true" : "false");
+            attr_num(b, "visible", pl->frame_visible);
+            attr_num(b, "inside", pl->frame_inside);
+        }
+        sp__buf_puts(b, "/>\n");
+    }
+}
+
 sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
 {
     const sp_sampler *s = scene->sampler;
@@ -238,7 +301,11 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         const sp__value *v = &scene->values[i];
         sp__buf_puts(b, "    <param");
         attr(b, "name", q->name);
+        if (q->group >= 0 || q->span > 1)
+            sp__buf_printf(b, " instance=\"%u\"", (unsigned)q->instance + 1);
         sp__buf_printf(b, " coord=\"%u\"", q->coord);
+        if (scene->place && scene->place->attempt[i])
+            sp__buf_printf(b, " attempt=\"%u\"", scene->place->attempt[i]);
         attr_num(b, "u", v->u);
         switch (q->kind) {
         case SP__PARAM_NUMBER:
@@ -336,12 +403,20 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         const sp__object_res *r = &scene->objects[oi];
         const sp_model_info *m = sp_database_model(db, r->model);
         const sp_class_info *cl = sp_database_class(db, m->class_index);
+        const sp__scene_place *pl = scene->place;
+        if (pl && !pl->present[oi])
+            continue; /* beyond the count, or not placed */
         sp__buf_puts(b, "  <object");
         attr(b, "name", o->name);
         sp__buf_printf(b, " instance=\"%zu\"", oi + 1);
         attr(b, "model", m->id);
         attr(b, "class", cl->name);
-        sp__buf_printf(b, " class_id=\"%u\">\n", (unsigned)cl->id);
+        sp__buf_printf(b, " class_id=\"%u\"", (unsigned)cl->id);
+        if (!o->annotated)
+            sp__buf_puts(b, " annotated=\"false\"");
+        if (pl && pl->items[oi].on >= 0)
+            sp__buf_printf(b, " support=\"%ld\"", pl->items[oi].on + 1);
+        sp__buf_puts(b, ">\n");
         if (m->geometry == SP_GEOMETRY_MESH) {
             sp__buf_puts(b, "    <mesh");
             attr(b, "file", m->mesh_file);
@@ -377,7 +452,8 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
                 for (int k = 0; k < 3; k++)
                     bc[k] = (float)c->color[k];
             if (mat->graph)
-                graph_sets(b, mat->graph, c->has_color ? bc : NULL, scene, o->name, c->slot->name);
+                graph_sets(b, mat->graph, c->has_color ? bc : NULL, scene, o->name, c->slot->name,
+                           o->slot);
             else
                 material_params(b, &mat->params, bc);
             for (size_t k = 0; k < c->effect_count; k++)
@@ -386,6 +462,8 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         }
         sp__buf_puts(b, "  </object>\n");
     }
+
+    placement_record(b, scene);
 
     /* the image processing effects that apply, in the stage's order */
     for (int kind = 0; kind < SP__POST_KIND_COUNT; kind++)
