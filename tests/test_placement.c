@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "dataset/framing.h"
 #include "dataset/placement.h"
 
 /* a small deterministic generator for the tests themselves */
@@ -465,6 +466,42 @@ static void test_place_on_support(void **state)
     assert_int_equal(it[1].fail, SP__PLACE_NO_SUPPORT);
 }
 
+/* The framing estimate on constructed views: a camera at the origin looking
+ * down -Z (identity camera-to-world), 90 degrees of horizontal field. */
+static void test_framing(void **state)
+{
+    (void)state;
+    sp__frame_camera cam = {.fx = 100, .fy = 100, .cx = 100, .cy = 75, .width = 200,
+                            .height = 150};
+    sp__pose_matrix(0, 0, 0, 1, 0, 0, 0, cam.m);
+    double lo[3] = {-0.5, -0.5, -0.5}, hi[3] = {0.5, 0.5, 0.5}, m[16];
+    sp__box b[3];
+    double vis[3], ins[3];
+    /* one cube well inside the frame: all visible */
+    sp__pose_matrix(0, 0, 0, 1, 0, 0, -5, m);
+    sp__box_from_bounds(lo, hi, m, &b[0]);
+    sp__frame_visibility(&cam, b, 1, vis, ins);
+    assert_true(vis[0] == 1 && ins[0] == 1);
+    /* a second, nearer cube covering its left half (x < 0 seen from the
+     * camera): about half of the far one is visible */
+    sp__pose_matrix(0, 0, 0, 1, -0.25, 0, -2.5, m);
+    double lo2[3] = {-0.25, -1, -0.1}, hi2[3] = {0.25, 1, 0.1};
+    sp__box_from_bounds(lo2, hi2, m, &b[1]);
+    sp__frame_visibility(&cam, b, 2, vis, ins);
+    assert_true(fabs(vis[0] - 0.5) < 0.12);
+    assert_true(vis[1] == 1 && ins[0] == 1);
+    /* a cube whose centre is on the right edge of the image: half inside */
+    sp__pose_matrix(0, 0, 0, 1, 5, 0, -5, m);
+    sp__box_from_bounds(lo, hi, m, &b[2]);
+    sp__frame_visibility(&cam, b + 2, 1, vis, ins);
+    assert_true(fabs(ins[0] - 0.5) < 0.12 && fabs(vis[0] - ins[0]) < 1e-12);
+    /* behind the camera: nothing */
+    sp__pose_matrix(0, 0, 0, 1, 0, 0, 5, m);
+    sp__box_from_bounds(lo, hi, m, &b[2]);
+    sp__frame_visibility(&cam, b + 2, 1, vis, ins);
+    assert_true(vis[0] == 0 && ins[0] == 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -477,6 +514,7 @@ int main(void)
         cmocka_unit_test(test_rejection_sequence),
         cmocka_unit_test(test_place_many),
         cmocka_unit_test(test_place_on_support),
+        cmocka_unit_test(test_framing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -24,7 +24,7 @@ typedef struct sp__frame_camera {
 
 /* The grid: GX x GY rays over the overscanned image (3 width x 3 height),
  * the frame itself getting GX/3 x GY/3 of them. */
-enum { SP__FRAME_GX = 144, SP__FRAME_GY = 108 };
+enum { SP__FRAME_GX = 96, SP__FRAME_GY = 72 };
 
 /* For each box i (all of boxes[0..n) occlude each other):
  *   visible[i] = rays of the frame whose first hit is box i
@@ -32,7 +32,9 @@ enum { SP__FRAME_GX = 144, SP__FRAME_GY = 108 };
  *   inside[i]  = rays of the frame that hit box i / rays that hit box i
  * (0 when no ray hits it, e.g. behind the camera).  A ray through pixel
  * (x, y) (continuous coordinates, origin top-left) has the camera-space
- * direction ((x - cx - skew*(y - cy)/fy) / fx, -(y - cy) / fy, -1). */
+ * direction ((x - cx - skew*(y - cy)/fy) / fx, -(y - cy) / fy, -1).  Rays
+ * outside the grid cells a box's projected corners span (plus one) skip it;
+ * a box with a corner behind the camera is tested by every ray. */
 void sp__frame_visibility(const sp__frame_camera *cam, const sp__box *boxes, size_t n,
                           double *visible, double *inside);
 

@@ -1,0 +1,11 @@
+# Instance counts against their distributions, with scipy as the oracle
+# (tests/test_place_counts.py).  Included by tests/CMakeLists.txt; uses the
+# same interpreter as tests/sequence.cmake (SP_SCIPY_PYTHON, which checks
+# that it has scipy; this file may be included first).
+find_program(SP_SCIPY_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH
+             DOC "A Python 3 with numpy and scipy, for the sobol_scipy test")
+add_test(NAME place_counts
+         COMMAND ${SP_SCIPY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_place_counts.py
+                 $<TARGET_FILE:synthpipe_cli> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/place_counts)
+set_tests_properties(place_counts PROPERTIES TIMEOUT 300)
