@@ -31,7 +31,7 @@ import traceback
 import bpy
 
 from . import (properties, models, validate, nodes, meshio, export, prepare, importers,  # noqa: E402
-               ui, native_preview)
+               supports, ui, native_preview)
 
 # Modules of the preview engineer: optional, a failure to import or register
 # them is reported in the console and does not stop the add-on.
@@ -43,7 +43,7 @@ _optional_errors = []  # (module, message) of the last register()
 
 def _core_classes():
     return (properties.classes + nodes.classes + export.classes + prepare.classes
-            + importers.classes + ui.classes + native_preview.classes)
+            + importers.classes + supports.classes + ui.classes + native_preview.classes)
 
 
 def _pointers():

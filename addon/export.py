@@ -320,6 +320,9 @@ def model_xml(info, mesh_rel):
         else:
             a = [("name", s.name), ("material", s.material_id)]
         lines.append("  <slot%s/>\n" % attrs(a))
+    for name, lo, hi, z in getattr(info, "supports", ()):
+        lines.append("  <support%s/>\n" % attrs([("name", name), ("min", nums(lo)),
+                                                  ("max", nums(hi)), ("z", num(z))]))
     lines.append("</model>\n")
     return "".join(lines).encode("utf-8")
 

@@ -320,6 +320,43 @@ def _corners(obj):
     return np.array([list(c) + [1.0] for c in obj.bound_box], dtype=np.float64)
 
 
+def support_empties(root):
+    """The empties below ``root`` (not below another model) marked as support surfaces."""
+    out = []
+
+    def walk(obj):
+        for child in _by_name(obj.children):
+            if getattr(child.synthpipe, "export", False):
+                continue  # a model of its own
+            if child.type == 'EMPTY' and child.synthpipe.support:
+                out.append(child)
+            walk(child)
+
+    walk(root)
+    return out
+
+
+def supports(root, depsgraph=None):
+    """The support surfaces of the model whose root is ``root``: a list of (name, (x0, y0),
+    (x1, y1), z) in model space (world orientation, the root's location removed, as the
+    mesh), sorted by name.  A marked empty's surface is the square [-size, size]^2 of its
+    own X and Y at its own z = 0 (size: its display size), transformed by its world matrix;
+    the rectangle is the XY bounds of the four corners and z their mean height (a tilted
+    empty gives a level surface at its mean height)."""
+    from .properties import slug
+    w_root = world_matrix(root, depsgraph)
+    out = []
+    for e in support_empties(root):
+        m = world_matrix(e, depsgraph)
+        s = e.empty_display_size
+        corners = np.array([[x, y, 0.0, 1.0] for x in (-s, s) for y in (-s, s)]) @ m.T
+        pts = corners[:, :3] - w_root[:3, 3]
+        name = e.synthpipe.db_id.strip() or slug(e.name, "support")
+        out.append((name, (float(pts[:, 0].min()), float(pts[:, 1].min())),
+                    (float(pts[:, 0].max()), float(pts[:, 1].max())), float(pts[:, 2].mean())))
+    return sorted(out)
+
+
 def bounds(root, depsgraph=None, world=False):
     """(lo, hi) of the model's parts (their bounding boxes' corners) in model space, or in
     world space with ``world``; None without parts."""

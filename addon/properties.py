@@ -336,6 +336,14 @@ class SYNTHPIPE_ObjectProps(bpy.types.PropertyGroup):
         description="Dataset splits this model may be used in (none selected: all)",
         items=_POOL_ITEMS, options={'ENUM_FLAG'}, default=set(),
     )
+    support: BoolProperty(
+        name="Support surface",
+        description="This empty, a descendant of a model, marks a support surface of that "
+                    "model (a table top, a shelf): the square of its display size in its own "
+                    "X and Y, at its height, on which a scenario's <place><on> sets objects. "
+                    "Its name in the database is its Database id (empty: a slug of its name)",
+        default=False,
+    )
 
 
 def _get_spacing(self):

@@ -392,6 +392,13 @@ class SYNTHPIPE_PT_object(bpy.types.Panel):
         layout = self.layout
         obj = context.object
         p = obj.synthpipe
+        if obj.type == 'EMPTY' and not p.export:
+            # a support surface of the model it is below (addon/supports.py)
+            layout.prop(p, "support")
+            if p.support:
+                layout.prop(p, "db_id", text="Surface name")
+                layout.label(text="The empty's X-Y square (display size) at its height",
+                             icon='INFO')
         layout.operator("synthpipe.prepare_model", icon='OBJECT_ORIGIN')
         layout.prop(p, "export")
         col = layout.column()
@@ -409,6 +416,11 @@ class SYNTHPIPE_PT_object(bpy.types.Panel):
         if not (len(ps) == 1 and ps[0].obj == obj):
             box.label(text="Model of %d parts%s" % (len(ps), (", %d not exported" % len(skipped))
                                                      if skipped else ""), icon='OUTLINER')
+        box.label(text="Support surfaces")
+        for name, lo, hi, z in models.supports(obj):
+            box.label(text="%s: %.3g..%.3g x %.3g..%.3g at z %.3g" % (name, lo[0], hi[0], lo[1],
+                                                                      hi[1], z), icon='MESH_PLANE')
+        box.operator("synthpipe.add_support", icon='ADD')
         box.label(text="Slots")
         view = validate.collect(context.scene)
         for s in validate.object_slots(obj):

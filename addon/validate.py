@@ -341,11 +341,12 @@ class SlotInfo:
 
 
 class ModelInfo:
-    __slots__ = ("id", "name", "cls", "tags", "pool", "slots", "source", "obj")
+    __slots__ = ("id", "name", "cls", "tags", "pool", "slots", "source", "obj", "supports")
 
-    def __init__(self, id, name, cls, tags, pool, slots, source, obj=None):
+    def __init__(self, id, name, cls, tags, pool, slots, source, obj=None, supports=()):
         self.id, self.name, self.cls, self.tags, self.pool = id, name, cls, tags, pool
         self.slots, self.source, self.obj = slots, source, obj
+        self.supports = list(supports)  # (name, (x0, y0), (x1, y1), z): models.supports
 
 
 class EnvInfo:
@@ -521,10 +522,12 @@ def collect(scene, scope=None, refdb=None):
     view.materials = idsort(view.materials, key=lambda m: m.id)
     if 'MODELS' in scope:
         for o in export_objects(scene):
+            from . import models as _models
             view.models.append(ModelInfo(object_db_id(o), o.name,
                                          o.synthpipe.semantic_class.strip(),
                                          sorted(set(names(o.synthpipe.tags))), o.synthpipe.pool,
-                                         object_slots(o), 'FILE', o))
+                                         object_slots(o), 'FILE', o,
+                                         supports=_models.supports(o)))
     else:
         for d in refdb.models:
             slots = []

@@ -663,6 +663,10 @@ def find_cli(explicit):
     return built if os.path.isfile(built) else None
 
 
+# Models with a support surface over the top of their bounds (<support name>).
+SUPPORTS = {"table": "top", "table_top": "top"}
+
+
 def build_file(texdir):
     """The whole .blend content; returns the scene."""
     clear_file()
@@ -684,6 +688,11 @@ def build_file(texdir):
         sp.semantic_class = cls
         for t in tags.split():
             sp.tags.add().name = t
+        if oid in SUPPORTS:
+            # the top as a support surface for <place><on> (addon/supports.py)
+            from synthpipe import supports
+            bpy.context.view_layer.update()
+            supports.add_support(bpy.context, ob, SUPPORTS[oid])
     hdir = hdri_folder()
     names = sorted(f for f in os.listdir(hdir) if f.endswith(".exr"))
     if not names:
