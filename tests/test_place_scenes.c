@@ -10,8 +10,8 @@
  * byte-identical scenes; a variant that changes only the count keeps every
  * other coordinate; bad input is reported with file:line and exit 2.
  *
- * Database: a copy of materials_db whose table declares its top as a
- * <support> surface.
+ * Database: the bundled materials_db (its table declares its top as a
+ * <support> surface).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
@@ -32,32 +32,13 @@
 #include "synthpipe/scenario.h"
 #include "testutil.h"
 
-static char *g_dir;       /* the database copy */
+static char *g_dir;       /* materials_db */
 static sp_database *g_db;
-
-static const char TABLE[] =
-    "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    "<model id=\"table\" name=\"Table\" class=\"table\" tags=\"furniture indoor\">\n"
-    "  <mesh file=\"meshes/table.spm\"/>\n"
-    "  <slot name=\"top\" tags=\"wood\"/>\n"
-    "  <slot name=\"legs\" tags=\"metal wood\"/>\n"
-    "  <support name=\"top\" min=\"-0.6 -0.4\" max=\"0.6 0.4\" z=\"0.385\"/>\n"
-    "</model>\n";
 
 static int setup(void **state)
 {
     (void)state;
-    char *tmp = tu_mkdtemp();
-    g_dir = sp__asprintf("%s/db", tmp);
-    char *src = tu_src("materials_db");
-    if (!g_dir || tu_copytree(src, g_dir) != 0)
-        return -1;
-    char *table = sp__asprintf("%s/models/table.xml", g_dir);
-    if (tu_write(table, TABLE) != 0)
-        return -1;
-    free(table);
-    free(src);
-    free(tmp);
+    g_dir = tu_src("materials_db");
     sp_diagnostics *d = NULL;
     sp_diagnostics_new(&d);
     sp_status st = sp_database_open(g_dir, d, &g_db);
@@ -70,11 +51,6 @@ static int teardown(void **state)
 {
     (void)state;
     sp_database_free(g_db);
-    char *tmp = sp__strdup(g_dir);
-    char *slash = strrchr(tmp, '/');
-    *slash = 0;
-    tu_rmtree(tmp);
-    free(tmp);
     free(g_dir);
     sp__xml_cleanup();
     return 0;
