@@ -46,12 +46,12 @@ typedef struct golden {
 } golden;
 
 static const golden goldens[] = {
-    {"default.xml", NULL, 0x03bf63eac8a4b822ull, 0xd52cc00eb65d23a8ull},
-    {"car-hdri.xml", "train", 0xbc591825767a2356ull, 0xc62004a6112fa073ull},
-    {"effects-ablation.xml", NULL, 0x9aaffb5591ddfce3ull, 0xaf41e844ff47d184ull},
-    {"street-ablation.xml", NULL, 0xa9c5f28168f35703ull, 0xe32073573855f8c5ull},
-    {"street.xml", NULL, 0x27be793ba272e089ull, 0x3ed489e3cefe13bdull},
-    {"tabletop.xml", NULL, 0x2eeddf561550c381ull, 0x24564325ae02965eull},
+    {"default.xml", NULL, 0xa06da6e491b0be2dull, 0xac0ab70a82aae190ull},
+    {"car-hdri.xml", "train", 0xc29e7518c67f0233ull, 0xc62004a6112fa073ull},
+    {"effects-ablation.xml", NULL, 0xfab2c6eaf9848caeull, 0xaf41e844ff47d184ull},
+    {"street-ablation.xml", NULL, 0xdf4a41975d706ff4ull, 0xe32073573855f8c5ull},
+    {"street.xml", NULL, 0x70e5bd83758f5172ull, 0xdec2d5255037dc2cull},
+    {"tabletop.xml", NULL, 0x4b64dae12bf717aeull, 0x6a216bb4358c6809ull},
 };
 
 static void render_hashes(sp_database *db, const char *scenario, const char *split,
