@@ -39,9 +39,10 @@ static void film_free(sp_frame *f)
 }
 
 /* Bytes per pixel of a frame: the film (sum 4 doubles; beauty, depth,
- * normal, albedo, instance, class and material: 14 floats) and the buffers
- * of its outputs (3 ids, 16-bit ids, RGB). */
-#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 14 * 4 + 3 * 4 + 2 + 3 * 4)
+ * normal, albedo, instance, class, material and the shadow catcher pass: 17
+ * floats) and the buffers of its outputs (3 ids, 16-bit ids, RGB); a shadow
+ * catcher adds its 9 sums (9 doubles), not counted here. */
+#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 17 * 4 + 3 * 4 + 2 + 3 * 4)
 
 /* An image whose buffers cannot be had in this machine's memory is refused
  * up front, with the figure, before any resource is loaded. */
