@@ -94,7 +94,7 @@ class ModuleTest(unittest.TestCase):
             self.assertTrue(hasattr(sp, name), name)
             self.assertTrue(getattr(sp, name).__doc__, name)
         self.assertEqual(sp.PASSES, ("beauty", "depth", "normal", "albedo", "instance",
-                                     "class", "material"))
+                                     "class", "material", "shadow_catcher"))
         with self.assertRaises(TypeError):
             sp.Frame()
         with self.assertRaises(TypeError):
@@ -153,7 +153,7 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual((f.width, f.height, f.samples, f.complete), (48, 32, 2, True))
         passes = f.passes()
         chans = {"beauty": 4, "depth": 1, "normal": 3, "albedo": 3, "instance": 1, "class": 1,
-                 "material": 1}
+                 "material": 1, "shadow_catcher": 3}
         for name, p in passes.items():
             self.assertEqual(p.channels, chans[name])
             self.assertEqual(len(p), 48 * 32 * chans[name])
