@@ -455,7 +455,9 @@ class SamplingTest(unittest.TestCase):
 
     @needs_cli
     def test_bundled_default_scenario(self):
-        """Every slot of the 64 samples of scenarios/default.xml (materials_db)."""
+        """Every slot of the 64 samples of the one-object scenario (the bundled default
+        before issue 11, tests/fixtures/scenarios/one-object.xml; the default's
+        instances share one object name, which this comparison keys on)."""
         s = self.s
         dbdir = os.path.join(REPO, "materials_db")
         mats, models = [], {}
@@ -477,8 +479,8 @@ class SamplingTest(unittest.TestCase):
                 (x.get("name"), k, x.get(k)) for x in e.findall("slot")
                 for k in ("tags", "target", "material") if x.get(k)])
         out = os.path.join(self.tmp, "out-default")
-        run_cli("sample", os.path.join(REPO, "scenarios", "default.xml"), "--db", dbdir,
-                "--out", out, "--quiet")
+        run_cli("sample", os.path.join(REPO, "tests", "fixtures", "scenarios", "one-object.xml"),
+                "--db", dbdir, "--out", out, "--quiet")
         scenes = read_scenes(out)
         self.assertEqual(len(scenes), 64)
         for idx, (vec, params, objs) in scenes.items():
