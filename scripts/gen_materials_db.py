@@ -81,6 +81,7 @@ MATERIAL_EFFECTS = {
     "car_paint_white": "dirt scratches icing",
     "road_sign_blank_blue": "dirt scratches icing", "road_sign_no_entry": "dirt scratches icing",
     "glass_clear": "dirt icing", "concrete": "dirt icing",
+    "asphalt": "dirt icing", "floor_tiles": "dirt", "grass": "icing",
     "rubber_black": "dirt", "tire_worn": "dirt",
     "tv_screen_off": "", "tv_screen_test_pattern": "", "beacon_light_orange": "",
 }
@@ -93,6 +94,8 @@ MATERIAL_EFFECTS = {
 MATERIALS = [
     ("aluminium", "Aluminium", "metal aluminium", "",
      dict(base=(0.91, 0.92, 0.92), metallic=1, roughness=0.25)),
+    ("asphalt", "Asphalt", "asphalt ground road", "",
+     dict(base=(0.06, 0.06, 0.065), roughness=0.85, specular=0.4)),
     ("beacon_light_orange", "Orange beacon light", "", "",
      dict(base=(1, 0.35, 0.02), roughness=0.3, emission=(1, 0.35, 0.02), emission_strength=8)),
     ("book_cover_blue_cloth", "Blue cloth book cover", "", "book_cover",
@@ -117,8 +120,12 @@ MATERIALS = [
      dict(base=(0.75, 0.12, 0.1), base_tex=("checker.png", 4), roughness=0.95, specular=0.25)),
     ("fabric_linen", "Linen", "fabric furniture", "",
      dict(base=(0.55, 0.48, 0.38), roughness=0.9, specular=0.3)),
+    ("floor_tiles", "Floor tiles", "floor ground tiles", "",
+     dict(base=(0.7, 0.68, 0.64), base_tex=("checker.png", 0.5), roughness=0.3, specular=0.5)),
     ("glass_clear", "Clear glass", "glass", "",
      dict(base=(1, 1, 1), roughness=0, ior=1.5, transmission=1)),
+    ("grass", "Grass", "grass ground", "",
+     dict(base=(0.07, 0.16, 0.035), roughness=0.95, specular=0.3)),
     ("oak_planks", "Oak planks", "wood furniture", "",
      dict(base_tex=("wood_grain_albedo.png", 2), roughness=0.55, specular=0.5)),
     ("paper_white", "White paper", "paper", "",
@@ -663,6 +670,10 @@ def find_cli(explicit):
     return built if os.path.isfile(built) else None
 
 
+# Models with a support surface over the top of their bounds (<support name>).
+SUPPORTS = {"table": "top", "table_top": "top"}
+
+
 def build_file(texdir):
     """The whole .blend content; returns the scene."""
     clear_file()
@@ -684,6 +695,11 @@ def build_file(texdir):
         sp.semantic_class = cls
         for t in tags.split():
             sp.tags.add().name = t
+        if oid in SUPPORTS:
+            # the top as a support surface for <place><on> (addon/supports.py)
+            from synthpipe import supports
+            bpy.context.view_layer.update()
+            supports.add_support(bpy.context, ob, SUPPORTS[oid])
     hdir = hdri_folder()
     names = sorted(f for f in os.listdir(hdir) if f.endswith(".exr"))
     if not names:

@@ -13,6 +13,7 @@
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_place.h"
 
 static int list_has(const char *const *list, size_t n, const char *s)
 {
@@ -245,6 +246,57 @@ static void bind_items(sp__binder *b, sp__bound *bd, int env)
     free(w);
 }
 
+/* The ground's material rule (ground.material, docs/format-scenario.md#ground):
+ * the slot-less tag rule, i.e. the universal parameter materials that have
+ * one of the rule's tags and pass its ids, in the split's pool, weighted. */
+static void bind_ground(sp__binder *b, sp__bound *bd)
+{
+    const sp_database *db = b->s->db;
+    const sp__selection *sel = bd->sel;
+    unsigned pools = b->s->split->pools;
+    size_t n = sp_database_material_count(db);
+    bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
+    double *w = malloc((n ? n : 1) * sizeof *w);
+    if (!bd->cand || !w) {
+        free(w);
+        b->oom = 1;
+        return;
+    }
+    int tag_known = 0;
+    for (size_t i = 0; i < n; i++) {
+        const sp_material_info *m = sp_database_material(db, i);
+        if (!(m->kinds & SP_KIND_UNIVERSAL) || m->graph)
+            continue;
+        if (!tags_match(&sel->tags, m->tags, m->tag_count))
+            continue;
+        tag_known = 1;
+        if (!(m->pools & pools) || (sel->ids.count && !in_strlist(&sel->ids, m->id)))
+            continue;
+        w[bd->ncand] = item_weight(sel, m->id, NULL, m->tags, m->tag_count);
+        bd->cand[bd->ncand++] = i;
+    }
+    const sp__param *q = bd->param;
+    char *t = joined(&sel->tags), *d = joined(&sel->ids);
+    if (sel->tags.count && !tag_known)
+        BERR(b, q->line, "%s: no universal material of the database has any of the tags %s "
+             "(ground material not found)", q->name, t ? t : "");
+    else if (bd->ncand == 0)
+        BERR(b, q->line, "%s: no ground material matches%s%s%s%s in %s (universal parameter "
+             "materials only)", q->name, sel->tags.count ? " tags=" : "",
+             sel->tags.count && t ? t : "", sel->ids.count ? " ids=" : "",
+             sel->ids.count && d ? d : "", pool_name(pools));
+    else {
+        int rc = build_cdf(w, bd->ncand, &bd->cdf);
+        if (rc == -1)
+            BERR(b, q->line, "%s: the weights of all candidates are zero", q->name);
+        else if (rc == -2)
+            b->oom = 1;
+    }
+    free(t);
+    free(d);
+    free(w);
+}
+
 static double rgb_distance(const float a[3], const double b[3])
 {
     double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
@@ -415,6 +467,13 @@ static void bind_objects(sp__binder *b)
     free(rule_used);
 }
 
+/* The overrides of a split or variant name the slot-1 parameter of an
+ * <object max>: its other instance slots look them up by their group. */
+static size_t override_key(const sp_scenario *sc, size_t param)
+{
+    return sc->params[param].group >= 0 ? (size_t)sc->params[param].group : param;
+}
+
 static const sp__override *find_override(const sp__split *sp, size_t param)
 {
     if (!sp)
@@ -439,9 +498,9 @@ static int disabled_in(const sp__split *sp, size_t index, int post)
 /* The line to report a parameter's effective distribution at. */
 static int param_line(const sp_sampler *s, size_t param)
 {
-    const sp__override *o = find_override(s->variant, param);
+    const sp__override *o = find_override(s->variant, override_key(s->scenario, param));
     if (!o)
-        o = find_override(s->split, param);
+        o = find_override(s->split, override_key(s->scenario, param));
     return o ? o->line : s->scenario->params[param].line;
 }
 
@@ -616,8 +675,8 @@ void sp__sampler_bind(sp__binder *b)
         bd->dist = &q->dist;
         bd->sel = &q->sel;
         int line = q->line;
-        const sp__override *o = find_override(s->split, i);
-        const sp__override *v = find_override(s->variant, i);
+        const sp__override *o = find_override(s->split, override_key(sc, i));
+        const sp__override *v = find_override(s->variant, override_key(sc, i));
         if (v)
             o = v;
         if (o) {
@@ -646,9 +705,9 @@ void sp__sampler_bind(sp__binder *b)
         int base_override = q->sel.palette_count && !q->sel.palette_filter;
         int eff_override = sel->palette_count && !sel->palette_filter;
         if (base_override != eff_override) {
-            const sp__override *o = find_override(s->variant, i);
+            const sp__override *o = find_override(s->variant, override_key(sc, i));
             if (!o)
-                o = find_override(s->split, i);
+                o = find_override(s->split, override_key(sc, i));
             BERR(b, o ? o->line : q->line,
                  base_override
                      ? "%s: the rule draws a color from an override-mode palette (a "
@@ -686,6 +745,8 @@ void sp__sampler_bind(sp__binder *b)
         else if (sc->params[i].kind == SP__PARAM_ENVIRONMENT)
             bind_items(b, &s->bound[i], 1);
     }
+    if (sc->has_ground_material && !b->errors && !b->oom)
+        bind_ground(b, &s->bound[sc->ground_material_param]);
     if (b->errors || b->oom)
         return;
     bind_objects(b);
@@ -693,6 +754,14 @@ void sp__sampler_bind(sp__binder *b)
         bind_effects(b);
     if (!b->errors && !b->oom)
         bind_posts(b);
+    if (!b->errors && !b->oom) {
+        /* model bounds and supports for placement and framing */
+        int pe = sp__sampler_bind_place(s, b->diag, b->path);
+        if (pe < 0)
+            b->oom = 1;
+        else
+            b->errors += pe;
+    }
     for (size_t k = 0; k < sc->order_count; k++) {
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)

@@ -11,6 +11,7 @@
 #include "dataset/sequence_internal.h"
 #include "dataset/effect_types.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_place.h"
 
 /* geometry ------------------------------------------------------------------ */
 
@@ -35,7 +36,7 @@ static double rad(double deg) { return deg * (SP__PI_D / 180.0); }
 
 /* Camera on an orbit around the target; camera space looks down -Z with +Y
  * up (OpenGL and Blender convention). */
-static void build_camera(sp_scene *sc)
+void sp__scene_build_camera(sp_scene *sc)
 {
     double az = rad(sc->cam[SP__CAM_AZIMUTH]), el = rad(sc->cam[SP__CAM_ELEVATION]);
     double d = sc->cam[SP__CAM_DISTANCE];
@@ -111,6 +112,7 @@ void sp_scene_free(sp_scene *scene)
             free(scene->objects[i].effect_seed);
         }
     free(scene->objects);
+    sp__scene_place_free(scene->place);
     free(scene->effect_field);
     free(scene->post_field);
     free(scene->post_on);
@@ -256,13 +258,21 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
 
     for (int f = 0; f < SP__CAM_FIELDS; f++)
         scene->cam[f] = field_value(scene, sc->camera_field[f], sp__cam_field_defaults[f]);
-    build_camera(scene);
+    sp__scene_build_camera(scene);
 
     if (sc->has_environment) {
         scene->has_env = 1;
         scene->env = scene->values[sc->environment_param].item;
         for (int f = 0; f < SP__ENV_FIELDS; f++)
             scene->env_field[f] = field_value(scene, sc->env_field[f], sp__env_field_defaults[f]);
+    }
+
+    if (sc->has_ground_material) {
+        const sp__bound *gb = &s->bound[sc->ground_material_param];
+        size_t pos = sp__sampler_choose(scene->values[sc->ground_material_param].u, gb->cdf, gb->ncand);
+        scene->has_ground_material = 1;
+        scene->ground_position = pos;
+        scene->ground_material = gb->cand[pos];
     }
 
     for (size_t li = 0; li < sc->light_count; li++) {
@@ -334,7 +344,8 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
             }
         }
     }
-    if (resolve_effects(s, scene) != SP_OK || resolve_posts(s, scene) != SP_OK) {
+    if (sp__scene_resolve_place(scene) != SP_OK || resolve_effects(s, scene) != SP_OK ||
+        resolve_posts(s, scene) != SP_OK) {
         sp_scene_free(scene);
         return SP_ERROR_OUT_OF_MEMORY;
     }
@@ -381,6 +392,11 @@ sp_status sp_scene_param(const sp_scene *scene, const char *name, double *value,
     else if (q->kind == SP__PARAM_MATERIAL) {
         /* the first slot this rule filled */
         rid = NULL;
+        if (s->scenario->has_ground_material && (size_t)i == s->scenario->ground_material_param &&
+            scene->has_ground_material) {
+            rid = sp_database_material(s->db, scene->ground_material)->id;
+            val = (double)scene->ground_position;
+        }
         for (size_t oi = 0; oi < s->scenario->object_count && !rid; oi++)
             for (size_t k = 0; k < scene->objects[oi].slot_count; k++)
                 if (scene->objects[oi].slots[k].rule == (int)i) {

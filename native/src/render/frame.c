@@ -30,15 +30,20 @@ static void film_free(sp_frame *f)
     free(f->material);
     free(f->crypto);
     sp__frame_amodal_free(f);
+    free(f->catcher_sum);
+    free(f->shadow);
     f->crypto = NULL;
+    f->catcher_sum = NULL;
+    f->shadow = NULL;
     f->sum = NULL;
     f->beauty = f->depth = f->normal = f->albedo = f->instance = f->class_id = f->material = NULL;
 }
 
 /* Bytes per pixel of a frame: the film (sum 4 doubles; beauty, depth,
- * normal, albedo, instance, class and material: 14 floats) and the buffers
- * of its outputs (3 ids, 16-bit ids, RGB). */
-#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 14 * 4 + 3 * 4 + 2 + 3 * 4)
+ * normal, albedo, instance, class, material and the shadow catcher pass: 17
+ * floats) and the buffers of its outputs (3 ids, 16-bit ids, RGB); a shadow
+ * catcher adds its 9 sums (9 doubles), not counted here. */
+#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 17 * 4 + 3 * 4 + 2 + 3 * 4)
 
 /* An image whose buffers cannot be had in this machine's memory is refused
  * up front, with the figure, before any resource is loaded. */
@@ -71,8 +76,15 @@ static sp_status film_alloc(sp_frame *f)
     f->class_id = calloc(n, sizeof(float));
     f->material = calloc(n, sizeof(float));
     f->crypto = calloc(n * SP__CRYPTO_ENTRIES, sizeof *f->crypto);
+    f->shadow = malloc(n * 3 * sizeof *f->shadow);
+    if (f->shadow)
+        for (size_t i = 0; i < 3 * n; i++)
+            f->shadow[i] = 1.0f;
+    if (f->ground_mode == SP__GROUND_CATCHER)
+        f->catcher_sum = calloc(n * 9, sizeof *f->catcher_sum);
     if (!f->sum || !f->beauty || !f->depth || !f->normal || !f->albedo || !f->instance ||
-        !f->class_id || !f->material || !f->crypto) {
+        !f->class_id || !f->material || !f->crypto || !f->shadow ||
+        (f->ground_mode == SP__GROUND_CATCHER && !f->catcher_sum)) {
         film_free(f);
         return SP_ERROR_OUT_OF_MEMORY;
     }
@@ -97,6 +109,8 @@ void sp_frame_free(sp_frame *f)
         free(f->objects[i].slots);
     }
     free(f->objects);
+    sp__blas_free(f->ground_model.blas);
+    sp__mesh_free(&f->ground_model.mesh);
     free(f->lights);
     sp__distribution1d_free(&f->emit_dist);
     free(f->emit_object);
@@ -230,6 +244,71 @@ static sp_status graph_slot(sp_frame *f, const sp__desc_object *o, const sp__des
     return st;
 }
 
+/* The ground (desc.ground_mode): the square |x|, |y| <= size/2 of z = 0,
+ * with UVs in metres (u = x, v = y), as objects[object_count] (instance and
+ * class 0, no Cryptomatte item) over its own BLAS. */
+static sp_status build_ground(sp_frame *f, sp_diagnostics *diag)
+{
+    sp_renderer *r = f->renderer;
+    const sp__scene_desc *d = &f->desc;
+    sp__rslot *rs = &f->ground_slot;
+    sp_status st = SP_OK, worst = SP_OK;
+    f->ground_mode = d->ground_mode;
+    if (d->has_ground_slot) {
+        const sp__desc_slot *s = &d->ground_slot;
+        size_t mi = 0;
+        rs->params = s->params;
+        if (sp_database_find_material(r->db, s->material, &mi) != SP_OK) {
+            sp__diag_addf(diag, d->path, s->line, "ground: material '%s' not found in the "
+                          "database", s->material ? s->material : "");
+            return SP_ERROR_INVALID_INPUT;
+        }
+        rs->material_id = (uint32_t)mi + 1;
+        if (s->is_graph || sp_database_material(r->db, mi)->graph) {
+            sp__diag_addf(diag, d->path, s->line, "ground: material '%s' is a graph material; "
+                          "the ground takes parameter materials", s->material);
+            return SP_ERROR_INVALID_INPUT;
+        }
+        for (int t = 0; t < SP_PARAM_COUNT; t++) {
+            if (!s->params.texture[t].file)
+                continue;
+            rs->texture[t] = sp__frame_load_texture(f, &s->params.texture[t], diag, &st);
+            if (!rs->texture[t] && worst == SP_OK)
+                worst = st;
+        }
+    } else {
+        sp_material_params_default(&rs->params);
+    }
+    rs->has_alpha = rs->params.alpha < 1.0f || rs->texture[SP_PARAM_ALPHA] != NULL;
+    if (worst != SP_OK)
+        return worst;
+    sp__mesh *m = &f->ground_model.mesh;
+    if ((st = sp__mesh_primitive(SP_PRIMITIVE_PLANE, (float)d->ground_size, m)) != SP_OK)
+        return st;
+    if (m->uvs)
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            m->uvs[2 * (size_t)v] = m->positions[3 * (size_t)v];
+            m->uvs[2 * (size_t)v + 1] = m->positions[3 * (size_t)v + 1];
+        }
+    char *err = NULL;
+    st = sp__blas_new(r->device, m, &f->ground_model.blas, &err);
+    if (st != SP_OK) {
+        sp__diag_addf(diag, d->path, d->ground_line, "ground: %s",
+                      err ? err : sp_status_string(st));
+        free(err);
+        return st;
+    }
+    free(err);
+    sp__robject *g = &f->objects[f->object_count];
+    g->model = &f->ground_model;
+    static const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    xform_from(identity, &g->to_world);
+    xform_from(identity, &g->to_object);
+    g->slots = rs;
+    g->slot_count = 1;
+    return SP_OK;
+}
+
 static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
 {
     sp_renderer *r = f->renderer;
@@ -246,7 +325,8 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
         sp__diag_addf(diag, d->path, 0, "%zu lights: at most 63 are supported", d->light_count);
         return SP_ERROR_INVALID_INPUT;
     }
-    f->objects = calloc(d->object_count ? d->object_count : 1, sizeof *f->objects);
+    /* one more: the ground's place (build_ground) */
+    f->objects = calloc(d->object_count + 1, sizeof *f->objects);
     f->lights = calloc(d->light_count ? d->light_count : 1, sizeof *f->lights);
     if (!f->objects || !f->lights)
         return SP_ERROR_OUT_OF_MEMORY;
@@ -313,6 +393,12 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
             }
         }
     }
+    if (d->ground_mode != SP__GROUND_NONE && (st = build_ground(f, diag)) != SP_OK) {
+        if (st == SP_ERROR_OUT_OF_MEMORY)
+            return st;
+        if (worst == SP_OK)
+            worst = st;
+    }
     if (d->has_environment) {
         f->env = sp__frame_load_env(f, diag, &st);
         if (!f->env && worst == SP_OK)
@@ -327,19 +413,20 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     if ((st = sp__frame_build_emitters(f)) != SP_OK)
         return st;
 
-    const sp__blas **blas = calloc(f->object_count ? f->object_count : 1, sizeof *blas);
-    sp__xform *xf = calloc(f->object_count ? f->object_count : 1, sizeof *xf);
+    size_t ninst = f->object_count + (f->ground_mode != SP__GROUND_NONE);
+    const sp__blas **blas = calloc(ninst ? ninst : 1, sizeof *blas);
+    sp__xform *xf = calloc(ninst ? ninst : 1, sizeof *xf);
     if (!blas || !xf) {
         free(blas);
         free(xf);
         return SP_ERROR_OUT_OF_MEMORY;
     }
-    for (size_t i = 0; i < f->object_count; i++) {
+    for (size_t i = 0; i < ninst; i++) {
         blas[i] = f->objects[i].model->blas;
         xf[i] = f->objects[i].to_world;
     }
     char *err = NULL;
-    st = sp__tlas_new(r->device, blas, xf, f->object_count, &f->tlas, &err);
+    st = sp__tlas_new(r->device, blas, xf, ninst, &f->tlas, &err);
     free(blas);
     free(xf);
     if (st != SP_OK) {

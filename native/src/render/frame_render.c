@@ -59,9 +59,27 @@ static void *worker(void *arg)
                 sp__camera_ray(f, x + j[0], y + j[1], &org, &dir);
                 float covered;
                 uint32_t item;
-                sp__v3 L = sp__trace_path(f, &seeds, s, org, dir, &covered, &item);
+                sp__catcher_sample cs = {0, {0, 0, 0}, {0, 0, 0}};
+                sp__v3 L = sp__trace_path(f, &seeds, s, org, dir, &covered, &item,
+                                      f->catcher_sum ? &cs : NULL);
                 if (!sp__finite3(L))
                     L = sp__v3_make(0, 0, 0);
+                if (cs.hit) {
+                    /* over the samples that saw the catcher: with and
+                     * without the objects, and what shows through it */
+                    double *c = &f->catcher_sum[9 * (size_t)pixel];
+                    if (sp__finite3(cs.with) && sp__finite3(cs.without)) {
+                        c[0] += cs.with.x;
+                        c[1] += cs.with.y;
+                        c[2] += cs.with.z;
+                        c[3] += cs.without.x;
+                        c[4] += cs.without.y;
+                        c[5] += cs.without.z;
+                    }
+                    c[6] += L.x;
+                    c[7] += L.y;
+                    c[8] += L.z;
+                }
                 acc[0] += L.x;
                 acc[1] += L.y;
                 acc[2] += L.z;
@@ -135,6 +153,22 @@ static void normalize(sp_frame *f)
         double inv = n ? 1.0 / n : 0;
         for (size_t i = row * y; i < row * (y + 1); i++)
             f->beauty[i] = (float)(f->sum[i] * inv);
+        if (!f->catcher_sum)
+            continue;
+        /* shadow = with / without over the catcher's samples (1 where none
+         * saw it or nothing lit it); what shows through the catcher is
+         * multiplied by it: beauty = (sum + (shadow - 1) * through) / n */
+        for (size_t x = 0; x < f->width; x++) {
+            size_t p = (size_t)y * f->width + x;
+            const double *c = &f->catcher_sum[9 * p];
+            for (int k = 0; k < 3; k++) {
+                double s = c[3 + k] != 0 ? c[k] / c[3 + k] : 1.0;
+                f->shadow[3 * p + (size_t)k] = (float)s;
+                if (s != 1.0)
+                    f->beauty[4 * p + (size_t)k] =
+                        (float)((f->sum[4 * p + (size_t)k] + (s - 1.0) * c[6 + k]) * inv);
+            }
+        }
     }
 }
 
@@ -156,6 +190,8 @@ sp_status sp_frame_render(sp_frame *f, uint32_t samples, sp_progress_fn progress
     for (size_t i = 0; i < f->object_count; i++)
         for (size_t k = 0; k < f->objects[i].slot_count; k++)
             any_alpha |= f->objects[i].slots[k].has_alpha;
+    if (f->ground_mode != SP__GROUND_NONE)
+        any_alpha |= f->ground_slot.has_alpha;
     sp__tlas_set_alpha(f->tlas, any_alpha ? sp__alpha_test : NULL, any_alpha ? f : NULL);
     sp_status st = SP_OK;
     /* first the rest of a pass that sp_frame_cancel() interrupted */
@@ -200,9 +236,9 @@ sp_status sp_frame_pass(const sp_frame *f, sp_pass pass, const float **pixels, i
 {
     if (!f || !pixels)
         return SP_ERROR_INVALID_ARGUMENT;
-    static const int ch[SP_PASS_COUNT] = {4, 1, 3, 3, 1, 1, 1};
+    static const int ch[SP_PASS_COUNT] = {4, 1, 3, 3, 1, 1, 1, 3};
     const float *p[SP_PASS_COUNT] = {f->beauty, f->depth, f->normal, f->albedo,
-                                     f->instance, f->class_id, f->material};
+                                     f->instance, f->class_id, f->material, f->shadow};
     if ((int)pass < 0 || pass >= SP_PASS_COUNT)
         return SP_ERROR_INVALID_ARGUMENT;
     *pixels = p[pass];

@@ -92,6 +92,16 @@ static int shadow(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, sp__v3 
     return 0;
 }
 
+/* shadow(), or a free path for the shadow catcher's estimate of the light
+ * without the objects (unoccluded). */
+static int lit(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, int unoccluded, sp__v3 *T)
+{
+    if (unoccluded) {
+        *T = sp__v3_make(1, 1, 1);
+        return 1;
+    }
+    return shadow(f, org, dir, tmax, T);
+}
 
 /* Radiance of directions that escape: the environment, plus the sun discs
  * for rays that are not camera rays (a sun is not seen directly). */
@@ -229,7 +239,7 @@ static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__s
 
 static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__surf *b,
                            const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
-                           const float *u, int *ucount)
+                           const float *u, int *ucount, int unoccluded)
 {
     sp__v3 L = sp__v3_make(0, 0, 0);
     int k = 0;
@@ -246,7 +256,7 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             sp__v3 fv = surf_eval(b, wo_local, wi, wo_world, dir, &bpdf);
             sp__v3 T;
             if (sp__v3_max_component(fv) > 0 &&
-                shadow(f, offset_point(h->p, h->ng, dir), dir, INFINITY, &T)) {
+                lit(f, offset_point(h->p, h->ng, dir), dir, INFINITY, unoccluded, &T)) {
                 float w = power_heuristic(pdf, bpdf);
                 L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, e),
                                                              fabsf(wi.z) * w / pdf)));
@@ -307,14 +317,17 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             continue;
         float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
         sp__v3 T;
-        if (!shadow(f, offset_point(h->p, h->ng, dir), dir, tmax, &T))
+        if (!lit(f, offset_point(h->p, h->ng, dir), dir, tmax, unoccluded, &T))
             continue;
         float w = delta ? 1.0f : power_heuristic(pdf, bpdf);
         float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
         L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Li), scale)));
     }
     if (f->emit_count) {
-        L = sp__v3_add(L, emitter_light(f, h, b, sf, wo_local, wo_world, u + k));
+        /* without the objects (the shadow catcher's reference), their
+         * emitting triangles are absent too */
+        if (!unoccluded)
+            L = sp__v3_add(L, emitter_light(f, h, b, sf, wo_local, wo_world, u + k));
         k += 3;
     }
     *ucount = k;
@@ -342,26 +355,77 @@ void sp__camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp__v3
     *org = sp__v3_make(f->cam_to_world.m[3], f->cam_to_world.m[7], f->cam_to_world.m[11]);
 }
 
-/* One path: returns radiance; *alpha: the camera ray's coverage (0 missed,
- * 1 hit, 1 - holdout for a holdout); *item: 0 when it missed, else the
- * crypto_item of the slot it hit first. */
-sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
-                      sp__v3 dir, float *alpha, uint32_t *item)
+static int is_catcher(const sp_frame *f, const sp__hit *hit)
+{
+    return f->ground_mode == SP__GROUND_CATCHER && hit->instance == f->object_count;
+}
+
+/* The first hit of a camera ray, which the shadow catcher does not stop
+ * (hit->t: the distance from org). */
+static int camera_hit(const sp_frame *f, sp__v3 org, sp__v3 dir, sp__hit *hit)
+{
+    if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, hit))
+        return 0;
+    if (!is_catcher(f, hit))
+        return 1;
+    sp__v3 o = offset_point(sp__v3_add(org, sp__v3_scale(dir, hit->t)), sp__v3_make(0, 0, 1), dir);
+    if (!sp__tlas_intersect(f->tlas, o, dir, 0, INFINITY, hit))
+        return 0;
+    hit->t += sp__v3_length(sp__v3_sub(o, org));
+    return 1;
+}
+
+/* One path from org along dir, its random numbers from dimension *dimp on
+ * (*dimp: the next unused one on return).
+ *
+ * A camera path (without == NULL) returns its radiance; *alpha: the camera
+ * ray's coverage (0 missed, 1 hit, 1 - holdout for a holdout); *item: 0
+ * when it missed, else the crypto_item of the slot it hit first.  With cs
+ * (a scene with a shadow catcher), a camera ray whose first hit is the
+ * catcher records the catcher's paths in cs and goes on through it: the
+ * catcher is invisible to camera rays.
+ *
+ * A catcher path (without != NULL; the ray's first hit is the catcher)
+ * returns the radiance the catcher sends along -dir with the objects, and
+ * *without the same estimate, with the same numbers, as if there were no
+ * objects: the direct light unoccluded (a plane does not shadow itself) and
+ * no emitting triangles, the first bounce's ray escaping. */
+static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
+                    sp__v3 dir, uint32_t *dimp, float *alpha, uint32_t *item,
+                    sp__catcher_sample *cs, sp__v3 *without)
 {
     sp__v3 L = sp__v3_make(0, 0, 0), beta = sp__v3_make(1, 1, 1);
+    sp__v3 Lw = L;              /* catcher path: without the objects */
     float last_pdf = 0;
     int specular = 0;
-    uint32_t dim = 2, group = UINT32_MAX;
+    uint32_t dim = *dimp, group = UINT32_MAX;
     float cache[4];
     size_t nlights = f->light_count + (f->env ? 1 : 0);
     sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, sp__camera_spread(f, dir), 0};
+    float alpha0;
+    uint32_t item0;
+    if (!alpha)
+        alpha = &alpha0;
+    if (!item)
+        item = &item0;
     *alpha = 0;
     *item = 0;
-    for (uint32_t bounce = 0;; bounce++) {
+    for (uint32_t bounce = 0;;) {
         sp__hit hit;
+        if (without && bounce == 1) /* the objects absent: the first bounce escapes */
+            Lw = sp__v3_add(Lw, sp__v3_mul(beta, escaped(f, dir, 0, last_pdf, specular)));
         if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit)) {
             L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, bounce == 0, last_pdf, specular)));
             break;
+        }
+        if (bounce == 0 && cs && !cs->hit && is_catcher(f, &hit)) {
+            /* the catcher's two estimates, then on through it */
+            cs->hit = 1;
+            cs->with = trace(f, seeds, index, org, dir, &dim, NULL, NULL, NULL, &cs->without);
+            group = UINT32_MAX;
+            org = offset_point(sp__v3_add(org, sp__v3_scale(dir, hit.t)), sp__v3_make(0, 0, 1),
+                               dir);
+            continue;
         }
         sp__hitinfo h;
         sp__surface_at(f, &hit, &h);
@@ -394,6 +458,8 @@ sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index,
                 emission = sp__v3_scale(
                     emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir)));
             L = sp__v3_add(L, sp__v3_mul(beta, emission));
+            if (without && bounce == 0)
+                Lw = sp__v3_add(Lw, sp__v3_mul(beta, emission));
         }
         if (bounce >= f->max_bounces)
             break;
@@ -424,9 +490,14 @@ sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index,
             lu[i] = sample_dim(f, seeds, index, dim + (uint32_t)i, cache, &group);
         dim += (uint32_t)nu;
         int used;
-        sp__v3 Ld = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used);
+        sp__v3 Ld = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used, 0);
         if (sp__finite3(Ld))
             L = sp__v3_add(L, sp__v3_mul(beta, Ld));
+        if (without && bounce == 0) {
+            sp__v3 Ld0 = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used, 1);
+            if (sp__finite3(Ld0))
+                Lw = sp__v3_add(Lw, sp__v3_mul(beta, Ld0));
+        }
         /* continue the path */
         sp__v3 wi;
         float pdf;
@@ -464,8 +535,20 @@ sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index,
                 break;
             beta = sp__v3_scale(beta, 1.0f / q);
         }
+        bounce++;
     }
+    *dimp = dim;
+    if (without)
+        *without = Lw;
     return L;
+}
+
+/* A camera path from dimension 2 on (the pixel position takes 0 and 1). */
+sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
+                      sp__v3 dir, float *alpha, uint32_t *item, sp__catcher_sample *cs)
+{
+    uint32_t dim = 2;
+    return trace(f, seeds, index, org, dir, &dim, alpha, item, cs, NULL);
 }
 
 /* The ground-truth passes, from the ray through the pixel centre. */
@@ -476,7 +559,7 @@ void sp__pixel_aovs(sp_frame *f, uint32_t x, uint32_t y)
     sp__camera_ray(f, x + 0.5, y + 0.5, &org, &dir);
     sp__hit hit;
     f->depth[i] = INFINITY;
-    if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit))
+    if (!camera_hit(f, org, dir, &hit))
         return;
     sp__hitinfo h;
     sp__surface_at(f, &hit, &h);
@@ -523,7 +606,7 @@ float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
     sp__v3 org, dir;
     sp__camera_ray(f, px, py, &org, &dir);
     sp__hit hit;
-    if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit))
+    if (!camera_hit(f, org, dir, &hit))
         return 0.0f;
     sp__hitinfo h;
     sp__surface_at(f, &hit, &h);

@@ -130,9 +130,10 @@ sp_status sp__frame_build_emitters(sp_frame *f)
 {
     f->emit_count = 0;
     size_t n = 0;
-    f->emit_base = malloc((f->object_count ? f->object_count : 1) * sizeof *f->emit_base);
+    f->emit_base = malloc((f->object_count + 1) * sizeof *f->emit_base);
     if (!f->emit_base)
         return SP_ERROR_OUT_OF_MEMORY;
+    f->emit_base[f->object_count] = SIZE_MAX; /* the ground emits nothing */
     for (size_t i = 0; i < f->object_count; i++) {
         const sp__robject *o = &f->objects[i];
         int emits = 0;

@@ -71,13 +71,23 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
 sp__v3 sp__graph_transparency(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo,
                               const sp__pathinfo *pi);
 
+/* The shadow catcher's record of one camera sample (docs/renderer.md#shadow-catcher):
+ * the camera ray's first hit was the catcher; the radiance the catcher
+ * sends towards the camera with the objects, and without them. */
+typedef struct sp__catcher_sample {
+    int hit;
+    sp__v3 with, without;
+} sp__catcher_sample;
+
 /* integrator.c: the alpha cut-out (an Embree filter), the camera ray through
  * film position (px, py), one path's radiance (alpha: camera-ray coverage,
- * item: the first surface's ids), the label passes of pixel (x, y). */
+ * item: the first surface's ids; cs: NULL, or for a scene with a shadow
+ * catcher, filled when the camera ray's first hit is the catcher, which it
+ * then passes through), the label passes of pixel (x, y). */
 int sp__alpha_test(void *user, uint32_t instance, uint32_t prim, float u, float v);
 void sp__camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp__v3 *dir);
 sp__v3 sp__trace_path(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, sp__v3 org,
-                      sp__v3 dir, float *alpha, uint32_t *item);
+                      sp__v3 dir, float *alpha, uint32_t *item, sp__catcher_sample *cs);
 void sp__pixel_aovs(sp_frame *f, uint32_t x, uint32_t y);
 
 #endif
