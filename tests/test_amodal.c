@@ -296,6 +296,49 @@ static void test_occlusion_of_a_box_behind_a_box(void **state)
     done(f, r, xml);
 }
 
+
+/* A distractor (annotated="false" in the scenario, in the scene file): its
+ * pixels are counted, but it has no amodal labels, the JSON marks it and
+ * COCO leaves it out. */
+static void test_distractor_not_labelled(void **state)
+{
+    ctx *c = *state;
+    char *xml = scene_of(c, HEAD
+        "  <image width=\"96\" height=\"72\" spp=\"1\"/>\n"
+        "  <object name=\"low\"><model ids=\"box\"/></object>\n"
+        "  <object name=\"high\" annotated=\"false\"><model ids=\"box\"/><x><fixed "
+        "value=\"0.5537\"/></x><y><fixed value=\"0.1\"/></y><z><fixed value=\"2\"/></z>"
+        "</object>\n"
+        TOP_CAMERA "</scenario>\n", 0);
+    assert_non_null(strstr(xml, "annotated=\"false\""));
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, 2, &r);
+    sp_object_annotation *a;
+    size_t n;
+    assert_int_equal(sp_frame_annotations(f, &a, &n), SP_OK);
+    assert_int_equal(n, 2);
+    assert_true(a[0].annotated && a[0].amodal && a[0].pixels > 0);
+    assert_true(!a[1].annotated && !a[1].amodal && a[1].pixels > 0);
+    sp_object_annotations_free(a);
+    sp_coco *coco;
+    assert_int_equal(sp_coco_new(c->db, &coco), SP_OK);
+    assert_int_equal(sp_coco_add(coco, f, "x.png"), SP_OK);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/coco.json", c->dir);
+    assert_int_equal(sp_coco_write(coco, path), SP_OK);
+    sp_coco_free(coco);
+    char *text = tu_read(path, NULL);
+    assert_non_null(text);
+    int count = 0;
+    for (const char *p = text; (p = strstr(p, "\"category_id\"")); p++)
+        count++;
+    assert_int_equal(count, 1);          /* the annotated cube only */
+    assert_null(strstr(text, "\"instance\": 2"));
+    free(text);
+    assert_int_equal(sp_frame_write(f, c->dir, c->diag), SP_OK);
+    done(f, r, xml);
+}
+
 /* A cube whose silhouette straddles the right edge of the frame: the
  * truncation fraction is the part of the silhouette's pixel centres (on the
  * frame's pixel grid extended) outside the frame. */
@@ -418,6 +461,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_occlusion_of_a_box_behind_a_box),
         cmocka_unit_test(test_truncation_of_a_box_half_outside),
+        cmocka_unit_test(test_distractor_not_labelled),
         cmocka_unit_test(test_visible_within_amodal_random),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -216,6 +216,9 @@ typedef struct sp_object_annotation {
                                 NaN when projection_pixels = 0 */
     int kitti_occluded;      /* 0 fully visible, 1 partly, 2 largely occluded, 3 unknown */
     double kitti_truncated;  /* truncation, 1 when projection_pixels = 0 */
+    /* 0 for a distractor the scene marks annotated="false": its pixels are
+     * counted here, but COCO leaves it out and it has no amodal labels */
+    int annotated;
 } sp_object_annotation;
 
 sp_status sp_frame_annotations(const sp_frame *frame, sp_object_annotation **out,

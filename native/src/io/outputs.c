@@ -102,6 +102,7 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
         a[i].name = o->name;
         a[i].model = o->model;
         a[i].class_name = o->class_name;
+        a[i].annotated = o->annotated;
         minx[4 * i] = UINT32_MAX;     /* min x */
         minx[4 * i + 1] = UINT32_MAX; /* min y */
         minx[4 * i + 2] = 0;          /* max x */
@@ -254,6 +255,8 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
         sp__buf_printf(&b, ", \"class_id\": %u, \"pixels\": %llu, \"bbox\": [%u, %u, %u, %u]",
                        a[i].class_id, (unsigned long long)a[i].pixels, a[i].x, a[i].y,
                        a[i].width, a[i].height);
+        if (!a[i].annotated)   /* a distractor: rendered, not labelled */
+            sp__buf_puts(&b, ", \"annotated\": false");
         if (a[i].amodal) {
             sp__buf_printf(&b, ",\n     \"amodal_pixels\": %llu, \"amodal_bbox\": [%u, %u, %u, %u], "
                                "\"projection_pixels\": %llu, \"projection_clipped\": %s, "
@@ -833,7 +836,7 @@ static sp_status coco_entries(const sp_frame *f, const char *image_file, uint64_
     sp__buf_printf(images, ", \"width\": %u, \"height\": %u}", f->width, f->height);
     (*image_count)++;
     for (size_t i = 0; i < n; i++) {
-        if (!a[i].pixels)
+        if (!a[i].pixels || !a[i].annotated)   /* distractors are not labelled */
             continue;
         sp__buf_puts(annotations, *annotation_count ? sep : sep + 1);
         (*annotation_count)++;

@@ -22,7 +22,8 @@
 int sp__amodal_annotated(const sp_frame *f, size_t object)
 {
     return object < f->object_count && object < f->desc.object_count &&
-           f->desc.objects[object].class_id >= 1 && f->objects[object].model;
+           f->desc.objects[object].class_id >= 1 && f->desc.objects[object].annotated &&
+           f->objects[object].model;
 }
 
 /* The cut-out test of one object in its own TLAS (instance 0 there). */

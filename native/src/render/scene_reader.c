@@ -289,6 +289,9 @@ static void read_object(reader *r, xmlNodePtr n, sp__desc_object *o)
     o->model = str(r, n, "model");
     o->class_name = str(r, n, "class");
     o->class_id = (uint32_t)num(r, n, "class_id");
+    char *ann = sp__xml_attr(n, "annotated");   /* the schema allows only "false" */
+    o->annotated = !(ann && strcmp(ann, "false") == 0);
+    free(ann);
     size_t nslots = 0;
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c))
         nslots += sp__xml_is(c, "slot");

@@ -56,6 +56,7 @@ typedef struct sp__desc_object {
     double transform[16];           /* object to world, row-major */
     sp__desc_slot *slots;
     size_t slot_count;
+    int annotated;                  /* 0: annotated="false" (a distractor: no labels) */
 } sp__desc_object;
 
 /* The ground (<ground>): the square |x|, |y| <= size/2 of the plane z = 0. */
