@@ -46,4 +46,8 @@ extern const char cli_usage_merge[];
 int cli_cmd_run(int argc, char **argv);
 int cli_cmd_merge(int argc, char **argv);
 
+/* `synthpipe import-kitti` (import_cmd.c). */
+extern const char cli_usage_import_kitti[];
+int cli_cmd_import_kitti(int argc, char **argv);
+
 #endif

@@ -38,6 +38,7 @@ static const char usage_main[] =
     "  render   render scene descriptions: images, ground-truth passes, annotations\n"
     "  post     re-process rendered frames with other image processing (<post>)\n"
     "  post-fit estimate noise, blur and JPEG quality from photos as <post> elements\n"
+    "  import-kitti  a folder of the KITTI object benchmark into database backgrounds\n"
     "  help     show help for a command\n"
     "\n"
     "  synthpipe --version    print the version\n"
@@ -513,6 +514,8 @@ int main(int argc, char **argv)
             fputs(cli_usage_run, stdout);
         else if (!strcmp(topic, "merge"))
             fputs(cli_usage_merge, stdout);
+        else if (!strcmp(topic, "import-kitti"))
+            fputs(cli_usage_import_kitti, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -533,6 +536,8 @@ int main(int argc, char **argv)
         return cli_cmd_run(argc - 2, argv + 2);
     if (!strcmp(cmd, "merge"))
         return cli_cmd_merge(argc - 2, argv + 2);
+    if (!strcmp(cmd, "import-kitti"))
+        return cli_cmd_import_kitti(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }

@@ -3,6 +3,7 @@
  * (synthpipe/images.h), through io/image_io (OpenImageIO).
  */
 #include <stdlib.h>
+#include <string.h>
 
 #include "base/internal.h"
 #include "io/image_io.h"
@@ -19,8 +20,13 @@ sp_status sp_image_size(const char *path, uint32_t *width, uint32_t *height,
     if (st == SP_OK && (w <= 0 || h <= 0))
         st = SP_ERROR_INVALID_INPUT;
     if (st != SP_OK) {
+        /* the reader's reason may start with the path: not twice */
+        const char *r = why ? why : "not a readable image";
+        size_t n = strlen(path);
+        if (!strncmp(r, path, n) && r[n] == ':' && r[n + 1] == ' ')
+            r += n + 2;
         if (diag)
-            sp__diag_addf(diag, path, 0, "%s", why ? why : "not a readable image");
+            sp__diag_addf(diag, path, 0, "%s", r);
         free(why);
         *width = *height = 0;
         return st;
