@@ -54,4 +54,8 @@ extern const char cli_usage_yolo[];
 int cli_cmd_python(const char *command, const char *module, const char *usage, int argc,
                    char **argv);
 
+/* `synthpipe import-kitti` (import_cmd.c). */
+extern const char cli_usage_import_kitti[];
+int cli_cmd_import_kitti(int argc, char **argv);
+
 #endif

@@ -40,6 +40,7 @@ static const char usage_main[] =
     "  post-fit estimate noise, blur and JPEG quality from photos as <post> elements\n"
     "  report   write an HTML report of a dataset (plots; Python)\n"
     "  yolo     write YOLO text labels of a dataset (Python)\n"
+    "  import-kitti  a folder of the KITTI object benchmark into database backgrounds\n"
     "  help     show help for a command\n"
     "\n"
     "  synthpipe --version    print the version\n"
@@ -519,6 +520,8 @@ int main(int argc, char **argv)
             fputs(cli_usage_report, stdout);
         else if (!strcmp(topic, "yolo"))
             fputs(cli_usage_yolo, stdout);
+        else if (!strcmp(topic, "import-kitti"))
+            fputs(cli_usage_import_kitti, stdout);
         else {
             fprintf(stderr, "synthpipe help: unknown command '%s'\n", topic);
             return EXIT_BAD_INPUT;
@@ -543,6 +546,8 @@ int main(int argc, char **argv)
         return cli_cmd_python("report", "report", cli_usage_report, argc - 2, argv + 2);
     if (!strcmp(cmd, "yolo"))
         return cli_cmd_python("yolo", "yolo", cli_usage_yolo, argc - 2, argv + 2);
+    if (!strcmp(cmd, "import-kitti"))
+        return cli_cmd_import_kitti(argc - 2, argv + 2);
     fprintf(stderr, "synthpipe: unknown command '%s'\n%s", cmd, usage_main);
     return EXIT_BAD_INPUT;
 }
