@@ -9,7 +9,10 @@
  *  - Mix Shader of two closures: the furnace (white world, convex object)
  *    gives the weighted colours, and its image is the weighted sum of the
  *    two closures' images (within noise);
- *  - Emission, Holdout and exposed inputs set by a scene's <set>, palettes.
+ *  - Emission, Holdout and exposed inputs set by a scene's <set>, palettes;
+ *  - Object Info Random: the sampler's per-object value (a hash of the sample
+ *    and the object, or OBJECT.random), written as <object random>, read
+ *    back and rendered (an Emission whose colour is Random shows it).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <setjmp.h>
@@ -23,16 +26,19 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "dataset/sequence_internal.h"
 #include "dataset/graph.h"
 #include "io/exr.h"
 #include "render/bsdf.h"
 #include "render/shader/compile.h"
+#include "render/shader/hash.h"
 #include "render/shader/svm.h"
 #include "render/shader/svm_ops.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
+#include "synthpipe/scene.h"
 #include "testutil.h"
 
 /* --- compiler and VM on hand-built graphs -------------------------------------- */
@@ -398,10 +404,16 @@ static char *make_db(void)
            "<node id=\"e\" type=\"Emission\"><input name=\"Color\" value=\"1 0.5 0.25 1\"/></node>"
            "<link from=\"lp.Is Camera Ray\" to=\"e.Strength\"/><output surface=\"e.Emission\"/>"
            "</graph></material>\n");
+    writef(dir, "materials/rnd.xml",
+           "<material id=\"rnd\" kind=\"universal\" tags=\"rnd\"><graph format=\"1\">"
+           "<node id=\"oi\" type=\"ObjectInfo\"/><node id=\"e\" type=\"Emission\">"
+           "<input name=\"Strength\" value=\"1\"/></node>"
+           "<link from=\"oi.Random\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
+           "</graph></material>\n");
     writef(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
-           "mixed_glossy glow hold clear glass camera_only\"/></model>\n");
+           "mixed_glossy glow hold clear glass camera_only rnd\"/></model>\n");
     return dir;
 }
 
@@ -773,6 +785,254 @@ static void test_light_path_camera(void **state)
     free(xml);
 }
 
+/* --- Object Info Random -------------------------------------------------------- */
+
+/* Sample `index` of a scenario whose objects are `objects` (with the
+ * scenario's usual light and camera); the scene document (owned). */
+static char *sample_of(ctx *c, const char *objects, uint64_t index)
+{
+    char scen[4096], path[1024];
+    snprintf(scen, sizeof scen,
+             "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"t\">\n"
+             "  <sampling samples=\"8\"/>\n"
+             "  <image width=\"40\" height=\"30\" spp=\"8\"/>\n"
+             "%s"
+             "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength></light>\n"
+             "  <camera><elevation><fixed value=\"20\"/></elevation>"
+             "<distance><fixed value=\"4\"/></distance><fov><fixed value=\"50\"/></fov></camera>\n"
+             "</scenario>\n",
+             objects);
+    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
+    assert_int_equal(tu_write(path, scen), 0);
+    sp_scenario *sc;
+    sp_sampler *s;
+    sp_diagnostics_clear(c->diag);
+    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
+        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    sp_scene *scene;
+    assert_int_equal(sp_sampler_resolve(s, index, &scene), SP_OK);
+    const char *xml;
+    size_t len;
+    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
+    char *copy = sp__strdup(xml);
+    sp_scene_free(scene);
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+    return copy;
+}
+
+/* The random attribute of the k-th <object> of a scene document, checked
+ * against the scene reader's accessor. */
+static double random_of(ctx *c, const char *xml, size_t k)
+{
+    const char *at = xml;
+    for (size_t i = 0; i <= k; i++) {
+        at = strstr(at, "  <object ");
+        assert_non_null(at);
+        at++;
+    }
+    const char *end = strchr(at, '>');
+    const char *ra = strstr(at, " random=\"");
+    assert_non_null(ra);
+    assert_true(ra < end);
+    double v = strtod(ra + 9, NULL);
+    sp_scene_desc *d = NULL;
+    sp_diagnostics_clear(c->diag);
+    if (sp_scene_desc_read_memory(xml, strlen(xml), "scene.xml", c->diag, &d) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    const sp_scene_object_info *oi = sp_scene_desc_object(d, k);
+    assert_non_null(oi);
+    assert_int_equal(oi->random_written, 1);
+    assert_true(oi->random == v);
+    sp_scene_desc_free(d);
+    return v;
+}
+
+#define TWO_BALLS(extra_a)                                                                   \
+    "  <object name=\"a\"><model ids=\"ball\"/><material slot=\"*\" ids=\"rnd\"/>" extra_a \
+    "</object>\n"                                                                           \
+    "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"rnd\"/>"         \
+    "<x><fixed value=\"3\"/></x></object>\n"
+
+/* Undeclared: a pure function of the sample and the object, in [0, 1), and
+ * no coordinate is bound for it. */
+static void test_object_random_hash(void **state)
+{
+    ctx *c = *state;
+    double v[8][2];
+    for (uint64_t i = 0; i < 8; i++) {
+        char *x1 = sample_of(c, TWO_BALLS(""), i), *x2 = sample_of(c, TWO_BALLS(""), i);
+        assert_string_equal(x1, x2); /* same sample, same scene */
+        assert_null(strstr(x1, "name=\"a.random\""));
+        for (size_t k = 0; k < 2; k++) {
+            v[i][k] = random_of(c, x1, k);
+            assert_true(v[i][k] >= 0.0 && v[i][k] < 1.0);
+            /* a multiple of 2^-24, exact as a float */
+            assert_true(ldexp(v[i][k], 24) == floor(ldexp(v[i][k], 24)));
+        }
+        assert_true(v[i][0] != v[i][1]); /* different objects */
+        free(x1);
+        free(x2);
+    }
+    for (int i = 0; i < 8; i++)
+        for (int j = 0; j < i; j++)
+            assert_true(v[i][0] != v[j][0] && v[i][1] != v[j][1]); /* different samples */
+    /* the hash itself: sample 3, object 1 (instance 2), as documented in
+     * docs/format-scenario.md, recomputed here from its definition */
+    uint64_t key = ((uint64_t)3 << 32) | 2u;
+    uint64_t h = sp__hash64(sp__hash64(key) ^ 0x4f424a52414e44ull);
+    assert_true(v[3][1] == (double)(h >> 40) * 0x1p-24);
+}
+
+/* Declared <random>: OBJECT.random binds a coordinate like <yaw>, and the
+ * object's value is the drawn value's fractional part. */
+static void test_object_random_param(void **state)
+{
+    ctx *c = *state;
+    char *x = sample_of(c, TWO_BALLS("<random coord=\"5\"><uniform min=\"0\" max=\"1\"/></random>"), 2);
+    const char *p = strstr(x, "<param name=\"a.random\"");
+    assert_non_null(p);
+    assert_non_null(strstr(p, " coord=\"5\""));
+    const char *u = strstr(p, " u=\""), *val = strstr(p, " value=\"");
+    assert_non_null(u);
+    assert_non_null(val);
+    double uv = strtod(u + 4, NULL), vv = strtod(val + 8, NULL);
+    assert_true(uv == vv);
+    assert_true(random_of(c, x, 0) == vv);
+    free(x);
+    x = sample_of(c, TWO_BALLS("<random><fixed value=\"2.25\"/></random>"), 0);
+    assert_true(random_of(c, x, 0) == 0.25);
+    free(x);
+    x = sample_of(c, TWO_BALLS("<random><fixed value=\"-0.25\"/></random>"), 0);
+    assert_true(random_of(c, x, 0) == 0.75);
+    free(x);
+}
+
+/* Replace the value of the first random="..." (the first object's). */
+static char *with_random(const char *xml, const char *value)
+{
+    const char *ra = strstr(xml, " random=\"");
+    assert_non_null(ra);
+    const char *q = strchr(ra + 9, '"');
+    size_t a = (size_t)(ra - xml);
+    char *r = malloc(strlen(xml) + (value ? strlen(value) : 0) + 16);
+    memcpy(r, xml, a);
+    if (value)
+        sprintf(r + a, " random=\"%s\"%s", value, q + 1);
+    else
+        strcpy(r + a, q + 1);
+    return r;
+}
+
+/* The mean beauty red of the pixels fully on instance 1 (the first ball),
+ * and the beauty pass copied (owned) into *beauty. */
+static double render_random(ctx *c, const char *xml, float **beauty)
+{
+    sp_renderer *r;
+    sp_frame *f = render(c, xml, &r);
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < 40 * 30; i++)
+        if (inst[i] == 1.0f && b[4 * i + 3] == 1.0f) {
+            /* Emission of colour (Random, Random, Random) */
+            assert_true(fabsf(b[4 * i] - b[4 * i + 1]) < 1e-6f);
+            assert_true(fabsf(b[4 * i] - b[4 * i + 2]) < 1e-6f);
+            sum += b[4 * i];
+            n++;
+        }
+    assert_true(n > 100);
+    *beauty = malloc(sizeof(float) * 4 * 40 * 30);
+    memcpy(*beauty, b, sizeof(float) * 4 * 40 * 30);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    return sum / n;
+}
+
+/* The renderer's Object Info Random is the scene's value: two values render
+ * differently (each exactly its value), the same value identically; a scene
+ * without the attribute takes Cycles' value for the object's name. */
+static void test_object_random_render(void **state)
+{
+    ctx *c = *state;
+    char *x = sample_of(c, "  <object name=\"a\"><model ids=\"ball\"/>"
+                           "<material slot=\"*\" ids=\"rnd\"/></object>\n", 0);
+    char *x25 = with_random(x, "0.25"), *x75 = with_random(x, "0.75");
+    char *x25b = with_random(x, "0.25"), *old = with_random(x, NULL);
+    float *b25, *b75, *b25b, *bold;
+    assert_true(fabs(render_random(c, x25, &b25) - 0.25) < 1e-6);
+    assert_true(fabs(render_random(c, x75, &b75) - 0.75) < 1e-6);
+    render_random(c, x25b, &b25b);
+    assert_memory_equal(b25, b25b, sizeof(float) * 4 * 40 * 30);
+    assert_memory_not_equal(b25, b75, sizeof(float) * 4 * 40 * 30);
+    /* an old scene: no attribute; the accessor says so and gives the default */
+    double want = sp__svm_object_random("a");
+    assert_true(fabs(render_random(c, old, &bold) - want) < 1e-6);
+    sp_scene_desc *d = NULL;
+    assert_int_equal(sp_scene_desc_read_memory(old, strlen(old), "scene.xml", c->diag, &d), SP_OK);
+    assert_int_equal(sp_scene_desc_object(d, 0)->random_written, 0);
+    assert_true(sp_scene_desc_object(d, 0)->random == (double)want);
+    sp_scene_desc_free(d);
+    free(b25);
+    free(b75);
+    free(b25b);
+    free(bold);
+    free(x25);
+    free(x75);
+    free(x25b);
+    free(old);
+    free(x);
+}
+
+/* Cycles' Object Info Random of a named object (the default of a scene
+ * without the attribute): hash_uint2(hash_string(name), 0) / 0xFFFFFFFF with
+ * hash_string h = 37 h + c (checked against Blender in geom_nodes_blender). */
+static void test_object_random_values(void **state)
+{
+    (void)state;
+    uint32_t hs = 0;
+    for (const char *s = "Cube"; *s; s++)
+        hs = hs * 37u + (unsigned char)*s;
+    assert_int_equal(hs, ((67u * 37u + 117u) * 37u + 98u) * 37u + 101u);
+    float r = sp__svm_object_random("Cube");
+    assert_true(r >= 0.0f && r <= 1.0f);
+    assert_true(r == sp__hash_uint2_to_float(hs, 0));
+    assert_true(sp__svm_object_random("Cube") != sp__svm_object_random("Cube.001"));
+}
+
+/* A value outside [0, 1) is refused with the line of its <object>. */
+static void test_object_random_bad(void **state)
+{
+    ctx *c = *state;
+    char *x = sample_of(c, TWO_BALLS(""), 0);
+    const char *bad[] = {"1", "-0.5", "1.5", "abc"};
+    const char *at = strstr(x, "  <object ");
+    int line = 1;
+    for (const char *s = x; s < at; s++)
+        line += *s == '\n';
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        char *y = with_random(x, bad[i]);
+        sp_scene_desc *d = NULL;
+        sp_diagnostics_clear(c->diag);
+        assert_int_equal(sp_scene_desc_read_memory(y, strlen(y), "scene.xml", c->diag, &d),
+                         SP_ERROR_INVALID_INPUT);
+        assert_null(d);
+        assert_true(sp_diagnostics_count(c->diag) >= 1);
+        assert_string_equal(sp_diagnostics_file(c->diag, 0), "scene.xml");
+        assert_int_equal(sp_diagnostics_line(c->diag, 0), line);
+        assert_non_null(strstr(sp_diagnostics_message(c->diag, 0), "random"));
+        free(y);
+    }
+    free(x);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -790,6 +1050,11 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_scenario_input, setup, teardown),
         cmocka_unit_test_setup_teardown(test_transparent_and_glass_furnace, setup, teardown),
         cmocka_unit_test_setup_teardown(test_light_path_camera, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_object_random_hash, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_object_random_param, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_object_random_render, setup, teardown),
+        cmocka_unit_test(test_object_random_values),
+        cmocka_unit_test_setup_teardown(test_object_random_bad, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

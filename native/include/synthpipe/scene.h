@@ -161,6 +161,11 @@ typedef struct sp_scene_object_info {
     double primitive_size;
     double transform[16];          /* object to world, row-major */
     size_t slot_count;
+    /* Object Info Random of the instance, in [0, 1): the object's random
+     * attribute (docs/format-scene.md); a scene written without one gives
+     * Cycles' value for an object of this name (random_written 0) */
+    double random;
+    int random_written;
 } sp_scene_object_info;
 
 size_t sp_scene_desc_object_count(const sp_scene_desc *desc);

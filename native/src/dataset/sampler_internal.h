@@ -133,6 +133,12 @@ typedef struct sp__binder {
         (b)->errors++;                                                        \
     } while (0)
 
+/* sampler_resolve.c: Object Info Random of an object, declared (the drawn
+ * value v's fractional part) or not (a hash of the sequence point and the
+ * object's position oi); both in [0, 1). */
+double sp__object_random_of(double v);
+double sp__object_random_hash(uint64_t point, size_t oi);
+
 /* sampler_bind.c: with the split and variant chosen, bind every parameter
  * (overrides, filter names, palettes, model and environment candidates, the
  * dummy slots of every candidate model, effects, post); errors go to b. */

@@ -14,6 +14,26 @@
 
 /* geometry ------------------------------------------------------------------ */
 
+
+/* Object Info Random of an object whose scenario declares <random>: the
+ * drawn value's fractional part, in [0, 1) (docs/format-scenario.md). */
+double sp__object_random_of(double v)
+{
+    double f = v - floor(v);
+    return f >= 0.0 && f < 1.0 ? f : 0.0; /* -1e-20 - floor(...) rounds to 1 */
+}
+
+/* Undeclared: the high 24 bits of a hash of the sequence point and the
+ * instance id (oi + 1), times 2^-24: a multiple of 2^-24 in [0, 1), exact
+ * as a float.  The key is injective (point < 2^32 per sampler, see
+ * sequence.c), the constant separates it from the effect seeds. */
+double sp__object_random_hash(uint64_t point, size_t oi)
+{
+    uint64_t key = (point << 32) | (uint64_t)(uint32_t)(oi + 1);
+    uint64_t h = sp__hash64(sp__hash64(key) ^ 0x4f424a52414e44ull); /* "OBJRAND" */
+    return (double)(h >> 40) * 0x1p-24;
+}
+
 static void normalize3(double v[3])
 {
     double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -296,6 +316,9 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
         r->model = mv->item;
         for (int f = 0; f < SP__OBJ_FIELDS; f++)
             r->field[f] = field_value(scene, o->field[f], sp__obj_field_defaults[f]);
+        r->field[SP__OBJ_RANDOM] = o->field[SP__OBJ_RANDOM] >= 0
+                                       ? sp__object_random_of(r->field[SP__OBJ_RANDOM])
+                                       : sp__object_random_hash(scene->point, oi);
         build_object_matrix(r);
         const sp_model_info *m = sp_database_model(s->db, r->model);
         r->slots = calloc(m->slot_count ? m->slot_count : 1, sizeof *r->slots);

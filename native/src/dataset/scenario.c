@@ -15,8 +15,10 @@
 #include "dataset/scenario_parser.h"
 
 const char *const sp__obj_field_names[SP__OBJ_FIELDS] = {
-    "yaw", "pitch", "roll", "x", "y", "z", "scale"};
-const double sp__obj_field_defaults[SP__OBJ_FIELDS] = {0, 0, 0, 0, 0, 0, 1};
+    "yaw", "pitch", "roll", "x", "y", "z", "scale", "random"};
+/* random: undeclared, a hash of the sample and the object instead
+ * (sp__object_random, docs/format-scenario.md); the 0 is never used */
+const double sp__obj_field_defaults[SP__OBJ_FIELDS] = {0, 0, 0, 0, 0, 0, 1, 0};
 const char *const sp__cam_field_names[SP__CAM_FIELDS] = {
     "azimuth", "elevation", "distance", "target_x", "target_y", "target_z",
     "roll", "fov"};

@@ -64,7 +64,7 @@ typedef struct sp__param {
 /* Fields of objects, the camera, lights, environment: indices into params,
  * or -1 when the scenario does not declare them (the default applies). */
 enum { SP__OBJ_YAW, SP__OBJ_PITCH, SP__OBJ_ROLL, SP__OBJ_X, SP__OBJ_Y,
-       SP__OBJ_Z, SP__OBJ_SCALE, SP__OBJ_FIELDS };
+       SP__OBJ_Z, SP__OBJ_SCALE, SP__OBJ_RANDOM, SP__OBJ_FIELDS };
 enum { SP__CAM_AZIMUTH, SP__CAM_ELEVATION, SP__CAM_DISTANCE, SP__CAM_TX,
        SP__CAM_TY, SP__CAM_TZ, SP__CAM_ROLL, SP__CAM_FOV, SP__CAM_FIELDS };
 enum { SP__LIGHT_AZIMUTH, SP__LIGHT_ELEVATION, SP__LIGHT_STRENGTH,

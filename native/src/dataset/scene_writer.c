@@ -341,7 +341,9 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         sp__buf_printf(b, " instance=\"%zu\"", oi + 1);
         attr(b, "model", m->id);
         attr(b, "class", cl->name);
-        sp__buf_printf(b, " class_id=\"%u\">\n", (unsigned)cl->id);
+        sp__buf_printf(b, " class_id=\"%u\"", (unsigned)cl->id);
+        attr_num(b, "random", r->field[SP__OBJ_RANDOM]); /* Object Info Random */
+        sp__buf_puts(b, ">\n");
         if (m->geometry == SP_GEOMETRY_MESH) {
             sp__buf_puts(b, "    <mesh");
             attr(b, "file", m->mesh_file);

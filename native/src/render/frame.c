@@ -298,7 +298,11 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
          * without slots too), objects in order */
         for (size_t k = 0; k < (o->slot_count ? o->slot_count : 1); k++)
             ro->slots[k].crypto_item = ++crypto_items;
-        ro->random = sp__svm_object_random(o->name);
+        /* the scene's value (or Cycles' name hash, docs/format-scene.md); a
+         * double just below 1 stays below 1 as a float */
+        ro->random = (float)o->random;
+        if (o->random_written && ro->random >= 1.0f)
+            ro->random = 0x1.fffffep-1f;
         if (ro->model) { /* the world z range of the model's box, for effects */
             const sp__mesh *m = &ro->model->mesh;
             ro->world_zmin = INFINITY;

@@ -146,6 +146,8 @@ static sp_status build(sp_scene_desc *h)
                                                                        : prims[o->primitive];
         oi->primitive_size = o->primitive_size;
         memcpy(oi->transform, o->transform, sizeof oi->transform);
+        oi->random = o->random;
+        oi->random_written = o->random_written;
         oi->slot_count = o->slot_count;
         t->slots = calloc(o->slot_count ? o->slot_count : 1, sizeof *t->slots);
         if (!t->slots)

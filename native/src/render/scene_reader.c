@@ -10,6 +10,7 @@
 
 #include "base/internal.h"
 #include "render/scene_reader.h"
+#include "render/shader/svm.h"
 
 typedef struct reader {
     sp_diagnostics *diag;
@@ -289,6 +290,19 @@ static void read_object(reader *r, xmlNodePtr n, sp__desc_object *o)
     o->model = str(r, n, "model");
     o->class_name = str(r, n, "class");
     o->class_id = (uint32_t)num(r, n, "class_id");
+    /* Object Info Random: written by the sampler (docs/format-scene.md);
+     * scenes from before it take Cycles' value for the object's name */
+    if (xmlHasProp(n, (const xmlChar *)"random")) {
+        o->random_written = 1;
+        o->random = num(r, n, "random");
+        if (!(o->random >= 0.0 && o->random < 1.0)) {
+            char *m = sp__asprintf("<object random>: %.17g is not in [0, 1)", o->random);
+            bad(r, n, m ? m : "<object random>: not in [0, 1)");
+            free(m);
+        }
+    } else {
+        o->random = sp__svm_object_random(o->name);
+    }
     size_t nslots = 0;
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c))
         nslots += sp__xml_is(c, "slot");

@@ -54,6 +54,9 @@ typedef struct sp__desc_object {
     sp_primitive primitive;         /* !is_mesh */
     float primitive_size;
     double transform[16];           /* object to world, row-major */
+    double random;                  /* Object Info Random: the random attribute in [0, 1),
+                                       or (none written) sp__svm_object_random(name) */
+    int random_written;             /* the random attribute was given */
     sp__desc_slot *slots;
     size_t slot_count;
 } sp__desc_object;
