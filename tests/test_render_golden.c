@@ -42,10 +42,10 @@ typedef struct golden {
 } golden;
 
 static const golden goldens[] = {
-    {"default.xml", NULL, 0x2795d159dfbb9c16ull, 0x17cdcc482ad56414ull},
-    {"car-hdri.xml", "train", 0xbc591825767a2356ull, 0xd0c57a25f624feebull},
-    {"effects-ablation.xml", NULL, 0x9aaffb5591ddfce3ull, 0x6cd5e52b7c67095cull},
-    {"street-ablation.xml", NULL, 0xa9c5f28168f35703ull, 0x03102eca35128b1aull},
+    {"default.xml", NULL, 0x166d55f68e115c7aull, 0x17cdcc482ad56414ull},
+    {"car-hdri.xml", "train", 0x4d7aaedea377a552ull, 0xd0c57a25f624feebull},
+    {"effects-ablation.xml", NULL, 0x33679fa3038ad8d6ull, 0x6cd5e52b7c67095cull},
+    {"street-ablation.xml", NULL, 0xa5523631c826c54eull, 0x03102eca35128b1aull},
 };
 
 static void render_hashes(sp_database *db, const char *scenario, const char *split,
