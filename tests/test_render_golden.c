@@ -46,12 +46,12 @@ typedef struct golden {
 } golden;
 
 static const golden goldens[] = {
-    {"default.xml", NULL, 0xa06da6e491b0be2dull, 0xac0ab70a82aae190ull},
-    {"car-hdri.xml", "train", 0xc29e7518c67f0233ull, 0xc62004a6112fa073ull},
-    {"effects-ablation.xml", NULL, 0xfab2c6eaf9848caeull, 0xaf41e844ff47d184ull},
-    {"street-ablation.xml", NULL, 0xdf4a41975d706ff4ull, 0xe32073573855f8c5ull},
-    {"street.xml", NULL, 0x70e5bd83758f5172ull, 0xdec2d5255037dc2cull},
-    {"tabletop.xml", NULL, 0x4b64dae12bf717aeull, 0x6a216bb4358c6809ull},
+    {"default.xml", NULL, 0x0d87bbd8a9f88e2eull, 0xac0ab70a82aae190ull},
+    {"car-hdri.xml", "train", 0xc2494f43ba6a1983ull, 0xc62004a6112fa073ull},
+    {"effects-ablation.xml", NULL, 0x8730d464cb1a458bull, 0xaf41e844ff47d184ull},
+    {"street-ablation.xml", NULL, 0x0f44e0e21d7d3a81ull, 0xe32073573855f8c5ull},
+    {"street.xml", NULL, 0xdf942523ea38ef3bull, 0xdec2d5255037dc2cull},
+    {"tabletop.xml", NULL, 0x43e6350bed34d9b1ull, 0x6a216bb4358c6809ull},
 };
 
 static void render_hashes(sp_database *db, const char *scenario, const char *split,

@@ -435,6 +435,7 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
             sp__buf_puts(b, " annotated=\"false\"");
         if (pl && pl->items[oi].on >= 0)
             sp__buf_printf(b, " support=\"%ld\"", pl->items[oi].on + 1);
+        attr_num(b, "random", r->field[SP__OBJ_RANDOM]); /* Object Info Random */
         sp__buf_puts(b, ">\n");
         if (m->geometry == SP_GEOMETRY_MESH) {
             sp__buf_puts(b, "    <mesh");
