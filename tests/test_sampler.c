@@ -1653,13 +1653,13 @@ static void test_effects_ablation_example(void **state)
 }
 
 /* sp_sampler_param_map: the sampler's own mapping, at any u.  For every
- * sample of the default, every numeric, model and environment parameter at
+ * sample of the one-object scenario (the former default), every numeric, model and environment parameter at
  * the sample's coordinate gives the value sp_scene_param resolved; material
  * rules have none; the ends of the distributions; bad arguments. */
 static void test_param_map(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("scenarios/default.xml");
+    sp_scenario *sc = load("tests/fixtures/scenarios/one-object.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     const size_t np = sp_scenario_param_count(sc);
     double u[11];

@@ -139,7 +139,9 @@ class RunReportTest(unittest.TestCase):
             self.assertIn("occlusion-missing", ids)
             self.assertIn("not in this dataset", self.text)
         names = param_names(self.DATASET)
-        self.assertEqual(len(names), 11)
+        # every parameter of the scenario, each with its plot
+        self.assertEqual(len(names), len(frame_jsons(self.DATASET)[0]["parameters"]))
+        self.assertGreater(len(names), 10)
         self.assertIn("<td>16</td>", self.text)   # frames
         for n in names:
             self.assertEqual(ids.get("param-" + slug(n)), "img", n)
