@@ -64,6 +64,14 @@ sp_status sp_intrinsics_to_opencv(const sp_intrinsics *k, double K[9]);
 sp_status sp_intrinsics_check(const sp_intrinsics *k, uint32_t width, uint32_t height);
 
 /*
+ * sp_camera_pose_check - SP_OK when cam_to_world is a rigid pose: finite,
+ * its upper 3x3 a rotation (orthonormal within 1e-9), last row 0 0 0 1;
+ * SP_ERROR_INVALID_INPUT otherwise.  Every function below that takes a
+ * pose checks it so.
+ */
+sp_status sp_camera_pose_check(const double cam_to_world[16]);
+
+/*
  * sp_camera_frustum - the OpenGL projection matrix P (row-major) of k for a
  * width x height image, with near and far planes n and f (0 < n < f):
  *

@@ -102,22 +102,26 @@ sp_status sp_camera_ray(const sp_intrinsics *k, const double px[2], double dir[3
     return SP_OK;
 }
 
-/* cam_to_world must be rigid: its upper 3x3 is a rotation R, the
- * translation the camera's position o. */
-static int rigid_ok(const double m[16])
+sp_status sp_camera_pose_check(const double m[16])
 {
+    if (!m)
+        return SP_ERROR_INVALID_ARGUMENT;
     if (!finite_all(m, 16) || m[12] != 0 || m[13] != 0 || m[14] != 0 || m[15] != 1)
-        return 0;
-    for (int a = 0; a < 3; a++)
+        return SP_ERROR_INVALID_INPUT;
+    for (int a = 0; a < 3; a++)   /* the columns of R are orthonormal */
         for (int b = 0; b < 3; b++) {
             double d = 0;
             for (int r = 0; r < 3; r++)
                 d += m[4 * r + a] * m[4 * r + b];
             if (fabs(d - (a == b)) > 1e-9)
-                return 0;
+                return SP_ERROR_INVALID_INPUT;
         }
-    return 1;
+    return SP_OK;
 }
+
+/* cam_to_world must be rigid: its upper 3x3 is a rotation R, the
+ * translation the camera's position o. */
+static int rigid_ok(const double m[16]) { return sp_camera_pose_check(m) == SP_OK; }
 
 sp_status sp_camera_world_to_pixel(const sp_intrinsics *k, const double cam_to_world[16],
                                    const double p[3], double px[2])

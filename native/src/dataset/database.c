@@ -1319,17 +1319,11 @@ static void read_background(loader *L, const char *path)
                 if (!text || sp__parse_doubles(text, m, 16) != 0)
                     report(L, path, cl, "<pose matrix>: the camera-to-world matrix, 16 "
                            "numbers, row-major");
-                else {
-                    double dummy[3];
-                    const double px[2] = {0, 0};
-                    sp_intrinsics unit = {1, 1, 0, 0, 0};
-                    if (sp_camera_pixel_to_plane(&unit, m, px, 0, dummy, NULL) ==
-                        SP_ERROR_INVALID_INPUT)
-                        report(L, path, cl, "<pose> must be rigid (a rotation and a "
-                               "translation, last row 0 0 0 1)");
-                    else
-                        memcpy(b->cam_to_world, m, sizeof m);
-                }
+                else if (sp_camera_pose_check(m) != SP_OK)
+                    report(L, path, cl, "<pose> must be rigid (a rotation and a "
+                           "translation, last row 0 0 0 1)");
+                else
+                    memcpy(b->cam_to_world, m, sizeof m);
                 free(text);
             }
         } else if (sp__xml_is(c, "depth")) {

@@ -246,24 +246,6 @@ static int cell_cmp(const void *pa, const void *pb)
     return (a->b > b->b) - (a->b < b->b);
 }
 
-static int rigid(const double m[16])
-{
-    for (int i = 0; i < 16; i++)
-        if (!isfinite(m[i]))
-            return 0;
-    if (m[12] != 0 || m[13] != 0 || m[14] != 0 || m[15] != 1)
-        return 0;
-    for (int a = 0; a < 3; a++)
-        for (int b = 0; b < 3; b++) {
-            double d = 0;
-            for (int r = 0; r < 3; r++)
-                d += m[4 * r + a] * m[4 * r + b];
-            if (fabs(d - (a == b)) > 1e-9)
-                return 0;
-        }
-    return 1;
-}
-
 typedef struct work {
     vec3 *p;          /* points */
     vec3 *nrm;        /* normals */
@@ -533,7 +515,7 @@ sp_status sp_depth_planes(const float *depth, uint32_t width, uint32_t height,
                                     sizeof versions / sizeof *versions);
     if (st != SP_OK)
         return st;
-    if (sp_intrinsics_check(k, width, height) != SP_OK || !rigid(cam_to_world) ||
+    if (sp_intrinsics_check(k, width, height) != SP_OK || sp_camera_pose_check(cam_to_world) != SP_OK ||
         !(o.depth_scale > 0) || !isfinite(o.depth_scale) || !(o.voxel > 0) ||
         !isfinite(o.voxel) || o.neighbours < 3 || !(o.outlier_ratio > 0) ||
         !(o.distance > 0) || !(o.normal_angle > 0 && o.normal_angle <= 90) ||
