@@ -854,9 +854,9 @@ def build_camera(scene, c, width, height, scene_w, scene_h):
 
 
 def build_ground(scene, g, a, images, tmp):
-    pos, nor, _uv, idx, slots = read_spm(primitive_spm(a.prim_dump, "plane", g["size"], tmp))
+    pos, nor, _uv, idx, slots, _col = read_spm(primitive_spm(a.prim_dump, "plane", g["size"], tmp))
     # UVs in metres, as our renderer
-    me = build_mesh("mesh_ground", (pos, nor, pos[:, :2].copy(), idx, slots), 1)
+    me = build_mesh("mesh_ground", (pos, nor, pos[:, :2].copy(), idx, slots, None), 1)
     slot = g["slot"] or {
         "name": "ground", "material": "default", "base_color": [0.8, 0.8, 0.8],
         "base_color_tex": None, "metallic": 0.0, "roughness": 0.5, "specular": 0.5,
