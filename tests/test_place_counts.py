@@ -47,6 +47,9 @@ for name in sorted(os.listdir(out)):
     assert [int(o.get("instance")) for o in cup_objs] == list(range(6, 6 + nc)), name
     assert all(o.get("annotated") == "false" for o in cup_objs), name
     assert all(o.get("annotated") is None for o in objs if o.get("name") == "ball"), name
+    # nothing stands on anything, nothing is placed or framed
+    assert all(o.get("support") is None for o in objs), name
+    assert root.find("placement") is None and root.find("framing") is None, name
 assert n == 4096, n
 
 w = [1, 2, 3, 4, 3, 2]

@@ -285,6 +285,8 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
         free(supports);
         return SP_ERROR_OUT_OF_MEMORY;
     }
+    for (size_t oi = 0; oi < n; oi++)
+        pl->items[oi].on = -1;
     /* counts: slot k of an object is present when k < its count */
     for (size_t oi = 0; oi < n; oi++) {
         const sp__object *o = &sc->objects[oi];
