@@ -405,6 +405,21 @@ static void test_bad_input(void **state)
     snprintf(rel, sizeof rel, "%sbad_support_object.xml", d);
     expect_cli_error(rel, "6", "object 'cup': <on object=\"shelf\">: unknown support: the scenario "
                            "has no object 'shelf'");
+    snprintf(rel, sizeof rel, "%sbad_two_places.xml", d);
+    expect_cli_error(rel, "7", "object 'crate': only one <place> is allowed");
+    {
+        /* reported once, not once per instance slot */
+        char *path = tu_src(rel);
+        char *cmd = sp__asprintf("'%s' check --db '%s' --scenario '%s'", SP_CLI_PATH, g_dir, path);
+        char *out = NULL;
+        tu_run(cmd, &out);
+        const char *first = strstr(out, "only one <place>");
+        assert_non_null(first);
+        assert_null(strstr(first + 1, "only one <place>"));
+        free(out);
+        free(cmd);
+        free(path);
+    }
     snprintf(rel, sizeof rel, "%sbad_support_model.xml", d);
     expect_cli_error(rel, "10", "object 'cup': <on object=\"box\">: unknown support: model 'crate'");
 }

@@ -657,6 +657,10 @@ static void parse_object_slot(sp__scenario_parser *p, xmlNodePtr n, char *oname,
                 name = sp__strdup("");
             }
         } else if (sp__xml_is(c, "place")) {
+            if (s->objects[oi].place) {
+                ERR(p, sp__xml_line(c), "object '%s': only one <place> is allowed", oname);
+                continue;
+            }
             if (islot == 0)
                 s->objects[oi].place = parse_place(p, c, oname);
             else
