@@ -32,7 +32,9 @@ const char cli_usage_render[] =
     "  --spp N         samples per pixel (default: the scene's)\n"
     "  --threads N     worker threads (default: one per core)\n"
     "  --cache-mb N    resource cache budget in MiB (default 2048)\n"
-    "  --quiet         no progress or summary\n";
+    "  --quiet         no progress or summary\n"
+    "  --composite-hook CMD  run CMD IMAGE MASK OUT on the composite of every scene\n"
+    "                  with a <background> (docs/compositing.md)\n";
 
 int list_push(path_list *l, const char *s)
 {
@@ -181,14 +183,15 @@ static double now(void)
 
 int cli_cmd_render(int argc, char **argv)
 {
-    const char *db_dir = NULL, *out_dir = NULL;
+    const char *db_dir = NULL, *out_dir = NULL, *hook = NULL;
     uint32_t spp = 0, threads = 0, cache_mb = 0;
     int quiet = 0;
     path_list inputs = {0}, scenes = {0};
     int rc = 0, lock_fd = -1;
-    enum { OPT_DB, OPT_OUT, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_QUIET };
+    enum { OPT_DB, OPT_OUT, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_QUIET, OPT_HOOK };
     static const cli_option opts[] = {{"--db", 1},      {"--out", 1},      {"--spp", 1},
-                                      {"--threads", 1}, {"--cache-mb", 1}, {"--quiet", 0}};
+                                      {"--threads", 1}, {"--cache-mb", 1}, {"--quiet", 0},
+                                      {"--composite-hook", 1}};
     cli_parser p;
     cli_init(&p, "render", opts, sizeof opts / sizeof *opts, argc, argv);
     const char *v;
@@ -211,6 +214,8 @@ int cli_cmd_render(int argc, char **argv)
             out_dir = v;
         } else if (k == OPT_QUIET) {
             quiet = 1;
+        } else if (k == OPT_HOOK) {
+            hook = v;
         } else {
             uint32_t *dst = k == OPT_SPP ? &spp : k == OPT_THREADS ? &threads : &cache_mb;
             if (cli_parse_u32(v, dst) != 0 || *dst == 0) {
@@ -254,6 +259,7 @@ int cli_cmd_render(int argc, char **argv)
     sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
     opt.threads = threads;
     opt.cache_bytes = (uint64_t)cache_mb << 20;
+    opt.composite_hook = hook;
     if ((st = sp_renderer_new(db, &opt, &r)) != SP_OK || (st = sp_coco_new(db, &coco)) != SP_OK) {
         fprintf(stderr, "synthpipe render: %s\n", sp_status_string(st));
         rc = 1;

@@ -38,6 +38,8 @@ const char cli_usage_run[] =
     "  --cache-mb N    resource cache budget in MiB (default 2048)\n"
     "  --force         resume although the scenario, database or --spp changed\n"
     "  --quiet         no progress and no summary\n"
+    "  --composite-hook CMD  run CMD IMAGE MASK OUT on the composite of every frame\n"
+    "                  with a <background> (docs/compositing.md)\n"
     "\n"
     "Exit status 0 done, 3 finished with failed frames, 2 bad input, 1 I/O error.\n";
 
@@ -106,7 +108,7 @@ static void progress_show(progress *p, int final)
 /* --- run ----------------------------------------------------------------- */
 
 typedef struct run_args {
-    const char *scenario, *db, *out;
+    const char *scenario, *db, *out, *hook;
     int has_shard, force, quiet;
     uint64_t shard_i, shard_n;
     uint32_t spp, threads, cache_mb;
@@ -370,10 +372,11 @@ static int check_identity(const run_args *a, const ds_info *now_info)
 
 static int parse_run(int argc, char **argv, run_args *a, int *rc)
 {
-    enum { OPT_DB, OPT_OUT, OPT_SHARD, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_FORCE, OPT_QUIET };
+    enum { OPT_DB, OPT_OUT, OPT_SHARD, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_FORCE, OPT_QUIET,
+           OPT_HOOK };
     static const cli_option opts[] = {{"--db", 1},      {"--out", 1},      {"--shard", 1},
                                       {"--spp", 1},     {"--threads", 1},  {"--cache-mb", 1},
-                                      {"--force", 0},   {"--quiet", 0}};
+                                      {"--force", 0},   {"--quiet", 0},    {"--composite-hook", 1}};
     cli_parser p;
     cli_init(&p, "run", opts, sizeof opts / sizeof *opts, argc, argv);
     const char *v;
@@ -397,6 +400,7 @@ static int parse_run(int argc, char **argv, run_args *a, int *rc)
         case OPT_OUT: a->out = v; break;
         case OPT_FORCE: a->force = 1; break;
         case OPT_QUIET: a->quiet = 1; break;
+        case OPT_HOOK: a->hook = v; break;
         case OPT_SHARD:
             a->has_shard = 1;
             if (cli_parse_pair(v, '/', &a->shard_i, &a->shard_n) != 0 || a->shard_n == 0 ||
@@ -607,6 +611,7 @@ int cli_cmd_run(int argc, char **argv)
     sp_render_options ro = SP_RENDER_OPTIONS_DEFAULT;
     ro.threads = a.threads;
     ro.cache_bytes = (uint64_t)a.cache_mb << 20;
+    ro.composite_hook = a.hook;
     if (pr.done < info.frame_count && (st = sp_renderer_new(db, &ro, &r)) != SP_OK) {
         fprintf(stderr, "synthpipe run: %s\n", sp_status_string(st));
         free(todo);

@@ -56,9 +56,13 @@ typedef struct sp_render_options {
     size_t struct_size;      /* sizeof(sp_render_options) */
     uint32_t threads;        /* 0: one per core */
     uint64_t cache_bytes;    /* resource cache budget; 0: 2 GiB */
+    /* Version 2: a shell command run on the composite of every frame with a
+     * <background> (docs/compositing.md#the-composite-hook): "CMD IMAGE MASK
+     * OUT" through /bin/sh; NULL: none.  Copied by sp_renderer_new. */
+    const char *composite_hook;
 } sp_render_options;
 
-#define SP_RENDER_OPTIONS_DEFAULT { sizeof(sp_render_options), 0, 0 }
+#define SP_RENDER_OPTIONS_DEFAULT { sizeof(sp_render_options), 0, 0, NULL }
 
 typedef struct sp_cache_stats {
     uint64_t loads;          /* resources loaded from disk (or built) */

@@ -187,6 +187,34 @@ typedef struct sp_scene_ground_info {
 /* NULL when the scene has no ground.  Owned by desc, like every struct here. */
 const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *desc);
 
+/* The photo the objects are composited into (<background>,
+ * docs/format-scene.md#background, docs/compositing.md).  Files are as
+ * written: relative to the database folder (the renderer confines them to
+ * it, like mesh files); NULL for an attribute the scene leaves out. */
+typedef enum sp_background_colour_match {
+    SP_COLOUR_MATCH_NONE = 0,
+    SP_COLOUR_MATCH_STATISTICS = 1  /* mean / std transfer inside the mask */
+} sp_background_colour_match;
+
+typedef struct sp_scene_background_info {
+    const char *id;                /* the database background's id */
+    const char *image;             /* the photo */
+    uint32_t width, height;        /* its size: the scene's image size */
+    const char *depth;             /* its depth map, or NULL */
+    double depth_scale;            /* metres per stored depth unit (1 when not written) */
+    const char *occupancy;         /* its free-floor mask, or NULL */
+    int has_distortion;
+    double distortion[5];          /* k1 k2 p1 p2 k3, when has_distortion */
+    sp_background_labels labels;   /* the photo's own labels (database.h) */
+    const char *labels_file;       /* NULL without labels */
+    const char *labels_image;      /* COCO: the photo's file_name in it; else NULL */
+    sp_background_colour_match colour_match;
+} sp_scene_background_info;
+
+/* NULL when the scene has no <background>.  Owned by desc, like every
+ * struct here. */
+const sp_scene_background_info *sp_scene_desc_background(const sp_scene_desc *desc);
+
 size_t sp_scene_desc_object_count(const sp_scene_desc *desc);
 const sp_scene_object_info *sp_scene_desc_object(const sp_scene_desc *desc, size_t i);
 /* Slot k of object i, and effect e of that slot; NULL out of range. */

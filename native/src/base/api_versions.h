@@ -31,6 +31,13 @@ typedef struct sp__render_options_v1 {
     uint64_t cache_bytes;
 } sp__render_options_v1;
 
+typedef struct sp__render_options_v2 {
+    size_t struct_size;
+    uint32_t threads;
+    uint64_t cache_bytes;
+    const char *composite_hook;
+} sp__render_options_v2;
+
 typedef struct sp__frame_settings_v1 {
     size_t struct_size;
     uint32_t width, height;
@@ -52,13 +59,13 @@ typedef struct sp__plane_options_v1 {
  * layout's sizeof (checked below, so a field added without a new entry
  * fails to compile). */
 #define SP__SAMPLER_OPTIONS_SIZES {sizeof(sp__sampler_options_v1)}
-#define SP__RENDER_OPTIONS_SIZES {sizeof(sp__render_options_v1)}
+#define SP__RENDER_OPTIONS_SIZES {sizeof(sp__render_options_v1), sizeof(sp__render_options_v2)}
 #define SP__FRAME_SETTINGS_SIZES {sizeof(sp__frame_settings_v1)}
 #define SP__PLANE_OPTIONS_SIZES {sizeof(sp__plane_options_v1)}
 
 _Static_assert(sizeof(sp__sampler_options_v1) == sizeof(sp_sampler_options),
                "sp_sampler_options changed: freeze the old layout and add its size");
-_Static_assert(sizeof(sp__render_options_v1) == sizeof(sp_render_options),
+_Static_assert(sizeof(sp__render_options_v2) == sizeof(sp_render_options),
                "sp_render_options changed: freeze the old layout and add its size");
 _Static_assert(sizeof(sp__frame_settings_v1) == sizeof(sp_frame_settings),
                "sp_frame_settings changed: freeze the old layout and add its size");

@@ -240,10 +240,17 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
     sp__buf_puts(&b, "\n  }");
     json_post(&b, f);
     sp__buf_printf(&b, ",\n  \"image\": {\"width\": %u, \"height\": %u, \"spp\": %u, "
-                       "\"file\": \"%s.%s\", \"exr\": \"%s.exr\"%s%s%s},\n  \"objects\": [",
+                       "\"file\": \"%s.%s\", \"exr\": \"%s.exr\"%s%s%s",
                    f->width, f->height, f->samples, base, image_ext(f), base,
                    f->post_geometric ? ", \"labels_exr\": \"" : "",
                    f->post_geometric ? base : "", f->post_geometric ? "_post.exr\"" : "");
+    if (f->composite) { /* a composite: its KITTI labels and the background */
+        sp__buf_printf(&b, ", \"kitti_labels\": \"%s_kitti.txt\"},\n", base);
+        sp__composite_json(f, &b);
+        sp__buf_puts(&b, "  \"objects\": [");
+    } else {
+        sp__buf_puts(&b, "},\n  \"objects\": [");
+    }
     for (size_t i = 0; i < n; i++) {
         sp__buf_puts(&b, i ? ",\n    " : "\n    ");
         sp__buf_printf(&b, "{\"instance\": %u, \"name\": ", a[i].instance);
@@ -583,7 +590,15 @@ size_t sp_frame_output_suffixes(const sp_frame *f, const char *const **suffixes)
                                            "_class.png", ".json"};
     static const char *const jpg_post[] = {".exr", "_post.exr", ".jpg", "_instance.png",
                                            "_class.png", ".json"};
+    static const char *const png_bg[] = {".exr", "_post.exr", ".png", "_instance.png",
+                                         "_class.png", ".json", "_kitti.txt"};
+    static const char *const jpg_bg[] = {".exr", "_post.exr", ".jpg", "_instance.png",
+                                         "_class.png", ".json", "_kitti.txt"};
     int jpeg = (f->desc.post.enabled >> SP__POST_JPEG) & 1u;
+    if (f->composite) {
+        *suffixes = jpeg ? jpg_bg : png_bg;
+        return 7;
+    }
     if (f->post_geometric) {
         *suffixes = jpeg ? jpg_post : png_post;
         return 6;
@@ -732,6 +747,16 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
             goto fail;
     }
     free(path);
+    path = NULL;
+    if (f->composite) {
+        path = sp__asprintf("%s/%s_kitti.txt", out_dir, base);
+        if (!path || (st = sp__composite_write_kitti(f, path)) != SP_OK) {
+            if (st == SP_ERROR_IO)
+                err = sp__asprintf("cannot write: %s", strerror(errno));
+            goto fail;
+        }
+        free(path);
+    }
     path = sp__asprintf("%s/%s.json", out_dir, base);
     if (!path || (st = write_json(f, path, base)) != SP_OK) {
         if (st == SP_ERROR_IO)
@@ -865,6 +890,8 @@ static sp_status coco_entries(const sp_frame *f, const char *image_file, uint64_
         sp__buf_puts(annotations, "}");
     }
     free(a);
+    if (f->composite) /* the photo's own labels */
+        sp__composite_coco(f, image_id, id_base, annotations, annotation_count, sep);
     return images->failed || annotations->failed ? SP_ERROR_OUT_OF_MEMORY : SP_OK;
 }
 

@@ -82,6 +82,10 @@ static sp_status film_alloc(sp_frame *f)
             f->shadow[i] = 1.0f;
     if (f->ground_mode == SP__GROUND_CATCHER)
         f->catcher_sum = calloc(n * 9, sizeof *f->catcher_sum);
+    if (f->composite && sp__composite_film(f) != SP_OK) {
+        film_free(f);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
     if (!f->sum || !f->beauty || !f->depth || !f->normal || !f->albedo || !f->instance ||
         !f->class_id || !f->material || !f->crypto || !f->shadow ||
         (f->ground_mode == SP__GROUND_CATCHER && !f->catcher_sum)) {
@@ -126,6 +130,7 @@ void sp_frame_free(sp_frame *f)
     film_free(f);
     sp__scene_desc_free(&f->desc);
     free(f->source_exr);
+    sp__composite_free(f->composite);
     free(f);
 }
 
@@ -411,6 +416,12 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
         f->env_intensity = (float)d->env_intensity;
         f->env_rot = sp__envmap_rotation_of(f->env_rotation);
     }
+    if (d->has_background && (st = sp__composite_load(f, diag)) != SP_OK) {
+        if (st == SP_ERROR_OUT_OF_MEMORY)
+            return st;
+        if (worst == SP_OK)
+            worst = st;
+    }
     sp__frame_build_lights(f);
     if (worst != SP_OK)
         return worst;
@@ -518,6 +529,8 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
         return SP_ERROR_OUT_OF_RANGE;
     uint32_t w = s->width ? s->width : f->desc.width;
     uint32_t h = s->height ? s->height : f->desc.height;
+    if (f->composite && (w != f->desc.width || h != f->desc.height))
+        return SP_ERROR_INVALID_ARGUMENT;   /* the photo fixes the image size */
     if (w != f->width || h != f->height) {
         /* rescale the intrinsics with the image */
         double sx = (double)w / f->width, sy = (double)h / f->height;

@@ -67,6 +67,26 @@ sp_status sp__frame_post(sp_frame *f)
         return SP_ERROR_OUT_OF_MEMORY;
     for (size_t i = 0; i < 4 * n; i++)
         f->post_rgba[i] = sp__frame_picture_value(f->beauty[i]);
+    if (f->composite) {
+        /* the composite (composite.c: the background's lens, occlusion by
+         * its depth), then the scene's photometric effects on it */
+        sp_status cst = sp__composite_post(f);
+        sp__post_params q = *pp;
+        q.enabled &= ~((1u << SP__POST_DISTORTION) | (1u << SP__POST_CHROMATIC_ABERRATION));
+        sp__post_layers l = {f->width, f->height, f->post_rgba, f->post_depth,
+                             f->post_normal, f->post_albedo,
+                             {f->post_ids[0], f->post_ids[1], f->post_ids[2]},
+                             {f->fx, f->fy, f->cx, f->cy, f->skew}, 0};
+        if (cst == SP_OK && q.enabled)
+            cst = sp__post_apply(&q, &l);
+        if (cst != SP_OK) {
+            sp__frame_post_free(f);
+            return cst;
+        }
+        f->post_display = l.display;
+        f->post_done = 1;
+        return SP_OK;
+    }
     if (!pp->enabled) {
         f->post_done = 1;
         return SP_OK;

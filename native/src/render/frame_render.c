@@ -80,6 +80,14 @@ static void *worker(void *arg)
                     c[7] += L.y;
                     c[8] += L.z;
                 }
+                if (f->composite && covered == 0) {
+                    /* no object: environment or through the catcher, which
+                     * the photo replaces (composite.h) */
+                    double *bg = &f->composite->bg_sum[3 * (size_t)pixel];
+                    bg[0] += L.x;
+                    bg[1] += L.y;
+                    bg[2] += L.z;
+                }
                 acc[0] += L.x;
                 acc[1] += L.y;
                 acc[2] += L.z;
@@ -153,6 +161,8 @@ static void normalize(sp_frame *f)
         double inv = n ? 1.0 / n : 0;
         for (size_t i = row * y; i < row * (y + 1); i++)
             f->beauty[i] = (float)(f->sum[i] * inv);
+        if (f->composite)
+            sp__composite_normalize_row(f, y, inv);
         if (!f->catcher_sum)
             continue;
         /* shadow = with / without over the catcher's samples (1 where none
@@ -252,7 +262,10 @@ sp_status sp_frame_write(const sp_frame *f, const char *out_dir, sp_diagnostics 
     if (!f || !out_dir || !diag)
         return SP_ERROR_INVALID_ARGUMENT;
     sp_status st = sp__frame_post_ensure(f);
-    if (st != SP_OK)
+    if (st != SP_OK) {
+        if (f->composite && f->composite->error)   /* the composite hook's */
+            sp__diag_addf(diag, f->desc.path, 0, "%s", f->composite->error);
         return st;
+    }
     return sp__frame_write_outputs(f, out_dir, diag);
 }

@@ -97,6 +97,14 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
     sp_frame *f = NULL;
     if ((st = sp_frame_load(r, scene_path, diag, &f)) != SP_OK)
         return st;
+    if (f->composite) {
+        /* the EXR does not hold the objects over a transparent film */
+        sp__diag_addf(diag, scene_path, f->desc.background.line,
+                      "a scene with a <background> cannot be re-processed from its EXR: "
+                      "render it again");
+        sp_frame_free(f);
+        return SP_ERROR_INVALID_INPUT;
+    }
     if ((uint32_t)w != f->width || (uint32_t)h != f->height) {
         sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
         fs.width = (uint32_t)w;

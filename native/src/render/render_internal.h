@@ -12,6 +12,7 @@
 #include "render/amodal.h"
 #include "render/bsdf.h"
 #include "render/cache.h"
+#include "render/composite.h"
 #include "render/distribution2d.h"
 #include "render/effects.h"
 #include "render/envmap.h"
@@ -33,6 +34,7 @@ struct sp_renderer {
      * uses them (index: the database's material index; NULL: not yet) */
     sp__program **programs;
     unsigned char *program_failed;
+    char *composite_hook;    /* sp_render_options.composite_hook (owned), or NULL */
 };
 
 /* Cached values. */
@@ -171,6 +173,9 @@ struct sp_frame {
     /* a frame of sp_frame_load_rendered (frame_rendered.c): the EXR its
      * passes come from, copied by sp_frame_write; NULL for a rendered frame */
     char *source_exr;
+    /* the scene's <background> (composite.h): the photo and the composite's
+     * layers; NULL without one */
+    sp__composite *composite;
 };
 
 /* The EXR attributes that tie a rendered EXR to its scene (frame_rendered.c,

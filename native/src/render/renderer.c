@@ -30,12 +30,17 @@ sp_status sp_renderer_new(const sp_database *db, const sp_render_options *option
     if (!r)
         return SP_ERROR_OUT_OF_MEMORY;
     r->db = db;
+    if (options->composite_hook && !(r->composite_hook = sp__strdup(options->composite_hook))) {
+        free(r);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
     size_t nm = sp_database_material_count(db);
     r->programs = calloc(nm ? nm : 1, sizeof *r->programs);
     r->program_failed = calloc(nm ? nm : 1, 1);
     if (!r->programs || !r->program_failed) {
         free(r->programs);
         free(r->program_failed);
+        free(r->composite_hook);
         free(r);
         return SP_ERROR_OUT_OF_MEMORY;
     }
@@ -68,6 +73,7 @@ void sp_renderer_free(sp_renderer *r)
         sp__program_free(r->programs[i]);
     free(r->programs);
     free(r->program_failed);
+    free(r->composite_hook);
     free(r);
 }
 

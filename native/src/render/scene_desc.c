@@ -28,6 +28,7 @@ struct sp_scene_desc {
     sp_scene_environment_info environment;
     sp_scene_ground_info ground;
     sp_scene_slot_info ground_slot;
+    sp_scene_background_info background;
     sp_scene_param_info *params;
     double *param_numbers;          /* 16 per parameter */
     sp_scene_light_info *lights;
@@ -102,6 +103,14 @@ static sp_status build(sp_scene_desc *h)
         (sp_ground_mode)d->ground_mode,
         d->ground_mode == SP__GROUND_CATCHER ? "catcher" : "surface", d->ground_size,
         d->has_ground_slot ? &h->ground_slot : NULL};
+
+    const sp__desc_background *b = &d->background;
+    h->background = (sp_scene_background_info){
+        b->id, b->image, b->width, b->height, b->depth, b->depth_scale, b->occupancy,
+        b->has_distortion, {0}, (sp_background_labels)b->labels, b->labels_file,
+        b->labels_image,
+        b->colour_match ? SP_COLOUR_MATCH_STATISTICS : SP_COLOUR_MATCH_NONE};
+    memcpy(h->background.distortion, b->distortion, sizeof b->distortion);
 
     size_t np = d->param_count ? d->param_count : 1;
     h->params = calloc(np, sizeof *h->params);
@@ -274,6 +283,11 @@ const sp_scene_camera_info *sp_scene_desc_camera(const sp_scene_desc *h)
 const sp_scene_environment_info *sp_scene_desc_environment(const sp_scene_desc *h)
 {
     return h && h->d.has_environment ? &h->environment : NULL;
+}
+
+const sp_scene_background_info *sp_scene_desc_background(const sp_scene_desc *h)
+{
+    return h && h->d.has_background ? &h->background : NULL;
 }
 
 const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *h)

@@ -493,6 +493,55 @@ static uint64_t render_key(xmlNodePtr root)
     return h;
 }
 
+/* <background> (docs/format-scene.md#background): the photo's size must be
+ * the scene's image size (read before: <image> comes first). */
+static void read_background(reader *r, xmlNodePtr c, sp__scene_desc *d)
+{
+    sp__desc_background *b = &d->background;
+    d->has_background = 1;
+    b->line = sp__xml_line(c);
+    b->id = str(r, c, "id");
+    b->image = str(r, c, "image");
+    double w = num(r, c, "width"), h = num(r, c, "height");
+    if (w != d->width || h != d->height) {
+        char *m = sp__asprintf("<background width height>: the photo is %gx%g pixels but the "
+                               "<image> is %ux%u: the scene's image must have the photo's size",
+                               w, h, d->width, d->height);
+        bad(r, c, m ? m : "<background>: the photo's size is not the image's");
+        free(m);
+    }
+    b->width = d->width;
+    b->height = d->height;
+    b->depth = str(r, c, "depth");
+    b->depth_scale = 1;
+    if (xmlHasProp(c, (const xmlChar *)"depth_scale")) {
+        b->depth_scale = num(r, c, "depth_scale");
+        if (!(b->depth_scale > 0) || !isfinite(b->depth_scale))
+            bad(r, c, "<background depth_scale>: metres per unit must be a positive number");
+    }
+    b->occupancy = str(r, c, "occupancy");
+    if (xmlHasProp(c, (const xmlChar *)"distortion")) {
+        b->has_distortion = 1;
+        nums_attr(r, c, "distortion", b->distortion, 5);
+        for (int k = 0; k < 5; k++)
+            if (!isfinite(b->distortion[k]))
+                bad(r, c, "<background distortion>: the coefficients must be finite");
+    }
+    char *labels = sp__xml_attr(c, "labels");
+    b->labels = !labels ? SP__LABELS_NONE
+              : strcmp(labels, "coco") == 0 ? SP__LABELS_COCO : SP__LABELS_KITTI;
+    free(labels);
+    b->labels_file = str(r, c, "labels_file");
+    b->labels_image = str(r, c, "labels_image");
+    if (b->labels != SP__LABELS_NONE && !b->labels_file)
+        bad(r, c, "<background labels>: labels_file names the labels file");
+    if (b->labels == SP__LABELS_COCO && !b->labels_image)
+        bad(r, c, "<background labels=\"coco\">: labels_image names the photo in the COCO file");
+    char *cm = sp__xml_attr(c, "colour_match");
+    b->colour_match = cm && strcmp(cm, "statistics") == 0;
+    free(cm);
+}
+
 static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
 {
     d->render_key = render_key(root);
@@ -584,6 +633,8 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
                 bad(r, c, "<ground mode=\"surface\">: a visible ground needs a <slot> "
                           "with its material");
             }
+        } else if (sp__xml_is(c, "background")) {
+            read_background(r, c, d);
         } else if (sp__xml_is(c, "light")) {
             read_light(r, c, &d->lights[d->light_count++]);
         } else if (sp__xml_is(c, "object")) {
@@ -640,6 +691,12 @@ void sp__scene_desc_free(sp__scene_desc *d)
     free(d->env_file);
     if (d->has_ground_slot)
         slot_free(&d->ground_slot);
+    free(d->background.id);
+    free(d->background.image);
+    free(d->background.depth);
+    free(d->background.occupancy);
+    free(d->background.labels_file);
+    free(d->background.labels_image);
     memset(d, 0, sizeof *d);
 }
 

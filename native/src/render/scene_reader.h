@@ -86,6 +86,27 @@ typedef struct sp__desc_light {
     double size;                    /* area: m, side of the square */
 } sp__desc_light;
 
+/* The photo the objects are composited into (<background>, issue 12;
+ * docs/compositing.md).  Files are relative to the database folder. */
+typedef enum sp__desc_labels { SP__LABELS_NONE = 0, SP__LABELS_COCO = 1, SP__LABELS_KITTI = 2 }
+    sp__desc_labels;
+
+typedef struct sp__desc_background {
+    char *id;
+    char *image;                    /* the photo */
+    uint32_t width, height;         /* its size, = the <image>'s */
+    char *depth;                    /* depth map; NULL: none */
+    double depth_scale;             /* metres per stored unit */
+    char *occupancy;                /* NULL: none (placement only) */
+    int has_distortion;
+    double distortion[5];           /* k1 k2 p1 p2 k3 (OpenCV / Brown-Conrady) */
+    sp__desc_labels labels;
+    char *labels_file;              /* NULL without labels */
+    char *labels_image;             /* COCO: the photo's file_name; else NULL */
+    int colour_match;               /* 0 none, 1 statistics */
+    int line;
+} sp__desc_background;
+
 typedef struct sp__desc_param {
     char *name;
     char *value;                    /* as written */
@@ -116,6 +137,8 @@ typedef struct sp__scene_desc {
     int ground_line;
     int has_ground_slot;            /* else the default material (catcher only) */
     sp__desc_slot ground_slot;
+    int has_background;
+    sp__desc_background background;
     sp__desc_light *lights;
     size_t light_count;
     sp__desc_object *objects;

@@ -1,0 +1,726 @@
+/*
+ * composite.c - rendered objects composited into the scene's background
+ * photo (composite.h; docs/compositing.md#the-composite).
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <math.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "base/internal.h"
+#include "io/image_io.h"
+#include "post/post.h"
+#include "render/composite.h"
+#include "render/render_internal.h"
+#include "render/shading.h"
+
+extern char **environ;
+
+void sp__composite_free(sp__composite *c)
+{
+    if (!c)
+        return;
+    free(c->photo);
+    free(c->depth);
+    sp_kitti_labels_free(c->kitti);
+    free(c->bg_sum);
+    free(c->fg);
+    free(c->error);
+    free(c);
+}
+
+/* --- loading --------------------------------------------------------------- */
+
+/* A file of the background: inside the database folder, existing. */
+static char *bg_file(const sp_frame *f, const char *attr, const char *rel, sp_diagnostics *diag)
+{
+    const char *why = NULL;
+    char *full = NULL;
+    int line = f->desc.background.line;
+    if (sp__path_inside(sp_database_dir(f->renderer->db), rel, &full, &why) != 0) {
+        sp__diag_addf(diag, f->desc.path, line, "<background %s=\"%s\">: %s", attr, rel, why);
+        return NULL;
+    }
+    if (!sp__path_exists(full)) {
+        sp__diag_addf(diag, f->desc.path, line, "<background %s>: %s does not exist", attr,
+                      full);
+        free(full);
+        return NULL;
+    }
+    return full;
+}
+
+/* Read an image of the background, of the scene's size; NULL after a report. */
+static float *bg_image(const sp_frame *f, const char *attr, const char *rel, sp_colorspace cs,
+                       int channels, sp_diagnostics *diag, sp_status *st)
+{
+    char *path = bg_file(f, attr, rel, diag);
+    if (!path) {
+        *st = SP_ERROR_INVALID_INPUT;
+        return NULL;
+    }
+    sp__image img = {0};
+    char *err = NULL;
+    sp_status s = sp__image_read_channels(path, cs, channels, &img, &err);
+    float *px = NULL;
+    if (s != SP_OK) {
+        sp__diag_addf(diag, f->desc.path, f->desc.background.line, "<background %s>: %s", attr,
+                      err ? err : sp_status_string(s));
+        *st = s == SP_ERROR_OUT_OF_MEMORY ? s : SP_ERROR_INVALID_INPUT;
+    } else if ((uint32_t)img.width != f->desc.width || (uint32_t)img.height != f->desc.height) {
+        sp__diag_addf(diag, f->desc.path, f->desc.background.line,
+                      "<background %s>: %s is %dx%d pixels, the scene's image is %ux%u", attr,
+                      path, img.width, img.height, f->desc.width, f->desc.height);
+        *st = SP_ERROR_INVALID_INPUT;
+    } else {
+        px = img.pixels;
+        img.pixels = NULL;
+    }
+    sp__image_free(&img);
+    free(err);
+    free(path);
+    return px;
+}
+
+sp_status sp__composite_load(sp_frame *f, sp_diagnostics *diag)
+{
+    const sp__desc_background *b = &f->desc.background;
+    sp__post_params *pp = &f->desc.post;
+    const unsigned geometric = (1u << SP__POST_DISTORTION) | (1u << SP__POST_CHROMATIC_ABERRATION);
+    if (pp->enabled & geometric) {
+        sp__diag_addf(diag, f->desc.path, b->line,
+                      "<background>: the scene's own <post> distortion or chromatic aberration "
+                      "would move the objects against the photo; a background's lens is its "
+                      "distortion attribute");
+        return SP_ERROR_INVALID_INPUT;
+    }
+    sp__composite *c = calloc(1, sizeof *c);
+    if (!c)
+        return SP_ERROR_OUT_OF_MEMORY;
+    f->composite = c;
+    c->width = f->desc.width;
+    c->height = f->desc.height;
+    sp_status st = SP_OK, worst = SP_OK;
+    c->photo = bg_image(f, "image", b->image, SP_COLORSPACE_SRGB, 3, diag, &st);
+    if (!c->photo)
+        worst = st;
+    if (b->depth) {
+        c->depth = bg_image(f, "depth", b->depth, SP_COLORSPACE_LINEAR, 1, diag, &st);
+        if (!c->depth && worst == SP_OK)
+            worst = st;
+        size_t n = (size_t)c->width * c->height;
+        for (size_t i = 0; c->depth && i < n; i++)
+            c->depth[i] = (float)(c->depth[i] * b->depth_scale);
+    }
+    if (b->labels == SP__LABELS_KITTI) {
+        char *path = bg_file(f, "labels_file", b->labels_file, diag);
+        if (!path)
+            worst = worst == SP_OK ? SP_ERROR_INVALID_INPUT : worst;
+        else if ((st = sp_kitti_labels_read(path, diag, &c->kitti, &c->kitti_count)) != SP_OK)
+            worst = worst == SP_OK ? (st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT)
+                                   : worst;
+        free(path);
+    } else if (b->labels == SP__LABELS_COCO) {
+        sp__diag_addf(diag, f->desc.path, b->line,
+                      "<background labels=\"coco\">: carrying a photo's COCO labels into the "
+                      "outputs is not supported yet (KITTI labels are)");
+        worst = worst == SP_OK ? SP_ERROR_INVALID_INPUT : worst;
+    }
+    if (worst != SP_OK)
+        return worst;
+    if (b->has_distortion) {
+        /* the post stage's Brown-Conrady lens: the rendered layers and the
+         * amodal masks go through it as through a <post type="distortion"> */
+        sp__lens *l = &pp->lens;
+        memset(l, 0, sizeof *l);
+        l->model = SP__LENS_BROWN;
+        l->k[0] = b->distortion[0];
+        l->k[1] = b->distortion[1];
+        l->p[0] = b->distortion[2];
+        l->p[1] = b->distortion[3];
+        l->k[2] = b->distortion[4];
+        pp->enabled |= 1u << SP__POST_DISTORTION;
+    }
+    return SP_OK;
+}
+
+sp_status sp__composite_film(sp_frame *f)
+{
+    sp__composite *c = f->composite;
+    if (f->width != c->width || f->height != c->height)
+        return SP_ERROR_INVALID_ARGUMENT;   /* the photo fixes the size */
+    size_t n = (size_t)f->width * f->height;
+    free(c->bg_sum);
+    free(c->fg);
+    c->bg_sum = calloc(3 * n, sizeof *c->bg_sum);
+    c->fg = calloc(4 * n, sizeof *c->fg);
+    return c->bg_sum && c->fg ? SP_OK : SP_ERROR_OUT_OF_MEMORY;
+}
+
+void sp__composite_normalize_row(sp_frame *f, uint32_t y, double inv)
+{
+    sp__composite *c = f->composite;
+    for (size_t p = (size_t)y * f->width; p < (size_t)(y + 1) * f->width; p++) {
+        for (int k = 0; k < 3; k++)
+            c->fg[4 * p + (size_t)k] =
+                (float)((f->sum[4 * p + (size_t)k] - c->bg_sum[3 * p + (size_t)k]) * inv);
+        c->fg[4 * p + 3] = f->beauty[4 * p + 3];
+    }
+}
+
+/* --- the composite --------------------------------------------------------- */
+
+static float *dup_floats(const float *src, size_t n)
+{
+    float *d = malloc(n * sizeof *d);
+    if (d)
+        memcpy(d, src, n * sizeof *d);
+    return d;
+}
+
+/* Depth along the view axis of the ground z = 0 (within the catcher's
+ * square) seen through pinhole position (u, v); INFINITY when the ray
+ * misses it. */
+static float ground_depth(const sp_frame *f, double u, double v)
+{
+    if (f->ground_mode != SP__GROUND_CATCHER || !isfinite(u) || !isfinite(v))
+        return INFINITY;
+    sp__v3 org, dir;
+    sp__camera_ray(f, u, v, &org, &dir);
+    if (!(dir.z < 0) || !(org.z > 0))
+        return INFINITY;
+    float t = -org.z / dir.z;
+    float half = (float)(0.5 * f->desc.ground_size);
+    float x = org.x + t * dir.x, y = org.y + t * dir.y;
+    if (fabsf(x) > half || fabsf(y) > half)
+        return INFINITY;
+    const float *m = f->cam_to_world.m;   /* forward: the camera's -z axis */
+    float along = -(dir.x * m[2] + dir.y * m[6] + dir.z * m[10]);
+    return t * along;
+}
+
+/* Reinhard et al. 2001 ("Color transfer between images"): linear RGB ->
+ * LMS -> log10 -> l alpha beta. */
+static void to_lab(const float *rgb, double out[3])
+{
+    double r = rgb[0], g = rgb[1], b = rgb[2];
+    double L = 0.3811 * r + 0.5783 * g + 0.0402 * b;
+    double M = 0.1967 * r + 0.7244 * g + 0.0782 * b;
+    double S = 0.0241 * r + 0.1288 * g + 0.8444 * b;
+    L = log10(L > 1e-6 ? L : 1e-6);
+    M = log10(M > 1e-6 ? M : 1e-6);
+    S = log10(S > 1e-6 ? S : 1e-6);
+    out[0] = (L + M + S) / sqrt(3.0);
+    out[1] = (L + M - 2 * S) / sqrt(6.0);
+    out[2] = (L - M) / sqrt(2.0);
+}
+
+static void from_lab(const double lab[3], float *rgb)
+{
+    double a = lab[0] / sqrt(3.0), b = lab[1] / sqrt(6.0), c = lab[2] / sqrt(2.0);
+    double L = pow(10.0, a + b + c), M = pow(10.0, a + b - c), S = pow(10.0, a - 2 * b);
+    rgb[0] = (float)(4.4679 * L - 3.5873 * M + 0.1193 * S);
+    rgb[1] = (float)(-1.2186 * L + 2.3809 * M - 0.1624 * S);
+    rgb[2] = (float)(0.0497 * L - 0.2439 * M + 1.2045 * S);
+}
+
+/* Colour matching (colour_match="statistics"): the objects' colour (fg
+ * un-premultiplied) where an object is visible with coverage >= 0.5 (the
+ * mask), and the photo's pixels around it (the ring: the mask's bounding
+ * box widened by half its size on every side, minus the object pixels),
+ * both in l alpha beta; the objects' colours are moved so that their mean
+ * and standard deviation per channel become the ring's. */
+static void colour_match(sp_frame *f, float *fg, const float *inst)
+{
+    sp__composite *c = f->composite;
+    uint32_t w = f->width, h = f->height;
+    uint32_t x0 = w, y0 = h, x1 = 0, y1 = 0;
+    for (uint32_t y = 0; y < h; y++)
+        for (uint32_t x = 0; x < w; x++) {
+            size_t p = (size_t)y * w + x;
+            if (inst[p] > 0 && fg[4 * p + 3] >= 0.5f) {
+                if (x < x0) x0 = x;
+                if (x > x1) x1 = x;
+                if (y < y0) y0 = y;
+                if (y > y1) y1 = y;
+            }
+        }
+    c->matched = 0;
+    if (x0 > x1)
+        return;
+    uint32_t mx = (x1 - x0 + 1) / 2, my = (y1 - y0 + 1) / 2;
+    uint32_t rx0 = x0 > mx ? x0 - mx : 0, ry0 = y0 > my ? y0 - my : 0;
+    uint32_t rx1 = x1 + mx < w ? x1 + mx : w - 1, ry1 = y1 + my < h ? y1 + my : h - 1;
+    double s[2][6] = {{0}};   /* per set: sum, sum of squares per channel */
+    double cnt[2] = {0, 0};
+    for (uint32_t y = ry0; y <= ry1; y++)
+        for (uint32_t x = rx0; x <= rx1; x++) {
+            size_t p = (size_t)y * w + x;
+            double lab[3];
+            int set;
+            if (inst[p] > 0 && fg[4 * p + 3] >= 0.5f) {
+                float col[3];
+                for (int k = 0; k < 3; k++)
+                    col[k] = fg[4 * p + (size_t)k] / fg[4 * p + 3];
+                to_lab(col, lab);
+                set = 0;
+            } else if (inst[p] == 0 && fg[4 * p + 3] == 0) {
+                to_lab(&c->photo[3 * p], lab);
+                set = 1;
+            } else {
+                continue;
+            }
+            cnt[set]++;
+            for (int k = 0; k < 3; k++) {
+                s[set][k] += lab[k];
+                s[set][3 + k] += lab[k] * lab[k];
+            }
+        }
+    if (cnt[0] < 1 || cnt[1] < 1)
+        return;
+    double mean[2][3], sd[2][3];
+    for (int set = 0; set < 2; set++)
+        for (int k = 0; k < 3; k++) {
+            mean[set][k] = s[set][k] / cnt[set];
+            double var = s[set][3 + k] / cnt[set] - mean[set][k] * mean[set][k];
+            sd[set][k] = var > 0 ? sqrt(var) : 0;
+            (set ? c->match_target : c->match_source)[k] = mean[set][k];
+            (set ? c->match_target : c->match_source)[3 + k] = sd[set][k];
+        }
+    c->matched = 1;
+    size_t n = (size_t)w * h;
+    for (size_t p = 0; p < n; p++) {
+        float a = fg[4 * p + 3];
+        if (!(a > 0))
+            continue;
+        float col[3];
+        for (int k = 0; k < 3; k++)
+            col[k] = fg[4 * p + (size_t)k] / a;
+        double lab[3];
+        to_lab(col, lab);
+        for (int k = 0; k < 3; k++) {
+            double g = sd[0][k] > 1e-9 ? sd[1][k] / sd[0][k] : 1.0;
+            lab[k] = (lab[k] - mean[0][k]) * g + mean[1][k];
+        }
+        from_lab(lab, col);
+        for (int k = 0; k < 3; k++)
+            fg[4 * p + (size_t)k] = (col[k] > 0 ? col[k] : 0) * a;
+    }
+}
+
+/* The composite hook (sp_render_options.composite_hook, docs/compositing.md#hook):
+ * CMD IMAGE MASK OUT through /bin/sh, in a private temporary folder. */
+static sp_status run_hook(sp_frame *f, float *rgba)
+{
+    sp__composite *c = f->composite;
+    const char *cmd = f->renderer->composite_hook;
+    const char *tmp = getenv("TMPDIR");
+    char *dir = sp__asprintf("%s/synthpipe-hook-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+    if (!dir)
+        return SP_ERROR_OUT_OF_MEMORY;
+    if (!mkdtemp(dir)) {
+        c->error = sp__asprintf("composite hook: cannot create a temporary folder %s: %s", dir,
+                                strerror(errno));
+        free(dir);
+        return SP_ERROR_IO;
+    }
+    size_t n = (size_t)f->width * f->height;
+    char *image = sp__asprintf("%s/image.png", dir), *mask = sp__asprintf("%s/mask.png", dir);
+    char *out = sp__asprintf("%s/out.png", dir);
+    float *rgb = malloc(3 * n * sizeof *rgb), *m = malloc(n * sizeof *m);
+    char *err = NULL;
+    sp_status st = SP_OK;
+    if (!image || !mask || !out || !rgb || !m) {
+        st = SP_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    const float *inst = f->post_ids[0];
+    for (size_t p = 0; p < n; p++) {
+        for (int k = 0; k < 3; k++)
+            rgb[3 * p + (size_t)k] = rgba[4 * p + (size_t)k];
+        m[p] = inst[p] > 0 ? 1.0f : 0.0f;
+    }
+    if ((st = sp__png_write(image, rgb, (int)f->width, (int)f->height, 3, 8, 1, &err)) != SP_OK ||
+        (st = sp__png_write(mask, m, (int)f->width, (int)f->height, 1, 8, 0, &err)) != SP_OK) {
+        c->error = sp__asprintf("composite hook: %s", err ? err : sp_status_string(st));
+        goto done;
+    }
+    char *script = sp__asprintf("%s \"$1\" \"$2\" \"$3\"", cmd);
+    if (!script) {
+        st = SP_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    char *argv[] = {"sh", "-c", script, "sh", image, mask, out, NULL};
+    pid_t pid;
+    int rc = posix_spawn(&pid, "/bin/sh", NULL, NULL, argv, environ);
+    int status = 0;
+    if (rc == 0)
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+        }
+    free(script);
+    if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        c->error = rc ? sp__asprintf("composite hook '%s': cannot run /bin/sh: %s", cmd,
+                                     strerror(rc))
+                 : WIFEXITED(status)
+                     ? sp__asprintf("composite hook '%s' exited with status %d", cmd,
+                                    WEXITSTATUS(status))
+                     : sp__asprintf("composite hook '%s' was killed by signal %d", cmd,
+                                    WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+        st = SP_ERROR_INVALID_INPUT;
+        goto done;
+    }
+    sp__image img = {0};
+    st = sp__image_read_channels(out, SP_COLORSPACE_SRGB, 3, &img, &err);
+    if (st != SP_OK) {
+        c->error = sp__asprintf("composite hook '%s': its output: %s", cmd,
+                                err ? err : sp_status_string(st));
+        st = SP_ERROR_INVALID_INPUT;
+    } else if ((uint32_t)img.width != f->width || (uint32_t)img.height != f->height) {
+        c->error = sp__asprintf("composite hook '%s': its output is %dx%d pixels, the image "
+                                "%ux%u", cmd, img.width, img.height, f->width, f->height);
+        st = SP_ERROR_INVALID_INPUT;
+    } else {
+        for (size_t p = 0; p < n; p++)
+            for (int k = 0; k < 3; k++)
+                rgba[4 * p + (size_t)k] = img.pixels[3 * p + (size_t)k];
+        c->hooked = 1;
+    }
+    sp__image_free(&img);
+done:
+    if (image) unlink(image);
+    if (mask) unlink(mask);
+    if (out) unlink(out);
+    rmdir(dir);
+    free(dir);
+    free(image);
+    free(mask);
+    free(out);
+    free(rgb);
+    free(m);
+    free(err);
+    return st;
+}
+
+sp_status sp__composite_post(sp_frame *f)
+{
+    sp__composite *c = f->composite;
+    size_t n = (size_t)f->width * f->height;
+    free(c->error);
+    c->error = NULL;
+    c->hidden_pixels = 0;
+    c->matched = c->hooked = 0;
+    /* the layers: the objects over a transparent film (as the EXR would
+     * hold them: half floats), the shadow ratio, the label passes */
+    float *fg = malloc(4 * n * sizeof *fg);
+    float *shadow = dup_floats(f->shadow, 3 * n);
+    float *gdepth = malloc(n * sizeof *gdepth);
+    float *map = NULL;
+    f->post_depth = dup_floats(f->depth, n);
+    f->post_normal = dup_floats(f->normal, 3 * n);
+    f->post_albedo = dup_floats(f->albedo, 3 * n);
+    f->post_ids[0] = dup_floats(f->instance, n);
+    f->post_ids[1] = dup_floats(f->class_id, n);
+    f->post_ids[2] = dup_floats(f->material, n);
+    f->post_geometric = 1;
+    sp_status st = SP_OK;
+    if (!fg || !shadow || !gdepth || !f->post_depth || !f->post_normal || !f->post_albedo ||
+        !f->post_ids[0] || !f->post_ids[1] || !f->post_ids[2]) {
+        st = SP_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    for (size_t i = 0; i < 4 * n; i++)
+        fg[i] = sp__frame_picture_value(c->fg[i]);
+    const sp__post_params *pp = &f->desc.post;
+    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
+    int lens = (pp->enabled >> SP__POST_DISTORTION) & 1u;
+    if (lens) {
+        /* the background's distortion: the post stage's warp of every
+         * rendered layer (ids nearest-neighbour), the shadow ratio with the
+         * same map (1 where the lens sees outside the pinhole frame) */
+        sp__post_params g;
+        sp__post_params_default(&g);
+        g.enabled = 1u << SP__POST_DISTORTION;
+        g.lens = pp->lens;
+        sp__post_layers l = {f->width, f->height, fg, f->post_depth, f->post_normal,
+                             f->post_albedo, {f->post_ids[0], f->post_ids[1], f->post_ids[2]},
+                             k, 0};
+        if ((st = sp__post_apply(&g, &l)) != SP_OK)
+            goto done;
+        map = malloc(2 * n * sizeof *map);
+        if (!map) {
+            st = SP_ERROR_OUT_OF_MEMORY;
+            goto done;
+        }
+        sp__lens_map(&pp->lens, &k, 1.0, f->width, f->height, map);
+        sp__warp(f->shadow, shadow, f->width, f->height, 3, 0, 0, map, SP__WARP_BILINEAR, 1.0f);
+    }
+    for (uint32_t y = 0; y < f->height; y++)
+        for (uint32_t x = 0; x < f->width; x++) {
+            size_t p = (size_t)y * f->width + x;
+            gdepth[p] = map ? ground_depth(f, map[2 * p], map[2 * p + 1])
+                            : ground_depth(f, x + 0.5, y + 0.5);
+        }
+    if (c->depth) {
+        /* occlusion by the photo: a real surface nearer than the object
+         * hides it (its pixel shows the photo, its labels are removed); a
+         * real surface nearer than the catcher takes no shadow */
+        const double tol = 1.0 - SP__COMPOSITE_DEPTH_TOLERANCE;
+        for (uint32_t y = 0; y < f->height; y++)
+            for (uint32_t x = 0; x < f->width; x++) {
+                size_t p = (size_t)y * f->width + x;
+                float real = c->depth[p];
+                if (!(real > 0) || !isfinite(real))
+                    continue;
+                /* the object's depth: its centre ray's, or at an edge pixel
+                 * (coverage without a centre hit) the nearest of its
+                 * 4-neighbours' */
+                float od = f->post_ids[0][p] > 0 ? f->post_depth[p] : INFINITY;
+                if (!(f->post_ids[0][p] > 0) && fg[4 * p + 3] > 0) {
+                    static const int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
+                    for (int q = 0; q < 4; q++) {
+                        long xx = (long)x + dx[q], yy = (long)y + dy[q];
+                        if (xx < 0 || yy < 0 || xx >= (long)f->width || yy >= (long)f->height)
+                            continue;
+                        size_t pq = (size_t)yy * f->width + (size_t)xx;
+                        if (f->post_ids[0][pq] > 0 && f->post_depth[pq] < od)
+                            od = f->post_depth[pq];
+                    }
+                }
+                if (isfinite(od) && real < od * tol) {
+                    if (f->post_ids[0][p] > 0)
+                        c->hidden_pixels++;
+                    for (int q = 0; q < 4; q++)
+                        fg[4 * p + (size_t)q] = 0;
+                    for (int q = 0; q < 3; q++) {
+                        f->post_ids[q][p] = 0;
+                        f->post_normal[3 * p + (size_t)q] = 0;
+                        f->post_albedo[3 * p + (size_t)q] = 0;
+                    }
+                    f->post_depth[p] = real;
+                }
+                if (real < gdepth[p] * tol)
+                    for (int q = 0; q < 3; q++)
+                        shadow[3 * p + (size_t)q] = 1.0f;
+            }
+    }
+    if (f->desc.background.colour_match)
+        colour_match(f, fg, f->post_ids[0]);
+    for (size_t p = 0; p < n; p++) {
+        float a = fg[4 * p + 3];
+        a = a < 0 ? 0 : a > 1 ? 1 : a;
+        for (int q = 0; q < 3; q++)
+            f->post_rgba[4 * p + (size_t)q] =
+                fg[4 * p + (size_t)q] + (1 - a) * shadow[3 * p + (size_t)q] *
+                                            c->photo[3 * p + (size_t)q];
+        f->post_rgba[4 * p + 3] = 1.0f;
+    }
+    if (f->renderer->composite_hook)
+        st = run_hook(f, f->post_rgba);
+done:
+    free(fg);
+    free(shadow);
+    free(gdepth);
+    free(map);
+    return st;
+}
+
+/* --- labels ---------------------------------------------------------------- */
+
+static double wrap_pi(double a)
+{
+    while (a > SP__PI_D)
+        a -= 2 * SP__PI_D;
+    while (a < -SP__PI_D)
+        a += 2 * SP__PI_D;
+    return a;
+}
+
+/* A world point in KITTI's camera frame: x right, y down, z forward (ours:
+ * x right, y up, looking down -z). */
+static void to_kitti(const sp_frame *f, const double w[3], double out[3])
+{
+    const float *m = f->world_to_cam.m;
+    double c[3];
+    for (int r = 0; r < 3; r++)
+        c[r] = m[4 * r] * w[0] + m[4 * r + 1] * w[1] + m[4 * r + 2] * w[2] + m[4 * r + 3];
+    out[0] = c[0];
+    out[1] = -c[1];
+    out[2] = -c[2];
+}
+
+typedef struct kitti_box {
+    double dim[3];     /* height, width, length */
+    double loc[3];     /* bottom centre, KITTI camera frame */
+    double ry, alpha;
+} kitti_box;
+
+/* The 3-D box of object i from its transform and its model's bounds: the
+ * model's +X is its length (front), +Y its width, +Z its height. */
+static void object_box(const sp_frame *f, size_t i, kitti_box *kb)
+{
+    const sp__desc_object *o = &f->desc.objects[i];
+    const sp__mesh *m = &f->objects[i].model->mesh;
+    const double *t = o->transform;
+    double scale[3];
+    for (int a = 0; a < 3; a++)
+        scale[a] = sqrt(t[a] * t[a] + t[4 + a] * t[4 + a] + t[8 + a] * t[8 + a]);
+    kb->dim[0] = (m->bounds_max[2] - m->bounds_min[2]) * scale[2];
+    kb->dim[1] = (m->bounds_max[1] - m->bounds_min[1]) * scale[1];
+    kb->dim[2] = (m->bounds_max[0] - m->bounds_min[0]) * scale[0];
+    double b[3] = {0.5 * (m->bounds_min[0] + m->bounds_max[0]),
+                   0.5 * (m->bounds_min[1] + m->bounds_max[1]), m->bounds_min[2]};
+    double w[3], fw[3];
+    for (int r = 0; r < 3; r++) {
+        w[r] = t[4 * r] * b[0] + t[4 * r + 1] * b[1] + t[4 * r + 2] * b[2] + t[4 * r + 3];
+        fw[r] = w[r] + t[4 * r];   /* one step along the model's +X */
+    }
+    double kf[3];
+    to_kitti(f, w, kb->loc);
+    to_kitti(f, fw, kf);
+    double dx = kf[0] - kb->loc[0], dz = kf[2] - kb->loc[2];
+    /* KITTI: R_y(ry) maps the object's x axis to (cos ry, 0, -sin ry) */
+    kb->ry = wrap_pi(atan2(-dz, dx));
+    kb->alpha = wrap_pi(kb->ry - atan2(kb->loc[0], kb->loc[2]));
+}
+
+sp_status sp__composite_write_kitti(const sp_frame *f, const char *path)
+{
+    sp_object_annotation *a;
+    size_t n;
+    sp_status st = sp_frame_annotations(f, &a, &n);
+    if (st != SP_OK)
+        return st;
+    sp__buf b = {0};
+    for (size_t i = 0; i < n && i < f->object_count; i++) {
+        if (!a[i].annotated || !a[i].pixels || !f->objects[i].model)
+            continue;
+        kitti_box kb;
+        object_box(f, i, &kb);
+        char type[64];
+        snprintf(type, sizeof type, "%s", a[i].class_name ? a[i].class_name : "object");
+        for (char *s = type; *s; s++)
+            if (*s == ' ')
+                *s = '_';
+        /* box: KITTI's pixel convention (centres at integers): the first and
+         * last pixel's centres of the visible mask */
+        sp__buf_printf(&b, "%s %.2f %d %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f\n",
+                       type, a[i].amodal ? a[i].kitti_truncated : 0.0,
+                       a[i].amodal ? a[i].kitti_occluded : 3, kb.alpha, (double)a[i].x,
+                       (double)a[i].y, (double)(a[i].x + a[i].width - 1),
+                       (double)(a[i].y + a[i].height - 1), kb.dim[0], kb.dim[1], kb.dim[2],
+                       kb.loc[0], kb.loc[1], kb.loc[2], kb.ry);
+    }
+    free(a);
+    const sp__composite *c = f->composite;
+    for (size_t i = 0; c && i < c->kitti_count; i++) {
+        const sp_kitti_label *l = &c->kitti[i];
+        sp__buf_printf(&b, "%s %.2f %d %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f\n",
+                       l->type, l->truncated, l->occluded, l->alpha, l->box[0], l->box[1],
+                       l->box[2], l->box[3], l->dimensions[0], l->dimensions[1],
+                       l->dimensions[2], l->location[0], l->location[1], l->location[2],
+                       l->rotation_y);
+    }
+    if (b.failed) {
+        sp__buf_free(&b);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    st = sp__write_file_atomic(path, b.data ? b.data : "", b.len);
+    sp__buf_free(&b);
+    return st;
+}
+
+static void json_str(sp__buf *b, const char *s)
+{
+    sp__buf_puts(b, "\"");
+    for (; s && *s; s++) {
+        unsigned char ch = (unsigned char)*s;
+        if (ch == '"' || ch == '\\')
+            sp__buf_printf(b, "\\%c", ch);
+        else if (ch < 0x20)
+            sp__buf_printf(b, "\\u%04x", ch);
+        else
+            sp__buf_append(b, s, 1);
+    }
+    sp__buf_puts(b, "\"");
+}
+
+void sp__composite_json(const sp_frame *f, sp__buf *b)
+{
+    const sp__desc_background *bg = &f->desc.background;
+    const sp__composite *c = f->composite;
+    sp__buf_puts(b, "  \"background\": {\"id\": ");
+    json_str(b, bg->id);
+    sp__buf_puts(b, ", \"image\": ");
+    json_str(b, bg->image);
+    sp__buf_puts(b, ", \"depth\": ");
+    if (bg->depth)
+        json_str(b, bg->depth);
+    else
+        sp__buf_puts(b, "null");
+    sp__buf_puts(b, ", \"distortion\": ");
+    if (bg->has_distortion)
+        sp__buf_printf(b, "[%.17g, %.17g, %.17g, %.17g, %.17g]", bg->distortion[0],
+                       bg->distortion[1], bg->distortion[2], bg->distortion[3],
+                       bg->distortion[4]);
+    else
+        sp__buf_puts(b, "null");
+    sp__buf_printf(b, ", \"hidden_pixels\": %llu, \"colour_match\": \"%s\"",
+                   (unsigned long long)c->hidden_pixels,
+                   bg->colour_match ? "statistics" : "none");
+    if (c->matched) {
+        sp__buf_puts(b, ", \"colour_statistics\": {\"objects\": [");
+        for (int k = 0; k < 6; k++)
+            sp__buf_printf(b, "%s%.9g", k ? ", " : "", c->match_source[k]);
+        sp__buf_puts(b, "], \"photo\": [");
+        for (int k = 0; k < 6; k++)
+            sp__buf_printf(b, "%s%.9g", k ? ", " : "", c->match_target[k]);
+        sp__buf_puts(b, "]}");
+    }
+    sp__buf_printf(b, ", \"hook\": %s, \"photo_objects\": [", c->hooked ? "true" : "false");
+    for (size_t i = 0; i < c->kitti_count; i++) {
+        const sp_kitti_label *l = &c->kitti[i];
+        sp__buf_puts(b, i ? ", {\"type\": " : "{\"type\": ");
+        json_str(b, l->type);
+        sp__buf_printf(b, ", \"box\": [%.17g, %.17g, %.17g, %.17g], \"occluded\": %d, "
+                          "\"truncated\": %.17g}",
+                       l->box[0], l->box[1], l->box[2], l->box[3], l->occluded, l->truncated);
+    }
+    sp__buf_puts(b, "]},\n");
+}
+
+void sp__composite_coco(const sp_frame *f, uint64_t image_id, uint64_t id_base,
+                        sp__buf *ann, uint64_t *count, const char *sep)
+{
+    const sp__composite *c = f->composite;
+    const sp_database *db = f->renderer->db;
+    for (size_t i = 0; c && i < c->kitti_count; i++) {
+        const sp_kitti_label *l = &c->kitti[i];
+        const sp_class_info *cl = NULL;
+        for (size_t k = 0; k < sp_database_class_count(db) && !cl; k++)
+            if (strcasecmp(sp_database_class(db, k)->name, l->type) == 0)
+                cl = sp_database_class(db, k);
+        if (!cl)
+            continue;
+        /* KITTI's box (centres at integers) as COCO's [x, y, w, h] of pixel
+         * edges */
+        double x0 = l->box[0], y0 = l->box[1], bw = l->box[2] - l->box[0] + 1,
+               bh = l->box[3] - l->box[1] + 1;
+        sp__buf_puts(ann, *count ? sep : sep + 1);
+        (*count)++;
+        uint64_t id = id_base ? id_base * 65536u + 32768u + i : *count;
+        sp__buf_printf(ann,
+                       "{\"id\": %llu, \"image_id\": %llu, \"category_id\": %u, "
+                       "\"bbox\": [%.17g, %.17g, %.17g, %.17g], \"area\": %.17g, \"iscrowd\": 0, "
+                       "\"source\": \"photo\", \"kitti_occluded\": %d, \"kitti_truncated\": %.17g}",
+                       (unsigned long long)id, (unsigned long long)image_id, (unsigned)cl->id,
+                       x0, y0, bw, bh, bw * bh, l->occluded, l->truncated);
+    }
+}

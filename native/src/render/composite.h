@@ -1,0 +1,87 @@
+/*
+ * composite.h - rendered objects composited into a real photo (the scene's
+ * <background>, issue 12; docs/compositing.md#the-composite).
+ *
+ * A frame with a background keeps, besides the usual film, the sum of the
+ * radiance of the camera samples whose camera ray hit no object (they saw
+ * the environment, or went through the shadow catcher), so that the objects
+ * over a transparent film are known exactly:
+ *
+ *   fg    = (sum of all samples - sum of those samples) / n     (premultiplied)
+ *   alpha = the coverage (Combined.A)
+ *
+ * and, at the post stage (sp__frame_post), the picture is
+ *
+ *   composite = fg + (1 - alpha) * S * photo
+ *
+ * with S the Shadow Catcher pass (1 without a catcher) and the photo read
+ * linear (sRGB files decoded; EXR as stored), after the background's lens
+ * distortion has warped fg, S and the label passes (the post stage's warp,
+ * docs/post.md) and the photo's depth map has hidden what lies behind real
+ * surfaces (render_internal.h's post_* passes then hold the visible labels).
+ *
+ * Ownership: the frame owns its sp__composite (sp_frame.composite, NULL
+ * without a background); everything in it belongs to it.
+ */
+#ifndef SP_RENDER_COMPOSITE_H
+#define SP_RENDER_COMPOSITE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "synthpipe/kitti.h"
+#include "synthpipe/render.h"
+#include "synthpipe/status.h"
+
+/* A real surface of the depth map hides an inserted object (or the shadow
+ * on the catcher) at a pixel when it is nearer than the object's depth by
+ * more than this fraction of that depth. */
+#define SP__COMPOSITE_DEPTH_TOLERANCE 0.01
+
+typedef struct sp__composite {
+    uint32_t width, height;
+    float *photo;            /* 3 per pixel, linear */
+    float *depth;            /* 1 per pixel, metres (0, NaN, inf: unknown); NULL: none */
+    sp_kitti_label *kitti;   /* the photo's KITTI labels (labels="kitti"), or NULL */
+    size_t kitti_count;
+    double *bg_sum;          /* 3 per pixel: radiance of the samples that hit no object */
+    float *fg;               /* 4 per pixel: the objects over a transparent film */
+    /* the result of the last composite (post stage) */
+    uint64_t hidden_pixels;  /* object pixels hidden by the photo's depth */
+    int matched;             /* colour matching ran (a non-empty mask and ring) */
+    double match_source[6], match_target[6];   /* l alpha beta mean, std: objects, photo */
+    int hooked;              /* the composite hook ran */
+    char *error;             /* a message for sp_frame_write (owned), or NULL */
+} sp__composite;
+
+struct sp_frame;
+struct sp_diagnostics;
+
+/* Load the background of f->desc (photo, depth map, labels), every problem
+ * reported as scene:line; injects the background's distortion into the
+ * frame's post parameters (so the amodal masks follow it). */
+sp_status sp__composite_load(struct sp_frame *f, sp_diagnostics *diag);
+void sp__composite_free(sp__composite *c);
+/* (Re)allocate the composite's film for f's size (film_alloc). */
+sp_status sp__composite_film(struct sp_frame *f);
+/* The foreground of row y (normalize of frame_render.c); inv = 1 / samples. */
+void sp__composite_normalize_row(struct sp_frame *f, uint32_t y, double inv);
+/* The post stage of a frame with a background (frame_post.c): fills
+ * post_rgba with the composite (linear, alpha 1) and the post_* label
+ * passes with the visible labels; the scene's photometric <post> effects are
+ * applied by the caller afterwards. */
+sp_status sp__composite_post(struct sp_frame *f);
+/* The per-frame KITTI label file (docs/format-outputs.md#kitti-labels):
+ * the inserted objects' labels, then the photo's own; atomic. */
+sp_status sp__composite_write_kitti(const struct sp_frame *f, const char *path);
+/* The per-frame JSON's "background" member (outputs.c), appended to b. */
+struct sp__buf;
+void sp__composite_json(const struct sp_frame *f, struct sp__buf *b);
+/* The photo's KITTI objects as COCO annotations (their boxes; category by
+ * class name, case-insensitive; labels without a class are left out), each
+ * preceded by sep when *count > 0; ids id_base * 65536 + 32768 + k (id_base
+ * 0: counted on from *count). */
+void sp__composite_coco(const struct sp_frame *f, uint64_t image_id, uint64_t id_base,
+                        struct sp__buf *annotations, uint64_t *count, const char *sep);
+
+#endif
