@@ -245,7 +245,8 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
                    f->post_geometric ? ", \"labels_exr\": \"" : "",
                    f->post_geometric ? base : "", f->post_geometric ? "_post.exr\"" : "");
     if (f->composite) { /* a composite: its KITTI labels and the background */
-        sp__buf_printf(&b, ", \"kitti_labels\": \"%s_kitti.txt\"},\n", base);
+        sp__buf_printf(&b, ", \"composite_exr\": \"%s_composite.exr\", "
+                           "\"kitti_labels\": \"%s_kitti.txt\"},\n", base, base);
         sp__composite_json(f, &b);
         sp__buf_puts(&b, "  \"objects\": [");
     } else {
@@ -591,13 +592,13 @@ size_t sp_frame_output_suffixes(const sp_frame *f, const char *const **suffixes)
     static const char *const jpg_post[] = {".exr", "_post.exr", ".jpg", "_instance.png",
                                            "_class.png", ".json"};
     static const char *const png_bg[] = {".exr", "_post.exr", ".png", "_instance.png",
-                                         "_class.png", ".json", "_kitti.txt"};
+                                         "_class.png", "_composite.exr", "_kitti.txt", ".json"};
     static const char *const jpg_bg[] = {".exr", "_post.exr", ".jpg", "_instance.png",
-                                         "_class.png", ".json", "_kitti.txt"};
+                                         "_class.png", "_composite.exr", "_kitti.txt", ".json"};
     int jpeg = (f->desc.post.enabled >> SP__POST_JPEG) & 1u;
     if (f->composite) {
         *suffixes = jpeg ? jpg_bg : png_bg;
-        return 7;
+        return 8;
     }
     if (f->post_geometric) {
         *suffixes = jpeg ? jpg_post : png_post;
@@ -749,6 +750,10 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
     free(path);
     path = NULL;
     if (f->composite) {
+        path = sp__asprintf("%s/%s_composite.exr", out_dir, base);
+        if (!path || (st = sp__composite_write_exr(f, path, &err)) != SP_OK)
+            goto fail;
+        free(path);
         path = sp__asprintf("%s/%s_kitti.txt", out_dir, base);
         if (!path || (st = sp__composite_write_kitti(f, path)) != SP_OK) {
             if (st == SP_ERROR_IO)

@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -16,6 +17,7 @@
 #include <unistd.h>
 
 #include "base/internal.h"
+#include "io/exr.h"
 #include "io/image_io.h"
 #include "post/post.h"
 #include "render/composite.h"
@@ -33,6 +35,9 @@ void sp__composite_free(sp__composite *c)
     sp_kitti_labels_free(c->kitti);
     free(c->bg_sum);
     free(c->fg);
+    free(c->out_fg);
+    free(c->out_shadow);
+    free(c->out_rgb);
     free(c->error);
     free(c);
 }
@@ -480,21 +485,24 @@ sp_status sp__composite_post(sp_frame *f)
                 if (!(real > 0) || !isfinite(real))
                     continue;
                 /* the object's depth: its centre ray's, or at an edge pixel
-                 * (coverage without a centre hit) the nearest of its
-                 * 4-neighbours' */
+                 * (coverage without a centre hit) the nearest of its 3x3
+                 * neighbours' centre hits, else the ground's there (the
+                 * objects stand on it) */
                 float od = f->post_ids[0][p] > 0 ? f->post_depth[p] : INFINITY;
                 if (!(f->post_ids[0][p] > 0) && fg[4 * p + 3] > 0) {
-                    static const int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
-                    for (int q = 0; q < 4; q++) {
-                        long xx = (long)x + dx[q], yy = (long)y + dy[q];
-                        if (xx < 0 || yy < 0 || xx >= (long)f->width || yy >= (long)f->height)
-                            continue;
-                        size_t pq = (size_t)yy * f->width + (size_t)xx;
-                        if (f->post_ids[0][pq] > 0 && f->post_depth[pq] < od)
-                            od = f->post_depth[pq];
-                    }
+                    for (long yy = (long)y - 1; yy <= (long)y + 1; yy++)
+                        for (long xx = (long)x - 1; xx <= (long)x + 1; xx++) {
+                            if (xx < 0 || yy < 0 || xx >= (long)f->width ||
+                                yy >= (long)f->height)
+                                continue;
+                            size_t pq = (size_t)yy * f->width + (size_t)xx;
+                            if (f->post_ids[0][pq] > 0 && f->post_depth[pq] < od)
+                                od = f->post_depth[pq];
+                        }
+                    if (!isfinite(od))
+                        od = isfinite(gdepth[p]) ? gdepth[p] : FLT_MAX;
                 }
-                if (isfinite(od) && real < od * tol) {
+                if (od < INFINITY && real < od * tol) {
                     if (f->post_ids[0][p] > 0)
                         c->hidden_pixels++;
                     for (int q = 0; q < 4; q++)
@@ -513,23 +521,62 @@ sp_status sp__composite_post(sp_frame *f)
     }
     if (f->desc.background.colour_match)
         colour_match(f, fg, f->post_ids[0]);
+    free(c->out_fg);
+    free(c->out_shadow);
+    free(c->out_rgb);
+    c->out_fg = fg;
+    c->out_shadow = shadow;
+    c->out_rgb = malloc(3 * n * sizeof *c->out_rgb);
+    fg = shadow = NULL;
+    if (!c->out_rgb) {
+        st = SP_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
     for (size_t p = 0; p < n; p++) {
-        float a = fg[4 * p + 3];
+        float a = c->out_fg[4 * p + 3];
         a = a < 0 ? 0 : a > 1 ? 1 : a;
         for (int q = 0; q < 3; q++)
             f->post_rgba[4 * p + (size_t)q] =
-                fg[4 * p + (size_t)q] + (1 - a) * shadow[3 * p + (size_t)q] *
-                                            c->photo[3 * p + (size_t)q];
+                c->out_fg[4 * p + (size_t)q] + (1 - a) * c->out_shadow[3 * p + (size_t)q] *
+                                                   c->photo[3 * p + (size_t)q];
         f->post_rgba[4 * p + 3] = 1.0f;
     }
     if (f->renderer->composite_hook)
         st = run_hook(f, f->post_rgba);
+    for (size_t p = 0; st == SP_OK && p < n; p++)
+        for (int q = 0; q < 3; q++)
+            c->out_rgb[3 * p + (size_t)q] = f->post_rgba[4 * p + (size_t)q];
 done:
     free(fg);
     free(shadow);
     free(gdepth);
     free(map);
     return st;
+}
+
+sp_status sp__composite_write_exr(const sp_frame *f, const char *path, char **error)
+{
+    const sp__composite *c = f->composite;
+    const size_t fs = sizeof(float);
+    size_t r3 = 3 * fs * f->width, r4 = 4 * fs * f->width;
+    sp__exr_channel ch[10] = {
+        {"ViewLayer.Composite.R", SP__EXR_FLOAT, c->out_rgb + 0, 3 * fs, r3},
+        {"ViewLayer.Composite.G", SP__EXR_FLOAT, c->out_rgb + 1, 3 * fs, r3},
+        {"ViewLayer.Composite.B", SP__EXR_FLOAT, c->out_rgb + 2, 3 * fs, r3},
+        {"ViewLayer.Objects.R", SP__EXR_FLOAT, c->out_fg + 0, 4 * fs, r4},
+        {"ViewLayer.Objects.G", SP__EXR_FLOAT, c->out_fg + 1, 4 * fs, r4},
+        {"ViewLayer.Objects.B", SP__EXR_FLOAT, c->out_fg + 2, 4 * fs, r4},
+        {"ViewLayer.Objects.A", SP__EXR_FLOAT, c->out_fg + 3, 4 * fs, r4},
+        {"ViewLayer.Shadow.R", SP__EXR_FLOAT, c->out_shadow + 0, 3 * fs, r3},
+        {"ViewLayer.Shadow.G", SP__EXR_FLOAT, c->out_shadow + 1, 3 * fs, r3},
+        {"ViewLayer.Shadow.B", SP__EXR_FLOAT, c->out_shadow + 2, 3 * fs, r3},
+    };
+    sp__exr_attribute attr = {"chromaticities", SP__EXR_ATTR_CHROMATICITIES, NULL,
+                              {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}};
+    sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
+    opt.attributes = &attr;
+    opt.attribute_count = 1;
+    return sp__exr_write(path, (int)f->width, (int)f->height, ch, 10, &opt, error);
 }
 
 /* --- labels ---------------------------------------------------------------- */

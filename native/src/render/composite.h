@@ -46,7 +46,13 @@ typedef struct sp__composite {
     size_t kitti_count;
     double *bg_sum;          /* 3 per pixel: radiance of the samples that hit no object */
     float *fg;               /* 4 per pixel: the objects over a transparent film */
-    /* the result of the last composite (post stage) */
+    /* the result of the last composite (post stage): the layers as they
+     * were composited (after the lens, the depth occlusion and colour
+     * matching) and the composite, linear, before the scene's photometric
+     * <post> effects (written as _composite.exr) */
+    float *out_fg;           /* 4 per pixel */
+    float *out_shadow;       /* 3 per pixel */
+    float *out_rgb;          /* 3 per pixel */
     uint64_t hidden_pixels;  /* object pixels hidden by the photo's depth */
     int matched;             /* colour matching ran (a non-empty mask and ring) */
     double match_source[6], match_target[6];   /* l alpha beta mean, std: objects, photo */
@@ -71,6 +77,8 @@ void sp__composite_normalize_row(struct sp_frame *f, uint32_t y, double inv);
  * passes with the visible labels; the scene's photometric <post> effects are
  * applied by the caller afterwards. */
 sp_status sp__composite_post(struct sp_frame *f);
+/* The frame's _composite.exr (docs/format-outputs.md#compositing-outputs). */
+sp_status sp__composite_write_exr(const struct sp_frame *f, const char *path, char **error);
 /* The per-frame KITTI label file (docs/format-outputs.md#kitti-labels):
  * the inserted objects' labels, then the photo's own; atomic. */
 sp_status sp__composite_write_kitti(const struct sp_frame *f, const char *path);

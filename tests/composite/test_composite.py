@@ -1,0 +1,461 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Compositing rendered objects into a photo (issue 12, docs/compositing.md).
+
+A small database (a red cube, the bundled `city` HDRI) and a scenario with a
+calibrated camera (K known), the HDRI as environment and a shadow-catcher
+ground are sampled with the synthpipe program; the scene files of the test
+are made from that scene by hand, following the scene-file contract of
+<background> (docs/format-scene.md#background):
+
+- the "photo": the same scene without the object and the ground, rendered by
+  synthpipe (a rectilinear view of the HDRI with the known K), kept as a
+  linear EXR (oiiotool takes its Combined channels) and as an 8-bit sRGB PNG;
+- the full render: the scene as sampled (the HDRI as environment, the
+  catcher);
+- the composite: the scene plus <background image="..."/>.
+
+Checks: (a) composite vs full render, rel_mad (docs/cycles-agreement.md) on
+the object and shadow region <= 3 %, for the EXR and the PNG photo;
+(b) occlusion by a depth map: a real wall nearer than the cube over the left
+half hides it there, its labels count only the visible pixels; (c) the merged
+COCO file (python json) and KITTI file (a parser written here): boxes agree
+with masks, the 3-D box from the scene's transform; (d) distortion: the
+cube's mask warped as cv2.projectPoints moves its pixels; (e) bad
+backgrounds: file:line, exit 2, nothing written; (f) the same bytes with 1
+and 2 threads; the composite hook with a real script, colour matching.
+
+usage: test_composite.py SYNTHPIPE WORKDIR SOURCE_DIR
+"""
+
+import glob
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import unittest
+
+os.environ.setdefault("OPENCV_IO_ENABLE_OPENEXR", "1")
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+
+CLI = WORK = SRC = None
+W, H = 160, 120
+FX = FY = 150.0
+CX, CY = 80.0, 60.0
+
+FILES = {
+    "database.xml": '<database format="1" name="composite-test">\n'
+                    '  <class name="car" id="6"/>\n  <class name="box" id="9"/>\n</database>\n',
+    "materials/red.xml": '<material id="red" kind="universal" tags="red">'
+                         '<base_color value="0.7 0.2 0.1"/><roughness value="0.5"/></material>\n',
+    "models/box.xml": '<model id="box" class="box"><primitive shape="cube" size="1"/>'
+                      '<slot name="surface" material="red"/></model>\n',
+    "environments/city.xml": '<environment id="city" name="City" file="hdri/city.exr" '
+                             'intensity="1" tags="day"/>\n',
+}
+
+SCENARIO = """<scenario format="1" name="comp">
+  <sampling samples="1" seed="3" sequence="sobol-owen"/>
+  <image width="%d" height="%d" spp="%d" max_bounces="4"/>
+  <environment ids="city"/>
+  <ground mode="catcher" size="40"/>
+  <camera><azimuth><fixed value="200"/></azimuth><elevation><fixed value="25"/></elevation>
+    <distance><fixed value="6"/></distance>
+    <intrinsics fx="%g" fy="%g" cx="%g" cy="%g"/></camera>
+  <object name="box"><model ids="box"/><x><fixed value="0.3"/></x><z><fixed value="0.5"/></z>
+    <yaw><fixed value="30"/></yaw></object>
+</scenario>
+"""
+
+KITTI_LABELS = ("Car 0.00 1 -1.57 10.00 70.00 40.00 95.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n"
+                "DontCare -1 -1 -10 120.00 20.00 140.00 30.00 -1 -1 -1 -1000 -1000 -1000 -10\n")
+
+
+def run(args, check=True):
+    return subprocess.run([CLI] + args, check=check, capture_output=True, text=True)
+
+
+def render(scene_text, name, extra=(), scene_dir=None):
+    """Render one hand-made scene file; returns (process, output folder)."""
+    d = os.path.join(WORK, name)
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    sd = os.path.join(WORK, scene_dir) if scene_dir else d
+    os.makedirs(sd, exist_ok=True)
+    path = os.path.join(sd, "scene_00000000.xml")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(scene_text)
+    out = os.path.join(d, "out")
+    p = run(["render", path, "--db", DB, "--out", out, "--quiet"] + list(extra), check=False)
+    return p, out
+
+
+def srgb_to_linear(v):
+    v = v.astype(np.float64) / 255.0
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def read_png_linear(path):
+    return srgb_to_linear(cv2.imread(path, cv2.IMREAD_COLOR)[:, :, ::-1])
+
+
+def exr_channels(path, names):
+    """Channels of a synthpipe EXR through oiiotool (a plain float RGB EXR)."""
+    tmp = path + ".plain.exr"
+    spec = ",".join("%s=%s" % (k, v) for k, v in zip("RGB"[:len(names)], names))
+    subprocess.run(["oiiotool", path, "--ch", spec, "-d", "float", "-o", tmp], check=True)
+    img = cv2.imread(tmp, cv2.IMREAD_UNCHANGED)
+    os.remove(tmp)
+    if img.ndim == 3:
+        img = img[:, :, ::-1]
+        if len(names) == 1:
+            img = img[:, :, 0]
+    return img.astype(np.float64)
+
+
+def ids(path):
+    return cv2.imread(path, cv2.IMREAD_UNCHANGED).astype(np.int64)
+
+
+def strip_objects(text):
+    return re.sub(r"\s*<object .*?</object>", "", text, flags=re.S)
+
+
+def strip_ground(text):
+    return re.sub(r"\s*<ground [^>]*/>", "", text)
+
+
+def with_background(text, **attrs):
+    a = {"id": "photo", "image": "backgrounds/photo.exr", "width": str(W), "height": str(H)}
+    a.update(attrs)
+    el = "<background " + " ".join('%s="%s"' % (k, v) for k, v in a.items() if v is not None) + "/>"
+    return re.sub(r'(<ground [^>]*/>)', r"\1\n  " + el, text, count=1)
+
+
+def rel_mad(a, b, mask):
+    return float(np.abs(a - b)[mask].mean() / np.abs(b)[mask].mean())
+
+
+def parse_kitti(path):
+    """KITTI's label format (devkit readme): 15 fields per object."""
+    rows = []
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            v = line.split()
+            assert len(v) == 15, line
+            rows.append({"type": v[0], "truncated": float(v[1]), "occluded": int(v[2]),
+                         "alpha": float(v[3]), "box": [float(x) for x in v[4:8]],
+                         "dimensions": [float(x) for x in v[8:11]],
+                         "location": [float(x) for x in v[11:14]],
+                         "rotation_y": float(v[14])})
+    return rows
+
+
+def rle_decode(seg):
+    h, w = seg["size"]
+    flat = np.zeros(h * w, np.uint8)
+    pos, val = 0, 0
+    for c in seg["counts"]:
+        flat[pos:pos + c] = val
+        pos += c
+        val ^= 1
+    return flat.reshape(w, h).T
+
+
+def setUpModule():
+    global DB, BASE, FULL, PHOTO_DIR, FULL_DIR
+    DB = os.path.join(WORK, "db")
+    shutil.rmtree(WORK, ignore_errors=True)
+    for rel, text in FILES.items():
+        path = os.path.join(DB, rel)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    os.makedirs(os.path.join(DB, "hdri"))
+    os.makedirs(os.path.join(DB, "backgrounds"))
+    shutil.copy(os.path.join(SRC, "materials_db", "hdri", "city.exr"), os.path.join(DB, "hdri"))
+    with open(os.path.join(DB, "backgrounds", "photo.txt"), "w", encoding="utf-8") as f:
+        f.write(KITTI_LABELS)
+    scenario = os.path.join(WORK, "comp.xml")
+    with open(scenario, "w", encoding="utf-8") as f:
+        f.write(SCENARIO % (W, H, 64, FX, FY, CX, CY))
+    run(["sample", scenario, "--db", DB, "--out", os.path.join(WORK, "sampled"), "--quiet"])
+    with open(os.path.join(WORK, "sampled", "scene_00000000.xml"), encoding="utf-8") as f:
+        BASE = f.read()
+    # the photo: the HDRI seen through K, nothing else
+    p, PHOTO_DIR = render(strip_ground(strip_objects(BASE)), "photo")
+    assert p.returncode == 0, p.stderr
+    rgb = exr_channels(os.path.join(PHOTO_DIR, "scene_00000000.exr"),
+                       ["ViewLayer.Combined.R", "ViewLayer.Combined.G", "ViewLayer.Combined.B"])
+    cv2.imwrite(os.path.join(DB, "backgrounds", "photo.exr"), rgb[:, :, ::-1].astype(np.float32))
+    shutil.copy(os.path.join(PHOTO_DIR, "scene_00000000.png"),
+                os.path.join(DB, "backgrounds", "photo.png"))
+    p, FULL_DIR = render(BASE, "full")
+    assert p.returncode == 0, p.stderr
+
+
+class Composite(unittest.TestCase):
+    def full(self):
+        exr = os.path.join(FULL_DIR, "scene_00000000.exr")
+        rgb = exr_channels(exr, ["ViewLayer.Combined.R", "ViewLayer.Combined.G",
+                                 "ViewLayer.Combined.B"])
+        alpha = exr_channels(exr, ["ViewLayer.Combined.A"])
+        shadow = exr_channels(exr, ["ViewLayer.Shadow Catcher.R", "ViewLayer.Shadow Catcher.G",
+                                    "ViewLayer.Shadow Catcher.B"])
+        return rgb, alpha, shadow
+
+    def test_a_acceptance(self):
+        rgb, alpha, shadow = self.full()
+        touched = (alpha > 0) | (np.abs(shadow - 1).max(axis=2) > 0.02)
+        region = np.repeat(touched[:, :, None], 3, axis=2)
+        self.assertGreater(region[:, :, 0].sum(), 400)   # the cube and its shadow
+        self.assertGreater((shadow.min(axis=2) < 0.9).sum(), 50)  # a real shadow
+        for image in ("backgrounds/photo.exr", "backgrounds/photo.png"):
+            p, out = render(with_background(BASE, image=image), "acc_" + image[-3:])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            # linear: the composite EXR against the full render's EXR
+            comp = exr_channels(os.path.join(out, "scene_00000000_composite.exr"),
+                                ["ViewLayer.Composite.R", "ViewLayer.Composite.G",
+                                 "ViewLayer.Composite.B"])
+            m = rel_mad(comp, rgb, region)
+            # the pictures (8-bit sRGB)
+            pic = read_png_linear(os.path.join(out, "scene_00000000.png"))
+            ref = read_png_linear(os.path.join(FULL_DIR, "scene_00000000.png"))
+            m_png = rel_mad(pic, ref, region)
+            print("composite vs full render, %s photo: rel_mad %.5f linear, %.5f of the "
+                  "8-bit pictures, on %d pixels (cube and shadow)"
+                  % (image[-3:], m, m_png, region[:, :, 0].sum()))
+            self.assertLess(m, 0.03)
+            self.assertLess(m_png, 0.03)
+            # away from the cube and its shadow the picture is the full
+            # render's (the photo times the faint light the cube sends onto
+            # the catcher everywhere)
+            far = cv2.dilate(touched.astype(np.uint8), np.ones((5, 5), np.uint8)) == 0
+            codes = [cv2.imread(os.path.join(d, "scene_00000000.png")).astype(int)
+                     for d in (out, FULL_DIR)]
+            self.assertLessEqual(np.abs(codes[0] - codes[1])[far].max(), 1)
+            with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+                js = json.load(f)
+            self.assertEqual(js["background"]["image"], image)
+            self.assertEqual(js["image"]["kitti_labels"], "scene_00000000_kitti.txt")
+
+    def test_b_occlusion_by_depth(self):
+        # a real wall 3 m from the camera over the left half; nothing known elsewhere
+        depth = np.zeros((H, W), np.float32)
+        depth[:, :W // 2 + 7] = 3.0
+        cv2.imwrite(os.path.join(DB, "backgrounds", "depth.exr"), depth)
+        p, out = render(with_background(BASE, depth="backgrounds/depth.exr"), "occl")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        full_inst = ids(os.path.join(FULL_DIR, "scene_00000000_instance.png"))
+        inst = ids(os.path.join(out, "scene_00000000_instance.png"))
+        left = np.zeros((H, W), bool)
+        left[:, :W // 2 + 7] = True
+        self.assertGreater((full_inst[left] == 1).sum(), 50)
+        self.assertGreater((full_inst[~left] == 1).sum(), 50)
+        np.testing.assert_array_equal(inst == 1, (full_inst == 1) & ~left)
+        comp = read_png_linear(os.path.join(out, "scene_00000000.png"))
+        photo = read_png_linear(os.path.join(DB, "backgrounds", "photo.png"))
+        # behind the wall: the photo itself (no cube, no shadow)
+        self.assertLess(np.abs(comp - photo)[left].max(), 1.5 / 255)
+        with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+            js = json.load(f)
+        o = js["objects"][0]
+        self.assertEqual(o["pixels"], int((inst == 1).sum()))
+        self.assertEqual(js["background"]["hidden_pixels"], int(((full_inst == 1) & left).sum()))
+        with open(os.path.join(FULL_DIR, "scene_00000000.json"), encoding="utf-8") as f:
+            amodal = json.load(f)["objects"][0]["amodal_pixels"]
+        self.assertEqual(o["amodal_pixels"], amodal)
+        self.assertAlmostEqual(o["occlusion"], 1 - o["pixels"] / amodal, places=12)
+        ys, xs = np.nonzero(inst == 1)
+        self.assertEqual(o["bbox"], [int(xs.min()), int(ys.min()), int(xs.max() - xs.min() + 1),
+                                     int(ys.max() - ys.min() + 1)])
+
+    def test_c_labels(self):
+        p, out = render(with_background(BASE, labels="kitti", labels_file="backgrounds/photo.txt"),
+                        "labels")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(out, "coco_instances.json"), encoding="utf-8") as f:
+            coco = json.load(f)
+        inst = ids(os.path.join(out, "scene_00000000_instance.png"))
+        ours = [a for a in coco["annotations"] if a.get("source") != "photo"]
+        photo = [a for a in coco["annotations"] if a.get("source") == "photo"]
+        self.assertEqual(len(ours), 1)
+        mask = rle_decode(ours[0]["segmentation"])
+        np.testing.assert_array_equal(mask.astype(bool), inst == 1)
+        ys, xs = np.nonzero(mask)
+        self.assertEqual(ours[0]["bbox"], [int(xs.min()), int(ys.min()),
+                                           int(xs.max() - xs.min() + 1), int(ys.max() - ys.min() + 1)])
+        self.assertEqual(ours[0]["category_id"], 9)
+        # the photo's Car (class car, id 6); DontCare has no class: left out
+        self.assertEqual(len(photo), 1)
+        self.assertEqual(photo[0]["category_id"], 6)
+        self.assertEqual(photo[0]["bbox"], [10, 70, 31, 26])
+        rows = parse_kitti(os.path.join(out, "scene_00000000_kitti.txt"))
+        self.assertEqual([r["type"] for r in rows], ["box", "Car", "DontCare"])
+        box = rows[0]
+        # the 2-D box: KITTI's convention, the first and last pixel centres
+        self.assertEqual(box["box"], [xs.min(), ys.min(), xs.max(), ys.max()])
+        # the 3-D box from the scene: a unit cube at (0.3, 0, 0.5) yawed 30 degrees
+        self.assertEqual(box["dimensions"], [1.0, 1.0, 1.0])
+        cam = np.array([float(v) for v in re.search(r"<matrix>(.*?)</matrix>", BASE).group(1)
+                        .split()]).reshape(4, 4)
+        w2c = np.linalg.inv(cam)
+        flip = np.diag([1.0, -1.0, -1.0])   # ours: y up, -z forward; KITTI: y down, z forward
+        bottom = flip @ (w2c @ np.array([0.3, 0, 0, 1]))[:3]
+        np.testing.assert_allclose(box["location"], bottom, atol=0.006)
+        fwd = flip @ (w2c[:3, :3] @ np.array([math.cos(math.radians(30)),
+                                              math.sin(math.radians(30)), 0]))
+        ry = math.atan2(-fwd[2], fwd[0])
+        self.assertAlmostEqual(box["rotation_y"], ry, delta=0.006)
+        alpha = (ry - math.atan2(bottom[0], bottom[2]) + math.pi) % (2 * math.pi) - math.pi
+        self.assertAlmostEqual(box["alpha"], alpha, delta=0.006)
+        self.assertEqual(rows[1]["box"], [10.0, 70.0, 40.0, 95.0])
+        with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+            js = json.load(f)
+        self.assertEqual([o["type"] for o in js["background"]["photo_objects"]], ["Car", "DontCare"])
+
+    def test_d_distortion(self):
+        dist = (-0.25, 0.05, 0.001, -0.002, 0.0)
+        p, out = render(with_background(BASE, distortion=" ".join(map(str, dist))), "dist")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        pin = ids(os.path.join(FULL_DIR, "scene_00000000_instance.png")) == 1
+        warped = ids(os.path.join(out, "scene_00000000_instance.png")) == 1
+        # every pinhole pixel centre of the cube, as a 3-D point on the ray,
+        # through OpenCV's lens (OpenCV: centres at integers)
+        ys, xs = np.nonzero(pin)
+        pts = np.stack([(xs + 0.5 - CX) / FX, (ys + 0.5 - CY) / FY, np.ones_like(xs, float)], 1)
+        K = np.array([[FX, 0, CX - 0.5], [0, FY, CY - 0.5], [0, 0, 1]])
+        proj, _ = cv2.projectPoints(pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K,
+                                    np.array(dist))
+        proj = proj.reshape(-1, 2)
+        cx_cv, cy_cv = proj.mean(axis=0)
+        wy, wx = np.nonzero(warped)
+        print("distortion: mask centroid %.3f %.3f, cv2.projectPoints %.3f %.3f"
+              % (wx.mean(), wy.mean(), cx_cv, cy_cv))
+        self.assertLess(abs(wx.mean() - cx_cv), 0.5)
+        self.assertLess(abs(wy.mean() - cy_cv), 0.5)
+        self.assertLess(abs(int(warped.sum()) - len(xs) * self.area_scale(proj, pin)), 0.08 * len(xs))
+
+    def area_scale(self, proj, pin):
+        # the lens changes the area; compare against the projected points'
+        # occupied pixels instead of a formula
+        cells = {(int(math.floor(u + 0.5)), int(math.floor(v + 0.5))) for u, v in proj}
+        return len(cells) / pin.sum()
+
+    def test_e_bad_backgrounds(self):
+        wrong = np.zeros((H + 2, W, 3), np.float32)
+        cv2.imwrite(os.path.join(DB, "backgrounds", "big.exr"), wrong)
+        cv2.imwrite(os.path.join(DB, "backgrounds", "depth_big.exr"), np.ones((H, W + 4), np.float32))
+        cases = [
+            (with_background(BASE, image="backgrounds/missing.png"), "does not exist"),
+            (with_background(BASE, depth="backgrounds/depth_big.exr"),
+             "is %dx%d pixels, the scene's image is %dx%d" % (W + 4, H, W, H)),
+            (with_background(BASE, image="backgrounds/big.exr"),
+             "is %dx%d pixels, the scene's image is %dx%d" % (W, H + 2, W, H)),
+            (with_background(BASE, width=str(W * 2)), "the photo is %dx%d pixels" % (2 * W, H)),
+            (with_background(BASE, image="../outside.png"), "<background image=\"../outside.png\">"),
+        ]
+        for i, (text, msg) in enumerate(cases):
+            p, out = render(text, "bad%d" % i)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            line = text[:text.index("<background")].count("\n") + 1
+            self.assertIn("scene_00000000.xml:%d: " % line, p.stderr)
+            self.assertIn(msg, p.stderr)
+            left = [n for n in os.listdir(out) if not n.startswith(".")] if os.path.isdir(out) else []
+            self.assertEqual(left, [], p.stderr)
+
+    def test_f_threads(self):
+        text = with_background(BASE, depth="backgrounds/depth.exr", labels="kitti",
+                               labels_file="backgrounds/photo.txt", distortion="-0.1 0 0 0 0",
+                               colour_match="statistics")
+        depth = np.zeros((H, W), np.float32)
+        depth[:, :W // 2] = 3.0
+        cv2.imwrite(os.path.join(DB, "backgrounds", "depth2.exr"), depth)
+        text = text.replace("backgrounds/depth.exr", "backgrounds/depth2.exr")
+        outs = []
+        for t in ("1", "2"):
+            p, out = render(text, "threads" + t, ["--threads", t], scene_dir="threads_scene")
+            self.assertEqual(p.returncode, 0, p.stderr)
+            outs.append(out)
+        names = sorted(n for n in os.listdir(outs[0]) if not n.startswith("."))
+        self.assertIn("scene_00000000_kitti.txt", names)
+        self.assertEqual(names, sorted(n for n in os.listdir(outs[1]) if not n.startswith(".")))
+        for n in names:
+            with open(os.path.join(outs[0], n), "rb") as a, open(os.path.join(outs[1], n), "rb") as b:
+                self.assertEqual(a.read(), b.read(), n)
+
+    def test_g_colour_match(self):
+        p, out = render(with_background(BASE, colour_match="statistics"), "match")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+            st = json.load(f)["background"]["colour_statistics"]
+        # the photo's ring statistics recomputed here, from the photo itself
+        inst = ids(os.path.join(out, "scene_00000000_instance.png")) == 1
+        photo = exr_channels(os.path.join(DB, "backgrounds", "photo.exr"), ["R", "G", "B"])
+        alpha = self.full()[1]
+        ys, xs = np.nonzero(inst & (alpha >= 0.5))
+        mx, my = (xs.max() - xs.min() + 1) // 2, (ys.max() - ys.min() + 1) // 2
+        box = np.zeros_like(inst)
+        box[max(ys.min() - my, 0):ys.max() + my + 1, max(xs.min() - mx, 0):xs.max() + mx + 1] = True
+        ring = box & ~inst & (alpha == 0)
+        lab = to_lab(photo[ring])
+        np.testing.assert_allclose(st["photo"][:3], lab.mean(axis=0), rtol=1e-4, atol=1e-5)
+        np.testing.assert_allclose(st["photo"][3:], lab.std(axis=0), rtol=1e-3, atol=1e-5)
+        # after the transfer the cube's pixels have the ring's statistics
+        comp = read_png_linear(os.path.join(out, "scene_00000000.png"))
+        inner = inst & (alpha >= 0.999)
+        got = to_lab(comp[inner])
+        print("colour match: cube mean l alpha beta %s, photo ring %s"
+              % (np.round(got.mean(axis=0), 3), np.round(lab.mean(axis=0), 3)))
+        np.testing.assert_allclose(got.mean(axis=0), lab.mean(axis=0), atol=0.03)
+
+    def test_h_hook(self):
+        script = os.path.join(WORK, "hook.py")
+        with open(script, "w", encoding="utf-8") as f:
+            f.write("import sys, cv2\n"
+                    "img = cv2.imread(sys.argv[1]); mask = cv2.imread(sys.argv[2], 0)\n"
+                    "assert img.shape[:2] == mask.shape\n"
+                    "img[mask > 0] = (255, 0, 0)\n"          # blue in OpenCV's BGR
+                    "cv2.imwrite(sys.argv[3], img)\n")
+        text = with_background(BASE)
+        p0, plain = render(text, "nohook")
+        self.assertEqual(p0.returncode, 0, p0.stderr)
+        p, out = render(text, "hook", ["--composite-hook", "/usr/bin/python3 " + script])
+        self.assertEqual(p.returncode, 0, p.stderr)
+        a = cv2.imread(os.path.join(plain, "scene_00000000.png"))
+        b = cv2.imread(os.path.join(out, "scene_00000000.png"))
+        mask = ids(os.path.join(out, "scene_00000000_instance.png")) > 0
+        self.assertTrue((b[mask] == (255, 0, 0)).all())
+        np.testing.assert_array_equal(a[~mask], b[~mask])
+        with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+            self.assertTrue(json.load(f)["background"]["hook"])
+        # a failing hook, a hook writing another size: exit 2, said, nothing written
+        bad = os.path.join(WORK, "bad_hook.py")
+        with open(bad, "w", encoding="utf-8") as f:
+            f.write("import sys, cv2, numpy\n"
+                    "if sys.argv[1:] and 'fail' in sys.argv[0]: sys.exit(3)\n"
+                    "cv2.imwrite(sys.argv[3], numpy.zeros((5, 7, 3), numpy.uint8))\n")
+        p, out = render(text, "hook_size", ["--composite-hook", "/usr/bin/python3 " + bad])
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("its output is 7x5 pixels, the image %dx%d" % (W, H), p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "scene_00000000.png")))
+        p, out = render(text, "hook_fail", ["--composite-hook", "false"])
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("composite hook 'false' exited with status 1", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "scene_00000000.png")))
+
+
+def to_lab(rgb):
+    """Reinhard et al. 2001's l alpha beta of linear RGB rows."""
+    m = np.array([[0.3811, 0.5783, 0.0402], [0.1967, 0.7244, 0.0782], [0.0241, 0.1288, 0.8444]])
+    lms = np.log10(np.maximum(rgb @ m.T, 1e-6))
+    t = np.array([[1, 1, 1], [1, 1, -2], [1, -1, 0]]) / np.sqrt([[3], [6], [2]])
+    return lms @ t.T
+
+
+if __name__ == "__main__":
+    CLI, WORK, SRC = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+    unittest.main(argv=sys.argv[:1], verbosity=2)
