@@ -5,9 +5,10 @@ bench/README.md: the bundled car on a shadow catcher, composited into a
 
 usage: example.py SYNTHPIPE SOURCE_DIR WORKDIR [--pictures DOCS_IMAGES]
 
-Prints the render times with and without the <background> (the difference
-is the compositing: reading the photo, the layers, writing the extra
-outputs) and the composite's rel_mad against the full render.
+Prints the render times with and without the <background>, at 128 and at 1
+sample per pixel (at 1 spp the difference is the compositing: reading the
+photo, the layers, writing the extra outputs), and the composite's rel_mad
+against the full render (linear, on the car and its shadow).
 """
 
 import os
@@ -98,6 +99,14 @@ def main():
     print("render + composite (<background>):   %.2f s  (compositing +%.2f s, %.1f %%)"
           % (t_comp, t_comp - t_full, 100 * (t_comp - t_full) / t_full))
     print("composite vs full render: rel_mad %.5f on %d pixels" % (m, region.sum()))
+    # the compositing's own cost: both scenes at 1 sample per pixel (path
+    # tracing then costs little), the best of 3
+    cost = []
+    for text, name in ((base, "full1"), (comp_text, "comp1")):
+        cost.append(min(render(cli, db, text, os.path.join(work, name), ["--spp", "1"])[0]
+                        for _ in range(3)))
+    print("at 1 spp (best of 3): full %.3f s, with <background> %.3f s: compositing and its "
+          "outputs +%.3f s per %dx%d frame" % (cost[0], cost[1], cost[1] - cost[0], W, H))
     if pictures:
         shutil.copy(os.path.join(photo, "scene_00000000.png"),
                     os.path.join(pictures, "compositing-photo.png"))

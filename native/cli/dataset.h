@@ -49,7 +49,7 @@ void ds_json_string(FILE *out, const char *s);
 int ds_database_hash(const char *db_dir, char hex[SP_SHA256_HEX_SIZE], uint64_t *files);
 
 /* Every suffix a frame's files can have (for removing them). */
-#define DS_FRAME_SUFFIXES 11
+#define DS_FRAME_SUFFIXES 13
 extern const char *ds_frame_suffixes[DS_FRAME_SUFFIXES];
 char *ds_stem(const ds_info *info, const ds_frame *frame);
 

@@ -275,7 +275,8 @@ int ds_database_hash(const char *db_dir, char hex[SP_SHA256_HEX_SIZE], uint64_t 
 
 const char *ds_frame_suffixes[DS_FRAME_SUFFIXES] = {
     ".xml",  ".exr",   "_post.exr", ".png",   ".jpg",   "_instance.png",
-    "_class.png", ".json", "_coco.json", ".sha256", ".error"};
+    "_class.png", ".json", "_coco.json", ".sha256", ".error",
+    "_composite.exr", "_kitti.txt"};   /* a composite's (docs/format-outputs.md) */
 
 char *ds_stem(const ds_info *info, const ds_frame *f)
 {
