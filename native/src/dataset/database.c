@@ -145,36 +145,15 @@ static char *item_path(loader *L, const char *folder, const char *name)
     return r;
 }
 
-/* qsort comparators: by id, then by file and line (the reading order), so
- * the first definition of a duplicated id comes first. */
-#define ITEM_CMP(fn, type)                                                   \
-    static int fn(const void *a, const void *b)                              \
-    {                                                                        \
-        const type *x = a, *y = b;                                           \
-        int c = strcmp(x->id, y->id);                                        \
-        if (c == 0)                                                          \
-            c = strcmp(x->source_file, y->source_file);                      \
-        if (c == 0)                                                          \
-            c = (x->source_line > y->source_line) -                          \
-                (x->source_line < y->source_line);                           \
-        return c;                                                            \
-    }
-ITEM_CMP(material_cmp, sp_material_info)
-ITEM_CMP(model_cmp, sp_model_info)
-ITEM_CMP(environment_cmp, sp_environment_info)
-ITEM_CMP(background_cmp, sp_background_info)
-
-
-static void read_folder(loader *L, const char *folder,
-                        void (*read_one)(loader *, const char *))
+static void read_folder(loader *L, const sp__db_kind *k)
 {
     sp__strlist names = {0};
-    list_folder(L, folder, &names);
+    list_folder(L, k->folder, &names);
     for (size_t i = 0; i < names.count && !L->oom; i++) {
-        char *path = item_path(L, folder, names.items[i]);
+        char *path = item_path(L, k->folder, names.items[i]);
         if (path)
-            read_one(L, path);
-        else if (strcmp(folder, "materials") == 0)
+            sp__db_read_item(L, k, path);
+        else if (k->slots_depend)
             L->materials_ok = 0;
     }
     sp__strlist_free(&names);
@@ -202,39 +181,17 @@ sp_status sp_database_open(const char *dir, sp_diagnostics *diag,
     }
     loader L = {db, diag, 0, 0, 0, 1};
 
-    static const item_access material_access =
-        ITEM_ACCESS(sp_material_info, "material");
-    static const item_access model_access = ITEM_ACCESS(sp_model_info, "model");
-    static const item_access environment_access =
-        ITEM_ACCESS(sp_environment_info, "environment");
-    static const item_access background_access =
-        ITEM_ACCESS(sp_background_info, "background");
+    static const sp__db_kind *const kinds[] = {
+        &sp__db_materials, &sp__db_models, &sp__db_environments, &sp__db_backgrounds};
 
     sp__db_read_database_xml(&L);
     if (!db->name && !L.oom)
         db->name = sp__db_strdup(&L, sp__db_base_name(dir));
-    if (!L.oom)
-        read_folder(&L, "materials", sp__db_read_material);
-    if (!L.oom)
-        sp__db_sort_unique(&L, db->materials, &db->material_count,
-                          sizeof *db->materials, material_cmp,
-                          &material_access);
-    if (!L.oom)
-        read_folder(&L, "models", sp__db_read_model);
-    if (!L.oom)
-        sp__db_sort_unique(&L, db->models, &db->model_count, sizeof *db->models,
-                          model_cmp, &model_access);
-    if (!L.oom)
-        read_folder(&L, "environments", sp__db_read_environment);
-    if (!L.oom)
-        sp__db_sort_unique(&L, db->environments, &db->environment_count,
-                          sizeof *db->environments, environment_cmp,
-                          &environment_access);
-    if (!L.oom)
-        read_folder(&L, "backgrounds", sp__db_read_background);
-    if (!L.oom)
-        sp__db_sort_unique(&L, db->backgrounds, &db->background_count,
-                          sizeof *db->backgrounds, background_cmp, &background_access);
+    for (size_t k = 0; k < sizeof kinds / sizeof *kinds && !L.oom; k++) {
+        read_folder(&L, kinds[k]);
+        if (!L.oom)
+            sp__db_sort_unique(&L, kinds[k]);
+    }
     if (!L.oom)
         sp__db_check_background_refs(&L);
 

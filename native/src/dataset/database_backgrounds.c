@@ -37,7 +37,7 @@ static void read_background_camera(loader *L, const char *path, xml_node *c,
         double t[3];
         if (st != SP_OK) {
             sp__db_report(L, path, line, "<camera kitti=\"%s\">: the calibration file is not usable "
-                   "(see above)", kitti);
+                          "(see above)", kitti);
             return;
         }
         if (sp_kitti_camera(cal.P[(int)index], &b->camera, t) != SP_OK)
@@ -54,15 +54,15 @@ static void read_background_camera(loader *L, const char *path, xml_node *c,
             bad = 1;
         else if (rc == 0 && i < 4) {
             sp__db_report(L, path, line, "<camera> needs fx, fy, cx and cy (or kitti=\"FILE\"); "
-                   "%s is missing", names[i]);
+                          "%s is missing", names[i]);
             bad = 1;
         }
     }
     int opencv = conv && strcmp(conv, "opencv") == 0;
     if (!conv || (!opencv && strcmp(conv, "synthpipe") != 0)) {
         sp__db_report(L, path, line, "<camera> needs convention=\"opencv\" (pixel centres at integer "
-               "coordinates, as OpenCV and KITTI write K) or convention=\"synthpipe\" (pixel "
-               "(i, j) covers [i, i+1) x [j, j+1))");
+                      "coordinates, as OpenCV and KITTI write K) or convention=\"synthpipe\" (pixel "
+                      "(i, j) covers [i, i+1) x [j, j+1))");
         bad = 1;
     }
     free(conv);
@@ -72,31 +72,11 @@ static void read_background_camera(loader *L, const char *path, xml_node *c,
                                 v[3] + (opencv ? 0.5 : 0), v[4]};
 }
 
-void sp__db_read_background(loader *L, const char *path)
+static int read_background(loader *L, const char *path, xml_node *root, void *item)
 {
-    struct _xmlDoc *doc = sp__db_open_file(L, path, "background", "backgrounds/");
-    if (!doc)
-        return;
+    sp_background_info *b = item;
     sp_database *db = L->db;
-    xml_node *root = sp__xml_root(doc);
-    int line = sp__xml_line(root);
-    sp_background_info *b = PUSH(L, db->backgrounds, db->background_count,
-                                 db->background_capacity);
-    if (!b) {
-        sp__xml_free(doc);
-        return;
-    }
-    b->source_file = path;
-    b->source_line = line;
-    b->id = sp__db_attr(L, root, "id");
-    b->name = sp__db_attr(L, root, "name");
-    if (!b->id) { /* only under OOM: the schema requires it */
-        db->background_count--;
-        sp__xml_free(doc);
-        return;
-    }
-    if (!b->name)
-        b->name = b->id;
+    int line = b->source_line;
     sp__db_list(L, root, "tags", &b->tags, &b->tag_count, NULL);
     b->pools = sp__db_pools(L, root);
     b->depth_scale = 1;
@@ -106,7 +86,7 @@ void sp__db_read_background(loader *L, const char *path)
     sp__db_double(L, path, root, "height", RANGE_AT_LEAST_1, &h);
     if (w != floor(w) || h != floor(h) || w > 65536 || h > 65536)
         sp__db_report(L, path, line, "<background> width and height must be whole numbers of "
-               "pixels from 1 to 65536");
+                      "pixels from 1 to 65536");
     else {
         b->width = (uint32_t)w;
         b->height = (uint32_t)h;
@@ -150,10 +130,10 @@ void sp__db_read_background(loader *L, const char *path)
                 double m[16];
                 if (!text || sp__parse_doubles(text, m, 16) != 0)
                     sp__db_report(L, path, cl, "<pose matrix>: the camera-to-world matrix, 16 "
-                           "numbers, row-major");
+                                  "numbers, row-major");
                 else if (sp_camera_pose_check(m) != SP_OK)
                     sp__db_report(L, path, cl, "<pose> must be rigid (a rotation and a "
-                           "translation, last row 0 0 0 1)");
+                                  "translation, last row 0 0 0 1)");
                 else
                     memcpy(b->cam_to_world, m, sizeof m);
                 free(text);
@@ -178,14 +158,14 @@ void sp__db_read_background(loader *L, const char *path)
                 bad = sp__parse_double(tok.items[i], &pts[i]) != 0;
             if (bad)
                 sp__db_report(L, path, cl, "<trajectory points>: at least two points, each as "
-                       "\"u v\" in pixels");
+                              "\"u v\" in pixels");
             else {
                 for (size_t i = 0; i < n; i += 2)
                     if (b->width && (pts[i] < 0 || pts[i] > b->width || pts[i + 1] < 0 ||
                                      pts[i + 1] > b->height)) {
                         sp__db_report(L, path, cl, "<trajectory>: point %zu (%g, %g) is outside "
-                               "the %ux%u image", i / 2 + 1, pts[i], pts[i + 1], b->width,
-                               b->height);
+                                      "the %ux%u image", i / 2 + 1, pts[i], pts[i + 1], b->width,
+                                      b->height);
                         bad = 1;
                         break;
                     }
@@ -209,7 +189,7 @@ void sp__db_read_background(loader *L, const char *path)
                     len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
                 if (!(len > 0))
                     sp__db_report(L, path, cl, "<lighting sun>: a direction towards the sun, "
-                           "3 numbers, not all 0");
+                                  "3 numbers, not all 0");
                 else {
                     b->has_sun = 1;
                     for (int i = 0; i < 3; i++)
@@ -229,14 +209,14 @@ void sp__db_read_background(loader *L, const char *path)
             char *coco = sp__xml_attr(c, "coco"), *kit = sp__xml_attr(c, "kitti");
             if (!!coco == !!kit)
                 sp__db_report(L, path, cl, "<labels> needs one of coco=\"FILE\" (with "
-                       "image=\"FILE_NAME\") or kitti=\"FILE\"");
+                              "image=\"FILE_NAME\") or kitti=\"FILE\"");
             else if (coco) {
                 b->labels = SP_BACKGROUND_LABELS_COCO;
                 b->labels_file = sp__db_file(L, path, c, "coco", "COCO labels file");
                 b->labels_image = sp__db_attr(L, c, "image");
                 if (!b->labels_image)
                     sp__db_report(L, path, cl, "<labels coco>: image=\"FILE_NAME\" names the photo "
-                           "in the COCO file");
+                                  "in the COCO file");
             } else {
                 b->labels = SP_BACKGROUND_LABELS_KITTI;
                 b->labels_file = sp__db_file(L, path, c, "kitti", "KITTI label file");
@@ -252,7 +232,7 @@ void sp__db_read_background(loader *L, const char *path)
                         L->oom = 1;
                     else if (st != SP_OK)
                         sp__db_report(L, path, cl, "<labels kitti=\"%s\">: the label file is not "
-                               "usable (see above)", b->labels_file);
+                                      "usable (see above)", b->labels_file);
                 }
             }
             free(coco);
@@ -262,14 +242,14 @@ void sp__db_read_background(loader *L, const char *path)
     b->trajectories = traj;
     if (!cameras)
         sp__db_report(L, path, line, "<background> '%s' has no <camera>: a background needs the "
-               "photo's calibration (fx fy cx cy, or kitti=\"calib file\")", b->id);
+                      "photo's calibration (fx fy cx cy, or kitti=\"calib file\")", b->id);
     else if (b->width && sp_intrinsics_check(&b->camera, b->width, b->height) != SP_OK &&
              b->camera.fx > 0)
         sp__db_report(L, path, line, "<background> '%s': the camera is not usable", b->id);
     if (!poses)
         sp__db_report(L, path, line, "<background> '%s' has neither <ground> nor <pose>: objects "
-               "cannot be placed without the camera's position", b->id);
-    sp__xml_free(doc);
+                      "cannot be placed without the camera's position", b->id);
+    return 0;
 }
 
 /* Lighting environments refer to environments: checked once both are read. */
@@ -282,7 +262,13 @@ void sp__db_check_background_refs(loader *L)
         if (b->environment &&
             sp_database_find_environment(db, b->environment, &k) != SP_OK)
             sp__db_report(L, b->source_file, b->source_line,
-                   "<background> '%s': <lighting environment=\"%s\">: no such environment",
-                   b->id, b->environment);
+                          "<background> '%s': <lighting environment=\"%s\">: no such environment",
+                          b->id, b->environment);
     }
 }
+
+SP__DB_ITEM_CMP(background_cmp, sp_background_info)
+
+const sp__db_kind sp__db_backgrounds = SP__DB_KIND(
+    sp_background_info, backgrounds, background, "background", "backgrounds", 0,
+    background_cmp, read_background);

@@ -22,8 +22,8 @@ void sp__db_read_database_xml(loader *L)
     }
     if (!sp__path_exists(path)) {
         sp__db_report(L, path, 0,
-               "missing: every database folder needs a database.xml "
-               "(format, name, classes)");
+                      "missing: every database folder needs a database.xml "
+                      "(format, name, classes)");
         free(path);
         return;
     }
@@ -43,8 +43,8 @@ void sp__db_read_database_xml(loader *L)
     char *format = sp__xml_attr(root, "format");
     if (!format || strcmp(format, "1") != 0)
         sp__db_report(L, path, sp__xml_line(root),
-               "unsupported database format '%s' (this version of synthpipe "
-               "reads format 1)", format ? format : "");
+                      "unsupported database format '%s' (this version of synthpipe "
+                      "reads format 1)", format ? format : "");
     free(format);
     char *name = sp__db_attr(L, root, "name");
     db->name = name;
@@ -57,8 +57,8 @@ void sp__db_read_database_xml(loader *L)
             if (!cname || !idtext || sp__parse_int64(idtext, &id) != 0 ||
                 id < 1 || id > (int64_t)UINT32_MAX) {
                 sp__db_report(L, path, line,
-                       "class id '%s' is out of range (1..4294967295; 0 is "
-                       "the background)", idtext ? idtext : "");
+                              "class id '%s' is out of range (1..4294967295; 0 is "
+                              "the background)", idtext ? idtext : "");
                 free(idtext);
                 continue;
             }
@@ -68,14 +68,14 @@ void sp__db_read_database_xml(loader *L)
                 const sp_class_info *c = &db->classes[i];
                 if (strcmp(c->name, cname) == 0) {
                     sp__db_report(L, path, line,
-                           "class '%s' is already declared at line %d", cname,
-                           c->source_line);
+                                  "class '%s' is already declared at line %d", cname,
+                                  c->source_line);
                     dup = 1;
                 } else if (c->id == (uint32_t)id) {
                     sp__db_report(L, path, line,
-                           "class id %u of '%s' is already used by class '%s' "
-                           "at line %d", (unsigned)id, cname, c->name,
-                           c->source_line);
+                                  "class id %u of '%s' is already used by class '%s' "
+                                  "at line %d", (unsigned)id, cname, c->name,
+                                  c->source_line);
                     dup = 1;
                 }
             }

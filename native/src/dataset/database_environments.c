@@ -13,41 +13,28 @@ static int has_suffix_ci(const char *s, const char *suffix)
     return n > k && strcasecmp(s + n - k, suffix) == 0;
 }
 
-void sp__db_read_environment(loader *L, const char *path)
+static int read_environment(loader *L, const char *path, xml_node *root, void *item)
 {
-    struct _xmlDoc *doc = sp__db_open_file(L, path, "environment", "environments/");
-    if (!doc)
-        return;
-    sp_database *db = L->db;
-    xml_node *root = sp__xml_root(doc);
-    int line = sp__xml_line(root);
-    sp_environment_info *e = PUSH(L, db->environments, db->environment_count,
-                                  db->environment_capacity);
-    if (!e) {
-        sp__xml_free(doc);
-        return;
-    }
-    e->source_file = path;
-    e->source_line = line;
-    e->id = sp__db_attr(L, root, "id");
+    sp_environment_info *e = item;
+    int line = e->source_line;
     char *ref = sp__db_attr(L, root, "file");
-    if (!e->id || !ref) { /* only under OOM */
-        db->environment_count--;
-        sp__xml_free(doc);
-        return;
-    }
-    e->name = sp__db_attr(L, root, "name");
-    if (!e->name)
-        e->name = e->id;
+    if (!ref) /* only under OOM */
+        return -1;
     sp__db_list(L, root, "tags", &e->tags, &e->tag_count, NULL);
     e->pools = sp__db_pools(L, root);
     e->intensity = 1.0f;
     sp__db_numbers(L, path, root, "intensity", 1, RANGE_POSITIVE, &e->intensity);
     if (!has_suffix_ci(ref, ".exr") && !has_suffix_ci(ref, ".hdr"))
         sp__db_report(L, path, line,
-               "environment file '%s' must be an OpenEXR (.exr) or Radiance "
-               "HDR (.hdr) image", ref);
+                      "environment file '%s' must be an OpenEXR (.exr) or Radiance "
+                      "HDR (.hdr) image", ref);
     else if (sp__db_check_file(L, path, line, "environment file", ref) == 0)
         e->file = ref;
-    sp__xml_free(doc);
+    return 0;
 }
+
+SP__DB_ITEM_CMP(environment_cmp, sp_environment_info)
+
+const sp__db_kind sp__db_environments = SP__DB_KIND(
+    sp_environment_info, environments, environment, "environment", "environments", 0,
+    environment_cmp, read_environment);

@@ -63,13 +63,8 @@ typedef struct loader {
     int materials_ok;  /* every material file was usable: slots are checked */
 } loader;
 
-/* Reading one kind of item file (database_classes.c, database_materials.c,
- * database_models.c, database_environments.c, database_backgrounds.c). */
+/* database.xml (database_classes.c). */
 void sp__db_read_database_xml(loader *L);
-void sp__db_read_material(loader *L, const char *path);
-void sp__db_read_model(loader *L, const char *path);
-void sp__db_read_environment(loader *L, const char *path);
-void sp__db_read_background(loader *L, const char *path);
 /* Lighting environments of backgrounds refer to environments: checked once
  * both are read. */
 void sp__db_check_background_refs(loader *L);
@@ -141,19 +136,74 @@ struct _xmlDoc *sp__db_open_file(loader *L, const char *path,
 /* The part of a path after its last '/'. */
 const char *sp__db_base_name(const char *path);
 
-/* The item structs all start differently, so duplicates are found with a
- * small accessor table. */
-typedef struct item_access {
-    const char *what;           /* "material" */
-    size_t offset_id, offset_file, offset_line;
-} item_access;
+/* Where a list of the database lives: its array, count and capacity in
+ * sp_database, the size of one element and the offset of its key (the id;
+ * the name for classes, the key for meta entries). */
+typedef struct sp__db_array {
+    size_t size;
+    size_t offset_items, offset_count, offset_capacity;
+    size_t offset_key;
+} sp__db_array;
 
-#define ITEM_ACCESS(type, what)                                              \
-    {what, offsetof(type, id), offsetof(type, source_file),                   \
-     offsetof(type, source_line)}
+#define SP__DB_ARRAY(type, items, stem, key)                                  \
+    {sizeof(type), offsetof(sp_database, items),                             \
+     offsetof(sp_database, stem##_count),                                    \
+     offsetof(sp_database, stem##_capacity), offsetof(type, key)}
 
-/* Sort items, report every later definition of an id, keep the first. */
-void sp__db_sort_unique(loader *L, void *items, size_t *count, size_t size,
-                        int (*cmp)(const void *, const void *), const item_access *a);
+/* One kind of item file: materials/, models/, environments/ and
+ * backgrounds/ hold one item each, read by sp__db_read_item: the common
+ * part (root element, id, name, source) and then the kind's own. */
+typedef struct sp__db_kind {
+    sp__db_array array;
+    const char *what;    /* "material": the root element, and in messages */
+    const char *folder;  /* "materials": in the database folder */
+    const char *in;      /* "materials/": in messages */
+    size_t offset_name, offset_file, offset_line;
+    int slots_depend;    /* an unusable file turns the slot checks off */
+    /* qsort comparator: by id, then by file and line (the reading order),
+     * so the first definition of a duplicated id comes first
+     * (SP__DB_ITEM_CMP). */
+    int (*cmp)(const void *, const void *);
+    /* The kind's own part of one file; -1 drops the item (only under OOM:
+     * the schema requires what it reads). */
+    int (*read)(loader *L, const char *path, xml_node *root, void *item);
+} sp__db_kind;
+
+#define SP__DB_KIND(type, items, stem, what, folder, slots_depend, cmp, read) \
+    {SP__DB_ARRAY(type, items, stem, id), what, folder, folder "/",           \
+     offsetof(type, name), offsetof(type, source_file),                      \
+     offsetof(type, source_line), slots_depend, cmp, read}
+
+#define SP__DB_ITEM_CMP(fn, type)                                            \
+    static int fn(const void *a, const void *b)                              \
+    {                                                                        \
+        const type *x = a, *y = b;                                           \
+        int c = strcmp(x->id, y->id);                                        \
+        if (c == 0)                                                          \
+            c = strcmp(x->source_file, y->source_file);                      \
+        if (c == 0)                                                          \
+            c = (x->source_line > y->source_line) -                          \
+                (x->source_line < y->source_line);                           \
+        return c;                                                            \
+    }
+
+/* The kinds, in reading order (database_materials.c, database_models.c,
+ * database_environments.c, database_backgrounds.c), and the other lists
+ * (database_lookup.c). */
+extern const sp__db_kind sp__db_materials, sp__db_models, sp__db_environments,
+    sp__db_backgrounds;
+extern const sp__db_array sp__db_classes, sp__db_meta;
+
+/* The list's array, and its element count (database_load.c). */
+void *sp__db_items(const sp_database *db, const sp__db_array *list);
+size_t sp__db_count(const sp_database *db, const sp__db_array *list);
+
+/* Read one item file of kind k: a new item (dropped again when the file is
+ * unusable). */
+void sp__db_read_item(loader *L, const sp__db_kind *k, const char *path);
+
+/* Sort the items of kind k, report every later definition of an id, keep
+ * the first. */
+void sp__db_sort_unique(loader *L, const sp__db_kind *k);
 
 #endif

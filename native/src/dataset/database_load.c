@@ -67,23 +67,32 @@ static const char *const *arena_list(loader *L, const sp__strlist *list)
     return a;
 }
 
+/* The tokens of attribute `name` into *list (empty when absent).  1 when
+ * present, 0 when absent. */
+static int split_attr(loader *L, xml_node *node, const char *name, sp__strlist *list)
+{
+    char *text = sp__xml_attr(node, name);
+    if (!text)
+        return 0;
+    if (sp__strlist_split(list, text) != SP_OK)
+        L->oom = 1;
+    free(text);
+    return 1;
+}
+
 /* A token list attribute ("tags", "targets"): sorted, unique, in the arena.
  * Returns 1 when present, 0 when absent.  When written is not NULL it gets
  * the tokens as written, de-duplicated, joined with ", " (for messages). */
 int sp__db_list(loader *L, xml_node *node, const char *name,
-                    const char *const **items, size_t *count, char **written)
+                   const char *const **items, size_t *count, char **written)
 {
     *items = NULL;
     *count = 0;
     if (written)
         *written = NULL;
-    char *text = sp__xml_attr(node, name);
-    if (!text)
-        return 0;
     sp__strlist list = {0};
-    if (sp__strlist_split(&list, text) != SP_OK)
-        L->oom = 1;
-    free(text);
+    if (!split_attr(L, node, name, &list))
+        return 0;
     if (written) {
         sp__buf b = {0};
         for (size_t i = 0; i < list.count; i++) {
@@ -110,13 +119,9 @@ int sp__db_list(loader *L, xml_node *node, const char *name,
 
 unsigned sp__db_pools(loader *L, xml_node *node)
 {
-    char *text = sp__xml_attr(node, "pool");
-    if (!text)
-        return SP_POOL_ALL;
     sp__strlist list = {0};
-    if (sp__strlist_split(&list, text) != SP_OK)
-        L->oom = 1;
-    free(text);
+    if (!split_attr(L, node, "pool", &list))
+        return SP_POOL_ALL;
     unsigned pools = 0;
     for (size_t i = 0; i < list.count; i++) {
         const char *p = list.items[i];
@@ -135,25 +140,21 @@ unsigned sp__db_pools(loader *L, xml_node *node)
  * names are reported at the node's line.  Returns 1 when present, 0 when
  * absent (*bits = 0). */
 int sp__db_effects(loader *L, const char *file, xml_node *node,
-                       const char *attr, unsigned *bits)
+                      const char *attr, unsigned *bits)
 {
     *bits = 0;
-    char *text = sp__xml_attr(node, attr);
-    if (!text)
-        return 0;
     sp__strlist list = {0};
-    if (sp__strlist_split(&list, text) != SP_OK)
-        L->oom = 1;
-    free(text);
+    if (!split_attr(L, node, attr, &list))
+        return 0;
     for (size_t i = 0; i < list.count; i++) {
         sp__effect_type t;
         if (sp__effect_type_parse(list.items[i], &t) == 0)
             *bits |= 1u << t;
         else
             sp__db_report(L, file, sp__xml_line(node),
-                   "<%s %s>: unknown effect '%s' (the effects are dirt, rust, "
-                   "scratches and icing)", sp__xml_name(node), attr,
-                   list.items[i]);
+                          "<%s %s>: unknown effect '%s' (the effects are dirt, rust, "
+                          "scratches and icing)", sp__xml_name(node), attr,
+                          list.items[i]);
     }
     sp__strlist_free(&list);
     return 1;
@@ -193,7 +194,7 @@ static const char *range_text(range_kind r, size_t n)
  * Returns 1 when read, 0 when absent (out unchanged), -1 after reporting a
  * problem. */
 int sp__db_numbers(loader *L, const char *file, xml_node *node,
-                       const char *attr, size_t n, range_kind r, float *out)
+                          const char *attr, size_t n, range_kind r, float *out)
 {
     char *text = sp__xml_attr(node, attr);
     if (!text)
@@ -204,17 +205,17 @@ int sp__db_numbers(loader *L, const char *file, xml_node *node,
     const char *el = sp__xml_name(node);
     if (sp__parse_doubles(text, v, n) != 0) {
         sp__db_report(L, file, line, "<%s> %s '%s' is not %s", el, attr, text,
-               n == 1 ? "a finite number" : "a list of finite numbers");
+                      n == 1 ? "a finite number" : "a list of finite numbers");
         rc = -1;
     } else {
         for (size_t i = 0; i < n && rc == 1; i++) {
             if (fabs(v[i]) > FLT_MAX) {
                 sp__db_report(L, file, line, "<%s> %s '%s' is too large", el, attr,
-                       text);
+                              text);
                 rc = -1;
             } else if (!in_range(v[i], r)) {
                 sp__db_report(L, file, line, "<%s> %s '%s' is out of range: %s", el,
-                       attr, text, range_text(r, n));
+                              attr, text, range_text(r, n));
                 rc = -1;
             }
         }
@@ -229,7 +230,7 @@ int sp__db_numbers(loader *L, const char *file, xml_node *node,
 /* Check a file reference of an input file: inside the folder and existing.
  * what: "texture file", "mesh file", ...  0 when fine. */
 int sp__db_check_file(loader *L, const char *file, int line,
-                          const char *what, const char *rel)
+                             const char *what, const char *rel)
 {
     const char *why = NULL;
     char *full = NULL;
@@ -241,7 +242,7 @@ int sp__db_check_file(loader *L, const char *file, int line,
     if (!exists) {
         free(full);
         sp__db_report(L, file, line, "%s '%s' does not exist in the database folder",
-               what, rel);
+                      what, rel);
         return -1;
     }
     /* A mesh's header is checked against its file size here already, so
@@ -256,7 +257,7 @@ int sp__db_check_file(loader *L, const char *file, int line,
         sp_status st = f ? sp__spm_read_header(f, UINT32_MAX, &h, &bad) : SP_ERROR_IO;
         if (st != SP_OK) {
             sp__db_report(L, file, line, "%s '%s': %s", what, rel,
-                   bad ? bad : f ? sp_status_string(st) : strerror(e));
+                          bad ? bad : f ? sp_status_string(st) : strerror(e));
             rc = -1;
         }
         free(bad);
@@ -268,7 +269,7 @@ int sp__db_check_file(loader *L, const char *file, int line,
 }
 
 sp_status sp__db_push(void **items, size_t *count, size_t *capacity,
-                           size_t size)
+                             size_t size)
 {
     sp_status st = sp__grow(items, capacity, *count + 1, size);
     if (st != SP_OK)
@@ -281,7 +282,7 @@ sp_status sp__db_push(void **items, size_t *count, size_t *capacity,
 /* Read and validate one file.  expected: the root element it must have;
  * folder: for the message.  NULL after reporting. */
 struct _xmlDoc *sp__db_open_file(loader *L, const char *path,
-                                 const char *expected, const char *folder)
+                                        const char *expected, const char *folder)
 {
     struct _xmlDoc *doc = sp__xml_read(path, L->diag);
     if (!doc) {
@@ -291,8 +292,8 @@ struct _xmlDoc *sp__db_open_file(loader *L, const char *path,
     xml_node *root = sp__xml_root(doc);
     if (!sp__xml_is(root, expected)) {
         sp__db_report(L, path, sp__xml_line(root),
-               "expected a <%s> root element in %s, found <%s>", expected,
-               folder, sp__xml_name(root));
+                      "expected a <%s> root element in %s, found <%s>", expected,
+                      folder, sp__xml_name(root));
         sp__xml_free(doc);
         return NULL;
     }
@@ -307,7 +308,7 @@ struct _xmlDoc *sp__db_open_file(loader *L, const char *path,
 /* Attribute attr of node as one finite double in range r.  1 when read, 0
  * when absent (out unchanged), -1 after reporting. */
 int sp__db_double(loader *L, const char *file, xml_node *node, const char *attr,
-                      range_kind r, double *out)
+                         range_kind r, double *out)
 {
     char *text = sp__xml_attr(node, attr);
     if (!text)
@@ -316,11 +317,11 @@ int sp__db_double(loader *L, const char *file, xml_node *node, const char *attr,
     int rc = 1;
     if (sp__parse_double(text, &v) != 0) {
         sp__db_report(L, file, sp__xml_line(node), "<%s> %s '%s' is not a finite number",
-               sp__xml_name(node), attr, text);
+                      sp__xml_name(node), attr, text);
         rc = -1;
     } else if (!in_range(v, r)) {
         sp__db_report(L, file, sp__xml_line(node), "<%s> %s '%s' is out of range: %s",
-               sp__xml_name(node), attr, text, range_text(r, 1));
+                      sp__xml_name(node), attr, text, range_text(r, 1));
         rc = -1;
     } else {
         *out = v;
@@ -332,7 +333,7 @@ int sp__db_double(loader *L, const char *file, xml_node *node, const char *attr,
 /* A file reference attribute, checked (inside the folder, existing); the
  * arena copy or NULL after reporting (or when absent and !required). */
 const char *sp__db_file(loader *L, const char *file, xml_node *node, const char *attr,
-                            const char *what)
+                               const char *what)
 {
     char *ref = sp__db_attr(L, node, attr);
     if (!ref)
@@ -347,36 +348,86 @@ const char *sp__db_base_name(const char *path)
     return s ? s + 1 : path;
 }
 
-static const char *item_id(const item_access *a, const void *item)
+/* A field of an item at offset. */
+static const char *str_at(const void *item, size_t offset)
 {
-    return *(const char *const *)((const char *)item + a->offset_id);
+    const char *v;
+    memcpy(&v, (const char *)item + offset, sizeof v);
+    return v;
 }
-static const char *item_file(const item_access *a, const void *item)
+static void set_str(void *item, size_t offset, const char *v)
 {
-    return *(const char *const *)((const char *)item + a->offset_file);
+    memcpy((char *)item + offset, &v, sizeof v);
 }
-static int item_line(const item_access *a, const void *item)
+static int line_at(const sp__db_kind *k, const void *item)
 {
-    return *(const int *)((const char *)item + a->offset_line);
+    int v;
+    memcpy(&v, (const char *)item + k->offset_line, sizeof v);
+    return v;
 }
 
-/* Sort items, report every later definition of an id, keep the first. */
-void sp__db_sort_unique(loader *L, void *items, size_t *count,
-                              size_t size, int (*cmp)(const void *, const void *),
-                              const item_access *a)
+void *sp__db_items(const sp_database *db, const sp__db_array *list)
 {
+    void *v;
+    memcpy(&v, (const char *)db + list->offset_items, sizeof v);
+    return v;
+}
+
+size_t sp__db_count(const sp_database *db, const sp__db_array *list)
+{
+    size_t v;
+    memcpy(&v, (const char *)db + list->offset_count, sizeof v);
+    return v;
+}
+
+void sp__db_read_item(loader *L, const sp__db_kind *k, const char *path)
+{
+    struct _xmlDoc *doc = sp__db_open_file(L, path, k->what, k->in);
+    if (!doc) {
+        if (k->slots_depend)
+            L->materials_ok = 0;
+        return;
+    }
+    char *db = (char *)L->db;
+    void **items = (void **)(db + k->array.offset_items);
+    size_t *count = (size_t *)(db + k->array.offset_count);
+    size_t *capacity = (size_t *)(db + k->array.offset_capacity);
+    if (sp__db_push(items, count, capacity, k->array.size) != SP_OK) {
+        L->oom = 1;
+        sp__xml_free(doc);
+        return;
+    }
+    char *item = (char *)*items + (*count - 1) * k->array.size;
+    xml_node *root = sp__xml_root(doc);
+    int line = sp__xml_line(root);
+    set_str(item, k->offset_file, path);
+    memcpy(item + k->offset_line, &line, sizeof line);
+    const char *id = sp__db_attr(L, root, "id");
+    set_str(item, k->array.offset_key, id);
+    const char *name = id ? sp__db_attr(L, root, "name") : NULL;
+    set_str(item, k->offset_name, name ? name : id);
+    if (!id || k->read(L, path, root, item) != 0)
+        (*count)--; /* only under OOM: the schema requires the id */
+    sp__xml_free(doc);
+}
+
+void sp__db_sort_unique(loader *L, const sp__db_kind *k)
+{
+    size_t *count = (size_t *)((char *)L->db + k->array.offset_count);
+    size_t size = k->array.size, key = k->array.offset_key, file = k->offset_file;
     if (*count < 2)
         return;
-    qsort(items, *count, size, cmp);
-    char *base = items;
+    char *base = sp__db_items(L->db, &k->array);
+    qsort(base, *count, size, k->cmp);
     size_t w = 1, first = 0;
     for (size_t r = 1; r < *count; r++) {
         const void *it = base + r * size;
         const void *f = base + first * size;
-        if (strcmp(item_id(a, it), item_id(a, f)) == 0) {
-            sp__db_report(L, item_file(a, it), item_line(a, it),
-                   "%s id '%s' is already defined at %s:%d", a->what,
-                   item_id(a, it), sp__db_base_name(item_file(a, f)), item_line(a, f));
+        if (strcmp(str_at(it, key), str_at(f, key)) == 0) {
+            sp__db_report(L, str_at(it, file), line_at(k, it),
+                                 "%s id '%s' is already defined at %s:%d", k->what,
+                                 str_at(it, key), sp__db_base_name(str_at(f, file)),
+                                 line_at(k, f));
             continue;
         }
         first = r;

@@ -25,77 +25,35 @@ const char *sp_database_name(const sp_database *db)
     return db ? db->name : NULL;
 }
 
-size_t sp_database_meta_count(const sp_database *db)
+/* Every list of the database is read by the same three functions. */
+
+const sp__db_array sp__db_classes = SP__DB_ARRAY(sp_class_info, classes, class, name);
+const sp__db_array sp__db_meta = SP__DB_ARRAY(sp_meta_entry, meta, meta, key);
+
+static size_t list_count(const sp_database *db, const sp__db_array *a)
 {
-    return db ? db->meta_count : 0;
+    return db ? sp__db_count(db, a) : 0;
 }
 
-const sp_meta_entry *sp_database_meta(const sp_database *db, size_t i)
+static const void *list_at(const sp_database *db, const sp__db_array *a, size_t i)
 {
-    return db && i < db->meta_count ? &db->meta[i] : NULL;
+    if (!db || i >= sp__db_count(db, a))
+        return NULL;
+    return (const char *)sp__db_items(db, a) + i * a->size;
 }
 
-size_t sp_database_material_count(const sp_database *db)
+/* Binary search by the key (the lists are sorted by it). */
+static sp_status list_find(const sp_database *db, const sp__db_array *a, const char *key,
+                           size_t *index)
 {
-    return db ? db->material_count : 0;
-}
-
-const sp_material_info *sp_database_material(const sp_database *db, size_t i)
-{
-    return db && i < db->material_count ? &db->materials[i] : NULL;
-}
-
-size_t sp_database_model_count(const sp_database *db)
-{
-    return db ? db->model_count : 0;
-}
-
-const sp_model_info *sp_database_model(const sp_database *db, size_t i)
-{
-    return db && i < db->model_count ? &db->models[i] : NULL;
-}
-
-size_t sp_database_environment_count(const sp_database *db)
-{
-    return db ? db->environment_count : 0;
-}
-
-const sp_environment_info *sp_database_environment(const sp_database *db,
-                                                   size_t i)
-{
-    return db && i < db->environment_count ? &db->environments[i] : NULL;
-}
-
-size_t sp_database_background_count(const sp_database *db)
-{
-    return db ? db->background_count : 0;
-}
-
-const sp_background_info *sp_database_background(const sp_database *db, size_t i)
-{
-    return db && i < db->background_count ? &db->backgrounds[i] : NULL;
-}
-
-size_t sp_database_class_count(const sp_database *db)
-{
-    return db ? db->class_count : 0;
-}
-
-const sp_class_info *sp_database_class(const sp_database *db, size_t i)
-{
-    return db && i < db->class_count ? &db->classes[i] : NULL;
-}
-
-/* Binary search over an array of structs whose first-named key is a string
- * at `offset`. */
-static sp_status find_sorted(const void *items, size_t count, size_t size,
-                             size_t offset, const char *key, size_t *index)
-{
-    size_t lo = 0, hi = count;
+    if (!db || !key || !index)
+        return SP_ERROR_INVALID_ARGUMENT;
+    const char *items = sp__db_items(db, a);
+    size_t lo = 0, hi = sp__db_count(db, a);
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
-        const char *k =
-            *(const char *const *)((const char *)items + mid * size + offset);
+        const char *k;
+        memcpy(&k, items + mid * a->size + a->offset_key, sizeof k);
         int c = strcmp(key, k);
         if (c == 0) {
             *index = mid;
@@ -109,48 +67,87 @@ static sp_status find_sorted(const void *items, size_t count, size_t size,
     return SP_ERROR_NOT_FOUND;
 }
 
-sp_status sp_database_find_material(const sp_database *db, const char *id,
-                                    size_t *index)
+size_t sp_database_meta_count(const sp_database *db)
 {
-    if (!db || !id || !index)
-        return SP_ERROR_INVALID_ARGUMENT;
-    return find_sorted(db->materials, db->material_count, sizeof *db->materials,
-                       offsetof(sp_material_info, id), id, index);
+    return list_count(db, &sp__db_meta);
 }
 
-sp_status sp_database_find_model(const sp_database *db, const char *id,
-                                 size_t *index)
+const sp_meta_entry *sp_database_meta(const sp_database *db, size_t i)
 {
-    if (!db || !id || !index)
-        return SP_ERROR_INVALID_ARGUMENT;
-    return find_sorted(db->models, db->model_count, sizeof *db->models,
-                       offsetof(sp_model_info, id), id, index);
+    return list_at(db, &sp__db_meta, i);
 }
 
-sp_status sp_database_find_environment(const sp_database *db, const char *id,
-                                       size_t *index)
+size_t sp_database_class_count(const sp_database *db)
 {
-    if (!db || !id || !index)
-        return SP_ERROR_INVALID_ARGUMENT;
-    return find_sorted(db->environments, db->environment_count,
-                       sizeof *db->environments,
-                       offsetof(sp_environment_info, id), id, index);
+    return list_count(db, &sp__db_classes);
 }
 
-sp_status sp_database_find_background(const sp_database *db, const char *id,
-                                      size_t *index)
+const sp_class_info *sp_database_class(const sp_database *db, size_t i)
 {
-    if (!db || !id || !index)
-        return SP_ERROR_INVALID_ARGUMENT;
-    return find_sorted(db->backgrounds, db->background_count, sizeof *db->backgrounds,
-                       offsetof(sp_background_info, id), id, index);
+    return list_at(db, &sp__db_classes, i);
 }
 
-sp_status sp_database_find_class(const sp_database *db, const char *name,
-                                 size_t *index)
+sp_status sp_database_find_class(const sp_database *db, const char *name, size_t *index)
 {
-    if (!db || !name || !index)
-        return SP_ERROR_INVALID_ARGUMENT;
-    return find_sorted(db->classes, db->class_count, sizeof *db->classes,
-                       offsetof(sp_class_info, name), name, index);
+    return list_find(db, &sp__db_classes, name, index);
+}
+
+size_t sp_database_material_count(const sp_database *db)
+{
+    return list_count(db, &sp__db_materials.array);
+}
+
+const sp_material_info *sp_database_material(const sp_database *db, size_t i)
+{
+    return list_at(db, &sp__db_materials.array, i);
+}
+
+sp_status sp_database_find_material(const sp_database *db, const char *id, size_t *index)
+{
+    return list_find(db, &sp__db_materials.array, id, index);
+}
+
+size_t sp_database_model_count(const sp_database *db)
+{
+    return list_count(db, &sp__db_models.array);
+}
+
+const sp_model_info *sp_database_model(const sp_database *db, size_t i)
+{
+    return list_at(db, &sp__db_models.array, i);
+}
+
+sp_status sp_database_find_model(const sp_database *db, const char *id, size_t *index)
+{
+    return list_find(db, &sp__db_models.array, id, index);
+}
+
+size_t sp_database_environment_count(const sp_database *db)
+{
+    return list_count(db, &sp__db_environments.array);
+}
+
+const sp_environment_info *sp_database_environment(const sp_database *db, size_t i)
+{
+    return list_at(db, &sp__db_environments.array, i);
+}
+
+sp_status sp_database_find_environment(const sp_database *db, const char *id, size_t *index)
+{
+    return list_find(db, &sp__db_environments.array, id, index);
+}
+
+size_t sp_database_background_count(const sp_database *db)
+{
+    return list_count(db, &sp__db_backgrounds.array);
+}
+
+const sp_background_info *sp_database_background(const sp_database *db, size_t i)
+{
+    return list_at(db, &sp__db_backgrounds.array, i);
+}
+
+sp_status sp_database_find_background(const sp_database *db, const char *id, size_t *index)
+{
+    return list_find(db, &sp__db_backgrounds.array, id, index);
 }

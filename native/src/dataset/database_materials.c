@@ -51,8 +51,8 @@ static int read_texture(loader *L, const char *file, xml_node *param,
                                                 : SP_COLORSPACE_LINEAR;
         if (which == SP_PARAM_NORMAL && t->colorspace != SP_COLORSPACE_LINEAR)
             sp__db_report(L, file, line,
-                   "a normal map holds data, not colors: its colorspace must "
-                   "be 'linear'");
+                          "a normal map holds data, not colors: its colorspace must "
+                          "be 'linear'");
         free(cs);
     }
     sp__db_numbers(L, file, n, "scale", 2, RANGE_NONZERO, t->scale);
@@ -96,12 +96,12 @@ static void read_params(loader *L, const char *file, xml_node *root,
                     p->emission_color[2] = 1.0f;
             sp__db_numbers(L, file, n, "color", 3, RANGE_NONNEG, p->emission_color);
             sp__db_numbers(L, file, n, "strength", 1, RANGE_NONNEG,
-                        &p->emission_strength);
+                           &p->emission_strength);
         } else if (sp__xml_is(n, "normal")) {
             read_texture(L, file, n, SP_PARAM_NORMAL,
                          &p->texture[SP_PARAM_NORMAL]);
             sp__db_numbers(L, file, n, "strength", 1, RANGE_NONNEG,
-                        &p->normal_strength);
+                           &p->normal_strength);
         } else {
             for (size_t i = 0; i < sizeof scalar_params / sizeof *scalar_params;
                  i++) {
@@ -110,7 +110,7 @@ static void read_params(loader *L, const char *file, xml_node *root,
                     continue;
                 read_texture(L, file, n, s->which, &p->texture[s->which]);
                 sp__db_numbers(L, file, n, "value", 1, s->range,
-                            (float *)((char *)p + s->offset));
+                               (float *)((char *)p + s->offset));
                 break;
             }
         }
@@ -147,33 +147,10 @@ static void read_graph(loader *L, const char *path, xml_node *n, sp_material_inf
                sizeof m->params.base_color);
 }
 
-void sp__db_read_material(loader *L, const char *path)
+static int read_material(loader *L, const char *path, xml_node *root, void *item)
 {
-    struct _xmlDoc *doc = sp__db_open_file(L, path, "material", "materials/");
-    if (!doc) {
-        L->materials_ok = 0;
-        return;
-    }
-    sp_database *db = L->db;
-    xml_node *root = sp__xml_root(doc);
-    int line = sp__xml_line(root);
-    sp_material_info *m =
-        PUSH(L, db->materials, db->material_count, db->material_capacity);
-    if (!m) {
-        sp__xml_free(doc);
-        return;
-    }
-    m->source_file = path;
-    m->source_line = line;
-    m->id = sp__db_attr(L, root, "id");
-    if (!m->id) {
-        db->material_count--; /* only under OOM: the schema requires it */
-        sp__xml_free(doc);
-        return;
-    }
-    m->name = sp__db_attr(L, root, "name");
-    if (!m->name)
-        m->name = m->id;
+    sp_material_info *m = item;
+    int line = m->source_line;
     char *kind = sp__xml_attr(root, "kind");
     if (!kind || strcmp(kind, "fixed") == 0)
         m->kinds = 0;
@@ -188,22 +165,22 @@ void sp__db_read_material(loader *L, const char *path)
         sp__db_list(L, root, "targets", &m->targets, &m->target_count, NULL);
     if ((m->kinds & SP_KIND_UNIVERSAL) && !has_tags)
         sp__db_report(L, path, line,
-               "material '%s' has kind '%s' but no tags: a universal material "
-               "needs tags", m->id, kind);
+                      "material '%s' has kind '%s' but no tags: a universal material "
+                      "needs tags", m->id, kind);
     if ((m->kinds & SP_KIND_TARGETED) && !has_targets)
         sp__db_report(L, path, line,
-               "material '%s' has kind '%s' but no targets: a targeted "
-               "material needs targets", m->id, kind);
+                      "material '%s' has kind '%s' but no targets: a targeted "
+                      "material needs targets", m->id, kind);
     if (!(m->kinds & SP_KIND_UNIVERSAL) && has_tags)
         sp__db_report(L, path, line,
-               "material '%s' has kind '%s' and tags: only universal "
-               "materials (kind universal or both) have tags", m->id,
-               kind ? kind : "");
+                      "material '%s' has kind '%s' and tags: only universal "
+                      "materials (kind universal or both) have tags", m->id,
+                      kind ? kind : "");
     if (!(m->kinds & SP_KIND_TARGETED) && has_targets)
         sp__db_report(L, path, line,
-               "material '%s' has kind '%s' and targets: only targeted "
-               "materials (kind targeted or both) have targets", m->id,
-               kind ? kind : "");
+                      "material '%s' has kind '%s' and targets: only targeted "
+                      "materials (kind targeted or both) have targets", m->id,
+                      kind ? kind : "");
     free(kind);
     m->pools = sp__db_pools(L, root);
     read_params(L, path, root, &m->params);
@@ -212,5 +189,11 @@ void sp__db_read_material(loader *L, const char *path)
             m->has_effects = sp__db_effects(L, path, n, "accept", &m->effects);
         else if (sp__xml_is(n, "graph"))
             read_graph(L, path, n, m);
-    sp__xml_free(doc);
+    return 0;
 }
+
+SP__DB_ITEM_CMP(material_cmp, sp_material_info)
+
+const sp__db_kind sp__db_materials = SP__DB_KIND(
+    sp_material_info, materials, material, "material", "materials", 1, material_cmp,
+    read_material);

@@ -34,8 +34,8 @@ static void check_slot(loader *L, const sp_model_info *m, sp_slot_info *s,
         } else {
             s->material = SIZE_MAX;
             sp__db_report(L, m->source_file, s->source_line,
-                   "slot '%s' of model '%s': there is no material '%s'",
-                   s->name, m->id, s->material_id);
+                          "slot '%s' of model '%s': there is no material '%s'",
+                          s->name, m->id, s->material_id);
         }
         return;
     }
@@ -45,39 +45,22 @@ static void check_slot(loader *L, const sp_model_info *m, sp_slot_info *s,
             return;
     if (s->kind == SP_SLOT_TAGS)
         sp__db_report(L, m->source_file, s->source_line,
-               "slot '%s' of model '%s': no universal material has any of "
-               "the tags %s", s->name, m->id, written_tags);
+                      "slot '%s' of model '%s': no universal material has any of "
+                      "the tags %s", s->name, m->id, written_tags);
     else
         sp__db_report(L, m->source_file, s->source_line,
-               "slot '%s' of model '%s': no targeted material for target '%s'",
-               s->name, m->id, s->target);
+                      "slot '%s' of model '%s': no targeted material for target '%s'",
+                      s->name, m->id, s->target);
 }
 
-void sp__db_read_model(loader *L, const char *path)
+static int read_model(loader *L, const char *path, xml_node *root, void *item)
 {
-    struct _xmlDoc *doc = sp__db_open_file(L, path, "model", "models/");
-    if (!doc)
-        return;
+    sp_model_info *m = item;
     sp_database *db = L->db;
-    xml_node *root = sp__xml_root(doc);
-    int line = sp__xml_line(root);
-    sp_model_info *m = PUSH(L, db->models, db->model_count, db->model_capacity);
-    if (!m) {
-        sp__xml_free(doc);
-        return;
-    }
-    m->source_file = path;
-    m->source_line = line;
-    m->id = sp__db_attr(L, root, "id");
+    int line = m->source_line;
     m->class_name = sp__db_attr(L, root, "class");
-    if (!m->id || !m->class_name) { /* only under OOM */
-        db->model_count--;
-        sp__xml_free(doc);
-        return;
-    }
-    m->name = sp__db_attr(L, root, "name");
-    if (!m->name)
-        m->name = m->id;
+    if (!m->class_name) /* only under OOM */
+        return -1;
     sp__db_list(L, root, "tags", &m->tags, &m->tag_count, NULL);
     m->pools = sp__db_pools(L, root);
     m->class_index = SIZE_MAX;
@@ -91,8 +74,8 @@ void sp__db_read_model(loader *L, const char *path)
             m->class_index = (size_t)(c - db->classes);
         else
             sp__db_report(L, path, line,
-                   "model '%s': class '%s' is not declared in database.xml",
-                   m->id, m->class_name);
+                          "model '%s': class '%s' is not declared in database.xml",
+                          m->id, m->class_name);
     }
     m->primitive_size = 1.0f;
 
@@ -104,16 +87,14 @@ void sp__db_read_model(loader *L, const char *path)
     sp_support_info *sups = nsup ? sp__db_alloc(db, nsup * sizeof *sups) : NULL;
     if (nsup && !sups) {
         L->oom = 1;
-        sp__xml_free(doc);
-        return;
+        return 0;
     }
     m->supports = sups;
     sp_slot_info *slots =
         nslots ? sp__db_alloc(db, nslots * sizeof *slots) : NULL;
     if (nslots && !slots) {
         L->oom = 1;
-        sp__xml_free(doc);
-        return;
+        return 0;
     }
     m->slots = slots;
     size_t k = 0;
@@ -132,7 +113,7 @@ void sp__db_read_model(loader *L, const char *path)
                     m->primitive = (sp_primitive)i;
             free(shape);
             sp__db_numbers(L, path, n, "size", 1, RANGE_POSITIVE,
-                        &m->primitive_size);
+                           &m->primitive_size);
         } else if (sp__xml_is(n, "support") && m->support_count < nsup) {
             sp_support_info *su = &sups[m->support_count];
             memset(su, 0, sizeof *su);
@@ -147,15 +128,15 @@ void sp__db_read_model(loader *L, const char *path)
             for (size_t j = 0; j < m->support_count && !dup; j++)
                 if (strcmp(sups[j].name, su->name) == 0) {
                     sp__db_report(L, path, nline,
-                           "model '%s': support name '%s' is already used at line %d",
-                           m->id, su->name, sups[j].source_line);
+                                  "model '%s': support name '%s' is already used at line %d",
+                                  m->id, su->name, sups[j].source_line);
                     dup = 1;
                 }
             if (dup)
                 continue;
             if (!(su->min[0] <= su->max[0] && su->min[1] <= su->max[1]))
                 sp__db_report(L, path, nline, "model '%s': support '%s': min must not exceed max",
-                       m->id, su->name);
+                              m->id, su->name);
             m->support_count++;
         } else if (sp__xml_is(n, "slot") && k < nslots) {
             sp_slot_info *s = &slots[k];
@@ -168,8 +149,8 @@ void sp__db_read_model(loader *L, const char *path)
             for (size_t j = 0; j < k && !dup; j++)
                 if (strcmp(slots[j].name, s->name) == 0) {
                     sp__db_report(L, path, nline,
-                           "model '%s': slot name '%s' is already used at "
-                           "line %d", m->id, s->name, slots[j].source_line);
+                                  "model '%s': slot name '%s' is already used at "
+                                  "line %d", m->id, s->name, slots[j].source_line);
                     dup = 1;
                 }
             if (dup)
@@ -190,5 +171,10 @@ void sp__db_read_model(loader *L, const char *path)
             check_slot(L, m, s, written ? written : "");
         }
     }
-    sp__xml_free(doc);
+    return 0;
 }
+
+SP__DB_ITEM_CMP(model_cmp, sp_model_info)
+
+const sp__db_kind sp__db_models = SP__DB_KIND(
+    sp_model_info, models, model, "model", "models", 0, model_cmp, read_model);
