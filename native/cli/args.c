@@ -2,7 +2,10 @@
 #include "args.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+
+#include "synthpipe/numbers.h"
 
 void cli_init(cli_parser *p, const char *cmd, const cli_option *options, size_t count,
               int argc, char **argv)
@@ -117,4 +120,124 @@ int cli_parse_pair(const char *s, char sep, uint64_t *a, uint64_t *b)
     *a = x;
     *b = y;
     return 0;
+}
+
+/* One option's value into its destination; 0, or the exit status of a
+ * usage error (already printed). */
+static int store(const char *cmd, const cli_opt *o, const char *v)
+{
+    char msg[160];
+    const char *bad = o->bad;
+    const char *shown = v;
+    int ok = 1;
+    switch (o->kind) {
+    case CLI_FLAG:
+        *(int *)o->dest = 1;
+        break;
+    case CLI_STRING:
+        ok = !o->check || o->check(v) == 0;
+        if (ok)
+            *(const char **)o->dest = v;
+        break;
+    case CLI_STRINGS:
+        ((const char **)o->dest)[(*o->count)++] = v;
+        break;
+    case CLI_U32: {
+        uint32_t x;
+        ok = cli_parse_u32(v, &x) == 0 && (!o->max || x <= o->max);
+        if (ok)
+            *(uint32_t *)o->dest = x;
+        break;
+    }
+    case CLI_U64: {
+        uint64_t x;
+        ok = cli_parse_u64(v, &x) == 0 && (!o->max || x <= o->max);
+        if (ok)
+            *(uint64_t *)o->dest = x;
+        break;
+    }
+    case CLI_POSITIVE_U32: {
+        uint32_t x;
+        ok = cli_parse_u32(v, &x) == 0 && x > 0;
+        if (ok)
+            *(uint32_t *)o->dest = x;
+        else if (!bad) {
+            bad = "needs a positive integer:";
+            shown = o->name;
+        }
+        break;
+    }
+    case CLI_DOUBLE:
+        ok = sp_parse_double(v, (double *)o->dest) == SP_OK;
+        break;
+    case CLI_RANGE:
+    case CLI_SHARD: {
+        int range = o->kind == CLI_RANGE;
+        uint64_t a, b;
+        ok = cli_parse_pair(v, range ? ':' : '/', &a, &b) == 0 && (range ? a <= b : a < b);
+        if (ok) {
+            *(uint64_t *)o->dest = a;
+            *(uint64_t *)o->dest2 = b;
+        } else if (!bad) {
+            snprintf(msg, sizeof msg, range ? "%s needs A:B with 0 <= A <= B, got"
+                                            : "%s needs I/N with 0 <= I < N, got", o->name);
+            bad = msg;
+        }
+        break;
+    }
+    }
+    if (!ok)
+        return cli_fail_usage(cmd, bad ? bad : "expected a number, got", shown);
+    if (o->given)
+        *o->given = 1;
+    return 0;
+}
+
+int cli_parse(const cli_command *cmd, int argc, char **argv, const char ***operands,
+              size_t *noperands)
+{
+    *operands = NULL;
+    *noperands = 0;
+    cli_option *names = malloc((cmd->count ? cmd->count : 1) * sizeof *names);
+    const char **ops = calloc((size_t)(argc > 0 ? argc : 0) + 1, sizeof *ops);
+    if (!names || !ops) {
+        fprintf(stderr, "synthpipe %s: out of memory\n", cmd->name);
+        free(names);
+        free(ops);
+        return 1;
+    }
+    for (size_t i = 0; i < cmd->count; i++) {
+        names[i].name = cmd->options[i].name;
+        names[i].takes_value = cmd->options[i].kind != CLI_FLAG;
+    }
+    cli_parser p;
+    cli_init(&p, cmd->name, names, cmd->count, argc, argv);
+    size_t n = 0;
+    int rc = CLI_GO;
+    const char *v;
+    for (int k; rc == CLI_GO && (k = cli_next(&p, &v)) != CLI_DONE;) {
+        if (k == CLI_HELP) {
+            fputs(cmd->usage, stdout);
+            rc = 0;
+        } else if (k == CLI_ERROR) {
+            rc = 2;
+        } else if (k == CLI_OPERAND) {
+            if (cmd->max_operands != CLI_ANY && n >= cmd->max_operands)
+                rc = cli_fail_usage(cmd->name, "unexpected argument", v);
+            else
+                ops[n++] = v;
+        } else {
+            int e = store(cmd->name, &cmd->options[k], v);
+            if (e)
+                rc = e;
+        }
+    }
+    free(names);
+    if (rc != CLI_GO) {
+        free(ops);
+        return rc;
+    }
+    *operands = ops;
+    *noperands = n;
+    return CLI_GO;
 }

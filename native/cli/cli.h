@@ -9,6 +9,7 @@ char *cli_join_path(const char *dir, const char *name);
 #include <stddef.h>
 
 #include "synthpipe/status.h"
+#include "args.h"
 
 /* A growable list of owned strings (scene files). */
 typedef struct path_list {
@@ -18,6 +19,10 @@ typedef struct path_list {
 /* Append a copy of s: 0, or -1 when out of memory. */
 int list_push(path_list *l, const char *s);
 void list_free(path_list *l);
+
+/* cli_parse (args.h) with the operands appended to *operands (render_cmd.c):
+ * CLI_GO, or the exit status to return (*operands then freed). */
+int cli_parse_into(const cli_command *cmd, int argc, char **argv, path_list *operands);
 
 /* The scene files of the operands (render_cmd.c): files as they are,
  * folders by their manifest(s) (or every scene_*.xml by name); a missing

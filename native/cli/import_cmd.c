@@ -114,6 +114,16 @@ static int check_list(const char *s, int pools_only)
     return n ? 0 : -1;
 }
 
+static int check_tags(const char *s)
+{
+    return check_list(s, 0);
+}
+
+static int check_pools(const char *s)
+{
+    return check_list(s, 1);
+}
+
 /* The frames of dir/image_2: files named by digits and ".png". */
 static int list_frames(const char *kitti_dir, frame **out, size_t *count)
 {
@@ -319,55 +329,29 @@ int cli_cmd_import_kitti(int argc, char **argv)
     double height = 1.65, pitch = 0, roll = 0;
     uint64_t first = 0, count = UINT64_MAX;
     int quiet = 0;
-    enum { OPT_DB, OPT_CAMERA, OPT_HEIGHT, OPT_PITCH, OPT_ROLL, OPT_FIRST, OPT_COUNT,
-           OPT_TAGS, OPT_POOL, OPT_LIGHTING, OPT_QUIET };
-    static const cli_option opts[] = {{"--db", 1},    {"--camera", 1},  {"--height", 1},
-                                      {"--pitch", 1}, {"--roll", 1},    {"--first", 1},
-                                      {"--count", 1}, {"--tags", 1},    {"--pool", 1},
-                                      {"--lighting", 1}, {"--quiet", 0}};
-    cli_parser p;
-    cli_init(&p, "import-kitti", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        if (k == CLI_HELP) {
-            fputs(cli_usage_import_kitti, stdout);
-            return EXIT_OK;
-        } else if (k == CLI_ERROR) {
-            return EXIT_BAD_INPUT;
-        } else if (k == CLI_OPERAND) {
-            if (kitti_dir)
-                return cli_fail_usage("import-kitti", "unexpected argument", v);
-            kitti_dir = v;
-        } else if (k == OPT_DB) {
-            db_dir = v;
-        } else if (k == OPT_CAMERA) {
-            if (cli_parse_u32(v, &camera) != 0 || camera > 3)
-                return cli_fail_usage("import-kitti", "--camera needs 0, 1, 2 or 3, got", v);
-        } else if (k == OPT_HEIGHT || k == OPT_PITCH || k == OPT_ROLL) {
-            double *dst = k == OPT_HEIGHT ? &height : k == OPT_PITCH ? &pitch : &roll;
-            if (sp_parse_double(v, dst) != SP_OK)
-                return cli_fail_usage("import-kitti", "expected a number, got", v);
-        } else if (k == OPT_FIRST) {
-            if (cli_parse_u64(v, &first) != 0)
-                return cli_fail_usage("import-kitti", "--first needs a frame number, got", v);
-        } else if (k == OPT_COUNT) {
-            if (cli_parse_u64(v, &count) != 0)
-                return cli_fail_usage("import-kitti", "--count needs a number, got", v);
-        } else if (k == OPT_TAGS) {
-            if (check_list(v, 0) != 0)
-                return cli_fail_usage("import-kitti",
-                                      "--tags needs tokens (A-Z a-z 0-9 _ . -), got", v);
-            tags = v;
-        } else if (k == OPT_POOL) {
-            if (check_list(v, 1) != 0)
-                return cli_fail_usage("import-kitti", "--pool needs train, val, test, got", v);
-            pool = v;
-        } else if (k == OPT_LIGHTING) {
-            lighting = v;
-        } else {
-            quiet = 1;
-        }
-    }
+    const cli_opt opts[] = {
+        {"--db", CLI_STRING, .dest = &db_dir},
+        {"--camera", CLI_U32, .dest = &camera, .max = 3, .bad = "--camera needs 0, 1, 2 or 3, got"},
+        {"--height", CLI_DOUBLE, .dest = &height},
+        {"--pitch", CLI_DOUBLE, .dest = &pitch},
+        {"--roll", CLI_DOUBLE, .dest = &roll},
+        {"--first", CLI_U64, .dest = &first, .bad = "--first needs a frame number, got"},
+        {"--count", CLI_U64, .dest = &count, .bad = "--count needs a number, got"},
+        {"--tags", CLI_STRING, .dest = &tags, .check = check_tags,
+         .bad = "--tags needs tokens (A-Z a-z 0-9 _ . -), got"},
+        {"--pool", CLI_STRING, .dest = &pool, .check = check_pools,
+         .bad = "--pool needs train, val, test, got"},
+        {"--lighting", CLI_STRING, .dest = &lighting},
+        {"--quiet", CLI_FLAG, .dest = &quiet}};
+    const cli_command cmd = {"import-kitti", cli_usage_import_kitti, opts,
+                             sizeof opts / sizeof *opts, 1};
+    const char **operands;
+    size_t noperands;
+    int prc = cli_parse(&cmd, argc, argv, &operands, &noperands);
+    if (prc != CLI_GO)
+        return prc;
+    kitti_dir = operands[0];
+    free(operands);
     if (!kitti_dir)
         return cli_fail_usage("import-kitti", "a KITTI_DIR is required", NULL);
     if (!db_dir)

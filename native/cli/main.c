@@ -153,27 +153,16 @@ static int cmd_check(int argc, char **argv)
     size_t nscen = 0;
     if (!scen)
         return EXIT_INTERNAL;
-    enum { OPT_DB, OPT_SCENARIO };
-    static const cli_option opts[] = {{"--db", 1}, {"--scenario", 1}};
-    cli_parser p;
-    cli_init(&p, "check", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        if (k == CLI_HELP) {
-            fputs(usage_check, stdout);
-            free(scen);
-            return EXIT_OK;
-        } else if (k == CLI_ERROR) {
-            free(scen);
-            return EXIT_BAD_INPUT;
-        } else if (k == CLI_OPERAND) {
-            free(scen);
-            return cli_fail_usage("check", "unexpected argument", v);
-        } else if (k == OPT_DB) {
-            db_dir = v;
-        } else {
-            scen[nscen++] = v;
-        }
+    const cli_opt opts[] = {{"--db", CLI_STRING, .dest = &db_dir},
+                            {"--scenario", CLI_STRINGS, .dest = scen, .count = &nscen}};
+    const cli_command cmd = {"check", usage_check, opts, 2, 0};
+    const char **operands;
+    size_t noperands;
+    int prc = cli_parse(&cmd, argc, argv, &operands, &noperands);
+    free(operands);
+    if (prc != CLI_GO) {
+        free(scen);
+        return prc;
     }
     if (!db_dir) {
         free(scen);
@@ -375,44 +364,23 @@ done:
 static int cmd_sample(int argc, char **argv)
 {
     sample_args a = {0};
-    enum { OPT_DB, OPT_OUT, OPT_SPLIT, OPT_VARIANT, OPT_RANGE, OPT_SHARD, OPT_VECTORS, OPT_QUIET };
-    static const cli_option opts[] = {{"--db", 1},    {"--out", 1},           {"--split", 1},
-                                      {"--variant", 1}, {"--range", 1},       {"--shard", 1},
-                                      {"--print-vectors", 0}, {"--quiet", 0}};
-    cli_parser p;
-    cli_init(&p, "sample", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        switch (k) {
-        case CLI_HELP:
-            fputs(usage_sample, stdout);
-            return EXIT_OK;
-        case CLI_ERROR:
-            return EXIT_BAD_INPUT;
-        case CLI_OPERAND:
-            if (a.scenario)
-                return cli_fail_usage("sample", "unexpected argument", v);
-            a.scenario = v;
-            break;
-        case OPT_DB: a.db = v; break;
-        case OPT_OUT: a.out = v; break;
-        case OPT_SPLIT: a.split = v; break;
-        case OPT_VARIANT: a.variant = v; break;
-        case OPT_RANGE:
-            a.has_range = 1;
-            if (cli_parse_pair(v, ':', &a.range_a, &a.range_b) != 0 || a.range_a > a.range_b)
-                return cli_fail_usage("sample", "--range needs A:B with 0 <= A <= B, got", v);
-            break;
-        case OPT_SHARD:
-            a.has_shard = 1;
-            if (cli_parse_pair(v, '/', &a.shard_i, &a.shard_n) != 0 || a.shard_n == 0 ||
-                a.shard_i >= a.shard_n)
-                return cli_fail_usage("sample", "--shard needs I/N with 0 <= I < N, got", v);
-            break;
-        case OPT_VECTORS: a.print_vectors = 1; break;
-        default: a.quiet = 1; break;
-        }
-    }
+    const cli_opt opts[] = {
+        {"--db", CLI_STRING, .dest = &a.db},
+        {"--out", CLI_STRING, .dest = &a.out},
+        {"--split", CLI_STRING, .dest = &a.split},
+        {"--variant", CLI_STRING, .dest = &a.variant},
+        {"--range", CLI_RANGE, .dest = &a.range_a, .dest2 = &a.range_b, .given = &a.has_range},
+        {"--shard", CLI_SHARD, .dest = &a.shard_i, .dest2 = &a.shard_n, .given = &a.has_shard},
+        {"--print-vectors", CLI_FLAG, .dest = &a.print_vectors},
+        {"--quiet", CLI_FLAG, .dest = &a.quiet}};
+    const cli_command cmd = {"sample", usage_sample, opts, sizeof opts / sizeof *opts, 1};
+    const char **operands;
+    size_t noperands;
+    int prc = cli_parse(&cmd, argc, argv, &operands, &noperands);
+    if (prc != CLI_GO)
+        return prc;
+    a.scenario = operands[0];
+    free(operands);
     if (!a.scenario)
         return cli_fail_usage("sample", "a SCENARIO file is required", NULL);
     if (!a.db)

@@ -46,34 +46,14 @@ int cli_cmd_post(int argc, char **argv)
     int quiet = 0;
     path_list inputs = {0}, scenes = {0};
     int rc = 0, lock_fd = -1;
-    enum { OPT_DB, OPT_IN, OPT_OUT, OPT_QUIET };
-    static const cli_option opts[] = {{"--db", 1}, {"--in", 1}, {"--out", 1}, {"--quiet", 0}};
-    cli_parser p;
-    cli_init(&p, "post", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        if (k == CLI_HELP) {
-            fputs(cli_usage_post, stdout);
-            list_free(&inputs);
-            return 0;
-        } else if (k == CLI_ERROR) {
-            list_free(&inputs);
-            return 2;
-        } else if (k == CLI_OPERAND) {
-            if (list_push(&inputs, v) != 0) {
-                list_free(&inputs);
-                return 1;
-            }
-        } else if (k == OPT_DB) {
-            db_dir = v;
-        } else if (k == OPT_IN) {
-            in_dir = v;
-        } else if (k == OPT_OUT) {
-            out_dir = v;
-        } else {
-            quiet = 1;
-        }
-    }
+    const cli_opt opts[] = {{"--db", CLI_STRING, .dest = &db_dir},
+                            {"--in", CLI_STRING, .dest = &in_dir},
+                            {"--out", CLI_STRING, .dest = &out_dir},
+                            {"--quiet", CLI_FLAG, .dest = &quiet}};
+    const cli_command cmd = {"post", cli_usage_post, opts, sizeof opts / sizeof *opts, CLI_ANY};
+    if ((rc = cli_parse_into(&cmd, argc, argv, &inputs)) != CLI_GO)
+        return rc;
+    rc = 0;
     const char *missing = !inputs.count ? "at least one scene file or folder is required"
                           : !in_dir     ? "--in RENDER_DIR is required"
                           : !out_dir    ? "--out DIR is required"

@@ -28,28 +28,11 @@ int cli_cmd_post_fit(int argc, char **argv)
 {
     int show_levels = 0, rc = 0;
     path_list images = {0};
-    enum { OPT_LEVELS };
-    static const cli_option opts[] = {{"--levels", 0}};
-    cli_parser p;
-    cli_init(&p, "post-fit", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        if (k == CLI_HELP) {
-            fputs(cli_usage_post_fit, stdout);
-            list_free(&images);
-            return 0;
-        } else if (k == CLI_ERROR) {
-            list_free(&images);
-            return 2;
-        } else if (k == CLI_OPERAND) {
-            if (list_push(&images, v) != 0) {
-                list_free(&images);
-                return 1;
-            }
-        } else {
-            show_levels = 1;
-        }
-    }
+    const cli_opt opts[] = {{"--levels", CLI_FLAG, .dest = &show_levels}};
+    const cli_command cmd = {"post-fit", cli_usage_post_fit, opts, 1, CLI_ANY};
+    if ((rc = cli_parse_into(&cmd, argc, argv, &images)) != CLI_GO)
+        return rc;
+    rc = 0;
     if (!images.count) {
         list_free(&images);
         return cli_fail_usage("post-fit", "at least one image is required", NULL);

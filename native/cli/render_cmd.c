@@ -59,6 +59,20 @@ void list_free(path_list *l)
     l->count = l->capacity = 0;
 }
 
+int cli_parse_into(const cli_command *cmd, int argc, char **argv, path_list *operands)
+{
+    const char **ops;
+    size_t n;
+    int rc = cli_parse(cmd, argc, argv, &ops, &n);
+    for (size_t i = 0; rc == CLI_GO && i < n; i++)
+        if (list_push(operands, ops[i]) != 0) {
+            list_free(operands);
+            rc = 1;
+        }
+    free(ops);
+    return rc;
+}
+
 static int is_dir(const char *path)
 {
     struct stat st;
@@ -186,39 +200,17 @@ int cli_cmd_render(int argc, char **argv)
     int quiet = 0;
     path_list inputs = {0}, scenes = {0};
     int rc = 0, lock_fd = -1;
-    enum { OPT_DB, OPT_OUT, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_QUIET };
-    static const cli_option opts[] = {{"--db", 1},      {"--out", 1},      {"--spp", 1},
-                                      {"--threads", 1}, {"--cache-mb", 1}, {"--quiet", 0}};
-    cli_parser p;
-    cli_init(&p, "render", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        if (k == CLI_HELP) {
-            fputs(cli_usage_render, stdout);
-            list_free(&inputs);
-            return 0;
-        } else if (k == CLI_ERROR) {
-            list_free(&inputs);
-            return 2;
-        } else if (k == CLI_OPERAND) {
-            if (list_push(&inputs, v) != 0) {
-                list_free(&inputs);
-                return 1;
-            }
-        } else if (k == OPT_DB) {
-            db_dir = v;
-        } else if (k == OPT_OUT) {
-            out_dir = v;
-        } else if (k == OPT_QUIET) {
-            quiet = 1;
-        } else {
-            uint32_t *dst = k == OPT_SPP ? &spp : k == OPT_THREADS ? &threads : &cache_mb;
-            if (cli_parse_u32(v, dst) != 0 || *dst == 0) {
-                list_free(&inputs);
-                return cli_fail_usage("render", "needs a positive integer:", opts[k].name);
-            }
-        }
-    }
+    const cli_opt opts[] = {{"--db", CLI_STRING, .dest = &db_dir},
+                            {"--out", CLI_STRING, .dest = &out_dir},
+                            {"--spp", CLI_POSITIVE_U32, .dest = &spp},
+                            {"--threads", CLI_POSITIVE_U32, .dest = &threads},
+                            {"--cache-mb", CLI_POSITIVE_U32, .dest = &cache_mb},
+                            {"--quiet", CLI_FLAG, .dest = &quiet}};
+    const cli_command cmd = {"render", cli_usage_render, opts, sizeof opts / sizeof *opts,
+                             CLI_ANY};
+    if ((rc = cli_parse_into(&cmd, argc, argv, &inputs)) != CLI_GO)
+        return rc;
+    rc = 0;
     if (!inputs.count) {
         list_free(&inputs);
         return cli_fail_usage("render", "at least one scene file or folder is required", NULL);

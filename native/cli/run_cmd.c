@@ -370,50 +370,23 @@ static int check_identity(const run_args *a, const ds_info *now_info)
 
 static int parse_run(int argc, char **argv, run_args *a, int *rc)
 {
-    enum { OPT_DB, OPT_OUT, OPT_SHARD, OPT_SPP, OPT_THREADS, OPT_CACHE, OPT_FORCE, OPT_QUIET };
-    static const cli_option opts[] = {{"--db", 1},      {"--out", 1},      {"--shard", 1},
-                                      {"--spp", 1},     {"--threads", 1},  {"--cache-mb", 1},
-                                      {"--force", 0},   {"--quiet", 0}};
-    cli_parser p;
-    cli_init(&p, "run", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        switch (k) {
-        case CLI_HELP:
-            fputs(cli_usage_run, stdout);
-            *rc = EXIT_OK;
-            return -1;
-        case CLI_ERROR:
-            *rc = EXIT_BAD_INPUT;
-            return -1;
-        case CLI_OPERAND:
-            if (a->scenario) {
-                *rc = cli_fail_usage("run", "unexpected argument", v);
-                return -1;
-            }
-            a->scenario = v;
-            break;
-        case OPT_DB: a->db = v; break;
-        case OPT_OUT: a->out = v; break;
-        case OPT_FORCE: a->force = 1; break;
-        case OPT_QUIET: a->quiet = 1; break;
-        case OPT_SHARD:
-            a->has_shard = 1;
-            if (cli_parse_pair(v, '/', &a->shard_i, &a->shard_n) != 0 || a->shard_n == 0 ||
-                a->shard_i >= a->shard_n) {
-                *rc = cli_fail_usage("run", "--shard needs I/N with 0 <= I < N, got", v);
-                return -1;
-            }
-            break;
-        default: {
-            uint32_t *dst = k == OPT_SPP ? &a->spp : k == OPT_THREADS ? &a->threads : &a->cache_mb;
-            if (cli_parse_u32(v, dst) != 0 || *dst == 0) {
-                *rc = cli_fail_usage("run", "needs a positive integer:", opts[k].name);
-                return -1;
-            }
-        }
-        }
-    }
+    const cli_opt opts[] = {
+        {"--db", CLI_STRING, .dest = &a->db},
+        {"--out", CLI_STRING, .dest = &a->out},
+        {"--shard", CLI_SHARD, .dest = &a->shard_i, .dest2 = &a->shard_n, .given = &a->has_shard},
+        {"--spp", CLI_POSITIVE_U32, .dest = &a->spp},
+        {"--threads", CLI_POSITIVE_U32, .dest = &a->threads},
+        {"--cache-mb", CLI_POSITIVE_U32, .dest = &a->cache_mb},
+        {"--force", CLI_FLAG, .dest = &a->force},
+        {"--quiet", CLI_FLAG, .dest = &a->quiet}};
+    const cli_command cmd = {"run", cli_usage_run, opts, sizeof opts / sizeof *opts, 1};
+    const char **operands;
+    size_t noperands;
+    if ((*rc = cli_parse(&cmd, argc, argv, &operands, &noperands)) != CLI_GO)
+        return -1;
+    *rc = EXIT_OK;
+    a->scenario = operands[0];
+    free(operands);
     if (!a->scenario) {
         *rc = cli_fail_usage("run", "a scenario file is required", NULL);
         return -1;
@@ -824,27 +797,17 @@ int cli_cmd_merge(int argc, char **argv)
     ds_info m = {0};
     if (!sh)
         return EXIT_INTERNAL;
-    enum { OPT_OUT, OPT_QUIET };
-    static const cli_option opts[] = {{"--out", 1}, {"--quiet", 0}};
-    cli_parser p;
-    cli_init(&p, "merge", opts, sizeof opts / sizeof *opts, argc, argv);
-    const char *v;
-    for (int k; (k = cli_next(&p, &v)) != CLI_DONE;) {
-        if (k == CLI_HELP) {
-            fputs(cli_usage_merge, stdout);
-            free(sh);
-            return EXIT_OK;
-        } else if (k == CLI_ERROR) {
-            free(sh);
-            return EXIT_BAD_INPUT;
-        } else if (k == CLI_OPERAND) {
-            sh[n++].dir = v;
-        } else if (k == OPT_OUT) {
-            out = v;
-        } else {
-            quiet = 1;
-        }
+    const cli_opt opts[] = {{"--out", CLI_STRING, .dest = &out}, {"--quiet", CLI_FLAG, .dest = &quiet}};
+    const cli_command cmd = {"merge", cli_usage_merge, opts, 2, CLI_ANY};
+    const char **operands;
+    int prc = cli_parse(&cmd, argc, argv, &operands, &n);
+    if (prc != CLI_GO) {
+        free(sh);
+        return prc;
     }
+    for (size_t i = 0; i < n; i++)
+        sh[i].dir = operands[i];
+    free(operands);
     if (!out || !n) {
         free(sh);
         return cli_fail_usage("merge", !out ? "--out DIR is required"
