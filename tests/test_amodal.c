@@ -30,107 +30,41 @@
 #include "synthpipe/scenario.h"
 #include "testutil.h"
 
-static void writef(const char *dir, const char *rel, const char *text)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
-    assert_int_equal(tu_write(path, text), 0);
-}
+typedef tu_ctx ctx;
 
-typedef struct ctx {
-    char *dir;
-    sp_database *db;
-    sp_diagnostics *diag;
-} ctx;
-
-static int setup(void **state)
+static char *make_db(void)
 {
-    ctx *c = calloc(1, sizeof *c);
-    c->dir = tu_mkdtemp();
-    writef(c->dir, "database.xml",
+    char *dir = tu_mkdtemp();
+    tu_put(dir, "database.xml",
            "<database format=\"1\" name=\"amodal-test\">\n"
            "  <class name=\"box\" id=\"9\"/>\n  <class name=\"ball\" id=\"3\"/>\n</database>\n");
-    writef(c->dir, "materials/white.xml",
+    tu_put(dir, "materials/white.xml",
            "<material id=\"white\" kind=\"universal\" tags=\"white\">\n"
            "  <base_color value=\"1 1 1\"/><specular value=\"0\"/><roughness value=\"1\"/>\n"
            "</material>\n");
-    writef(c->dir, "materials/ghost.xml",
+    tu_put(dir, "materials/ghost.xml",
            "<material id=\"ghost\" kind=\"universal\" tags=\"ghost\">\n"
            "  <alpha value=\"0.2\"/>\n</material>\n");
-    writef(c->dir, "models/box.xml",
+    tu_put(dir, "models/box.xml",
            "<model id=\"box\" class=\"box\"><primitive shape=\"cube\" size=\"1\"/>\n"
            "  <slot name=\"surface\" material=\"white\"/></model>\n");
-    writef(c->dir, "models/ball.xml",
+    tu_put(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"1\"/>\n"
            "  <slot name=\"surface\" tags=\"white ghost\"/></model>\n");
-    sp_diagnostics_new(&c->diag);
-    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        return -1;
-    }
-    *state = c;
-    return 0;
+    return dir;
 }
 
-static int teardown(void **state)
+static int setup(void **state)
 {
-    ctx *c = *state;
-    sp_database_free(c->db);
-    sp_diagnostics_free(c->diag);
-    tu_rmtree(c->dir);
-    free(c->dir);
-    free(c);
-    return 0;
-}
-
-/* Sample `index` of a scenario (XML text): the scene XML (owned). */
-static char *scene_of(ctx *c, const char *scenario_xml, uint64_t index)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
-    assert_int_equal(tu_write(path, scenario_xml), 0);
-    sp_scenario *sc;
-    sp_sampler *s;
-    sp_diagnostics_clear(c->diag);
-    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
-        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    sp_scene *scene;
-    assert_int_equal(sp_sampler_resolve(s, index, &scene), SP_OK);
-    const char *xml;
-    size_t len;
-    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
-    char *copy = sp__strdup(xml);
-    sp_scene_free(scene);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
-    return copy;
+    return tu_ctx_open(state, make_db());
 }
 
 static sp_frame *render(ctx *c, const char *scene_xml, uint32_t threads, sp_renderer **r_out)
 {
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = threads;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    sp_frame *f;
-    sp_diagnostics_clear(c->diag);
-    if (sp_frame_load_memory(r, scene_xml, strlen(scene_xml), "scene.xml", c->diag, &f) !=
-        SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    sp_frame *f = tu_render(c, scene_xml, threads, 0, r_out);
     /* the labels are computed by the render; computing again keeps them */
     assert_non_null(f->amodal);
     assert_int_equal(sp__frame_amodal(f), SP_OK);
-    *r_out = r;
     return f;
 }
 
@@ -235,7 +169,7 @@ static int inside(const pt *h, int n, double x, double y, int *near)
 static void test_occlusion_of_a_box_behind_a_box(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, HEAD
+    char *xml = tu_scene_of(c, HEAD
         "  <image width=\"96\" height=\"72\" spp=\"1\"/>\n"
         "  <object name=\"low\"><model ids=\"box\"/></object>\n"
         "  <object name=\"high\"><model ids=\"box\"/><x><fixed value=\"0.5537\"/></x>"
@@ -303,7 +237,7 @@ static void test_occlusion_of_a_box_behind_a_box(void **state)
 static void test_distractor_not_labelled(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, HEAD
+    char *xml = tu_scene_of(c, HEAD
         "  <image width=\"96\" height=\"72\" spp=\"1\"/>\n"
         "  <object name=\"low\"><model ids=\"box\"/></object>\n"
         "  <object name=\"high\" annotated=\"false\"><model ids=\"box\"/><x><fixed "
@@ -345,7 +279,7 @@ static void test_distractor_not_labelled(void **state)
 static void test_truncation_of_a_box_half_outside(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, HEAD
+    char *xml = tu_scene_of(c, HEAD
         "  <image width=\"80\" height=\"60\" spp=\"1\"/>\n"
         "  <object name=\"edge\"><model ids=\"box\"/><x><fixed value=\"2.0313\"/></x>"
         "<y><fixed value=\"-0.3071\"/></y></object>\n"
@@ -411,7 +345,7 @@ static void test_visible_within_amodal_random(void **state)
     uint64_t occluded_total = 0, truncated_total = 0;
     int ghosts = 0;
     for (uint64_t s = 0; s < 12; s++) {
-        char *xml = scene_of(c, scenario, s);
+        char *xml = tu_scene_of(c, scenario, s);
         sp_renderer *r1, *r4;
         sp_frame *f = render(c, xml, 1, &r1);
         sp_frame *g = render(c, xml, 4, &r4);
@@ -464,5 +398,5 @@ int main(void)
         cmocka_unit_test(test_distractor_not_labelled),
         cmocka_unit_test(test_visible_within_amodal_random),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, setup, tu_ctx_close);
 }

@@ -71,19 +71,6 @@ static void expect_error(const char *body, int line, const char *message)
     free(dir);
 }
 
-static sp_database *open_ok(const char *dir)
-{
-    sp_diagnostics *d = NULL;
-    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
-    sp_database *db = NULL;
-    sp_status st = sp_database_open(dir, d, &db);
-    if (st != SP_OK)
-        sp_diagnostics_print(d, stderr);
-    assert_int_equal(st, SP_OK);
-    sp_diagnostics_free(d);
-    return db;
-}
-
 static void test_registry(void **state)
 {
     (void)state;
@@ -155,7 +142,7 @@ static void test_valid_graph(void **state)
 {
     (void)state;
     char *dir = make_db(good);
-    sp_database *db = open_ok(dir);
+    sp_database *db = tu_open_db(dir);
     const sp_material_info *m = sp_database_material(db, 0);
     assert_non_null(m->graph);
     assert_int_equal(m->has_effects, 1);

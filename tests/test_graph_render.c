@@ -282,34 +282,6 @@ static void test_displacement_as_bump(void **state)
 
 /* --- rendering -------------------------------------------------------------------- */
 
-static void writef(const char *dir, const char *rel, const char *text)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
-    assert_int_equal(tu_write(path, text), 0);
-}
-
-static void write_exr(const char *dir, const char *rel, int w, int h, const float *rgb)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
-    const sp__exr_channel ch[] = {{"R", SP__EXR_FLOAT, rgb + 0, 12, (size_t)12 * (size_t)w},
-                                  {"G", SP__EXR_FLOAT, rgb + 1, 12, (size_t)12 * (size_t)w},
-                                  {"B", SP__EXR_FLOAT, rgb + 2, 12, (size_t)12 * (size_t)w}};
-    sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
-    char *err = NULL;
-    assert_int_equal(sp__exr_write(path, w, h, ch, 3, &opt, &err), SP_OK);
-    free(err);
-}
-
 #define DIFFUSE_GRAPH(id, color)                                                              \
     "<material id=\"" id "\" kind=\"universal\" tags=\"" id "\"><graph format=\"1\">"        \
     "<node id=\"d\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"" color "\"/></node>"  \
@@ -318,7 +290,7 @@ static void write_exr(const char *dir, const char *rel, int w, int h, const floa
 static char *make_db(void)
 {
     char *dir = tu_mkdtemp();
-    writef(dir, "database.xml",
+    tu_put(dir, "database.xml",
            "<database format=\"1\" name=\"graph-render\"><class name=\"ball\" id=\"3\" "
            "effects=\"dirt\"/></database>\n");
     float alb[16 * 8 * 3], nrm[16 * 8 * 3], env[16 * 8 * 3];
@@ -335,19 +307,19 @@ static char *make_db(void)
         }
     for (int i = 0; i < 16 * 8 * 3; i++)
         env[i] = 1.0f;
-    write_exr(dir, "textures/albedo.exr", 16, 8, alb);
-    write_exr(dir, "textures/normal.exr", 16, 8, nrm);
-    write_exr(dir, "hdri/white.exr", 16, 8, env);
-    writef(dir, "environments/white.xml",
+    tu_put_exr(dir, "textures/albedo.exr", 16, 8, alb);
+    tu_put_exr(dir, "textures/normal.exr", 16, 8, nrm);
+    tu_put_exr(dir, "hdri/white.exr", 16, 8, env);
+    tu_put(dir, "environments/white.xml",
            "<environment id=\"white\" file=\"hdri/white.exr\" intensity=\"1\"/>\n");
-    writef(dir, "materials/twin_param.xml",
+    tu_put(dir, "materials/twin_param.xml",
            "<material id=\"twin_param\" kind=\"universal\" tags=\"twin_param\">\n"
            "  <base_color><texture file=\"textures/albedo.exr\" colorspace=\"linear\"/></base_color>\n"
            "  <metallic value=\"0.25\"/><roughness value=\"0.35\"/><specular value=\"0.6\"/>\n"
            "  <normal strength=\"0.8\"><texture file=\"textures/normal.exr\" colorspace=\"linear\"/></normal>\n"
            "  <effects accept=\"dirt\"/>\n"
            "</material>\n");
-    writef(dir, "materials/twin_graph.xml",
+    tu_put(dir, "materials/twin_graph.xml",
            "<material id=\"twin_graph\" kind=\"universal\" tags=\"twin_graph\"><graph format=\"1\">\n"
            "  <node id=\"a\" type=\"TexImage\"><image file=\"textures/albedo.exr\" colorspace=\"linear\"/></node>\n"
            "  <node id=\"n\" type=\"TexImage\"><image file=\"textures/normal.exr\" colorspace=\"non-color\"/></node>\n"
@@ -357,21 +329,21 @@ static char *make_db(void)
            "  <link from=\"a.Color\" to=\"p.Base Color\"/><link from=\"n.Color\" to=\"nm.Color\"/>\n"
            "  <link from=\"nm.Normal\" to=\"p.Normal\"/>\n"
            "  <output surface=\"p.BSDF\"/></graph><effects accept=\"dirt\"/></material>\n");
-    writef(dir, "materials/red.xml", DIFFUSE_GRAPH("red", "0.8 0.1 0.05 1"));
-    writef(dir, "materials/green.xml", DIFFUSE_GRAPH("green", "0.1 0.6 0.2 1"));
-    writef(dir, "materials/glossy.xml",
+    tu_put(dir, "materials/red.xml", DIFFUSE_GRAPH("red", "0.8 0.1 0.05 1"));
+    tu_put(dir, "materials/green.xml", DIFFUSE_GRAPH("green", "0.1 0.6 0.2 1"));
+    tu_put(dir, "materials/glossy.xml",
            "<material id=\"glossy\" kind=\"universal\" tags=\"glossy\"><graph format=\"1\">"
            "<node id=\"g\" type=\"BsdfGlossy\"><input name=\"Color\" value=\"0.9 0.8 0.3 1\"/>"
            "<input name=\"Roughness\" value=\"0.4\"/></node>"
            "<output surface=\"g.BSDF\"/></graph></material>\n");
-    writef(dir, "materials/mixed.xml",
+    tu_put(dir, "materials/mixed.xml",
            "<material id=\"mixed\" kind=\"universal\" tags=\"mixed\"><graph format=\"1\">"
            "<node id=\"a\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"0.8 0.1 0.05 1\"/></node>"
            "<node id=\"b\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"0.1 0.6 0.2 1\"/></node>"
            "<node id=\"m\" type=\"MixShader\"><input name=\"Fac\" value=\"0.3\"/></node>"
            "<link from=\"a.BSDF\" to=\"m.Shader\"/><link from=\"b.BSDF\" to=\"m.Shader_001\"/>"
            "<output surface=\"m.Shader\"/></graph></material>\n");
-    writef(dir, "materials/mixed_glossy.xml",
+    tu_put(dir, "materials/mixed_glossy.xml",
            "<material id=\"mixed_glossy\" kind=\"universal\" tags=\"mixed_glossy\"><graph format=\"1\">"
            "<node id=\"a\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"0.8 0.1 0.05 1\"/></node>"
            "<node id=\"g\" type=\"BsdfGlossy\"><input name=\"Color\" value=\"0.9 0.8 0.3 1\"/>"
@@ -379,7 +351,7 @@ static char *make_db(void)
            "<node id=\"m\" type=\"MixShader\"><input name=\"Fac\" value=\"0.4\"/></node>"
            "<link from=\"a.BSDF\" to=\"m.Shader\"/><link from=\"g.BSDF\" to=\"m.Shader_001\"/>"
            "<output surface=\"m.Shader\"/></graph></material>\n");
-    writef(dir, "materials/glow.xml",
+    tu_put(dir, "materials/glow.xml",
            "<material id=\"glow\" kind=\"universal\" tags=\"glow\"><graph format=\"1\">"
            "<node id=\"c\" type=\"RGB\"><output name=\"Color\" value=\"0.2 0.4 0.8 1\"/></node>"
            "<node id=\"e\" type=\"Emission\"><input name=\"Strength\" value=\"2.5\"/></node>"
@@ -387,71 +359,48 @@ static char *make_db(void)
            "<expose name=\"tint\" node=\"c\" socket=\"Color\" type=\"color\" palette=\"1\"/>"
            "<expose name=\"power\" node=\"e\" socket=\"Strength\" type=\"float\"/>"
            "</graph></material>\n");
-    writef(dir, "materials/hold.xml",
+    tu_put(dir, "materials/hold.xml",
            "<material id=\"hold\" kind=\"universal\" tags=\"hold\"><graph format=\"1\">"
            "<node id=\"h\" type=\"Holdout\"/><output surface=\"h.Holdout\"/></graph></material>\n");
-    writef(dir, "materials/clear.xml",
+    tu_put(dir, "materials/clear.xml",
            "<material id=\"clear\" kind=\"universal\" tags=\"clear\"><graph format=\"1\">"
            "<node id=\"t\" type=\"BsdfTransparent\"/><output surface=\"t.BSDF\"/></graph></material>\n");
-    writef(dir, "materials/glass.xml",
+    tu_put(dir, "materials/glass.xml",
            "<material id=\"glass\" kind=\"universal\" tags=\"glass\"><graph format=\"1\">"
            "<node id=\"g\" type=\"BsdfGlass\"><prop name=\"distribution\" value=\"SHARP\"/>"
            "<input name=\"Color\" value=\"1 1 1 1\"/><input name=\"IOR\" value=\"1.5\"/></node>"
            "<output surface=\"g.BSDF\"/></graph></material>\n");
-    writef(dir, "materials/camera_only.xml",
+    tu_put(dir, "materials/camera_only.xml",
            "<material id=\"camera_only\" kind=\"universal\" tags=\"camera_only\"><graph format=\"1\">"
            "<node id=\"lp\" type=\"LightPath\"/>"
            "<node id=\"e\" type=\"Emission\"><input name=\"Color\" value=\"1 0.5 0.25 1\"/></node>"
            "<link from=\"lp.Is Camera Ray\" to=\"e.Strength\"/><output surface=\"e.Emission\"/>"
            "</graph></material>\n");
-    writef(dir, "materials/rnd.xml",
+    tu_put(dir, "materials/rnd.xml",
            "<material id=\"rnd\" kind=\"universal\" tags=\"rnd\"><graph format=\"1\">"
            "<node id=\"oi\" type=\"ObjectInfo\"/><node id=\"e\" type=\"Emission\">"
            "<input name=\"Strength\" value=\"1\"/></node>"
            "<link from=\"oi.Random\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
            "</graph></material>\n");
-    writef(dir, "models/ball.xml",
+    tu_put(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
            "mixed_glossy glow hold clear glass camera_only rnd\"/></model>\n");
     return dir;
 }
 
-typedef struct ctx {
-    char *dir;
-    sp_database *db;
-    sp_diagnostics *diag;
-} ctx;
+typedef tu_ctx ctx;
 
 static int setup(void **state)
 {
-    ctx *c = calloc(1, sizeof *c);
-    c->dir = make_db();
-    sp_diagnostics_new(&c->diag);
-    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        return -1;
-    }
-    *state = c;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    ctx *c = *state;
-    sp_database_free(c->db);
-    sp_diagnostics_free(c->diag);
-    tu_rmtree(c->dir);
-    free(c->dir);
-    free(c);
-    return 0;
+    return tu_ctx_open(state, make_db());
 }
 
 /* Sample 0 of a scenario with the ball wearing `material` (extra: more
  * elements inside the <material> rule, e.g. a palette). */
 static char *scene_of(ctx *c, const char *material, const char *extra, const char *env)
 {
-    char scen[4096], path[1024];
+    char scen[4096];
     snprintf(scen, sizeof scen,
              "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"t\">\n"
              "  <sampling samples=\"1\"/>\n"
@@ -464,41 +413,7 @@ static char *scene_of(ctx *c, const char *material, const char *extra, const cha
              "<distance><fixed value=\"4\"/></distance><fov><fixed value=\"50\"/></fov></camera>\n"
              "</scenario>\n",
              env ? "64" : "8", material, extra ? extra : "", env ? env : "");
-    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
-    assert_int_equal(tu_write(path, scen), 0);
-    sp_scenario *sc;
-    sp_sampler *s;
-    sp_diagnostics_clear(c->diag);
-    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
-        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    sp_scene *scene;
-    assert_int_equal(sp_sampler_resolve(s, 0, &scene), SP_OK);
-    const char *xml;
-    size_t len;
-    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
-    char *copy = sp__strdup(xml);
-    sp_scene_free(scene);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
-    return copy;
-}
-
-static sp_frame *render(ctx *c, const char *xml, sp_renderer **r)
-{
-    sp_render_options ro = SP_RENDER_OPTIONS_DEFAULT;
-    ro.threads = 2;
-    assert_int_equal(sp_renderer_new(c->db, &ro, r), SP_OK);
-    sp_frame *f = NULL;
-    sp_diagnostics_clear(c->diag);
-    if (sp_frame_load_memory(*r, xml, strlen(xml), "scene.xml", c->diag, &f) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
-    return f;
+    return tu_scene_of(c, scen, 0);
 }
 
 /* Insert text after the first "<slot ...>" line's children start (before
@@ -530,7 +445,7 @@ static void twin(ctx *c, int with_effects)
         ga = g2;
     }
     sp_renderer *r1, *r2;
-    sp_frame *f1 = render(c, pa, &r1), *f2 = render(c, ga, &r2);
+    sp_frame *f1 = tu_render(c, pa, 2, 0, &r1), *f2 = tu_render(c, ga, 2, 0, &r2);
     for (int p = 0; p < SP_PASS_COUNT; p++) {
         if (p == SP_PASS_MATERIAL)
             continue; /* the material ids differ */
@@ -597,7 +512,7 @@ static void test_mix_furnace(void **state)
     assert_non_null(sun);
     memcpy(sun, "strength=\"0\"", 12);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, &r);
+    sp_frame *f = tu_render(c, xml, 2, 0, &r);
     double m[3];
     mean_inner(f, m);
     const double want[3] = {0.7 * 0.8 + 0.3 * 0.1, 0.7 * 0.1 + 0.3 * 0.6, 0.7 * 0.05 + 0.3 * 0.2};
@@ -621,7 +536,7 @@ static void test_mix_weighted_sum(void **state)
     for (int i = 0; i < 3; i++) {
         char *xml = scene_of(c, ids[i], NULL, WHITE_WORLD);
         sp_renderer *r;
-        sp_frame *f = render(c, xml, &r);
+        sp_frame *f = tu_render(c, xml, 2, 0, &r);
         mean_inner(f, m[i]);
         sp_frame_free(f);
         sp_renderer_free(r);
@@ -646,7 +561,7 @@ static void test_emission_palette_set(void **state)
                          NULL);
     assert_non_null(strstr(xml, "<set input=\"tint\" value=\"0.9 0.5 0.1 1\"/>"));
     sp_renderer *r;
-    sp_frame *f = render(c, xml, &r);
+    sp_frame *f = tu_render(c, xml, 2, 0, &r);
     const float *b, *inst;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
@@ -695,7 +610,7 @@ static void test_scenario_input(void **state)
     float sv = strtof(set + strlen("<set input=\"power\" value=\""), NULL);
     assert_true(sv == (float)v);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, &r);
+    sp_frame *f = tu_render(c, xml, 2, 0, &r);
     const float *b, *inst;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
@@ -718,7 +633,7 @@ static void test_holdout(void **state)
     ctx *c = *state;
     char *xml = scene_of(c, "hold", NULL, WHITE_WORLD);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, &r);
+    sp_frame *f = tu_render(c, xml, 2, 0, &r);
     const float *b, *inst;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
@@ -748,7 +663,7 @@ static void test_transparent_and_glass_furnace(void **state)
         assert_non_null(sun);
         memcpy(sun, "strength=\"0\"", 12);
         sp_renderer *r;
-        sp_frame *f = render(c, xml, &r);
+        sp_frame *f = tu_render(c, xml, 2, 0, &r);
         double m[3];
         mean_inner(f, m);
         for (int ch = 0; ch < 3; ch++) {
@@ -769,7 +684,7 @@ static void test_light_path_camera(void **state)
     ctx *c = *state;
     char *xml = scene_of(c, "camera_only", NULL, NULL);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, &r);
+    sp_frame *f = tu_render(c, xml, 2, 0, &r);
     const float *b, *inst;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
@@ -791,7 +706,7 @@ static void test_light_path_camera(void **state)
  * scenario's usual light and camera); the scene document (owned). */
 static char *sample_of(ctx *c, const char *objects, uint64_t index)
 {
-    char scen[4096], path[1024];
+    char scen[4096];
     snprintf(scen, sizeof scen,
              "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"t\">\n"
              "  <sampling samples=\"8\"/>\n"
@@ -802,26 +717,7 @@ static char *sample_of(ctx *c, const char *objects, uint64_t index)
              "<distance><fixed value=\"4\"/></distance><fov><fixed value=\"50\"/></fov></camera>\n"
              "</scenario>\n",
              objects);
-    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
-    assert_int_equal(tu_write(path, scen), 0);
-    sp_scenario *sc;
-    sp_sampler *s;
-    sp_diagnostics_clear(c->diag);
-    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
-        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    sp_scene *scene;
-    assert_int_equal(sp_sampler_resolve(s, index, &scene), SP_OK);
-    const char *xml;
-    size_t len;
-    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
-    char *copy = sp__strdup(xml);
-    sp_scene_free(scene);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
-    return copy;
+    return tu_scene_of(c, scen, index);
 }
 
 /* The random attribute of the k-th <object> of a scene document, checked
@@ -934,7 +830,7 @@ static char *with_random(const char *xml, const char *value)
 static double render_random(ctx *c, const char *xml, float **beauty)
 {
     sp_renderer *r;
-    sp_frame *f = render(c, xml, &r);
+    sp_frame *f = tu_render(c, xml, 2, 0, &r);
     const float *b, *inst;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
@@ -1041,20 +937,20 @@ int main(void)
         cmocka_unit_test(test_mix_weights_and_exposed),
         cmocka_unit_test(test_bump_analytic),
         cmocka_unit_test(test_displacement_as_bump),
-        cmocka_unit_test_setup_teardown(test_principled_twin, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_principled_twin_effects, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_mix_furnace, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_mix_weighted_sum, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_emission_palette_set, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_holdout, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_scenario_input, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_transparent_and_glass_furnace, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_light_path_camera, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_object_random_hash, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_object_random_param, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_object_random_render, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_principled_twin, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_principled_twin_effects, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_mix_furnace, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_mix_weighted_sum, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_emission_palette_set, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_holdout, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_scenario_input, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_transparent_and_glass_furnace, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_light_path_camera, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_object_random_hash, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_object_random_param, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_object_random_render, setup, tu_ctx_close),
         cmocka_unit_test(test_object_random_values),
-        cmocka_unit_test_setup_teardown(test_object_random_bad, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_object_random_bad, setup, tu_ctx_close),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

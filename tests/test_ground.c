@@ -30,27 +30,10 @@
 #include "synthpipe/scene.h"
 #include "testutil.h"
 
-static void writef(const char *dir, const char *rel, const char *text)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
-    assert_int_equal(tu_write(path, text), 0);
-}
-
 /* An environment map that varies with direction (so that "the same
  * picture" means something): R with the longitude, G with the latitude. */
 static void write_env(const char *dir, const char *rel)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
     enum { W = 32, H = 16 };
     static float px[W * H * 3];
     for (int y = 0; y < H; y++)
@@ -60,120 +43,43 @@ static void write_env(const char *dir, const char *rel)
             p[1] = 0.3f + 1.0f * (float)(H - y) / H;
             p[2] = 0.6f;
         }
-    const sp__exr_channel ch[] = {
-        {"R", SP__EXR_FLOAT, px + 0, 12, 12 * W},
-        {"G", SP__EXR_FLOAT, px + 1, 12, 12 * W},
-        {"B", SP__EXR_FLOAT, px + 2, 12, 12 * W},
-    };
-    sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
-    char *err = NULL;
-    assert_int_equal(sp__exr_write(path, W, H, ch, 3, &opt, &err), SP_OK);
-    free(err);
+    tu_put_exr(dir, rel, W, H, px);
 }
 
 static char *make_db(void)
 {
     char *dir = tu_mkdtemp();
     assert_non_null(dir);
-    writef(dir, "database.xml",
+    tu_put(dir, "database.xml",
            "<database format=\"1\" name=\"ground-test\">\n"
            "  <class name=\"box\" id=\"9\"/>\n</database>\n");
     /* black: no light leaves it, so a shadow on the catcher is exactly 0 */
-    writef(dir, "materials/coal.xml",
+    tu_put(dir, "materials/coal.xml",
            "<material id=\"coal\" kind=\"universal\" tags=\"coal\">\n"
            "  <base_color value=\"0 0 0\"/><specular value=\"0\"/><roughness value=\"1\"/>\n"
            "</material>\n");
-    writef(dir, "materials/asphalt.xml",
+    tu_put(dir, "materials/asphalt.xml",
            "<material id=\"asphalt\" kind=\"universal\" tags=\"asphalt ground\">\n"
            "  <base_color value=\"0.1 0.1 0.1\"/><roughness value=\"0.9\"/>\n"
            "</material>\n");
-    writef(dir, "materials/grass.xml",
+    tu_put(dir, "materials/grass.xml",
            "<material id=\"grass\" kind=\"universal\" tags=\"grass ground\">\n"
            "  <base_color value=\"0.1 0.3 0.05\"/><roughness value=\"1\"/>\n"
            "</material>\n");
-    writef(dir, "models/box.xml",
+    tu_put(dir, "models/box.xml",
            "<model id=\"box\" class=\"box\"><primitive shape=\"cube\" size=\"1\"/>\n"
            "  <slot name=\"surface\" tags=\"coal\"/></model>\n");
-    writef(dir, "environments/sky.xml",
+    tu_put(dir, "environments/sky.xml",
            "<environment id=\"sky\" file=\"hdri/sky.exr\" intensity=\"1\"/>\n");
     write_env(dir, "hdri/sky.exr");
     return dir;
 }
 
-typedef struct ctx {
-    char *dir;
-    sp_database *db;
-    sp_diagnostics *diag;
-} ctx;
+typedef tu_ctx ctx;
 
 static int setup(void **state)
 {
-    ctx *c = calloc(1, sizeof *c);
-    c->dir = make_db();
-    sp_diagnostics_new(&c->diag);
-    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        return -1;
-    }
-    *state = c;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    ctx *c = *state;
-    sp_database_free(c->db);
-    sp_diagnostics_free(c->diag);
-    tu_rmtree(c->dir);
-    free(c->dir);
-    free(c);
-    return 0;
-}
-
-/* Sample 0 of a scenario given as text: the scene XML (owned). */
-static char *scene_of(ctx *c, const char *scenario_xml)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
-    assert_int_equal(tu_write(path, scenario_xml), 0);
-    sp_scenario *sc;
-    sp_sampler *s;
-    sp_diagnostics_clear(c->diag);
-    if (sp_scenario_load(path, c->diag, &sc) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    if (sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    sp_scene *scene;
-    assert_int_equal(sp_sampler_resolve(s, 0, &scene), SP_OK);
-    const char *xml;
-    size_t len;
-    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
-    char *copy = sp__strdup(xml);
-    sp_scene_free(scene);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
-    return copy;
-}
-
-static sp_frame *render(ctx *c, const char *scene_xml, sp_renderer **r_out)
-{
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = 2;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    sp_frame *f;
-    sp_diagnostics_clear(c->diag);
-    if (sp_frame_load_memory(r, scene_xml, strlen(scene_xml), "scene.xml", c->diag, &f) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
-    *r_out = r;
-    return f;
+    return tu_ctx_open(state, make_db());
 }
 
 /* A scenario: optional box, optional environment, a sun, the given ground
@@ -206,10 +112,10 @@ static void test_catcher_no_object(void **state)
     ctx *c = *state;
     char *a = scenario(0, 1, "");
     char *b = scenario(0, 1, "  <ground mode=\"catcher\" size=\"40\"/>\n");
-    char *sa = scene_of(c, a), *sb = scene_of(c, b);
+    char *sa = tu_scene_of(c, a, 0), *sb = tu_scene_of(c, b, 0);
     assert_non_null(strstr(sb, "<ground mode=\"catcher\" size=\"40\"/>"));
     sp_renderer *ra, *rb;
-    sp_frame *fa = render(c, sa, &ra), *fb = render(c, sb, &rb);
+    sp_frame *fa = tu_render(c, sa, 2, 0, &ra), *fb = tu_render(c, sb, 2, 0, &rb);
     size_t n = 96 * 72;
     const float *pa, *pb, *sh;
     int ch;
@@ -320,9 +226,9 @@ static void test_catcher_box_shadow(void **state)
 {
     ctx *c = *state;
     char *a = scenario(1, 0, "  <ground mode=\"catcher\" size=\"40\"/>\n");
-    char *s = scene_of(c, a);
+    char *s = tu_scene_of(c, a, 0);
     sp_renderer *r;
-    sp_frame *f = render(c, s, &r);
+    sp_frame *f = tu_render(c, s, 2, 0, &r);
     /* the sun as the scene has it, and the box's shadow */
     const double az = 30 * SP__PI_D / 180, el = 40 * SP__PI_D / 180;
     const double sd[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
@@ -391,7 +297,7 @@ static void test_surface_ground(void **state)
     ctx *c = *state;
     char *a = scenario(1, 1, "  <ground mode=\"surface\" size=\"40\"><material tags=\"grass\"/>"
                              "</ground>\n");
-    char *s = scene_of(c, a);
+    char *s = tu_scene_of(c, a, 0);
     assert_non_null(strstr(s, "<slot name=\"ground\" material=\"grass\" rule=\"ground.material\""));
     sp_diagnostics_clear(c->diag);
     sp_scene_desc *d;
@@ -405,7 +311,7 @@ static void test_surface_ground(void **state)
     assert_string_equal(g->slot->material, "grass");
     sp_scene_desc_free(d);
     sp_renderer *r;
-    sp_frame *f = render(c, s, &r);
+    sp_frame *f = tu_render(c, s, 2, 0, &r);
     size_t grass = 0;
     assert_int_equal(sp_database_find_material(c->db, "grass", &grass), SP_OK);
     const float *mat, *inst, *depth, *beauty;
@@ -428,7 +334,7 @@ static void test_surface_ground(void **state)
     /* no ground: today's scene, without a <ground> element */
     free(a);
     a = scenario(1, 1, "  <ground mode=\"none\"/>\n");
-    s = scene_of(c, a);
+    s = tu_scene_of(c, a, 0);
     assert_null(strstr(s, "<ground"));
     free(s);
     free(a);
@@ -505,5 +411,5 @@ int main(void)
         cmocka_unit_test(test_surface_ground),
         cmocka_unit_test(test_bad_ground),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, setup, tu_ctx_close);
 }

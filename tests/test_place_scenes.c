@@ -56,20 +56,6 @@ static int teardown(void **state)
     return 0;
 }
 
-static sp_scenario *load(const char *rel)
-{
-    char *path = tu_src(rel);
-    sp_diagnostics *d = NULL;
-    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
-    sp_scenario *sc = NULL;
-    sp_status st = sp_scenario_load(path, d, &sc);
-    sp_diagnostics_print(d, stderr);
-    assert_int_equal(st, SP_OK);
-    sp_diagnostics_free(d);
-    free(path);
-    return sc;
-}
-
 static sp_sampler *bind(const sp_scenario *sc, const char *variant)
 {
     sp_diagnostics *d = NULL;
@@ -144,40 +130,7 @@ static void shape_of(const double lo[3], const double hi[3], const double m[16],
 
 static double overlap_area(const shape *a, const shape *b)
 {
-    double buf[2][64];
-    size_t n = a->n;
-    memcpy(buf[0], a->hull, 2 * n * sizeof(double));
-    int from = 0;
-    for (size_t e = 0; e < b->n && n > 0; e++) {
-        const double *p0 = &b->hull[2 * e], *p1 = &b->hull[2 * ((e + 1) % b->n)];
-        size_t m = 0;
-        const double *in = buf[from];
-        double *out = buf[1 - from];
-        for (size_t i = 0; i < n && m < 30; i++) {
-            const double *p = &in[2 * i], *q = &in[2 * ((i + 1) % n)];
-            double sp = cross(p0, p1, p), sq = cross(p0, p1, q);
-            if (sp >= 0) {
-                out[2 * m] = p[0];
-                out[2 * m + 1] = p[1];
-                m++;
-            }
-            if ((sp >= 0) != (sq >= 0)) {
-                double f = sp / (sp - sq);
-                out[2 * m] = p[0] + f * (q[0] - p[0]);
-                out[2 * m + 1] = p[1] + f * (q[1] - p[1]);
-                m++;
-            }
-        }
-        n = m;
-        from = 1 - from;
-    }
-    if (n < 3)
-        return 0;
-    double area = 0;
-    const double *c = buf[from];
-    for (size_t i = 0; i < n; i++)
-        area += c[2 * i] * c[2 * ((i + 1) % n) + 1] - c[2 * ((i + 1) % n)] * c[2 * i + 1];
-    return 0.5 * area;
+    return tu_convex_overlap(a->hull, a->n, b->hull, b->n);
 }
 
 /* --- the regions of crowd.xml, written out again ----------------------------- */
@@ -208,7 +161,7 @@ static int in_region(const char *name, const double p[2])
 static void test_no_intersection(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/place/crowd.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/place/crowd.xml");
     sp_sampler *s = bind(sc, NULL);
     assert_int_equal(sp_sampler_count(s), 10000);
     size_t n = sc->object_count;
@@ -315,8 +268,8 @@ static char *scene_xml(sp_sampler *s, uint64_t i)
 static void test_deterministic(void **state)
 {
     (void)state;
-    sp_scenario *a = load("tests/fixtures/scenarios/place/crowd.xml");
-    sp_scenario *b = load("tests/fixtures/scenarios/place/crowd.xml");
+    sp_scenario *a = tu_load_scenario("tests/fixtures/scenarios/place/crowd.xml");
+    sp_scenario *b = tu_load_scenario("tests/fixtures/scenarios/place/crowd.xml");
     sp_sampler *sa = bind(a, NULL), *sb = bind(b, NULL);
     for (uint64_t i = 0; i < 10000; i += 97) {
         char *x = scene_xml(sa, i), *y = scene_xml(sb, i), *z = scene_xml(sa, i);
@@ -341,7 +294,7 @@ static void test_deterministic(void **state)
 static void test_count_variant(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/place/crowd.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/place/crowd.xml");
     sp_sampler *base = bind(sc, NULL), *var = bind(sc, "four-cars");
     assert_int_equal(sp_sampler_dimensions(base), sp_sampler_dimensions(var));
     size_t changed_counts = 0;

@@ -15,6 +15,7 @@
 #include "base/internal.h"
 #include "dataset/framing.h"
 #include "dataset/placement.h"
+#include "testutil.h"
 
 /* a small deterministic generator for the tests themselves */
 static uint64_t rng_state = 12345;
@@ -25,48 +26,9 @@ static double rnd(void)
 }
 static double rnd_in(double a, double b) { return a + (b - a) * rnd(); }
 
-/* Oracle: area of the intersection of two convex polygons (Sutherland-
- * Hodgman clipping), both counter-clockwise. */
-static size_t clip(const double *poly, size_t n, const double *a, const double *b, double *out)
-{
-    size_t m = 0;
-    for (size_t i = 0; i < n; i++) {
-        const double *p = &poly[2 * i], *q = &poly[2 * ((i + 1) % n)];
-        double sp = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-        double sq = (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
-        if (sp >= 0) {
-            out[2 * m] = p[0];
-            out[2 * m + 1] = p[1];
-            m++;
-        }
-        if ((sp >= 0) != (sq >= 0)) {
-            double f = sp / (sp - sq);
-            out[2 * m] = p[0] + f * (q[0] - p[0]);
-            out[2 * m + 1] = p[1] + f * (q[1] - p[1]);
-            m++;
-        }
-    }
-    return m;
-}
-
-static double poly_area(const double *p, size_t n)
-{
-    double a = 0;
-    for (size_t i = 0; i < n; i++)
-        a += p[2 * i] * p[2 * ((i + 1) % n) + 1] - p[2 * ((i + 1) % n)] * p[2 * i + 1];
-    return 0.5 * a;
-}
-
 static double footprint_overlap(const double *A, const double *B)
 {
-    double buf1[64], buf2[64];
-    memcpy(buf1, A, 8 * sizeof *A);
-    size_t n = 4;
-    for (size_t k = 0; k < 4 && n > 0; k++) {
-        n = clip(buf1, n, &B[2 * k], &B[2 * ((k + 1) % 4)], buf2);
-        memcpy(buf1, buf2, 2 * n * sizeof *buf1);
-    }
-    return n >= 3 ? poly_area(buf1, n) : 0;
+    return tu_convex_overlap(A, 4, B, 4);
 }
 
 /* The footprint (ccw) and z range of the box of lo..hi under a yaw-only

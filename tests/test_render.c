@@ -32,44 +32,13 @@
 #include "synthpipe/scenario.h"
 #include "testutil.h"
 
-static void writef(const char *dir, const char *rel, const char *fmt, ...)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
-    va_list ap;
-    va_start(ap, fmt);
-    char *text = sp__vasprintf(fmt, ap);
-    va_end(ap);
-    assert_non_null(text);
-    assert_int_equal(tu_write(path, text), 0);
-    free(text);
-}
-
 /* A uniform RGB environment map of radiance v. */
 static void write_env(const char *dir, const char *rel, float v)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    assert_int_equal(sp__mkdirs(path), SP_OK);
-    *slash = '/';
     float px[16 * 8 * 3];
     for (size_t i = 0; i < sizeof px / sizeof *px; i++)
         px[i] = v;
-    const sp__exr_channel ch[] = {
-        {"R", SP__EXR_FLOAT, px + 0, 12, 12 * 16},
-        {"G", SP__EXR_FLOAT, px + 1, 12, 12 * 16},
-        {"B", SP__EXR_FLOAT, px + 2, 12, 12 * 16},
-    };
-    sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
-    char *err = NULL;
-    assert_int_equal(sp__exr_write(path, 16, 8, ch, 3, &opt, &err), SP_OK);
-    free(err);
+    tu_put_exr(dir, rel, 16, 8, px);
 }
 
 /* A small database: white diffuse and white mirror materials, a sphere, a
@@ -78,34 +47,34 @@ static char *make_db(void)
 {
     char *dir = tu_mkdtemp();
     assert_non_null(dir);
-    writef(dir, "database.xml",
+    tu_put(dir, "database.xml",
            "<database format=\"1\" name=\"render-test\">\n"
            "  <class name=\"ball\" id=\"3\"/>\n  <class name=\"wall\" id=\"7\"/>\n"
            "  <class name=\"box\" id=\"9\"/>\n</database>\n");
-    writef(dir, "materials/white.xml",
+    tu_put(dir, "materials/white.xml",
            "<material id=\"white\" kind=\"universal\" tags=\"white\">\n"
            "  <base_color value=\"1 1 1\"/><specular value=\"0\"/><roughness value=\"1\"/>\n"
            "</material>\n");
-    writef(dir, "materials/mirror.xml",
+    tu_put(dir, "materials/mirror.xml",
            "<material id=\"mirror\" kind=\"universal\" tags=\"mirror\">\n"
            "  <base_color value=\"1 1 1\"/><metallic value=\"1\"/><roughness value=\"0\"/>\n"
            "</material>\n");
-    writef(dir, "materials/glow.xml",
+    tu_put(dir, "materials/glow.xml",
            "<material id=\"glow\" kind=\"universal\" tags=\"glow\">\n"
            "  <base_color value=\"0 0 0\"/><specular value=\"0\"/>\n"
            "  <emission color=\"1 0.5 0.25\" strength=\"2\"/>\n"
            "</material>\n");
-    writef(dir, "materials/ghost.xml",
+    tu_put(dir, "materials/ghost.xml",
            "<material id=\"ghost\" kind=\"universal\" tags=\"ghost\">\n"
            "  <alpha value=\"0.2\"/>\n</material>\n");
-    writef(dir, "materials/flatmap.xml",
+    tu_put(dir, "materials/flatmap.xml",
            "<material id=\"flatmap\" kind=\"universal\" tags=\"flatmap\">\n"
            "  <normal strength=\"1\"><texture file=\"textures/flat.exr\" colorspace=\"linear\"/></normal>\n"
            "</material>\n");
-    writef(dir, "models/panel.xml",
+    tu_put(dir, "models/panel.xml",
            "<model id=\"panel\" class=\"wall\"><primitive shape=\"plane\" size=\"100\"/>\n"
            "  <slot name=\"surface\" tags=\"glow ghost flatmap white\"/></model>\n");
-    writef(dir, "models/mesh.xml",
+    tu_put(dir, "models/mesh.xml",
            "<model id=\"meshy\" class=\"box\"><mesh file=\"meshes/m.spm\"/>\n"
            "  <slot name=\"surface\" material=\"white\"/></model>\n");
     /* a valid mesh, for the database check (check reads mesh headers);
@@ -117,125 +86,39 @@ static char *make_db(void)
         assert_int_equal(tu_run(cmd, NULL), 0);
         free(src);
     }
-    write_env(dir, "textures/flat.exr", 0.5f);
-    /* a flat normal map is (0.5, 0.5, 1): fix the blue channel */
+    /* a flat normal map is (0.5, 0.5, 1) */
     {
-        char path[1024];
-        snprintf(path, sizeof path, "%s/textures/flat.exr", dir);
         float px[16 * 8 * 3];
         for (int i = 0; i < 16 * 8; i++) {
             px[3 * i] = 0.5f;
             px[3 * i + 1] = 0.5f;
             px[3 * i + 2] = 1.0f;
         }
-        const sp__exr_channel ch[] = {{"R", SP__EXR_FLOAT, px + 0, 12, 12 * 16},
-                                      {"G", SP__EXR_FLOAT, px + 1, 12, 12 * 16},
-                                      {"B", SP__EXR_FLOAT, px + 2, 12, 12 * 16}};
-        sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
-        char *err = NULL;
-        assert_int_equal(sp__exr_write(path, 16, 8, ch, 3, &opt, &err), SP_OK);
-        free(err);
+        tu_put_exr(dir, "textures/flat.exr", 16, 8, px);
     }
-    writef(dir, "models/ball.xml",
+    tu_put(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"white mirror\"/></model>\n");
-    writef(dir, "models/globe.xml",
+    tu_put(dir, "models/globe.xml",
            "<model id=\"globe\" class=\"wall\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" material=\"glow\"/></model>\n");
-    writef(dir, "models/wall.xml",
+    tu_put(dir, "models/wall.xml",
            "<model id=\"wall\" class=\"wall\"><primitive shape=\"plane\" size=\"100\"/>\n"
            "  <slot name=\"surface\" material=\"white\"/></model>\n");
-    writef(dir, "models/box.xml",
+    tu_put(dir, "models/box.xml",
            "<model id=\"box\" class=\"box\"><primitive shape=\"cube\" size=\"1\"/>\n"
            "  <slot name=\"surface\" material=\"white\"/></model>\n");
-    writef(dir, "environments/white.xml",
+    tu_put(dir, "environments/white.xml",
            "<environment id=\"white\" file=\"hdri/white.exr\" intensity=\"1\"/>\n");
     write_env(dir, "hdri/white.exr", 1.0f);
     return dir;
 }
 
-typedef struct ctx {
-    char *dir;
-    sp_database *db;
-    sp_diagnostics *diag;
-} ctx;
+typedef tu_ctx ctx;
 
 static int setup(void **state)
 {
-    ctx *c = calloc(1, sizeof *c);
-    c->dir = make_db();
-    sp_diagnostics_new(&c->diag);
-    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        return -1;
-    }
-    *state = c;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    ctx *c = *state;
-    sp_database_free(c->db);
-    sp_diagnostics_free(c->diag);
-    tu_rmtree(c->dir);
-    free(c->dir);
-    free(c);
-    return 0;
-}
-
-/* Sample index 0 of a scenario given as XML text; returns the scene XML
- * (owned). */
-static char *scene_of(ctx *c, const char *scenario_xml)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
-    assert_int_equal(tu_write(path, scenario_xml), 0);
-    sp_scenario *sc;
-    sp_sampler *s;
-    sp_diagnostics_clear(c->diag);
-    if (sp_scenario_load(path, c->diag, &sc) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    if (sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    sp_scene *scene;
-    assert_int_equal(sp_sampler_resolve(s, 0, &scene), SP_OK);
-    const char *xml;
-    size_t len;
-    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
-    char *copy = sp__strdup(xml);
-    sp_scene_free(scene);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
-    return copy;
-}
-
-static sp_frame *render(ctx *c, const char *scene_xml, uint32_t threads, uint32_t spp,
-                        sp_renderer **r_out)
-{
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = threads;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    sp_frame *f;
-    sp_diagnostics_clear(c->diag);
-    sp_status st = sp_frame_load_memory(r, scene_xml, strlen(scene_xml), "scene.xml", c->diag, &f);
-    if (st != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    if (spp) {
-        sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
-        fs.spp = spp;
-        assert_int_equal(sp_frame_configure(f, &fs), SP_OK);
-    }
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
-    *r_out = r;
-    return f;
+    return tu_ctx_open(state, make_db());
 }
 
 #define SCENARIO_HEAD                                                                     \
@@ -247,14 +130,14 @@ static sp_frame *render(ctx *c, const char *scene_xml, uint32_t threads, uint32_
 static void test_depth_normal_ids_of_a_plane(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"32\" height=\"24\" spp=\"1\"/>\n"
         "  <object name=\"w\"><model ids=\"wall\"/></object>\n"
         "  <camera><elevation><fixed value=\"90\"/></elevation>"
         "<distance><fixed value=\"4\"/></distance><fov><fixed value=\"40\"/></fov></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, 2, 1, &r);
+    sp_frame *f = tu_render(c, xml, 2, 1, &r);
     const float *depth, *normal, *inst, *cls, *mat;
     int ch;
     assert_int_equal(sp_frame_pass(f, SP_PASS_DEPTH, &depth, &ch), SP_OK);
@@ -284,14 +167,14 @@ static void test_depth_normal_ids_of_a_plane(void **state)
 static void test_sphere_normals_and_box(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"64\" height=\"64\" spp=\"1\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <camera><elevation><fixed value=\"0\"/></elevation>"
         "<distance><fixed value=\"5\"/></distance><fov><fixed value=\"40\"/></fov></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, 2, 1, &r);
+    sp_frame *f = tu_render(c, xml, 2, 1, &r);
     const float *depth, *normal, *inst;
     assert_int_equal(sp_frame_pass(f, SP_PASS_DEPTH, &depth, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_NORMAL, &normal, NULL), SP_OK);
@@ -351,14 +234,14 @@ static void test_sphere_normals_and_box(void **state)
 static void test_furnace_mirror(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"24\" height=\"24\" spp=\"4\" max_bounces=\"16\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"mirror\"/></object>\n"
         "  <environment ids=\"white\"/>\n"
         "  <camera><distance><fixed value=\"4\"/></distance></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, 2, 4, &r);
+    sp_frame *f = tu_render(c, xml, 2, 4, &r);
     const float *px;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &px, NULL), SP_OK);
     for (int i = 0; i < 24 * 24; i++)
@@ -400,15 +283,15 @@ static double directional_albedo(const sp__bsdf *b, double cos_theta)
 static void test_furnace_diffuse(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"32\" height=\"32\" spp=\"256\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <environment ids=\"white\"/>\n"
         "  <camera><distance><fixed value=\"400\"/></distance>"
         "<elevation><fixed value=\"15\"/></elevation><fov><fixed value=\"0.32\"/></fov></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, 2, 256, &r);
+    sp_frame *f = tu_render(c, xml, 2, 256, &r);
     const float *px, *inst, *normal;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &px, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
@@ -446,17 +329,17 @@ static void test_furnace_diffuse(void **state)
 static void test_determinism(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"40\" height=\"30\" spp=\"8\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <object name=\"w\"><model ids=\"wall\"/><z><fixed value=\"-1\"/></z></object>\n"
         "  <environment ids=\"white\"/>\n"
         "  <light name=\"sun\" type=\"sun\"/>\n"
         "  <camera><distance><fixed value=\"5\"/></distance><elevation><fixed value=\"30\"/></elevation></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r1, *r2;
-    sp_frame *a = render(c, xml, 1, 8, &r1);
-    sp_frame *b = render(c, xml, 2, 8, &r2);
+    sp_frame *a = tu_render(c, xml, 1, 8, &r1);
+    sp_frame *b = tu_render(c, xml, 2, 8, &r2);
     const float *pa, *pb;
     sp_frame_pass(a, SP_PASS_BEAUTY, &pa, NULL);
     sp_frame_pass(b, SP_PASS_BEAUTY, &pb, NULL);
@@ -503,15 +386,15 @@ static void test_cryptomatte(void **state)
     assert_int_equal(sp__cryptomatte_bits(0x7f800000u), 0x7f000000u);
     assert_int_equal(sp__cryptomatte_bits(0x3f800000u), 0x3f800000u);
 
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"40\" height=\"30\" spp=\"8\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <object name=\"x\"><model ids=\"box\"/><y><fixed value=\"1.2\"/></y></object>\n"
         "  <camera><distance><fixed value=\"5\"/></distance><elevation><fixed value=\"30\"/></elevation></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r1, *r2;
-    sp_frame *a = render(c, xml, 1, 8, &r1);
-    sp_frame *b = render(c, xml, 2, 8, &r2);
+    sp_frame *a = tu_render(c, xml, 1, 8, &r1);
+    sp_frame *b = tu_render(c, xml, 2, 8, &r2);
     const float *beauty;
     sp_frame_pass(a, SP_PASS_BEAUTY, &beauty, NULL);
     size_t partial = 0, hit = 0;
@@ -569,10 +452,10 @@ static int cancel_at_half(void *user, double fraction)
 static void test_cancel(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"16\" height=\"16\" spp=\"16\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
     sp_renderer *r;
     assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
@@ -606,15 +489,15 @@ static void *render_thread(void *arg)
 static void test_cancel_from_thread(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"96\" height=\"64\" spp=\"12\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <object name=\"w\"><model ids=\"wall\"/><z><fixed value=\"-1\"/></z></object>\n"
         "  <environment ids=\"white\"/>\n"
         "  <camera><distance><fixed value=\"5\"/></distance><elevation><fixed value=\"30\"/></elevation></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *ref = render(c, xml, 2, 12, &r);
+    sp_frame *ref = tu_render(c, xml, 2, 12, &r);
     /* a long render, cancelled after 50 ms */
     sp_frame *f;
     sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
@@ -681,11 +564,11 @@ static void test_cancel_from_thread(void **state)
 static void test_bad_resources(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"8\" height=\"8\" spp=\"1\"/>\n"
         "  <object name=\"b\"><model ids=\"box\"/></object>\n"
         "  <environment ids=\"white\"/>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     char path[1024];
     snprintf(path, sizeof path, "%s/hdri/white.exr", c->dir);
     /* corrupt: a truncated copy */
@@ -730,9 +613,9 @@ static sp_frame *panel(ctx *c, const char *material, const char *extra, uint32_t
         "  <camera><elevation><fixed value=\"90\"/></elevation>"
         "<distance><fixed value=\"3\"/></distance><fov><fixed value=\"30\"/></fov></camera>\n"
         "</scenario>\n", spp, material, extra);
-    char *xml = scene_of(c, scen);
+    char *xml = tu_scene_of(c, scen, 0);
     free(scen);
-    sp_frame *f = render(c, xml, 2, spp, r);
+    sp_frame *f = tu_render(c, xml, 2, spp, r);
     free(xml);
     return f;
 }
@@ -763,16 +646,16 @@ static void test_emission(void **state)
 static void test_emitter_furnace(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"32\" height=\"32\" spp=\"128\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <object name=\"g\"><model ids=\"globe\"/>"
         "<scale><fixed value=\"1000\"/></scale></object>\n"
         "  <camera><distance><fixed value=\"400\"/></distance>"
         "<elevation><fixed value=\"15\"/></elevation><fov><fixed value=\"0.32\"/></fov></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, 2, 128, &r);
+    sp_frame *f = tu_render(c, xml, 2, 128, &r);
     free(xml);
     const float *px, *inst, *normal;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &px, NULL), SP_OK);
@@ -904,15 +787,15 @@ static void test_point_units(void **state)
 static void test_intrinsics(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"64\" height=\"48\" spp=\"1\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/>"
         "<scale><fixed value=\"0.05\"/></scale></object>\n"
         "  <camera><distance><fixed value=\"5\"/></distance><elevation><fixed value=\"0\"/></elevation>"
         "<intrinsics fx=\"60\" fy=\"60\" cx=\"20.5\" cy=\"30.5\"/></camera>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
-    sp_frame *f = render(c, xml, 2, 1, &r);
+    sp_frame *f = tu_render(c, xml, 2, 1, &r);
     sp_object_annotation *a;
     size_t n;
     assert_int_equal(sp_frame_annotations(f, &a, &n), SP_OK);
@@ -930,25 +813,25 @@ static void test_intrinsics(void **state)
 static void test_bad_mesh_and_texture(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"8\" height=\"8\" spp=\"1\"/>\n"
         "  <object name=\"m\"><model ids=\"meshy\"/></object>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_renderer *r;
     assert_int_equal(sp_renderer_new(c->db, NULL, &r), SP_OK);
     sp_frame *f = NULL;
     sp_diagnostics_clear(c->diag);
     /* the mesh is corrupted after the database was checked */
-    writef(c->dir, "meshes/m.spm", "not a mesh");
+    tu_put(c->dir, "meshes/m.spm", "not a mesh");
     assert_int_equal(sp_frame_load_memory(r, xml, strlen(xml), "s.xml", c->diag, &f),
                      SP_ERROR_INVALID_INPUT);
     assert_null(f);
     assert_non_null(strstr(sp_diagnostics_file(c->diag, 0), "meshes/m.spm"));
     free(xml);
-    xml = scene_of(c, SCENARIO_HEAD
+    xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"8\" height=\"8\" spp=\"1\"/>\n"
         "  <object name=\"p\"><model ids=\"panel\"/><material slot=\"*\" ids=\"flatmap\"/></object>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     char path[1024];
     snprintf(path, sizeof path, "%s/textures/flat.exr", c->dir);
     remove(path);
@@ -987,7 +870,7 @@ static int same_file(const char *a, const char *b)
 static void test_post_at_write_time(void **state)
 {
     ctx *c = *state;
-    char *xml = scene_of(c, SCENARIO_HEAD
+    char *xml = tu_scene_of(c, SCENARIO_HEAD
         "  <image width=\"40\" height=\"30\" spp=\"8\"/>\n"
         "  <object name=\"b\"><model ids=\"ball\"/><material slot=\"*\" ids=\"white\"/></object>\n"
         "  <environment ids=\"white\"/>\n"
@@ -995,7 +878,7 @@ static void test_post_at_write_time(void **state)
         "  <post name=\"lens\" type=\"distortion\"><k1><fixed value=\"-0.3\"/></k1></post>\n"
         "  <post name=\"soft\" type=\"blur\"><sigma><fixed value=\"0.7\"/></sigma></post>\n"
         "  <post name=\"sensor\" type=\"noise\"><iso><fixed value=\"1600\"/></iso></post>\n"
-        "</scenario>\n");
+        "</scenario>\n", 0);
     sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
     opt.threads = 2;
     sp_renderer *r;
@@ -1059,24 +942,24 @@ static void test_post_at_write_time(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_depth_normal_ids_of_a_plane, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_sphere_normals_and_box, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_furnace_mirror, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_furnace_diffuse, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_determinism, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_cryptomatte, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_cancel, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_post_at_write_time, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_cancel_from_thread, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_bad_resources, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_emission, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_emitter_furnace, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_alpha_cutout, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_flat_normal_map, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_sun_units, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_point_units, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_intrinsics, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_bad_mesh_and_texture, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_depth_normal_ids_of_a_plane, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_sphere_normals_and_box, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_furnace_mirror, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_furnace_diffuse, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_determinism, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_cryptomatte, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_cancel, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_post_at_write_time, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_cancel_from_thread, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_bad_resources, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_emission, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_emitter_furnace, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_alpha_cutout, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_flat_normal_map, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_sun_units, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_point_units, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_intrinsics, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_bad_mesh_and_texture, setup, tu_ctx_close),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -42,14 +42,7 @@ static sp_database *open_db(const char *rel)
 {
     char *dir = tu_src(rel);
     assert_non_null(dir);
-    sp_diagnostics *d = NULL;
-    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
-    sp_database *db = NULL;
-    sp_status st = sp_database_open(dir, d, &db);
-    if (st != SP_OK)
-        sp_diagnostics_print(d, stderr);
-    assert_int_equal(st, SP_OK);
-    sp_diagnostics_free(d);
+    sp_database *db = tu_open_db(dir);
     free(dir);
     return db;
 }
@@ -71,22 +64,6 @@ static int group_teardown(void **state)
     sp_database_free(g_fxdb);
     sp__xml_cleanup();
     return 0;
-}
-
-static sp_scenario *load(const char *rel)
-{
-    char *path = tu_src(rel);
-    assert_non_null(path);
-    sp_diagnostics *d = NULL;
-    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
-    sp_scenario *s = NULL;
-    sp_status st = sp_scenario_load(path, d, &s);
-    if (st != SP_OK)
-        sp_diagnostics_print(d, stderr);
-    assert_int_equal(st, SP_OK);
-    sp_diagnostics_free(d);
-    free(path);
-    return s;
 }
 
 static sp_sampler *bind(const sp_scenario *sc, const sp_database *db,
@@ -176,7 +153,7 @@ static void expect_bind_error(const char *rel, const sp_database *db,
                               const char *split, const char *variant, int line,
                               const char *msg)
 {
-    sp_scenario *sc = load(rel);
+    sp_scenario *sc = tu_load_scenario(rel);
     sp_diagnostics *d = NULL;
     assert_int_equal(sp_diagnostics_new(&d), SP_OK);
     sp_sampler_options o = SP_SAMPLER_OPTIONS_DEFAULT;
@@ -326,7 +303,7 @@ static void test_bind_errors(void **state)
     expect_bind_error(REL("palette_mode.xml"), g_db, NULL, "plain", 12,
                       "car.material.paint: the rule draws a color from an override-mode palette");
     {
-        sp_scenario *sc = load(REL("palette_mode.xml"));
+        sp_scenario *sc = tu_load_scenario(REL("palette_mode.xml"));
         sp_sampler *s = bind(sc, g_db, NULL, NULL);
         sp_sampler_free(s);
         sp_scenario_free(sc);
@@ -337,12 +314,12 @@ static void test_bind_errors(void **state)
     expect_bind_error(REL("empty_pool_material.xml"), g_fixdb, "train", NULL, 8,
                       "obj.material.trim: no material can fill slot 'trim' of model 'duo' in pool train");
     {
-        sp_scenario *sc = load(REL("empty_pool_model.xml"));
+        sp_scenario *sc = tu_load_scenario(REL("empty_pool_model.xml"));
         sp_sampler *s = bind(sc, g_fixdb, "train", NULL);
         assert_int_equal(sp_sampler_count(s), 4);
         sp_sampler_free(s);
         sp_scenario_free(sc);
-        sc = load(REL("empty_pool_material.xml"));
+        sc = tu_load_scenario(REL("empty_pool_material.xml"));
         s = bind(sc, g_fixdb, "val", NULL);
         sp_scene *scene = resolve(s, 0);
         const char *id = NULL;
@@ -370,7 +347,7 @@ static void test_bind_errors(void **state)
 static void test_compatibility(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/sampler/compat.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/sampler/compat.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     assert_int_equal(sp_sampler_count(s), 1000);
     const size_t nmod = sp_database_model_count(g_db), nmat = sp_database_material_count(g_db);
@@ -492,7 +469,7 @@ static void test_compatibility(void **state)
 
 static void check_tabular(const char *rel, sp_sequence_kind kind, int relative)
 {
-    sp_scenario *sc = load(rel);
+    sp_scenario *sc = tu_load_scenario(rel);
     assert_int_equal(sp_scenario_sequence(sc), kind);
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     const uint64_t n = sp_sampler_count(s);
@@ -544,7 +521,7 @@ static size_t id_index(const char *const *ids, size_t n, const char *id)
 static void test_weighted_selection(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/sampler/weights.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/sampler/weights.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     const uint64_t n = sp_sampler_count(s);
     assert_int_equal(n, 30000);
@@ -619,7 +596,7 @@ static void test_weighted_selection(void **state)
 static void test_restart_per_model(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("scenarios/pose-restart.xml");
+    sp_scenario *sc = tu_load_scenario("scenarios/pose-restart.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     const uint64_t per = 64;
     static const char *const models[] = {"ball", "book", "crate", "cup", "tv", "tv_screen_panel"};
@@ -727,8 +704,8 @@ static uint64_t *check_order(const sp_sampler *s, const char *const *keys, size_
 static void test_order(void **state)
 {
     (void)state;
-    sp_scenario *so = load("tests/fixtures/scenarios/sampler/order.xml");
-    sp_scenario *sn = load("tests/fixtures/scenarios/sampler/noorder.xml");
+    sp_scenario *so = tu_load_scenario("tests/fixtures/scenarios/sampler/order.xml");
+    sp_scenario *sn = tu_load_scenario("tests/fixtures/scenarios/sampler/noorder.xml");
     sp_sampler *o = bind(so, g_db, NULL, NULL), *u = bind(sn, g_db, NULL, NULL);
     const uint64_t n = sp_sampler_count(o);
     assert_int_equal(n, 200);
@@ -770,7 +747,7 @@ static void test_order(void **state)
 static void test_order_with_restart(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/sampler/restart_order.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/sampler/restart_order.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     assert_int_equal(sp_sampler_count(s), 48);
     static const char *const keys[] = {"obj.model", "environment"};
@@ -807,7 +784,7 @@ static size_t compare_variant(const char *rel, const sp_database *db, const char
                               const char *variant, const char *const *changed,
                               size_t nchanged, const allowed *a)
 {
-    sp_scenario *sc = load(rel);
+    sp_scenario *sc = tu_load_scenario(rel);
     sp_sampler *base = bind(sc, db, split, NULL), *var = bind(sc, db, split, variant);
     assert_int_equal(sp_sampler_count(var), sp_sampler_count(base));
     assert_int_equal(sp_sampler_dimensions(var), sp_sampler_dimensions(base));
@@ -865,7 +842,7 @@ static void test_ablation_variants(void **state)
         size_t d = compare_variant(street, g_db, NULL, "no-sun", ch, 1, &a);
         assert_int_equal(d, 128); /* base strength is uniform in [1, 4] */
         /* and in the sun's line only the strength differs */
-        sp_scenario *sc = load(street);
+        sp_scenario *sc = tu_load_scenario(street);
         sp_sampler *b = bind(sc, g_db, NULL, NULL), *v = bind(sc, g_db, NULL, "no-sun");
         for (uint64_t i = 0; i < sp_sampler_count(b); i++) {
             sp_scene *x = resolve(b, i), *y = resolve(v, i);
@@ -907,7 +884,7 @@ static void test_ablation_variants(void **state)
         const allowed a = {{"name=\"sign.model\"", "name=\"sign.material.*\"", NULL},
                            {"  <object name=\"sign\"", NULL}, "  </object>"};
         size_t d = compare_variant(street, g_db, NULL, "fixed-sign", ch, 2, &a);
-        sp_scenario *sc = load(street);
+        sp_scenario *sc = tu_load_scenario(street);
         sp_sampler *b = bind(sc, g_db, NULL, NULL), *v = bind(sc, g_db, NULL, "fixed-sign");
         size_t poles = 0;
         for (uint64_t i = 0; i < sp_sampler_count(b); i++) {
@@ -936,7 +913,7 @@ static void test_ablation_variants(void **state)
         /* every sample: the position (crate was 1 of [ball crate], now 0
          * of [crate]) or the model (ball -> crate) changes */
         assert_int_equal(compare_variant(splits, g_db, "train", "crates", ch, 2, &a), 100);
-        sp_scenario *sc = load(splits);
+        sp_scenario *sc = tu_load_scenario(splits);
         sp_sampler *b = bind(sc, g_db, "train", NULL), *v = bind(sc, g_db, "train", "crates");
         size_t balls = 0;
         for (uint64_t i = 0; i < 100; i++) {
@@ -959,7 +936,7 @@ static void test_ablation_variants(void **state)
         const char *ch[] = {"camera.fov"};
         const allowed a = {{"name=\"camera.fov\"", NULL, NULL}, {"  <camera ", NULL}, NULL};
         assert_int_equal(compare_variant(splits, g_db, "train", "wide", ch, 1, &a), 100);
-        sp_scenario *sc = load(splits);
+        sp_scenario *sc = tu_load_scenario(splits);
         sp_sampler *s = bind(sc, g_db, "train", "wide");
         sp_scene *scene = resolve(s, 3);
         assert_true(pvalue(scene, "camera.fov", NULL) == 90);
@@ -974,7 +951,7 @@ static void test_ablation_variants(void **state)
         const allowed a = {{"name=\"car.material.paint.color\"", NULL, NULL},
                            {"    <slot name=\"paint\"", NULL}, "    </slot>"};
         compare_variant("scenarios/car-hdri.xml", g_db, "test", "grey-cars", ch, 2, &a);
-        sp_scenario *sc = load("scenarios/car-hdri.xml");
+        sp_scenario *sc = tu_load_scenario("scenarios/car-hdri.xml");
         sp_sampler *s = bind(sc, g_db, "test", "grey-cars");
         for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
             sp_scene *scene = resolve(s, i);
@@ -1021,7 +998,7 @@ static void check_pools(const sp_sampler *s, const sp_scene *scene, unsigned poo
 static void test_splits_points_and_pools(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/sampler/pools.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/sampler/pools.xml");
     static const struct {
         const char *name;
         uint64_t samples, offset, seed;
@@ -1109,7 +1086,7 @@ static void test_splits_points_and_pools(void **state)
 static void test_split_overrides(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/good/splits.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/good/splits.xml");
     sp_sampler *tr = bind(sc, g_db, "train", NULL), *va = bind(sc, g_db, "val", NULL);
     sp_sampler *te = bind(sc, g_db, "test", NULL);
     assert_int_equal(sp_sampler_count(tr), 100);
@@ -1152,8 +1129,8 @@ static void test_split_overrides(void **state)
 static void test_determinism(void **state)
 {
     (void)state;
-    sp_scenario *sc1 = load("scenarios/car-hdri.xml");
-    sp_scenario *sc2 = load("scenarios/car-hdri.xml");
+    sp_scenario *sc1 = tu_load_scenario("scenarios/car-hdri.xml");
+    sp_scenario *sc2 = tu_load_scenario("scenarios/car-hdri.xml");
     sp_database *db2 = open_db("materials_db");
     sp_sampler *s1 = bind(sc1, g_db, "test", NULL);
     sp_sampler *s2 = bind(sc2, db2, "test", NULL);
@@ -1231,7 +1208,7 @@ static uint32_t documented_rotation(const char *name)
 static void test_catch_all_rule(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/sampler/star.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/sampler/star.xml");
     sp_sampler *s = bind(sc, g_fixdb, NULL, NULL);
     const size_t star = pindex(sc, "d.material.*"), trim = pindex(sc, "d.material.trim");
     const uint32_t cstar = sc->params[star].coord, ctrim = sc->params[trim].coord;
@@ -1318,7 +1295,7 @@ static void test_catch_all_rule(void **state)
 static void test_api_errors(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/one-object.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/one-object.xml");
     sp_diagnostics *d = NULL;
     assert_int_equal(sp_diagnostics_new(&d), SP_OK);
     sp_sampler *s = NULL;
@@ -1436,7 +1413,7 @@ static double attr_double(const char *tag, const char *name)
 static void test_effects_resolve(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/good/effects.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/good/effects.xml");
     sp_sampler *s = bind(sc, g_fxdb, "all", NULL);
     /* frost (icing) is accepted by no material: a warning, not an error */
     const sp_diagnostics *w = sp_sampler_warnings(s);
@@ -1566,7 +1543,7 @@ static void test_effects_variants(void **state)
                            {NULL, NULL}, NULL};
         assert_int_equal(compare_variant(rel, g_fxdb, "all", "grime-thin", ch2, 1, &d), 64);
     }
-    sp_scenario *sc = load(rel);
+    sp_scenario *sc = tu_load_scenario(rel);
     sp_sampler *base = bind(sc, g_fxdb, "all", NULL);
     sp_sampler *off = bind(sc, g_fxdb, "all", "no-grime");
     sp_sampler *both = bind(sc, g_fxdb, "all", "no-rust-no-grime");
@@ -1615,7 +1592,7 @@ static void test_effects_bind_errors(void **state)
     expect_bind_error(REL("effect_unknown_tag.xml"), g_fxdb, NULL, NULL, 5,
                       "effect 'd': no material of the database has any of the tags kryptonite");
     /* the base is fine (0.5 <= 0.5); the variants overlap */
-    sp_scenario *sc = load(REL("effect_extent.xml"));
+    sp_scenario *sc = tu_load_scenario(REL("effect_extent.xml"));
     sp_sampler_free(bind(sc, g_fxdb, NULL, NULL));
     sp_scenario_free(sc);
     expect_bind_error(REL("effect_extent.xml"), g_fxdb, NULL, "overlap", 9,
@@ -1639,7 +1616,7 @@ static void test_effects_ablation_example(void **state)
     assert_int_equal(compare_variant(rel, g_db, NULL, "no-rust", NULL, 0, &r), 0);
     const allowed all = {{"<effect type=", NULL, NULL}, {NULL, NULL}, NULL};
     assert_int_equal(compare_variant(rel, g_db, NULL, "clean", NULL, 0, &all), 0);
-    sp_scenario *sc = load(rel);
+    sp_scenario *sc = tu_load_scenario(rel);
     sp_sampler *base = bind(sc, g_db, NULL, NULL), *clean = bind(sc, g_db, NULL, "clean");
     assert_int_equal(sp_diagnostics_count(sp_sampler_warnings(base)), 0);
     assert_true(count_in_scenes(base, "<effect type=\"dirt\"") > 0);
@@ -1659,7 +1636,7 @@ static void test_effects_ablation_example(void **state)
 static void test_param_map(void **state)
 {
     (void)state;
-    sp_scenario *sc = load("tests/fixtures/scenarios/one-object.xml");
+    sp_scenario *sc = tu_load_scenario("tests/fixtures/scenarios/one-object.xml");
     sp_sampler *s = bind(sc, g_db, NULL, NULL);
     const size_t np = sp_scenario_param_count(sc);
     double u[11];

@@ -2,6 +2,11 @@
 #ifndef SP_TESTUTIL_H
 #define SP_TESTUTIL_H
 #include <stddef.h>
+#include <stdint.h>
+
+#include "synthpipe/database.h"
+#include "synthpipe/render.h"
+#include "synthpipe/scenario.h"
 
 /* A fresh empty directory under /tmp (owned string); removed by tu_rmtree. */
 char *tu_mkdtemp(void);
@@ -18,4 +23,44 @@ int tu_run(const char *command, char **out);
 int tu_copytree(const char *src, const char *dst);
 /* Path of a source file: SP_SOURCE_DIR "/" rel (owned). */
 char *tu_src(const char *rel);
+
+/* ---- databases, scenarios and frames in a temporary folder ----
+ * These use cmocka's assertions: a failure fails the running test. */
+
+/* Write dir/rel (its folders created): the text, or printf's fmt. */
+void tu_put(const char *dir, const char *rel, const char *text);
+void tu_putf(const char *dir, const char *rel, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* Write dir/rel as a w x h float RGB OpenEXR (rgb: interleaved, rows top
+ * first). */
+void tu_put_exr(const char *dir, const char *rel, int w, int h, const float *rgb);
+
+/* A database folder opened for a group of tests. */
+typedef struct tu_ctx {
+    char *dir;             /* the folder (owned, removed by tu_ctx_close) */
+    sp_database *db;
+    sp_diagnostics *diag;
+} tu_ctx;
+/* cmocka setup: open dir (owned; a folder of tu_mkdtemp) as *state, a
+ * tu_ctx; -1 after printing the diagnostics. */
+int tu_ctx_open(void **state, char *dir);
+/* cmocka teardown of tu_ctx_open. */
+int tu_ctx_close(void **state);
+/* Sample `index` of a scenario given as XML text (written to
+ * DIR/scenario.xml): the scene description XML (owned). */
+char *tu_scene_of(tu_ctx *c, const char *scenario_xml, uint64_t index);
+/* Load and render a scene description: the frame (*r_out its renderer,
+ * both owned); spp 0 keeps the scene's own. */
+sp_frame *tu_render(tu_ctx *c, const char *scene_xml, uint32_t threads, uint32_t spp,
+                    sp_renderer **r_out);
+/* Open a database folder; the test fails (diagnostics printed) when it
+ * does not open.  Owned. */
+sp_database *tu_open_db(const char *dir);
+/* Load the scenario at SP_SOURCE_DIR/rel; the test fails (diagnostics
+ * printed) when it does not load.  Owned. */
+sp_scenario *tu_load_scenario(const char *rel);
+
+/* The area of the intersection of two convex polygons, counter-clockwise
+ * (x y pairs, at most 64 corners): a clipped by every edge of b. */
+double tu_convex_overlap(const double *a, size_t na, const double *b, size_t nb);
 #endif
