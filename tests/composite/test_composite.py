@@ -24,7 +24,7 @@ cube's mask warped as cv2.projectPoints moves its pixels; (e) bad
 backgrounds: file:line, exit 2, nothing written; (f) the same bytes with 1
 and 2 threads; the composite hook with a real script, colour matching.
 
-usage: test_composite.py SYNTHPIPE WORKDIR SOURCE_DIR
+usage: test_composite.py SYNTHPIPE WORKDIR SOURCE_DIR [TEST...]
 """
 
 import glob
@@ -458,4 +458,4 @@ def to_lab(rgb):
 
 if __name__ == "__main__":
     CLI, WORK, SRC = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
-    unittest.main(argv=sys.argv[:1], verbosity=2)
+    unittest.main(argv=sys.argv[:1] + sys.argv[4:], verbosity=2)   # optional test names
