@@ -177,8 +177,9 @@ static sp_frame *render(ctx *c, const char *scene_xml, sp_renderer **r_out)
 }
 
 /* A scenario: optional box, optional environment, a sun, the given ground
- * element (may be ""), a fixed camera looking down at the origin. */
-static char *scenario(int box, int env, const char *ground)
+ * element (may be ""), a fixed camera looking down at the origin from the
+ * given elevation (degrees). */
+static char *scenario_el(int box, int env, const char *ground, int elevation)
 {
     return sp__asprintf(
         "<scenario format=\"1\" name=\"g\">\n"
@@ -188,14 +189,19 @@ static char *scenario(int box, int env, const char *ground)
         "  <light name=\"sun\" type=\"sun\"><azimuth><fixed value=\"30\"/></azimuth>"
         "<elevation><fixed value=\"40\"/></elevation><strength><fixed value=\"3\"/></strength>"
         "<angle><fixed value=\"0.1\"/></angle></light>\n"
-        "  <camera><azimuth><fixed value=\"200\"/></azimuth><elevation><fixed value=\"55\"/>"
+        "  <camera><azimuth><fixed value=\"200\"/></azimuth><elevation><fixed value=\"%d\"/>"
         "</elevation><distance><fixed value=\"7\"/></distance><fov><fixed value=\"50\"/></fov>"
         "</camera>\n"
         "</scenario>\n",
         box ? "  <object name=\"box\"><model ids=\"box\"/><z><fixed value=\"0.5\"/></z>"
               "<material slot=\"*\"/></object>\n"
             : "",
-        env ? "  <environment ids=\"sky\"/>\n" : "", ground);
+        env ? "  <environment ids=\"sky\"/>\n" : "", ground, elevation);
+}
+
+static char *scenario(int box, int env, const char *ground)
+{
+    return scenario_el(box, env, ground, 55);
 }
 
 /* With no object, the catcher changes nothing: the picture (colour and
@@ -434,6 +440,262 @@ static void test_surface_ground(void **state)
     free(a);
 }
 
+/* The test environment (write_env) as the renderer looks it up, computed
+ * from its definition: Blender's equirectangular (u, v) of the world
+ * direction (envmap.h, rotation 0), then the bilinear lookup of texels that
+ * are linear in x and in y, hence exact wherever the lookup does not wrap
+ * (away from the -X seam and the poles: 0 there, the caller skips it). */
+static int env_analytic(const double d[3], double rgb[3])
+{
+    enum { W = 32, H = 16 };
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double u = (atan2(d[1], d[0]) - SP__PI_D) / (-2 * SP__PI_D);
+    double v = (acos(d[2] / len) - SP__PI_D) / (-SP__PI_D);
+    double xc = u * W - 0.5, yc = v * H - 0.5; /* texel coordinates, row 0 the bottom */
+    if (!(xc > 0.05 && xc < W - 1 - 0.05 && yc > 0.05 && yc < H - 1 - 0.05))
+        return 0;
+    rgb[0] = 0.2 + 1.5 * xc / W;
+    rgb[1] = 0.3 + (yc + 1) / H;
+    rgb[2] = 0.6;
+    return 1;
+}
+
+/* The world direction of the ray through image point (px, py). */
+static void ray_dir(const sp_frame *f, double px, double py, double w[3])
+{
+    double yc = (py - f->cy) / f->fy, xc = (px - f->cx) / f->fx;
+    double d[3] = {xc, -yc, -1};
+    const float *m = f->cam_to_world.m;
+    for (int r = 0; r < 3; r++)
+        w[r] = m[4 * r] * d[0] + m[4 * r + 1] * d[1] + m[4 * r + 2] * d[2];
+}
+
+enum { DOME_PROJECTED = 1, DOME_PLAIN = 2 };
+
+/* What the dome scene shows at image point (px, py), analytically: where
+ * the ray meets z = 0 within the radius R (and on the square of edge S),
+ * the environment in the direction from (0, 0, Hc) to that point;
+ * elsewhere the environment in the ray's direction.  Returns the kind, or
+ * 0 where the analytic value is not defined (the map's seam or poles). */
+static int dome_expected(const sp_frame *f, double px, double py, double R, double S, double Hc,
+                         double rgb[3])
+{
+    double w[3];
+    ray_dir(f, px, py, w);
+    v2 q;
+    if (ground_point(f, px, py, &q) && hypot(q.x, q.y) <= R && fabs(q.x) <= S / 2 &&
+        fabs(q.y) <= S / 2) {
+        double d[3] = {q.x, q.y, -Hc};
+        return env_analytic(d, rgb) ? DOME_PROJECTED : 0;
+    }
+    return env_analytic(w, rgb) ? DOME_PLAIN : 0;
+}
+
+/* The dome without objects: on the ground within the radius the picture is
+ * the environment seen from the capture point (0, 0, dome_height), beyond
+ * the radius and above the horizon the plain environment, pixel by pixel
+ * against the analytic lookup; the Shadow Catcher pass is 1 everywhere. */
+static void test_dome_no_object(void **state)
+{
+    ctx *c = *state;
+    const double R = 6, S = 40, Hc = 2;
+    char *a = scenario_el(0, 1, "  <ground mode=\"catcher\" size=\"40\" dome=\"6\" "
+                                "dome_height=\"2\"/>\n", 10);
+    char *sc = scene_of(c, a);
+    assert_non_null(strstr(sc, "<ground mode=\"catcher\" size=\"40\" dome=\"6\" dome_height=\"2\"/>"));
+    sp_diagnostics_clear(c->diag);
+    sp_scene_desc *d;
+    assert_int_equal(sp_scene_desc_read_memory(sc, strlen(sc), "s.xml", c->diag, &d), SP_OK);
+    assert_true(sp_scene_desc_ground(d)->dome_radius == 6);
+    assert_true(sp_scene_desc_ground(d)->dome_height == 2);
+    sp_scene_desc_free(d);
+    sp_renderer *r;
+    sp_frame *f = render(c, sc, &r);
+    const float *beauty, *sh;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &beauty, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_SHADOW_CATCHER, &sh, NULL), SP_OK);
+    size_t count[3] = {0, 0, 0}, distinct = 0, wrong = 0;
+    double worst = 0;
+    for (uint32_t y = 0; y < f->height; y++)
+        for (uint32_t x = 0; x < f->width; x++) {
+            size_t i = (size_t)y * f->width + x;
+            for (int k = 0; k < 3; k++)
+                assert_true(sh[3 * i + (size_t)k] == 1.0f);
+            assert_true(beauty[4 * i + 3] == 0.0f); /* nothing covers */
+            /* the centre's value; the pixel's corners bound how much the
+             * mean over the pixel's samples may differ from it */
+            static const double off[5][2] = {{0.5, 0.5}, {0, 0}, {1, 0}, {0, 1}, {1, 1}};
+            double e[5][3];
+            int kind = dome_expected(f, x + 0.5, y + 0.5, R, S, Hc, e[0]);
+            for (int k = 1; k < 5 && kind; k++)
+                if (dome_expected(f, x + off[k][0], y + off[k][1], R, S, Hc, e[k]) != kind)
+                    kind = 0; /* the pixel straddles the rim, the horizon or a seam */
+            if (!kind)
+                continue;
+            count[kind]++;
+            double plain[3], w[3];
+            ray_dir(f, x + 0.5, y + 0.5, w);
+            int has_plain = env_analytic(w, plain);
+            for (int ch = 0; ch < 3; ch++) {
+                double tol = 2e-3 * e[0][ch];
+                for (int k = 1; k < 5; k++)
+                    tol = fmax(tol, fabs(e[k][ch] - e[0][ch]) + 2e-3 * e[0][ch]);
+                double err = fabs(beauty[4 * i + (size_t)ch] - e[0][ch]);
+                worst = fmax(worst, err / e[0][ch]);
+                if (!(err <= tol)) {
+                    if (wrong < 5)
+                        fprintf(stderr, "pixel %u %u (%s) channel %d: %g, expected %g +- %g\n",
+                                x, y, kind == DOME_PROJECTED ? "dome" : "plain", ch,
+                                beauty[4 * i + (size_t)ch], e[0][ch], tol);
+                    wrong++;
+                }
+                /* the projection shows something else than the plain map */
+                if (kind == DOME_PROJECTED && ch == 1 && has_plain &&
+                    fabs(plain[1] - e[0][1]) > 10 * tol)
+                    distinct++;
+            }
+        }
+    fprintf(stderr, "dome: %zu projected, %zu plain pixels checked (%zu where the projection "
+            "differs from the plain map), largest relative error %.2g\n",
+            count[DOME_PROJECTED], count[DOME_PLAIN], distinct, worst);
+    assert_int_equal(wrong, 0);
+    assert_true(count[DOME_PROJECTED] > 1000);
+    assert_true(count[DOME_PLAIN] > 500);
+    assert_true(distinct > 500);
+    /* plain pixels both beyond the radius on the ground and above the horizon */
+    size_t beyond = 0, sky = 0;
+    for (uint32_t y = 0; y < f->height; y++)
+        for (uint32_t x = 0; x < f->width; x++) {
+            double rgb[3];
+            v2 q;
+            if (dome_expected(f, x + 0.5, y + 0.5, R, S, Hc, rgb) != DOME_PLAIN)
+                continue;
+            if (ground_point(f, x + 0.5, y + 0.5, &q))
+                beyond++;
+            else
+                sky++;
+        }
+    assert_true(beyond > 100);
+    assert_true(sky > 100);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    free(sc);
+    free(a);
+}
+
+/* A box on the dome under the sun: the projected floor is multiplied by
+ * the Shadow Catcher pass (beauty = pass x the render without the box,
+ * wherever every sample of the pixel meets the dome), and inside the box's
+ * analytic sun shadow the pass, and the picture, are darker. */
+static void test_dome_shadow(void **state)
+{
+    ctx *c = *state;
+    const char *g = "  <ground mode=\"catcher\" size=\"40\" dome=\"6\" dome_height=\"2\"/>\n";
+    char *a0 = scenario_el(0, 1, g, 35), *a1 = scenario_el(1, 1, g, 35);
+    char *s0 = scene_of(c, a0), *s1 = scene_of(c, a1);
+    sp_renderer *r0, *r1;
+    sp_frame *f0 = render(c, s0, &r0), *f1 = render(c, s1, &r1);
+    const double az = 30 * SP__PI_D / 180, el = 40 * SP__PI_D / 180;
+    const double sd[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
+    v2 pts[8], h[9];
+    for (int k = 0; k < 8; k++) {
+        double p[3] = {k & 1 ? 0.5 : -0.5, k & 2 ? 0.5 : -0.5, k & 4 ? 1.0 : 0.0};
+        pts[k] = (v2){p[0] - p[2] / sd[2] * sd[0], p[1] - p[2] / sd[2] * sd[1]};
+    }
+    int nh = hull(pts, 8, h);
+    const float *b0, *b1, *sh, *inst;
+    sp_frame_pass(f0, SP_PASS_BEAUTY, &b0, NULL);
+    sp_frame_pass(f1, SP_PASS_BEAUTY, &b1, NULL);
+    sp_frame_pass(f1, SP_PASS_SHADOW_CATCHER, &sh, NULL);
+    sp_frame_pass(f1, SP_PASS_INSTANCE, &inst, NULL);
+    size_t checked = 0, shadowed = 0, wrong = 0;
+    for (uint32_t y = 0; y < f1->height; y++)
+        for (uint32_t x = 0; x < f1->width; x++) {
+            size_t i = (size_t)y * f1->width + x;
+            if (inst[i] != 0 || b1[4 * i + 3] != 0)
+                continue; /* the box */
+            static const double off[5][2] = {{0.5, 0.5}, {0, 0}, {1, 0}, {0, 1}, {1, 1}};
+            int on_dome = 1, cls = 0;
+            for (int k = 0; k < 5 && on_dome; k++) {
+                v2 q;
+                if (!ground_point(f1, x + off[k][0], y + off[k][1], &q) ||
+                    !(hypot(q.x, q.y) < 6)) {
+                    on_dome = 0;
+                    break;
+                }
+                double dpt = poly_depth(h, nh, q);
+                int ck = dpt > 0.03 ? 1 : dpt < -0.03 ? -1 : 2;
+                cls = k == 0 ? ck : (ck == cls ? cls : 2);
+            }
+            if (!on_dome)
+                continue;
+            checked++;
+            for (int k = 0; k < 3; k++) {
+                double want = (double)sh[3 * i + (size_t)k] * b0[4 * i + (size_t)k];
+                if (!(fabs(b1[4 * i + (size_t)k] - want) <= 1e-5 * want + 1e-7)) {
+                    if (wrong < 5)
+                        fprintf(stderr, "pixel %u %u: %g, pass x bare %g\n", x, y,
+                                b1[4 * i + (size_t)k], want);
+                    wrong++;
+                }
+            }
+            if (cls == 1) {
+                shadowed++;
+                for (int k = 0; k < 3; k++) {
+                    assert_true(sh[3 * i + (size_t)k] < 0.8f);
+                    assert_true(b1[4 * i + (size_t)k] < 0.8f * b0[4 * i + (size_t)k]);
+                }
+            }
+        }
+    fprintf(stderr, "dome shadow: %zu pixels on the dome, %zu in the sun shadow\n", checked,
+            shadowed);
+    assert_int_equal(wrong, 0);
+    assert_true(checked > 1000);
+    assert_true(shadowed > 50);
+    sp_frame_free(f0);
+    sp_frame_free(f1);
+    sp_renderer_free(r0);
+    sp_renderer_free(r1);
+    free(s0);
+    free(s1);
+    free(a0);
+    free(a1);
+}
+
+/* The ground's size as a parameter: <size> binds a coordinate, the scene's
+ * size is the distribution's value of it, listed in the parameters. */
+static void test_ground_size_param(void **state)
+{
+    ctx *c = *state;
+    char *a = scenario(0, 0, "  <ground mode=\"surface\"><size><uniform min=\"10\" max=\"60\"/>"
+                             "</size><material tags=\"grass\"/></ground>\n");
+    char *s = scene_of(c, a);
+    sp_diagnostics_clear(c->diag);
+    sp_scene_desc *d;
+    if (sp_scene_desc_read_memory(s, strlen(s), "s.xml", c->diag, &d) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    const sp_scene_param_info *p = NULL;
+    for (size_t i = 0; i < sp_scene_desc_param_count(d); i++)
+        if (strcmp(sp_scene_desc_param(d, i)->name, "ground.size") == 0)
+            p = sp_scene_desc_param(d, i);
+    assert_non_null(p);
+    /* the first coordinate (document order: <size> before <material>) */
+    assert_int_equal(p->coordinate, 0);
+    double want = 10 + p->u * 50;
+    const sp_scene_ground_info *g = sp_scene_desc_ground(d);
+    assert_non_null(g);
+    assert_true(fabs(g->size - want) <= 1e-12 * want);
+    assert_true(g->size >= 10 && g->size <= 60);
+    assert_non_null(p->numbers);
+    assert_true(fabs(p->numbers[0] - g->size) <= 1e-12 * want);
+    assert_true(g->dome_radius == 0 && g->dome_height == 0);
+    sp_scene_desc_free(d);
+    free(s);
+    free(a);
+}
+
 /* Bad input: reported as file:line, and the command line exits with 2. */
 static void test_bad_ground(void **state)
 {
@@ -455,6 +717,20 @@ static void test_bad_ground(void **state)
          1},
         {"  <ground mode=\"surface\"><material ids=\"coal\" tags=\"asphalt\"/></ground>\n",
          ": ground.material: no ground material matches tags=asphalt ids=coal", 1},
+        {"  <ground mode=\"catcher\" size=\"9\"><size><fixed value=\"3\"/></size></ground>\n",
+         ": <ground>: give the size as the attribute or as <size>, not both", 0},
+        {"  <ground mode=\"catcher\"><size><uniform min=\"-1\" max=\"3\"/></size></ground>\n",
+         ": ground.size must be a size > 0 (metres, the ground's edge), but its distribution "
+         "reaches [-1, 3]", 0},
+        {"  <ground mode=\"none\"><size><fixed value=\"3\"/></size></ground>\n",
+         ": <ground mode=\"none\"> has no size", 0},
+        {"  <ground mode=\"surface\" dome=\"5\"><material tags=\"grass\"/></ground>\n",
+         ": <ground dome>: the environment is projected onto a shadow catcher: give "
+         "mode=\"catcher\"", 0},
+        {"  <ground mode=\"catcher\" dome=\"0\"/>\n",
+         ": <ground dome=\"0\">: the dome radius must be a positive number of metres", 0},
+        {"  <ground mode=\"catcher\" dome_height=\"2\"/>\n",
+         ": <ground dome_height>: give the dome radius too (dome=\"R\")", 0},
     };
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         char *a = scenario(0, 0, cases[k].ground);
@@ -503,6 +779,9 @@ int main(void)
         cmocka_unit_test(test_catcher_no_object),
         cmocka_unit_test(test_catcher_box_shadow),
         cmocka_unit_test(test_surface_ground),
+        cmocka_unit_test(test_dome_no_object),
+        cmocka_unit_test(test_ground_size_param),
+        cmocka_unit_test(test_dome_shadow),
         cmocka_unit_test(test_bad_ground),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -182,6 +182,10 @@ typedef struct sp_scene_ground_info {
     double size;                   /* metres, the edge of the square */
     const sp_scene_slot_info *slot;  /* its material (slot name "ground");
                                         NULL: a catcher with the default material */
+    /* a catcher's dome projection (docs/renderer.md#the-dome-projection):
+     * the environment seen from (0, 0, dome_height) shown on the ground
+     * within dome_radius of the origin; both 0: none */
+    double dome_radius, dome_height;
 } sp_scene_ground_info;
 
 /* NULL when the scene has no ground.  Owned by desc, like every struct here. */

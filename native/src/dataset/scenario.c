@@ -213,6 +213,7 @@ sp_status sp_scenario_load(const char *path, sp_diagnostics *diag,
     for (int f = 0; f < SP__CAM_FIELDS; f++)
         s->camera_field[f] = -1;
     s->aim_param = -1;
+    s->ground_size_param = -1;
     for (int f = 0; f < SP__ENV_FIELDS; f++)
         s->env_field[f] = -1;
     if (!s->path || !s->name)

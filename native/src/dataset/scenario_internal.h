@@ -244,6 +244,10 @@ struct sp_scenario {
     double ground_size;
     int has_ground_material;
     size_t ground_material_param;
+    int ground_size_param;       /* ground.size (<size> in <ground>), -1: the attribute */
+    /* dome="R" dome_height="H" (catcher only): the environment projected
+     * onto the ground within R of the origin, seen from (0, 0, H); 0: none */
+    double ground_dome, ground_dome_height;
 
     sp__object *objects;
     size_t object_count;

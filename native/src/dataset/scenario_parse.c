@@ -727,8 +727,23 @@ static void parse_environment(sp__scenario_parser *p, xmlNodePtr n)
     }
 }
 
-/* <ground mode size>[<material/>] (docs/format-scenario.md#ground): the
- * material rule ground.material draws by the tag rule (binding, sampler.c). */
+/* <ground mode size dome dome_height>[<size>][<material/>]
+ * (docs/format-scenario.md#ground): the material rule ground.material draws
+ * by the tag rule (binding, sampler.c); <size> makes the edge the numeric
+ * parameter ground.size. */
+static int ground_attr_positive(sp__scenario_parser *p, xmlNodePtr n, const char *name,
+                                const char *what, double *out)
+{
+    char *v = sp__xml_attr(n, name);
+    if (!v)
+        return 0;
+    if (sp__parse_double(v, out) != 0 || !(*out > 0) || !isfinite(*out))
+        ERR(p, sp__xml_line(n), "<ground %s=\"%s\">: the %s must be a positive number of "
+            "metres", name, v, what);
+    free(v);
+    return 1;
+}
+
 static void parse_ground(sp__scenario_parser *p, xmlNodePtr n)
 {
     sp_scenario *s = p->s;
@@ -742,12 +757,31 @@ static void parse_ground(sp__scenario_parser *p, xmlNodePtr n)
     s->ground_mode = !mode ? 0 : strcmp(mode, "surface") == 0 ? 1
                                : strcmp(mode, "catcher") == 0 ? 2 : 0;
     s->ground_size = 100;
-    char *size = sp__xml_attr(n, "size");
-    if (size && (sp__parse_double(size, &s->ground_size) != 0 || !(s->ground_size > 0) ||
-                 !isfinite(s->ground_size)))
-        ERR(p, s->ground_line, "<ground size=\"%s\">: the size must be a positive number "
-            "of metres", size);
-    xmlNodePtr m = sp__xml_first_child(n);
+    int size_attr = ground_attr_positive(p, n, "size", "size", &s->ground_size);
+    int dome = ground_attr_positive(p, n, "dome", "dome radius", &s->ground_dome);
+    s->ground_dome_height = 1.7;
+    int dome_height = ground_attr_positive(p, n, "dome_height", "dome height",
+                                           &s->ground_dome_height);
+    if (dome && s->ground_mode != 2)
+        ERR(p, s->ground_line, "<ground dome>: the environment is projected onto a shadow "
+            "catcher: give mode=\"catcher\"");
+    if (dome_height && !dome)
+        ERR(p, s->ground_line, "<ground dome_height>: give the dome radius too (dome=\"R\")");
+    if (!dome)
+        s->ground_dome = s->ground_dome_height = 0;
+    xmlNodePtr m = NULL;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        if (sp__xml_is(c, "material")) {
+            m = c;
+        } else if (sp__xml_is(c, "size")) {
+            if (size_attr)
+                ERR(p, sp__xml_line(c), "<ground>: give the size as the attribute or as "
+                    "<size>, not both");
+            long i = parse_numeric(p, c, "ground.size");
+            if (i >= 0)
+                s->ground_size_param = (int)i;
+        }
+    }
     if (m && strcmp(mode ? mode : "", "none") == 0)
         ERR(p, sp__xml_line(m), "<ground mode=\"none\"> has no material");
     else if (!m && s->ground_mode == 1)
@@ -769,7 +803,8 @@ static void parse_ground(sp__scenario_parser *p, xmlNodePtr n)
             s->ground_material_param = (size_t)i;
         }
     }
-    free(size);
+    if (s->ground_size_param >= 0 && strcmp(mode ? mode : "", "none") == 0)
+        ERR(p, s->ground_line, "<ground mode=\"none\"> has no size");
     free(mode);
 }
 

@@ -110,6 +110,7 @@ static const value_range ranges[] = {
     {"camera.", ".distance", 0, INFINITY, 1, 0, "a distance > 0 (metres)"},
     {"camera.", ".fov", 0, 180, 1, 1, "an angle in (0, 180) degrees"},
     {"", ".scale", 0, INFINITY, 1, 0, "a scale > 0"},
+    {"ground.", ".size", 0, INFINITY, 1, 0, "a size > 0 (metres, the ground's edge)"},
     {"environment.", ".intensity", 0, INFINITY, 0, 0, "an intensity >= 0"},
     {"light.", ".strength", 0, INFINITY, 0, 0, "a strength >= 0"},
     {"light.", ".power", 0, INFINITY, 0, 0, "a power >= 0 (watts)"},

@@ -374,7 +374,13 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
     if (sc->ground_mode != 0) {
         sp__buf_puts(b, "  <ground");
         attr(b, "mode", sc->ground_mode == 2 ? "catcher" : "surface");
-        attr_num(b, "size", sc->ground_size);
+        attr_num(b, "size", sc->ground_size_param >= 0
+                                ? scene->values[sc->ground_size_param].value
+                                : sc->ground_size);
+        if (sc->ground_dome > 0) {
+            attr_num(b, "dome", sc->ground_dome);
+            attr_num(b, "dome_height", sc->ground_dome_height);
+        }
         if (!scene->has_ground_material) {
             sp__buf_puts(b, "/>\n");
         } else {

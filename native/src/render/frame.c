@@ -254,6 +254,8 @@ static sp_status build_ground(sp_frame *f, sp_diagnostics *diag)
     sp__rslot *rs = &f->ground_slot;
     sp_status st = SP_OK, worst = SP_OK;
     f->ground_mode = d->ground_mode;
+    f->dome_radius = (float)d->ground_dome;
+    f->dome_height = (float)d->ground_dome_height;
     if (d->has_ground_slot) {
         const sp__desc_slot *s = &d->ground_slot;
         size_t mi = 0;

@@ -383,7 +383,8 @@ static int camera_hit(const sp_frame *f, sp__v3 org, sp__v3 dir, sp__hit *hit)
  * when it missed, else the crypto_item of the slot it hit first.  With cs
  * (a scene with a shadow catcher), a camera ray whose first hit is the
  * catcher records the catcher's paths in cs and goes on through it: the
- * catcher is invisible to camera rays.
+ * catcher is invisible to camera rays; within a dome's radius the path ends
+ * there instead, with the environment seen from the dome's capture point.
  *
  * A catcher path (without != NULL; the ray's first hit is the catcher)
  * returns the radiance the catcher sends along -dir with the objects, and
@@ -423,6 +424,14 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             cs->hit = 1;
             cs->with = trace(f, seeds, index, org, dir, &dim, NULL, NULL, NULL, &cs->without);
             group = UINT32_MAX;
+            sp__v3 p = sp__v3_add(org, sp__v3_scale(dir, hit.t));
+            if (f->dome_radius > 0 &&
+                p.x * p.x + p.y * p.y <= f->dome_radius * f->dome_radius) {
+                /* the dome: the environment as seen from its capture point */
+                p.z = -f->dome_height;
+                L = sp__v3_add(L, escaped(f, sp__v3_normalize(p), 1, 0, 0));
+                break;
+            }
             org = offset_point(sp__v3_add(org, sp__v3_scale(dir, hit.t)), sp__v3_make(0, 0, 1),
                                dir);
             continue;

@@ -116,6 +116,10 @@ struct sp_frame {
      * is its object (instance and class 0, no Cryptomatte item) and TLAS
      * instance object_count; its square and BLAS, and its slot, are the frame's */
     sp__desc_ground_mode ground_mode;
+    /* a catcher's dome (docs/renderer.md#the-dome-projection): camera rays
+     * that meet it within dome_radius of the origin see the environment
+     * from (0, 0, dome_height); dome_radius 0: none */
+    float dome_radius, dome_height;
     sp__model_res ground_model;
     sp__rslot ground_slot;
     /* emitting triangles, light-sampled: one entry per triangle of every

@@ -101,7 +101,7 @@ static sp_status build(sp_scene_desc *h)
     h->ground = (sp_scene_ground_info){
         (sp_ground_mode)d->ground_mode,
         d->ground_mode == SP__GROUND_CATCHER ? "catcher" : "surface", d->ground_size,
-        d->has_ground_slot ? &h->ground_slot : NULL};
+        d->has_ground_slot ? &h->ground_slot : NULL, d->ground_dome, d->ground_dome_height};
 
     size_t np = d->param_count ? d->param_count : 1;
     h->params = calloc(np, sizeof *h->params);

@@ -576,6 +576,15 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
             d->ground_size = num(r, c, "size");
             if (!(d->ground_size > 0) || !isfinite(d->ground_size))
                 bad(r, c, "<ground size>: the size must be a positive number of metres");
+            if (xmlHasProp(c, (const xmlChar *)"dome")) { /* with dome_height (schema) */
+                d->ground_dome = num(r, c, "dome");
+                d->ground_dome_height = num(r, c, "dome_height");
+                if (d->ground_mode != SP__GROUND_CATCHER || !(d->ground_dome > 0) ||
+                    !isfinite(d->ground_dome) || !(d->ground_dome_height > 0) ||
+                    !isfinite(d->ground_dome_height))
+                    bad(r, c, "<ground dome dome_height>: a catcher's dome radius and height "
+                              "must be positive numbers of metres");
+            }
             xmlNodePtr s = child(c, "slot");
             if (s) {
                 d->has_ground_slot = 1;

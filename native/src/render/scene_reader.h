@@ -113,6 +113,8 @@ typedef struct sp__scene_desc {
     double env_rotation, env_intensity;
     sp__desc_ground_mode ground_mode;
     double ground_size;             /* metres, the square's edge */
+    double ground_dome;             /* catcher: the dome's radius (metres); 0: none */
+    double ground_dome_height;      /* its capture point's height (metres) */
     int ground_line;
     int has_ground_slot;            /* else the default material (catcher only) */
     sp__desc_slot ground_slot;
