@@ -696,6 +696,58 @@ static void test_ground_size_param(void **state)
     free(a);
 }
 
+/* The bytes per pixel of the frame's buffers, as the up-front memory check
+ * reports them for an image of 65536 x 65536 (4 Gi pixels: over 500 GiB,
+ * more than the machines this runs on). */
+static unsigned frame_bytes_reported(ctx *c, const char *ground)
+{
+    char *a = scenario(0, 1, ground);
+    char *s = scene_of(c, a);
+    const char *from = "<image width=\"96\" height=\"72\"";
+    char *at = strstr(s, from);
+    assert_non_null(at);
+    *at = '\0';
+    char *big = sp__asprintf("%s<image width=\"65536\" height=\"65536\"%s", s,
+                             at + strlen(from));
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    sp_frame *f = NULL;
+    sp_diagnostics_clear(c->diag);
+    sp_status st = sp_frame_load_memory(r, big, strlen(big), "big.xml", c->diag, &f);
+    if (st != SP_ERROR_OUT_OF_MEMORY)
+        sp_diagnostics_print(c->diag, stderr);
+    assert_int_equal(st, SP_ERROR_OUT_OF_MEMORY);
+    assert_null(f);
+    unsigned bpp = 0;
+    for (size_t i = 0; i < sp_diagnostics_count(c->diag); i++) {
+        const char *m = sp_diagnostics_message(c->diag, i);
+        const char *p = strstr(m, "GiB of frame buffers (");
+        if (p)
+            assert_int_equal(sscanf(p, "GiB of frame buffers (%u bytes per pixel)", &bpp), 1);
+    }
+    sp_renderer_free(r);
+    free(big);
+    free(s);
+    free(a);
+    return bpp;
+}
+
+/* The up-front estimate counts the shadow catcher's 9 sums (9 doubles per
+ * pixel) when the scene has a catcher, and only then. */
+static void test_catcher_memory_estimate(void **state)
+{
+    ctx *c = *state;
+    unsigned none = frame_bytes_reported(c, "");
+    unsigned surface = frame_bytes_reported(c, "  <ground mode=\"surface\"><material tags=\"grass\"/>"
+                                               "</ground>\n");
+    unsigned catcher = frame_bytes_reported(c, "  <ground mode=\"catcher\"/>\n");
+    fprintf(stderr, "frame bytes per pixel: %u without a catcher, %u with\n", none, catcher);
+    assert_true(none > 0);
+    assert_int_equal(surface, none);
+    assert_int_equal(catcher, none + 9 * sizeof(double));
+}
+
 /* Bad input: reported as file:line, and the command line exits with 2. */
 static void test_bad_ground(void **state)
 {
@@ -781,6 +833,7 @@ int main(void)
         cmocka_unit_test(test_surface_ground),
         cmocka_unit_test(test_dome_no_object),
         cmocka_unit_test(test_ground_size_param),
+        cmocka_unit_test(test_catcher_memory_estimate),
         cmocka_unit_test(test_dome_shadow),
         cmocka_unit_test(test_bad_ground),
     };

@@ -42,20 +42,27 @@ static void film_free(sp_frame *f)
 /* Bytes per pixel of a frame: the film (sum 4 doubles; beauty, depth,
  * normal, albedo, instance, class, material and the shadow catcher pass: 17
  * floats) and the buffers of its outputs (3 ids, 16-bit ids, RGB); a shadow
- * catcher adds its 9 sums (9 doubles), not counted here. */
+ * catcher adds its 9 sums (9 doubles, catcher_sum). */
 #define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 17 * 4 + 3 * 4 + 2 + 3 * 4)
+#define SP__CATCHER_BYTES_PER_PIXEL (9 * 8)
+static unsigned frame_bytes_per_pixel(sp__desc_ground_mode ground)
+{
+    return SP__FRAME_BYTES_PER_PIXEL +
+           (ground == SP__GROUND_CATCHER ? SP__CATCHER_BYTES_PER_PIXEL : 0);
+}
 
 /* An image whose buffers cannot be had in this machine's memory is refused
  * up front, with the figure, before any resource is loaded. */
-static sp_status film_check(uint32_t w, uint32_t h, const char *path, sp_diagnostics *diag)
+static sp_status film_check(uint32_t w, uint32_t h, unsigned bpp, const char *path,
+                            sp_diagnostics *diag)
 {
-    uint64_t need = (uint64_t)w * h * SP__FRAME_BYTES_PER_PIXEL;
+    uint64_t need = (uint64_t)w * h * bpp;
     uint64_t have = sp__physical_memory();
     if (have && need > have) {
         sp__diag_addf(diag, path, 0,
                       "the image %" PRIu32 "x%" PRIu32 " needs %.1f GiB of frame buffers (%u "
                       "bytes per pixel), more than this machine's memory (%.1f GiB)",
-                      w, h, (double)need / 1073741824.0, (unsigned)SP__FRAME_BYTES_PER_PIXEL,
+                      w, h, (double)need / 1073741824.0, bpp,
                       (double)have / 1073741824.0);
         return SP_ERROR_OUT_OF_MEMORY;
     }
@@ -321,7 +328,8 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     f->height = d->height;
     f->target_spp = d->spp;
     f->max_bounces = d->max_bounces;
-    if ((st = film_check(f->width, f->height, d->path, diag)) != SP_OK)
+    if ((st = film_check(f->width, f->height, frame_bytes_per_pixel(d->ground_mode), d->path,
+                         diag)) != SP_OK)
         return st;
     if (d->light_count > 63) {
         sp__diag_addf(diag, d->path, 0, "%zu lights: at most 63 are supported", d->light_count);
@@ -536,7 +544,7 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
     if (s->max_bounces)
         f->max_bounces = s->max_bounces;
     uint64_t have = sp__physical_memory();
-    if (have && (uint64_t)f->width * f->height * SP__FRAME_BYTES_PER_PIXEL > have)
+    if (have && (uint64_t)f->width * f->height * frame_bytes_per_pixel(f->ground_mode) > have)
         return SP_ERROR_OUT_OF_MEMORY; /* refused before allocating */
     return film_alloc(f);
 }
