@@ -117,6 +117,51 @@ static PyObject *desc_dict(const sp_scene_desc *sd, const char *xml, size_t len)
     } else if (sp__py_put(out, "environment", Py_NewRef(Py_None)) < 0) {
         goto fail;
     }
+    const sp_scene_ground_info *g = sp_scene_desc_ground(sd);
+    if (g) {
+        PyObject *gd = PyDict_New();
+        if (sp__py_put(out, "ground", gd) < 0 ||
+            sp__py_put(gd, "mode", PyUnicode_FromString(g->mode_name)) < 0 ||
+            sp__py_put(gd, "size", PyFloat_FromDouble(g->size)) < 0 ||
+            sp__py_put(gd, "material", g->slot ? opt_str(g->slot->material) : Py_NewRef(Py_None)) < 0)
+            goto fail;
+        if (g->dome_radius > 0) {
+            PyObject *dome = PyDict_New();
+            if (sp__py_put(gd, "dome", dome) < 0 ||
+                sp__py_put(dome, "radius", PyFloat_FromDouble(g->dome_radius)) < 0 ||
+                sp__py_put(dome, "height", PyFloat_FromDouble(g->dome_height)) < 0)
+                goto fail;
+        } else if (sp__py_put(gd, "dome", Py_NewRef(Py_None)) < 0) {
+            goto fail;
+        }
+    } else if (sp__py_put(out, "ground", Py_NewRef(Py_None)) < 0) {
+        goto fail;
+    }
+    const sp_scene_placement_info *pl = sp_scene_desc_placement(sd);
+    if (pl) {
+        PyObject *pd = PyDict_New(), *failed = NULL;
+        if (sp__py_put(out, "placement", pd) < 0 ||
+            sp__py_put(pd, "requested", PyLong_FromUnsignedLong(pl->requested)) < 0 ||
+            sp__py_put(pd, "placed", PyLong_FromUnsignedLong(pl->placed)) < 0 ||
+            sp__py_put(pd, "failed", failed = PyList_New(0)) < 0)
+            goto fail;
+        for (size_t i = 0; i < pl->failure_count; i++) {
+            const sp_scene_placement_failure *pf = &pl->failures[i];
+            PyObject *fd = PyDict_New();
+            if (!fd || PyList_Append(failed, fd) < 0) {
+                Py_XDECREF(fd);
+                goto fail;
+            }
+            Py_DECREF(fd);
+            if (sp__py_put(fd, "object", opt_str(pf->object)) < 0 ||
+                sp__py_put(fd, "instance", PyLong_FromUnsignedLong(pf->instance)) < 0 ||
+                sp__py_put(fd, "reason", opt_str(pf->reason)) < 0 ||
+                sp__py_put(fd, "attempts", PyLong_FromUnsignedLong(pf->attempts)) < 0)
+                goto fail;
+        }
+    } else if (sp__py_put(out, "placement", Py_NewRef(Py_None)) < 0) {
+        goto fail;
+    }
     PyObject *lights = PyList_New(0);
     if (sp__py_put(out, "lights", lights) < 0)
         goto fail;
@@ -172,7 +217,9 @@ static PyObject *desc_dict(const sp_scene_desc *sd, const char *xml, size_t len)
             sp__py_put(od, "class_id", PyLong_FromUnsignedLong(o->class_id)) < 0 ||
             sp__py_put(od, "mesh", is_mesh ? opt_str(o->mesh_file) : Py_NewRef(Py_None)) < 0 ||
             sp__py_put(od, "primitive", is_mesh ? Py_NewRef(Py_None) : opt_str(o->primitive_name)) < 0 ||
-            sp__py_put(od, "transform", sp__py_dtuple(o->transform, 16)) < 0)
+            sp__py_put(od, "transform", sp__py_dtuple(o->transform, 16)) < 0 ||
+            sp__py_put(od, "annotated", PyBool_FromLong(o->annotated)) < 0 ||
+            sp__py_put(od, "random", PyFloat_FromDouble(o->random)) < 0)
             goto fail;
         for (size_t k = 0; k < o->slot_count; k++) {
             const sp_scene_slot_info *sl = sp_scene_desc_slot(sd, i, k);

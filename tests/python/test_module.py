@@ -168,6 +168,47 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual(len(e["color"]), 3)
         self.assertTrue(self.r.render(xml, width=16, height=12, spp=1).complete)
 
+    def test_scene_dict_ground_and_placement(self):
+        # the bundled default: a ground, placed objects; the dict against the
+        # scene text read with ElementTree
+        import xml.etree.ElementTree as ET
+        sampler = sp.Sampler(sp.Scenario(os.path.join(ROOT, "scenarios", "default.xml")), self.db)
+        xml = sampler.xml(3)
+        d = sp.parse_scene(xml)
+        self.assertEqual(sampler.scene(3), d)
+        root = ET.fromstring(xml)
+        g = root.find("ground")
+        self.assertEqual(d["ground"], {"mode": g.get("mode"), "size": float(g.get("size")),
+                                       "material": g.find("slot").get("material"),
+                                       "dome": None})
+        pl = root.find("placement")
+        self.assertEqual(d["placement"], {"requested": int(pl.get("requested")),
+                                          "placed": int(pl.get("placed")), "failed": []})
+        objs = root.findall("object")
+        self.assertEqual([o["annotated"] for o in d["objects"]],
+                         [o.get("annotated") != "false" for o in objs])
+        self.assertEqual([o["random"] for o in d["objects"]],
+                         [float(o.get("random")) for o in objs])
+        # a catcher with a dome, a failure in the record
+        xml2 = xml.replace(f'<ground mode="surface" size="{g.get("size")}"',
+                           f'<ground mode="catcher" size="{g.get("size")}" dome="12.5" '
+                           'dome_height="1.6"')
+        xml2 = xml2.replace(f'<placement requested="{pl.get("requested")}" '
+                            f'placed="{pl.get("placed")}"/>',
+                            '<placement requested="9" placed="8">'
+                            '<failed object="crate" instance="12" reason="overlap" '
+                            'attempts="32"/></placement>')
+        self.assertNotEqual(xml2, xml)
+        d2 = sp.parse_scene(xml2)
+        self.assertEqual(d2["ground"]["mode"], "catcher")
+        self.assertEqual(d2["ground"]["dome"], {"radius": 12.5, "height": 1.6})
+        self.assertEqual(d2["placement"], {"requested": 9, "placed": 8, "failed": [
+            {"object": "crate", "instance": 12, "reason": "overlap", "attempts": 32}]})
+        # the one-object fixture has neither
+        d3 = self.sampler.scene(0)
+        self.assertIsNone(d3["ground"])
+        self.assertIsNone(d3["placement"])
+
     # --- rendering -------------------------------------------------------------
 
     def test_render_passes_and_flip(self):

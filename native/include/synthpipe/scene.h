@@ -166,6 +166,7 @@ typedef struct sp_scene_object_info {
      * Cycles' value for an object of this name (random_written 0) */
     double random;
     int random_written;
+    int annotated;                 /* 0: annotated="false" (a distractor: no labels) */
 } sp_scene_object_info;
 
 /* The ground (<ground>, docs/format-scene.md#ground): the square
@@ -190,6 +191,25 @@ typedef struct sp_scene_ground_info {
 
 /* NULL when the scene has no ground.  Owned by desc, like every struct here. */
 const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *desc);
+
+/* The placement record (<placement>, docs/format-scene.md#placement): the
+ * present instances with a <place>, how many were placed, and one entry per
+ * instance that was not. */
+typedef struct sp_scene_placement_failure {
+    const char *object;            /* the object's name */
+    uint32_t instance;             /* its instance id */
+    const char *reason;            /* "overlap", "no-support" */
+    uint32_t attempts;
+} sp_scene_placement_failure;
+
+typedef struct sp_scene_placement_info {
+    uint32_t requested, placed;
+    size_t failure_count;
+    const sp_scene_placement_failure *failures;
+} sp_scene_placement_info;
+
+/* NULL when the scene has no <placement>.  Owned by desc. */
+const sp_scene_placement_info *sp_scene_desc_placement(const sp_scene_desc *desc);
 
 size_t sp_scene_desc_object_count(const sp_scene_desc *desc);
 const sp_scene_object_info *sp_scene_desc_object(const sp_scene_desc *desc, size_t i);

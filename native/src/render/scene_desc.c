@@ -157,6 +157,7 @@ static sp_status build(sp_scene_desc *h)
         memcpy(oi->transform, o->transform, sizeof oi->transform);
         oi->random = o->random;
         oi->random_written = o->random_written;
+        oi->annotated = o->annotated;
         oi->slot_count = o->slot_count;
         t->slots = calloc(o->slot_count ? o->slot_count : 1, sizeof *t->slots);
         if (!t->slots)
@@ -279,6 +280,11 @@ const sp_scene_environment_info *sp_scene_desc_environment(const sp_scene_desc *
 const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *h)
 {
     return h && h->d.ground_mode != SP__GROUND_NONE ? &h->ground : NULL;
+}
+
+const sp_scene_placement_info *sp_scene_desc_placement(const sp_scene_desc *h)
+{
+    return h && h->d.has_placement ? &h->d.placement : NULL;
 }
 
 size_t sp_scene_desc_light_count(const sp_scene_desc *h)

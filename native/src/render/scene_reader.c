@@ -493,6 +493,33 @@ static uint64_t render_key(xmlNodePtr root)
     return h;
 }
 
+/* <placement requested placed>[<failed object instance reason attempts/>...] */
+static void read_placement(reader *r, xmlNodePtr n, sp__scene_desc *d)
+{
+    sp_scene_placement_info *p = &d->placement;
+    d->has_placement = 1;
+    p->requested = (uint32_t)num(r, n, "requested");
+    p->placed = (uint32_t)num(r, n, "placed");
+    size_t nf = 0;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c))
+        nf += sp__xml_is(c, "failed");
+    sp_scene_placement_failure *f = calloc(nf ? nf : 1, sizeof *f);
+    if (!f) {
+        r->oom = 1;
+        return;
+    }
+    p->failures = f;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        if (!sp__xml_is(c, "failed"))
+            continue;
+        sp_scene_placement_failure *e = &f[p->failure_count++];
+        e->object = str(r, c, "object");
+        e->instance = (uint32_t)num(r, c, "instance");
+        e->reason = str(r, c, "reason");
+        e->attempts = (uint32_t)num(r, c, "attempts");
+    }
+}
+
 static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
 {
     d->render_key = render_key(root);
@@ -593,6 +620,8 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
                 bad(r, c, "<ground mode=\"surface\">: a visible ground needs a <slot> "
                           "with its material");
             }
+        } else if (sp__xml_is(c, "placement")) {
+            read_placement(r, c, d);
         } else if (sp__xml_is(c, "light")) {
             read_light(r, c, &d->lights[d->light_count++]);
         } else if (sp__xml_is(c, "object")) {
@@ -649,6 +678,11 @@ void sp__scene_desc_free(sp__scene_desc *d)
     free(d->env_file);
     if (d->has_ground_slot)
         slot_free(&d->ground_slot);
+    for (size_t i = 0; i < d->placement.failure_count; i++) {
+        free((char *)d->placement.failures[i].object);
+        free((char *)d->placement.failures[i].reason);
+    }
+    free((void *)d->placement.failures);
     memset(d, 0, sizeof *d);
 }
 

@@ -18,6 +18,7 @@
 #include "post/post.h"
 #include "render/effects.h"
 #include "synthpipe/database.h"
+#include "synthpipe/scene.h"
 #include "synthpipe/status.h"
 
 /* A <set input value> of a graph slot: the value of an exposed input. */
@@ -118,6 +119,8 @@ typedef struct sp__scene_desc {
     int ground_line;
     int has_ground_slot;            /* else the default material (catcher only) */
     sp__desc_slot ground_slot;
+    int has_placement;              /* <placement>: the record of the placement */
+    sp_scene_placement_info placement;   /* failures and their strings owned */
     sp__desc_light *lights;
     size_t light_count;
     sp__desc_object *objects;
