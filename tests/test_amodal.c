@@ -415,7 +415,17 @@ static void test_visible_within_amodal_random(void **state)
         sp_renderer *r1, *r4;
         sp_frame *f = render(c, xml, 1, &r1);
         sp_frame *g = render(c, xml, 4, &r4);
-        assert_memory_equal(f->amodal, g->amodal, f->object_count * sizeof *f->amodal);
+        for (size_t k = 0; k < f->object_count; k++) { /* the same labels and masks */
+            sp__amodal a1, a4;
+            memcpy(&a1, &f->amodal[k], sizeof a1);
+            memcpy(&a4, &g->amodal[k], sizeof a4);
+            assert_int_equal(a1.mask != NULL, a4.mask != NULL);
+            assert_int_equal(a1.mask != NULL, a1.pixels > 0);
+            if (a1.mask)
+                assert_memory_equal(a1.mask, a4.mask, (size_t)a1.width * a1.height);
+            a1.mask = a4.mask = NULL;
+            assert_memory_equal(&a1, &a4, sizeof a1);
+        }
         const float *inst;
         assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
         sp_object_annotation *a;
@@ -433,6 +443,14 @@ static void test_visible_within_amodal_random(void **state)
                     assert_int_equal(mask[p], 1);
             }
             assert_int_equal(m, a[i].amodal_pixels);
+            /* the mask kept for COCO's amodal_segmentation: the same, over its box */
+            const sp__amodal *am = &f->amodal[i];
+            for (uint32_t y = 0; y < f->height; y++)
+                for (uint32_t x = 0; x < f->width; x++) {
+                    int in = am->mask && x - am->x < am->width && y - am->y < am->height &&
+                             am->mask[(size_t)(y - am->y) * am->width + (x - am->x)];
+                    assert_int_equal(in, mask[(size_t)y * f->width + x]);
+                }
             assert_true(a[i].amodal_pixels >= a[i].pixels);
             assert_true(a[i].projection_pixels >= a[i].amodal_pixels);
             occluded_total += a[i].amodal_pixels - a[i].pixels;

@@ -748,6 +748,189 @@ static void test_catcher_memory_estimate(void **state)
     assert_int_equal(catcher, none + 9 * sizeof(double));
 }
 
+/* Scene i of the scenario file at path under a variant (NULL: the base),
+ * read back as a description (owned). */
+static sp_scene_desc *variant_scene(ctx *c, const char *path, const char *variant, uint64_t i)
+{
+    sp_scenario *sc;
+    sp_diagnostics_clear(c->diag);
+    if (sp_scenario_load(path, c->diag, &sc) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    sp_sampler_options opt = SP_SAMPLER_OPTIONS_DEFAULT;
+    opt.variant = variant;
+    sp_sampler *s;
+    if (sp_sampler_new(sc, c->db, &opt, c->diag, &s) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    sp_scene *scene;
+    assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
+    const char *xml;
+    size_t len;
+    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
+    sp_scene_desc *d;
+    if (sp_scene_desc_read_memory(xml, len, "v.xml", c->diag, &d) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    sp_scene_free(scene);
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+    return d;
+}
+
+/* Variants that change only the ground (its mode, material rule or size)
+ * or only the count: every other parameter of every scene keeps its
+ * coordinate, u and value; the ground is what the variant says. */
+static void test_variants_keep_the_rest(void **state)
+{
+    ctx *c = *state;
+    char path[1024];
+    snprintf(path, sizeof path, "%s/variants.xml", c->dir);
+    assert_int_equal(
+        tu_write(path,
+                 "<scenario format=\"1\" name=\"v\">\n"
+                 "  <sampling samples=\"16\" seed=\"7\"/>\n"
+                 "  <image width=\"32\" height=\"24\" spp=\"1\"/>\n"
+                 "  <object name=\"box\" max=\"3\"><model ids=\"box\"/>\n"
+                 "    <count><choice values=\"1 2 3\"/></count>\n"
+                 "    <place spacing=\"0.3\"><disk radius=\"6\"/></place>\n"
+                 "    <yaw><uniform min=\"0\" max=\"360\"/></yaw><material slot=\"*\"/></object>\n"
+                 "  <environment ids=\"sky\"><rotation><uniform min=\"0\" max=\"360\"/>"
+                 "</rotation></environment>\n"
+                 "  <ground mode=\"surface\">\n"
+                 "    <size><uniform min=\"20\" max=\"60\"/></size>\n"
+                 "    <material tags=\"ground\"/>\n"
+                 "  </ground>\n"
+                 "  <light name=\"sun\" type=\"sun\"><elevation><uniform min=\"20\" max=\"70\"/>"
+                 "</elevation></light>\n"
+                 "  <camera><azimuth><uniform min=\"0\" max=\"360\"/></azimuth></camera>\n"
+                 "  <variant name=\"catcher\"><ground mode=\"catcher\"/></variant>\n"
+                 "  <variant name=\"bare\"><ground mode=\"none\"/></variant>\n"
+                 "  <variant name=\"grass\"><override param=\"ground.material\" ids=\"grass\"/>"
+                 "</variant>\n"
+                 "  <variant name=\"big\"><set param=\"ground.size\" value=\"80\"/></variant>\n"
+                 "  <variant name=\"two\"><set param=\"box.count\" value=\"2\"/></variant>\n"
+                 "</scenario>\n"),
+        0);
+    static const struct {
+        const char *variant, *changed;
+    } cases[] = {
+        {"catcher", NULL}, {"bare", NULL}, {"grass", "ground.material"},
+        {"big", "ground.size"}, {"two", "box.count"},
+    };
+    size_t compared = 0, count_changes = 0, material_changes = 0;
+    for (uint64_t i = 0; i < 16; i++) {
+        sp_scene_desc *base = variant_scene(c, path, NULL, i);
+        const sp_scene_ground_info *gb = sp_scene_desc_ground(base);
+        assert_non_null(gb);
+        assert_int_equal(gb->mode, SP_GROUND_SURFACE);
+        for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+            sp_scene_desc *v = variant_scene(c, path, cases[k].variant, i);
+            assert_int_equal(sp_scene_desc_param_count(v), sp_scene_desc_param_count(base));
+            /* the instances present in both: the first min(count) slots */
+            size_t both = sp_scene_desc_object_count(base) < sp_scene_desc_object_count(v)
+                              ? sp_scene_desc_object_count(base)
+                              : sp_scene_desc_object_count(v);
+            for (size_t q = 0; q < sp_scene_desc_param_count(base); q++) {
+                const sp_scene_param_info *a = sp_scene_desc_param(base, q);
+                const sp_scene_param_info *b = sp_scene_desc_param(v, q);
+                assert_string_equal(a->name, b->name);
+                assert_int_equal(a->coordinate, b->coordinate);
+                /* the slot of an instance parameter: the parameters of that
+                 * name before it */
+                size_t slot = 0;
+                for (size_t r = 0; r < q; r++)
+                    slot += strcmp(sp_scene_desc_param(base, r)->name, a->name) == 0;
+                /* a slot present in one scene only takes its place from its
+                 * own tries of the rejection sequence, against other
+                 * obstacles (docs/format-scenario.md#counts-and-instances) */
+                if (strncmp(a->name, "box.place.", 10) == 0 && slot >= both)
+                    continue;
+                assert_memory_equal(&a->u, &b->u, sizeof a->u);
+                int changed = cases[k].changed && strcmp(a->name, cases[k].changed) == 0;
+                if (!changed) {
+                    if (a->value || b->value)
+                        assert_string_equal(a->value ? a->value : "-", b->value ? b->value : "-");
+                    compared++;
+                } else if (a->value && b->value && strcmp(a->value, b->value) != 0) {
+                    count_changes++;
+                }
+            }
+            /* the objects of the base are in the variant with the same
+             * transforms (fewer or more instances with "two") */
+            size_t no = sp_scene_desc_object_count(base), nv = sp_scene_desc_object_count(v);
+            if (strcmp(cases[k].variant, "two") != 0)
+                assert_int_equal(no, nv);
+            for (size_t o = 0; o < no && o < nv; o++)
+                assert_memory_equal(sp_scene_desc_object(base, o)->transform,
+                                    sp_scene_desc_object(v, o)->transform, 16 * sizeof(double));
+            const sp_scene_ground_info *gv = sp_scene_desc_ground(v);
+            if (strcmp(cases[k].variant, "bare") == 0) {
+                assert_null(gv);
+            } else {
+                assert_non_null(gv);
+                assert_int_equal(gv->mode, strcmp(cases[k].variant, "catcher") == 0
+                                               ? SP_GROUND_CATCHER : SP_GROUND_SURFACE);
+                if (strcmp(cases[k].variant, "big") == 0)
+                    assert_true(gv->size == 80);
+                else
+                    assert_true(gv->size == gb->size);
+                if (strcmp(cases[k].variant, "grass") == 0) {
+                    assert_string_equal(gv->slot->material, "grass");
+                    material_changes += strcmp(gb->slot->material, "grass") != 0;
+                } else {
+                    assert_string_equal(gv->slot->material, gb->slot->material);
+                }
+            }
+            sp_scene_desc_free(v);
+        }
+        sp_scene_desc_free(base);
+    }
+    fprintf(stderr, "variants: %zu parameter values compared, %zu changed counts or sizes, "
+            "%zu changed ground materials\n", compared, count_changes, material_changes);
+    assert_true(count_changes > 16);   /* ground.size in every scene, the count in some */
+    assert_true(material_changes > 0);
+}
+
+/* A variant's <ground mode> needs a <ground> to change, with a material for
+ * a surface. */
+static void test_variant_ground_bad(void **state)
+{
+    ctx *c = *state;
+    static const struct {
+        const char *ground, *message;
+    } cases[] = {
+        {"", "variant 'g': <ground mode>: the scenario has no <ground> to change"},
+        {"  <ground mode=\"catcher\"/>\n",
+         "variant 'g': <ground mode=\"surface\"> needs the scenario's <ground> to have a "
+         "<material>"},
+    };
+    for (size_t k = 0; k < 2; k++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/vbad.xml", c->dir);
+        char *text = sp__asprintf("<scenario format=\"1\" name=\"v\">\n"
+                                  "  <sampling samples=\"1\"/>\n%s"
+                                  "  <variant name=\"g\"><ground mode=\"surface\"/></variant>\n"
+                                  "</scenario>\n",
+                                  cases[k].ground);
+        assert_int_equal(tu_write(path, text), 0);
+        sp_scenario *sc = NULL;
+        sp_diagnostics_clear(c->diag);
+        assert_int_equal(sp_scenario_load(path, c->diag, &sc), SP_ERROR_INVALID_INPUT);
+        int found = 0;
+        for (size_t i = 0; i < sp_diagnostics_count(c->diag); i++)
+            found |= strstr(sp_diagnostics_message(c->diag, i), cases[k].message) != NULL &&
+                     sp_diagnostics_line(c->diag, i) == (k == 0 ? 3 : 4);
+        if (!found)
+            sp_diagnostics_print(c->diag, stderr);
+        assert_true(found);
+        free(text);
+    }
+}
+
 /* Bad input: reported as file:line, and the command line exits with 2. */
 static void test_bad_ground(void **state)
 {
@@ -834,6 +1017,8 @@ int main(void)
         cmocka_unit_test(test_dome_no_object),
         cmocka_unit_test(test_ground_size_param),
         cmocka_unit_test(test_catcher_memory_estimate),
+        cmocka_unit_test(test_variants_keep_the_rest),
+        cmocka_unit_test(test_variant_ground_bad),
         cmocka_unit_test(test_dome_shadow),
         cmocka_unit_test(test_bad_ground),
     };

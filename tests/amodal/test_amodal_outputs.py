@@ -6,7 +6,10 @@ rendered with the synthpipe program; the per-frame JSON and the COCO file are
 read with Python's json, the instance PNG with OpenCV, and every field is
 checked against the masks: the visible count and box from the PNG, the
 amodal count at least the visible one and its box around the visible box,
-the fractions and the KITTI levels from the counts, COCO equal to the JSON.
+the fractions and the KITTI levels from the counts, COCO equal to the JSON;
+COCO's amodal_segmentation (RLE, decoded here) holds the visible mask, has
+the amodal area and box, and is the instance pass of the object rendered
+alone (the scene rewritten with that object only).
 
 usage: test_amodal_outputs.py SYNTHPIPE WORKDIR
 """
@@ -18,6 +21,7 @@ import shutil
 import subprocess
 import sys
 import unittest
+import xml.etree.ElementTree as ET
 
 import cv2
 import numpy as np
@@ -160,17 +164,73 @@ class AmodalOutputs(unittest.TestCase):
                 self.assertEqual(a["kitti_occluded"], o["kitti"]["occluded"])
                 self.assertEqual(a["kitti_truncated"], o["kitti"]["truncated"])
                 self.assertTrue(np.array_equal(rle_decode(a["segmentation"]).astype(bool), mask))
+                # the amodal mask: its area and box, and it holds the visible one
+                am = rle_decode(a["amodal_segmentation"]).astype(bool)
+                self.assertEqual(int(am.sum()), amodal)
+                ys, xs = np.nonzero(am)
+                self.assertEqual(a["amodal_bbox"], [int(xs.min()), int(ys.min()),
+                                                    int(xs.max() - xs.min() + 1),
+                                                    int(ys.max() - ys.min() + 1)])
+                self.assertFalse((mask & ~am).any())
+                totals["amodal_masks"] = totals.get("amodal_masks", 0) + 1
+                totals["hidden_pixels"] = totals.get("hidden_pixels", 0) + int((am & ~mask).sum())
         return totals
+
+    def check_alone(self, out, scenes):
+        """amodal_segmentation is the instance pass of the object rendered
+        alone: each scene rewritten with one object only, rendered with the
+        synthpipe program (one run per instance id: the outputs are named by
+        the scene's index), its instance PNG read with OpenCV."""
+        with open(os.path.join(out, "coco_instances.json"), encoding="utf-8") as f:
+            coco = json.load(f)
+        by_instance = {}
+        for a in coco["annotations"]:
+            by_instance.setdefault(a["instance"], []).append(a)
+        compared = 0
+        for instance, anns in sorted(by_instance.items()):
+            alone_dir = os.path.join(out + "-alone", str(instance))
+            os.makedirs(alone_dir, exist_ok=True)
+            files = []
+            for a in anns:
+                path = os.path.join(scenes, "scene_%08d.xml" % a["image_id"])
+                tree = ET.parse(path)
+                root = tree.getroot()
+                for o in root.findall("object"):
+                    if int(o.get("instance")) != instance:
+                        root.remove(o)
+                self.assertEqual(len(root.findall("object")), 1)
+                files.append(os.path.join(alone_dir, os.path.basename(path)))
+                tree.write(files[-1], encoding="utf-8", xml_declaration=True)
+            subprocess.run([CLI, "render"] + files + ["--db", os.path.join(WORK, "db"),
+                            "--out", os.path.join(alone_dir, "r"), "--quiet"], check=True)
+            for a in anns:
+                png = os.path.join(alone_dir, "r", "scene_%08d_instance.png" % a["image_id"])
+                inst = cv2.imread(png, cv2.IMREAD_UNCHANGED)
+                self.assertIsNotNone(inst, png)
+                want = inst == instance
+                self.assertTrue(np.array_equal(rle_decode(a["amodal_segmentation"]).astype(bool),
+                                               want), (a["image_id"], instance))
+                compared += 1
+        return compared
 
     def test_pinhole(self):
         t = self.check(self.outs["pinhole"])
-        # the scenes do exercise both fractions
+        # the scenes do exercise both fractions, and masks with hidden parts
         self.assertGreater(t["occluded"], 0)
         self.assertGreater(t["truncated"], 0)
+        self.assertGreater(t["amodal_masks"], 0)
+        self.assertGreater(t["hidden_pixels"], 0)
 
     def test_lens(self):
         t = self.check(self.outs["lens"])
         self.assertGreater(t["occluded"], 0)
+        self.assertGreater(t["hidden_pixels"], 0)
+
+    def test_amodal_segmentation_is_the_instance_alone(self):
+        for name in ("pinhole", "lens"):
+            out = self.outs[name]
+            n = self.check_alone(out, os.path.join(os.path.dirname(out), "s"))
+            self.assertGreater(n, 5, name)
 
     def test_lens_changes_only_the_picture_geometry(self):
         """Truncation is the pinhole field of view's: the same with the lens."""

@@ -198,6 +198,10 @@ typedef struct sp__split {
     size_t override_count;
     sp__disable *disables;
     size_t disable_count;
+    /* a variant's <ground mode="..."/>: the ground's mode (0 none, 1 surface,
+     * 2 catcher) instead of the scenario's; -1: unchanged */
+    int ground_mode;
+    int ground_line;
 } sp__split;
 
 struct sp_scenario {

@@ -1240,6 +1240,18 @@ static void parse_split(sp__scenario_parser *p, xmlNodePtr n, int variant)
         sp__strlist_free(&pools);
     }
     parse_overrides(p, n, sp);
+    sp->ground_mode = -1;
+    for (xmlNodePtr c = sp__xml_first_child(n); c && variant; c = sp__xml_next(c)) {
+        if (!sp__xml_is(c, "ground"))
+            continue;
+        if (sp->ground_line)
+            ERR(p, sp__xml_line(c), "variant '%s': only one <ground> is allowed", sp->name);
+        char *mode = sp__xml_attr(c, "mode"); /* the schema's none, surface, catcher */
+        sp->ground_mode = !mode ? 0 : strcmp(mode, "surface") == 0 ? 1
+                                    : strcmp(mode, "catcher") == 0 ? 2 : 0;
+        sp->ground_line = sp__xml_line(c);
+        free(mode);
+    }
 }
 
 /* the document ---------------------------------------------------------- */

@@ -350,6 +350,18 @@ void sp__scenario_resolve_names(sp__scenario_parser *p, xmlNodePtr root)
                     fx->name, fx->objects.items[k]);
         }
     }
+    /* a variant's <ground mode>: the scenario's ground in another mode */
+    for (size_t v = 0; v < s->variant_count; v++) {
+        const sp__split *sv = &s->variants[v];
+        if (sv->ground_mode < 0)
+            continue;
+        if (!s->ground_line)
+            ERR(p, sv->ground_line, "variant '%s': <ground mode>: the scenario has no <ground> "
+                "to change (declare one, mode=\"none\" for none by default)", sv->name);
+        else if (sv->ground_mode == 1 && !s->has_ground_material)
+            ERR(p, sv->ground_line, "variant '%s': <ground mode=\"surface\"> needs the "
+                "scenario's <ground> to have a <material>", sv->name);
+    }
 }
 
 void sp__scenario_check_ranges(sp__scenario_parser *p)

@@ -371,13 +371,16 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
         sp__buf_puts(b, "/>\n");
     }
 
-    if (sc->ground_mode != 0) {
+    /* the ground's mode: the scenario's, or its variant's <ground mode> */
+    int ground_mode = s->variant && s->variant->ground_mode >= 0 ? s->variant->ground_mode
+                                                                 : sc->ground_mode;
+    if (ground_mode != 0) {
         sp__buf_puts(b, "  <ground");
-        attr(b, "mode", sc->ground_mode == 2 ? "catcher" : "surface");
+        attr(b, "mode", ground_mode == 2 ? "catcher" : "surface");
         attr_num(b, "size", sc->ground_size_param >= 0
                                 ? scene->values[sc->ground_size_param].value
                                 : sc->ground_size);
-        if (sc->ground_dome > 0) {
+        if (sc->ground_dome > 0 && ground_mode == 2) {
             attr_num(b, "dome", sc->ground_dome);
             attr_num(b, "dome_height", sc->ground_dome_height);
         }

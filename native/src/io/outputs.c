@@ -788,9 +788,11 @@ void sp_coco_free(sp_coco *c)
     free(c);
 }
 
-/* Uncompressed COCO RLE of one instance: run lengths of the mask in
- * column-major order, starting with a run of zeros. */
-static void rle(sp__buf *b, const sp_frame *f, uint32_t id)
+/* Uncompressed COCO RLE of one mask over the frame: run lengths in
+ * column-major order, starting with a run of zeros.  The mask: the pixels
+ * of the instance pass equal to id, or with amodal, the instance-alone mask
+ * (its box and bytes). */
+static void rle(sp__buf *b, const sp_frame *f, uint32_t id, const sp__amodal *amodal)
 {
     const float *inst = sp__frame_label_pass(f, 0);
     sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->height, f->width);
@@ -799,7 +801,10 @@ static void rle(sp__buf *b, const sp_frame *f, uint32_t id)
     int first = 1;
     for (uint32_t x = 0; x < f->width; x++)
         for (uint32_t y = 0; y < f->height; y++) {
-            int v = (uint32_t)inst[(size_t)y * f->width + x] == id;
+            int v = !amodal ? (uint32_t)inst[(size_t)y * f->width + x] == id
+                    : amodal->mask && x - amodal->x < amodal->width &&
+                          y - amodal->y < amodal->height &&
+                          amodal->mask[(size_t)(y - amodal->y) * amodal->width + (x - amodal->x)];
             if (v != value) {
                 sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
                 first = 0;
@@ -848,13 +853,15 @@ static sp_status coco_entries(const sp_frame *f, const char *image_file, uint64_
                        (unsigned long long)id, (unsigned long long)image_id,
                        a[i].class_id, a[i].x, a[i].y, a[i].width, a[i].height,
                        (unsigned long long)a[i].pixels, a[i].instance);
-        rle(annotations, f, a[i].instance);
+        rle(annotations, f, a[i].instance, NULL);
         if (a[i].amodal) { /* extra fields: COCO readers ignore them */
             sp__buf_printf(annotations,
                            ", \"amodal_bbox\": [%u, %u, %u, %u], \"amodal_area\": %llu, "
-                           "\"occlusion\": ",
+                           "\"amodal_segmentation\": ",
                            a[i].amodal_x, a[i].amodal_y, a[i].amodal_width, a[i].amodal_height,
                            (unsigned long long)a[i].amodal_pixels);
+            rle(annotations, f, 0, &f->amodal[i]);
+            sp__buf_puts(annotations, ", \"occlusion\": ");
             json_number(annotations, a[i].occlusion);
             sp__buf_puts(annotations, ", \"truncation\": ");
             json_number(annotations, a[i].truncation);

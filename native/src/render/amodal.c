@@ -295,8 +295,27 @@ void sp__frame_amodal_free(sp_frame *f)
 {
     if (!f)
         return;
+    for (size_t i = 0; f->amodal && i < f->object_count; i++)
+        free(f->amodal[i].mask);
     free(f->amodal);
     f->amodal = NULL;
+}
+
+/* Whether output pixel (x, y) of the picture is in target t's in-frame
+ * mask: through the lens (src) when warped, else directly. */
+static int covered(const sp_frame *f, const target *t, const int32_t *src, uint32_t x, uint32_t y)
+{
+    int32_t si = (int32_t)x, sj = (int32_t)y;
+    if (src) {
+        int32_t s = src[(size_t)y * f->width + x];
+        if (s < 0)
+            return 0;
+        si = s % (int32_t)f->width;
+        sj = s / (int32_t)f->width;
+    }
+    si -= t->mx0;
+    sj -= t->my0;
+    return si >= 0 && sj >= 0 && si < t->mw && sj < t->mh && t->mask[(size_t)sj * t->mw + si];
 }
 
 sp_status sp__frame_amodal(sp_frame *f)
@@ -321,7 +340,7 @@ sp_status sp__frame_amodal(sp_frame *f)
     for (size_t i = 0; i < n && st == SP_OK; i++) {
         if (!sp__amodal_annotated(f, i))
             continue;
-        st = target_init(f, i, warped, &t[nt]);
+        st = target_init(f, i, 1, &t[nt]);
         nt++;
     }
     row_result *res = NULL;
@@ -352,13 +371,7 @@ sp_status sp__frame_amodal(sp_frame *f)
             a->pixels = 0;
             for (uint32_t y = 0; y < f->height; y++)
                 for (uint32_t x = 0; x < f->width; x++) {
-                    int32_t s = src[(size_t)y * f->width + x];
-                    if (s < 0)
-                        continue;
-                    int32_t si = s % (int32_t)f->width - t[k].mx0;
-                    int32_t sj = s / (int32_t)f->width - t[k].my0;
-                    if (si < 0 || sj < 0 || si >= t[k].mw || sj >= t[k].mh ||
-                        !t[k].mask[(size_t)sj * t[k].mw + si])
+                    if (!covered(f, &t[k], src, x, y))
                         continue;
                     a->pixels++;
                     minx = (int32_t)x < minx ? (int32_t)x : minx;
@@ -374,6 +387,16 @@ sp_status sp__frame_amodal(sp_frame *f)
             a->y = (uint32_t)miny;
             a->width = (uint32_t)(maxx - minx + 1);
             a->height = (uint32_t)(maxy - miny + 1);
+            /* the picture's mask over its box, for the COCO segmentation */
+            a->mask = malloc((size_t)a->width * a->height);
+            if (!a->mask) {
+                st = SP_ERROR_OUT_OF_MEMORY;
+                break;
+            }
+            for (uint32_t y = 0; y < a->height; y++)
+                for (uint32_t x = 0; x < a->width; x++)
+                    a->mask[(size_t)y * a->width + x] =
+                        (uint8_t)covered(f, &t[k], src, a->x + x, a->y + y);
         }
     }
     free(src);
@@ -382,6 +405,8 @@ sp_status sp__frame_amodal(sp_frame *f)
         target_free(&t[k]);
     free(t);
     if (st != SP_OK) {
+        for (size_t i = 0; i < n; i++)
+            free(out[i].mask);
         free(out);
         return st;
     }

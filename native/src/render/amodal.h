@@ -50,6 +50,9 @@ typedef struct sp__amodal {
     uint64_t full_pixels;         /* covered pixels of the pinhole overscan window */
     int clipped;                  /* the projected box reaches beyond the window:
                                      full_pixels counts only the window's part */
+    uint8_t *mask;                /* the mask of the `pixels` over their box: width x
+                                     height bytes, row-major, 1 covered (the COCO
+                                     amodal_segmentation); NULL when pixels is 0 */
 } sp__amodal;
 
 /* Whether the labels cover an object of the scene (class id >= 1). */
