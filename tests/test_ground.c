@@ -407,7 +407,7 @@ static void test_dome_no_object(void **state)
     const double R = 6, S = 40, Hc = 2;
     char *a = scenario_el(0, 1, "  <ground mode=\"catcher\" size=\"40\" dome=\"6\" "
                                 "dome_height=\"2\"/>\n", 10);
-    char *sc = scene_of(c, a);
+    char *sc = tu_scene_of(c, a, 0);
     assert_non_null(strstr(sc, "<ground mode=\"catcher\" size=\"40\" dome=\"6\" dome_height=\"2\"/>"));
     sp_diagnostics_clear(c->diag);
     sp_scene_desc *d;
@@ -416,7 +416,7 @@ static void test_dome_no_object(void **state)
     assert_true(sp_scene_desc_ground(d)->dome_height == 2);
     sp_scene_desc_free(d);
     sp_renderer *r;
-    sp_frame *f = render(c, sc, &r);
+    sp_frame *f = tu_render(c, sc, 2, 0, &r);
     const float *beauty, *sh;
     assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &beauty, NULL), SP_OK);
     assert_int_equal(sp_frame_pass(f, SP_PASS_SHADOW_CATCHER, &sh, NULL), SP_OK);
@@ -498,9 +498,9 @@ static void test_dome_shadow(void **state)
     ctx *c = *state;
     const char *g = "  <ground mode=\"catcher\" size=\"40\" dome=\"6\" dome_height=\"2\"/>\n";
     char *a0 = scenario_el(0, 1, g, 35), *a1 = scenario_el(1, 1, g, 35);
-    char *s0 = scene_of(c, a0), *s1 = scene_of(c, a1);
+    char *s0 = tu_scene_of(c, a0, 0), *s1 = tu_scene_of(c, a1, 0);
     sp_renderer *r0, *r1;
-    sp_frame *f0 = render(c, s0, &r0), *f1 = render(c, s1, &r1);
+    sp_frame *f0 = tu_render(c, s0, 2, 0, &r0), *f1 = tu_render(c, s1, 2, 0, &r1);
     const double az = 30 * SP__PI_D / 180, el = 40 * SP__PI_D / 180;
     const double sd[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
     v2 pts[8], h[9];
@@ -575,7 +575,7 @@ static void test_ground_size_param(void **state)
     ctx *c = *state;
     char *a = scenario(0, 0, "  <ground mode=\"surface\"><size><uniform min=\"10\" max=\"60\"/>"
                              "</size><material tags=\"grass\"/></ground>\n");
-    char *s = scene_of(c, a);
+    char *s = tu_scene_of(c, a, 0);
     sp_diagnostics_clear(c->diag);
     sp_scene_desc *d;
     if (sp_scene_desc_read_memory(s, strlen(s), "s.xml", c->diag, &d) != SP_OK) {
@@ -608,7 +608,7 @@ static void test_ground_size_param(void **state)
 static unsigned frame_bytes_reported(ctx *c, const char *ground)
 {
     char *a = scenario(0, 1, ground);
-    char *s = scene_of(c, a);
+    char *s = tu_scene_of(c, a, 0);
     const char *from = "<image width=\"96\" height=\"72\"";
     char *at = strstr(s, from);
     assert_non_null(at);
