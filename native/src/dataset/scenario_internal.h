@@ -198,6 +198,10 @@ typedef struct sp__split {
     size_t override_count;
     sp__disable *disables;
     size_t disable_count;
+    /* a variant's <ground mode="..."/>: the ground's mode (0 none, 1 surface,
+     * 2 catcher) instead of the scenario's; -1: unchanged */
+    int ground_mode;
+    int ground_line;
 } sp__split;
 
 struct sp_scenario {
@@ -244,6 +248,10 @@ struct sp_scenario {
     double ground_size;
     int has_ground_material;
     size_t ground_material_param;
+    int ground_size_param;       /* ground.size (<size> in <ground>), -1: the attribute */
+    /* dome="R" dome_height="H" (catcher only): the environment projected
+     * onto the ground within R of the origin, seen from (0, 0, H); 0: none */
+    double ground_dome, ground_dome_height;
 
     sp__object *objects;
     size_t object_count;

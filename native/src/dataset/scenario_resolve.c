@@ -110,6 +110,7 @@ static const value_range ranges[] = {
     {"camera.", ".distance", 0, INFINITY, 1, 0, "a distance > 0 (metres)"},
     {"camera.", ".fov", 0, 180, 1, 1, "an angle in (0, 180) degrees"},
     {"", ".scale", 0, INFINITY, 1, 0, "a scale > 0"},
+    {"ground.", ".size", 0, INFINITY, 1, 0, "a size > 0 (metres, the ground's edge)"},
     {"environment.", ".intensity", 0, INFINITY, 0, 0, "an intensity >= 0"},
     {"light.", ".strength", 0, INFINITY, 0, 0, "a strength >= 0"},
     {"light.", ".power", 0, INFINITY, 0, 0, "a power >= 0 (watts)"},
@@ -348,6 +349,18 @@ void sp__scenario_resolve_names(sp__scenario_parser *p, xmlNodePtr root)
                 ERR(p, fx->line, "effect '%s': objects: the scenario has no object '%s'",
                     fx->name, fx->objects.items[k]);
         }
+    }
+    /* a variant's <ground mode>: the scenario's ground in another mode */
+    for (size_t v = 0; v < s->variant_count; v++) {
+        const sp__split *sv = &s->variants[v];
+        if (sv->ground_mode < 0)
+            continue;
+        if (!s->ground_line)
+            ERR(p, sv->ground_line, "variant '%s': <ground mode>: the scenario has no <ground> "
+                "to change (declare one, mode=\"none\" for none by default)", sv->name);
+        else if (sv->ground_mode == 1 && !s->has_ground_material)
+            ERR(p, sv->ground_line, "variant '%s': <ground mode=\"surface\"> needs the "
+                "scenario's <ground> to have a <material>", sv->name);
     }
 }
 

@@ -102,7 +102,7 @@ static sp_status build(sp_scene_desc *h)
     h->ground = (sp_scene_ground_info){
         (sp_ground_mode)d->ground_mode,
         d->ground_mode == SP__GROUND_CATCHER ? "catcher" : "surface", d->ground_size,
-        d->has_ground_slot ? &h->ground_slot : NULL};
+        d->has_ground_slot ? &h->ground_slot : NULL, d->ground_dome, d->ground_dome_height};
 
     const sp__desc_background *b = &d->background;
     h->background = (sp_scene_background_info){
@@ -166,6 +166,7 @@ static sp_status build(sp_scene_desc *h)
         memcpy(oi->transform, o->transform, sizeof oi->transform);
         oi->random = o->random;
         oi->random_written = o->random_written;
+        oi->annotated = o->annotated;
         oi->slot_count = o->slot_count;
         t->slots = calloc(o->slot_count ? o->slot_count : 1, sizeof *t->slots);
         if (!t->slots)
@@ -293,6 +294,11 @@ const sp_scene_background_info *sp_scene_desc_background(const sp_scene_desc *h)
 const sp_scene_ground_info *sp_scene_desc_ground(const sp_scene_desc *h)
 {
     return h && h->d.ground_mode != SP__GROUND_NONE ? &h->ground : NULL;
+}
+
+const sp_scene_placement_info *sp_scene_desc_placement(const sp_scene_desc *h)
+{
+    return h && h->d.has_placement ? &h->d.placement : NULL;
 }
 
 size_t sp_scene_desc_light_count(const sp_scene_desc *h)

@@ -542,6 +542,33 @@ static void read_background(reader *r, xmlNodePtr c, sp__scene_desc *d)
     free(cm);
 }
 
+/* <placement requested placed>[<failed object instance reason attempts/>...] */
+static void read_placement(reader *r, xmlNodePtr n, sp__scene_desc *d)
+{
+    sp_scene_placement_info *p = &d->placement;
+    d->has_placement = 1;
+    p->requested = (uint32_t)num(r, n, "requested");
+    p->placed = (uint32_t)num(r, n, "placed");
+    size_t nf = 0;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c))
+        nf += sp__xml_is(c, "failed");
+    sp_scene_placement_failure *f = calloc(nf ? nf : 1, sizeof *f);
+    if (!f) {
+        r->oom = 1;
+        return;
+    }
+    p->failures = f;
+    for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
+        if (!sp__xml_is(c, "failed"))
+            continue;
+        sp_scene_placement_failure *e = &f[p->failure_count++];
+        e->object = str(r, c, "object");
+        e->instance = (uint32_t)num(r, c, "instance");
+        e->reason = str(r, c, "reason");
+        e->attempts = (uint32_t)num(r, c, "attempts");
+    }
+}
+
 static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
 {
     d->render_key = render_key(root);
@@ -625,6 +652,15 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
             d->ground_size = num(r, c, "size");
             if (!(d->ground_size > 0) || !isfinite(d->ground_size))
                 bad(r, c, "<ground size>: the size must be a positive number of metres");
+            if (xmlHasProp(c, (const xmlChar *)"dome")) { /* with dome_height (schema) */
+                d->ground_dome = num(r, c, "dome");
+                d->ground_dome_height = num(r, c, "dome_height");
+                if (d->ground_mode != SP__GROUND_CATCHER || !(d->ground_dome > 0) ||
+                    !isfinite(d->ground_dome) || !(d->ground_dome_height > 0) ||
+                    !isfinite(d->ground_dome_height))
+                    bad(r, c, "<ground dome dome_height>: a catcher's dome radius and height "
+                              "must be positive numbers of metres");
+            }
             xmlNodePtr s = child(c, "slot");
             if (s) {
                 d->has_ground_slot = 1;
@@ -635,6 +671,8 @@ static void read_scene(reader *r, xmlNodePtr root, sp__scene_desc *d)
             }
         } else if (sp__xml_is(c, "background")) {
             read_background(r, c, d);
+        } else if (sp__xml_is(c, "placement")) {
+            read_placement(r, c, d);
         } else if (sp__xml_is(c, "light")) {
             read_light(r, c, &d->lights[d->light_count++]);
         } else if (sp__xml_is(c, "object")) {
@@ -697,6 +735,11 @@ void sp__scene_desc_free(sp__scene_desc *d)
     free(d->background.occupancy);
     free(d->background.labels_file);
     free(d->background.labels_image);
+    for (size_t i = 0; i < d->placement.failure_count; i++) {
+        free((char *)d->placement.failures[i].object);
+        free((char *)d->placement.failures[i].reason);
+    }
+    free((void *)d->placement.failures);
     memset(d, 0, sizeof *d);
 }
 
