@@ -129,6 +129,38 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
     return L;
 }
 
+/* Point lights with a radius, as rays after a specular (delta) bounce see
+ * them: Cycles 3.4 intersects a point light of radius r as a disc of radius r
+ * facing the ray's origin, of radiance intensity / (pi r^2) (its eval_fac
+ * (1/4pi) (1/(pi r^2)) times the power).  Light sampling cannot reach such
+ * paths, so they take the full weight (Cycles' PATH_RAY_MIS_SKIP); after any
+ * other bounce the light stays a point, sampled only. */
+static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax)
+{
+    sp__v3 L = sp__v3_make(0, 0, 0);
+    for (size_t i = 0; i < f->light_count; i++) {
+        const sp__rlight *l = &f->lights[i];
+        if (l->type != SP__DESC_POINT || !(l->radius > 0) || !(l->intensity > 0))
+            continue;
+        sp__v3 d = sp__v3_sub(l->position, org);
+        float t = sp__v3_dot(d, dir);          /* the disc's plane along the ray */
+        float d2 = sp__v3_dot(d, d);
+        if (!(t > 0) || d2 <= l->radius * l->radius)
+            continue;
+        /* the disc faces org: its plane holds the centre, normal d; the ray
+         * meets it at distance d2 / t */
+        float th = d2 / t;
+        if (!(th < tmax))
+            continue;
+        sp__v3 q = sp__v3_sub(sp__v3_add(org, sp__v3_scale(dir, th)), l->position);
+        if (sp__v3_dot(q, q) > l->radius * l->radius)
+            continue;
+        L = sp__v3_add(L, sp__v3_scale(l->color,
+                                       l->intensity / (SP__PI * l->radius * l->radius)));
+    }
+    return L;
+}
+
 /* A direction in the cone around axis with cos(half angle) = cmax. */
 static sp__v3 sample_cone(sp__v3 axis, float cmax, float u1, float u2)
 {
@@ -414,7 +446,11 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
         sp__hit hit;
         if (without && bounce == 1) /* the objects absent: the first bounce escapes */
             Lw = sp__v3_add(Lw, sp__v3_mul(beta, escaped(f, dir, 0, last_pdf, specular)));
-        if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit)) {
+        int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
+        if (bounce > 0 && specular && f->point_disc_count)
+            L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir,
+                                                           seen ? hit.t : INFINITY)));
+        if (!seen) {
             L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, bounce == 0, last_pdf, specular)));
             break;
         }

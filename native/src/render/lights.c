@@ -83,6 +83,9 @@ void sp__frame_build_lights(sp_frame *f)
              * point light of power P watts has the radiant intensity
              * P / (4 pi) W/sr. */
             l->intensity = (float)(d->power / (4.0 * SP__PI_D));
+            l->radius = d->radius > 0 ? (float)d->radius : 0.0f;
+            if (l->radius > 0)
+                f->point_disc_count++;
             break;
         case SP__DESC_AREA: {
             /* Blender's area light (Cycles 3.4, measured against it): power

@@ -85,6 +85,7 @@ typedef struct sp__rlight {
     float solid_angle;       /* sun */
     float strength;          /* sun: irradiance W/m^2 */
     float intensity;         /* point: W/sr */
+    float radius;            /* point: Cycles' sphere radius (0: a true point) */
     float radiance;          /* area: emitted radiance per unit color */
     float half_size;         /* area */
     sp__frame frame;         /* area: its plane */
@@ -112,6 +113,7 @@ struct sp_frame {
     sp__envmap_rotation env_rot; /* env_rotation's cosine and sine */
     sp__rlight *lights;
     size_t light_count;
+    size_t point_disc_count; /* point lights with a radius (integrator.c point_discs) */
     /* the ground (desc.ground_mode, docs/renderer.md#ground): objects[object_count]
      * is its object (instance and class 0, no Cryptomatte item) and TLAS
      * instance object_count; its square and BLAS, and its slot, are the frame's */
