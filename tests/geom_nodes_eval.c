@@ -256,6 +256,8 @@ int main(int argc, char **argv)
             sp__surface s;
             sp__mesh_surface(&o->mesh, (uint32_t)pix[i].tri, u, v, &s);
             sp__svm_hit hit;
+            hit.pointiness = 0.5f; /* no Pointiness / Random Per Island cases here */
+            hit.island_random = 0.0f;
             hit.p = sp__xform_point(&o->to_world, s.p);
             hit.ng = sp__v3_normalize(sp__xform_normal(&o->to_object, s.ng));
             hit.ns = sp__mesh_normal_world(&o->mesh, (uint32_t)pix[i].tri, u, v, &s,

@@ -359,7 +359,19 @@ def build_mesh(name, spm, slot_count):
     if uv is not None:
         layer = me.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", uv[idx].astype(np.float32).ravel())
-    me.update(calc_edges=True)
+    # the edges in the order the triangles first name them, (a, b) (b, c) (c, a), as the
+    # renderer joins them for Random Per Island (docs/shader-nodes.md); Blender's own
+    # calc_edges would order them by its hash table
+    ends = np.stack([idx, np.roll(idx, -1, axis=1)], axis=2).reshape(-1, 2).astype(np.int64)
+    key = np.minimum(ends[:, 0], ends[:, 1]) * (len(pos) + 1) + np.maximum(ends[:, 0], ends[:, 1])
+    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    me.edges.add(order.size)
+    me.edges.foreach_set("vertices", ends[first[order]].astype(np.int32).ravel())
+    me.loops.foreach_set("edge_index", rank[inverse.reshape(-1)].astype(np.int32))
+    me.update()
     if nor is not None:
         # the renderer: interpolated vertex normals, but a triangle with a
         # zero normal at one of its vertices is shaded with its geometric

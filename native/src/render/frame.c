@@ -236,6 +236,13 @@ static sp_status graph_slot(sp_frame *f, const sp__desc_object *o, const sp__des
                       "the mesh '%s' has none", o->name, m->id, s->name, o->mesh_file);
         st = SP_ERROR_INVALID_INPUT;
     }
+    if (p->uses_topology && ro->model && !(ro->model->mesh.pointiness && ro->model->mesh.island_random)) {
+        /* Pointiness, Random Per Island: computed once per model, when a
+         * material needs them (frames are set up one at a time) */
+        sp_status ts = sp__mesh_topology((sp__mesh *)&ro->model->mesh);
+        if (ts != SP_OK)
+            st = ts;
+    }
     rs->prog = p;
     if (p->has_transparency)
         f->transparent_shadows = 1;

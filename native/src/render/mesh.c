@@ -96,6 +96,8 @@ void sp__mesh_free(sp__mesh *mesh)
     free(mesh->indices);
     free(mesh->slots);
     free(mesh->tangents);
+    free(mesh->pointiness);
+    free(mesh->island_random);
     memset(mesh, 0, sizeof *mesh);
 }
 

@@ -49,6 +49,9 @@ typedef struct sp__mesh {
     uint16_t *slots;     /* per triangle, < slot_count */
     float *tangents;     /* 4 per triangle corner (x y z sign), object space, or NULL:
                             sp__mesh_tangents computes them */
+    float *pointiness;   /* per vertex, Cycles' Pointiness, or NULL: sp__mesh_topology
+                            computes it (with island_random) */
+    float *island_random;/* per triangle, Cycles' Random Per Island, or NULL */
     float bounds_min[3], bounds_max[3];  /* of all vertices */
     size_t bytes;        /* heap bytes held, for the resource cache */
 } sp__mesh;
@@ -103,6 +106,34 @@ sp_status sp__mesh_write(const char *path, const sp__mesh *mesh, char **error);
  * it.
  */
 sp_status sp__mesh_tangents(sp__mesh *mesh);
+
+/* Cycles 3.4's Geometry Pointiness and Random Per Island
+ * (intern/cycles/blender/mesh.cpp, attr_create_pointiness and
+ * attr_create_random_per_island), computed from the triangles
+ * (docs/shader-nodes.md#pointiness-and-random-per-island):
+ *  - pointiness, per vertex: vertices closer than sqrt(FLT_EPSILON) are
+ *    welded; each welded vertex's normal is the normalised sum of its
+ *    duplicates' Blender vertex normals (the corner-angle weighted face
+ *    normals; vertices at exactly the same position count as one Blender
+ *    vertex, split by the export); raw = acos(N . mean of the unit vectors
+ *    along its distinct edges) / pi, then averaged with its edge
+ *    neighbours' raw values;
+ *  - island_random, per triangle: hash_uint_to_float of the union-find root
+ *    (union by rank, Cycles' DisjointSet) of its first vertex, the sets
+ *    joined over the edges in the order the triangles first name them
+ *    ((a,b), (b,c), (c,a)), then over vertices at exactly the same position
+ *    (the exporter's seams).
+ * Triangles naming a vertex twice are left out (Blender drops them).  Fills
+ * mesh->pointiness and mesh->island_random (and counts them in bytes);
+ * nothing when both are set already.  SP_ERROR_OUT_OF_MEMORY leaves the mesh
+ * as it was. */
+sp_status sp__mesh_topology(sp__mesh *mesh);
+
+/* Pointiness at barycentrics (u, v) of triangle prim (Cycles interpolates the
+ * vertex values) and the triangle's Random Per Island; 0.5 and 0 when
+ * sp__mesh_topology has not run. */
+void sp__mesh_topology_at(const sp__mesh *mesh, uint32_t prim, float u, float v,
+                          float *pointiness, float *island_random);
 
 /* The interpolated (not normalised) tangent of the corner tangents at the
  * barycentrics (u, v) of prim, its interpolated sign, and the interpolated

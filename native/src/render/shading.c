@@ -193,6 +193,8 @@ static void graph_ctx(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const 
     sh.bary[1] = h->bary[1];
     memcpy(sh.color, h->color, sizeof sh.color);
     sh.has_color = mesh->colors != NULL;
+    sp__mesh_topology_at(mesh, h->prim, h->bary[0], h->bary[1], &sh.pointiness,
+                         &sh.island_random);
     sh.tangent_obj = sp__mesh_tangent_at(mesh, h->prim, h->bary[0], h->bary[1], &sh.tangent_sign,
                                          &sh.normal_obj);
     sh.to_world = &o->to_world;

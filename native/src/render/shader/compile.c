@@ -716,6 +716,9 @@ static void emit_node(comp *C, int ctx, size_t n)
     for (int k = 0; k < def->output_count && k < SP__SVM_MAX_OUT; k++)
         if (output_used(g, n, k))
             tmp.out[k] = add_regs(C, sp__socket_type_size(def->outputs[k].type));
+    /* Geometry Pointiness (7) and Random Per Island (8): the mesh's topology */
+    if (oi->op == SP__OP_GEOMETRY && (tmp.out[7] != SP__SVM_NONE || tmp.out[8] != SP__SVM_NONE))
+        C->p->uses_topology = 1;
     if (C->errors || C->oom)
         return;
     int all_const = 1;

@@ -80,6 +80,8 @@ typedef struct sp__program {
     size_t image_count;
     int uses_uv;                 /* some node reads the UV map */
     int uses_color;              /* some Attribute node reads the colour attribute */
+    int uses_topology;           /* Geometry Pointiness or Random Per Island is read
+                                    (sp__mesh_topology) */
     int has_emission;            /* some closure may emit */
     float emission_rgb[3];       /* the sum of the constant emissions (colour x
                                     strength x weight), for emitter sampling */

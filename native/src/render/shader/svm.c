@@ -666,8 +666,8 @@ static void run_point_op(vm *m, const sp__svm_insn *ins)
         outv(m, ins, 4, c->I);
         outv(m, ins, 5, sp__v3_make(1.0f - c->bary[0] - c->bary[1], c->bary[0], 0));
         outf(m, ins, 6, c->backfacing ? 1.0f : 0.0f);
-        outf(m, ins, 7, 0.5f);
-        outf(m, ins, 8, 0.0f);
+        outf(m, ins, 7, c->pointiness);
+        outf(m, ins, 8, c->island_random);
         return;
     case SP__OP_LAYER_WEIGHT: {
         float blend = F(0);
@@ -940,6 +940,8 @@ void sp__svm_ctx_for_hit(const sp__svm_hit *h, sp__v3 wo, const sp__svm_camera *
     c->tangent_sign = h->tangent_sign;
     c->bary[0] = h->bary[0];
     c->bary[1] = h->bary[1];
+    c->pointiness = h->pointiness;
+    c->island_random = h->island_random;
     c->to_world = h->to_world;
     c->to_object = h->to_object;
     c->bbox_min = sp__v3_make(h->bbox_min[0], h->bbox_min[1], h->bbox_min[2]);

@@ -51,6 +51,8 @@ typedef struct sp__svm_ctx {
      * (0,0,0: none) and sign, the interpolated vertex normal (not normalised) */
     sp__v3 tangent_obj, normal_obj;
     float tangent_sign;
+    float pointiness;            /* Geometry Pointiness (interpolated), Random Per Island */
+    float island_random;
     float bary[2];               /* the triangle's barycentrics (u, v) as Embree gives them:
                                     P = (1-u-v) p0 + u p1 + v p2 (Parametric) */
     const sp__xform *to_world, *to_object;
@@ -89,6 +91,7 @@ typedef struct sp__svm_hit {
     float color[4];
     int has_color;
     float uv[2], bary[2];
+    float pointiness, island_random; /* see sp__svm_ctx (0.5 and 0 without sp__mesh_topology) */
     const sp__xform *to_world, *to_object;
     const float *bbox_min, *bbox_max; /* object space, 3 floats each */
     float object_random;
