@@ -47,6 +47,8 @@
 #define SP__BSDF_SPECULAR 4u  /* from a delta lobe: *pdf is a discrete probability */
 #define SP__BSDF_DIFFUSE 8u   /* from the diffuse lobe (Cycles LABEL_DIFFUSE) */
 #define SP__BSDF_GLOSSY 16u   /* from a rough microfacet lobe (LABEL_GLOSSY) */
+#define SP__BSDF_STRAIGHT 32u /* a Transparent closure: straight on (Cycles' transparent
+                                 bounce, which keeps the ray's type and MIS state) */
 
 /* Microfacet lobes with alpha^2 <= this are delta lobes (Cycles:
  * alpha_x * alpha_y <= 1e-7f, i.e. roughness <= 0.0178). */

@@ -189,7 +189,8 @@ static int same_side(const sp__hitinfo *h, sp__v3 dir, sp__v3 wi_local, sp__v3 w
 /* The solid-angle density with which emitter_light samples the point of
  * hit (a hit of an emitting triangle at distance hit->t along the unit dir,
  * geometric normal ng), for the MIS weight of a BSDF ray that found it. */
-static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir)
+/* t: the distance from the last scattering (through Transparent surfaces) */
+static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir, float t)
 {
     size_t base = f->emit_base[hit->instance];
     if (base == SIZE_MAX)
@@ -199,7 +200,7 @@ static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v
     float cl = fabsf(sp__v3_dot(ng, dir));
     if (!(prob > 0) || !(f->emit_area[e] > 0))
         return 0;
-    return prob / f->emit_area[e] * hit->t * hit->t / cl; /* cl = 0: infinite, weight 0 */
+    return prob / f->emit_area[e] * t * t / cl; /* cl = 0: infinite, weight 0 */
 }
 
 /* One light sample of the emitting triangles: a triangle by its weight
@@ -430,6 +431,8 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
     sp__v3 Lw = L;              /* catcher path: without the objects */
     float last_pdf = 0;
     int specular = 0;
+    int camera = 1;             /* no scattering yet: only straight passes (Transparent) */
+    float mis_t = 0;            /* the straight passes' length since the last scattering */
     uint32_t dim = *dimp, group = UINT32_MAX;
     float cache[4];
     size_t nlights = f->light_count + (f->env ? 1 : 0);
@@ -447,11 +450,11 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
         if (without && bounce == 1) /* the objects absent: the first bounce escapes */
             Lw = sp__v3_add(Lw, sp__v3_mul(beta, escaped(f, dir, 0, last_pdf, specular)));
         int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
-        if (bounce > 0 && specular && f->point_disc_count)
+        if (!camera && specular && f->point_disc_count)
             L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir,
                                                            seen ? hit.t : INFINITY)));
         if (!seen) {
-            L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, bounce == 0, last_pdf, specular)));
+            L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, camera, last_pdf, specular)));
             break;
         }
         if (bounce == 0 && cs && !cs->hit && is_catcher(f, &hit)) {
@@ -490,9 +493,10 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
          * non-specular bounce with the MIS weight against its light
          * sampling (direct_light) */
         if (sp__v3_max_component(emission) > 0) {
-            if (bounce > 0 && !specular && f->emit_count)
+            if (!camera && !specular && f->emit_count)
                 emission = sp__v3_scale(
-                    emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir)));
+                    emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir,
+                                                                    mis_t + hit.t)));
             L = sp__v3_add(L, sp__v3_mul(beta, emission));
             if (without && bounce == 0)
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, emission));
@@ -549,6 +553,27 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             if (!(sp__v3_max_component(w) > 0) || !sp__finite3(w))
                 break;
         }
+        if (flags & SP__BSDF_STRAIGHT) {
+            /* a Transparent closure: the ray goes on as it was (Cycles' transparent
+             * bounce): the same ray type for the Light Path node and the lights, the
+             * MIS state of the last scattering (lights and emitters reached through
+             * transparency are weighted against that scattering's light sampling, which
+             * saw them through the transparent shadows) */
+            beta = sp__v3_mul(beta, w);
+            mis_t += hit.t;
+            dir = next;
+            org = offset_point(h.p, h.ng, dir);
+            if (bounce >= 3) {
+                float q = sp__fminf(0.95f, sp__v3_max_component(beta));
+                if (rr >= q)
+                    break;
+                beta = sp__v3_scale(beta, 1.0f / q);
+            }
+            bounce++;
+            continue;
+        }
+        camera = 0;
+        mis_t = 0;
         /* what the next hit's Light Path node sees */
         pi.flags = (flags & SP__BSDF_TRANSMIT) ? SP__PATH_TRANSMIT : SP__PATH_REFLECT;
         if (flags & SP__BSDF_DIFFUSE) {

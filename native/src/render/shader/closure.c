@@ -117,7 +117,9 @@ static float mf_reflect_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *
     if (dwm <= 0)
         return 0;
     *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) / (4.0f * dwm);
-    return D / ((1.0f + lo + li) * 4.0f * wo.z * wi.z);
+    /* Cycles 3.4's separable Smith G1(wo) G1(wi) (bsdf_microfacet.h), not the
+     * height-correlated 1 / (1 + lo + li) */
+    return D / ((1.0f + lo) * (1.0f + li) * 4.0f * wo.z * wi.z);
 }
 
 /* Refraction lobe, local, wo.z > 0, eta = inside over outside. */
@@ -139,7 +141,7 @@ static float mf_refract_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float e
     float den = dwo + eta * dwi;
     float jac = eta * eta * fabsf(dwi) / (den * den);
     *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) * jac;
-    return fabsf(dwo) * jac * D / ((1.0f + lo + li) * wo.z * fabsf(wi.z));
+    return fabsf(dwo) * jac * D / ((1.0f + lo) * (1.0f + li) * wo.z * fabsf(wi.z));
 }
 
 /* --- one closure ------------------------------------------------------------ */
@@ -299,7 +301,7 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
     case SP__CL_TRANSPARENT:
         d = sp__v3_neg(o);
         *delta = 1;
-        *flags = SP__BSDF_SPECULAR;
+        *flags = SP__BSDF_SPECULAR | SP__BSDF_STRAIGHT;
         w = c->weight;
         break;
     case SP__CL_GLOSSY:
