@@ -223,14 +223,17 @@ def effects_xml(effects, amount):
     return "".join(line + "\n" for line in lines)
 
 
-def model_scenario_xml(model, slots, model_coord, seed, samples, name, staging, effects=""):
+def model_scenario_xml(model, slots, model_coord, seed, samples, name, staging, effects="",
+                       random=None):
     """The randomizer check's scenario (sampling.preview_scenario_xml, "Copy
     scenario") for one model: its dummy slots' rules on the coordinates they
     have there (``slots``: (name, coordinate)), the model on
     ``model_coord``, so that its sample i resolves to the grid's variant i;
     plus ``staging`` (camera, lights, environment: fixed parameters, which
     take unused coordinates) and ``effects`` (``effects_xml``: declared
-    last, they move no other coordinate)."""
+    last, they move no other coordinate); ``random``: the Object Info Random
+    setting (preview.random_setting), its rule on the coordinate after the
+    model's, so the grid is the same with any setting."""
     from . import sampling
     image, rest = staging.split("\n", 1)
     lines = [
@@ -244,6 +247,10 @@ def model_scenario_xml(model, slots, model_coord, seed, samples, name, staging, 
     ]
     for n, d in slots:
         lines.append('    <material slot="%s" coord="%d"/>' % (n, d))
+    if random:
+        rule = sampling.random_rule_xml(random[0], random[1], model_coord + 1)
+        if rule:
+            lines.append(rule.rstrip("\n"))
     lines.append("  </object>")
     return "\n".join(lines) + "\n" + rest + effects + "</scenario>\n"
 
@@ -312,7 +319,8 @@ def plan_grid(context, tmp, tile_size, effects=(), amount=0.5):
         own = sorted({sl.name for sl in models[j] if sl.dummy}, key=sampling.id_key)
         xml = model_scenario_xml(preview.model_id(obj), [(n, dims.index(n)) for n in own],
                                  len(dims), seed, (page + 1) * count, "preview-%d" % j,
-                                 staging_xml(centre, radius, env), effects_xml(effects, amount))
+                                 staging_xml(centre, radius, env), effects_xml(effects, amount),
+                                 preview.random_setting(context.scene))
         path = os.path.join(tmp, "scenario_%d.xml" % j)
         with open(path, "w", encoding="utf-8") as fh:
             fh.write(xml)

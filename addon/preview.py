@@ -147,12 +147,21 @@ def plan_for(objs, seed, page, count):
     return names, rows
 
 
-def matching_scenario(objs, seed, page, count):
-    """The scenario whose samples resolve to the same materials (see the module doc)."""
+def random_setting(scene):
+    """(mode, value) of the scene's Object Info Random setting for the randomizer check's
+    scenarios (properties.preview_random), ('HASH', 0.5) without the properties."""
+    p = _props(scene)
+    return (getattr(p, "preview_random", "HASH") if p else "HASH",
+            getattr(p, "preview_random_value", 0.5) if p else 0.5)
+
+
+def matching_scenario(objs, seed, page, count, random=None):
+    """The scenario whose samples resolve to the same materials (see the module doc);
+    ``random``: the Object Info Random setting (random_setting)."""
     models = [[s for s in object_slots(o) if s is not None] for o in objs]
     names = sampling.preview_dimensions(models)
     return sampling.preview_scenario_xml({model_id(o) for o in objs}, names, seed,
-                                         (page + 1) * count)
+                                         (page + 1) * count, random=random)
 
 
 # --- building and removing the grid ------------------------------------------------
@@ -432,6 +441,41 @@ class SYNTHPIPE_OT_preview_remove(bpy.types.Operator):
         return {'FINISHED'}
 
 
+def reads_object_random(mat):
+    """Whether a material's node tree (node groups included) reads Object Info Random."""
+    seen = set()
+
+    def walk(tree):
+        if tree is None or tree.name in seen:
+            return False
+        seen.add(tree.name)
+        for n in tree.nodes:
+            if n.bl_idname == "ShaderNodeObjectInfo" and not n.mute and \
+                    n.outputs["Random"].is_linked:
+                return True
+            if n.bl_idname == "ShaderNodeGroup" and walk(n.node_tree):
+                return True
+        return False
+    return bool(mat and mat.use_nodes and walk(mat.node_tree))
+
+
+def random_readers(objs):
+    """Names of the finished materials the objects' dummy slots may take, and of their own
+    materials, that read Object Info Random (sorted)."""
+    names = set()
+    for o in objs:
+        for ms in o.material_slots:
+            if reads_object_random(ms.material):
+                names.add(ms.material.name)
+        for s in object_slots(o):
+            if s is not None and s.dummy:
+                for m in sampling.slot_candidates(finished_materials(), s):
+                    mat = bpy.data.materials.get(m.name)
+                    if reads_object_random(mat):
+                        names.add(m.name)
+    return sorted(names)
+
+
 class SYNTHPIPE_OT_preview_copy_scenario(bpy.types.Operator):
     """Copy to the clipboard a scenario that synthpipe sample resolves to the same materials as this preview"""
     bl_idname = "synthpipe.preview_copy_scenario"
@@ -445,7 +489,7 @@ class SYNTHPIPE_OT_preview_copy_scenario(bpy.types.Operator):
             return {'CANCELLED'}
         st = scene_settings(context.scene)
         context.window_manager.clipboard = matching_scenario(
-            objs, st["seed"], st["page"], st["count"])
+            objs, st["seed"], st["page"], st["count"], random_setting(context.scene))
         self.report({'INFO'}, "Scenario copied to the clipboard")
         return {'FINISHED'}
 
@@ -469,6 +513,14 @@ class SYNTHPIPE_PT_preview(bpy.types.Panel):
         for attr in ("preview_count", "preview_seed", "preview_spacing"):
             if hasattr(p, attr):
                 col.prop(p, attr)
+        if hasattr(p, "preview_random"):
+            row = layout.row(align=True)
+            row.prop(p, "preview_random", text="Random")
+            if p.preview_random == 'FIXED':
+                row.prop(p, "preview_random_value", text="")
+            readers = random_readers(preview_sources(context) or stored_sources())
+            if readers:
+                layout.label(text="Object Info Random: " + ", ".join(readers), icon='INFO')
         objs = preview_sources(context)
         shown = stored_sources()
         row = layout.row()

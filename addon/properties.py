@@ -412,6 +412,25 @@ class SYNTHPIPE_SceneProps(bpy.types.PropertyGroup):
                     "size; reading the property always gives the effective value)",
         get=_get_spacing, set=_set_spacing, min=0.0, subtype='DISTANCE', unit='LENGTH',
     )
+    preview_random: EnumProperty(
+        name="Object Info Random",
+        description="How the scenarios of the randomizer check (Copy scenario, Render preview) "
+                    "draw each object's Object Info Random, which graph materials read "
+                    "(docs/format-scenario.md, Object Info Random)",
+        items=(('HASH', "Per sample",
+                "No <random> rule: a hash of the sample and the object, no coordinate (the "
+                "default of every scenario)"),
+               ('UNIFORM', "Coordinate",
+                "<random><uniform min=\"0\" max=\"1\"/></random>: the value is a coordinate of "
+                "the sequence, spread evenly over the dataset"),
+               ('FIXED', "Fixed",
+                "<random><fixed/></random>: the same value in every sample (look at one variant "
+                "of a material)")),
+        default='HASH',
+    )
+    preview_random_value: FloatProperty(
+        name="Value", default=0.5, min=0.0, max=0.999999, precision=3,
+        description="Object Info Random of every sample when it is Fixed")
     classes: CollectionProperty(type=SYNTHPIPE_ClassItem, name="Classes")
     classes_index: IntProperty(name="Active class", default=0)
 

@@ -515,14 +515,34 @@ def preview_plan(models, materials, seed, page, count, pools=POOL_ALL, use_scipy
     return names, rows
 
 
-def preview_scenario_xml(model_ids, slot_names, seed, samples, name="preview"):
+def random_rule_xml(mode, value=0.5, coord=None, indent="    "):
+    """The <random> rule of an <object> for the randomizer check's Object Info Random setting
+    (properties.preview_random): "" for 'HASH' (no rule: the hash of the sample and the
+    object), a uniform coordinate for 'UNIFORM', a fixed value (in [0, 1)) for 'FIXED'.
+    ``coord``: the coordinate it binds (None: the lowest free one), after every coordinate
+    of the material rules and the model so that it moves none of them."""
+    if mode in (None, "", "HASH"):
+        return ""
+    at = "" if coord is None else ' coord="%d"' % coord
+    if mode == "UNIFORM":
+        return '%s<random%s><uniform min="0" max="1"/></random>\n' % (indent, at)
+    if mode == "FIXED":
+        v = float(value)
+        if not (0.0 <= v < 1.0):
+            raise ValueError("Object Info Random: a fixed value must be in [0, 1), not %r" % value)
+        return '%s<random%s><fixed value="%.9g"/></random>\n' % (indent, at, v)
+    raise ValueError("Object Info Random: unknown mode %r" % (mode,))
+
+
+def preview_scenario_xml(model_ids, slot_names, seed, samples, name="preview", random=None):
     """A scenario that ``synthpipe sample`` resolves to the same materials as
     the preview: one object whose candidate models are ``model_ids``, one
     ``<material slot>`` rule per name of ``slot_names`` (preview_dimensions()
     order, so rule k binds coordinate k), the model selection on the
     coordinate after them, sequence sobol-owen with the preview seed, and
     restart per model so that sample ``j * samples + i`` shows model j (in id
-    order) at point i, the preview's variant i."""
+    order) at point i, the preview's variant i.  ``random``: (mode, value) of the Object
+    Info Random setting (random_rule_xml; its coordinate follows the model's)."""
     ids = " ".join(sorted(model_ids, key=id_key))
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
@@ -534,5 +554,9 @@ def preview_scenario_xml(model_ids, slot_names, seed, samples, name="preview"):
     ]
     for n in slot_names:
         lines.append('    <material slot="%s"/>' % n)
+    if random:
+        rule = random_rule_xml(random[0], random[1], len(slot_names) + 1)
+        if rule:
+            lines.append(rule.rstrip("\n"))
     lines += ["  </object>", "</scenario>", ""]
     return "\n".join(lines)

@@ -355,6 +355,17 @@ class SYNTHPIPE_PT_material(bpy.types.Panel):
             _pool(layout, p)
             _effects(layout, p)
             _exposed(layout, mat)
+            from . import preview
+            if preview.reads_object_random(mat):
+                box = layout.box()
+                box.label(text="Reads Object Info Random: a value per object and sample",
+                          icon='INFO')
+                box.label(text="scenario <random> (Randomizer check: Random)")
+                sc = context.scene.synthpipe
+                row = box.row(align=True)
+                row.prop(sc, "preview_random", text="Random")
+                if sc.preview_random == 'FIXED':
+                    row.prop(sc, "preview_random_value", text="")
             layout.prop(p, "db_id")
             _draw_problems(layout, probs, bake_material=mat)
             if any(x.bakeable for x in probs):

@@ -892,6 +892,174 @@ class PreviewTest(unittest.TestCase):
             self.assertEqual([s.to_unit(u) for u in row["u"]], vec[:len(names)])
 
 
+def _random_material(name, tags, in_group=False):
+    """A finished universal material whose Emission colour is Object Info Random (directly,
+    or through a node group)."""
+    m = make_material(name, universal=True, tags=tags)
+    m.use_nodes = True
+    nt = m.node_tree
+    nt.nodes.clear()
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    em = nt.nodes.new("ShaderNodeEmission")
+    nt.links.new(em.outputs["Emission"], out.inputs["Surface"])
+    if in_group:
+        g = bpy.data.node_groups.new(name + " group", "ShaderNodeTree")
+        gi = g.nodes.new("NodeGroupInput")
+        go = g.nodes.new("NodeGroupOutput")
+        del gi
+        g.outputs.new("NodeSocketFloat", "Value")
+        oi = g.nodes.new("ShaderNodeObjectInfo")
+        g.links.new(oi.outputs["Random"], go.inputs["Value"])
+        gn = nt.nodes.new("ShaderNodeGroup")
+        gn.node_tree = g
+        nt.links.new(gn.outputs["Value"], em.inputs["Strength"])
+    else:
+        oi = nt.nodes.new("ShaderNodeObjectInfo")
+        nt.links.new(oi.outputs["Random"], em.inputs["Strength"])
+    return m
+
+
+class RandomRuleTest(unittest.TestCase):
+    """The randomizer check's Object Info Random setting (scene.synthpipe.preview_random):
+    the <random> rule of its scenarios, checked with the C sampler, and its panels."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.s, cls.p = modules()
+        import importlib
+        cls.np = importlib.import_module(_addon_package().__name__ + ".native_preview")
+        cls.ui = importlib.import_module(_addon_package().__name__ + ".ui")
+        cls.tmp = work_dir("synthpipe-random-")
+
+    @classmethod
+    def tearDownClass(cls):
+        if not os.environ.get("SYNTHPIPE_TEST_WORK"):
+            shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def setUp(self):
+        self.mats, self.objs = build_test_file()
+        self.glow = _random_material("Glow", ["wood"])
+        self.glow_group = _random_material("Glow group", ["fabric"], in_group=True)
+        select(["Chair", "TV"])
+
+    def test_reads_object_random(self):
+        p = self.p
+        self.assertTrue(p.reads_object_random(self.glow))
+        self.assertTrue(p.reads_object_random(self.glow_group))
+        self.assertFalse(p.reads_object_random(self.mats["oak"]))
+        # an unlinked Random output does not count
+        oi = next(n for n in self.glow.node_tree.nodes if n.bl_idname == "ShaderNodeObjectInfo")
+        for link in list(oi.outputs["Random"].links):
+            self.glow.node_tree.links.remove(link)
+        self.assertFalse(p.reads_object_random(self.glow))
+        # the Chair's seat takes wood or fabric: both Glow materials are candidates; the TV not
+        self.assertEqual(p.random_readers([self.objs["Chair"]]), ["Glow group"])
+        self.assertEqual(p.random_readers([self.objs["TV"]]), [])
+
+    def test_rule_xml(self):
+        s = self.s
+        self.assertEqual(s.random_rule_xml("HASH"), "")
+        self.assertEqual(s.random_rule_xml("UNIFORM", coord=3),
+                         '    <random coord="3"><uniform min="0" max="1"/></random>\n')
+        self.assertEqual(s.random_rule_xml("FIXED", 0.25),
+                         '    <random><fixed value="0.25"/></random>\n')
+        with self.assertRaises(ValueError):
+            s.random_rule_xml("FIXED", 1.0)
+
+    def _draw(self, panel, **ctx):
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import test_addon_core
+        log = []
+        fake = type("P", (), {})()
+        fake.layout = test_addon_core.FakeLayout(self, log)
+        base = dict(scene=bpy.context.scene, selected_objects=bpy.context.selected_objects)
+        base.update(ctx)
+        context = type("C", (), base)()
+        panel.draw(fake, context)
+        return log
+
+    def test_panels(self):
+        sc = bpy.context.scene.synthpipe
+        sc.preview_random = 'HASH'
+        log = self._draw(self.p.SYNTHPIPE_PT_preview)
+        self.assertIn(("prop", "preview_random"), log)
+        self.assertNotIn(("prop", "preview_random_value"), log)
+        sc.preview_random = 'FIXED'
+        log = self._draw(self.p.SYNTHPIPE_PT_preview)
+        self.assertIn(("prop", "preview_random_value"), log)
+        # the material panel shows the setting for a material that reads it, not otherwise
+        log = self._draw(self.ui.SYNTHPIPE_PT_material, material=self.glow)
+        self.assertIn(("prop", "preview_random"), log)
+        log = self._draw(self.ui.SYNTHPIPE_PT_material, material=self.mats["oak"])
+        self.assertNotIn(("prop", "preview_random"), log)
+
+    def _sample(self, xml, db, tag):
+        path = os.path.join(self.tmp, "scenario-%s.xml" % tag)
+        with open(path, "w") as f:
+            f.write(xml)
+        out = os.path.join(self.tmp, "out-%s" % tag)
+        shutil.rmtree(out, ignore_errors=True)
+        run_cli("sample", path, "--db", db, "--out", out, "--quiet")
+        got = {}
+        for fn in sorted(os.listdir(out)):
+            m = re.match(r"scene_(\d+)\.xml$", fn)
+            if not m:
+                continue
+            root = ET.parse(os.path.join(out, fn)).getroot()
+            vec = [float(x) for x in root.find("sample").text.split()]
+            params = {q.get("name"): q for q in root.find("parameters")}
+            o = root.find("object")
+            slots = tuple((x.get("name"), x.get("material")) for x in o.findall("slot"))
+            got[int(m.group(1))] = (vec, params, float(o.get("random")), o.get("model"), slots)
+        return got
+
+    @needs_cli
+    def test_scenarios_with_the_c_sampler(self):
+        """Per sample (no rule), Coordinate and Fixed: synthpipe sample gives every object the
+        hash, its coordinate or the value, and the same materials in all three."""
+        objs = self.p.preview_sources(bpy.context)
+        db = os.path.join(self.tmp, "db")
+        shutil.rmtree(db, ignore_errors=True)
+        export_database(db)
+        names, _ = self.p.plan_for(objs, 77, 0, 6)
+        runs = {}
+        for mode, value in (("HASH", 0.5), ("UNIFORM", 0.5), ("FIXED", 0.375)):
+            xml = self.p.matching_scenario(objs, 77, 0, 6, (mode, value))
+            self.assertEqual("<random" in xml, mode != "HASH")
+            runs[mode] = self._sample(xml, db, mode.lower())
+        self.assertEqual(len(runs["HASH"]), 2 * 6)
+        coord = len(names) + 1
+        for i, (vec, params, rnd, model, slots) in runs["HASH"].items():
+            self.assertNotIn("object.random", params)
+            for mode in ("UNIFORM", "FIXED"):
+                self.assertEqual(runs[mode][i][3:], (model, slots), (mode, i))
+                self.assertEqual(runs[mode][i][0][:coord], vec[:coord], (mode, i))
+            u = runs["UNIFORM"][i]
+            self.assertEqual(int(u[1]["object.random"].get("coord")), coord)
+            self.assertAlmostEqual(u[2], u[0][coord], places=6)
+            self.assertEqual(runs["FIXED"][i][2], 0.375)
+        # the hash of the sequence point (restarted per model) and the object: one value per
+        # point, the same for both models at a point
+        hashes = {i: r[2] for i, r in runs["HASH"].items()}
+        self.assertEqual(len(set(hashes.values())), 6)
+        for i in range(6):
+            self.assertEqual(hashes[i], hashes[i + 6])
+        # the Render preview's per-model scenario carries the rule after the model's coordinate
+        obj = objs[0]
+        own = sorted({sl.name for sl in self.p.object_slots(obj) if sl is not None and sl.dummy},
+                     key=self.s.id_key)
+        xml = self.np.model_scenario_xml(self.p.model_id(obj), [(n, names.index(n)) for n in own],
+                                         len(names), 77, 6, "one",
+                                         self.np.staging_xml((0, 0, 1), 1.0),
+                                         random=("FIXED", 0.625))
+        self.assertIn('<random coord="%d"><fixed value="0.625"/></random>' % (len(names) + 1),
+                      xml)
+        one = self._sample(xml, db, "model")
+        self.assertEqual(sorted(r[2] for r in one.values()), [0.625] * 6)
+        for i, r in one.items():
+            self.assertEqual(r[4], runs["HASH"][i][4], i)  # the grid's materials
+
+
 def fingerprint_without_page(fp):
     fp = dict(fp)
     for k, v in list(fp.items()):
