@@ -30,6 +30,7 @@
 #include "dataset/graph.h"
 #include "io/exr.h"
 #include "render/bsdf.h"
+#include "render/mesh.h"
 #include "render/shader/compile.h"
 #include "render/shader/hash.h"
 #include "render/shader/svm.h"
@@ -410,10 +411,17 @@ static char *make_db(void)
            "<input name=\"Strength\" value=\"1\"/></node>"
            "<link from=\"oi.Random\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
            "</graph></material>\n");
+    writef(dir, "materials/topo.xml",
+           "<material id=\"topo\" kind=\"universal\" tags=\"topo\"><graph format=\"1\">"
+           "<node id=\"g\" type=\"NewGeometry\"/><node id=\"c\" type=\"CombineXYZ\"/>"
+           "<node id=\"e\" type=\"Emission\"><input name=\"Strength\" value=\"1\"/></node>"
+           "<link from=\"g.Pointiness\" to=\"c.X\"/><link from=\"g.Random Per Island\" to=\"c.Y\"/>"
+           "<link from=\"c.Vector\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
+           "</graph></material>\n");
     writef(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
-           "mixed_glossy glow hold clear glass camera_only rnd\"/></model>\n");
+           "mixed_glossy glow hold clear glass camera_only rnd topo\"/></model>\n");
     return dir;
 }
 
@@ -991,6 +999,47 @@ static void test_object_random_render(void **state)
     free(x);
 }
 
+/* Geometry Pointiness and Random Per Island reach the VM: an Emission of
+ * (Pointiness, Random Per Island, 0) on the sphere primitive shows, at every
+ * pixel, a pointiness within the range of the mesh's vertex values (above
+ * 0.5: the sphere is convex everywhere) and the one island's value
+ * (sp__mesh_topology, tested against Blender by topology_blender). */
+static void test_topology_render(void **state)
+{
+    ctx *c = *state;
+    char *x = sample_of(c, "  <object name=\"a\"><model ids=\"ball\"/>"
+                           "<material slot=\"*\" ids=\"topo\"/></object>\n", 0);
+    sp__mesh m;
+    assert_int_equal(sp__mesh_primitive(SP_PRIMITIVE_SPHERE, 2.0f, &m), SP_OK);
+    assert_int_equal(sp__mesh_topology(&m), SP_OK);
+    float lo = 1, hi = 0;
+    for (uint32_t v = 0; v < m.vertex_count; v++) {
+        lo = fminf(lo, m.pointiness[v]);
+        hi = fmaxf(hi, m.pointiness[v]);
+    }
+    for (uint32_t t = 1; t < m.triangle_count; t++)
+        assert_true(m.island_random[t] == m.island_random[0]); /* one island */
+    assert_true(lo > 0.5f && hi < 0.6f);
+    sp_renderer *r;
+    sp_frame *f = render(c, x, &r);
+    const float *b, *inst;
+    assert_int_equal(sp_frame_pass(f, SP_PASS_BEAUTY, &b, NULL), SP_OK);
+    assert_int_equal(sp_frame_pass(f, SP_PASS_INSTANCE, &inst, NULL), SP_OK);
+    int n = 0;
+    for (int i = 0; i < 40 * 30; i++)
+        if (inst[i] == 1.0f && b[4 * i + 3] == 1.0f) {
+            assert_true(b[4 * i] >= lo - 1e-6f && b[4 * i] <= hi + 1e-6f);
+            assert_true(fabsf(b[4 * i + 1] - m.island_random[0]) < 1e-6f);
+            assert_true(b[4 * i + 2] == 0.0f);
+            n++;
+        }
+    assert_true(n > 100);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    sp__mesh_free(&m);
+    free(x);
+}
+
 /* Cycles' Object Info Random of a named object (the default of a scene
  * without the attribute): hash_uint2(hash_string(name), 0) / 0xFFFFFFFF with
  * hash_string h = 37 h + c (checked against Blender in geom_nodes_blender). */
@@ -1053,6 +1102,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_object_random_hash, setup, teardown),
         cmocka_unit_test_setup_teardown(test_object_random_param, setup, teardown),
         cmocka_unit_test_setup_teardown(test_object_random_render, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_topology_render, setup, teardown),
         cmocka_unit_test(test_object_random_values),
         cmocka_unit_test_setup_teardown(test_object_random_bad, setup, teardown),
     };
