@@ -129,6 +129,38 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
     return L;
 }
 
+/* Point lights with a radius, as rays after a specular (delta) bounce see
+ * them: Cycles 3.4 intersects a point light of radius r as a disc of radius r
+ * facing the ray's origin, of radiance intensity / (pi r^2) (its eval_fac
+ * (1/4pi) (1/(pi r^2)) times the power).  Light sampling cannot reach such
+ * paths, so they take the full weight (Cycles' PATH_RAY_MIS_SKIP); after any
+ * other bounce the light stays a point, sampled only. */
+static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax)
+{
+    sp__v3 L = sp__v3_make(0, 0, 0);
+    for (size_t i = 0; i < f->light_count; i++) {
+        const sp__rlight *l = &f->lights[i];
+        if (l->type != SP__DESC_POINT || !(l->radius > 0) || !(l->intensity > 0))
+            continue;
+        sp__v3 d = sp__v3_sub(l->position, org);
+        float t = sp__v3_dot(d, dir);          /* the disc's plane along the ray */
+        float d2 = sp__v3_dot(d, d);
+        if (!(t > 0) || d2 <= l->radius * l->radius)
+            continue;
+        /* the disc faces org: its plane holds the centre, normal d; the ray
+         * meets it at distance d2 / t */
+        float th = d2 / t;
+        if (!(th < tmax))
+            continue;
+        sp__v3 q = sp__v3_sub(sp__v3_add(org, sp__v3_scale(dir, th)), l->position);
+        if (sp__v3_dot(q, q) > l->radius * l->radius)
+            continue;
+        L = sp__v3_add(L, sp__v3_scale(l->color,
+                                       l->intensity / (SP__PI * l->radius * l->radius)));
+    }
+    return L;
+}
+
 /* A direction in the cone around axis with cos(half angle) = cmax. */
 static sp__v3 sample_cone(sp__v3 axis, float cmax, float u1, float u2)
 {
@@ -157,7 +189,8 @@ static int same_side(const sp__hitinfo *h, sp__v3 dir, sp__v3 wi_local, sp__v3 w
 /* The solid-angle density with which emitter_light samples the point of
  * hit (a hit of an emitting triangle at distance hit->t along the unit dir,
  * geometric normal ng), for the MIS weight of a BSDF ray that found it. */
-static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir)
+/* t: the distance from the last scattering (through Transparent surfaces) */
+static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir, float t)
 {
     size_t base = f->emit_base[hit->instance];
     if (base == SIZE_MAX)
@@ -167,7 +200,7 @@ static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v
     float cl = fabsf(sp__v3_dot(ng, dir));
     if (!(prob > 0) || !(f->emit_area[e] > 0))
         return 0;
-    return prob / f->emit_area[e] * hit->t * hit->t / cl; /* cl = 0: infinite, weight 0 */
+    return prob / f->emit_area[e] * t * t / cl; /* cl = 0: infinite, weight 0 */
 }
 
 /* One light sample of the emitting triangles: a triangle by its weight
@@ -399,6 +432,8 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
     sp__v3 Lw = L;              /* catcher path: without the objects */
     float last_pdf = 0;
     int specular = 0;
+    int camera = 1;             /* no scattering yet: only straight passes (Transparent) */
+    float mis_t = 0;            /* the straight passes' length since the last scattering */
     uint32_t dim = *dimp, group = UINT32_MAX;
     float cache[4];
     size_t nlights = f->light_count + (f->env ? 1 : 0);
@@ -415,8 +450,12 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
         sp__hit hit;
         if (without && bounce == 1) /* the objects absent: the first bounce escapes */
             Lw = sp__v3_add(Lw, sp__v3_mul(beta, escaped(f, dir, 0, last_pdf, specular)));
-        if (!sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit)) {
-            L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, bounce == 0, last_pdf, specular)));
+        int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
+        if (!camera && specular && f->point_disc_count)
+            L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir,
+                                                           seen ? hit.t : INFINITY)));
+        if (!seen) {
+            L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, camera, last_pdf, specular)));
             break;
         }
         if (bounce == 0 && cs && !cs->hit && is_catcher(f, &hit)) {
@@ -463,9 +502,10 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
          * non-specular bounce with the MIS weight against its light
          * sampling (direct_light) */
         if (sp__v3_max_component(emission) > 0) {
-            if (bounce > 0 && !specular && f->emit_count)
+            if (!camera && !specular && f->emit_count)
                 emission = sp__v3_scale(
-                    emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir)));
+                    emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir,
+                                                                    mis_t + hit.t)));
             L = sp__v3_add(L, sp__v3_mul(beta, emission));
             if (without && bounce == 0)
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, emission));
@@ -522,6 +562,27 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             if (!(sp__v3_max_component(w) > 0) || !sp__finite3(w))
                 break;
         }
+        if (flags & SP__BSDF_STRAIGHT) {
+            /* a Transparent closure: the ray goes on as it was (Cycles' transparent
+             * bounce): the same ray type for the Light Path node and the lights, the
+             * MIS state of the last scattering (lights and emitters reached through
+             * transparency are weighted against that scattering's light sampling, which
+             * saw them through the transparent shadows) */
+            beta = sp__v3_mul(beta, w);
+            mis_t += hit.t;
+            dir = next;
+            org = offset_point(h.p, h.ng, dir);
+            if (bounce >= 3) {
+                float q = sp__fminf(0.95f, sp__v3_max_component(beta));
+                if (rr >= q)
+                    break;
+                beta = sp__v3_scale(beta, 1.0f / q);
+            }
+            bounce++;
+            continue;
+        }
+        camera = 0;
+        mis_t = 0;
         /* what the next hit's Light Path node sees */
         pi.flags = (flags & SP__BSDF_TRANSMIT) ? SP__PATH_TRANSMIT : SP__PATH_REFLECT;
         if (flags & SP__BSDF_DIFFUSE) {
