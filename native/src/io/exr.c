@@ -153,6 +153,22 @@ static const sp__exr_attribute *options_attributes(const sp__exr_options *o, siz
     return o->attributes;
 }
 
+/* The data window's origin and the display window's size of the options. */
+static void options_windows(const sp__exr_options *o, int width, int height, int *dx, int *dy,
+                            int *dw, int *dh)
+{
+    *dx = *dy = 0;
+    *dw = width;
+    *dh = height;
+    if (!o || o->struct_size < offsetof(sp__exr_options, display_height) +
+                                   sizeof o->display_height || o->display_width == 0)
+        return;
+    *dx = o->data_x;
+    *dy = o->data_y;
+    *dw = o->display_width;
+    *dh = o->display_height;
+}
+
 /* Names OpenEXRCore writes itself (exr_initialize_required_attr_simple,
  * exr_add_channel): a caller's attribute may not take them. */
 static int reserved_name(const char *name)
@@ -258,6 +274,15 @@ static sp_status check_args(const char *path, int width, int height,
             return SP_ERROR_INVALID_ARGUMENT;
         }
         *compression = options->compression;
+        int dx, dy, dw, dh;
+        options_windows(options, width, height, &dx, &dy, &dw, &dh);
+        if (dx > 0 || dy > 0 || dw < 1 || dh < 1 || (int64_t)dx + width < dw ||
+            (int64_t)dy + height < dh) {
+            set_error(error, path,
+                      "invalid arguments: the display window 0,0 %dx%d is not inside the data "
+                      "window %d,%d %dx%d", dw, dh, dx, dy, width, height);
+            return SP_ERROR_INVALID_ARGUMENT;
+        }
         st = check_attributes(path, options, error);
         if (st != SP_OK)
             return st;
@@ -359,8 +384,8 @@ static exr_result_t add_attributes(exr_context_t ctx, int part,
 }
 
 static sp_status write_exr_with(exr_errors *errs, const char *path, const char *tmp,
-                                int width, int height, const sp__exr_channel **sorted,
-                                size_t count, int compression,
+                                int width, int height, const int win[4],
+                                const sp__exr_channel **sorted, size_t count, int compression,
                                 const sp__exr_attribute *attrs, size_t attr_count,
                                 char **error)
 {
@@ -400,9 +425,26 @@ static sp_status write_exr_with(exr_errors *errs, const char *path, const char *
     rv = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part);
     if (rv == EXR_ERR_SUCCESS && longnames)
         rv = exr_set_longname_support(ctx, 1);
-    if (rv == EXR_ERR_SUCCESS)
+    if (rv == EXR_ERR_SUCCESS && win[0] == 0 && win[1] == 0 && win[2] == width &&
+        win[3] == height) {
         rv = exr_initialize_required_attr_simple(ctx, part, width, height,
                                                  comp[compression]);
+    } else if (rv == EXR_ERR_SUCCESS) {
+        /* overscan: the data window reaches beyond the display window */
+        exr_attr_box2i_t display, data;
+        exr_attr_v2f_t centre;
+        memset(&display, 0, sizeof display);
+        memset(&data, 0, sizeof data);
+        memset(&centre, 0, sizeof centre);
+        display.max.x = win[2] - 1;
+        display.max.y = win[3] - 1;
+        data.min.x = win[0];
+        data.min.y = win[1];
+        data.max.x = win[0] + width - 1;
+        data.max.y = win[1] + height - 1;
+        rv = exr_initialize_required_attr(ctx, part, &display, &data, 1.0f, &centre, 1.0f,
+                                          EXR_LINEORDER_INCREASING_Y, comp[compression]);
+    }
     for (size_t i = 0; i < count && rv == EXR_ERR_SUCCESS; i++)
         rv = exr_add_channel(ctx, part, sorted[i]->name, type_exr(sorted[i]->type),
                              EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
@@ -432,7 +474,7 @@ static sp_status write_exr_with(exr_errors *errs, const char *path, const char *
 
     for (int y = 0; y < height && rv == EXR_ERR_SUCCESS; y += lines_per_chunk) {
         exr_chunk_info_t cinfo;
-        rv = exr_write_scanline_chunk_info(ctx, part, y, &cinfo);
+        rv = exr_write_scanline_chunk_info(ctx, part, win[1] + y, &cinfo);
         if (rv != EXR_ERR_SUCCESS)
             break;
         if (!enc_init) {
@@ -449,7 +491,7 @@ static sp_status write_exr_with(exr_errors *errs, const char *path, const char *
             break;
         }
         int lines = cinfo.height;
-        if (lines < 1 || lines > lines_per_chunk || cinfo.start_y != y) {
+        if (lines < 1 || lines > lines_per_chunk || cinfo.start_y != win[1] + y) {
             rv = EXR_ERR_INVALID_ARGUMENT;
             break;
         }
@@ -500,7 +542,7 @@ static sp_status write_exr_with(exr_errors *errs, const char *path, const char *
 }
 
 static sp_status write_exr(const char *path, const char *tmp, int width,
-                           int height, const sp__exr_channel **sorted,
+                           int height, const int win[4], const sp__exr_channel **sorted,
                            size_t count, int compression,
                            const sp__exr_attribute *attrs, size_t attr_count,
                            char **error)
@@ -508,7 +550,7 @@ static sp_status write_exr(const char *path, const char *tmp, int width,
     exr_errors errs;
     errs.message[0] = '\0';
     current_errors = &errs;
-    sp_status st = write_exr_with(&errs, path, tmp, width, height, sorted, count,
+    sp_status st = write_exr_with(&errs, path, tmp, width, height, win, sorted, count,
                                   compression, attrs, attr_count, error);
     current_errors = NULL;
     return st;
@@ -550,7 +592,9 @@ sp_status sp__exr_write(const char *path, int width, int height,
     size_t attr_count;
     const sp__exr_attribute *attrs = options_attributes(options, &attr_count);
     errno = 0;
-    st = write_exr(path, tmp, width, height, sorted, count, compression, attrs,
+    int win[4];
+    options_windows(options, width, height, &win[0], &win[1], &win[2], &win[3]);
+    st = write_exr(path, tmp, width, height, win, sorted, count, compression, attrs,
                    attr_count, error);
     if (st == SP_OK && rename(tmp, path) != 0) {
         set_error(error, path, "cannot rename the temporary file onto it: %s",

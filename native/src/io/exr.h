@@ -95,14 +95,25 @@ typedef struct sp__exr_options {
     const sp__exr_attribute *attributes; /* count entries, read during the
                                             call only; NULL when count is 0 */
     size_t attribute_count;
+    /* since overscan (docs/post.md#overscan): the data window's top-left
+     * pixel (data_x, data_y) and the display window (0, 0) ..
+     * (display_width - 1, display_height - 1), which must lie inside the
+     * data window; display_width 0: the display window is the data window
+     * (and data_x, data_y must be 0). */
+    int data_x, data_y;
+    int display_width, display_height;
 } sp__exr_options;
 
-#define SP__EXR_OPTIONS_DEFAULT { sizeof(sp__exr_options), SP__EXR_COMPRESSION_ZIP, NULL, 0 }
+#define SP__EXR_OPTIONS_DEFAULT                                                               \
+    { sizeof(sp__exr_options), SP__EXR_COMPRESSION_ZIP, NULL, 0, 0, 0, 0, 0 }
 
 /*
  * sp__exr_write - write one single-part scanline EXR of width x height
- * pixels (display window = data window = (0,0)-(width-1,height-1), pixel
- * aspect 1, increasing line order) holding `count` channels.  options may be
+ * pixels (the data window; display window = data window =
+ * (0,0)-(width-1,height-1) unless the options set a display window and a
+ * data window origin; pixel aspect 1, increasing line order) holding
+ * `count` channels.  The channels' pixel (0, 0) is the data window's
+ * top-left pixel.  options may be
  * NULL (SP__EXR_OPTIONS_DEFAULT); its attributes are added to the header
  * (long-name support is switched on when a channel or attribute name is
  * longer than 31 bytes).  The output is deterministic: the same

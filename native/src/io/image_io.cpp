@@ -490,7 +490,7 @@ sp_status read_named(const char *path, const sp__named_channel *channels, size_t
     if (st != SP_OK)
         return st;
     const OIIO::ImageSpec spec = in->spec();
-    if (spec.width != width || spec.height != height || spec.x != 0 || spec.y != 0) {
+    if (spec.width != width || spec.height != height) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "the image is %d x %d pixels (at %d, %d), not %d x %d",
                       spec.width, spec.height, spec.x, spec.y, width, height);
@@ -696,6 +696,38 @@ sp_status sp__image_read_named(const char *path, const sp__named_channel *channe
         values[a] = nullptr;
     }
     return st;
+}
+
+sp_status sp__image_windows(const char *path, int data[4], int display[4], char **error)
+{
+    if (error)
+        *error = nullptr;
+    for (int k = 0; k < 4; k++)
+        data[k] = display[k] = 0;
+    try {
+        std::unique_ptr<OIIO::ImageInput> in;
+        sp_status st = open_input(path, in, error);
+        if (st != SP_OK)
+            return st;
+        const OIIO::ImageSpec &spec = in->spec();
+        data[0] = spec.x;
+        data[1] = spec.y;
+        data[2] = spec.width;
+        data[3] = spec.height;
+        display[0] = spec.full_x;
+        display[1] = spec.full_y;
+        display[2] = spec.full_width;
+        display[3] = spec.full_height;
+        in->close();
+        (void)in->geterror();
+        return SP_OK;
+    } catch (const std::bad_alloc &) {
+        set_error(error, path, "out of memory");
+        return SP_ERROR_OUT_OF_MEMORY;
+    } catch (...) {
+        set_error(error, path, "cannot read its header");
+        return SP_ERROR_INVALID_INPUT;
+    }
 }
 
 sp_status sp__image_info(const char *path, int *width, int *height,

@@ -113,6 +113,14 @@ sp_status sp__image_info(const char *path, int *width, int *height,
                          int *channels, char **error);
 
 /*
+ * sp__image_windows - the data window (x, y, width, height) and the display
+ * window (x, y, width, height) of an image's header (an EXR with overscan:
+ * the data window reaches beyond the display window; other images: both
+ * the same).  Statuses and messages as sp__image_info; 0s on failure.
+ */
+sp_status sp__image_windows(const char *path, int data[4], int display[4], char **error);
+
+/*
  * sp__image_read_ids - one integer channel, values as stored (no scaling):
  * the UINT id passes of an EXR written by sp__exr_write (the renderer's
  * "ViewLayer.IndexOB.X", "ViewLayer.IndexClass.X", "ViewLayer.IndexMA.X")
@@ -134,8 +142,9 @@ sp_status sp__image_read_ids(const char *path, const char *channel,
  * sp__image_read_named - named channels of a multi-channel file (the EXR
  * passes of sp__exr_write: "ViewLayer.Combined.R", "ViewLayer.IndexOB.X",
  * ...) as stored: half and float channels as their float values, uint
- * channels as (float)value (not normalised; exact below 2^24).  The file
- * must be width x height pixels with its data window at (0, 0).  Value of
+ * channels as (float)value (not normalised; exact below 2^24).  The file's
+ * data window (wherever its origin: overscan) must be width x height
+ * pixels.  Value of
  * pixel i of channel k: channels[k].data[i * channels[k].stride] (caller's
  * buffers, width * height pixels).
  *

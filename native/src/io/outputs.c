@@ -109,9 +109,9 @@ sp_status sp_frame_annotations(const sp_frame *f, sp_object_annotation **out, si
         minx[4 * i + 3] = 0;          /* max y */
     }
     const float *inst = sp__frame_label_pass(f, 0);
-    for (uint32_t y = 0; y < f->height; y++)
-        for (uint32_t x = 0; x < f->width; x++) {
-            uint32_t id = (uint32_t)inst[(size_t)y * f->width + x];
+    for (uint32_t y = 0; y < f->out_height; y++)
+        for (uint32_t x = 0; x < f->out_width; x++) {
+            uint32_t id = (uint32_t)inst[(size_t)y * f->out_width + x];
             if (id == 0)
                 continue;
             for (size_t i = 0; i < n; i++) {
@@ -240,10 +240,22 @@ static sp_status write_json(const sp_frame *f, const char *path, const char *bas
     sp__buf_puts(&b, "\n  }");
     json_post(&b, f);
     sp__buf_printf(&b, ",\n  \"image\": {\"width\": %u, \"height\": %u, \"spp\": %u, "
-                       "\"file\": \"%s.%s\", \"exr\": \"%s.exr\"%s%s%s},\n  \"objects\": [",
-                   f->width, f->height, f->samples, base, image_ext(f), base,
+                       "\"file\": \"%s.%s\", \"exr\": \"%s.exr\"%s%s%s",
+                   f->out_width, f->out_height, f->samples, base, image_ext(f), base,
                    f->post_geometric ? ", \"labels_exr\": \"" : "",
                    f->post_geometric ? base : "", f->post_geometric ? "_post.exr\"" : "");
+    if (f->width != f->out_width || f->height != f->out_height) {
+        /* the EXR's render reaches beyond the picture (docs/post.md#overscan) */
+        uint32_t needed[4];
+        sp__frame_needed_overscan(f, needed);
+        sp__buf_printf(&b, ",\n    \"overscan\": {\"left\": %u, \"top\": %u, \"right\": %u, "
+                           "\"bottom\": %u, \"render_width\": %u, \"render_height\": %u, "
+                           "\"needed\": [%u, %u, %u, %u]}",
+                       f->os_left, f->os_top, f->width - f->out_width - f->os_left,
+                       f->height - f->out_height - f->os_top, f->width, f->height, needed[0],
+                       needed[1], needed[2], needed[3]);
+    }
+    sp__buf_puts(&b, "},\n  \"objects\": [");
     for (size_t i = 0; i < n; i++) {
         sp__buf_puts(&b, i ? ",\n    " : "\n    ");
         sp__buf_printf(&b, "{\"instance\": %u, \"name\": ", a[i].instance);
@@ -477,7 +489,7 @@ static void camera_matrices(const sp_frame *f, float w2c[16], float w2ndc[16])
     cam[3][3] = 1;
     /* camera (x, y, z), z > 0 in front -> pixel (px, py):
      * px = cx + (fx x - skew y) / z, py = cy - fy y / z; NDC = pixel / size */
-    double W = f->width, H = f->height;
+    double W = f->out_width, H = f->out_height;   /* the display window */
     double proj[4][4] = {{f->fx / W, -f->skew / W, f->cx / W, 0},
                          {0, -f->fy / H, f->cy / H, 0},
                          {0, 0, 0, 1},
@@ -599,11 +611,13 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
         sp__diag_addf(diag, out_dir, 0, "cannot create the output folder");
         return SP_ERROR_IO;
     }
-    size_t np = (size_t)f->width * f->height;
-    int w = (int)f->width, h = (int)f->height;
+    /* the film (the EXR) is width x height, the picture and labels out_width x
+     * out_height: they differ with overscan */
+    size_t np = (size_t)f->width * f->height, no = (size_t)f->out_width * f->out_height;
+    int w = (int)f->out_width, h = (int)f->out_height;
     uint32_t *ids = malloc(np * 3 * sizeof *ids);
-    uint16_t *ids16 = malloc(np * sizeof *ids16);
-    float *rgb = malloc(np * 3 * sizeof *rgb);
+    uint16_t *ids16 = malloc(no * sizeof *ids16);
+    float *rgb = malloc(no * 3 * sizeof *rgb);
     char *path = NULL, *err = NULL;
     crypto cm;
     /* a frame made from an EXR copies it: no Cryptomatte to build */
@@ -657,7 +671,11 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
     char key[17], samples[16];
     snprintf(key, sizeof key, "%016" PRIx64, f->desc.render_key);
     snprintf(samples, sizeof samples, "%" PRIu32, f->samples);
-    sp__exr_attribute attr[5 + 4 * CRYPTO_TYPES] = {
+    char overscan[64];
+    snprintf(overscan, sizeof overscan, "%" PRIu32 " %" PRIu32 " %" PRIu32 " %" PRIu32,
+             f->os_left, f->os_top, f->width - f->out_width - f->os_left,
+             f->height - f->out_height - f->os_top);
+    sp__exr_attribute attr[6 + 4 * CRYPTO_TYPES] = {
         {"chromaticities", SP__EXR_ATTR_CHROMATICITIES, NULL,
          {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}},
         {"worldToCamera", SP__EXR_ATTR_M44F, NULL, {0}},
@@ -667,6 +685,9 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
     };
     camera_matrices(f, attr[1].values, attr[2].values);
     size_t nattr = 5;
+    if (f->width != f->out_width || f->height != f->out_height)
+        attr[nattr++] = (sp__exr_attribute){sp__exr_attr_overscan, SP__EXR_ATTR_STRING, overscan,
+                                            {0}};
     for (int t = 0; t < CRYPTO_TYPES; t++) {
         const char *values[4] = {cm.layer_name[t], "MurmurHash3_32", "uint32_to_float32",
                                  cm.manifest[t].data};
@@ -677,6 +698,11 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
     sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
     opt.attributes = attr;
     opt.attribute_count = nattr;
+    /* the overscan: a data window around the display window (the output) */
+    opt.data_x = -(int)f->os_left;
+    opt.data_y = -(int)f->os_top;
+    opt.display_width = w;
+    opt.display_height = h;
     path = sp__asprintf("%s/%s.exr", out_dir, base);
     if (!path)
         goto fail;
@@ -684,17 +710,18 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
         /* a frame made from an EXR (sp_frame_load_rendered): that EXR */
         if ((st = copy_file(f->source_exr, path, &err)) != SP_OK)
             goto fail;
-    } else if ((st = sp__exr_write(path, w, h, ch, nch, &opt, &err)) != SP_OK) {
+    } else if ((st = sp__exr_write(path, (int)f->width, (int)f->height, ch, nch, &opt, &err)) !=
+               SP_OK) {
         goto fail;
     }
     free(path);
     if (f->post_geometric) {
         /* the label passes as the processed picture shows them */
-        for (size_t i = 0; i < np; i++)
+        for (size_t i = 0; i < no; i++)
             for (int k = 0; k < 3; k++)
                 ids[3 * i + k] = (uint32_t)f->post_ids[k][i];
         sp__exr_channel pch[LABEL_CHANNELS];
-        label_channels(pch, f->post_depth, f->post_normal, f->post_albedo, ids, f->width);
+        label_channels(pch, f->post_depth, f->post_normal, f->post_albedo, ids, f->out_width);
         /* the pinhole camera matrices and the Cryptomatte layers do not
          * describe the warped passes: only the primaries */
         sp__exr_options popt = SP__EXR_OPTIONS_DEFAULT;
@@ -710,10 +737,9 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
     /* the picture is opaque (background included); coverage is in the
      * EXR's A channel.  With <post>: the processed picture. */
     int encode = !(f->post_rgba && f->post_display);   /* sRGB-encode linear values */
-    for (size_t i = 0; i < np; i++)
+    for (size_t i = 0; i < no; i++)
         for (int k = 0; k < 3; k++)
-            rgb[3 * i + k] = f->post_rgba ? f->post_rgba[4 * i + k]
-                                          : sp__frame_picture_value(f->beauty[4 * i + k]);
+            rgb[3 * i + k] = f->post_rgba[4 * i + k];
     if (!path)
         goto fail;
     if ((f->desc.post.enabled >> SP__POST_JPEG) & 1u)
@@ -724,7 +750,7 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
         goto fail;
     for (int pass = 0; pass < 2; pass++) {
         const float *src = sp__frame_label_pass(f, pass);
-        for (size_t i = 0; i < np; i++)
+        for (size_t i = 0; i < no; i++)
             ids16[i] = src[i] > 65535 ? 65535 : (uint16_t)src[i];
         free(path);
         path = sp__asprintf("%s/%s_%s.png", out_dir, base, pass ? "class" : "instance");
@@ -793,13 +819,13 @@ void sp_coco_free(sp_coco *c)
 static void rle(sp__buf *b, const sp_frame *f, uint32_t id)
 {
     const float *inst = sp__frame_label_pass(f, 0);
-    sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->height, f->width);
+    sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->out_height, f->out_width);
     int value = 0;
     uint64_t run = 0;
     int first = 1;
-    for (uint32_t x = 0; x < f->width; x++)
-        for (uint32_t y = 0; y < f->height; y++) {
-            int v = (uint32_t)inst[(size_t)y * f->width + x] == id;
+    for (uint32_t x = 0; x < f->out_width; x++)
+        for (uint32_t y = 0; y < f->out_height; y++) {
+            int v = (uint32_t)inst[(size_t)y * f->out_width + x] == id;
             if (v != value) {
                 sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
                 first = 0;
@@ -833,7 +859,7 @@ static sp_status coco_entries(const sp_frame *f, const char *image_file, uint64_
     sp__buf_puts(images, *image_count ? sep : sep + 1);
     sp__buf_printf(images, "{\"id\": %llu, \"file_name\": ", (unsigned long long)image_id);
     json_string(images, image_file);
-    sp__buf_printf(images, ", \"width\": %u, \"height\": %u}", f->width, f->height);
+    sp__buf_printf(images, ", \"width\": %u, \"height\": %u}", f->out_width, f->out_height);
     (*image_count)++;
     for (size_t i = 0; i < n; i++) {
         if (!a[i].pixels || !a[i].annotated)   /* distractors are not labelled */

@@ -176,47 +176,71 @@ void sp__lens_map(const sp__lens *lens, const sp__pinhole *k, double scale,
         }
 }
 
-void sp__warp(const float *src, float *out, uint32_t width, uint32_t height,
-              uint32_t channels, uint32_t first, uint32_t count, const float *map,
-              sp__warp_filter filter, float outside)
+int sp__warp_nearest_pixel(float u, float v, uint32_t src_width, uint32_t src_height,
+                           int32_t src_x0, int32_t src_y0, size_t *index)
+{
+    if (!(u >= (float)src_x0 && v >= (float)src_y0 &&
+          u <= (float)((int64_t)src_x0 + src_width) &&
+          v <= (float)((int64_t)src_y0 + src_height)))   /* also NaN */
+        return 0;
+    int64_t i = (int64_t)floorf(u) - src_x0, j = (int64_t)floorf(v) - src_y0;
+    if (i < 0)
+        i = 0;
+    if (j < 0)
+        j = 0;
+    if (i >= (int64_t)src_width)
+        i = (int64_t)src_width - 1;
+    if (j >= (int64_t)src_height)
+        j = (int64_t)src_height - 1;
+    *index = (size_t)j * src_width + (size_t)i;
+    return 1;
+}
+
+void sp__warp_region(const float *src, uint32_t src_width, uint32_t src_height, int32_t src_x0,
+                     int32_t src_y0, float *out, uint32_t width, uint32_t height,
+                     uint32_t channels, uint32_t first, uint32_t count, const float *map,
+                     sp__warp_filter filter, float outside)
 {
     uint32_t c0 = count ? first : 0, c1 = count ? first + count : channels;
     if (c1 > channels)
         c1 = channels;
     size_t n = (size_t)width * height;
+    long wm = (long)src_width - 1, hm = (long)src_height - 1;
     for (size_t p = 0; p < n; p++) {
         float u = map[2 * p], v = map[2 * p + 1];
         float *o = out + p * channels;
-        int inside = u >= 0.0f && v >= 0.0f && u <= (float)width && v <= (float)height;
-        if (!inside) {   /* also NaN */
-            for (uint32_t c = c0; c < c1; c++)
-                o[c] = outside;
-            continue;
-        }
         if (filter == SP__WARP_NEAREST) {
-            uint32_t i = (uint32_t)u, j = (uint32_t)v;
-            if (i >= width)
-                i = width - 1;
-            if (j >= height)
-                j = height - 1;
-            const float *s = src + ((size_t)j * width + i) * channels;
+            size_t q;
+            if (!sp__warp_nearest_pixel(u, v, src_width, src_height, src_x0, src_y0, &q)) {
+                for (uint32_t c = c0; c < c1; c++)
+                    o[c] = outside;
+                continue;
+            }
+            const float *s = src + q * channels;
             for (uint32_t c = c0; c < c1; c++)
                 o[c] = s[c];
             continue;
         }
+        if (!(u >= (float)src_x0 && v >= (float)src_y0 &&
+              u <= (float)((int64_t)src_x0 + src_width) &&
+              v <= (float)((int64_t)src_y0 + src_height))) {   /* also NaN */
+            for (uint32_t c = c0; c < c1; c++)
+                o[c] = outside;
+            continue;
+        }
+        /* weights in the output's coordinates, taps offset into the source */
         float sx = u - 0.5f, sy = v - 0.5f;
         float fx0 = floorf(sx), fy0 = floorf(sy);
         float tx = sx - fx0, ty = sy - fy0;
-        long x0 = (long)fx0, y0 = (long)fy0, x1 = x0 + 1, y1 = y0 + 1;
-        long wm = (long)width - 1, hm = (long)height - 1;
+        long x0 = (long)fx0 - src_x0, y0 = (long)fy0 - src_y0, x1 = x0 + 1, y1 = y0 + 1;
         x0 = x0 < 0 ? 0 : x0 > wm ? wm : x0;
         x1 = x1 < 0 ? 0 : x1 > wm ? wm : x1;
         y0 = y0 < 0 ? 0 : y0 > hm ? hm : y0;
         y1 = y1 < 0 ? 0 : y1 > hm ? hm : y1;
-        const float *s00 = src + ((size_t)y0 * width + (size_t)x0) * channels;
-        const float *s10 = src + ((size_t)y0 * width + (size_t)x1) * channels;
-        const float *s01 = src + ((size_t)y1 * width + (size_t)x0) * channels;
-        const float *s11 = src + ((size_t)y1 * width + (size_t)x1) * channels;
+        const float *s00 = src + ((size_t)y0 * src_width + (size_t)x0) * channels;
+        const float *s10 = src + ((size_t)y0 * src_width + (size_t)x1) * channels;
+        const float *s01 = src + ((size_t)y1 * src_width + (size_t)x0) * channels;
+        const float *s11 = src + ((size_t)y1 * src_width + (size_t)x1) * channels;
         for (uint32_t c = c0; c < c1; c++) {
             float a = s00[c] + tx * (s10[c] - s00[c]);
             float b = s01[c] + tx * (s11[c] - s01[c]);
@@ -224,3 +248,70 @@ void sp__warp(const float *src, float *out, uint32_t width, uint32_t height,
         }
     }
 }
+
+void sp__warp(const float *src, float *out, uint32_t width, uint32_t height,
+              uint32_t channels, uint32_t first, uint32_t count, const float *map,
+              sp__warp_filter filter, float outside)
+{
+    sp__warp_region(src, width, height, 0, 0, out, width, height, channels, first, count, map,
+                    filter, outside);
+}
+
+/* Widen the bounds lo[2], hi[2] by the source of output position (ud, vd). */
+static void overscan_sample(const sp__lens *lens, const sp__pinhole *k, double scale, double ud,
+                            double vd, double lo[2], double hi[2])
+{
+    if (scale != 1.0) {
+        ud = k->cx + (ud - k->cx) / scale;
+        vd = k->cy + (vd - k->cy) / scale;
+    }
+    double u, v;
+    if (sp__lens_undistort_pixel(lens, k, ud, vd, &u, &v) != 0)
+        return;
+    /* as the map stores it */
+    u = (float)u;
+    v = (float)v;
+    lo[0] = u < lo[0] ? u : lo[0];
+    lo[1] = v < lo[1] ? v : lo[1];
+    hi[0] = u > hi[0] ? u : hi[0];
+    hi[1] = v > hi[1] ? v : hi[1];
+}
+
+void sp__lens_overscan(const sp__lens *lens, const sp__pinhole *k, const double *scales,
+                       size_t nscales, uint32_t width, uint32_t height, uint32_t max_x,
+                       uint32_t max_y, uint32_t margin[4])
+{
+    margin[0] = margin[1] = margin[2] = margin[3] = 0;
+    if (!width || !height)
+        return;
+    double lo[2] = {0, 0}, hi[2] = {width, height};
+    static const double one = 1.0;
+    if (!scales || !nscales) {
+        scales = &one;
+        nscales = 1;
+    }
+    for (size_t s = 0; s < nscales; s++) {
+        double sc = scales[s];
+        for (uint32_t i = 0; i < width; i++) {
+            overscan_sample(lens, k, sc, i + 0.5, 0.5, lo, hi);
+            overscan_sample(lens, k, sc, i + 0.5, height - 0.5, lo, hi);
+        }
+        for (uint32_t j = 0; j < height; j++) {
+            overscan_sample(lens, k, sc, 0.5, j + 0.5, lo, hi);
+            overscan_sample(lens, k, sc, width - 0.5, j + 0.5, lo, hi);
+        }
+        for (uint32_t j = 4; j < height; j += 8)
+            for (uint32_t i = 4; i < width; i += 8)
+                overscan_sample(lens, k, sc, i + 0.5, j + 0.5, lo, hi);
+    }
+    const double pad = 2;
+    double need[4] = {-lo[0], -lo[1], hi[0] - width, hi[1] - height};
+    const uint32_t cap[4] = {max_x, max_y, max_x, max_y};
+    for (int e = 0; e < 4; e++) {
+        if (!(need[e] > 0))
+            continue;
+        double m = ceil(need[e]) + pad;
+        margin[e] = m > cap[e] ? cap[e] : (uint32_t)m;
+    }
+}
+

@@ -101,4 +101,53 @@ void sp__warp(const float *src, float *out, uint32_t width, uint32_t height,
               uint32_t channels, uint32_t first, uint32_t count, const float *map,
               sp__warp_filter filter, float outside);
 
+/*
+ * sp__warp_region - sp__warp from a source image that covers another
+ * region of the output's pixel grid than the output itself (an overscanned
+ * render): source pixel (i, j), i < src_width, j < src_height, is pixel
+ * (i + src_x0, j + src_y0) of the output's grid, whose positions `map`
+ * holds (sp__lens_map of the output camera).  out is width x height.  A
+ * position outside [src_x0, src_x0 + src_width] x [src_y0, src_y0 +
+ * src_height] or NaN gives `outside`; bilinear taps are clamped to the
+ * source.  The weights and the nearest pixel are computed in the output's
+ * coordinates, so the result does not depend on how far the source
+ * reaches beyond what the map reads.  sp__warp is this with the source the
+ * output's own region (src_x0 = src_y0 = 0, the same size).
+ */
+void sp__warp_region(const float *src, uint32_t src_width, uint32_t src_height, int32_t src_x0,
+                     int32_t src_y0, float *out, uint32_t width, uint32_t height,
+                     uint32_t channels, uint32_t first, uint32_t count, const float *map,
+                     sp__warp_filter filter, float outside);
+
+/*
+ * sp__warp_nearest_pixel - the source pixel SP__WARP_NEAREST takes for the
+ * map position (u, v) (output grid coordinates) from a source region as in
+ * sp__warp_region: returns 1 and its index j * src_width + i, or 0 when the
+ * position is outside (or NaN).
+ */
+int sp__warp_nearest_pixel(float u, float v, uint32_t src_width, uint32_t src_height,
+                           int32_t src_x0, int32_t src_y0, size_t *index);
+
+/*
+ * sp__lens_overscan - how far beyond the width x height output image a
+ * pinhole render must reach for the lens (and the radial scales of lateral
+ * chromatic aberration: `scales`, `nscales` of them, each a channel
+ * magnified as in sp__lens_map; 1.0 is the lens alone) to find every
+ * output pixel's source: margin[0..3] = whole pixels left, top, right,
+ * bottom.  The inverse model is evaluated at every pixel centre of the
+ * border rows and columns (the source region of a lens's image is bounded
+ * by the image of its border) and, for lenses that are not one-to-one, of
+ * a grid of every 8th pixel inside; a source position outside the image
+ * [0, width] x [0, height] widens the margin on its side to reach it, plus
+ * 2 pixels (the bilinear taps and the float rounding of the map).  No
+ * margin when every source lies in the image (e.g. pincushion
+ * distortion); margins are capped at max_x (left, right) and max_y (top,
+ * bottom): beyond, the output stays unfilled.  Positions where the model
+ * has no inverse (beyond the fold of a strong barrel) are skipped: the lens
+ * records nothing there.  Deterministic: a function of its arguments.
+ */
+void sp__lens_overscan(const sp__lens *lens, const sp__pinhole *k, const double *scales,
+                       size_t nscales, uint32_t width, uint32_t height, uint32_t max_x,
+                       uint32_t max_y, uint32_t margin[4]);
+
 #endif

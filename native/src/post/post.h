@@ -100,4 +100,49 @@ sp_status sp__post_apply(const sp__post_params *p, sp__post_layers *layers);
 /* Whether the enabled effects move pixels (labels must be recomputed). */
 int sp__post_is_geometric(const sp__post_params *p);
 
+/*
+ * The rendered layers the stage starts from when they cover more of the
+ * image grid than the output (overscan, docs/post.md#overscan): source
+ * pixel (i, j) is pixel (i + x0, j + y0) of the output's grid (x0, y0 <= 0:
+ * minus the left and top margins).  Any pass may be NULL (then its output
+ * layer is left alone); the buffers are only read.
+ */
+typedef struct sp__post_source {
+    uint32_t width, height;
+    int32_t x0, y0;
+    const float *rgba, *depth, *normal, *albedo, *ids[3];
+} sp__post_source;
+
+/*
+ * sp__post_apply_from - the stage from `src` into `out`: the geometric
+ * effects resample the source region into out's width x height (through the
+ * maps of out->camera, the output's K), or, without them, out is the output
+ * region cut from the source; then the other effects run on out as in
+ * sp__post_apply.  out's buffers are caller-owned, out->width x
+ * out->height pixels (a layer of out is written only when src has it); src
+ * and out must not overlap.  The output region must lie inside the source
+ * (x0, y0 <= 0, x0 + width >= out width, ...): SP_ERROR_INVALID_ARGUMENT
+ * otherwise.
+ */
+sp_status sp__post_apply_from(const sp__post_params *p, const sp__post_source *src,
+                              sp__post_layers *out);
+
+/*
+ * sp__post_overscan - the margins (left, top, right, bottom, whole pixels)
+ * a render of out width x height with pinhole K `k` needs around it for the
+ * geometric effects of p (sp__lens_overscan with the lens and the red and
+ * blue magnifications of lateral chromatic aberration), each at most the
+ * image's own width (height); all 0 without geometric effects.
+ */
+void sp__post_overscan(const sp__post_params *p, const sp__pinhole *k, uint32_t width,
+                       uint32_t height, uint32_t margin[4]);
+
+/*
+ * sp__post_scratch_bytes - the most bytes of working buffers sp__post_apply
+ * or sp__post_apply_from allocate at once for p on an output of `pixels`
+ * pixels (its maps and copies; the caller's layers not counted).  For the
+ * frame's up-front memory estimate.
+ */
+size_t sp__post_scratch_bytes(const sp__post_params *p, size_t pixels);
+
 #endif

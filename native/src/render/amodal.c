@@ -71,28 +71,59 @@ typedef struct work {
     atomic_size_t next;
 } work;
 
+/* The lens of the scene's geometric image processing (labels follow the
+ * green channel: the lens alone), or NULL without one. */
+static const sp__lens *label_lens(const sp_frame *f, sp__lens *none)
+{
+    const sp__post_params *pp = &f->desc.post;
+    if (!sp__post_is_geometric(pp))
+        return NULL;
+    memset(none, 0, sizeof *none);
+    none->model = SP__LENS_NONE;
+    return (pp->enabled >> SP__POST_DISTORTION) & 1u ? &pp->lens : none;
+}
+
+/* Whether the picture shows the centre of pinhole grid pixel (i, j): inside
+ * the output image, or, through a lens, distorted into it on the branch the
+ * lens records (the inverse model finds the centre again). */
+static int shown(const sp_frame *f, const sp__lens *lens, int32_t i, int32_t j)
+{
+    int32_t W = (int32_t)f->out_width, H = (int32_t)f->out_height;
+    if (!lens)
+        return i >= 0 && j >= 0 && i < W && j < H;
+    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
+    double u = i + 0.5, v = j + 0.5, ud, vd, ub, vb;
+    sp__lens_distort_pixel(lens, &k, u, v, &ud, &vd);
+    if (!(ud >= 0 && vd >= 0 && ud < W && vd < H))
+        return 0;
+    return sp__lens_undistort_pixel(lens, &k, ud, vd, &ub, &vb) == 0 && fabs(ub - u) < 1e-3 &&
+           fabs(vb - v) < 1e-3;
+}
+
 static void trace_row(const sp_frame *f, target *t, int32_t j, row_result *r)
 {
     r->full = r->in = 0;
     r->minx = INT32_MAX;
     r->maxx = INT32_MIN;
-    int row_in = j >= 0 && j < (int32_t)f->height;
+    sp__lens none;
+    const sp__lens *lens = label_lens(f, &none);
     for (int32_t i = t->x0; i < t->x1; i++) {
         sp__v3 org, dir;
-        sp__camera_ray(f, i + 0.5, j + 0.5, &org, &dir); /* the index passes' rays */
+        /* the index passes' rays (the film's pixel of grid pixel (i, j)) */
+        sp__camera_ray(f, (double)i + f->os_left + 0.5, (double)j + f->os_top + 0.5, &org, &dir);
         sp__hit hit;
         if (!sp__tlas_intersect(t->tlas, org, dir, 0, INFINITY, &hit))
             continue;
         r->full++;
-        if (!row_in || i < 0 || i >= (int32_t)f->width)
+        if (t->mask && i >= t->mx0 && j >= t->my0 && i < t->mx0 + t->mw && j < t->my0 + t->mh)
+            t->mask[(size_t)(j - t->my0) * t->mw + (i - t->mx0)] = 1;
+        if (!shown(f, lens, i, j))
             continue;
         r->in++;
         if (i < r->minx)
             r->minx = i;
         if (i > r->maxx)
             r->maxx = i;
-        if (t->mask)
-            t->mask[(size_t)(j - t->my0) * t->mw + (i - t->mx0)] = 1;
     }
 }
 
@@ -114,7 +145,7 @@ static void project_rect(const sp_frame *f, size_t object, target *t)
 {
     const sp__robject *o = &f->objects[object];
     const sp__mesh *m = &o->model->mesh;
-    double W = f->width, H = f->height;
+    double W = f->out_width, H = f->out_height;
     double wx0 = -OVERSCAN * W, wx1 = (1 + OVERSCAN) * W;
     double wy0 = -OVERSCAN * H, wy1 = (1 + OVERSCAN) * H;
     double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
@@ -186,10 +217,13 @@ static sp_status target_init(const sp_frame *f, size_t object, int want_mask, ta
         sp__tlas_set_alpha(t->tlas, alpha_one, &t->au);
     }
     if (want_mask) {
-        t->mx0 = t->x0 > 0 ? t->x0 : 0;
-        t->my0 = t->y0 > 0 ? t->y0 : 0;
-        int32_t mx1 = t->x1 < (int32_t)f->width ? t->x1 : (int32_t)f->width;
-        int32_t my1 = t->y1 < (int32_t)f->height ? t->y1 : (int32_t)f->height;
+        /* the rectangle's part on the film (the output and its overscan) */
+        int32_t fx0 = -(int32_t)f->os_left, fy0 = -(int32_t)f->os_top;
+        int32_t fx1 = fx0 + (int32_t)f->width, fy1 = fy0 + (int32_t)f->height;
+        t->mx0 = t->x0 > fx0 ? t->x0 : fx0;
+        t->my0 = t->y0 > fy0 ? t->y0 : fy0;
+        int32_t mx1 = t->x1 < fx1 ? t->x1 : fx1;
+        int32_t my1 = t->y1 < fy1 ? t->y1 : fy1;
         t->mw = mx1 > t->mx0 ? mx1 - t->mx0 : 0;
         t->mh = my1 > t->my0 ? my1 - t->my0 : 0;
         size_t bytes = (size_t)t->mw * (size_t)t->mh;
@@ -254,38 +288,28 @@ static sp_status trace_all(const sp_frame *f, target *t, size_t nt, row_result *
     return SP_OK;
 }
 
-/* The picture's source pixel of every output pixel through the lens map of
- * the geometric image processing (as post.c warps the ids): -1 where the
- * lens sees outside the pinhole frame. */
-static int32_t *label_sources(const sp_frame *f)
+/* The film pixel (its index) each output pixel's labels come from through
+ * the lens map of the geometric image processing, as post.c warps the ids
+ * (sp__warp_nearest_pixel): -1 where the lens sees beyond the film. */
+static int64_t *label_sources(const sp_frame *f)
 {
-    const sp__post_params *pp = &f->desc.post;
     sp__lens none;
-    memset(&none, 0, sizeof none);
-    none.model = SP__LENS_NONE;
-    const sp__lens *lens = (pp->enabled >> SP__POST_DISTORTION) & 1u ? &pp->lens : &none;
-    size_t n = (size_t)f->width * f->height;
+    const sp__lens *lens = label_lens(f, &none);
+    size_t n = (size_t)f->out_width * f->out_height;
     float *map = malloc(2 * n * sizeof *map);
-    int32_t *src = malloc(n * sizeof *src);
-    if (!map || !src) {
+    int64_t *src = malloc(n * sizeof *src);
+    if (!map || !src || !lens) {
         free(map);
         free(src);
         return NULL;
     }
     sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
-    sp__lens_map(lens, &k, 1.0, f->width, f->height, map);
+    sp__lens_map(lens, &k, 1.0, f->out_width, f->out_height, map);
     for (size_t p = 0; p < n; p++) {
-        float u = map[2 * p], v = map[2 * p + 1];
-        if (!(u >= 0.0f && v >= 0.0f && u <= (float)f->width && v <= (float)f->height)) {
-            src[p] = -1;
-            continue;
-        }
-        uint32_t i = (uint32_t)u, j = (uint32_t)v;
-        if (i >= f->width)
-            i = f->width - 1;
-        if (j >= f->height)
-            j = f->height - 1;
-        src[p] = (int32_t)(j * f->width + i);
+        size_t q;
+        src[p] = sp__warp_nearest_pixel(map[2 * p], map[2 * p + 1], f->width, f->height,
+                                        -(int32_t)f->os_left, -(int32_t)f->os_top, &q)
+                     ? (int64_t)q : -1;
     }
     free(map);
     return src;
@@ -327,7 +351,7 @@ sp_status sp__frame_amodal(sp_frame *f)
     row_result *res = NULL;
     if (st == SP_OK)
         st = trace_all(f, t, nt, &res);
-    int32_t *src = NULL;
+    int64_t *src = NULL;
     if (st == SP_OK && warped && nt && !(src = label_sources(f)))
         st = SP_ERROR_OUT_OF_MEMORY;
     for (size_t k = 0; k < nt && st == SP_OK; k++) {
@@ -350,13 +374,14 @@ sp_status sp__frame_amodal(sp_frame *f)
             minx = miny = INT32_MAX;
             maxx = maxy = INT32_MIN;
             a->pixels = 0;
-            for (uint32_t y = 0; y < f->height; y++)
-                for (uint32_t x = 0; x < f->width; x++) {
-                    int32_t s = src[(size_t)y * f->width + x];
+            for (uint32_t y = 0; y < f->out_height; y++)
+                for (uint32_t x = 0; x < f->out_width; x++) {
+                    int64_t s = src[(size_t)y * f->out_width + x];
                     if (s < 0)
                         continue;
-                    int32_t si = s % (int32_t)f->width - t[k].mx0;
-                    int32_t sj = s / (int32_t)f->width - t[k].my0;
+                    /* the film pixel in grid coordinates, then in the mask */
+                    int64_t si = s % f->width - (int64_t)f->os_left - t[k].mx0;
+                    int64_t sj = s / f->width - (int64_t)f->os_top - t[k].my0;
                     if (si < 0 || sj < 0 || si >= t[k].mw || sj >= t[k].mh ||
                         !t[k].mask[(size_t)sj * t[k].mw + si])
                         continue;
@@ -400,10 +425,15 @@ sp_status sp__frame_amodal_mask(const sp_frame *f, size_t object, uint8_t *mask)
         st = trace_all(f, &t, 1, &res);
     free(res);
     if (st == SP_OK) {
-        memset(mask, 0, (size_t)f->width * f->height);
+        /* the output image's part of the mask (it covers the film) */
+        int32_t W = (int32_t)f->out_width, H = (int32_t)f->out_height;
+        memset(mask, 0, (size_t)W * H);
         for (int32_t j = 0; j < t.mh; j++)
-            memcpy(mask + (size_t)(t.my0 + j) * f->width + t.mx0, t.mask + (size_t)j * t.mw,
-                   (size_t)t.mw);
+            for (int32_t i = 0; i < t.mw; i++) {
+                int32_t x = t.mx0 + i, y = t.my0 + j;
+                if (x >= 0 && y >= 0 && x < W && y < H)
+                    mask[(size_t)y * W + x] = t.mask[(size_t)j * t.mw + i];
+            }
     }
     target_free(&t);
     return st;

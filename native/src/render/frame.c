@@ -39,27 +39,74 @@ static void film_free(sp_frame *f)
     f->beauty = f->depth = f->normal = f->albedo = f->instance = f->class_id = f->material = NULL;
 }
 
-/* Bytes per pixel of a frame: the film (sum 4 doubles; beauty, depth,
- * normal, albedo, instance, class, material and the shadow catcher pass: 17
- * floats) and the buffers of its outputs (3 ids, 16-bit ids, RGB); a shadow
- * catcher adds its 9 sums (9 doubles), not counted here. */
-#define SP__FRAME_BYTES_PER_PIXEL (4 * 8 + 17 * 4 + 3 * 4 + 2 + 3 * 4)
+/* Bytes per film pixel: the film (sum 4 doubles; beauty 4, depth, normal 3,
+ * albedo 3, instance, class, material, the shadow catcher pass 3 floats;
+ * Cryptomatte SP__CRYPTO_ENTRIES entries of 8 bytes), the beauty as the
+ * picture sees it (4 floats, while the image processing runs) and what
+ * writing the EXR adds (3 uint32 ids; the Cryptomatte channels, 3 types x 6
+ * ranks x 2 floats).  A shadow catcher adds its 9 sums (9 doubles). */
+#define SP__FRAME_BYTES_PER_PIXEL                                                      \
+    (4 * 8 + 17 * 4 + SP__CRYPTO_ENTRIES * 8 + 4 * 4 + 3 * 4 + 3 * 6 * 2 * 4)
+#define SP__FRAME_CATCHER_BYTES_PER_PIXEL (9 * 8)
+/* Bytes per output pixel: the image processing's result (RGBA, depth,
+ * normal, albedo, 3 ids: 14 floats), the picture's RGB floats and the
+ * 16-bit ids written from it, and the source index and lens map of the
+ * instance-alone labels under a geometric <post> (4 + 8). */
+#define SP__FRAME_OUT_BYTES_PER_PIXEL (14 * 4 + 3 * 4 + 2 + 4 + 8)
+
+uint64_t sp__frame_memory_estimate(const sp__scene_desc *d, uint32_t fw, uint32_t fh,
+                                   uint32_t ow, uint32_t oh)
+{
+    uint64_t film = (uint64_t)fw * fh, out = (uint64_t)ow * oh;
+    uint64_t need = film * SP__FRAME_BYTES_PER_PIXEL + out * SP__FRAME_OUT_BYTES_PER_PIXEL;
+    if (d->ground_mode == SP__GROUND_CATCHER)
+        need += film * SP__FRAME_CATCHER_BYTES_PER_PIXEL;
+    /* the stage's working buffers */
+    need += sp__post_scratch_bytes(&d->post, (size_t)out);
+    /* the instance-alone masks under a geometric <post>: at most the film
+     * per annotated object */
+    if (sp__post_is_geometric(&d->post))
+        for (size_t i = 0; i < d->object_count; i++)
+            need += d->objects[i].class_id >= 1 && d->objects[i].annotated ? film : 0;
+    /* the EXR writer's block: 16 rows of every channel (at most 4 bytes each,
+     * 14 + 36 + 3 of them) */
+    need += (uint64_t)fw * 16 * 53 * 4;
+    return need;
+}
 
 /* An image whose buffers cannot be had in this machine's memory is refused
  * up front, with the figure, before any resource is loaded. */
-static sp_status film_check(uint32_t w, uint32_t h, const char *path, sp_diagnostics *diag)
+static sp_status film_check(const sp_frame *f, const char *path, sp_diagnostics *diag)
 {
-    uint64_t need = (uint64_t)w * h * SP__FRAME_BYTES_PER_PIXEL;
+    uint64_t need = sp__frame_memory_estimate(&f->desc, f->width, f->height, f->out_width,
+                                              f->out_height);
     uint64_t have = sp__physical_memory();
     if (have && need > have) {
-        sp__diag_addf(diag, path, 0,
-                      "the image %" PRIu32 "x%" PRIu32 " needs %.1f GiB of frame buffers (%u "
-                      "bytes per pixel), more than this machine's memory (%.1f GiB)",
-                      w, h, (double)need / 1073741824.0, (unsigned)SP__FRAME_BYTES_PER_PIXEL,
-                      (double)have / 1073741824.0);
+        if (diag)
+            sp__diag_addf(diag, path, 0,
+                          "the image %" PRIu32 "x%" PRIu32 " (rendered %" PRIu32 "x%" PRIu32
+                          " with its overscan) needs %.1f GiB of frame buffers, more than this "
+                          "machine's memory (%.1f GiB)",
+                          f->out_width, f->out_height, f->width, f->height,
+                          (double)need / 1073741824.0, (double)have / 1073741824.0);
         return SP_ERROR_OUT_OF_MEMORY;
     }
     return SP_OK;
+}
+
+void sp__frame_needed_overscan(const sp_frame *f, uint32_t margin[4])
+{
+    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
+    sp__post_overscan(&f->desc.post, &k, f->out_width, f->out_height, margin);
+}
+
+/* The film size of margins m around the output (no allocation). */
+static void film_size(sp_frame *f, const uint32_t m[4])
+{
+    f->os_left = m[0];
+    f->os_top = m[1];
+    f->width = f->out_width + m[0] + m[2];
+    f->height = f->out_height + m[1] + m[3];
 }
 
 static sp_status film_alloc(sp_frame *f)
@@ -315,11 +362,27 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     const sp__scene_desc *d = &f->desc;
     sp_status st = SP_OK, worst = SP_OK;
     uint32_t crypto_items = 0;
-    f->width = d->width;
-    f->height = d->height;
+    f->out_width = d->width;
+    f->out_height = d->height;
     f->target_spp = d->spp;
     f->max_bounces = d->max_bounces;
-    if ((st = film_check(f->width, f->height, d->path, diag)) != SP_OK)
+    /* the output's K, then the film around it (overscan) */
+    if (d->intrinsics) {
+        f->fx = d->fx;
+        f->fy = d->fy;
+        f->cx = d->cx;
+        f->cy = d->cy;
+        f->skew = d->skew;
+    } else {
+        f->fx = f->fy = 0.5 * f->out_width / tan(0.5 * d->fov * (SP__PI_D / 180.0));
+        f->cx = 0.5 * f->out_width;
+        f->cy = 0.5 * f->out_height;
+        f->skew = 0;
+    }
+    uint32_t margin[4];
+    sp__frame_needed_overscan(f, margin);
+    film_size(f, margin);
+    if ((st = film_check(f, d->path, diag)) != SP_OK)
         return st;
     if (d->light_count > 63) {
         sp__diag_addf(diag, d->path, 0, "%zu lights: at most 63 are supported", d->light_count);
@@ -444,18 +507,6 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     xform_from(d->cam_matrix, &f->cam_to_world);
     if (!sp__xform_inverse(&f->cam_to_world, &f->world_to_cam))
         memset(&f->world_to_cam, 0, sizeof f->world_to_cam);
-    if (d->intrinsics) {
-        f->fx = d->fx;
-        f->fy = d->fy;
-        f->cx = d->cx;
-        f->cy = d->cy;
-        f->skew = d->skew;
-    } else {
-        f->fx = f->fy = 0.5 * f->width / tan(0.5 * d->fov * (SP__PI_D / 180.0));
-        f->cx = 0.5 * f->width;
-        f->cy = 0.5 * f->height;
-        f->skew = 0;
-    }
     if ((st = sp__pixel_sampler_init(&f->sampler, sp__hash64(d->index + 0x5eed))) != SP_OK)
         return st;
     return film_alloc(f);
@@ -518,24 +569,58 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
         return SP_ERROR_OUT_OF_RANGE;
     uint32_t w = s->width ? s->width : f->desc.width;
     uint32_t h = s->height ? s->height : f->desc.height;
-    if (w != f->width || h != f->height) {
+    /* the settings, restored when refused */
+    const struct {
+        uint32_t width, height, os_left, os_top, out_width, out_height, target_spp, max_bounces;
+        double fx, fy, cx, cy, skew;
+    } old = {f->width, f->height, f->os_left, f->os_top, f->out_width, f->out_height,
+             f->target_spp, f->max_bounces, f->fx, f->fy, f->cx, f->cy, f->skew};
+    if (w != f->out_width || h != f->out_height) {
         /* rescale the intrinsics with the image */
-        double sx = (double)w / f->width, sy = (double)h / f->height;
+        double sx = (double)w / f->out_width, sy = (double)h / f->out_height;
         f->fx *= sx;
         f->cx *= sx;
         f->skew *= sx;
         f->fy *= sy;
         f->cy *= sy;
-        f->width = w;
-        f->height = h;
+        f->out_width = w;
+        f->out_height = h;
     }
     if (s->spp)
         f->target_spp = s->spp;
     if (s->max_bounces)
         f->max_bounces = s->max_bounces;
-    uint64_t have = sp__physical_memory();
-    if (have && (uint64_t)f->width * f->height * SP__FRAME_BYTES_PER_PIXEL > have)
-        return SP_ERROR_OUT_OF_MEMORY; /* refused before allocating */
+    uint32_t margin[4];
+    sp__frame_needed_overscan(f, margin);
+    film_size(f, margin);
+    if (film_check(f, f->desc.path, NULL) != SP_OK) {
+        /* refused before allocating: the frame stays as it was */
+        f->width = old.width;
+        f->height = old.height;
+        f->os_left = old.os_left;
+        f->os_top = old.os_top;
+        f->out_width = old.out_width;
+        f->out_height = old.out_height;
+        f->fx = old.fx;
+        f->fy = old.fy;
+        f->cx = old.cx;
+        f->cy = old.cy;
+        f->skew = old.skew;
+        f->target_spp = old.target_spp;
+        f->max_bounces = old.max_bounces;
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    return film_alloc(f);
+}
+
+sp_status sp__frame_set_overscan(sp_frame *f, const uint32_t margin[4])
+{
+    if (!f || margin[0] > f->out_width || margin[2] > f->out_width ||
+        margin[1] > f->out_height || margin[3] > f->out_height)
+        return SP_ERROR_INVALID_ARGUMENT;
+    film_size(f, margin);
+    if (film_check(f, f->desc.path, NULL) != SP_OK)
+        return SP_ERROR_OUT_OF_MEMORY;
     return film_alloc(f);
 }
 

@@ -49,50 +49,48 @@ sp_status sp__frame_post_ensure(const sp_frame *f)
     return f->post_done ? SP_OK : sp__frame_post((sp_frame *)f);
 }
 
-static float *copy(const float *src, size_t n)
-{
-    float *d = malloc(n * sizeof *d);
-    if (d)
-        memcpy(d, src, n * sizeof *d);
-    return d;
-}
-
 sp_status sp__frame_post(sp_frame *f)
 {
     sp__frame_post_free(f);
     const sp__post_params *pp = &f->desc.post;
-    size_t n = (size_t)f->width * f->height;
+    size_t nf = (size_t)f->width * f->height, n = (size_t)f->out_width * f->out_height;
+    int overscan = f->width != f->out_width || f->height != f->out_height;
+    float *film = malloc(4 * nf * sizeof *film);  /* the beauty as the EXR stores it */
     f->post_rgba = malloc(4 * n * sizeof *f->post_rgba);
-    if (!f->post_rgba)
-        return SP_ERROR_OUT_OF_MEMORY;
-    for (size_t i = 0; i < 4 * n; i++)
-        f->post_rgba[i] = sp__frame_picture_value(f->beauty[i]);
-    if (!pp->enabled) {
-        f->post_done = 1;
-        return SP_OK;
-    }
-    f->post_geometric = sp__post_is_geometric(pp);
-    if (f->post_geometric) {
-        f->post_depth = copy(f->depth, n);
-        f->post_normal = copy(f->normal, 3 * n);
-        f->post_albedo = copy(f->albedo, 3 * n);
-        f->post_ids[0] = copy(f->instance, n);
-        f->post_ids[1] = copy(f->class_id, n);
-        f->post_ids[2] = copy(f->material, n);
-    }
-    if (!f->post_rgba || (f->post_geometric && (!f->post_depth || !f->post_normal ||
-                                                !f->post_albedo || !f->post_ids[0] ||
-                                                !f->post_ids[1] || !f->post_ids[2]))) {
+    if (!film || !f->post_rgba) {
+        free(film);
         sp__frame_post_free(f);
         return SP_ERROR_OUT_OF_MEMORY;
     }
-    /* defocus reads the depth pass: the warped one when pixels moved */
-    sp__post_layers l = {f->width, f->height, f->post_rgba,
-                         f->post_geometric ? f->post_depth : f->depth,
+    for (size_t i = 0; i < 4 * nf; i++)
+        film[i] = sp__frame_picture_value(f->beauty[i]);
+    f->post_geometric = sp__post_is_geometric(pp);
+    /* the label passes of the output: warped when pixels move, the output
+     * region of the film's with overscan */
+    if (f->post_geometric || overscan) {
+        f->post_depth = malloc(n * sizeof(float));
+        f->post_normal = malloc(3 * n * sizeof(float));
+        f->post_albedo = malloc(3 * n * sizeof(float));
+        for (int i = 0; i < 3; i++)
+            f->post_ids[i] = malloc(n * sizeof(float));
+        if (!f->post_depth || !f->post_normal || !f->post_albedo || !f->post_ids[0] ||
+            !f->post_ids[1] || !f->post_ids[2]) {
+            free(film);
+            sp__frame_post_free(f);
+            return SP_ERROR_OUT_OF_MEMORY;
+        }
+    }
+    sp__post_source src = {f->width, f->height, -(int32_t)f->os_left, -(int32_t)f->os_top,
+                           film, f->post_depth ? f->depth : NULL, f->normal, f->albedo,
+                           {f->instance, f->class_id, f->material}};
+    /* defocus reads the depth pass: the output's */
+    sp__post_layers l = {f->out_width, f->out_height, f->post_rgba,
+                         f->post_depth ? f->post_depth : f->depth,
                          f->post_normal, f->post_albedo,
                          {f->post_ids[0], f->post_ids[1], f->post_ids[2]},
                          {f->fx, f->fy, f->cx, f->cy, f->skew}, 0};
-    sp_status st = sp__post_apply(pp, &l);
+    sp_status st = sp__post_apply_from(pp, &src, &l);
+    free(film);
     if (st != SP_OK) {
         sp__frame_post_free(f);
         return st;
@@ -104,7 +102,7 @@ sp_status sp__frame_post(sp_frame *f)
 
 const float *sp__frame_label_pass(const sp_frame *f, int which)
 {
-    if (f->post_geometric && f->post_ids[which])
+    if (f->post_ids[which])
         return f->post_ids[which];
     return which == 0 ? f->instance : which == 1 ? f->class_id : f->material;
 }

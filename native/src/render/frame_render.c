@@ -10,6 +10,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 
+#include "dataset/sequence_internal.h"
 #include "render/shading.h"
 
 static void crypto_count(sp__crypto_entry *e, uint32_t item)
@@ -25,6 +26,19 @@ static void crypto_count(sp__crypto_entry *e, uint32_t item)
             return;
         }
     }
+}
+
+/* The sample numbers of film pixel (x, y) are those of its pixel of the
+ * output grid (y' W + x' inside the output image, as without overscan; a
+ * hash of (x', y') in the margins): a pixel renders the same whatever the
+ * overscan around it (docs/post.md#overscan). */
+static uint32_t seed_pixel(const sp_frame *f, uint32_t x, uint32_t y)
+{
+    int64_t ox = (int64_t)x - f->os_left, oy = (int64_t)y - f->os_top;
+    if (ox >= 0 && oy >= 0 && ox < (int64_t)f->out_width && oy < (int64_t)f->out_height)
+        return (uint32_t)(oy * f->out_width + ox);
+    return (uint32_t)sp__hash64(((uint64_t)(uint32_t)ox << 32 | (uint32_t)oy) ^
+                                0x6f7665727363616eull);
 }
 
 typedef struct work {
@@ -48,7 +62,7 @@ static void *worker(void *arg)
             break;
         for (uint32_t x = 0; x < f->width; x++) {
             uint32_t pixel = y * f->width + x;
-            sp__pixel_seeds_reset(&seeds, pixel);
+            sp__pixel_seeds_reset(&seeds, seed_pixel(f, x, y));
             if (!f->aovs_done)
                 sp__pixel_aovs(f, x, y);
             double *acc = &f->sum[4 * (size_t)pixel];

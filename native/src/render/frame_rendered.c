@@ -23,6 +23,7 @@
 /* The EXR header attributes that tie an EXR to its scene (outputs.c). */
 const char sp__exr_attr_render_key[] = "synthpipe/renderKey";
 const char sp__exr_attr_samples[] = "synthpipe/samples";
+const char sp__exr_attr_overscan[] = "synthpipe/overscan";
 
 static sp_status read_passes(sp_frame *f, const char *exr, sp_diagnostics *diag)
 {
@@ -80,9 +81,9 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
     if (!r || !scene_path || !exr_path || !diag || !out)
         return SP_ERROR_INVALID_ARGUMENT;
     *out = NULL;
-    int w = 0, h = 0;
+    int data[4], display[4];
     char *err = NULL;
-    sp_status st = sp__image_info(exr_path, &w, &h, NULL, &err);
+    sp_status st = sp__image_windows(exr_path, data, display, &err);
     if (st != SP_OK) {
         sp__diag_addf(diag, exr_path, 0, "%s",
                       st == SP_ERROR_IO ? "no such rendered EXR (or it cannot be read)"
@@ -92,19 +93,57 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
         return st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT;
     }
     free(err);
+    /* the output is the EXR's display window, the film its data window: the
+     * margins between them are the render's overscan */
+    int64_t margin[4] = {-(int64_t)data[0], -(int64_t)data[1],
+                         (int64_t)data[0] + data[2] - display[2],
+                         (int64_t)data[1] + data[3] - display[3]};
+    if (display[0] != 0 || display[1] != 0 || display[2] < 1 || display[3] < 1 ||
+        margin[0] < 0 || margin[1] < 0 || margin[2] < 0 || margin[3] < 0 ||
+        margin[0] > display[2] || margin[2] > display[2] || margin[1] > display[3] ||
+        margin[3] > display[3]) {
+        sp__diag_addf(diag, exr_path, 0,
+                      "its data window (%d,%d %dx%d) does not hold its display window (%d,%d "
+                      "%dx%d) as an overscanned render of `synthpipe render` does",
+                      data[0], data[1], data[2], data[3], display[0], display[1], display[2],
+                      display[3]);
+        return SP_ERROR_INVALID_INPUT;
+    }
     /* the scene's geometry as for a render (the instance-alone labels need
      * it), at the EXR's size (sp_frame_configure scales the intrinsics) */
     sp_frame *f = NULL;
     if ((st = sp_frame_load(r, scene_path, diag, &f)) != SP_OK)
         return st;
-    if ((uint32_t)w != f->width || (uint32_t)h != f->height) {
+    if ((uint32_t)display[2] != f->out_width || (uint32_t)display[3] != f->out_height) {
         sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
-        fs.width = (uint32_t)w;
-        fs.height = (uint32_t)h;
+        fs.width = (uint32_t)display[2];
+        fs.height = (uint32_t)display[3];
         if ((st = sp_frame_configure(f, &fs)) != SP_OK) {
             sp_frame_free(f);
             return st;
         }
+    }
+    /* the lens of this scene must find its sources in the EXR's film: an EXR
+     * of less overscan than it needs is not used (render it again) */
+    uint32_t need[4], have[4];
+    sp__frame_needed_overscan(f, need);
+    for (int k = 0; k < 4; k++)
+        have[k] = (uint32_t)margin[k];
+    if (have[0] < need[0] || have[1] < need[1] || have[2] < need[2] || have[3] < need[3]) {
+        sp__diag_addf(diag, f->desc.path, 0,
+                      "the EXR %s was rendered with an overscan of %u %u %u %u pixels (left "
+                      "top right bottom), less than this scene's lens needs (%u %u %u %u): "
+                      "render the scene again",
+                      exr_path, have[0], have[1], have[2], have[3], need[0], need[1], need[2],
+                      need[3]);
+        sp_frame_free(f);
+        return SP_ERROR_INVALID_INPUT;
+    }
+    if ((have[0] != f->os_left || have[1] != f->os_top ||
+         (uint32_t)data[2] != f->width || (uint32_t)data[3] != f->height) &&
+        (st = sp__frame_set_overscan(f, have)) != SP_OK) {
+        sp_frame_free(f);
+        return st;
     }
     if ((st = read_passes(f, exr_path, diag)) != SP_OK ||
         !(f->source_exr = sp__strdup(exr_path))) {

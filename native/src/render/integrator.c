@@ -348,6 +348,9 @@ static float sample_dim(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t inde
 
 void sp__camera_ray(const sp_frame *f, double px, double py, sp__v3 *org, sp__v3 *dir)
 {
+    /* film -> output pixel coordinates (exact: whole-pixel offsets) */
+    px -= f->os_left;
+    py -= f->os_top;
     double yc = (py - f->cy) / f->fy;
     double xc = (px - f->cx - f->skew * yc) / f->fx;
     sp__v3 d = sp__v3_normalize(sp__v3_make((float)xc, (float)-yc, -1.0f));

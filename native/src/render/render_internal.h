@@ -129,11 +129,17 @@ struct sp_frame {
     /* some slot's graph has a Transparent closure (or Principled alpha):
      * shadow rays pass through such surfaces (integrator.c) */
     int transparent_shadows;
-    /* camera */
+    /* camera: fx .. skew are the output image's K */
     sp__xform cam_to_world, world_to_cam;
     double fx, fy, cx, cy, skew;
-    /* settings */
+    /* settings: width x height is the film (every pass, the EXR's data
+     * window); the output image (picture, labels, the EXR's display window)
+     * is out_width x out_height, film pixel (x, y) being its pixel
+     * (x - os_left, y - os_top).  They differ with overscan (frame.c,
+     * docs/post.md#overscan): the lens of the scene's <post> sees beyond
+     * the pinhole frame. */
     uint32_t width, height, target_spp, max_bounces;
+    uint32_t out_width, out_height, os_left, os_top;
     uint32_t samples;        /* taken so far (by every pixel) */
     /* a pass interrupted by sp_frame_cancel(): rows 0 .. pending_rows - 1
      * hold its pending_count samples too; the next render completes it */
@@ -156,7 +162,8 @@ struct sp_frame {
     int aovs_done;
     /* the image processing stage (frame_post.c): the picture (the beauty as
      * the EXR stores it, through the scene's <post> when it has one) and the
-     * label passes that follow it (NULL unless post_geometric: the outputs
+     * label passes that follow it (NULL unless post_geometric or the film
+     * has an overscan: then the outputs' size, else the outputs
      * use the passes above) */
     float *post_rgba;        /* 4 per pixel; display values when post_display */
     int post_display;        /* a tone curve ran (else linear) */
@@ -178,6 +185,9 @@ struct sp_frame {
  * 16 hex digits) and the samples per pixel taken. */
 extern const char sp__exr_attr_render_key[];
 extern const char sp__exr_attr_samples[];
+/* With overscan (outputs.c, frame_rendered.c): "LEFT TOP RIGHT BOTTOM", the
+ * margins of the data window around the display window. */
+extern const char sp__exr_attr_overscan[];
 
 /* frame_resources.c: the frame's models, textures and environment through
  * the renderer's cache (pinned for the frame's lifetime); NULL with *st set
@@ -213,6 +223,21 @@ const float *sp__frame_label_pass(const sp_frame *frame, int which);
  * (0,0) the top-left corner of the image); 0 when the ray misses or the slot
  * has none.  For tests and docs: which pixels an effect can touch. */
 float sp__frame_effect_coverage(const sp_frame *f, double px, double py);
+
+/* frame.c: the film's margins around the output image (left, top, right,
+ * bottom) and its reallocation at that size (the samples are dropped);
+ * SP_ERROR_OUT_OF_MEMORY also when the estimate below exceeds the
+ * machine's memory. */
+sp_status sp__frame_set_overscan(sp_frame *frame, const uint32_t margin[4]);
+/* The margins the scene's <post> needs for the frame's output size and K. */
+void sp__frame_needed_overscan(const sp_frame *frame, uint32_t margin[4]);
+/* The up-front memory estimate of a frame of that film and output size:
+ * at least every byte the frame allocates for its film, the image
+ * processing, the instance-alone labels and the outputs (not its models,
+ * textures and acceleration structures, counted by the cache). */
+uint64_t sp__frame_memory_estimate(const sp__scene_desc *desc, uint32_t film_width,
+                                   uint32_t film_height, uint32_t out_width,
+                                   uint32_t out_height);
 
 /* outputs.c */
 sp_status sp__frame_write_outputs(const sp_frame *frame, const char *out_dir,

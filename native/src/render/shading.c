@@ -200,7 +200,8 @@ static void graph_ctx(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const 
     sh.bbox_min = mesh->bounds_min;
     sh.bbox_max = mesh->bounds_max;
     sh.object_random = o->random;
-    sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->width, f->height};
+    sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->out_width,
+                           f->out_height};
     sp__svm_path path = {pi->flags, pi->length, pi->depth, pi->diffuse, pi->glossy,
                          pi->transmission, 0, pi->spread, pi->distance};
     sp__svm_ctx_for_hit(&sh, wo, &cam, &path, s->consts, s->images, c);
@@ -250,6 +251,7 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
 
 float sp__camera_spread(const sp_frame *f, sp__v3 dir)
 {
-    sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->width, f->height};
+    sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->out_width,
+                           f->out_height};
     return sp__svm_camera_spread(&cam, dir);
 }
