@@ -9,12 +9,15 @@ curve; the lens alone), renders each one directly, then re-processes the
 renders of one variant with the scene descriptions of another and checks
 that every file `synthpipe post` writes is byte-identical to the direct
 render's (picture, id PNGs, JSON, _post.exr, the copied EXR, COCO) and that
-it writes no other file.  Also: the sample count of `render --spp` is kept,
+it writes no other file; the overscanned EXRs of the lens variants serve the
+pinhole ones (the same picture and labels, the JSON recording the overscan),
+an EXR without overscan is refused for a lens.  Also: the sample count of `render --spp` is kept,
 and bad input is refused with exit 2 and a message naming the file: a scene
 that differs in more than its <post>, a missing EXR, an EXR not written by
 synthpipe, --out equal to --in.
 Prints what it checked; exit 0 when every check holds.
 """
+import json
 import os
 import shutil
 import subprocess
@@ -110,14 +113,52 @@ def main():
           not any(n.endswith("_post.exr") for n in files(renders["photometric"])),
           "the direct renders: _post.exr and JPEG with the lens variant, none without")
 
-    # every pair: the frames of one variant through the <post> of another
+    # every pair: the frames of one variant through the <post> of another.  The
+    # lens variants render with an overscan (docs/post.md#overscan): their
+    # EXRs serve the pinhole variants too (the picture and labels are then
+    # byte-identical to a direct render; the EXR is the one re-processed and
+    # the JSON records its overscan), but an EXR without overscan cannot
+    # serve a lens: refused.
+    lens = {"base", "lens"}
     for src in ("base", "pinhole", "photometric", "lens"):
         for dst in ("base", "pinhole", "photometric", "lens"):
             if src == dst and src != "pinhole":
                 continue
             out = os.path.join(WORK, "post-%s-to-%s" % (src, dst))
-            run("post", scenes[dst], "--in", renders[src], "--out", out, "--db", DB, "--quiet")
+            args = ["post", scenes[dst], "--in", renders[src], "--out", out, "--db", DB,
+                    "--quiet"]
+            if dst in lens and src not in lens:
+                r = subprocess.run([CLI] + args, capture_output=True, text=True)
+                check(r.returncode == 2 and "less than this scene's lens needs" in r.stderr and
+                      "render the scene again" in r.stderr,
+                      "post of the %s render with the %s scenes: refused, the EXR has no "
+                      "overscan (exit %d: %s)" % (src, dst, r.returncode,
+                                                 r.stderr.strip().splitlines()[:1]))
+                continue
+            run(*args)
             diff = same_files(renders[dst], out)
+            if src in lens and dst not in lens:
+                # the EXR is the overscanned one re-processed; the JSON says so
+                exr_same = all(open(os.path.join(out, n), "rb").read() ==
+                               open(os.path.join(renders[src], n), "rb").read()
+                               for n in files(out) if n.endswith(".exr"))
+                json_same = True
+                for n in files(out):
+                    if not n.startswith("scene_") or not n.endswith(".json"):
+                        continue
+                    a = json.load(open(os.path.join(out, n)))
+                    b = json.load(open(os.path.join(renders[dst], n)))
+                    o = a["image"].pop("overscan", None)
+                    json_same &= a == b and o is not None and o["needed"] == [0, 0, 0, 0] \
+                        and o["left"] > 0
+                diff = [n for n in diff if not n.endswith(".exr") and not n.endswith(".json")]
+                check(not diff and exr_same and json_same,
+                      "post of the %s render with the %s scenes: the same picture, ids and "
+                      "COCO as the direct render byte for byte, the EXR the overscanned one, "
+                      "the JSON the same but for its overscan (%d files%s)"
+                      % (src, dst, len(files(out)),
+                         ", differing: " + " ".join(diff) if diff else ""))
+                continue
             check(not diff, "post of the %s render with the %s scenes: the same files as the "
                   "direct render, byte for byte (%d files%s)"
                   % (src, dst, len(files(out)), ", differing: " + " ".join(diff) if diff else ""))

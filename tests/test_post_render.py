@@ -160,7 +160,16 @@ def main():
         cam = ET.parse(scene).getroot().find("camera")
         lens = [p for p in ET.parse(scene).getroot().findall("post")
                 if p.get("type") == "distortion"][0]
-        h, w = inst0.shape
+        # the EXR is the overscanned render: its pixel (i, j) is the output's
+        # (i - left, j - top) (docs/post.md#overscan)
+        hf, wf = inst0.shape
+        w, h = meta["image"]["width"], meta["image"]["height"]
+        osc = meta["image"].get("overscan", {"left": 0, "top": 0})
+        left, top = osc["left"], osc["top"]
+        check(warped.shape == (h, w) and (wf, hf) == (osc.get("render_width", w),
+                                                      osc.get("render_height", h)),
+              "%s: the EXR is the %dx%d render around the %dx%d picture (overscan %s)"
+              % (base, wf, hf, w, h, osc))
         fov = float(cam.get("fov"))
         fx = fy = 0.5 * w / math.tan(math.radians(fov) / 2)
         k = np.array([[fx, 0, w / 2 - 0.5], [0, fy, h / 2 - 0.5], [0, 0, 1]])
@@ -170,17 +179,18 @@ def main():
         und = cv2.undistortPointsIter(pts, k, d, None, k,
                                       (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-14))
         und = und.reshape(-1, 2) + 0.5          # synthpipe's pixel convention
-        inside = (und[:, 0] >= 0) & (und[:, 1] >= 0) & (und[:, 0] < w) & (und[:, 1] < h)
+        inside = ((und[:, 0] >= -left) & (und[:, 1] >= -top) & (und[:, 0] < wf - left) &
+                  (und[:, 1] < hf - top))
         frac = np.abs(und - np.round(und))
         clear = (frac > 1e-3).all(axis=1)
-        sx = np.clip(np.floor(und[:, 0]).astype(int), 0, w - 1)
-        sy = np.clip(np.floor(und[:, 1]).astype(int), 0, h - 1)
+        sx = np.clip(np.floor(und[:, 0]).astype(int) + left, 0, wf - 1)
+        sy = np.clip(np.floor(und[:, 1]).astype(int) + top, 0, hf - 1)
         expect = np.where(inside, inst0[sy, sx], 0)
         got = warped.ravel()
         check(np.array_equal(got[clear], expect[clear]) and clear.mean() > 0.99,
               "%s: the warped instance pass is OpenCV's nearest remap through the lens "
               "(%d pixels compared, %d pixels moved)"
-              % (base, int(clear.sum()), int((warped != inst0).sum())))
+              % (base, int(clear.sum()), int((warped != inst0[top:top + h, left:left + w]).sum())))
         # class ids moved with the instance ids (same map): where an object's
         # instance is, its class is
         ok = True
@@ -215,9 +225,25 @@ def main():
             ok &= np.array_equal(mask, warped == a["instance"])
             ok &= a["area"] == int(mask.sum())
         check(ok, "%s: COCO masks are those of the warped pass" % base)
+        # the display window of the overscanned EXR is the pinhole render: every
+        # channel equal to the render of the variant without <post>
         pin = os.path.join(outs["pinhole"][1], base + ".exr")
-        check(open(pin, "rb").read() == open(os.path.join(rdir, base + ".exr"), "rb").read(),
-              "%s: the EXR is the linear pinhole render (= the render without <post>)" % base)
+        a = oiio.ImageInput.open(pin)
+        b = oiio.ImageInput.open(os.path.join(rdir, base + ".exr"))
+        sa, sb = a.spec(), b.spec()
+        same = list(sa.channelnames) == list(sb.channelnames)
+        for c in range(sa.nchannels):
+            pa = np.asarray(a.read_image(c, c + 1, sa.channelformat(c))).reshape(h, w)
+            pb = np.asarray(b.read_image(c, c + 1, sb.channelformat(c))).reshape(hf, wf)
+            same &= np.array_equal(pa, pb[top:top + h, left:left + w], equal_nan=True)
+        windows = ((sb.x, sb.y, sb.width, sb.height, sb.full_x, sb.full_y, sb.full_width,
+                    sb.full_height) == (-left, -top, wf, hf, 0, 0, w, h))
+        a.close()
+        b.close()
+        check(same and windows and left > 0,
+              "%s: the EXR is the linear pinhole render with an overscan: data window "
+              "%d,%d %dx%d around the display window %dx%d, which holds the render "
+              "without <post> channel for channel" % (base, -left, -top, wf, hf, w, h))
         ph = os.path.join(outs["photometric"][1], base)
         check(not os.path.exists(ph + "_post.exr"),
               "%s: photometric effects alone write no warped passes" % base)

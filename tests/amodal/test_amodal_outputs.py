@@ -173,14 +173,26 @@ class AmodalOutputs(unittest.TestCase):
         self.assertGreater(t["occluded"], 0)
 
     def test_lens_changes_only_the_picture_geometry(self):
-        """Truncation is the pinhole field of view's: the same with the lens."""
+        """The projection is the pinhole's, the same with the lens; truncation is
+        the part of it the picture does not show: the barrel lens shows more of
+        the field than the pinhole frame (its overscan, docs/post.md#overscan),
+        so an object is never more truncated with it, and some are less."""
+        less = 0
         for js in sorted(glob.glob(os.path.join(self.outs["pinhole"], "scene_*.json"))):
             other = os.path.join(self.outs["lens"], os.path.basename(js))
             with open(js, encoding="utf-8") as f, open(other, encoding="utf-8") as g:
                 a, b = json.load(f), json.load(g)
+            self.assertGreater(b["image"]["overscan"]["left"], 0)
             for p, q in zip(a["objects"], b["objects"]):
                 self.assertEqual(p["projection_pixels"], q["projection_pixels"])
-                self.assertEqual(p["truncation"], q["truncation"])
+                if p["truncation"] is None:
+                    self.assertIsNone(q["truncation"])
+                    continue
+                self.assertLessEqual(q["truncation"], p["truncation"])
+                less += q["truncation"] < p["truncation"]
+                if q["pixels"]:   # visible in the picture: not wholly truncated
+                    self.assertLess(q["truncation"], 1)
+        self.assertGreater(less, 0)
 
 
 if __name__ == "__main__":

@@ -70,7 +70,12 @@ static void *worker(void *arg)
                 float j[4];
                 sp__pixel_sample4_seeded(&f->sampler, &seeds, s, 0, j);
                 sp__v3 org, dir;
-                sp__camera_ray(f, x + j[0], y + j[1], &org, &dir);
+                /* the jittered position in the output's coordinates (float,
+                 * as without overscan), then on the film: the same ray
+                 * whatever the overscan */
+                float ox = (float)((int64_t)x - f->os_left) + j[0];
+                float oy = (float)((int64_t)y - f->os_top) + j[1];
+                sp__camera_ray(f, (double)ox + f->os_left, (double)oy + f->os_top, &org, &dir);
                 float covered;
                 uint32_t item;
                 sp__catcher_sample cs = {0, {0, 0, 0}, {0, 0, 0}};

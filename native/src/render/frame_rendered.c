@@ -123,22 +123,10 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
             return st;
         }
     }
-    /* the lens of this scene must find its sources in the EXR's film: an EXR
-     * of less overscan than it needs is not used (render it again) */
+    /* the film: the EXR's data window */
     uint32_t need[4], have[4];
-    sp__frame_needed_overscan(f, need);
     for (int k = 0; k < 4; k++)
         have[k] = (uint32_t)margin[k];
-    if (have[0] < need[0] || have[1] < need[1] || have[2] < need[2] || have[3] < need[3]) {
-        sp__diag_addf(diag, f->desc.path, 0,
-                      "the EXR %s was rendered with an overscan of %u %u %u %u pixels (left "
-                      "top right bottom), less than this scene's lens needs (%u %u %u %u): "
-                      "render the scene again",
-                      exr_path, have[0], have[1], have[2], have[3], need[0], need[1], need[2],
-                      need[3]);
-        sp_frame_free(f);
-        return SP_ERROR_INVALID_INPUT;
-    }
     if ((have[0] != f->os_left || have[1] != f->os_top ||
          (uint32_t)data[2] != f->width || (uint32_t)data[3] != f->height) &&
         (st = sp__frame_set_overscan(f, have)) != SP_OK) {
@@ -149,6 +137,19 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
         !(f->source_exr = sp__strdup(exr_path))) {
         sp_frame_free(f);
         return st != SP_OK ? st : SP_ERROR_OUT_OF_MEMORY;
+    }
+    /* the lens of this scene must find its sources in the EXR's film: an EXR
+     * of less overscan than it needs is not used (render it again) */
+    sp__frame_needed_overscan(f, need);
+    if (have[0] < need[0] || have[1] < need[1] || have[2] < need[2] || have[3] < need[3]) {
+        sp__diag_addf(diag, f->desc.path, 0,
+                      "the EXR %s was rendered with an overscan of %u %u %u %u pixels (left "
+                      "top right bottom), less than this scene's lens needs (%u %u %u %u): "
+                      "render the scene again",
+                      exr_path, have[0], have[1], have[2], have[3], need[0], need[1], need[2],
+                      need[3]);
+        sp_frame_free(f);
+        return SP_ERROR_INVALID_INPUT;
     }
     f->aovs_done = 1;
     if ((st = sp__frame_amodal(f)) != SP_OK) {
