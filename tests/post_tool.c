@@ -9,6 +9,15 @@
  *                                                   pinhole image) -> stdout the
  *                                                   distorted image (bilinear)
  *
+ *   post_tool margins W H MODEL fx fy cx cy skew C...   stdout "left top right bottom":
+ *                                                   the overscan the lens needs
+ *   post_tool warpos W H CH FILTER MODEL fx fy cx cy skew C...  stdin the
+ *                                                   overscanned pinhole image, (W + left
+ *                                                   + right) x (H + top + bottom) x CH
+ *                                                   float32 -> stdout the W x H distorted
+ *                                                   image (FILTER bilinear or nearest;
+ *                                                   -1 where no source)
+ *
  *   post_tool chart OUT W H ISO READ SIGMA QUALITY SEED
  *                                                   a test chart (flat patches of
  *                                                   24 levels, slanted edges) through
@@ -187,8 +196,44 @@ int main(int argc, char **argv)
         free(map);
         return 0;
     }
+    if (argc >= 4 && !strcmp(argv[1], "margins") && parse_lens(argc, argv, 4, &lens, &k) == 0) {
+        uint32_t w = (uint32_t)atoi(argv[2]), h = (uint32_t)atoi(argv[3]), m[4];
+        sp__post_params pp;
+        sp__post_params_default(&pp);
+        pp.enabled = 1u << SP__POST_DISTORTION;
+        pp.lens = lens;
+        sp__post_overscan(&pp, &k, w, h, m);
+        printf("%u %u %u %u\n", m[0], m[1], m[2], m[3]);
+        return 0;
+    }
+    if (argc >= 6 && !strcmp(argv[1], "warpos") && parse_lens(argc, argv, 6, &lens, &k) == 0) {
+        /* the overscanned render (W + l + r) x (H + t + b) -> the W x H image */
+        uint32_t w = (uint32_t)atoi(argv[2]), h = (uint32_t)atoi(argv[3]), m[4];
+        uint32_t ch = (uint32_t)atoi(argv[4]);
+        sp__warp_filter filter = !strcmp(argv[5], "nearest") ? SP__WARP_NEAREST
+                                                              : SP__WARP_BILINEAR;
+        sp__post_params pp;
+        sp__post_params_default(&pp);
+        pp.enabled = 1u << SP__POST_DISTORTION;
+        pp.lens = lens;
+        sp__post_overscan(&pp, &k, w, h, m);
+        uint32_t fw = w + m[0] + m[2], fh = h + m[1] + m[3];
+        size_t nf = (size_t)fw * fh * ch, n = (size_t)w * h * ch;
+        float *src = malloc(nf * sizeof *src), *out = malloc(n * sizeof *out);
+        float *map = malloc((size_t)w * h * 2 * sizeof *map);
+        if (!src || !out || !map || fread(src, sizeof *src, nf, stdin) != nf)
+            return 1;
+        sp__lens_map(&lens, &k, 1.0, w, h, map);
+        sp__warp_region(src, fw, fh, -(int32_t)m[0], -(int32_t)m[1], out, w, h, ch, 0, 0, map,
+                        filter, -1.0f);
+        fwrite(out, sizeof *out, n, stdout);
+        free(src);
+        free(out);
+        free(map);
+        return 0;
+    }
     if (argc >= 2 && !strcmp(argv[1], "chart"))
         return chart(argc, argv);
-    fprintf(stderr, "usage: post_tool distort|map|warp|chart ... (see the source)\n");
+    fprintf(stderr, "usage: post_tool distort|map|warp|margins|warpos|chart ... (see the source)\n");
     return 2;
 }
