@@ -1,0 +1,391 @@
+/*
+ * test_overscan.c - rendering beyond the frame for the lens of <post>
+ * (docs/post.md#overscan):
+ *
+ * - an object only in the overscan margin of the pinhole frame, which the
+ *   barrel lens brings into the picture, is labelled: its pixels, box, COCO
+ *   numbers and truncation are those of the warped instance pass;
+ * - the up-front memory estimate of a frame with post effects and overscan
+ *   is not below what the frame allocates: every malloc, calloc and realloc
+ *   of the library is counted (the linker's --wrap, tests/overscan.cmake)
+ *   from before the frame is loaded until after its outputs are written and
+ *   it is freed, and the peak compared with sp__frame_memory_estimate();
+ * - the film's pixels do not depend on the overscan: the display window of
+ *   an overscanned render is the pinhole render, pass for pass.
+ */
+#define _GNU_SOURCE
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <malloc.h>
+#include <math.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/internal.h"
+#include "render/render_internal.h"
+#include "synthpipe/database.h"
+#include "synthpipe/render.h"
+#include "synthpipe/sampler.h"
+#include "synthpipe/scenario.h"
+#include "testutil.h"
+
+/* --- counting allocations (the linker's --wrap) ------------------------------ */
+
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t n, size_t size);
+void *__real_realloc(void *p, size_t n);
+void __real_free(void *p);
+void *__wrap_malloc(size_t n);
+void *__wrap_calloc(size_t n, size_t size);
+void *__wrap_realloc(void *p, size_t n);
+void __wrap_free(void *p);
+
+static atomic_llong heap_now, heap_peak;
+
+static void heap_add(long long d)
+{
+    long long v = atomic_fetch_add(&heap_now, d) + d;
+    long long p = atomic_load(&heap_peak);
+    while (v > p && !atomic_compare_exchange_weak(&heap_peak, &p, v))
+        ;
+}
+
+void *__wrap_malloc(size_t n)
+{
+    void *p = __real_malloc(n);
+    if (p)
+        heap_add((long long)malloc_usable_size(p));
+    return p;
+}
+
+void *__wrap_calloc(size_t n, size_t size)
+{
+    void *p = __real_calloc(n, size);
+    if (p)
+        heap_add((long long)malloc_usable_size(p));
+    return p;
+}
+
+void *__wrap_realloc(void *q, size_t n)
+{
+    long long old = q ? (long long)malloc_usable_size(q) : 0;
+    void *p = __real_realloc(q, n);
+    if (p)
+        heap_add((long long)malloc_usable_size(p) - old);
+    else if (n == 0 && q)
+        heap_add(-old);
+    return p;
+}
+
+void __wrap_free(void *p)
+{
+    if (p)
+        heap_add(-(long long)malloc_usable_size(p));
+    __real_free(p);
+}
+
+/* --- fixtures ----------------------------------------------------------------- */
+
+static void writef(const char *dir, const char *rel, const char *text)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir, rel);
+    char *slash = strrchr(path, '/');
+    *slash = '\0';
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s'", path);
+    assert_int_equal(system(cmd), 0);
+    *slash = '/';
+    assert_int_equal(tu_write(path, text), 0);
+}
+
+typedef struct ctx {
+    char *dir;
+    sp_database *db;
+    sp_diagnostics *diag;
+} ctx;
+
+static int setup(void **state)
+{
+    ctx *c = calloc(1, sizeof *c);
+    c->dir = tu_mkdtemp();
+    writef(c->dir, "database.xml",
+           "<database format=\"1\" name=\"overscan-test\">\n"
+           "  <class name=\"box\" id=\"9\"/>\n</database>\n");
+    writef(c->dir, "materials/white.xml",
+           "<material id=\"white\" kind=\"universal\" tags=\"white\">\n"
+           "  <base_color value=\"1 1 1\"/><specular value=\"0\"/><roughness value=\"1\"/>\n"
+           "</material>\n");
+    writef(c->dir, "models/box.xml",
+           "<model id=\"box\" class=\"box\"><primitive shape=\"cube\" size=\"1\"/>\n"
+           "  <slot name=\"surface\" material=\"white\"/></model>\n");
+    sp_diagnostics_new(&c->diag);
+    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        return -1;
+    }
+    *state = c;
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    ctx *c = *state;
+    sp_database_free(c->db);
+    sp_diagnostics_free(c->diag);
+    tu_rmtree(c->dir);
+    free(c->dir);
+    free(c);
+    return 0;
+}
+
+/* Sample 0 of a scenario (XML text): the scene XML (owned). */
+static char *scene_of(ctx *c, const char *scenario_xml)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
+    assert_int_equal(tu_write(path, scenario_xml), 0);
+    sp_scenario *sc;
+    sp_sampler *s;
+    sp_diagnostics_clear(c->diag);
+    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
+        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    sp_scene *scene;
+    assert_int_equal(sp_sampler_resolve(s, 0, &scene), SP_OK);
+    const char *xml;
+    size_t len;
+    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
+    char *copy = sp__strdup(xml);
+    sp_scene_free(scene);
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+    return copy;
+}
+
+static sp_frame *load(ctx *c, sp_renderer *r, const char *xml)
+{
+    sp_frame *f;
+    sp_diagnostics_clear(c->diag);
+    if (sp_frame_load_memory(r, xml, strlen(xml), "scene.xml", c->diag, &f) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    return f;
+}
+
+#define HEAD                                                                        \
+    "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"t\">\n"                 \
+    "  <sampling samples=\"1\"/>\n"                                                  \
+    "  <camera><elevation><fixed value=\"90\"/></elevation>"                         \
+    "<distance><fixed value=\"6\"/></distance><fov><fixed value=\"60\"/></fov></camera>\n"
+#define LENS                                                                        \
+    "  <post name=\"lens\" type=\"distortion\" model=\"brown\">"                     \
+    "<k1><fixed value=\"-0.25\"/></k1></post>\n"
+
+/* --- tests --------------------------------------------------------------------- */
+
+/* A small box moved out of the pinhole frame step by step: where the pinhole
+ * render does not see it but the barrel lens does (its image lies in the
+ * overscan margin), the lens's labels hold it. */
+static void test_object_in_the_margin_is_labelled(void **state)
+{
+    ctx *c = *state;
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    opt.threads = 2;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    int found = 0;
+    for (int step = 0; step < 40 && found < 2; step++) {
+        char obj[512], xml_a[2048], xml_b[2048];
+        double x = -3.3 - 0.025 * step;
+        snprintf(obj, sizeof obj,
+                 "  <image width=\"96\" height=\"72\" spp=\"1\"/>\n"
+                 "  <object name=\"m\"><model ids=\"box\"/><x><fixed value=\"%.4f\"/></x>"
+                 "<scale><fixed value=\"0.25\"/></scale></object>\n", x);
+        snprintf(xml_a, sizeof xml_a, HEAD "%s</scenario>\n", obj);
+        snprintf(xml_b, sizeof xml_b, HEAD "%s" LENS "</scenario>\n", obj);
+        char *pin = scene_of(c, xml_a), *len = scene_of(c, xml_b);
+        sp_frame *fp = load(c, r, pin), *fl = load(c, r, len);
+        assert_int_equal(sp_frame_render(fp, 0, NULL, NULL), SP_OK);
+        assert_int_equal(sp_frame_render(fl, 0, NULL, NULL), SP_OK);
+        assert_true(fl->os_left > 0 && fl->width > fl->out_width);
+        sp_object_annotation *a, *b;
+        size_t na, nb;
+        assert_int_equal(sp_frame_annotations(fp, &a, &na), SP_OK);
+        assert_int_equal(sp_frame_annotations(fl, &b, &nb), SP_OK);
+        assert_int_equal(na, 1);
+        assert_int_equal(nb, 1);
+        /* the same projection (the pinhole's) either way */
+        assert_int_equal(a[0].projection_pixels, b[0].projection_pixels);
+        if (a[0].pixels == 0 && b[0].pixels > 0) {
+            found++;
+            /* the picture's pixels: the warped instance pass */
+            const float *inst = sp__frame_label_pass(fl, 0);
+            uint64_t n = 0;
+            uint32_t x0 = UINT32_MAX, x1 = 0, y0 = UINT32_MAX, y1 = 0;
+            for (uint32_t y = 0; y < fl->out_height; y++)
+                for (uint32_t xx = 0; xx < fl->out_width; xx++)
+                    if ((uint32_t)inst[(size_t)y * fl->out_width + xx] == b[0].instance) {
+                        n++;
+                        x0 = xx < x0 ? xx : x0;
+                        x1 = xx > x1 ? xx : x1;
+                        y0 = y < y0 ? y : y0;
+                        y1 = y > y1 ? y : y1;
+                    }
+            assert_int_equal(b[0].pixels, n);
+            assert_int_equal(b[0].x, x0);
+            assert_int_equal(b[0].y, y0);
+            assert_int_equal(b[0].width, x1 - x0 + 1);
+            assert_int_equal(b[0].height, y1 - y0 + 1);
+            assert_int_equal(b[0].x, 0);   /* at the left edge of the picture */
+            /* in the pinhole render: wholly outside its frame, and so
+             * wholly truncated; through the lens partly shown */
+            assert_true(a[0].projection_pixels > 0 && a[0].truncation == 1.0);
+            assert_int_equal(a[0].kitti_occluded, 3);
+            assert_true(b[0].truncation >= 0.0 && b[0].truncation < 1.0);
+            assert_true(b[0].amodal_pixels >= b[0].pixels);
+            assert_true(b[0].kitti_occluded != 3);
+            /* its film pixels: in the overscan margin, left of the frame */
+            const float *film;
+            assert_int_equal(sp_frame_pass(fl, SP_PASS_INSTANCE, &film, NULL), SP_OK);
+            uint64_t margin = 0, inside = 0;
+            for (uint32_t y = 0; y < fl->height; y++)
+                for (uint32_t xx = 0; xx < fl->width; xx++) {
+                    if ((uint32_t)film[(size_t)y * fl->width + xx] != b[0].instance)
+                        continue;
+                    int in = xx >= fl->os_left && xx < fl->os_left + fl->out_width &&
+                             y >= fl->os_top && y < fl->os_top + fl->out_height;
+                    inside += in;
+                    margin += !in;
+                }
+            assert_true(margin > 0);
+            assert_int_equal(inside, 0);
+            printf("box at x = %.3f m: %llu pixels in the overscan margin of the render, "
+                   "%llu in the picture (box %u %u %u %u), truncation %.3f (pinhole %.3f)\n",
+                   x, (unsigned long long)margin, (unsigned long long)b[0].pixels, b[0].x,
+                   b[0].y, b[0].width, b[0].height, b[0].truncation, a[0].truncation);
+        }
+        sp_object_annotations_free(a);
+        sp_object_annotations_free(b);
+        sp_frame_free(fp);
+        sp_frame_free(fl);
+        free(pin);
+        free(len);
+    }
+    assert_true(found > 0);
+    sp_renderer_free(r);
+}
+
+/* The display window of an overscanned render equals the render without
+ * the lens, every pass (the same rays and sample numbers per pixel). */
+static void test_film_does_not_depend_on_the_overscan(void **state)
+{
+    ctx *c = *state;
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    opt.threads = 2;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    const char *body =
+        "  <image width=\"80\" height=\"60\" spp=\"4\"/>\n"
+        "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
+        "  <object name=\"b\"><model ids=\"box\"/><y><fixed value=\"-1.1\"/></y></object>\n"
+        "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength>"
+        "</light>\n";
+    char xa[2048], xb[2048];
+    snprintf(xa, sizeof xa, HEAD "%s</scenario>\n", body);
+    snprintf(xb, sizeof xb, HEAD "%s" LENS "</scenario>\n", body);
+    char *pa = scene_of(c, xa), *pb = scene_of(c, xb);
+    sp_frame *fa = load(c, r, pa), *fb = load(c, r, pb);
+    assert_int_equal(sp_frame_render(fa, 0, NULL, NULL), SP_OK);
+    assert_int_equal(sp_frame_render(fb, 0, NULL, NULL), SP_OK);
+    assert_int_equal(fa->width, 80);
+    assert_true(fb->width > 80 && fb->height > 60 && fb->os_left > 0 && fb->os_top > 0);
+    for (int p = 0; p < SP_PASS_COUNT; p++) {
+        const float *qa, *qb;
+        int ch;
+        assert_int_equal(sp_frame_pass(fa, (sp_pass)p, &qa, &ch), SP_OK);
+        assert_int_equal(sp_frame_pass(fb, (sp_pass)p, &qb, NULL), SP_OK);
+        for (uint32_t y = 0; y < 60; y++)
+            assert_memory_equal(qa + (size_t)y * 80 * ch,
+                                qb + (((size_t)y + fb->os_top) * fb->width + fb->os_left) * ch,
+                                (size_t)80 * ch * sizeof(float));
+    }
+    sp_frame_free(fa);
+    sp_frame_free(fb);
+    free(pa);
+    free(pb);
+    sp_renderer_free(r);
+}
+
+/* The estimate of a frame with every buffer-hungry effect and an overscan
+ * against the peak of what is allocated while it is loaded, rendered,
+ * processed, written and freed. */
+static void test_memory_estimate_covers_the_allocations(void **state)
+{
+    ctx *c = *state;
+    const char *scenario =
+        HEAD
+        "  <image width=\"240\" height=\"180\" spp=\"2\"/>\n"
+        "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
+        "  <object name=\"b\"><model ids=\"box\"/><y><fixed value=\"-1.1\"/></y></object>\n"
+        "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength>"
+        "</light>\n"
+        "  <post name=\"lens\" type=\"distortion\" model=\"brown\">"
+        "<k1><fixed value=\"-0.3\"/></k1><k2><fixed value=\"0.02\"/></k2></post>\n"
+        "  <post name=\"ca\" type=\"chromatic-aberration\"><red-scale><fixed value=\"0.99\"/>"
+        "</red-scale><blue-scale><fixed value=\"1.01\"/></blue-scale></post>\n"
+        "  <post name=\"dof\" type=\"defocus\"><radius><fixed value=\"3\"/></radius></post>\n"
+        "  <post name=\"mb\" type=\"motion-blur\"><length><fixed value=\"7\"/></length></post>\n"
+        "  <post name=\"soft\" type=\"blur\"><sigma><fixed value=\"1.2\"/></sigma></post>\n"
+        "  <post name=\"lca\" type=\"longitudinal-ca\"/>\n"
+        "  <post name=\"sensor\" type=\"noise\"/>\n"
+        "  <post name=\"raw\" type=\"bayer\"/>\n"
+        "  <post name=\"curve\" type=\"tone\"/>\n"
+        "</scenario>\n";
+    char *xml = scene_of(c, scenario);
+    char *out = tu_mkdtemp();
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    opt.threads = 2;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    long long before = atomic_load(&heap_now);
+    atomic_store(&heap_peak, before);
+    sp_frame *f = load(c, r, xml);
+    assert_true(f->width > f->out_width && f->height > f->out_height);
+    uint64_t estimate = sp__frame_memory_estimate(&f->desc, f->width, f->height,
+                                                  f->out_width, f->out_height);
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
+    uint32_t fw = f->width, fh = f->height, ow = f->out_width, oh = f->out_height;
+    sp_frame_free(f);
+    long long peak = atomic_load(&heap_peak) - before;
+    long long film_only = (long long)fw * fh * (4 * 8 + 17 * 4);   /* sums and passes */
+    printf("%ux%u picture rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB "
+           "(%.2f of it)\n", ow, oh, fw, fh, peak / 1048576.0, estimate / 1048576.0,
+           (double)peak / (double)estimate);
+    assert_true(peak > film_only);          /* the counting sees the buffers */
+    assert_true((uint64_t)peak <= estimate);
+    sp_renderer_free(r);
+    tu_rmtree(out);
+    free(out);
+    free(xml);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_object_in_the_margin_is_labelled),
+        cmocka_unit_test(test_film_does_not_depend_on_the_overscan),
+        cmocka_unit_test(test_memory_estimate_covers_the_allocations),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
