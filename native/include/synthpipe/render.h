@@ -117,9 +117,13 @@ typedef struct sp_frame_settings {
 
 #define SP_FRAME_SETTINGS_DEFAULT { sizeof(sp_frame_settings), 0, 0, 0, 0 }
 
-/* Override the scene's image settings; resets the film.  Call before the
- * first sp_frame_render(). */
+/* Override the scene's image settings (width and height: the picture's);
+ * resets the film.  Call before the first sp_frame_render(). */
 sp_status sp_frame_configure(sp_frame *frame, const sp_frame_settings *settings);
+/* The size of the passes (sp_frame_pass): the picture's, or larger by the
+ * overscan when the lens of the scene's <post> sees beyond the pinhole
+ * frame (docs/post.md#overscan; the picture then sits at the offset the
+ * per-frame JSON's image.overscan gives, its size is the JSON's). */
 void sp_frame_size(const sp_frame *frame, uint32_t *width, uint32_t *height);
 uint32_t sp_frame_samples(const sp_frame *frame);   /* taken so far */
 uint32_t sp_frame_target_samples(const sp_frame *frame);
@@ -166,7 +170,8 @@ sp_status sp_frame_pass(const sp_frame *frame, sp_pass pass, const float **pixel
                         int *channels);
 
 /* Write the frame's outputs into out_dir (docs/format-outputs.md):
- * scene_NNNNNNNN.exr (all passes as rendered: linear, pinhole), .png
+ * scene_NNNNNNNN.exr (all passes as rendered: linear, pinhole, with the
+ * overscan as a data window beyond the display window), .png
  * (8-bit sRGB picture; .jpg when the scene's <post> re-encodes it),
  * _instance.png and _class.png (16-bit ids), .json (metadata and boxes);
  * with image processing that moves pixels (lens distortion, lateral

@@ -21,12 +21,17 @@
  * of a pinhole camera lies in the box of its projected corners, so the
  * counts are those of the whole window.
  *
+ * The grid is the output image's (the picture's: f->out_width x
+ * f->out_height, K fx..skew); the rays are the film's at the same positions
+ * (the film is larger with overscan, docs/post.md#overscan).
+ *
  * With a geometric image processing stage (lens distortion, lateral
- * chromatic aberration: docs/post.md) the in-frame mask is warped like the
- * instance pass (nearest neighbour through the same lens map, 0 where the
- * lens sees outside the pinhole frame), so `pixels` and the box are those of
- * the picture; `frame_pixels` and `full_pixels` stay those of the pinhole
- * grid (truncation is a property of the pinhole field of view).
+ * chromatic aberration: docs/post.md) the mask over the film is warped like
+ * the instance pass (nearest neighbour through the same lens map, 0 where
+ * the lens sees beyond the film), so `pixels` and the box are those of the
+ * picture; `frame_pixels` counts the pinhole grid's pixel centres the lens
+ * shows in the picture (distorted into it, on the branch the lens records),
+ * `full_pixels` those of the window.
  *
  * Determinism: integer counts and boxes of fixed rays; rows are traced by
  * any number of threads and reduced in order: the same for any thread count.
@@ -46,7 +51,7 @@ typedef struct sp__amodal {
     int computed;                 /* 1: an annotated object; the fields below hold */
     uint64_t pixels;              /* covered pixels of the frame (the picture's geometry) */
     uint32_t x, y, width, height; /* their box (x, y of the top-left pixel); 0s when none */
-    uint64_t frame_pixels;        /* covered pixels of the pinhole frame */
+    uint64_t frame_pixels;        /* covered pixels of the pinhole grid the picture shows */
     uint64_t full_pixels;         /* covered pixels of the pinhole overscan window */
     int clipped;                  /* the projected box reaches beyond the window:
                                      full_pixels counts only the window's part */
