@@ -293,7 +293,11 @@ def _read_channel(path, channel):
         if channel not in names:
             raise DatasetError("%s: no channel %s" % (path, channel))
         i = names.index(channel)
+        spec = inp.spec()
         a = inp.read_image(0, 0, i, i + 1, oiio.FLOAT)
     finally:
         inp.close()
-    return a[:, :, 0]
+    # an overscanned render (docs/post.md#overscan): the picture is the
+    # display window inside the data window
+    x, y = spec.full_x - spec.x, spec.full_y - spec.y
+    return a[y:y + spec.full_height, x:x + spec.full_width, 0]
