@@ -4,9 +4,10 @@
 Sample 8 of scenarios/post-ablation.xml (barrel distortion, lateral chromatic
 aberration, blur, vignetting, noise at ISO 2941, JPEG) and the same sample of
 its "clean" variant (every <post> disabled, everything else bit-identical).
-The clean scene is rendered once with the synthpipe CLI; the processed
-picture is made from that render's EXR by `synthpipe post` (the bytes
-`synthpipe render` of the processed scene would write).  The sheet, made
+The processed scene is rendered once with the synthpipe CLI (its lens makes
+the render overscanned, docs/post.md#overscan); the clean picture is made
+from that render's EXR by `synthpipe post` with the clean scene (the bytes
+`synthpipe render` of the clean scene would write, but for its EXR).  The sheet, made
 with oiiotool (openimageio-tools): the two pictures, and below them the same
 crop of both at 3.2x (box filter).
 
@@ -44,9 +45,9 @@ def main():
         subprocess.run([sp, "sample", SCENARIO, "--db", DB, "--out", post, "--range", rng,
                         "--quiet"], check=True)
         r_clean, r_post = os.path.join(tmp, "render-clean"), os.path.join(tmp, "render-post")
-        subprocess.run([sp, "render", clean, "--db", DB, "--out", r_clean, "--quiet"],
+        subprocess.run([sp, "render", post, "--db", DB, "--out", r_post, "--quiet"],
                        check=True)
-        subprocess.run([sp, "post", post, "--in", r_clean, "--out", r_post, "--db", DB,
+        subprocess.run([sp, "post", clean, "--in", r_post, "--out", r_clean, "--db", DB,
                         "--quiet"], check=True)
         name = "scene_%08d" % INDEX
         a = os.path.join(r_clean, name + ".png")

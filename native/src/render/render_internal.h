@@ -220,7 +220,8 @@ const float *sp__frame_label_pass(const sp_frame *frame, int which);
 
 /* The combined coverage (sp__effects_apply) of the surface effects at the
  * first hit of the camera ray through pixel position (px, py) (pixel units,
- * (0,0) the top-left corner of the image); 0 when the ray misses or the slot
+ * (0,0) the top-left corner of the film: the image's unless it has an
+ * overscan); 0 when the ray misses or the slot
  * has none.  For tests and docs: which pixels an effect can touch. */
 float sp__frame_effect_coverage(const sp_frame *f, double px, double py);
 
