@@ -286,6 +286,10 @@ void sp__lens_overscan(const sp__lens *lens, const sp__pinhole *k, const double 
         return;
     double lo[2] = {0, 0}, hi[2] = {width, height};
     static const double one = 1.0;
+    /* the inner grid: every 8th pixel, sparser beyond 256 x 256 points */
+    uint32_t step = 8;
+    while ((uint64_t)(width / step) * (height / step) > 65536)
+        step *= 2;
     if (!scales || !nscales) {
         scales = &one;
         nscales = 1;
@@ -300,8 +304,8 @@ void sp__lens_overscan(const sp__lens *lens, const sp__pinhole *k, const double 
             overscan_sample(lens, k, sc, 0.5, j + 0.5, lo, hi);
             overscan_sample(lens, k, sc, width - 0.5, j + 0.5, lo, hi);
         }
-        for (uint32_t j = 4; j < height; j += 8)
-            for (uint32_t i = 4; i < width; i += 8)
+        for (uint32_t j = step / 2; j < height; j += step)
+            for (uint32_t i = step / 2; i < width; i += step)
                 overscan_sample(lens, k, sc, i + 0.5, j + 0.5, lo, hi);
     }
     const double pad = 2;

@@ -137,7 +137,8 @@ int sp__warp_nearest_pixel(float u, float v, uint32_t src_width, uint32_t src_he
  * bottom.  The inverse model is evaluated at every pixel centre of the
  * border rows and columns (the source region of a lens's image is bounded
  * by the image of its border) and, for lenses that are not one-to-one, of
- * a grid of every 8th pixel inside; a source position outside the image
+ * a grid inside (every 8th pixel; sparser, a power of 2, beyond 65536
+ * points); a source position outside the image
  * [0, width] x [0, height] widens the margin on its side to reach it, plus
  * 2 pixels (the bilinear taps and the float rounding of the map).  No
  * margin when every source lies in the image (e.g. pincushion
