@@ -596,7 +596,7 @@ size_t sp_frame_output_suffixes(const sp_frame *f, const char *const **suffixes)
     static const char *const jpg_post[] = {".exr", "_post.exr", ".jpg", "_instance.png",
                                            "_class.png", ".json"};
     int jpeg = (f->desc.post.enabled >> SP__POST_JPEG) & 1u;
-    if (f->post_geometric) {
+    if (sp__post_is_geometric(&f->desc.post)) {   /* before the stage has run, too */
         *suffixes = jpeg ? jpg_post : png_post;
         return 6;
     }
@@ -611,6 +611,11 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
         sp__diag_addf(diag, out_dir, 0, "cannot create the output folder");
         return SP_ERROR_IO;
     }
+    /* the picture and labels of the image processing (sp_frame_write_as
+     * comes here without sp_frame_write's call) */
+    sp_status pst = sp__frame_post_ensure(f);
+    if (pst != SP_OK)
+        return pst;
     /* the film (the EXR) is width x height, the picture and labels out_width x
      * out_height: they differ with overscan */
     size_t np = (size_t)f->width * f->height, no = (size_t)f->out_width * f->out_height;
