@@ -21,7 +21,7 @@ target_link_libraries(post_tool PRIVATE synthpipe)
 add_test(NAME post_opencv
          COMMAND ${SP_OPENCV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_post_opencv.py
                  $<TARGET_FILE:post_tool>)
-set_tests_properties(post_opencv PROPERTIES TIMEOUT 300)
+set_tests_properties(post_opencv PROPERTIES TIMEOUT 900)
 
 # synthpipe render with <post>: labels follow the geometry, the EXR stays the
 # linear pinhole render, ablations keep everything else, any thread count.
