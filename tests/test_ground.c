@@ -605,7 +605,7 @@ static void test_ground_size_param(void **state)
 /* The bytes per pixel of the frame's buffers, as the up-front memory check
  * reports them for an image of 65536 x 65536 (4 Gi pixels: over 500 GiB,
  * more than the machines this runs on). */
-static unsigned frame_bytes_reported(ctx *c, const char *ground)
+static double frame_bytes_reported(ctx *c, const char *ground)
 {
     char *a = scenario(0, 1, ground);
     char *s = tu_scene_of(c, a, 0);
@@ -625,33 +625,35 @@ static unsigned frame_bytes_reported(ctx *c, const char *ground)
         sp_diagnostics_print(c->diag, stderr);
     assert_int_equal(st, SP_ERROR_OUT_OF_MEMORY);
     assert_null(f);
-    unsigned bpp = 0;
+    double gib = 0;
     for (size_t i = 0; i < sp_diagnostics_count(c->diag); i++) {
         const char *m = sp_diagnostics_message(c->diag, i);
-        const char *p = strstr(m, "GiB of frame buffers (");
-        if (p)
-            assert_int_equal(sscanf(p, "GiB of frame buffers (%u bytes per pixel)", &bpp), 1);
+        const char *p = strstr(m, " needs ");
+        if (p && strstr(m, "GiB of frame buffers"))
+            assert_int_equal(sscanf(p, " needs %lf GiB", &gib), 1);
     }
     sp_renderer_free(r);
     free(big);
     free(s);
     free(a);
-    return bpp;
+    return gib;
 }
 
-/* The up-front estimate counts the shadow catcher's 9 sums (9 doubles per
- * pixel) when the scene has a catcher, and only then. */
+/* The up-front estimate (sp__frame_memory_estimate, as the refusal reports
+ * it for a 65536 x 65536 image: 2^32 pixels) counts the shadow catcher's 9
+ * sums (9 doubles per pixel, 288 GiB here) when the scene has a catcher, and
+ * only then. */
 static void test_catcher_memory_estimate(void **state)
 {
     ctx *c = *state;
-    unsigned none = frame_bytes_reported(c, "");
-    unsigned surface = frame_bytes_reported(c, "  <ground mode=\"surface\"><material tags=\"grass\"/>"
-                                               "</ground>\n");
-    unsigned catcher = frame_bytes_reported(c, "  <ground mode=\"catcher\"/>\n");
-    fprintf(stderr, "frame bytes per pixel: %u without a catcher, %u with\n", none, catcher);
+    double none = frame_bytes_reported(c, "");
+    double surface = frame_bytes_reported(c, "  <ground mode=\"surface\"><material tags=\"grass\"/>"
+                                             "</ground>\n");
+    double catcher = frame_bytes_reported(c, "  <ground mode=\"catcher\"/>\n");
+    fprintf(stderr, "frame buffers: %.1f GiB without a catcher, %.1f GiB with\n", none, catcher);
     assert_true(none > 0);
-    assert_int_equal(surface, none);
-    assert_int_equal(catcher, none + 9 * sizeof(double));
+    assert_true(fabs(surface - none) < 0.051);
+    assert_true(fabs(catcher - none - 9.0 * sizeof(double) * 4294967296.0 / 1073741824.0) < 0.11);
 }
 
 /* Scene i of the scenario file at path under a variant (NULL: the base),
