@@ -104,6 +104,16 @@ target_include_directories(synthpipe_dataset
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/native/src ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(synthpipe_dataset PRIVATE PkgConfig::LIBXML2 Threads::Threads m)
+# Settling placed objects (<place settle="true">) uses the Open Dynamics
+# Engine, double precision (Debian 12: libode-dev).  Only
+# native/src/dataset/settle.c includes it; without it (SP_WITH_ODE=OFF) the
+# library needs libxml2 only and scenarios that settle are refused.
+option(SP_WITH_ODE "Settle placed objects with the Open Dynamics Engine (libode-dev)" ON)
+if(SP_WITH_ODE)
+  pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+  target_link_libraries(synthpipe_dataset PRIVATE PkgConfig::ODE)
+  target_compile_definitions(synthpipe_dataset PRIVATE SP_HAVE_ODE=1)
+endif()
 set_target_properties(synthpipe_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON
   EXPORT_NAME dataset)
 

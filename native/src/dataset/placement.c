@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "dataset/collide_mesh.h"
 #include "dataset/placement.h"
 #include "dataset/sequence_internal.h"
 
@@ -501,6 +502,9 @@ sp_status sp__place_all(sp__place_item *items, size_t n, uint64_t seed, uint64_t
                 /* fixed obstacles keep their own spacing only from placed
                  * instances: the larger of the two applies */
                 clash = sp__box_overlap(&b, &boxes[j], gap);
+                if (clash && it->collide_mesh && it->mesh && items[j].mesh)
+                    clash = sp__cmesh_overlap(it->mesh, it->matrix, items[j].mesh,
+                                              items[j].matrix, gap);
             }
             if (!clash) {
                 boxes[i] = b;

@@ -126,6 +126,10 @@ typedef struct sp__place_item {
      * (all items may carry them) */
     const sp__surface *surfaces;
     size_t surface_count;
+    /* exact tests (collide_mesh.h): the model's mesh (any item, NULL: its box
+     * only), and whether this item is tested against the others' meshes */
+    const struct sp__cmesh *mesh;
+    int collide_mesh;
     /* results */
     int placed;                  /* 1 when present and placed */
     sp__place_fail fail;
@@ -136,7 +140,9 @@ typedef struct sp__place_item {
 /* Place items[0..n) in order: every fixed present item is an obstacle, then
  * each present REGION/SUPPORT item tries its sample's (s, t) and up to
  * max_attempts - 1 points of the rejection sequence until its box (grown by
- * spacing) overlaps no box placed so far (except the item it stands on).
+ * spacing) overlaps no box placed so far (except the item it stands on);
+ * with collide_mesh, boxes that overlap are then tested by their meshes
+ * (when both have one: sp__cmesh_overlap with the same gap).
  * *placed: the number placed (fixed items included); SP_ERROR_OUT_OF_MEMORY. */
 sp_status sp__place_all(sp__place_item *items, size_t n, uint64_t seed, uint64_t point,
                         size_t *placed);

@@ -9,6 +9,7 @@
 #include "dataset/framing.h"
 #include "dataset/model_bounds.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_physics.h"
 #include "dataset/sampler_place.h"
 
 static int scenario_places(const sp_scenario *sc)
@@ -29,6 +30,7 @@ void sp__place_bind_free(sp__place_bind *b)
     free(b->bounds_ok);
     free(b->surfaces);
     free(b->surface_first);
+    sp__place_bind_free_meshes(b);
     free(b);
 }
 
@@ -102,7 +104,8 @@ int sp__sampler_bind_place(sp_sampler *s, sp_diagnostics *diag, const char *path
             }
         }
     }
-    return errors;
+    int pe = errors ? 0 : sp__sampler_bind_physics(s, diag, path);
+    return pe < 0 ? -1 : errors + pe;
 }
 
 void sp__scene_place_free(sp__scene_place *p)
@@ -312,6 +315,7 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
         memcpy(it->matrix, r->matrix, sizeof it->matrix);
         it->surfaces = &pb->surfaces[pb->surface_first[r->model]];
         it->surface_count = pb->surface_first[r->model + 1] - pb->surface_first[r->model];
+        it->mesh = pb->meshes ? pb->meshes[r->model] : NULL;
         if (!o->place) {
             it->mode = SP__PLACE_FIXED;
             continue;
@@ -334,6 +338,7 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
         it->rest = d->rest;
         it->along = d->along && d->region.kind == SP__REGION_POLYLINE && !d->on_support;
         it->spacing = d->spacing;
+        it->collide_mesh = d->collide_mesh;
         it->max_attempts = d->attempts;
         it->s = scene->values[o->place_param[0]].u;
         it->t = scene->values[o->place_param[1]].u;
@@ -385,8 +390,12 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
             index[nb++] = oi;
         }
     }
-    st = SP_OK;
-    if (sc->cam_aim != SP__AIM_NONE || sc->has_framing)
+    st = sp__scene_settle(scene);
+    if (st == SP_OK && pl->settled)
+        for (size_t j = 0; j < nb; j++)
+            sp__box_from_bounds(pl->items[index[j]].lo, pl->items[index[j]].hi,
+                                scene->objects[index[j]].matrix, &boxes[j]);
+    if (st == SP_OK && (sc->cam_aim != SP__AIM_NONE || sc->has_framing))
         st = frame(scene, boxes, index, nb);
     free(boxes);
     free(index);

@@ -20,6 +20,9 @@ typedef struct sp__place_bind {
     unsigned char *bounds_ok;    /* per database model */
     sp__surface *surfaces;       /* per database model: its supports ... */
     size_t *surface_first;       /* ... starting here (model_count + 1 entries) */
+    /* sampler_physics.c: when an object collides by mesh or settles */
+    struct sp__cmesh **meshes;   /* per database model, owned; NULL: none/unused */
+    size_t model_count;
 } sp__place_bind;
 
 /* What resolving a scene decides. */
@@ -35,6 +38,15 @@ typedef struct sp__scene_place {
     double frame_visible;        /* least visible fraction of a constrained object */
     double frame_inside;         /* least in-frame fraction */
     long aim;                    /* aim="instance": the aimed object index, -1 */
+    /* settling (sampler_physics.c) */
+    int settled;                 /* a simulation ran */
+    size_t settle_bodies;        /* dynamic bodies */
+    size_t settle_colliders;     /* fixed colliders (not counting the ground) */
+    unsigned settle_steps;       /* steps run */
+    double settle_step;          /* seconds per step */
+    unsigned settle_iterations;  /* solver iterations per step */
+    int settle_resting;          /* every body at rest at the end */
+    double settle_speed;         /* largest point speed at the end, m/s */
 } sp__scene_place;
 
 /* Binding, after the models are bound: reads the bounds of every candidate

@@ -109,6 +109,9 @@ typedef struct sp__place_decl {
     unsigned attempts;         /* tries per instance, >= 1 */
     int rest;                  /* lowest point on the ground or surface */
     int along;                 /* polyline: heading along the line */
+    int collide_mesh;          /* collide="mesh": exact mesh tests after the boxes */
+    int settle;                /* settle="true": dropped with ODE (settle.h) */
+    double settle_time;        /* settle_time: seconds simulated at most */
 } sp__place_decl;
 
 enum { SP__AIM_NONE = 0, SP__AIM_GROUP, SP__AIM_INSTANCE };

@@ -13,6 +13,7 @@
 
 #include "dataset/effect_types.h"
 #include "dataset/scenario_parser.h"
+#include "dataset/settle.h"
 
 /* attribute helpers -------------------------------------------------------- */
 
@@ -413,6 +414,26 @@ static void parse_camera(sp__scenario_parser *p, xmlNodePtr n)
         ERR(p, sp__xml_line(n), "<camera>: give either <fov> or <intrinsics>, not both");
 }
 
+/* <place collide settle settle_time> (docs/format-scenario.md#mesh-collisions,
+ * #settling). */
+static void parse_place_physics(sp__scenario_parser *p, xmlNodePtr n, sp__place_decl *d,
+                                const char *oname)
+{
+    char *v = sp__xml_attr(n, "collide");
+    d->collide_mesh = v && strcmp(v, "mesh") == 0;
+    free(v);
+    v = sp__xml_attr(n, "settle");
+    d->settle = v && strcmp(v, "true") == 0;
+    free(v);
+    d->settle_time = 2.0;
+    attr_double(p, n, "settle_time", &d->settle_time);
+    if (!(d->settle_time > 0 && d->settle_time <= 60))
+        ERR(p, d->line, "%s: <place settle_time>: give 0 to 60 seconds (more than 0)", oname);
+    if (d->settle && !sp__settle_available())
+        ERR(p, d->line, "%s: <place settle>: this synthpipe is built without the Open Dynamics "
+            "Engine (SP_WITH_ODE=OFF), so it cannot settle objects", oname);
+}
+
 /* <place>: a region on the ground or <on object>, spacing, tries, resting
  * (docs/format-scenario.md#place). */
 static sp__place_decl *parse_place(sp__scenario_parser *p, xmlNodePtr n, const char *oname)
@@ -444,6 +465,7 @@ static sp__place_decl *parse_place(sp__scenario_parser *p, xmlNodePtr n, const c
     if (v && strcmp(v, "free") == 0)
         d->along = 0;
     free(v);
+    parse_place_physics(p, n, d, oname);
     xmlNodePtr c = sp__xml_first_child(n);
     if (!c)
         return d; /* the schema requires one */

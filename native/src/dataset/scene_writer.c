@@ -253,6 +253,16 @@ static void placement_record(sp__buf *b, const sp_scene *scene)
             sp__buf_puts(b, "  </placement>\n");
         }
     }
+    if (pl->settled) { /* docs/format-scene.md#settle */
+        sp__buf_printf(b, "  <settle engine=\"ode\" bodies=\"%zu\" colliders=\"%zu\"",
+                       pl->settle_bodies, pl->settle_colliders);
+        attr_num(b, "step", pl->settle_step);
+        sp__buf_printf(b, " steps=\"%u\" iterations=\"%u\"", pl->settle_steps,
+                       pl->settle_iterations);
+        attr(b, "resting", pl->settle_resting ? "true" : "false");
+        attr_num(b, "speed", pl->settle_speed);
+        sp__buf_puts(b, "/>\n");
+    }
     if (pl->framing) {
         sp__buf_puts(b, "  <framing");
         attr(b, "aim", sc->cam_aim == SP__AIM_GROUP      ? "group"
