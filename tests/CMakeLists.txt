@@ -5,6 +5,10 @@ find_library(CMOCKA_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_INCLUDE_DIR cmocka.h REQUIRED)
 
 file(GLOB SP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+# test_physics settles with ODE: only in a build that has it (SP_WITH_ODE).
+if(NOT SP_WITH_ODE)
+  list(FILTER SP_TEST_SOURCES EXCLUDE REGEX "/test_physics\\.c$")
+endif()
 foreach(src IN LISTS SP_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/testutil.c)

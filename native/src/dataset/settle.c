@@ -37,7 +37,7 @@ typedef struct world {
     dJointGroupID contacts;
 } world;
 
-enum { MAX_CONTACTS = 32 };
+enum { MAX_CONTACTS = 16 };
 
 static void near_cb(void *data, dGeomID a, dGeomID b)
 {
@@ -46,11 +46,12 @@ static void near_cb(void *data, dGeomID a, dGeomID b)
     if (!ba && !bb)
         return; /* two fixed colliders */
     dContact c[MAX_CONTACTS];
+    memset(c, 0, sizeof c);
     int n = dCollide(a, b, MAX_CONTACTS, &c[0].geom, sizeof c[0]);
     for (int i = 0; i < n; i++) {
         c[i].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
         c[i].surface.mu = 0.8;
-        c[i].surface.soft_erp = 0.4;
+        c[i].surface.soft_erp = 0.2;
         c[i].surface.soft_cfm = 1e-6;
         dJointID j = dJointCreateContact(w->world, w->contacts, &c[i]);
         dJointAttach(j, ba, bb);
@@ -108,8 +109,8 @@ sp_status sp__settle_run(sp__settle_body *bodies, size_t n, const sp__settle_par
     dWorldSetCFM(w.world, 1e-6);
     dWorldSetQuickStepNumIterations(w.world, (int)p->iterations);
     dWorldSetContactSurfaceLayer(w.world, 0.0005);
-    dWorldSetContactMaxCorrectingVel(w.world, 1.0);
-    dWorldSetDamping(w.world, 0.001, 0.01);
+    dWorldSetContactMaxCorrectingVel(w.world, 0.05);
+    dWorldSetDamping(w.world, 0.01, 0.05);
     dWorldSetAutoDisableFlag(w.world, 0);
     dCreatePlane(w.space, 0, 0, 1, 0);
     for (size_t k = 0; k < n && st == SP_OK; k++) {
