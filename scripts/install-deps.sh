@@ -24,6 +24,10 @@ packages=(
     python3-opencv
     # CC0 studio-light HDRIs used by the bundled database
     blender-data
+    # settling placed objects (<place settle="true">): the Open Dynamics
+    # Engine, double precision (native/src/dataset/settle.c; optional with
+    # -DSP_WITH_ODE=OFF)
+    libode-dev
     # the renderer (upcoming): ray tracing kernels, EXR passes, image I/O
     libembree-dev libopenexr-dev libopenimageio-dev openimageio-tools
     # the labels of the effects gallery (scripts/gen_effects_gallery.py)
