@@ -55,6 +55,11 @@ else()
   string(REGEX REPLACE "/$" "" sp_pc_up "${sp_pc_up}")
   set(SP_PC_PREFIX "\${pcfiledir}/${sp_pc_up}")
 endif()
+# settling links the Open Dynamics Engine (SP_WITH_ODE)
+set(SP_PC_DATASET_REQUIRES "")
+if(SP_WITH_ODE)
+  set(SP_PC_DATASET_REQUIRES " ode")
+endif()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/synthpipe-dataset.pc.in
                ${PROJECT_BINARY_DIR}/package/synthpipe-dataset.pc @ONLY)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/synthpipe.pc.in
