@@ -579,11 +579,81 @@ static int vertex_inside(const sp__cmesh *in, const double mi[16], const sp__cme
     return sp__cmesh_inside(out, l);
 }
 
+/* A mesh's matrix split once per query: unit axes and their lengths, so
+ * that a node's box is its centre moved and its half extents scaled. */
+typedef struct frame {
+    const double *m;
+    double axis[3][3];
+    double len[3];
+} frame;
+
+static void frame_of(const double m[16], frame *f)
+{
+    f->m = m;
+    for (int j = 0; j < 3; j++) {
+        double v[3] = {m[j], m[4 + j], m[8 + j]};
+        double len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        f->len[j] = len;
+        for (int i = 0; i < 3; i++)
+            f->axis[j][i] = len > 0 ? v[i] / len : (i == j);
+    }
+}
+
+/* The same box as sp__box_from_bounds(n->lo, n->hi, f->m). */
+static void node_box(const sp__cnode *n, const frame *f, sp__box *b)
+{
+    double lc[3];
+    for (int i = 0; i < 3; i++)
+        lc[i] = 0.5 * (n->lo[i] + n->hi[i]);
+    xform(f->m, lc, b->c);
+    memcpy(b->axis, f->axis, sizeof b->axis);
+    for (int j = 0; j < 3; j++)
+        b->e[j] = 0.5 * (n->hi[j] - n->lo[j]) * f->len[j];
+}
+
+static void tri_aabb(const double t[3][3], double lo[3], double hi[3])
+{
+    for (int i = 0; i < 3; i++) {
+        lo[i] = fmin(t[0][i], fmin(t[1][i], t[2][i]));
+        hi[i] = fmax(t[0][i], fmax(t[1][i], t[2][i]));
+    }
+}
+
+/* Leaf against leaf: every triangle pair whose world bounds come closer
+ * than the gap. */
+static int leaves_hit(const sp__cmesh *a, const double ma[16], const sp__cnode *na,
+                      const sp__cmesh *b, const double mb[16], const sp__cnode *nb, double gap)
+{
+    double tb[LEAF_SIZE][3][3], blo[LEAF_SIZE][3], bhi[LEAF_SIZE][3];
+    for (uint32_t j = 0; j < nb->count; j++) {
+        tri_world(b, mb, b->order[nb->first + j], tb[j]);
+        tri_aabb(tb[j], blo[j], bhi[j]);
+    }
+    for (uint32_t i = 0; i < na->count; i++) {
+        double ta[3][3], alo[3], ahi[3];
+        tri_world(a, ma, a->order[na->first + i], ta);
+        tri_aabb(ta, alo, ahi);
+        for (uint32_t j = 0; j < nb->count; j++) {
+            int apart = 0;
+            for (int k = 0; k < 3 && !apart; k++)
+                apart = alo[k] > bhi[j][k] + gap || blo[j][k] > ahi[k] + gap;
+            if (apart)
+                continue;
+            if (gap > 0 ? sp__tri_tri_distance(ta, tb[j]) < gap : sp__tri_tri_cross(ta, tb[j]))
+                return 1;
+        }
+    }
+    return 0;
+}
+
 int sp__cmesh_overlap(const sp__cmesh *a, const double ma[16], const sp__cmesh *b,
                       const double mb[16], double gap)
 {
     /* node boxes grown by a micrometre, so that flat nodes are not lost */
     const double grow = gap + 1e-6;
+    frame fa, fb;
+    frame_of(ma, &fa);
+    frame_of(mb, &fb);
     size_t cap = 256, sp = 0;
     uint32_t *stack = malloc(2 * cap * sizeof *stack);
     if (!stack)
@@ -595,21 +665,12 @@ int sp__cmesh_overlap(const sp__cmesh *a, const double ma[16], const sp__cmesh *
         sp--;
         const sp__cnode *na = &a->node[stack[2 * sp]], *nb = &b->node[stack[2 * sp + 1]];
         sp__box ba, bb;
-        sp__box_from_bounds(na->lo, na->hi, ma, &ba);
-        sp__box_from_bounds(nb->lo, nb->hi, mb, &bb);
+        node_box(na, &fa, &ba);
+        node_box(nb, &fb, &bb);
         if (!sp__box_overlap(&ba, &bb, grow))
             continue;
         if (na->count && nb->count) {
-            for (uint32_t i = na->first; i < na->first + na->count && !hit; i++) {
-                double ta[3][3];
-                tri_world(a, ma, a->order[i], ta);
-                for (uint32_t j = nb->first; j < nb->first + nb->count && !hit; j++) {
-                    double tb[3][3];
-                    tri_world(b, mb, b->order[j], tb);
-                    hit = gap > 0 ? sp__tri_tri_distance(ta, tb) < gap
-                                  : sp__tri_tri_cross(ta, tb);
-                }
-            }
+            hit = leaves_hit(a, ma, na, b, mb, nb, gap);
             continue;
         }
         if (sp + 2 > cap) {
