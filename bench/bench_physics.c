@@ -3,7 +3,9 @@
  * settling with ODE (docs/format-scenario.md#mesh-collisions, #settling):
  * the street scenario of bench_place (up to 6 cars on a lane, up to 10
  * crates in a yard, a sign; the bundled materials_db's meshes) resolved with
- * collide="box" (the default), collide="mesh", and settle="true" (every car
+ * collide="box" (the default) and collide="mesh", with the scenario's
+ * spacings (0.5 m between cars, 0.1 m between crates) and with none, and
+ * with settle="true" (every car
  * and crate dropped from where placement put it, 2 s at most), then the
  * drop fixture of tests/test_physics.c (one to three cubes falling from
  * 0.4-0.9 m, 3 s at most).  Prints microseconds per scene, placement tries
@@ -103,12 +105,14 @@ int main(void)
     }
     printf("%-40s %10s %10s %8s %8s %8s\n", "scenario", "us/scene", "tries/inst", "failed",
            "steps", "resting");
-    static const char *const rows[3][2] = {
-        {"street, collide=box (default)", ""},
-        {"street, collide=mesh", " collide=\"mesh\""},
-        {"street, settle=true (2 s at most)", " settle=\"true\""},
+    static const char *const rows[5][4] = {
+        {"street, collide=box (default)", "", "0.5", "0.1"},
+        {"street, collide=mesh", " collide=\"mesh\"", "0.5", "0.1"},
+        {"street, collide=box, spacing 0", "", "0", "0"},
+        {"street, collide=mesh, spacing 0", " collide=\"mesh\"", "0", "0"},
+        {"street, settle=true (2 s at most)", " settle=\"true\"", "0.5", "0.1"},
     };
-    for (int v = 0; v < 3; v++) {
+    for (int v = 0; v < 5; v++) {
         char text[8192];
         snprintf(text, sizeof text,
                  "<?xml version=\"1.0\"?>\n"
@@ -118,12 +122,12 @@ int main(void)
                  "  <object name=\"car\" max=\"6\"><model classes=\"car\"/>\n"
                  "    <count><choice values=\"2 3 4 5 6\"/></count>\n"
                  "    <yaw><choice values=\"0 180\"/></yaw>\n"
-                 "    <place spacing=\"0.5\"%s><polyline points=\"-15 -1.75 0 -1.75 10 3\" "
+                 "    <place spacing=\"%s\"%s><polyline points=\"-15 -1.75 0 -1.75 10 3\" "
                  "width=\"0.6\"/></place><material slot=\"*\"/></object>\n"
                  "  <object name=\"crate\" max=\"10\" annotated=\"false\"><model classes=\"crate\"/>\n"
                  "    <count><uniform min=\"-0.5\" max=\"10.49\"/></count>\n"
                  "    <yaw><uniform min=\"0\" max=\"360\"/></yaw>\n"
-                 "    <place spacing=\"0.1\"%s><polygon points=\"-3 2 3 2 3 6 0 8 -3 6\"/></place>"
+                 "    <place spacing=\"%s\"%s><polygon points=\"-3 2 3 2 3 6 0 8 -3 6\"/></place>"
                  "<material slot=\"*\"/></object>\n"
                  "  <object name=\"sign\"><model ids=\"road_sign\"/><x><fixed value=\"-6\"/></x>\n"
                  "    <y><fixed value=\"-3.5\"/></y><z><fixed value=\"1.2\"/></z>\n"
@@ -132,8 +136,8 @@ int main(void)
                  "    <elevation><uniform min=\"10\" max=\"50\"/></elevation>\n"
                  "    <distance><uniform min=\"12\" max=\"25\"/></distance></camera>\n"
                  "</scenario>\n",
-                 rows[v][1], rows[v][1]);
-        if (run(rows[v][0], text, NULL, db, diag, v == 2 ? 5.0 : 1.0))
+                 rows[v][2], rows[v][1], rows[v][3], rows[v][1]);
+        if (run(rows[v][0], text, NULL, db, diag, v == 4 ? 5.0 : 1.0))
             return 1;
     }
     if (run("drop fixture (1-3 cubes, settle_time 3)", NULL,
