@@ -96,8 +96,17 @@ sp_status sp__settle_run(sp__settle_body *bodies, size_t n, const sp__settle_par
     }
     sp_status st = SP_OK;
     pthread_mutex_lock(&g_ode_lock);
-    dInitODE2(0);
-    dAllocateODEDataForThread(dAllocateMaskAll);
+    if (!dInitODE2(0)) {
+        pthread_mutex_unlock(&g_ode_lock);
+        free(body);
+        free(tmd);
+        free(verts);
+        free(scale);
+        free(radius);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    if (!dAllocateODEDataForThread(dAllocateMaskAll))
+        st = SP_ERROR_OUT_OF_MEMORY;
     dSetMessageHandler(quiet);
     dRandSetSeed(0);
     world w;
@@ -113,6 +122,8 @@ sp_status sp__settle_run(sp__settle_body *bodies, size_t n, const sp__settle_par
     dWorldSetDamping(w.world, 0.01, 0.05);
     dWorldSetAutoDisableFlag(w.world, 0);
     dCreatePlane(w.space, 0, 0, 1, 0);
+    if (!w.world || !w.space || !w.contacts)
+        st = SP_ERROR_OUT_OF_MEMORY;
     for (size_t k = 0; k < n && st == SP_OK; k++) {
         sp__settle_body *b = &bodies[k];
         dMatrix3 R;
