@@ -16,7 +16,8 @@
  *   - two cubes dropped on a slab stack without interpenetrating;
  *   - a cube and a brick tipped on an edge fall flat;
  *   - the same sample gives byte-identical scenes, from two samplers and
- *     from two threads resolving at once.
+ *     from two threads resolving at once;
+ *   - a bad settle_time is reported with file:line and exit 2.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
@@ -527,13 +528,32 @@ static void test_deterministic(void **state)
     }
 }
 
+/* --- bad input ------------------------------------------------------------------ */
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    char *path = tu_src("tests/fixtures/scenarios/physics/bad_settle_time.xml");
+    char *cmd = sp__asprintf("'%s' check --db '%s' --scenario '%s'", SP_CLI_PATH, g_dir, path);
+    char *out = NULL;
+    int rc = tu_run(cmd, &out);
+    char *want = sp__asprintf("%s:%d: cube: <place settle_time>: give 0 to 60 seconds (more "
+                              "than 0)", path, 13);
+    if (rc != 2 || !strstr(out, want))
+        fail_msg("exit %d, expected 2 and '%s' in:\n%s", rc, want, out);
+    free(want);
+    free(out);
+    free(cmd);
+    free(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tri_distance), cmocka_unit_test(test_ells_nested),
         cmocka_unit_test(test_ells_crowd),   cmocka_unit_test(test_drop),
         cmocka_unit_test(test_stack),        cmocka_unit_test(test_tip),
-        cmocka_unit_test(test_deterministic),
+        cmocka_unit_test(test_deterministic), cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
