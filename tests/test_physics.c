@@ -68,16 +68,7 @@ static sp_scenario *load(const char *name)
 {
     char rel[256];
     snprintf(rel, sizeof rel, "tests/fixtures/scenarios/physics/%s", name);
-    char *path = tu_src(rel);
-    sp_diagnostics *d = NULL;
-    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
-    sp_scenario *sc = NULL;
-    sp_status st = sp_scenario_load(path, d, &sc);
-    sp_diagnostics_print(d, stderr);
-    assert_int_equal(st, SP_OK);
-    sp_diagnostics_free(d);
-    free(path);
-    return sc;
+    return tu_load_scenario(rel);
 }
 
 static sp_sampler *bind(const sp_scenario *sc)
@@ -200,50 +191,6 @@ static void ell_rects(const double m[16], double r[2][8])
         }
 }
 
-static double cross2(const double *o, const double *a, const double *b)
-{
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-}
-
-/* Area of the intersection of two convex ccw quads (Sutherland-Hodgman). */
-static double clip_area(const double *a, const double *b)
-{
-    double buf[2][64];
-    memcpy(buf[0], a, 8 * sizeof(double));
-    size_t n = 4;
-    int from = 0;
-    for (int e = 0; e < 4 && n > 0; e++) {
-        const double *p0 = &b[2 * e], *p1 = &b[2 * ((e + 1) % 4)];
-        const double *in = buf[from];
-        double *out = buf[1 - from];
-        size_t m = 0;
-        for (size_t i = 0; i < n && m < 30; i++) {
-            const double *p = &in[2 * i], *q = &in[2 * ((i + 1) % n)];
-            double sp = cross2(p0, p1, p), sq = cross2(p0, p1, q);
-            if (sp >= 0) {
-                out[2 * m] = p[0];
-                out[2 * m + 1] = p[1];
-                m++;
-            }
-            if ((sp >= 0) != (sq >= 0)) {
-                double f = sp / (sp - sq);
-                out[2 * m] = p[0] + f * (q[0] - p[0]);
-                out[2 * m + 1] = p[1] + f * (q[1] - p[1]);
-                m++;
-            }
-        }
-        n = m;
-        from = 1 - from;
-    }
-    if (n < 3)
-        return 0;
-    double area = 0;
-    const double *c = buf[from];
-    for (size_t i = 0; i < n; i++)
-        area += c[2 * i] * c[2 * ((i + 1) % n) + 1] - c[2 * ((i + 1) % n)] * c[2 * i + 1];
-    return 0.5 * area;
-}
-
 static void test_ells_crowd(void **state)
 {
     (void)state;
@@ -271,7 +218,7 @@ static void test_ells_crowd(void **state)
                 double area = 0;
                 for (int k = 0; k < 2; k++)
                     for (int l = 0; l < 2; l++)
-                        area += clip_area(ra[k], rb[l]);
+                        area += tu_convex_overlap(ra[k], 4, rb[l], 4);
                 if (area > 1e-9)
                     fail_msg("sample %llu: ells %zu and %zu intersect (%g m^2)",
                              (unsigned long long)i, b + 1, a + 1, area);
