@@ -167,32 +167,84 @@ static int tags_match(const sp__strlist *want, const char *const *tags, size_t n
                                 tags, n);
 }
 
-/* One candidate of a model or environment selection, as the filters see it. */
+/* What a selection draws from: models, environment maps, or (the ground's
+ * material rule, ground.material, docs/format-scenario.md#ground) the
+ * slot-less tag rule over the universal parameter materials. */
+typedef enum item_kind { ITEM_MODEL, ITEM_ENVIRONMENT, ITEM_GROUND } item_kind;
+
+/* One candidate of a selection, as the filters see it. */
 typedef struct item_view {
-    const char *id, *class_name;   /* class_name: NULL for environments */
+    int eligible;                  /* 0: not a candidate of this kind at all */
+    const char *id, *class_name;   /* class_name: NULL but for models */
     const char *const *tags;
     size_t tag_count;
     unsigned pools;
 } item_view;
 
-static item_view view_of(const sp_database *db, int env, size_t i)
+static size_t item_count(const sp_database *db, item_kind kind)
 {
-    if (env) {
-        const sp_environment_info *e = sp_database_environment(db, i);
-        return (item_view){e->id, NULL, e->tags, e->tag_count, e->pools};
-    }
-    const sp_model_info *m = sp_database_model(db, i);
-    return (item_view){m->id, m->class_name, m->tags, m->tag_count, m->pools};
+    return kind == ITEM_MODEL         ? sp_database_model_count(db)
+           : kind == ITEM_ENVIRONMENT ? sp_database_environment_count(db)
+                                      : sp_database_material_count(db);
 }
 
-/* The candidates of a model (env = 0) or environment (env = 1) selection
- * in the split's pool, their weights' cdf, and the binding errors. */
-static void bind_items(sp__binder *b, sp__bound *bd, int env)
+static item_view view_of(const sp_database *db, item_kind kind, size_t i)
+{
+    if (kind == ITEM_ENVIRONMENT) {
+        const sp_environment_info *e = sp_database_environment(db, i);
+        return (item_view){1, e->id, NULL, e->tags, e->tag_count, e->pools};
+    }
+    if (kind == ITEM_GROUND) {
+        const sp_material_info *m = sp_database_material(db, i);
+        return (item_view){(m->kinds & SP_KIND_UNIVERSAL) && !m->graph, m->id, NULL, m->tags,
+                           m->tag_count, m->pools};
+    }
+    const sp_model_info *m = sp_database_model(db, i);
+    return (item_view){1, m->id, m->class_name, m->tags, m->tag_count, m->pools};
+}
+
+/* The binding error of a selection that found nothing; 0 when it found
+ * candidates. */
+static int report_empty(sp__binder *b, const sp__bound *bd, item_kind kind, int tag_known)
+{
+    const sp__selection *sel = bd->sel;
+    const sp__param *q = bd->param;
+    const char *pools = pool_name(b->s->split->pools);
+    if (!(sel->tags.count && !tag_known) && bd->ncand > 0)
+        return 0;
+    char *c = joined(&sel->classes), *t = joined(&sel->tags), *d = joined(&sel->ids);
+    if (sel->tags.count && !tag_known && kind == ITEM_GROUND)
+        BERR(b, q->line, "%s: no universal material of the database has any of the tags %s "
+             "(ground material not found)", q->name, t ? t : "");
+    else if (sel->tags.count && !tag_known)
+        BERR(b, q->line, "%s: no %s of the database has any of the tags %s", q->name,
+             kind == ITEM_ENVIRONMENT ? "environment map" : "model", t ? t : "");
+    else if (kind == ITEM_ENVIRONMENT)
+        BERR(b, q->line, "%s: no environment map matches the filters in %s", q->name, pools);
+    else if (kind == ITEM_GROUND)
+        BERR(b, q->line, "%s: no ground material matches%s%s%s%s in %s (universal parameter "
+             "materials only)", q->name, sel->tags.count ? " tags=" : "",
+             sel->tags.count && t ? t : "", sel->ids.count ? " ids=" : "",
+             sel->ids.count && d ? d : "", pools);
+    else
+        BERR(b, q->line, "%s: no model matches%s%s%s%s%s%s in %s", q->name,
+             sel->classes.count ? " classes=" : "", sel->classes.count && c ? c : "",
+             sel->tags.count ? " tags=" : "", sel->tags.count && t ? t : "",
+             sel->ids.count ? " ids=" : "", sel->ids.count && d ? d : "", pools);
+    free(c);
+    free(t);
+    free(d);
+    return 1;
+}
+
+/* The candidates of a selection in the split's pool, their weights' cdf,
+ * and the binding errors. */
+static void bind_items(sp__binder *b, sp__bound *bd, item_kind kind)
 {
     const sp_database *db = b->s->db;
     const sp__selection *sel = bd->sel;
     unsigned pools = b->s->split->pools;
-    size_t n = env ? sp_database_environment_count(db) : sp_database_model_count(db);
+    size_t n = item_count(db, kind);
     bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
     double *w = malloc((n ? n : 1) * sizeof *w);
     if (!bd->cand || !w) {
@@ -202,98 +254,27 @@ static void bind_items(sp__binder *b, sp__bound *bd, int env)
     }
     int tag_known = 0;
     for (size_t i = 0; i < n; i++) {
-        item_view v = view_of(db, env, i);
-        if (tags_match(&sel->tags, v.tags, v.tag_count))
-            tag_known = 1;
+        item_view v = view_of(db, kind, i);
+        if (!v.eligible || !tags_match(&sel->tags, v.tags, v.tag_count))
+            continue;
+        tag_known = 1;
         if (!(v.pools & pools))
             continue;
-        if (!env && sel->classes.count && !in_strlist(&sel->classes, v.class_name))
+        if (kind == ITEM_MODEL && sel->classes.count && !in_strlist(&sel->classes, v.class_name))
             continue;
         if (sel->ids.count && !in_strlist(&sel->ids, v.id))
-            continue;
-        if (!tags_match(&sel->tags, v.tags, v.tag_count))
             continue;
         w[bd->ncand] = item_weight(sel, v.id, v.class_name, v.tags, v.tag_count);
         bd->cand[bd->ncand++] = i;
     }
-    const sp__param *q = bd->param;
-    const char *what = env ? "environment map" : "model";
-    if (sel->tags.count && !tag_known) {
-        char *t = joined(&sel->tags);
-        BERR(b, q->line, "%s: no %s of the database has any of the tags %s", q->name, what,
-             t ? t : "");
-        free(t);
-    } else if (bd->ncand == 0 && env) {
-        BERR(b, q->line, "%s: no environment map matches the filters in %s", q->name,
-             pool_name(pools));
-    } else if (bd->ncand == 0) {
-        char *c = joined(&sel->classes), *t = joined(&sel->tags), *d = joined(&sel->ids);
-        BERR(b, q->line, "%s: no model matches%s%s%s%s%s%s in %s", q->name,
-             sel->classes.count ? " classes=" : "", sel->classes.count && c ? c : "",
-             sel->tags.count ? " tags=" : "", sel->tags.count && t ? t : "",
-             sel->ids.count ? " ids=" : "", sel->ids.count && d ? d : "",
-             pool_name(pools));
-        free(c);
-        free(t);
-        free(d);
-    } else {
+    if (!report_empty(b, bd, kind, tag_known)) {
         int rc = build_cdf(w, bd->ncand, &bd->cdf);
         if (rc == -1)
-            BERR(b, q->line, "%s: the weights of all candidates are zero", q->name);
+            BERR(b, bd->param->line, "%s: the weights of all candidates are zero",
+                 bd->param->name);
         else if (rc == -2)
             b->oom = 1;
     }
-    free(w);
-}
-
-/* The ground's material rule (ground.material, docs/format-scenario.md#ground):
- * the slot-less tag rule, i.e. the universal parameter materials that have
- * one of the rule's tags and pass its ids, in the split's pool, weighted. */
-static void bind_ground(sp__binder *b, sp__bound *bd)
-{
-    const sp_database *db = b->s->db;
-    const sp__selection *sel = bd->sel;
-    unsigned pools = b->s->split->pools;
-    size_t n = sp_database_material_count(db);
-    bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
-    double *w = malloc((n ? n : 1) * sizeof *w);
-    if (!bd->cand || !w) {
-        free(w);
-        b->oom = 1;
-        return;
-    }
-    int tag_known = 0;
-    for (size_t i = 0; i < n; i++) {
-        const sp_material_info *m = sp_database_material(db, i);
-        if (!(m->kinds & SP_KIND_UNIVERSAL) || m->graph)
-            continue;
-        if (!tags_match(&sel->tags, m->tags, m->tag_count))
-            continue;
-        tag_known = 1;
-        if (!(m->pools & pools) || (sel->ids.count && !in_strlist(&sel->ids, m->id)))
-            continue;
-        w[bd->ncand] = item_weight(sel, m->id, NULL, m->tags, m->tag_count);
-        bd->cand[bd->ncand++] = i;
-    }
-    const sp__param *q = bd->param;
-    char *t = joined(&sel->tags), *d = joined(&sel->ids);
-    if (sel->tags.count && !tag_known)
-        BERR(b, q->line, "%s: no universal material of the database has any of the tags %s "
-             "(ground material not found)", q->name, t ? t : "");
-    else if (bd->ncand == 0)
-        BERR(b, q->line, "%s: no ground material matches%s%s%s%s in %s (universal parameter "
-             "materials only)", q->name, sel->tags.count ? " tags=" : "",
-             sel->tags.count && t ? t : "", sel->ids.count ? " ids=" : "",
-             sel->ids.count && d ? d : "", pool_name(pools));
-    else {
-        int rc = build_cdf(w, bd->ncand, &bd->cdf);
-        if (rc == -1)
-            BERR(b, q->line, "%s: the weights of all candidates are zero", q->name);
-        else if (rc == -2)
-            b->oom = 1;
-    }
-    free(t);
-    free(d);
     free(w);
 }
 
@@ -741,12 +722,12 @@ void sp__sampler_bind(sp__binder *b)
         return;
     for (size_t i = 0; i < sc->param_count && !b->oom; i++) {
         if (sc->params[i].kind == SP__PARAM_MODEL)
-            bind_items(b, &s->bound[i], 0);
+            bind_items(b, &s->bound[i], ITEM_MODEL);
         else if (sc->params[i].kind == SP__PARAM_ENVIRONMENT)
-            bind_items(b, &s->bound[i], 1);
+            bind_items(b, &s->bound[i], ITEM_ENVIRONMENT);
     }
     if (sc->has_ground_material && !b->errors && !b->oom)
-        bind_ground(b, &s->bound[sc->ground_material_param]);
+        bind_items(b, &s->bound[sc->ground_material_param], ITEM_GROUND);
     if (b->errors || b->oom)
         return;
     bind_objects(b);
