@@ -20,6 +20,7 @@
 #include "synthpipe/database.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
+#include "bench_util.h"
 
 static const char head[] =
     "<?xml version=\"1.0\"?>\n"
@@ -46,13 +47,6 @@ static const char *const variants[4][4] = {
      "<place spacing=\"0.1\"><polygon points=\"-3 2 3 2 3 6 0 8 -3 6\"/></place>",
      " aim=\"group\""},
 };
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 int main(void)
 {
@@ -85,28 +79,16 @@ int main(void)
                  "</scenario>\n",
                  head, variants[v][1], variants[v][2], variants[v][3],
                  v == 3 ? "<framing inside=\"true\" visible=\"0.3\" attempts=\"8\"/>" : "");
-        char path[] = "/tmp/sp-bench-place-XXXXXX";
-        int fd = mkstemp(path);
-        if (fd < 0 || write(fd, text, strlen(text)) < 0) {
-            perror("bench_place");
-            return 1;
-        }
-        close(fd);
         sp_scenario *sc;
         sp_sampler *s;
-        if (sp_scenario_load(path, diag, &sc) != SP_OK ||
-            sp_sampler_new(sc, db, NULL, diag, &s) != SP_OK) {
-            sp_diagnostics_print(diag, stderr);
-            remove(path);
+        if (bench_sampler_of_text("bench_place", text, db, diag, &sc, &s) != 0)
             return 1;
-        }
-        remove(path);
         double us[2];
         double tries = 0, insts = 0, failed = 0, cam = 0;
         uint64_t scenes = 0;
         for (int with_xml = 0; with_xml < 2; with_xml++) {
             uint64_t n = 0;
-            double t0 = now(), t;
+            double t0 = bench_now(), t;
             do {
                 for (int k = 0; k < 200; k++, n++) {
                     sp_scene *scene;
@@ -130,7 +112,7 @@ int main(void)
                     }
                     sp_scene_free(scene);
                 }
-                t = now() - t0;
+                t = bench_now() - t0;
             } while (t < 1.0);
             us[with_xml] = 1e6 * t / (double)n;
         }

@@ -13,6 +13,7 @@
 #include "synthpipe/database.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
+#include "bench_util.h"
 
 static const char scenario_text[] =
     "<?xml version=\"1.0\"?>\n"
@@ -59,35 +60,19 @@ static const char scenario_text[] =
     "  <param name=\"post.exposure\"><normal mean=\"0\" stddev=\"0.5\"/></param>\n"
     "</scenario>\n";
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 int main(void)
 {
-    char path[] = "/tmp/sp-bench-XXXXXX";
-    int fd = mkstemp(path);
-    if (fd < 0 || write(fd, scenario_text, sizeof scenario_text - 1) < 0) {
-        perror("bench_sampler");
-        return 1;
-    }
-    close(fd);
     sp_diagnostics *diag;
     sp_database *db;
     sp_scenario *sc;
     sp_sampler *s;
     sp_diagnostics_new(&diag);
-    if (sp_database_open(SP_SOURCE_DIR "/materials_db", diag, &db) != SP_OK ||
-        sp_scenario_load(path, diag, &sc) != SP_OK ||
-        sp_sampler_new(sc, db, NULL, diag, &s) != SP_OK) {
+    if (sp_database_open(SP_SOURCE_DIR "/materials_db", diag, &db) != SP_OK) {
         sp_diagnostics_print(diag, stderr);
-        remove(path);
         return 1;
     }
-    remove(path);
+    if (bench_sampler_of_text("bench_sampler", scenario_text, db, diag, &sc, &s) != 0)
+        return 1;
     printf("scenario: %u dimensions, %zu parameters\n", sp_scenario_dimensions(sc),
            sp_scenario_param_count(sc));
 
@@ -95,7 +80,7 @@ int main(void)
     for (int with_xml = 0; with_xml < 2; with_xml++) {
         uint64_t n = 0;
         size_t bytes = 0;
-        double t0 = now(), t;
+        double t0 = bench_now(), t;
         do {
             for (int k = 0; k < 1000; k++, n++) {
                 sp_scene *scene;
@@ -110,7 +95,7 @@ int main(void)
                 }
                 sp_scene_free(scene);
             }
-            t = now() - t0;
+            t = bench_now() - t0;
         } while (t < 1.0);
         double rate = (double)n / t;
         if (with_xml)

@@ -385,6 +385,27 @@ static double esf_fit(const double *d, const double *v, int n, double t, double 
     return rss > 0 ? rss : 0;
 }
 
+/* A golden-section search of esf_fit's residual over one of (t, s) in
+ * [ga, gb], the other fixed: over_t 1 searches t (s = other), 0 searches s
+ * (t = other); lo and hi as esf_fit leaves them.  The midpoint of the
+ * final bracket. */
+static double golden(const double *d, const double *v, int n, int over_t, double other,
+                     double ga, double gb, int steps, double *lo, double *hi, double *e)
+{
+    for (int k = 0; k < steps; k++) {
+        double m1 = gb - 0.618034 * (gb - ga), m2 = ga + 0.618034 * (gb - ga);
+        double f1 = over_t ? esf_fit(d, v, n, m1, other, lo, hi, e)
+                           : esf_fit(d, v, n, other, m1, lo, hi, e);
+        double f2 = over_t ? esf_fit(d, v, n, m2, other, lo, hi, e)
+                           : esf_fit(d, v, n, other, m2, lo, hi, e);
+        if (f1 < f2)
+            gb = m2;
+        else
+            ga = m1;
+    }
+    return 0.5 * (ga + gb);
+}
+
 /* Measure the edge through pixel (x0, y0) of luminance L; `vertical`: the
  * edge runs along the columns (the gradient is horizontal).  The sigma of
  * the blur, or -1 when this is not a clean straight edge. */
@@ -457,25 +478,10 @@ static double edge_sigma(const float *L, int w, int h, int x0, int y0, int verti
     double e[(2 * EDGE_ALONG + 1) * 2 * EDGE_ACROSS], lo, hi;
     double bt = 0, bs = sqrt(spread > 0.1 ? spread - 1.0 / 12 : 0.02);
     for (int round = 0; round < 3; round++) {
-        double ga = bs / (round ? 1.2 : 2.0), gb = bs * (round ? 1.2 : 2.0);
-        for (int k = 0; k < 24; k++) {
-            double m1 = gb - 0.618034 * (gb - ga), m2 = ga + 0.618034 * (gb - ga);
-            if (esf_fit(d, v, m, bt, m1, &lo, &hi, e) < esf_fit(d, v, m, bt, m2, &lo, &hi, e))
-                gb = m2;
-            else
-                ga = m1;
-        }
-        bs = 0.5 * (ga + gb);
-        ga = bt - (round ? 0.1 : 0.4);
-        gb = bt + (round ? 0.1 : 0.4);
-        for (int k = 0; k < 20; k++) {
-            double m1 = gb - 0.618034 * (gb - ga), m2 = ga + 0.618034 * (gb - ga);
-            if (esf_fit(d, v, m, m1, bs, &lo, &hi, e) < esf_fit(d, v, m, m2, bs, &lo, &hi, e))
-                gb = m2;
-            else
-                ga = m1;
-        }
-        bt = 0.5 * (ga + gb);
+        bs = golden(d, v, m, 0, bt, bs / (round ? 1.2 : 2.0), bs * (round ? 1.2 : 2.0), 24, &lo,
+                    &hi, e);
+        bt = golden(d, v, m, 1, bs, bt - (round ? 0.1 : 0.4), bt + (round ? 0.1 : 0.4), 20, &lo,
+                    &hi, e);
     }
     double best = esf_fit(d, v, m, bt, bs, &lo, &hi, e);
     double contrast = hi - lo;
