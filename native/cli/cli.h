@@ -8,6 +8,7 @@ char *cli_join_path(const char *dir, const char *name);
 
 #include <stddef.h>
 
+#include "synthpipe/render.h"
 #include "synthpipe/status.h"
 #include "args.h"
 
@@ -32,6 +33,12 @@ sp_status cli_collect_scenes(const path_list *inputs, path_list *scenes, sp_diag
 /* Create and take the output folder (an flock held until the process ends);
  * the descriptor, or -1 after a message "synthpipe CMD: ...". */
 int cli_lock_out_dir(const char *cmd, const char *out_dir);
+/* Take the lock file at path (NULL: out of memory) of the output folder
+ * out_dir, held until the process ends: the descriptor, or -1 after a
+ * message "synthpipe CMD: ..." (holders: who else takes it, "run"). */
+int cli_lock_file(const char *cmd, const char *out_dir, const char *path, const char *holders);
+/* Write OUT_DIR/coco_instances.json: 0, or -1 after a message. */
+int cli_write_coco(const sp_coco *coco, const char *out_dir);
 
 /* `synthpipe render` (render_cmd.c). */
 extern const char cli_usage_render[];

@@ -490,34 +490,7 @@ int ds_lock(const char *cmd, const char *out_dir)
     }
     char *path = ds_printf("%s/lock", dir);
     free(dir);
-    int fd = path ? open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666) : -1;
-    if (fd < 0) {
-        fprintf(stderr, "synthpipe %s: %s: cannot create the lock file: %s\n", cmd,
-                path ? path : out_dir, strerror(errno));
-        free(path);
-        return -1;
-    }
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-        int e = errno;
-        char pid[32] = "";
-        ssize_t n = e == EWOULDBLOCK ? pread(fd, pid, sizeof pid - 1, 0) : -1;
-        pid[n > 0 ? n : 0] = '\0';
-        pid[strcspn(pid, "\n")] = '\0';
-        if (e == EWOULDBLOCK)
-            fprintf(stderr, "synthpipe %s: %s is in use by another synthpipe run%s%s%s; wait for "
-                            "it to finish or choose another --out\n",
-                    cmd, out_dir, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
-        else
-            fprintf(stderr, "synthpipe %s: %s: cannot lock: %s\n", cmd, path, strerror(e));
-        close(fd);
-        free(path);
-        return -1;
-    }
-    char pid[32];
-    int len = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
-    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)len, 0) != len) {
-        /* the lock holds without it */
-    }
+    int fd = cli_lock_file(cmd, out_dir, path, "run");
     free(path);
     return fd;
 }

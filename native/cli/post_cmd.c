@@ -133,14 +133,8 @@ int cli_cmd_post(int argc, char **argv)
             fprintf(stderr, "synthpipe post: %zu/%zu %s\n", i + 1, scenes.count,
                     scenes.items[i]);
     }
-    char *coco_path = cli_join_path(out_dir, "coco_instances.json");
-    st = coco_path ? sp_coco_write(coco, coco_path) : SP_ERROR_OUT_OF_MEMORY;
-    if (st != SP_OK) {
-        fprintf(stderr, "%s: cannot write: %s\n", coco_path ? coco_path : out_dir,
-                st == SP_ERROR_IO ? strerror(errno) : sp_status_string(st));
+    if (cli_write_coco(coco, out_dir) != 0)
         rc = 1;
-    }
-    free(coco_path);
     if (rc == 0 && !quiet)
         printf("re-processed %zu frames of %s into %s\n", scenes.count, in_dir, out_dir);
 done:

@@ -140,6 +140,17 @@ static int make_dirs(const char *dir)
     return 0;
 }
 
+int cli_write_coco(const sp_coco *coco, const char *out_dir)
+{
+    char *coco_path = cli_join_path(out_dir, "coco_instances.json");
+    sp_status st = coco_path ? sp_coco_write(coco, coco_path) : SP_ERROR_OUT_OF_MEMORY;
+    if (st != SP_OK)
+        fprintf(stderr, "%s: cannot write: %s\n", coco_path ? coco_path : out_dir,
+                st == SP_ERROR_IO ? strerror(errno) : sp_status_string(st));
+    free(coco_path);
+    return st == SP_OK ? 0 : -1;
+}
+
 /* Take the output folder for this run: an exclusive flock(2) on
  * OUT/.synthpipe.lock, held until the process ends (the kernel releases it
  * when the process exits or is killed, so a stale lock file never blocks).
@@ -153,11 +164,17 @@ int cli_lock_out_dir(const char *cmd, const char *out_dir)
         return -1;
     }
     char *path = cli_join_path(out_dir, ".synthpipe.lock");
+    int fd = cli_lock_file(cmd, out_dir, path, "render or post");
+    free(path);
+    return fd;
+}
+
+int cli_lock_file(const char *cmd, const char *out_dir, const char *path, const char *holders)
+{
     int fd = path ? open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666) : -1;
     if (fd < 0) {
         fprintf(stderr, "synthpipe %s: %s: cannot create the lock file: %s\n", cmd,
                 path ? path : out_dir, path ? strerror(errno) : "out of memory");
-        free(path);
         return -1;
     }
     if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -167,13 +184,12 @@ int cli_lock_out_dir(const char *cmd, const char *out_dir)
         pid[n > 0 ? n : 0] = '\0';
         pid[strcspn(pid, "\n")] = '\0';
         if (e == EWOULDBLOCK)
-            fprintf(stderr, "synthpipe %s: %s is in use by another synthpipe render or post%s%s%s; "
+            fprintf(stderr, "synthpipe %s: %s is in use by another synthpipe %s%s%s%s; "
                             "wait for it to finish or choose another --out\n",
-                    cmd, out_dir, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
+                    cmd, out_dir, holders, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
         else
             fprintf(stderr, "synthpipe %s: %s: cannot lock: %s\n", cmd, path, strerror(e));
         close(fd);
-        free(path);
         return -1;
     }
     /* the holder's pid, for the message of a refused run (informative only) */
@@ -182,7 +198,6 @@ int cli_lock_out_dir(const char *cmd, const char *out_dir)
     if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)len, 0) != len) {
         /* the lock holds without it */
     }
-    free(path);
     return fd;
 }
 
@@ -279,14 +294,8 @@ int cli_cmd_render(int argc, char **argv)
             fprintf(stderr, "synthpipe render: %zu/%zu %s\n", i + 1, scenes.count,
                     scenes.items[i]);
     }
-    char *coco_path = cli_join_path(out_dir, "coco_instances.json");
-    st = coco_path ? sp_coco_write(coco, coco_path) : SP_ERROR_OUT_OF_MEMORY;
-    if (st != SP_OK) {
-        fprintf(stderr, "%s: cannot write: %s\n", coco_path ? coco_path : out_dir,
-                st == SP_ERROR_IO ? strerror(errno) : sp_status_string(st));
+    if (cli_write_coco(coco, out_dir) != 0)
         rc = 1;
-    }
-    free(coco_path);
     if (rc == 0 && !quiet) {
         sp_cache_stats cs;
         sp_renderer_cache_stats(r, &cs);
