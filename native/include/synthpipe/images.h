@@ -36,6 +36,17 @@ sp_status sp_image_size(const char *path, uint32_t *width, uint32_t *height,
  */
 sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *diag);
 
+/*
+ * sp_image_read_map - the first channel of the image at path as width x
+ * height floats (row-major, top row first; 8- and 16-bit files normalised to
+ * [0, 1] as OpenImageIO does, float files as stored), *pixels malloc'ed.
+ * An sp_map_reader (synthpipe/sampler.h; ctx unused): the CLI lends it to
+ * the sampler for a background's depth and occupancy maps.  On failure
+ * *error (malloc'ed) says why.
+ */
+sp_status sp_image_read_map(void *ctx, const char *path, float **pixels, uint32_t *width,
+                            uint32_t *height, char **error);
+
 #ifdef __cplusplus
 }
 #endif

@@ -37,16 +37,33 @@
 extern "C" {
 #endif
 
+/*
+ * A reader of a background's depth or occupancy map (the dataset library
+ * reads no images: the caller lends one, e.g. sp_image_read_map of
+ * synthpipe/images.h): the first channel of the image at path as
+ * width x height floats, row-major, top row first, in *pixels (malloc'ed,
+ * the sampler frees it); on failure a status and a reason in *error
+ * (malloc'ed, may stay NULL).
+ */
+typedef sp_status (*sp_map_reader)(void *ctx, const char *path, float **pixels,
+                                   uint32_t *width, uint32_t *height, char **error);
+
 /* Size-tagged and versioned like the option structs of render.h: an older,
  * smaller struct_size is accepted (missing fields take their defaults), an
- * unknown one is refused with SP_ERROR_INVALID_ARGUMENT.  Version 1. */
+ * unknown one is refused with SP_ERROR_INVALID_ARGUMENT.  Version 2. */
 typedef struct sp_sampler_options {
     size_t struct_size;   /* sizeof(sp_sampler_options) */
     const char *split;    /* NULL: the scenario's only (implicit) split */
     const char *variant;  /* NULL: the base scenario */
+    /* version 2: reads the depth and occupancy maps that placement on a
+     * background's planes or free floor needs (binding reads each map of a
+     * candidate background once); NULL: such scenarios are refused by
+     * sp_sampler_new with a message saying so */
+    sp_map_reader read_map;
+    void *read_map_ctx;
 } sp_sampler_options;
 
-#define SP_SAMPLER_OPTIONS_DEFAULT { sizeof(sp_sampler_options), NULL, NULL }
+#define SP_SAMPLER_OPTIONS_DEFAULT { sizeof(sp_sampler_options), NULL, NULL, NULL, NULL }
 
 typedef struct sp_sampler sp_sampler;
 typedef struct sp_scene sp_scene;

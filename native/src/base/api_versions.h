@@ -25,6 +25,15 @@ typedef struct sp__sampler_options_v1 {
     const char *variant;
 } sp__sampler_options_v1;
 
+/* version 2: the map reader (placement on a background's geometry) */
+typedef struct sp__sampler_options_v2 {
+    size_t struct_size;
+    const char *split;
+    const char *variant;
+    sp_map_reader read_map;
+    void *read_map_ctx;
+} sp__sampler_options_v2;
+
 typedef struct sp__render_options_v1 {
     size_t struct_size;
     uint32_t threads;
@@ -51,12 +60,12 @@ typedef struct sp__plane_options_v1 {
 /* The accepted struct_size values, oldest first; the last is the current
  * layout's sizeof (checked below, so a field added without a new entry
  * fails to compile). */
-#define SP__SAMPLER_OPTIONS_SIZES {sizeof(sp__sampler_options_v1)}
+#define SP__SAMPLER_OPTIONS_SIZES {sizeof(sp__sampler_options_v1), sizeof(sp__sampler_options_v2)}
 #define SP__RENDER_OPTIONS_SIZES {sizeof(sp__render_options_v1)}
 #define SP__FRAME_SETTINGS_SIZES {sizeof(sp__frame_settings_v1)}
 #define SP__PLANE_OPTIONS_SIZES {sizeof(sp__plane_options_v1)}
 
-_Static_assert(sizeof(sp__sampler_options_v1) == sizeof(sp_sampler_options),
+_Static_assert(sizeof(sp__sampler_options_v2) == sizeof(sp_sampler_options),
                "sp_sampler_options changed: freeze the old layout and add its size");
 _Static_assert(sizeof(sp__render_options_v1) == sizeof(sp_render_options),
                "sp_render_options changed: freeze the old layout and add its size");

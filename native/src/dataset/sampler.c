@@ -87,6 +87,8 @@ sp_status sp_sampler_new(const sp_scenario *sc, const sp_database *db,
         free(s);
         return SP_ERROR_OUT_OF_MEMORY;
     }
+    s->read_map = options->read_map;
+    s->read_map_ctx = options->read_map_ctx;
     sp__binder b = {s, diag, sc->path, 0, 0};
 
     /* split */
@@ -188,7 +190,8 @@ void sp__sampler_map_values(const sp_sampler *s, const double *u, long restart_p
             v[i].value = (double)sp__sampler_choose(v[i].u, bd->cdf, bd->ncand);
             break;
         case SP__PARAM_MODEL:
-        case SP__PARAM_ENVIRONMENT: {
+        case SP__PARAM_ENVIRONMENT:
+        case SP__PARAM_BACKGROUND: {
             size_t pos = (sc->restart && i == sc->restart_param && restart_pos >= 0)
                              ? (size_t)restart_pos
                              : sp__sampler_choose(v[i].u, bd->cdf, bd->ncand);

@@ -132,12 +132,16 @@ static void check_filter_names(sp__binder *b, const sp__param *q,
         sp_status st = q->kind == SP__PARAM_MODEL ? sp_database_find_model(db, id, &k)
                        : q->kind == SP__PARAM_ENVIRONMENT
                            ? sp_database_find_environment(db, id, &k)
+                       : q->kind == SP__PARAM_BACKGROUND
+                           ? sp_database_find_background(db, id, &k)
                            : sp_database_find_material(db, id, &k);
         if (st != SP_OK)
-            BERR(b, line, "%s: unknown %s id '%s'", q->name,
+            BERR(b, line, "%s: unknown %s id '%s'%s", q->name,
                  q->kind == SP__PARAM_MODEL ? "model"
-                 : q->kind == SP__PARAM_ENVIRONMENT ? "environment" : "material",
-                 id);
+                 : q->kind == SP__PARAM_ENVIRONMENT ? "environment"
+                 : q->kind == SP__PARAM_BACKGROUND ? "background" : "material",
+                 id, q->kind == SP__PARAM_BACKGROUND && !sp_database_background_count(db)
+                         ? " (the database has no backgrounds/)" : "");
     }
     for (size_t i = 0; i < sel->weight_count; i++) {
         const sp__weight *w = &sel->weights[i];
@@ -152,6 +156,8 @@ static void check_filter_names(sp__binder *b, const sp__param *q,
             sp_status st = q->kind == SP__PARAM_MODEL ? sp_database_find_model(db, w->name, &k)
                            : q->kind == SP__PARAM_ENVIRONMENT
                                ? sp_database_find_environment(db, w->name, &k)
+                           : q->kind == SP__PARAM_BACKGROUND
+                               ? sp_database_find_background(db, w->name, &k)
                                : sp_database_find_material(db, w->name, &k);
             if (st != SP_OK)
                 BERR(b, w->line, "%s: <weight id=\"%s\">: unknown id", q->name, w->name);
@@ -175,8 +181,14 @@ typedef struct item_view {
     unsigned pools;
 } item_view;
 
+enum { ITEM_MODEL = 0, ITEM_ENVIRONMENT = 1, ITEM_BACKGROUND = 2 };
+
 static item_view view_of(const sp_database *db, int env, size_t i)
 {
+    if (env == ITEM_BACKGROUND) {
+        const sp_background_info *g = sp_database_background(db, i);
+        return (item_view){g->id, NULL, g->tags, g->tag_count, g->pools};
+    }
     if (env) {
         const sp_environment_info *e = sp_database_environment(db, i);
         return (item_view){e->id, NULL, e->tags, e->tag_count, e->pools};
@@ -192,7 +204,9 @@ static void bind_items(sp__binder *b, sp__bound *bd, int env)
     const sp_database *db = b->s->db;
     const sp__selection *sel = bd->sel;
     unsigned pools = b->s->split->pools;
-    size_t n = env ? sp_database_environment_count(db) : sp_database_model_count(db);
+    size_t n = env == ITEM_BACKGROUND ? sp_database_background_count(db)
+               : env                  ? sp_database_environment_count(db)
+                                      : sp_database_model_count(db);
     bd->cand = malloc((n ? n : 1) * sizeof *bd->cand);
     double *w = malloc((n ? n : 1) * sizeof *w);
     if (!bd->cand || !w) {
@@ -217,14 +231,17 @@ static void bind_items(sp__binder *b, sp__bound *bd, int env)
         bd->cand[bd->ncand++] = i;
     }
     const sp__param *q = bd->param;
-    const char *what = env ? "environment map" : "model";
-    if (sel->tags.count && !tag_known) {
+    const char *what = env == ITEM_BACKGROUND ? "background" : env ? "environment map" : "model";
+    if (n == 0 && env == ITEM_BACKGROUND) {
+        BERR(b, q->line, "%s: the database has no backgrounds (backgrounds/*.xml, "
+             "docs/format-database.md#backgrounds)", q->name);
+    } else if (sel->tags.count && !tag_known) {
         char *t = joined(&sel->tags);
         BERR(b, q->line, "%s: no %s of the database has any of the tags %s", q->name, what,
              t ? t : "");
         free(t);
     } else if (bd->ncand == 0 && env) {
-        BERR(b, q->line, "%s: no environment map matches the filters in %s", q->name,
+        BERR(b, q->line, "%s: no %s matches the filters in %s", q->name, what,
              pool_name(pools));
     } else if (bd->ncand == 0) {
         char *c = joined(&sel->classes), *t = joined(&sel->tags), *d = joined(&sel->ids);
@@ -687,7 +704,7 @@ void sp__sampler_bind(sp__binder *b)
                 bd->sel = &o->sel;
         }
         if (q->kind == SP__PARAM_MODEL || q->kind == SP__PARAM_ENVIRONMENT ||
-            q->kind == SP__PARAM_MATERIAL)
+            q->kind == SP__PARAM_MATERIAL || q->kind == SP__PARAM_BACKGROUND)
             check_filter_names(b, q, bd->sel, line);
     }
     if (b->errors || b->oom)
@@ -743,7 +760,9 @@ void sp__sampler_bind(sp__binder *b)
         if (sc->params[i].kind == SP__PARAM_MODEL)
             bind_items(b, &s->bound[i], 0);
         else if (sc->params[i].kind == SP__PARAM_ENVIRONMENT)
-            bind_items(b, &s->bound[i], 1);
+            bind_items(b, &s->bound[i], ITEM_ENVIRONMENT);
+        else if (sc->params[i].kind == SP__PARAM_BACKGROUND)
+            bind_items(b, &s->bound[i], ITEM_BACKGROUND);
     }
     if (sc->has_ground_material && !b->errors && !b->oom)
         bind_ground(b, &s->bound[sc->ground_material_param]);
@@ -766,7 +785,8 @@ void sp__sampler_bind(sp__binder *b)
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)
             BERR(b, sc->order_line,
-                 "<order by>: '%s' is a material rule; order by models, environments or numbers",
+                 "<order by>: '%s' is a material rule; order by models, environments, the "
+                 "background or numbers",
                  q->name);
     }
     if (b->errors || b->oom)

@@ -61,6 +61,8 @@ struct sp_sampler {
     uint64_t count;
     uint32_t dims;
     struct sp__place_bind *place_bind;  /* sampler_place.c */
+    sp_map_reader read_map;        /* options: depth and occupancy maps */
+    void *read_map_ctx;
 };
 
 typedef struct sp__value {
@@ -108,6 +110,12 @@ struct sp_scene {
     int has_env;
     size_t env;
     double env_field[SP__ENV_FIELDS];
+    /* the scenario's <background>: the chosen database background; its
+     * lighting (bg_env: the environment is the background's, bg_sun: a sun
+     * light of its own) */
+    int has_bg;
+    size_t bg;
+    int bg_env, bg_sun;
     /* the ground's material (scenario ground_material_param): database
      * index and position in the candidate list; has_ground_material 0: none */
     int has_ground_material;

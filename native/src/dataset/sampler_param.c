@@ -28,14 +28,16 @@ sp_status sp_sampler_param_map(const sp_sampler *s, const char *name, double u,
         v = sp__dist_map(bd->dist, u);
         break;
     case SP__PARAM_MODEL:
-    case SP__PARAM_ENVIRONMENT: {
+    case SP__PARAM_ENVIRONMENT:
+    case SP__PARAM_BACKGROUND: {
         if (bd->ncand == 0)
             return SP_ERROR_INVALID_ARGUMENT;
         size_t pos = bd->cdf ? sp__choose_weighted(u, bd->cdf, bd->ncand)
                              : sp__choose_index(u, bd->ncand);
         v = (double)pos;
-        rid = bd->param->kind == SP__PARAM_MODEL
-                  ? sp_database_model(s->db, bd->cand[pos])->id
+        rid = bd->param->kind == SP__PARAM_MODEL ? sp_database_model(s->db, bd->cand[pos])->id
+              : bd->param->kind == SP__PARAM_BACKGROUND
+                  ? sp_database_background(s->db, bd->cand[pos])->id
                   : sp_database_environment(s->db, bd->cand[pos])->id;
         break;
     }

@@ -112,6 +112,35 @@ static void build_object_matrix(sp__object_res *o)
     m[15] = 1;
 }
 
+/* The chosen background: its camera (the pose of the photo: position,
+ * a target one metre ahead, up, camera to world) and its lighting, which
+ * wins over the scenario's <environment> (docs/format-scenario.md#background). */
+static void scene_background(sp_scene *scene)
+{
+    const sp_sampler *s = scene->sampler;
+    const sp_scenario *sc = s->scenario;
+    scene->has_bg = 1;
+    scene->bg = scene->values[sc->background_param].item;
+    const sp_background_info *g = sp_database_background(s->db, scene->bg);
+    memcpy(scene->cam_matrix, g->cam_to_world, sizeof scene->cam_matrix);
+    for (int i = 0; i < 3; i++) {
+        scene->cam_position[i] = g->cam_to_world[i * 4 + 3];
+        scene->cam_up[i] = g->cam_to_world[i * 4 + 1];
+        scene->cam_target[i] = scene->cam_position[i] - g->cam_to_world[i * 4 + 2];
+    }
+    size_t e;
+    if (g->environment && sp_database_find_environment(s->db, g->environment, &e) == SP_OK) {
+        scene->has_env = 1;
+        scene->bg_env = 1;
+        scene->env = e;
+        scene->env_field[SP__ENV_ROTATION] = g->environment_rotation;
+        scene->env_field[SP__ENV_INTENSITY] = 1;
+    } else if (g->has_sun) {
+        scene->bg_sun = 1;
+        scene->has_env = 0;   /* the photo's sun is its light */
+    }
+}
+
 static const double light_defaults[3][SP__LIGHT_FIELDS] = {
     /* azimuth elevation strength angle x y z power radius size temperature */
     {0, 45, 3, 0.53, 0, 0, 0, 0, 0, 0, 6500},     /* sun */
@@ -286,6 +315,8 @@ sp_status sp_sampler_resolve(const sp_sampler *s, uint64_t index, sp_scene **out
         for (int f = 0; f < SP__ENV_FIELDS; f++)
             scene->env_field[f] = field_value(scene, sc->env_field[f], sp__env_field_defaults[f]);
     }
+    if (sc->has_background)
+        scene_background(scene);
 
     if (sc->has_ground_material) {
         const sp__bound *gb = &s->bound[sc->ground_material_param];
@@ -412,6 +443,8 @@ sp_status sp_scene_param(const sp_scene *scene, const char *name, double *value,
         rid = sp_database_model(s->db, v->item)->id;
     else if (q->kind == SP__PARAM_ENVIRONMENT)
         rid = sp_database_environment(s->db, v->item)->id;
+    else if (q->kind == SP__PARAM_BACKGROUND)
+        rid = sp_database_background(s->db, v->item)->id;
     else if (q->kind == SP__PARAM_MATERIAL) {
         /* the first slot this rule filled */
         rid = NULL;

@@ -149,6 +149,7 @@ void sp_scenario_free(sp_scenario *s)
             sp__region_free(&s->objects[i].place->region);
             free(s->objects[i].place->support_object);
             sp__strlist_free(&s->objects[i].place->support_surfaces);
+            sp__strlist_free(&s->objects[i].place->trajectories);
             free(s->objects[i].place);
         }
     }

@@ -17,7 +17,8 @@ typedef enum sp__param_kind {
     SP__PARAM_MODEL,        /* a model of the database */
     SP__PARAM_ENVIRONMENT,  /* an environment map */
     SP__PARAM_MATERIAL,     /* a material for one slot (or "*") */
-    SP__PARAM_COLOR         /* a palette color (override mode) */
+    SP__PARAM_COLOR,        /* a palette color (override mode) */
+    SP__PARAM_BACKGROUND    /* a background photo of the database */
 } sp__param_kind;
 
 typedef enum sp__weight_key { SP__W_ID, SP__W_CLASS, SP__W_TAG } sp__weight_key;
@@ -109,7 +110,18 @@ typedef struct sp__place_decl {
     unsigned attempts;         /* tries per instance, >= 1 */
     int rest;                  /* lowest point on the ground or surface */
     int along;                 /* polyline: heading along the line */
+    /* with a <background> (docs/format-scenario.md#place-on-real-geometry) */
+    int geometry;              /* SP__GEOM_*: the region is real geometry */
+    sp__strlist trajectories;  /* <trajectory names>: empty: all */
+    double width;              /* <trajectory width>: lateral spread, metres */
+    int plane_kind;            /* <plane kind>: SP__PLANE_KIND_* */
+    int occupancy;             /* occupancy="true": free floor only */
+    int inside;                /* inside: -1 default (true with a background) */
+    int geometry_line;         /* the region element's line */
 } sp__place_decl;
+
+enum { SP__GEOM_NONE = 0, SP__GEOM_TRAJECTORY, SP__GEOM_PLANE };
+enum { SP__PLANE_KIND_HORIZONTAL = 0, SP__PLANE_KIND_VERTICAL, SP__PLANE_KIND_ANY };
 
 enum { SP__AIM_NONE = 0, SP__AIM_GROUP, SP__AIM_INSTANCE };
 
@@ -128,7 +140,7 @@ typedef struct sp__object {
     uint32_t fixed_count;      /* count="N" (default M) */
     int annotated;             /* 0: annotated="false" (a distractor) */
     sp__place_decl *place;     /* NULL: not placed; owned by slot 0 */
-    int place_param[2];        /* OBJECT.place.s, OBJECT.place.t, -1: none */
+    int place_param[3];        /* OBJECT.place.s, .t, .plane (planes only), -1: none */
 } sp__object;
 
 typedef enum sp__light_type { SP__LIGHT_SUN, SP__LIGHT_POINT, SP__LIGHT_AREA } sp__light_type;
@@ -234,6 +246,16 @@ struct sp_scenario {
 
     int has_environment;
     size_t environment_param;
+    int environment_line;
+
+    /* <background> (docs/format-scenario.md#background): the photo, its
+     * camera, ground and lighting replace the scenario's camera */
+    int has_background;
+    size_t background_param;
+    int background_line;
+    int colour_match;       /* 0 none, 1 statistics */
+    int image_size_line;    /* <image> with width or height: its line, else 0 */
+    int camera_line;        /* <camera>: its line, else 0 */
     int env_field[SP__ENV_FIELDS];
 
     /* <ground> (docs/format-scenario.md#ground): mode 0 none (also without

@@ -444,12 +444,37 @@ static sp__place_decl *parse_place(sp__scenario_parser *p, xmlNodePtr n, const c
     if (v && strcmp(v, "free") == 0)
         d->along = 0;
     free(v);
+    v = sp__xml_attr(n, "occupancy");
+    d->occupancy = v && strcmp(v, "true") == 0;
+    free(v);
+    v = sp__xml_attr(n, "inside");
+    d->inside = !v ? -1 : strcmp(v, "true") == 0;
+    free(v);
     xmlNodePtr c = sp__xml_first_child(n);
     if (!c)
         return d; /* the schema requires one */
     int line = sp__xml_line(c);
+    d->geometry_line = line;
     sp__region *r = &d->region;
     size_t npts = 0;
+    if (sp__xml_is(c, "trajectory") || sp__xml_is(c, "plane")) {
+        /* real geometry of the scenario's <background> (sampler_place.c) */
+        if (sp__xml_is(c, "trajectory")) {
+            d->geometry = SP__GEOM_TRAJECTORY;
+            attr_tokens(p, c, "names", &d->trajectories);
+            attr_double(p, c, "width", &d->width);
+            if (!(d->width >= 0) || !isfinite(d->width))
+                ERR(p, line, "%s: <trajectory width>: a width of 0 or more metres", oname);
+        } else {
+            d->geometry = SP__GEOM_PLANE;
+            char *k = sp__xml_attr(c, "kind");
+            d->plane_kind = !k || strcmp(k, "horizontal") == 0 ? SP__PLANE_KIND_HORIZONTAL
+                            : strcmp(k, "vertical") == 0       ? SP__PLANE_KIND_VERTICAL
+                                                               : SP__PLANE_KIND_ANY;
+            free(k);
+        }
+        return d;
+    }
     if (sp__xml_is(c, "on")) {
         d->on_support = 1;
         d->support_object = sp__xml_attr(c, "object");
@@ -604,7 +629,7 @@ static void parse_object_slot(sp__scenario_parser *p, xmlNodePtr n, char *oname,
     o->count_param = -1;
     o->fixed_count = fixed_count;
     o->annotated = annotated;
-    o->place_param[0] = o->place_param[1] = -1;
+    o->place_param[0] = o->place_param[1] = o->place_param[2] = -1;
     for (xmlNodePtr c = sp__xml_first_child(n); c; c = sp__xml_next(c)) {
         char *name = NULL;
         if (sp__xml_is(c, "model")) {
@@ -663,8 +688,10 @@ static void parse_object_slot(sp__scenario_parser *p, xmlNodePtr n, char *oname,
                 s->objects[oi].place = parse_place(p, c, oname);
             else
                 s->objects[oi].place = s->objects[first].place;
-            static const char *const st[2] = {"s", "t"};
-            for (int k = 0; k < 2 && !p->oom; k++) {
+            static const char *const st[3] = {"s", "t", "plane"};
+            int nplace = s->objects[oi].place &&
+                                 s->objects[oi].place->geometry == SP__GEOM_PLANE ? 3 : 2;
+            for (int k = 0; k < nplace && !p->oom; k++) {
                 char *pn = sp__asprintf("%s.place.%s", oname, st[k]);
                 long i = pn ? add_param(p, c, pn, SP__PARAM_NUMBER) : -1;
                 if (!pn)
@@ -701,6 +728,27 @@ static void parse_object_slot(sp__scenario_parser *p, xmlNodePtr n, char *oname,
         ERR(p, o->line, "object '%s': <x> and <y> are given by <place>; remove them", oname);
 }
 
+/* <background ids tags colour_match>[<weight>]: the photo, by one
+ * coordinate like the environment (docs/format-scenario.md#background). */
+static void parse_background(sp__scenario_parser *p, xmlNodePtr n)
+{
+    sp_scenario *s = p->s;
+    if (s->has_background) {
+        ERR(p, sp__xml_line(n), "only one <background> is allowed (first at line %d)",
+            s->background_line);
+        return;
+    }
+    long i = parse_selection(p, n, "background", SP__PARAM_BACKGROUND, -1);
+    if (i < 0)
+        return;
+    s->has_background = 1;
+    s->background_param = (size_t)i;
+    s->background_line = sp__xml_line(n);
+    char *cm = sp__xml_attr(n, "colour_match");
+    s->colour_match = cm && strcmp(cm, "statistics") == 0;
+    free(cm);
+}
+
 static void parse_environment(sp__scenario_parser *p, xmlNodePtr n)
 {
     sp_scenario *s = p->s;
@@ -708,6 +756,7 @@ static void parse_environment(sp__scenario_parser *p, xmlNodePtr n)
         ERR(p, sp__xml_line(n), "only one <environment> is allowed");
         return;
     }
+    s->environment_line = sp__xml_line(n);
     long e = parse_selection(p, n, "environment", SP__PARAM_ENVIRONMENT, -1);
     if (e < 0)
         return;
@@ -1231,6 +1280,8 @@ void sp__scenario_parse_document(sp__scenario_parser *p, xmlNodePtr root)
                 ERR(p, sp__xml_line(c), "only one <image> is allowed (first at line %d)",
                     seen_image);
             seen_image = sp__xml_line(c);
+            if (xmlHasProp(c, (const xmlChar *)"width") || xmlHasProp(c, (const xmlChar *)"height"))
+                s->image_size_line = seen_image;
             static const struct { const char *name; uint64_t max; } lim[] = {
                 {"width", 65536}, {"height", 65536}, {"spp", 1u << 20}, {"max_bounces", 1024}};
             uint32_t *dst[] = {&s->width, &s->height, &s->spp, &s->max_bounces};
@@ -1251,10 +1302,13 @@ void sp__scenario_parse_document(sp__scenario_parser *p, xmlNodePtr root)
             else
                 parse_camera(p, c);
             seen_camera = sp__xml_line(c);
+            s->camera_line = seen_camera;
         } else if (sp__xml_is(c, "object")) {
             parse_object(p, c);
         } else if (sp__xml_is(c, "environment")) {
             parse_environment(p, c);
+        } else if (sp__xml_is(c, "background")) {
+            parse_background(p, c);
         } else if (sp__xml_is(c, "ground")) {
             parse_ground(p, c);
         } else if (sp__xml_is(c, "light")) {

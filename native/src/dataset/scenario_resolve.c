@@ -212,6 +212,59 @@ static int override_fits(const sp__param *q, const sp__override *o)
     return !o->is_dist;
 }
 
+/* With a <background> the camera, the image size and the ground are the
+ * photo's (docs/format-scenario.md#background): what the scenario says of
+ * them is refused where it is said; placement on real geometry needs one. */
+static void check_background(sp__scenario_parser *p)
+{
+    sp_scenario *s = p->s;
+    if (!s->has_background) {
+        for (size_t oi = 0; oi < s->object_count; oi++) {
+            const sp__place_decl *d = s->objects[oi].place;
+            if (s->objects[oi].slot != 0 || !d)
+                continue;
+            if (d->geometry)
+                ERR(p, d->geometry_line, "object '%s': <%s> places on the photo's geometry: "
+                    "the scenario needs a <background>", s->objects[oi].name,
+                    d->geometry == SP__GEOM_TRAJECTORY ? "trajectory" : "plane");
+            if (d->occupancy)
+                ERR(p, d->line, "object '%s': <place occupancy=\"true\">: the occupancy map "
+                    "is a background's; the scenario needs a <background>", s->objects[oi].name);
+            if (d->inside == 1)
+                ERR(p, d->line, "object '%s': <place inside=\"true\">: the view is a "
+                    "background's photo; the scenario needs a <background> (without one, "
+                    "use <camera><framing>)", s->objects[oi].name);
+        }
+        return;
+    }
+    for (int f = 0; f < SP__CAM_FIELDS; f++) {
+        int q = s->camera_field[f];
+        if (q >= 0)
+            ERR(p, s->params[q].line, "%s: the camera is the background's (its K and pose, "
+                "line %d): the camera's orbit does not apply; remove it", s->params[q].name,
+                s->background_line);
+    }
+    if (s->has_intrinsics)
+        ERR(p, s->camera_line, "<camera><intrinsics>: the camera is the background's (its K, "
+            "line %d); remove them", s->background_line);
+    if (s->cam_aim != SP__AIM_NONE || s->has_framing)
+        ERR(p, s->has_framing ? s->framing_line : s->aim_line,
+            "<camera %s>: the camera is the background's (line %d) and does not move; use "
+            "<place inside=\"true\"> to keep objects in the photo's view",
+            s->has_framing ? "<framing>" : "aim", s->background_line);
+    if (s->image_size_line)
+        ERR(p, s->image_size_line, "<image width height>: the image has the background's "
+            "size (line %d); give only spp and max_bounces", s->background_line);
+    if (s->ground_mode == 1)
+        ERR(p, s->ground_line, "<ground mode=\"surface\">: with a <background> (line %d) the "
+            "ground is the photo's: mode=\"catcher\" (the default) or \"none\"",
+            s->background_line);
+    if (!s->ground_line) {
+        s->ground_mode = 2;   /* the default with a background: a shadow catcher */
+        s->ground_size = 100;
+    }
+}
+
 void sp__scenario_resolve_names(sp__scenario_parser *p, xmlNodePtr root)
 {
     sp_scenario *s = p->s;
@@ -220,10 +273,11 @@ void sp__scenario_resolve_names(sp__scenario_parser *p, xmlNodePtr root)
             char *r = sp__xml_attr(c, "restart");
             if (r) {
                 long i = sp__scenario_find_param(s, r);
-                if (i < 0 || s->params[i].kind != SP__PARAM_MODEL)
+                if (i < 0 || (s->params[i].kind != SP__PARAM_MODEL &&
+                              s->params[i].kind != SP__PARAM_BACKGROUND))
                     ERR(p, sp__xml_line(c),
-                        "restart=\"%s\": not a model parameter of this scenario "
-                        "(give OBJECT.model, e.g. \"%s.model\")",
+                        "restart=\"%s\": not a model parameter or the background of this "
+                        "scenario (give OBJECT.model, e.g. \"%s.model\", or \"background\")",
                         r, s->object_count ? s->objects[0].name : "car");
                 else {
                     s->restart = 1;
@@ -338,6 +392,7 @@ void sp__scenario_resolve_names(sp__scenario_parser *p, xmlNodePtr root)
         else
             s->aim_first = k;
     }
+    check_background(p);
     for (size_t e = 0; e < s->effect_count; e++) {
         const sp__effect *fx = &s->effects[e];
         for (size_t k = 0; k < fx->objects.count; k++) {

@@ -319,6 +319,10 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
             attr(b, "value", sp_database_environment(db, v->item)->id);
             attr_num(b, "candidate", v->value);
             break;
+        case SP__PARAM_BACKGROUND:
+            attr(b, "value", sp_database_background(db, v->item)->id);
+            attr_num(b, "candidate", v->value);
+            break;
         case SP__PARAM_COLOR: {
             const sp__selection *sel = s->bound[q->material_param].sel;
             const sp__palette_color *pc = &sel->palette[(size_t)v->value];
@@ -335,11 +339,21 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
     }
     sp__buf_puts(b, "  </parameters>\n");
 
+    const sp_background_info *bg = scene->has_bg ? sp_database_background(db, scene->bg) : NULL;
+    /* with a background: the photo's size, K and pose */
     sp__buf_printf(b, "  <image width=\"%u\" height=\"%u\" spp=\"%u\" max_bounces=\"%u\"/>\n",
-                   sc->width, sc->height, sc->spp, sc->max_bounces);
+                   bg ? bg->width : sc->width, bg ? bg->height : sc->height, sc->spp,
+                   sc->max_bounces);
 
     sp__buf_puts(b, "  <camera");
-    if (sc->has_intrinsics) {
+    if (bg) {
+        sp__buf_puts(b, " projection=\"intrinsics\"");
+        attr_num(b, "fx", bg->camera.fx);
+        attr_num(b, "fy", bg->camera.fy);
+        attr_num(b, "cx", bg->camera.cx);
+        attr_num(b, "cy", bg->camera.cy);
+        attr_num(b, "skew", bg->camera.skew);
+    } else if (sc->has_intrinsics) {
         sp__buf_puts(b, " projection=\"intrinsics\"");
         attr_num(b, "fx", sc->fx);
         attr_num(b, "fy", sc->fy);
@@ -387,6 +401,39 @@ sp_status sp__scene_write(sp_scene *scene, sp__buf *b)
             sp__buf_printf(b, " candidate=\"%zu\">\n", scene->ground_position);
             material_params(b, &mat->params, mat->params.base_color);
             sp__buf_puts(b, "    </slot>\n  </ground>\n");
+        }
+    }
+
+    if (bg) {
+        sp__buf_puts(b, "  <background");
+        attr(b, "id", bg->id);
+        attr(b, "image", bg->image);
+        sp__buf_printf(b, " width=\"%u\" height=\"%u\"", bg->width, bg->height);
+        if (bg->depth) {
+            attr(b, "depth", bg->depth);
+            attr_num(b, "depth_scale", bg->depth_scale);
+        }
+        if (bg->occupancy)
+            attr(b, "occupancy", bg->occupancy);
+        if (bg->has_distortion)
+            attr_nums(b, "distortion", bg->distortion, 5);
+        if (bg->labels != SP_BACKGROUND_LABELS_NONE && bg->labels_file) {
+            attr(b, "labels", bg->labels == SP_BACKGROUND_LABELS_COCO ? "coco" : "kitti");
+            attr(b, "labels_file", bg->labels_file);
+            if (bg->labels_image)
+                attr(b, "labels_image", bg->labels_image);
+        }
+        attr(b, "colour_match", sc->colour_match ? "statistics" : "none");
+        sp__buf_puts(b, "/>\n");
+        if (scene->bg_sun) {
+            /* the photo's sun; '.' keeps its name apart from the scenario's lights */
+            double white[3] = {1, 1, 1};
+            sp__buf_puts(b, "  <light name=\"background.sun\" type=\"sun\"");
+            attr_nums(b, "color", white, 3);
+            attr_nums(b, "direction", bg->sun_direction, 3);
+            attr_num(b, "strength", bg->sun_strength);
+            attr_num(b, "angle", 0.53);
+            sp__buf_puts(b, "/>\n");
         }
     }
 

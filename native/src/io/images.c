@@ -76,3 +76,55 @@ sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *d
     }
     return bad ? SP_ERROR_INVALID_INPUT : SP_OK;
 }
+
+/* Integer files: the first channel's values as stored (a 16-bit depth PNG in
+ * its own units, scaled by the background's depth_scale); floating-point
+ * files (EXR, HDR, float TIFF): the first channel as stored. */
+sp_status sp_image_read_map(void *ctx, const char *path, float **pixels, uint32_t *width,
+                            uint32_t *height, char **error)
+{
+    (void)ctx;
+    if (error)
+        *error = NULL;
+    if (!path || !pixels || !width || !height)
+        return SP_ERROR_INVALID_ARGUMENT;
+    *pixels = NULL;
+    *width = *height = 0;
+    uint32_t *ids = NULL;
+    int w = 0, h = 0;
+    char *why = NULL;
+    sp_status st = sp__image_read_ids(path, NULL, &ids, &w, &h, &why);
+    if (st == SP_OK) {
+        size_t n = (size_t)w * (size_t)h;
+        float *f = malloc((n ? n : 1) * sizeof *f);
+        if (!f) {
+            free(ids);
+            free(why);
+            return SP_ERROR_OUT_OF_MEMORY;
+        }
+        for (size_t i = 0; i < n; i++)
+            f[i] = (float)ids[i];
+        free(ids);
+        free(why);
+        *pixels = f;
+        *width = (uint32_t)w;
+        *height = (uint32_t)h;
+        return SP_OK;
+    }
+    if (st != SP_ERROR_INVALID_INPUT) {
+        if (error)
+            *error = why;
+        else
+            free(why);
+        return st;
+    }
+    free(why);
+    sp__image img;
+    st = sp__image_read_channels(path, SP_COLORSPACE_LINEAR, 1, &img, error);
+    if (st != SP_OK)
+        return st;
+    *pixels = img.pixels;
+    *width = (uint32_t)img.width;
+    *height = (uint32_t)img.height;
+    return SP_OK;
+}
