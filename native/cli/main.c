@@ -125,6 +125,7 @@ static sp_status check_scenario(const sp_scenario *sc, const sp_database *db,
     for (size_t i = 0; i < (nsplit ? nsplit : 1); i++) {
         for (size_t v = 0; v <= nvar; v++) {
             sp_sampler_options opt = SP_SAMPLER_OPTIONS_DEFAULT;
+            opt.read_map = sp_image_read_map; /* a background's depth and occupancy maps */
             opt.split = nsplit ? sp_scenario_split_name(sc, i) : NULL;
             opt.variant = v ? sp_scenario_variant_name(sc, v - 1) : NULL;
             size_t before = sp_diagnostics_count(diag);
@@ -447,6 +448,7 @@ static int cmd_sample(int argc, char **argv)
     }
     for (size_t i = 0; i < nsamplers; i++) {
         sp_sampler_options opt = SP_SAMPLER_OPTIONS_DEFAULT;
+        opt.read_map = sp_image_read_map; /* a background's depth and occupancy maps */
         opt.split = all_splits ? sp_scenario_split_name(sc, i) : a.split;
         opt.variant = a.variant;
         st = sp_sampler_new(sc, db, &opt, diag, &samplers[i]);

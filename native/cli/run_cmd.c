@@ -18,6 +18,7 @@
 #include "dataset.h"
 #include "synthpipe/database.h"
 #include "synthpipe/hash.h"
+#include "synthpipe/images.h"
 #include "synthpipe/render.h"
 #include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
@@ -470,6 +471,7 @@ int cli_cmd_run(int argc, char **argv)
     for (size_t s = 0, k = 0; s < (nsplit ? nsplit : 1); s++) {
         for (size_t v = 0; v <= nvar; v++, k++) {
             sp_sampler_options opt = SP_SAMPLER_OPTIONS_DEFAULT;
+            opt.read_map = sp_image_read_map; /* a background's depth and occupancy maps */
             opt.split = nsplit ? sp_scenario_split_name(sc, s) : NULL;
             opt.variant = v ? sp_scenario_variant_name(sc, v - 1) : NULL;
             st = sp_sampler_new(sc, db, &opt, diag, &rg[k].sampler);

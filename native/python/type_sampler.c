@@ -5,6 +5,7 @@
 #include "module.h"
 
 #include <string.h>
+#include "synthpipe/images.h"
 
 /* --- Sampler ------------------------------------------------------------------ */
 
@@ -34,6 +35,7 @@ static int Sampler_init(SamplerObject *self, PyObject *args, PyObject *kw)
     if (!diag)
         return -1;
     sp_sampler_options opt = SP_SAMPLER_OPTIONS_DEFAULT;
+    opt.read_map = sp_image_read_map; /* a background's depth and occupancy maps */
     opt.split = split;
     opt.variant = variant;
     sp_status status = sp_sampler_new(((ScenarioObject *)sc)->sc, ((DatabaseObject *)db)->db,

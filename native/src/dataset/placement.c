@@ -392,10 +392,54 @@ static void item_box(const sp__place_item *it, sp__box *b)
 }
 
 /* The pose of try (s, t) of item it; 0 when it cannot stand anywhere. */
-static int try_pose(sp__place_item *it, const sp__place_item *items, double s, double t)
+/* GEOMETRY: the pose of the landing point w. */
+static void geometry_pose(sp__place_item *it, const sp__place_where *w)
+{
+    double yaw = it->yaw + (w->has_heading ? w->heading : 0);
+    if (!w->hang) {
+        sp__pose_matrix(yaw, it->pitch, it->roll, it->scale, w->p[0], w->p[1], 0, it->matrix);
+        it->matrix[11] = it->rest ? w->p[2] - sp__lowest_z(it->lo, it->hi, it->matrix) + it->z
+                                  : it->z;
+        return;
+    }
+    const double *n = w->normal;
+    yaw += atan2(n[1], n[0]) * (180.0 / SP__PI_D);
+    sp__pose_matrix(yaw, it->pitch, it->roll, it->scale, 0, 0, 0, it->matrix);
+    const double *m = it->matrix;
+    double c[3], a = INFINITY;
+    double lc[3] = {0.5 * (it->lo[0] + it->hi[0]), 0.5 * (it->lo[1] + it->hi[1]),
+                    0.5 * (it->lo[2] + it->hi[2])};
+    for (int i = 0; i < 3; i++)
+        c[i] = m[i * 4] * lc[0] + m[i * 4 + 1] * lc[1] + m[i * 4 + 2] * lc[2];
+    for (int k = 0; k < 8; k++) {
+        double q[3] = {k & 1 ? it->hi[0] : it->lo[0], k & 2 ? it->hi[1] : it->lo[1],
+                       k & 4 ? it->hi[2] : it->lo[2]};
+        double d = 0;
+        for (int i = 0; i < 3; i++)
+            d += n[i] * (m[i * 4] * q[0] + m[i * 4 + 1] * q[1] + m[i * 4 + 2] * q[2]);
+        if (d < a)
+            a = d;
+    }
+    double nc = n[0] * c[0] + n[1] * c[1] + n[2] * c[2];
+    for (int i = 0; i < 3; i++)
+        it->matrix[i * 4 + 3] = w->p[i] - c[i] + n[i] * (nc - a);
+    it->matrix[11] += it->z;
+}
+
+static int try_pose(sp__place_item *it, const sp__place_item *items, double s, double t,
+                    double r)
 {
     double xy[2], heading = 0, base = 0;
     double yaw = it->yaw;
+    if (it->mode == SP__PLACE_GEOMETRY) {
+        sp__place_where w;
+        memset(&w, 0, sizeof w);
+        if (!it->where || !it->where(it->where_ctx, s, t, r, &w))
+            return 0;
+        it->on = -1;
+        geometry_pose(it, &w);
+        return 1;
+    }
     if (it->mode == SP__PLACE_REGION) {
         sp__region_point(it->region, s, t, xy, &heading);
         if (it->along)
@@ -486,11 +530,20 @@ sp_status sp__place_all(sp__place_item *items, size_t n, uint64_t seed, uint64_t
         for (unsigned a = 0; a < tries; a++) {
             double s = a == 0 ? it->s : sp__rejection_u(seed, point, it->slot, a, 0);
             double t = a == 0 ? it->t : sp__rejection_u(seed, point, it->slot, a, 1);
+            double r = a == 0 ? it->r : sp__rejection_u(seed, point, it->slot, a, 2);
             it->attempts = a + 1;
-            if (!try_pose(it, items, s, t)) {
+            if (!try_pose(it, items, s, t, r)) {
                 it->fail = SP__PLACE_NO_SUPPORT;
                 break;
             }
+            if (it->accept) {
+                sp__place_fail why = it->accept(it->accept_ctx, it);
+                if (why != SP__PLACE_OK) {
+                    it->fail = why;
+                    continue;
+                }
+            }
+            it->fail = SP__PLACE_OVERLAP;
             sp__box b;
             item_box(it, &b);
             int clash = 0;

@@ -99,13 +99,35 @@ typedef struct sp__surface {
 typedef enum sp__place_fail {
     SP__PLACE_OK = 0,
     SP__PLACE_OVERLAP,       /* every try overlapped another object */
-    SP__PLACE_NO_SUPPORT     /* no instance of the support object is present */
+    SP__PLACE_NO_SUPPORT,    /* no instance of the support object is present */
+    SP__PLACE_OCCUPIED,      /* the last try's footprint was not free floor */
+    SP__PLACE_OUTSIDE        /* the last try was not inside the camera's view */
 } sp__place_fail;
+
+/* Where a try of a GEOMETRY item lands (real geometry: a background's
+ * trajectories or depth-map planes), as the caller's `where` says. */
+typedef struct sp__place_where {
+    double p[3];             /* the contact point, world */
+    int has_heading;         /* add heading to the yaw */
+    double heading;          /* degrees */
+    int hang;                /* 0: stand, the lowest point at p[2];
+                                1: hang, the back on the plane through p */
+    double normal[3];        /* hang: the plane's unit normal (out of the wall) */
+} sp__place_where;
+
+struct sp__place_item;
+/* GEOMETRY: the landing point of coordinates (s, t, r); 0 when there is none. */
+typedef int (*sp__place_where_fn)(const void *ctx, double s, double t, double r,
+                                  sp__place_where *out);
+/* Any mode but FIXED, optional: a check of the posed try (its matrix set);
+ * SP__PLACE_OK accepts, SP__PLACE_OCCUPIED or SP__PLACE_OUTSIDE rejects it
+ * and the next try of the rejection sequence is taken. */
+typedef sp__place_fail (*sp__place_accept_fn)(const void *ctx, const struct sp__place_item *it);
 
 /* One instance in a placement problem.  Fixed instances (mode FIXED) are
  * obstacles with their matrix given; the others are placed in array order. */
 typedef struct sp__place_item {
-    enum { SP__PLACE_FIXED, SP__PLACE_REGION, SP__PLACE_SUPPORT } mode;
+    enum { SP__PLACE_FIXED, SP__PLACE_REGION, SP__PLACE_SUPPORT, SP__PLACE_GEOMETRY } mode;
     int present;                 /* 0: not in the scene (beyond the count) */
     uint32_t slot;               /* instance id, keys the rejection sequence */
     double lo[3], hi[3];         /* local bounds of the chosen model */
@@ -121,6 +143,11 @@ typedef struct sp__place_item {
     int rest;                    /* 1: lowest corner on the ground / surface */
     double spacing;              /* gap to every other box, metres */
     double s, t;                 /* the sample's coordinates (try 0) */
+    double r;                    /* GEOMETRY: a third coordinate (try 0; planes) */
+    sp__place_where_fn where;    /* GEOMETRY */
+    const void *where_ctx;
+    sp__place_accept_fn accept;  /* NULL: every pose that does not overlap */
+    const void *accept_ctx;
     unsigned max_attempts;       /* tries, >= 1 */
     /* surfaces of the items it may stand on: filled by the caller per item
      * (all items may carry them) */
@@ -134,9 +161,15 @@ typedef struct sp__place_item {
 } sp__place_item;
 
 /* Place items[0..n) in order: every fixed present item is an obstacle, then
- * each present REGION/SUPPORT item tries its sample's (s, t) and up to
- * max_attempts - 1 points of the rejection sequence until its box (grown by
- * spacing) overlaps no box placed so far (except the item it stands on).
+ * each present REGION/SUPPORT/GEOMETRY item tries its sample's (s, t[, r])
+ * and up to max_attempts - 1 points of the rejection sequence (components
+ * 0, 1 and 2) until its pose passes `accept` and its box (grown by spacing)
+ * overlaps no box placed so far (except the item it stands on).
+ * GEOMETRY: standing, the lowest corner at the landing point's height (plus
+ * z when rest, else z absolute); hanging, yaw turns +X along the plane's
+ * normal (plus the item's yaw), the box's extreme point towards the plane
+ * (its back) lies on it and the box's centre is in front of the landing
+ * point, z added upwards.
  * *placed: the number placed (fixed items included); SP_ERROR_OUT_OF_MEMORY. */
 sp_status sp__place_all(sp__place_item *items, size_t n, uint64_t seed, uint64_t point,
                         size_t *placed);

@@ -781,6 +781,29 @@ void sp__sampler_bind(sp__binder *b)
         else
             b->errors += pe;
     }
+    if (sc->has_background && sc->has_environment && !b->errors && !b->oom) {
+        /* the photo's lighting wins: say where the scenario's is not used */
+        const sp__bound *bb = &s->bound[sc->background_param];
+        size_t lit = 0;
+        const char *first = NULL;
+        for (size_t c = 0; c < bb->ncand; c++) {
+            const sp_background_info *g = sp_database_background(s->db, bb->cand[c]);
+            if (g->environment || g->has_sun) {
+                if (!lit++)
+                    first = g->id;
+            }
+        }
+        if (lit) {
+            char *msg = sp__asprintf(
+                "warning: <environment> is not used for %zu of the %zu candidate backgrounds "
+                "(e.g. '%s'): a background's own lighting (its environment or sun) wins; the "
+                "scenario's environment lights only the backgrounds that have none",
+                lit, bb->ncand, first);
+            if (!msg || sp_diagnostics_add(s->warnings, sc->path, sc->environment_line, msg) != SP_OK)
+                b->oom = 1;
+            free(msg);
+        }
+    }
     for (size_t k = 0; k < sc->order_count; k++) {
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)

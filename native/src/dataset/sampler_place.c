@@ -9,6 +9,7 @@
 #include "dataset/framing.h"
 #include "dataset/model_bounds.h"
 #include "dataset/sampler_internal.h"
+#include "dataset/sampler_geometry.h"
 #include "dataset/sampler_place.h"
 
 static int scenario_places(const sp_scenario *sc)
@@ -29,6 +30,7 @@ void sp__place_bind_free(sp__place_bind *b)
     free(b->bounds_ok);
     free(b->surfaces);
     free(b->surface_first);
+    sp__bg_geom_free(b->bg, b->bg_count);
     free(b);
 }
 
@@ -102,7 +104,11 @@ int sp__sampler_bind_place(sp_sampler *s, sp_diagnostics *diag, const char *path
             }
         }
     }
-    return errors;
+    /* the background's trajectories, planes and occupancy maps */
+    int ge = sp__sampler_bind_geometry(s, b, diag, path);
+    if (ge < 0)
+        return -1;
+    return errors + ge;
 }
 
 void sp__scene_place_free(sp__scene_place *p)
@@ -281,8 +287,10 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
     pl->items = calloc(n ? n : 1, sizeof *pl->items);
     pl->attempt = calloc(sc->param_count ? sc->param_count : 1, sizeof *pl->attempt);
     size_t *supports = calloc(n ? n : 1, sizeof *supports);
-    if (!pl->present || !pl->items || !pl->attempt || !supports) {
+    sp__geom_ctx *geom = calloc(n ? n : 1, sizeof *geom);
+    if (!pl->present || !pl->items || !pl->attempt || !supports || !geom) {
         free(supports);
+        free(geom);
         return SP_ERROR_OUT_OF_MEMORY;
     }
     for (size_t oi = 0; oi < n; oi++)
@@ -299,6 +307,7 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
     }
     if (!pb || !pb->active) {
         free(supports);
+        free(geom);
         return SP_OK;
     }
     for (size_t oi = 0; oi < n; oi++) {
@@ -337,12 +346,23 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
         it->max_attempts = d->attempts;
         it->s = scene->values[o->place_param[0]].u;
         it->t = scene->values[o->place_param[1]].u;
+        it->r = o->place_param[2] >= 0 ? scene->values[o->place_param[2]].u : 0;
+        if (scene->has_bg)
+            sp__geom_setup(&geom[oi], sp_database_background(s->db, scene->bg),
+                           &pb->bg[scene->bg], d, it);
         if (it->present)
             pl->requested++;
     }
     size_t total;
     sp_status st = sp__place_all(pl->items, n, s->split->seed, scene->point, &total);
     free(supports);
+    free(geom);
+    for (size_t oi = 0; oi < n; oi++) {
+        /* the callbacks' context is gone */
+        pl->items[oi].where_ctx = pl->items[oi].accept_ctx = NULL;
+        pl->items[oi].where = NULL;
+        pl->items[oi].accept = NULL;
+    }
     if (st != SP_OK)
         return st;
     sp__box *boxes = malloc((n ? n : 1) * sizeof *boxes);
@@ -362,8 +382,10 @@ sp_status sp__scene_resolve_place(sp_scene *scene)
             pl->present[oi] = (unsigned char)it->placed;
             if (it->present) {
                 /* the coordinates of the try that was kept (or the last) */
-                for (int k = 0; k < 2; k++) {
+                for (int k = 0; k < 3; k++) {
                     int q = o->place_param[k];
+                    if (q < 0)
+                        continue;
                     unsigned a = it->attempts ? it->attempts - 1 : 0;
                     double u = a == 0 ? scene->u[sc->params[q].coord]
                                       : sp__rejection_u(s->split->seed, scene->point, it->slot,

@@ -20,6 +20,8 @@ typedef struct sp__place_bind {
     unsigned char *bounds_ok;    /* per database model */
     sp__surface *surfaces;       /* per database model: its supports ... */
     size_t *surface_first;       /* ... starting here (model_count + 1 entries) */
+    struct sp__bg_geom *bg;      /* per database background (sampler_geometry.h) */
+    size_t bg_count;
 } sp__place_bind;
 
 /* What resolving a scene decides. */

@@ -247,7 +247,10 @@ static void placement_record(sp__buf *b, const sp_scene *scene)
                 sp__buf_puts(b, "    <failed");
                 attr(b, "object", sc->objects[oi].name);
                 sp__buf_printf(b, " instance=\"%zu\"", oi + 1);
-                attr(b, "reason", it->fail == SP__PLACE_NO_SUPPORT ? "no-support" : "overlap");
+                attr(b, "reason", it->fail == SP__PLACE_NO_SUPPORT ? "no-support"
+                                  : it->fail == SP__PLACE_OCCUPIED ? "occupied"
+                                  : it->fail == SP__PLACE_OUTSIDE  ? "outside"
+                                                                   : "overlap");
                 sp__buf_printf(b, " attempts=\"%u\"/>\n", it->attempts);
             }
             sp__buf_puts(b, "  </placement>\n");
