@@ -332,8 +332,40 @@ static void corner(const double lo[3], const double hi[3], const double m[16], i
         out[i] = m[i * 4] * q[0] + m[i * 4 + 1] * q[1] + m[i * 4 + 2] * q[2] + m[i * 4 + 3];
 }
 
-/* 1 when every pixel whose centre lies in the convex quad q (4 pixels, in
- * order) is free; pixels outside the photo are not known to be free. */
+/* 1 when the convex quad q (4 pixel positions, in order) and the square of
+ * pixel (i, j) overlap (separating axes: the square's two, the quad's four
+ * edge normals; touching is not overlapping). */
+static int quad_touches_pixel(const double q[4][2], double i, double j)
+{
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int k = 0; k < 4; k++)
+        for (int a = 0; a < 2; a++) {
+            lo[a] = fmin(lo[a], q[k][a]);
+            hi[a] = fmax(hi[a], q[k][a]);
+        }
+    if (hi[0] <= i || lo[0] >= i + 1 || hi[1] <= j || lo[1] >= j + 1)
+        return 0;
+    for (int k = 0; k < 4; k++) {
+        const double *a = q[k], *b = q[(k + 1) % 4];
+        double n[2] = {a[1] - b[1], b[0] - a[0]};
+        double qmin = INFINITY, qmax = -INFINITY, smin = INFINITY, smax = -INFINITY;
+        for (int c = 0; c < 4; c++) {
+            double d = n[0] * q[c][0] + n[1] * q[c][1];
+            qmin = fmin(qmin, d);
+            qmax = fmax(qmax, d);
+            double x = i + (c & 1), y = j + (c >> 1);
+            d = n[0] * x + n[1] * y;
+            smin = fmin(smin, d);
+            smax = fmax(smax, d);
+        }
+        if (qmax <= smin || smax <= qmin)
+            return 0;
+    }
+    return 1;
+}
+
+/* 1 when every pixel the convex quad q (4 pixel positions, in order)
+ * touches is free floor; pixels outside the photo are not known to be. */
 static int footprint_free(const float *occ, uint32_t W, uint32_t H, const double q[4][2])
 {
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
@@ -342,38 +374,15 @@ static int footprint_free(const float *occ, uint32_t W, uint32_t H, const double
             lo[i] = fmin(lo[i], q[k][i]);
             hi[i] = fmax(hi[i], q[k][i]);
         }
-    if (lo[0] < 0 || lo[1] < 0 || hi[0] > W || hi[1] > H)
+    if (!(lo[0] >= 0 && lo[1] >= 0 && hi[0] <= W && hi[1] <= H))
         return 0;
-    /* orientation of the quad */
-    double area = 0;
-    for (int k = 0; k < 4; k++)
-        area += q[k][0] * q[(k + 1) % 4][1] - q[(k + 1) % 4][0] * q[k][1];
-    double sgn = area >= 0 ? 1 : -1;
-    long i0 = (long)floor(lo[0] - 0.5), i1 = (long)ceil(hi[0] - 0.5);
-    long j0 = (long)floor(lo[1] - 0.5), j1 = (long)ceil(hi[1] - 0.5);
-    int any = 0;
-    for (long j = j0 < 0 ? 0 : j0; j <= j1 && j < (long)H; j++)
-        for (long i = i0 < 0 ? 0 : i0; i <= i1 && i < (long)W; i++) {
-            double x = (double)i + 0.5, y = (double)j + 0.5;
-            int in = 1;
-            for (int k = 0; k < 4 && in; k++) {
-                const double *a = q[k], *b = q[(k + 1) % 4];
-                in = sgn * ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) >= 0;
-            }
-            if (!in)
-                continue;
-            any = 1;
-            if (!(occ[(size_t)j * W + (size_t)i] > 0))
+    long i0 = (long)floor(lo[0]), i1 = (long)floor(hi[0]);
+    long j0 = (long)floor(lo[1]), j1 = (long)floor(hi[1]);
+    for (long j = j0; j <= j1 && j < (long)H; j++)
+        for (long i = i0; i <= i1 && i < (long)W; i++)
+            if (!(occ[(size_t)j * W + (size_t)i] > 0) &&
+                quad_touches_pixel(q, (double)i, (double)j))
                 return 0;
-        }
-    if (!any) {
-        /* smaller than a pixel: the pixel under its centre */
-        double x = 0.25 * (q[0][0] + q[1][0] + q[2][0] + q[3][0]);
-        double y = 0.25 * (q[0][1] + q[1][1] + q[2][1] + q[3][1]);
-        size_t i = (size_t)x, j = (size_t)y;
-        if (i >= W || j >= H || !(occ[j * W + i] > 0))
-            return 0;
-    }
     return 1;
 }
 
