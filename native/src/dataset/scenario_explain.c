@@ -130,6 +130,13 @@ int sp__scenario_explain_and_validate(xmlDocPtr doc, const char *path, sp_diagno
                     explain(&e, c, "<ground mode=\"%s\">: unknown mode (the modes are none, "
                             "surface, catcher)", mode);
                 free(mode);
+            } else if (sp__xml_is(c, "background")) {
+                for (xmlNodePtr w = sp__xml_first_child(c); w; w = sp__xml_next(w))
+                    if (!sp__xml_is(w, "weight"))
+                        explain(&e, w, "<%s> in <background>: a background takes <weight> "
+                                "elements only; its camera, image size, ground and lighting "
+                                "are the photo's (docs/format-scenario.md#background)",
+                                sp__xml_name(w));
             } else if (sp__xml_is(c, "environment"))
                 explain_fields(&e, c, "environment.", sp__env_field_names, SP__ENV_FIELDS,
                                env_extra, 1);
