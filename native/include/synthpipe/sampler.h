@@ -9,9 +9,10 @@
  * resolving any index cannot fail on the inputs.
  *
  * Indices: sample index i in [0, sp_sampler_count()).  Without restart, sample
- * i uses point (offset + i) of the sequence.  With restart per model, sample
- * i is model candidate i / samples at point offset + i % samples, so every
- * model gets the same camera and lighting samples.  The render order
+ * i uses point (offset + i) of the sequence.  With restart per model (or per
+ * background), sample i is model (photo) candidate i / samples at point
+ * offset + i % samples, so every model gets the same camera and lighting
+ * samples (every photo the same number of frames).  The render order
  * (sp_sampler_order) groups samples by the scenario's <order by=...>
  * parameters; it permutes indices and never changes a scene's content.
  *
@@ -115,7 +116,7 @@ uint64_t sp_scene_index(const sp_scene *scene);
 sp_status sp_scene_xml(sp_scene *scene, const char **xml, size_t *len);
 
 /* A resolved parameter's value by canonical name: numeric parameters give
- * their value; selections (model, environment, material) give the chosen
+ * their value; selections (model, environment, background, material) give the chosen
  * candidate's position in the candidate list, and *id its id (may be NULL).
  * SP_ERROR_NOT_FOUND for a name the scenario does not declare. */
 sp_status sp_scene_param(const sp_scene *scene, const char *name,
@@ -123,8 +124,8 @@ sp_status sp_scene_param(const sp_scene *scene, const char *name,
 
 /* The value the parameter `name` takes at coordinate u under this sampler's
  * split and variant (its effective distribution or selection, on its own):
- * numbers give their value (u clamped as in the sampler); models and
- * environments give the candidate's position in the candidate list and *id
+ * numbers give their value (u clamped as in the sampler); models,
+ * environments and backgrounds give the candidate's position in the candidate list and *id
  * its id (owned by the database; may be NULL).  Evaluated over evenly spaced
  * u it gives the distribution the scenario asks for (the dataset report).
  * With <restart> the restart parameter's value comes from the sample index,
