@@ -464,7 +464,7 @@ static void camera_reproduces_photo(void **state)
         const char *xml = scene_xml(scene);
         assert_non_null(strstr(xml, "<camera projection=\"intrinsics\""));
         assert_non_null(strstr(xml, "<image width=\"1242\" height=\"375\" spp=\"4\""));
-        assert_non_null(strstr(xml, "<ground mode=\"catcher\" size=\"100\"/>"));
+        assert_non_null(strstr(xml, "<ground mode=\"catcher\" size=\"1000\"/>"));
         assert_non_null(strstr(xml, "colour_match=\"statistics\""));
         /* the element order of the contract: ground, background, lights */
         assert_true(strstr(xml, "<ground") < strstr(xml, "<background"));

@@ -261,7 +261,7 @@ static void check_background(sp__scenario_parser *p)
             s->background_line);
     if (!s->ground_line) {
         s->ground_mode = 2;   /* the default with a background: a shadow catcher */
-        s->ground_size = 100;
+        s->ground_size = 1000;   /* a street photo shows the road far away */
     }
 }
 
