@@ -822,6 +822,12 @@ static void bad_input(void **state)
     assert_non_null(strstr(m, "backgrounds/road_high.xml:5: background 'road_high': trajectory "
                               "'lane': point 2 (610 150) is above the horizon"));
     free(m);
+    m = problem("noname", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
+                          "  <object name=\"car\"><model classes=\"car\"/>\n"
+                          "    <place><trajectory names=\"bus tram\"/></place><material slot=\"*\"/></object>\n", 0);
+    assert_non_null(strstr(m, "noname.xml:6: object 'car': <trajectory>: background 'road_a'"));
+    assert_non_null(strstr(m, "has no trajectory named bus or tram"));
+    free(m);
     m = problem("depthsize", "  <sampling samples=\"2\"/>\n  <background ids=\"room_bad\"/>\n"
                              "  <object name=\"crate\"><model ids=\"crate\"/>\n"
                              "    <place><plane/></place><material slot=\"*\"/></object>\n", 0);

@@ -200,11 +200,15 @@ int sp__sampler_bind_geometry(sp_sampler *s, sp__place_bind *pb, sp_diagnostics 
                     errors++;
                 }
                 if (!matched) {
+                    sp__buf names = {0};
+                    for (size_t k = 0; k < d->trajectories.count; k++)
+                        sp__buf_printf(&names, "%s%s", k ? " or " : " named ",
+                                       d->trajectories.items[k]);
                     sp__diag_addf(diag, path, d->geometry_line,
                                   "object '%s': <trajectory>: background '%s' (%s:%d) has no "
-                                  "trajectory%s%s", o->name, g->id, g->source_file,
-                                  g->source_line, d->trajectories.count ? " named " : "",
-                                  d->trajectories.count ? d->trajectories.items[0] : "");
+                                  "trajectory%s", o->name, g->id, g->source_file,
+                                  g->source_line, names.data ? names.data : "");
+                    sp__buf_free(&names);
                     errors++;
                 }
             } else if (d->geometry == SP__GEOM_PLANE) {
