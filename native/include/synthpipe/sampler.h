@@ -9,9 +9,10 @@
  * resolving any index cannot fail on the inputs.
  *
  * Indices: sample index i in [0, sp_sampler_count()).  Without restart, sample
- * i uses point (offset + i) of the sequence.  With restart per model, sample
- * i is model candidate i / samples at point offset + i % samples, so every
- * model gets the same camera and lighting samples.  The render order
+ * i uses point (offset + i) of the sequence.  With restart per model (or per
+ * background), sample i is model (photo) candidate i / samples at point
+ * offset + i % samples, so every model gets the same camera and lighting
+ * samples (every photo the same number of frames).  The render order
  * (sp_sampler_order) groups samples by the scenario's <order by=...>
  * parameters; it permutes indices and never changes a scene's content.
  *
@@ -37,16 +38,33 @@
 extern "C" {
 #endif
 
+/*
+ * A reader of a background's depth or occupancy map (the dataset library
+ * reads no images: the caller lends one, e.g. sp_image_read_map of
+ * synthpipe/images.h): the first channel of the image at path as
+ * width x height floats, row-major, top row first, in *pixels (malloc'ed,
+ * the sampler frees it); on failure a status and a reason in *error
+ * (malloc'ed, may stay NULL).
+ */
+typedef sp_status (*sp_map_reader)(void *ctx, const char *path, float **pixels,
+                                   uint32_t *width, uint32_t *height, char **error);
+
 /* Size-tagged and versioned like the option structs of render.h: an older,
  * smaller struct_size is accepted (missing fields take their defaults), an
- * unknown one is refused with SP_ERROR_INVALID_ARGUMENT.  Version 1. */
+ * unknown one is refused with SP_ERROR_INVALID_ARGUMENT.  Version 2. */
 typedef struct sp_sampler_options {
     size_t struct_size;   /* sizeof(sp_sampler_options) */
     const char *split;    /* NULL: the scenario's only (implicit) split */
     const char *variant;  /* NULL: the base scenario */
+    /* version 2: reads the depth and occupancy maps that placement on a
+     * background's planes or free floor needs (binding reads each map of a
+     * candidate background once); NULL: such scenarios are refused by
+     * sp_sampler_new with a message saying so */
+    sp_map_reader read_map;
+    void *read_map_ctx;
 } sp_sampler_options;
 
-#define SP_SAMPLER_OPTIONS_DEFAULT { sizeof(sp_sampler_options), NULL, NULL }
+#define SP_SAMPLER_OPTIONS_DEFAULT { sizeof(sp_sampler_options), NULL, NULL, NULL, NULL }
 
 typedef struct sp_sampler sp_sampler;
 typedef struct sp_scene sp_scene;
@@ -98,7 +116,7 @@ uint64_t sp_scene_index(const sp_scene *scene);
 sp_status sp_scene_xml(sp_scene *scene, const char **xml, size_t *len);
 
 /* A resolved parameter's value by canonical name: numeric parameters give
- * their value; selections (model, environment, material) give the chosen
+ * their value; selections (model, environment, background, material) give the chosen
  * candidate's position in the candidate list, and *id its id (may be NULL).
  * SP_ERROR_NOT_FOUND for a name the scenario does not declare. */
 sp_status sp_scene_param(const sp_scene *scene, const char *name,
@@ -106,8 +124,8 @@ sp_status sp_scene_param(const sp_scene *scene, const char *name,
 
 /* The value the parameter `name` takes at coordinate u under this sampler's
  * split and variant (its effective distribution or selection, on its own):
- * numbers give their value (u clamped as in the sampler); models and
- * environments give the candidate's position in the candidate list and *id
+ * numbers give their value (u clamped as in the sampler); models,
+ * environments and backgrounds give the candidate's position in the candidate list and *id
  * its id (owned by the database; may be NULL).  Evaluated over evenly spaced
  * u it gives the distribution the scenario asks for (the dataset report).
  * With <restart> the restart parameter's value comes from the sample index,

@@ -132,12 +132,16 @@ static void check_filter_names(sp__binder *b, const sp__param *q,
         sp_status st = q->kind == SP__PARAM_MODEL ? sp_database_find_model(db, id, &k)
                        : q->kind == SP__PARAM_ENVIRONMENT
                            ? sp_database_find_environment(db, id, &k)
+                       : q->kind == SP__PARAM_BACKGROUND
+                           ? sp_database_find_background(db, id, &k)
                            : sp_database_find_material(db, id, &k);
         if (st != SP_OK)
-            BERR(b, line, "%s: unknown %s id '%s'", q->name,
+            BERR(b, line, "%s: unknown %s id '%s'%s", q->name,
                  q->kind == SP__PARAM_MODEL ? "model"
-                 : q->kind == SP__PARAM_ENVIRONMENT ? "environment" : "material",
-                 id);
+                 : q->kind == SP__PARAM_ENVIRONMENT ? "environment"
+                 : q->kind == SP__PARAM_BACKGROUND ? "background" : "material",
+                 id, q->kind == SP__PARAM_BACKGROUND && !sp_database_background_count(db)
+                         ? " (the database has no backgrounds/)" : "");
     }
     for (size_t i = 0; i < sel->weight_count; i++) {
         const sp__weight *w = &sel->weights[i];
@@ -152,6 +156,8 @@ static void check_filter_names(sp__binder *b, const sp__param *q,
             sp_status st = q->kind == SP__PARAM_MODEL ? sp_database_find_model(db, w->name, &k)
                            : q->kind == SP__PARAM_ENVIRONMENT
                                ? sp_database_find_environment(db, w->name, &k)
+                           : q->kind == SP__PARAM_BACKGROUND
+                               ? sp_database_find_background(db, w->name, &k)
                                : sp_database_find_material(db, w->name, &k);
             if (st != SP_OK)
                 BERR(b, w->line, "%s: <weight id=\"%s\">: unknown id", q->name, w->name);
@@ -169,8 +175,9 @@ static int tags_match(const sp__strlist *want, const char *const *tags, size_t n
 
 /* What a selection draws from: models, environment maps, or (the ground's
  * material rule, ground.material, docs/format-scenario.md#ground) the
- * slot-less tag rule over the universal parameter materials. */
-typedef enum item_kind { ITEM_MODEL, ITEM_ENVIRONMENT, ITEM_GROUND } item_kind;
+ * slot-less tag rule over the universal parameter materials, or the
+ * backgrounds (real photos, docs/format-scenario.md#background). */
+typedef enum item_kind { ITEM_MODEL, ITEM_ENVIRONMENT, ITEM_GROUND, ITEM_BACKGROUND } item_kind;
 
 /* One candidate of a selection, as the filters see it. */
 typedef struct item_view {
@@ -185,6 +192,7 @@ static size_t item_count(const sp_database *db, item_kind kind)
 {
     return kind == ITEM_MODEL         ? sp_database_model_count(db)
            : kind == ITEM_ENVIRONMENT ? sp_database_environment_count(db)
+           : kind == ITEM_BACKGROUND  ? sp_database_background_count(db)
                                       : sp_database_material_count(db);
 }
 
@@ -193,6 +201,10 @@ static item_view view_of(const sp_database *db, item_kind kind, size_t i)
     if (kind == ITEM_ENVIRONMENT) {
         const sp_environment_info *e = sp_database_environment(db, i);
         return (item_view){1, e->id, NULL, e->tags, e->tag_count, e->pools};
+    }
+    if (kind == ITEM_BACKGROUND) {
+        const sp_background_info *g = sp_database_background(db, i);
+        return (item_view){1, g->id, NULL, g->tags, g->tag_count, g->pools};
     }
     if (kind == ITEM_GROUND) {
         const sp_material_info *m = sp_database_material(db, i);
@@ -213,14 +225,20 @@ static int report_empty(sp__binder *b, const sp__bound *bd, item_kind kind, int 
     if (!(sel->tags.count && !tag_known) && bd->ncand > 0)
         return 0;
     char *c = joined(&sel->classes), *t = joined(&sel->tags), *d = joined(&sel->ids);
-    if (sel->tags.count && !tag_known && kind == ITEM_GROUND)
+    if (kind == ITEM_BACKGROUND && sp_database_background_count(b->s->db) == 0)
+        BERR(b, q->line, "%s: the database has no backgrounds (backgrounds/*.xml, "
+             "docs/format-database.md#backgrounds)", q->name);
+    else if (sel->tags.count && !tag_known && kind == ITEM_GROUND)
         BERR(b, q->line, "%s: no universal material of the database has any of the tags %s "
              "(ground material not found)", q->name, t ? t : "");
     else if (sel->tags.count && !tag_known)
         BERR(b, q->line, "%s: no %s of the database has any of the tags %s", q->name,
-             kind == ITEM_ENVIRONMENT ? "environment map" : "model", t ? t : "");
-    else if (kind == ITEM_ENVIRONMENT)
-        BERR(b, q->line, "%s: no environment map matches the filters in %s", q->name, pools);
+             kind == ITEM_ENVIRONMENT   ? "environment map"
+             : kind == ITEM_BACKGROUND ? "background"
+                                       : "model", t ? t : "");
+    else if (kind == ITEM_ENVIRONMENT || kind == ITEM_BACKGROUND)
+        BERR(b, q->line, "%s: no %s matches the filters in %s", q->name,
+             kind == ITEM_BACKGROUND ? "background" : "environment map", pools);
     else if (kind == ITEM_GROUND)
         BERR(b, q->line, "%s: no ground material matches%s%s%s%s in %s (universal parameter "
              "materials only)", q->name, sel->tags.count ? " tags=" : "",
@@ -668,7 +686,7 @@ void sp__sampler_bind(sp__binder *b)
                 bd->sel = &o->sel;
         }
         if (q->kind == SP__PARAM_MODEL || q->kind == SP__PARAM_ENVIRONMENT ||
-            q->kind == SP__PARAM_MATERIAL)
+            q->kind == SP__PARAM_MATERIAL || q->kind == SP__PARAM_BACKGROUND)
             check_filter_names(b, q, bd->sel, line);
     }
     if (b->errors || b->oom)
@@ -725,6 +743,8 @@ void sp__sampler_bind(sp__binder *b)
             bind_items(b, &s->bound[i], ITEM_MODEL);
         else if (sc->params[i].kind == SP__PARAM_ENVIRONMENT)
             bind_items(b, &s->bound[i], ITEM_ENVIRONMENT);
+        else if (sc->params[i].kind == SP__PARAM_BACKGROUND)
+            bind_items(b, &s->bound[i], ITEM_BACKGROUND);
     }
     if (sc->has_ground_material && !b->errors && !b->oom)
         bind_items(b, &s->bound[sc->ground_material_param], ITEM_GROUND);
@@ -743,11 +763,35 @@ void sp__sampler_bind(sp__binder *b)
         else
             b->errors += pe;
     }
+    if (sc->has_background && sc->has_environment && !b->errors && !b->oom) {
+        /* the photo's lighting wins: say where the scenario's is not used */
+        const sp__bound *bb = &s->bound[sc->background_param];
+        size_t lit = 0;
+        const char *first = NULL;
+        for (size_t c = 0; c < bb->ncand; c++) {
+            const sp_background_info *g = sp_database_background(s->db, bb->cand[c]);
+            if (g->environment || g->has_sun) {
+                if (!lit++)
+                    first = g->id;
+            }
+        }
+        if (lit) {
+            char *msg = sp__asprintf(
+                "warning: <environment> is not used for %zu of the %zu candidate backgrounds "
+                "(e.g. '%s'): a background's own lighting (its environment or sun) wins; the "
+                "scenario's environment lights only the backgrounds that have none",
+                lit, bb->ncand, first);
+            if (!msg || sp_diagnostics_add(s->warnings, sc->path, sc->environment_line, msg) != SP_OK)
+                b->oom = 1;
+            free(msg);
+        }
+    }
     for (size_t k = 0; k < sc->order_count; k++) {
         const sp__param *q = &sc->params[sc->order_params[k]];
         if (q->kind == SP__PARAM_MATERIAL)
             BERR(b, sc->order_line,
-                 "<order by>: '%s' is a material rule; order by models, environments or numbers",
+                 "<order by>: '%s' is a material rule; order by models, environments, the "
+                 "background or numbers",
                  q->name);
     }
     if (b->errors || b->oom)

@@ -23,6 +23,8 @@ typedef struct sp__place_bind {
     /* sampler_physics.c: when an object collides by mesh or settles */
     struct sp__cmesh **meshes;   /* per database model, owned; NULL: none/unused */
     size_t model_count;
+    struct sp__bg_geom *bg;      /* per database background (sampler_geometry.h) */
+    size_t bg_count;
 } sp__place_bind;
 
 /* What resolving a scene decides. */
