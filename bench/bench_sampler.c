@@ -51,13 +51,13 @@ static const char scenario_text[] =
     "    <angle><uniform min=\"0.5\" max=\"2\"/></angle>\n"
     "    <temperature><uniform min=\"4000\" max=\"7000\"/></temperature>\n"
     "  </light>\n"
-    "  <param name=\"effect.dirt.amount\"><uniform min=\"0\" max=\"1\"/></param>\n"
-    "  <param name=\"effect.dirt.scale\"><loguniform min=\"0.1\" max=\"10\"/></param>\n"
-    "  <param name=\"effect.rust.amount\"><tabular values=\"0 0.3 0.6\" weights=\"5 2 1\"/></param>\n"
-    "  <param name=\"effect.scratches.amount\"><uniform min=\"0\" max=\"1\"/></param>\n"
-    "  <param name=\"post.noise\"><uniform min=\"0\" max=\"0.02\"/></param>\n"
-    "  <param name=\"post.blur\"><uniform min=\"0\" max=\"1.5\"/></param>\n"
-    "  <param name=\"post.exposure\"><normal mean=\"0\" stddev=\"0.5\"/></param>\n"
+    "  <param name=\"user.dirt_amount\"><uniform min=\"0\" max=\"1\"/></param>\n"
+    "  <param name=\"user.dirt_scale\"><loguniform min=\"0.1\" max=\"10\"/></param>\n"
+    "  <param name=\"user.rust_amount\"><tabular values=\"0 0.3 0.6\" weights=\"5 2 1\"/></param>\n"
+    "  <param name=\"user.scratches_amount\"><uniform min=\"0\" max=\"1\"/></param>\n"
+    "  <param name=\"user.post_noise\"><uniform min=\"0\" max=\"0.02\"/></param>\n"
+    "  <param name=\"user.post_blur\"><uniform min=\"0\" max=\"1.5\"/></param>\n"
+    "  <param name=\"user.post_exposure\"><normal mean=\"0\" stddev=\"0.5\"/></param>\n"
     "</scenario>\n";
 
 int main(void)
