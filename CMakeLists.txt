@@ -56,6 +56,9 @@ pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 # /usr/include/opencv4.  OpenImageIO comes through pkg-config; OpenEXRCore
 # (a plain C library with no .pc file of its own) is found directly.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Jansson (Debian 12: libjansson-dev): reading a background photo's COCO
+# labels (io/coco_read.c); the renderer links it privately.
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 find_path(SP_OPENEXR_INCLUDE_DIR openexr.h PATH_SUFFIXES OpenEXR
           DOC "directory of OpenEXRCore's openexr.h (libopenexr-dev)" REQUIRED)
 find_library(SP_OPENEXRCORE_LIBRARY NAMES OpenEXRCore-3_1 OpenEXRCore
@@ -119,7 +122,7 @@ target_include_directories(synthpipe_render
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/native/src ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(synthpipe_render PUBLIC synthpipe_dataset
-  PRIVATE PkgConfig::OIIO sp_openexrcore PkgConfig::LIBXML2 Threads::Threads m)
+  PRIVATE PkgConfig::OIIO PkgConfig::JANSSON sp_openexrcore PkgConfig::LIBXML2 Threads::Threads m)
 set_target_properties(synthpipe_render PROPERTIES POSITION_INDEPENDENT_CODE ON
   EXPORT_NAME render)
 # image_io.cpp needs the C++ runtime: named, so that a C-only program linking

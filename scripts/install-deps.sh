@@ -11,6 +11,8 @@ packages=(
     # build and test
     build-essential cmake pkg-config git
     libxml2-dev libxml2-utils libcmocka-dev
+    # reading a background photo's COCO labels (native/src/io/coco_read.c)
+    libjansson-dev
     # glibc locale sources: tests/locale.cmake generates de_DE.UTF-8 (a comma
     # as decimal point) for the locale-independence test
     locales

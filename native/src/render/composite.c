@@ -33,6 +33,7 @@ void sp__composite_free(sp__composite *c)
     free(c->photo);
     free(c->depth);
     sp_kitti_labels_free(c->kitti);
+    sp__coco_objects_free(c->coco, c->coco_count);
     free(c->bg_sum);
     free(c->fg);
     free(c->out_fg);
@@ -134,10 +135,43 @@ sp_status sp__composite_load(sp_frame *f, sp_diagnostics *diag)
                                    : worst;
         free(path);
     } else if (b->labels == SP__LABELS_COCO) {
-        sp__diag_addf(diag, f->desc.path, b->line,
-                      "<background labels=\"coco\">: carrying a photo's COCO labels into the "
-                      "outputs is not supported yet (KITTI labels are)");
-        worst = worst == SP_OK ? SP_ERROR_INVALID_INPUT : worst;
+        char *path = bg_file(f, "labels_file", b->labels_file, diag);
+        if (!path) {
+            worst = worst == SP_OK ? SP_ERROR_INVALID_INPUT : worst;
+        } else {
+            char *err = NULL;
+            int eline = 0;
+            st = sp__coco_read_image(path, b->labels_image, c->width, c->height, &c->coco,
+                                     &c->coco_count, &err, &eline);
+            if (st != SP_OK) {
+                sp__diag_addf(diag, path, eline, "%s", err ? err : sp_status_string(st));
+                worst = worst == SP_OK ? (st == SP_ERROR_OUT_OF_MEMORY ? st
+                                                                      : SP_ERROR_INVALID_INPUT)
+                                       : worst;
+            }
+            free(err);
+            free(path);
+            /* keep the objects whose category is a database class (by name,
+             * case-insensitive), as the KITTI labels' types */
+            const sp_database *db = f->renderer->db;
+            size_t kept = 0;
+            for (size_t i = 0; i < c->coco_count; i++) {
+                sp__coco_object *o = &c->coco[i];
+                for (size_t k = 0; k < sp_database_class_count(db) && !o->has_class; k++)
+                    if (strcasecmp(sp_database_class(db, k)->name, o->category) == 0) {
+                        o->has_class = 1;
+                        o->class_id = (uint32_t)sp_database_class(db, k)->id;
+                        o->class_name = sp_database_class(db, k)->name;
+                    }
+                if (o->has_class) {
+                    c->coco[kept++] = *o;
+                } else {
+                    free(o->category);
+                    free(o->mask);
+                }
+            }
+            c->coco_count = kept;
+        }
     }
     if (worst != SP_OK)
         return worst;
@@ -414,6 +448,47 @@ done:
     return st;
 }
 
+/* The photo's COCO objects under the inserted ones: a mask pixel where an
+ * inserted object is visible (the composite's final instance pass: the
+ * photo's depth has already hidden what stands behind real surfaces) is
+ * hidden; the rest is the object's visible part. */
+static void photo_occlusion(sp_frame *f)
+{
+    sp__composite *c = f->composite;
+    const float *inst = f->post_ids[0];
+    uint32_t w = f->width, h = f->height;
+    for (size_t i = 0; i < c->coco_count; i++) {
+        sp__coco_object *o = &c->coco[i];
+        o->visible = o->hidden = 0;
+        o->vx0 = w;
+        o->vy0 = h;
+        o->vx1 = o->vy1 = 0;
+        o->occlusion = NAN;
+        o->kitti_occluded = 3;
+        if (!o->mask)
+            continue;
+        for (uint32_t y = 0; y < h; y++)
+            for (uint32_t x = 0; x < w; x++) {
+                size_t p = (size_t)y * w + x;
+                if (!o->mask[p])
+                    continue;
+                if (inst[p] > 0) {
+                    o->hidden++;
+                    continue;
+                }
+                o->visible++;
+                if (x < o->vx0) o->vx0 = x;
+                if (x > o->vx1) o->vx1 = x;
+                if (y < o->vy0) o->vy0 = y;
+                if (y > o->vy1) o->vy1 = y;
+            }
+        if (o->mask_pixels) {
+            o->occlusion = (double)o->hidden / (double)o->mask_pixels;
+            o->kitti_occluded = o->occlusion < 0.05 ? 0 : o->occlusion < 0.5 ? 1 : 2;
+        }
+    }
+}
+
 sp_status sp__composite_post(sp_frame *f)
 {
     sp__composite *c = f->composite;
@@ -546,6 +621,7 @@ sp_status sp__composite_post(sp_frame *f)
     for (size_t p = 0; st == SP_OK && p < n; p++)
         for (int q = 0; q < 3; q++)
             c->out_rgb[3 * p + (size_t)q] = f->post_rgba[4 * p + (size_t)q];
+    photo_occlusion(f);
 done:
     free(fg);
     free(shadow);
@@ -675,6 +751,29 @@ sp_status sp__composite_write_kitti(const sp_frame *f, const char *path)
                        l->dimensions[2], l->location[0], l->location[1], l->location[2],
                        l->rotation_y);
     }
+    for (size_t i = 0; c && i < c->coco_count; i++) {
+        /* the photo's COCO objects: type the class name, the 2-D box (of the
+         * visible mask, or the file's bbox without a mask), the rest
+         * KITTI's "unknown" values (as its DontCare lines) */
+        const sp__coco_object *o = &c->coco[i];
+        double l, t, r, bt;
+        if (o->mask) {
+            if (!o->visible)
+                continue;   /* wholly hidden by inserted objects */
+            l = o->vx0, t = o->vy0, r = o->vx1, bt = o->vy1;
+        } else {
+            l = o->bbox[0], t = o->bbox[1], r = o->bbox[0] + o->bbox[2] - 1,
+            bt = o->bbox[1] + o->bbox[3] - 1;
+        }
+        char type[64];
+        snprintf(type, sizeof type, "%s", o->class_name);
+        for (char *s = type; *s; s++)
+            if (*s == ' ')
+                *s = '_';
+        sp__buf_printf(&b, "%s -1.00 %d -10.00 %.2f %.2f %.2f %.2f -1.00 -1.00 -1.00 -1000.00 "
+                           "-1000.00 -1000.00 -10.00\n",
+                       type, o->kitti_occluded, l, t, r, bt);
+    }
     if (b.failed) {
         sp__buf_free(&b);
         return SP_ERROR_OUT_OF_MEMORY;
@@ -740,8 +839,26 @@ void sp__composite_json(const sp_frame *f, sp__buf *b)
                           "\"truncated\": %.17g}",
                        l->box[0], l->box[1], l->box[2], l->box[3], l->occluded, l->truncated);
     }
+    for (size_t i = 0; i < c->coco_count; i++) {
+        const sp__coco_object *o = &c->coco[i];
+        sp__buf_puts(b, i || c->kitti_count ? ", {\"type\": " : "{\"type\": ");
+        json_str(b, o->class_name);
+        sp__buf_printf(b, ", \"coco_id\": %llu, \"bbox\": [%.17g, %.17g, %.17g, %.17g], "
+                          "\"has_mask\": %s",
+                       (unsigned long long)o->id, o->bbox[0], o->bbox[1], o->bbox[2], o->bbox[3],
+                       o->mask ? "true" : "false");
+        if (o->mask && o->mask_pixels)
+            sp__buf_printf(b, ", \"mask_pixels\": %llu, \"pixels\": %llu, \"hidden\": %llu, "
+                              "\"occlusion\": %.17g",
+                           (unsigned long long)o->mask_pixels, (unsigned long long)o->visible,
+                           (unsigned long long)o->hidden, o->occlusion);
+        sp__buf_puts(b, "}");
+    }
     sp__buf_puts(b, "]},\n");
 }
+
+static void sp__composite_coco_photo(const sp_frame *f, uint64_t image_id, uint64_t id_base,
+                                     sp__buf *ann, uint64_t *count, const char *sep);
 
 void sp__composite_coco(const sp_frame *f, uint64_t image_id, uint64_t id_base,
                         sp__buf *ann, uint64_t *count, const char *sep)
@@ -769,5 +886,64 @@ void sp__composite_coco(const sp_frame *f, uint64_t image_id, uint64_t id_base,
                        "\"source\": \"photo\", \"kitti_occluded\": %d, \"kitti_truncated\": %.17g}",
                        (unsigned long long)id, (unsigned long long)image_id, (unsigned)cl->id,
                        x0, y0, bw, bh, bw * bh, l->occluded, l->truncated);
+    }
+    sp__composite_coco_photo(f, image_id, id_base, ann, count, sep);
+}
+
+/* Uncompressed COCO RLE of what stays visible of a photo object's mask. */
+static void visible_rle(sp__buf *b, const sp_frame *f, const sp__coco_object *o)
+{
+    const float *inst = f->post_ids[0];
+    sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->height, f->width);
+    int value = 0, first = 1;
+    uint64_t run = 0;
+    for (uint32_t x = 0; x < f->width; x++)
+        for (uint32_t y = 0; y < f->height; y++) {
+            size_t p = (size_t)y * f->width + x;
+            int v = o->mask[p] && !(inst[p] > 0);
+            if (v != value) {
+                sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
+                first = 0;
+                run = 0;
+                value = v;
+            }
+            run++;
+        }
+    sp__buf_printf(b, "%s%llu]}", first ? "" : ", ", (unsigned long long)run);
+}
+
+static void sp__composite_coco_photo(const sp_frame *f, uint64_t image_id, uint64_t id_base,
+                              sp__buf *ann, uint64_t *count, const char *sep)
+{
+    const sp__composite *c = f->composite;
+    for (size_t i = 0; c && i < c->coco_count; i++) {
+        const sp__coco_object *o = &c->coco[i];
+        if (o->mask && !o->visible)
+            continue;   /* wholly hidden by inserted objects */
+        sp__buf_puts(ann, *count ? sep : sep + 1);
+        (*count)++;
+        uint64_t id = id_base ? id_base * 65536u + 32768u + i : *count;
+        sp__buf_printf(ann, "{\"id\": %llu, \"image_id\": %llu, \"category_id\": %u, ",
+                       (unsigned long long)id, (unsigned long long)image_id, o->class_id);
+        if (o->mask)
+            sp__buf_printf(ann, "\"bbox\": [%u, %u, %u, %u], \"area\": %llu, ", o->vx0, o->vy0,
+                           o->vx1 - o->vx0 + 1, o->vy1 - o->vy0 + 1,
+                           (unsigned long long)o->visible);
+        else
+            sp__buf_printf(ann, "\"bbox\": [%.17g, %.17g, %.17g, %.17g], \"area\": %.17g, ",
+                           o->bbox[0], o->bbox[1], o->bbox[2], o->bbox[3], o->area);
+        sp__buf_printf(ann, "\"iscrowd\": %d, ", o->iscrowd);
+        if (o->mask) {
+            sp__buf_puts(ann, "\"segmentation\": ");
+            visible_rle(ann, f, o);
+            sp__buf_printf(ann, ", \"photo_pixels\": %llu, \"hidden_by_inserted\": %llu, "
+                                "\"occlusion\": %.17g, \"kitti_occluded\": %d, ",
+                           (unsigned long long)o->mask_pixels, (unsigned long long)o->hidden,
+                           o->occlusion, o->kitti_occluded);
+        }
+        sp__buf_printf(ann, "\"source\": \"photo\", \"photo_id\": %llu, "
+                            "\"photo_bbox\": [%.17g, %.17g, %.17g, %.17g], \"photo_area\": %.17g}",
+                       (unsigned long long)o->id, o->bbox[0], o->bbox[1], o->bbox[2], o->bbox[3],
+                       o->area);
     }
 }

@@ -29,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "io/coco_read.h"
 #include "synthpipe/kitti.h"
 #include "synthpipe/render.h"
 #include "synthpipe/status.h"
@@ -44,6 +45,8 @@ typedef struct sp__composite {
     float *depth;            /* 1 per pixel, metres (0, NaN, inf: unknown); NULL: none */
     sp_kitti_label *kitti;   /* the photo's KITTI labels (labels="kitti"), or NULL */
     size_t kitti_count;
+    sp__coco_object *coco;   /* the photo's COCO objects with a database class (labels="coco") */
+    size_t coco_count;
     double *bg_sum;          /* 3 per pixel: radiance of the samples that hit no object */
     float *fg;               /* 4 per pixel: the objects over a transparent film */
     /* the result of the last composite (post stage): the layers as they

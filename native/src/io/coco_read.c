@@ -1,0 +1,393 @@
+/*
+ * coco_read.c - one image's annotations of a COCO instances file (coco_read.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <jansson.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "base/internal.h"
+#include "io/coco_read.h"
+
+void sp__coco_objects_free(sp__coco_object *o, size_t n)
+{
+    for (size_t i = 0; o && i < n; i++) {
+        free(o[i].category);
+        free(o[i].mask);
+    }
+    free(o);
+}
+
+typedef struct reader {
+    uint32_t w, h;
+    char *error;
+    sp_status st;
+} reader;
+
+static int fail(reader *r, const char *fmt, ...) SP__PRINTF(2, 3);
+static int fail(reader *r, const char *fmt, ...)
+{
+    if (r->error)
+        return -1;
+    va_list ap;
+    va_start(ap, fmt);
+    r->error = sp__vasprintf(fmt, ap);
+    va_end(ap);
+    r->st = r->error ? SP_ERROR_INVALID_INPUT : SP_ERROR_OUT_OF_MEMORY;
+    return -1;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* One polygon [x0, y0, x1, y1, ...] ORed into mask: even-odd rule at pixel
+ * centres. */
+static int polygon(reader *r, const json_t *poly, const char *where, uint8_t *mask)
+{
+    size_t m = json_array_size(poly);
+    if (!json_is_array(poly) || m < 6 || m % 2)
+        return fail(r, "%s: a polygon is not an array of at least 3 x, y pairs", where);
+    if (m > 2000000)
+        return fail(r, "%s: a polygon of %zu numbers (at most 2000000)", where, m);
+    size_t nv = m / 2;
+    double *v = malloc(m * sizeof *v), *xs = malloc(nv * sizeof *xs);
+    if (!v || !xs) {
+        free(v);
+        free(xs);
+        r->st = SP_ERROR_OUT_OF_MEMORY;
+        return -1;
+    }
+    int rc = 0;
+    for (size_t i = 0; i < m && rc == 0; i++) {
+        const json_t *e = json_array_get(poly, i);
+        if (!json_is_number(e) || !isfinite(json_number_value(e)))
+            rc = fail(r, "%s: a polygon coordinate is not a finite number", where);
+        else
+            v[i] = json_number_value(e);
+    }
+    for (uint32_t y = 0; y < r->h && rc == 0; y++) {
+        double yc = y + 0.5;
+        size_t nx = 0;
+        for (size_t i = 0; i < nv; i++) {
+            size_t j = (i + 1) % nv;
+            double xi = v[2 * i], yi = v[2 * i + 1], xj = v[2 * j], yj = v[2 * j + 1];
+            if ((yi > yc) != (yj > yc))
+                xs[nx++] = xi + (yc - yi) * (xj - xi) / (yj - yi);
+        }
+        qsort(xs, nx, sizeof *xs, cmp_double);
+        /* inside: an odd number of crossings right of the centre, i.e. the
+         * centre in [xs[2k], xs[2k+1]) */
+        for (size_t k = 0; k + 1 < nx; k += 2) {
+            double a = ceil(xs[k] - 0.5), b = ceil(xs[k + 1] - 0.5) - 1;
+            if (a < 0)
+                a = 0;
+            if (b > (double)r->w - 1)
+                b = (double)r->w - 1;
+            for (double x = a; x <= b; x++)
+                mask[(size_t)y * r->w + (size_t)x] = 1;
+        }
+    }
+    free(v);
+    free(xs);
+    return rc;
+}
+
+/* COCO RLE counts (column-major runs from a run of zeros) into mask. */
+static int rle_fill(reader *r, const uint64_t *cnt, size_t n, const char *where, uint8_t *mask)
+{
+    uint64_t total = (uint64_t)r->w * r->h, pos = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (cnt[i] > total - pos)
+            return fail(r, "%s: the RLE counts cover more than the %ux%u image", where, r->w,
+                        r->h);
+        if (i % 2)
+            for (uint64_t p = pos; p < pos + cnt[i]; p++)
+                mask[(size_t)(p % r->h) * r->w + (size_t)(p / r->h)] = 1;
+        pos += cnt[i];
+    }
+    if (pos != total)
+        return fail(r, "%s: the RLE counts cover %llu pixels, the image has %llu", where,
+                    (unsigned long long)pos, (unsigned long long)total);
+    return 0;
+}
+
+static int rle(reader *r, const json_t *seg, const char *where, uint8_t *mask)
+{
+    const json_t *size = json_object_get(seg, "size"), *counts = json_object_get(seg, "counts");
+    if (!json_is_array(size) || json_array_size(size) != 2 ||
+        !json_is_integer(json_array_get(size, 0)) || !json_is_integer(json_array_get(size, 1)))
+        return fail(r, "%s: an RLE segmentation needs \"size\": [height, width]", where);
+    json_int_t sh = json_integer_value(json_array_get(size, 0)),
+               sw = json_integer_value(json_array_get(size, 1));
+    if (sh != (json_int_t)r->h || sw != (json_int_t)r->w)
+        return fail(r, "%s: the RLE's size is [%lld, %lld], the image is %ux%u (width x height)",
+                    where, (long long)sh, (long long)sw, r->w, r->h);
+    uint64_t total = (uint64_t)r->w * r->h;
+    uint64_t *cnt = NULL;
+    size_t n = 0;
+    int rc = 0;
+    if (json_is_array(counts)) {
+        n = json_array_size(counts);
+        cnt = malloc((n ? n : 1) * sizeof *cnt);
+        for (size_t i = 0; cnt && i < n && rc == 0; i++) {
+            const json_t *e = json_array_get(counts, i);
+            if (!json_is_integer(e) || json_integer_value(e) < 0)
+                rc = fail(r, "%s: an RLE count is not a non-negative integer", where);
+            else
+                cnt[i] = (uint64_t)json_integer_value(e);
+        }
+    } else if (json_is_string(counts)) {
+        /* pycocotools' string: per count 5-bit groups, least significant
+         * first, 0x20 = more follows, the last group's 0x10 the sign; the
+         * characters offset by 48; counts after the second are stored as
+         * the difference to the count two before */
+        const char *s = json_string_value(counts);
+        size_t len = strlen(s);
+        cnt = malloc((len ? len : 1) * sizeof *cnt);
+        long long *raw = malloc((len ? len : 1) * sizeof *raw);
+        size_t p = 0;
+        while (cnt && raw && p < len && rc == 0) {
+            long long x = 0;
+            int k = 0, more = 1;
+            while (more) {
+                if (p >= len || k >= 12) {
+                    rc = fail(r, "%s: the compressed RLE counts string is cut short or malformed",
+                              where);
+                    break;
+                }
+                int c = (unsigned char)s[p] - 48;
+                if (c < 0 || c > 63) {
+                    rc = fail(r, "%s: the compressed RLE counts string has the character '%c'",
+                              where, s[p]);
+                    break;
+                }
+                x |= (long long)(c & 0x1f) << (5 * k);
+                more = c & 0x20;
+                p++;
+                k++;
+                if (!more && (c & 0x10))
+                    x |= (long long)(~0ULL << (5 * k));
+            }
+            if (rc)
+                break;
+            if (n > 2)
+                x += raw[n - 2];
+            if (x < 0 || (uint64_t)x > total) {
+                rc = fail(r, "%s: the compressed RLE counts string gives the count %lld", where,
+                          x);
+                break;
+            }
+            raw[n] = x;
+            cnt[n] = (uint64_t)x;
+            n++;
+        }
+        free(raw);
+        if (!raw && rc == 0)
+            rc = -1, r->st = SP_ERROR_OUT_OF_MEMORY;
+    } else {
+        rc = fail(r, "%s: an RLE segmentation's \"counts\" is neither an array nor a string",
+                  where);
+    }
+    if (!cnt && rc == 0) {
+        r->st = SP_ERROR_OUT_OF_MEMORY;
+        rc = -1;
+    }
+    if (rc == 0)
+        rc = rle_fill(r, cnt, n, where, mask);
+    free(cnt);
+    return rc;
+}
+
+static int number(const json_t *e, double *out)
+{
+    if (!json_is_number(e) || !isfinite(json_number_value(e)))
+        return -1;
+    *out = json_number_value(e);
+    return 0;
+}
+
+static int annotation(reader *r, const json_t *a, size_t index, const json_t *cats,
+                      sp__coco_object *o)
+{
+    char where[96];
+    const json_t *idj = json_object_get(a, "id");
+    snprintf(where, sizeof where, "annotations[%zu]", index);
+    if (json_is_integer(idj)) {
+        o->id = (uint64_t)json_integer_value(idj);
+        snprintf(where, sizeof where, "annotations[%zu] (id %lld)", index,
+                 (long long)json_integer_value(idj));
+    }
+    const json_t *cid = json_object_get(a, "category_id");
+    if (!json_is_integer(cid))
+        return fail(r, "%s: category_id is not an integer", where);
+    const char *name = NULL;
+    for (size_t k = 0; k < json_array_size(cats) && !name; k++) {
+        const json_t *c = json_array_get(cats, k);
+        if (json_is_integer(json_object_get(c, "id")) &&
+            json_integer_value(json_object_get(c, "id")) == json_integer_value(cid))
+            name = json_string_value(json_object_get(c, "name"));
+    }
+    if (!name)
+        return fail(r, "%s: category_id %lld is not one of the file's categories (with a name)",
+                    where, (long long)json_integer_value(cid));
+    if (!(o->category = strdup(name))) {
+        r->st = SP_ERROR_OUT_OF_MEMORY;
+        return -1;
+    }
+    const json_t *bb = json_object_get(a, "bbox");
+    if (!json_is_array(bb) || json_array_size(bb) != 4)
+        return fail(r, "%s: bbox is not [x, y, width, height]", where);
+    for (size_t k = 0; k < 4; k++)
+        if (number(json_array_get(bb, k), &o->bbox[k]) != 0 || (k >= 2 && o->bbox[k] < 0))
+            return fail(r, "%s: bbox is not [x, y, width, height] of finite numbers", where);
+    const json_t *area = json_object_get(a, "area");
+    if (area && number(area, &o->area) != 0)
+        return fail(r, "%s: area is not a number", where);
+    if (!area)
+        o->area = o->bbox[2] * o->bbox[3];
+    const json_t *crowd = json_object_get(a, "iscrowd");
+    if (crowd && (!json_is_integer(crowd) || json_integer_value(crowd) < 0 ||
+                  json_integer_value(crowd) > 1))
+        return fail(r, "%s: iscrowd is not 0 or 1", where);
+    o->iscrowd = crowd ? (int)json_integer_value(crowd) : 0;
+    const json_t *seg = json_object_get(a, "segmentation");
+    if (!seg || json_is_null(seg) || (json_is_array(seg) && json_array_size(seg) == 0))
+        return 0;   /* a box only */
+    size_t np = (size_t)r->w * r->h;
+    if (!(o->mask = calloc(np ? np : 1, 1))) {
+        r->st = SP_ERROR_OUT_OF_MEMORY;
+        return -1;
+    }
+    if (json_is_array(seg)) {
+        for (size_t k = 0; k < json_array_size(seg); k++)
+            if (polygon(r, json_array_get(seg, k), where, o->mask) != 0)
+                return -1;
+    } else if (json_is_object(seg)) {
+        if (rle(r, seg, where, o->mask) != 0)
+            return -1;
+    } else {
+        return fail(r, "%s: segmentation is neither a list of polygons nor an RLE object", where);
+    }
+    for (size_t p = 0; p < np; p++)
+        o->mask_pixels += o->mask[p];
+    return 0;
+}
+
+sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t width,
+                              uint32_t height, sp__coco_object **objects, size_t *count,
+                              char **error, int *line)
+{
+    *objects = NULL;
+    *count = 0;
+    *error = NULL;
+    *line = 0;
+    struct stat sb;
+    if (stat(path, &sb) != 0) {
+        *error = sp__asprintf("cannot read it");
+        return SP_ERROR_INVALID_INPUT;
+    }
+    if ((uint64_t)sb.st_size > SP__COCO_MAX_BYTES) {
+        *error = sp__asprintf("%lld bytes: larger than the %u bytes a COCO labels file may have",
+                              (long long)sb.st_size, SP__COCO_MAX_BYTES);
+        return SP_ERROR_INVALID_INPUT;
+    }
+    char *data = NULL;
+    size_t len = 0;
+    sp_status st = sp__read_file(path, &data, &len);
+    if (st != SP_OK) {
+        *error = sp__asprintf("cannot read it: %s", sp_status_string(st));
+        return st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT;
+    }
+    json_error_t je;
+    json_t *root = json_loadb(data, len, JSON_REJECT_DUPLICATES, &je);
+    free(data);
+    if (!root) {
+        *line = je.line > 0 ? je.line : 0;
+        *error = sp__asprintf("column %d: not valid JSON: %s", je.column, je.text);
+        return *error ? SP_ERROR_INVALID_INPUT : SP_ERROR_OUT_OF_MEMORY;
+    }
+    reader r = {width, height, NULL, SP_OK};
+    sp__coco_object *o = NULL;
+    size_t n = 0;
+    const json_t *images = json_object_get(root, "images"),
+                 *anns = json_object_get(root, "annotations"),
+                 *cats = json_object_get(root, "categories");
+    const json_t *img = NULL;
+    if (!json_is_array(images) || !json_is_array(anns) || !json_is_array(cats)) {
+        fail(&r, "not a COCO instances file: \"images\", \"annotations\" and \"categories\" "
+                 "must be arrays");
+        goto done;
+    }
+    for (size_t i = 0; i < json_array_size(images); i++) {
+        const json_t *e = json_array_get(images, i);
+        const char *fn = json_string_value(json_object_get(e, "file_name"));
+        if (fn && strcmp(fn, file_name) == 0) {
+            if (img) {
+                fail(&r, "two images have the file_name \"%s\"", file_name);
+                goto done;
+            }
+            img = e;
+        }
+    }
+    if (!img) {
+        fail(&r, "no image has the file_name \"%s\"", file_name);
+        goto done;
+    }
+    const json_t *iid = json_object_get(img, "id"), *iw = json_object_get(img, "width"),
+                 *ih = json_object_get(img, "height");
+    if (!json_is_integer(iid) || !json_is_integer(iw) || !json_is_integer(ih)) {
+        fail(&r, "the image \"%s\" needs integer id, width and height", file_name);
+        goto done;
+    }
+    if (json_integer_value(iw) != (json_int_t)width || json_integer_value(ih) != (json_int_t)height) {
+        fail(&r, "the image \"%s\" is %lldx%lld pixels, the photo %ux%u", file_name,
+             (long long)json_integer_value(iw), (long long)json_integer_value(ih), width, height);
+        goto done;
+    }
+    size_t mine = 0;
+    for (size_t i = 0; i < json_array_size(anns); i++) {
+        const json_t *a = json_array_get(anns, i);
+        const json_t *aid = json_object_get(a, "image_id");
+        if (json_is_integer(aid) && json_integer_value(aid) == json_integer_value(iid))
+            mine++;
+    }
+    if (mine > SP__COCO_MAX_OBJECTS) {
+        fail(&r, "the image \"%s\" has %zu annotations (at most %u)", file_name, mine,
+             SP__COCO_MAX_OBJECTS);
+        goto done;
+    }
+    if (mine && !(o = calloc(mine, sizeof *o))) {
+        r.st = SP_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    for (size_t i = 0; i < json_array_size(anns); i++) {
+        const json_t *a = json_array_get(anns, i);
+        const json_t *aid = json_object_get(a, "image_id");
+        if (!json_is_object(a) || !json_is_integer(aid)) {
+            fail(&r, "annotations[%zu]: not an object with an integer image_id", i);
+            goto done;
+        }
+        if (json_integer_value(aid) != json_integer_value(iid))
+            continue;
+        if (annotation(&r, a, i, cats, &o[n++]) != 0)
+            goto done;
+    }
+done:
+    json_decref(root);
+    if (r.st != SP_OK) {
+        sp__coco_objects_free(o, n);
+        *error = r.error;
+        return r.st;
+    }
+    *objects = o;
+    *count = n;
+    return SP_OK;
+}

@@ -1,0 +1,58 @@
+/*
+ * coco_read.h - the annotations of one image of a COCO instances file
+ * (a background's labels="coco"; docs/compositing.md#labels-of-a-composite),
+ * read with Jansson.
+ *
+ * Masks: an object's segmentation becomes a W x H mask (row-major, 1
+ * inside).  Polygons: a pixel (x, y) is inside when its centre
+ * (x + 0.5, y + 0.5), in COCO's coordinates (pixel edges at integers, as
+ * its bboxes), lies inside the polygon by the even-odd rule; the object's
+ * polygons are united (as pycocotools' annToRLE merges them).  RLE: the
+ * uncompressed counts or the compressed counts string (pycocotools'
+ * encoding), column-major, starting with a run of zeros.
+ *
+ * Ownership: the caller frees the objects with sp__coco_objects_free.
+ */
+#ifndef SP_IO_COCO_READ_H
+#define SP_IO_COCO_READ_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "synthpipe/status.h"
+
+/* Files larger than this are refused (the whole file is parsed in memory). */
+#define SP__COCO_MAX_BYTES (256u * 1024u * 1024u)
+/* At most this many annotations of the one image are taken; more is an error. */
+#define SP__COCO_MAX_OBJECTS 32767u
+
+typedef struct sp__coco_object {
+    uint64_t id;            /* the annotation's id in the file */
+    char *category;         /* its category's name (owned) */
+    double bbox[4];         /* x, y, w, h as in the file */
+    double area;            /* as in the file */
+    int iscrowd;
+    uint8_t *mask;          /* width * height, row-major, 1 inside; NULL: no segmentation */
+    uint64_t mask_pixels;   /* pixels of mask */
+    /* filled by the composite (composite.c): what stays visible of the mask
+     * where no inserted object is visible */
+    uint64_t visible, hidden;
+    uint32_t vx0, vy0, vx1, vy1;   /* the visible pixels' box, inclusive (visible > 0) */
+    double occlusion;              /* hidden / mask_pixels */
+    int kitti_occluded;            /* 0, 1, 2 from occlusion; 3 without a mask */
+    /* the database class of the category (composite.c); 0: none */
+    int has_class;
+    uint32_t class_id;
+    const char *class_name;        /* the database's */
+} sp__coco_object;
+
+/* Read the annotations of the image whose file_name is file_name from the
+ * COCO file path.  The image's width and height must be width x height.
+ * On a bad file: SP_ERROR_INVALID_INPUT with *error (owned) "what is wrong"
+ * and *line its line in the file (0 when Jansson gives none). */
+sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t width,
+                              uint32_t height, sp__coco_object **objects, size_t *count,
+                              char **error, int *line);
+void sp__coco_objects_free(sp__coco_object *objects, size_t count);
+
+#endif
