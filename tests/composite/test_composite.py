@@ -22,7 +22,10 @@ COCO file (python json) and KITTI file (a parser written here): boxes agree
 with masks, the 3-D box from the scene's transform; (d) distortion: the
 cube's mask warped as cv2.projectPoints moves its pixels; (e) bad
 backgrounds: file:line, exit 2, nothing written; (f) the same bytes with 1
-and 2 threads; the composite hook with a real script, colour matching.
+and 2 threads; the composite hook with a real script, colour matching; (i) the
+photo's COCO labels (a polygon, a compressed and an uncompressed RLE): the
+visible mask, box and occlusion under the inserted cube against numpy, the
+others unchanged, broken COCO files refused.
 
 usage: test_composite.py SYNTHPIPE WORKDIR SOURCE_DIR [TEST...]
 """
@@ -446,6 +449,182 @@ class Composite(unittest.TestCase):
         self.assertEqual(p.returncode, 2, p.stderr)
         self.assertIn("composite hook 'false' exited with status 1", p.stderr)
         self.assertFalse(os.path.exists(os.path.join(out, "scene_00000000.png")))
+
+
+    def test_i_coco_labels(self):
+        inst = ids(os.path.join(FULL_DIR, "scene_00000000_instance.png"))
+        cube = inst > 0
+        ys, xs = np.nonzero(cube)
+        cx, cy = int(xs.mean()), int(ys.mean())
+        # A: a polygon (a non-convex pentagon) over the cube's right half and beyond
+        poly = [cx + 0.3, cy - 20.7, cx + 45.2, cy - 15.1, cx + 30.6, cy + 2.4,
+                cx + 44.9, cy + 22.2, cx - 0.4, cy + 18.8]
+        mask_a = polygon_mask([poly], H, W)
+        # B: RLE (compressed string) in a corner the cube does not reach
+        mask_b = np.zeros((H, W), np.uint8)
+        mask_b[3:14, 2:19] = 1
+        mask_b[5:8, 6:9] = 0
+        self.assertFalse((mask_b.astype(bool) & cube).any())
+        # C: RLE (uncompressed counts), partly under the cube; D: a class the
+        # database lacks (left out)
+        mask_c = np.zeros((H, W), np.uint8)
+        mask_c[cy - 3:cy + 4, max(int(xs.min()) - 8, 0):cx] = 1
+        coco = {"images": [{"id": 4, "file_name": "other.png", "width": W, "height": H},
+                           {"id": 7, "file_name": "photo.exr", "width": W, "height": H}],
+                "categories": [{"id": 1, "name": "Car"}, {"id": 2, "name": "tree"}],
+                "annotations": [
+                    {"id": 11, "image_id": 7, "category_id": 1, "bbox": box_of(mask_a),
+                     "area": 999.5, "iscrowd": 0, "segmentation": [poly]},
+                    {"id": 12, "image_id": 7, "category_id": 1, "bbox": box_of(mask_b),
+                     "area": float(mask_b.sum()), "iscrowd": 1,
+                     "segmentation": {"size": [H, W], "counts": rle_compress(mask_b)}},
+                    {"id": 13, "image_id": 7, "category_id": 1, "bbox": box_of(mask_c),
+                     "area": float(mask_c.sum()), "iscrowd": 1,
+                     "segmentation": {"size": [H, W], "counts": rle_counts(mask_c)}},
+                    {"id": 14, "image_id": 7, "category_id": 2, "bbox": [1, 1, 3, 3],
+                     "area": 9, "iscrowd": 0, "segmentation": [[1, 1, 4, 1, 4, 4]]},
+                    {"id": 15, "image_id": 4, "category_id": 1, "bbox": [1, 1, 3, 3],
+                     "area": 9, "iscrowd": 0, "segmentation": [[1, 1, 4, 1, 4, 4]]}]}
+        # our own decoder of the compressed string gives the mask back
+        np.testing.assert_array_equal(rle_decode({"size": [H, W], "counts":
+                                                  rle_decompress(rle_compress(mask_b))}), mask_b)
+        with open(os.path.join(DB, "backgrounds", "photo_coco.json"), "w", encoding="utf-8") as f:
+            json.dump(coco, f, indent=1)
+        text = with_background(BASE, labels="coco", labels_file="backgrounds/photo_coco.json",
+                               labels_image="photo.exr")
+        p, out = render(text, "coco_labels")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(out, "coco_instances.json"), encoding="utf-8") as f:
+            merged = json.load(f)
+        inst = ids(os.path.join(out, "scene_00000000_instance.png"))
+        ours = [a for a in merged["annotations"] if a.get("source") != "photo"]
+        photo = {a["photo_id"]: a for a in merged["annotations"] if a.get("source") == "photo"}
+        self.assertEqual(len(ours), 1)
+        self.assertEqual(sorted(photo), [11, 12, 13])
+        for pid, mask in ((11, mask_a), (12, mask_b), (13, mask_c)):
+            a = photo[pid]
+            visible = mask.astype(bool) & (inst == 0)
+            self.assertEqual(a["category_id"], 6)
+            self.assertEqual(a["area"], int(visible.sum()))
+            self.assertEqual(a["photo_pixels"], int(mask.sum()))
+            self.assertEqual(a["hidden_by_inserted"], int((mask.astype(bool) & (inst > 0)).sum()))
+            np.testing.assert_array_equal(rle_decode(a["segmentation"]).astype(bool), visible)
+            self.assertEqual(a["bbox"], box_of(visible))
+            occ = 1 - visible.sum() / mask.sum()
+            self.assertAlmostEqual(a["occlusion"], occ, places=12)
+            self.assertEqual(a["kitti_occluded"], 0 if occ < 0.05 else 1 if occ < 0.5 else 2)
+        self.assertGreater(photo[11]["hidden_by_inserted"], 50)   # the cube is in front of A
+        self.assertGreater(photo[13]["hidden_by_inserted"], 0)
+        # B: unchanged
+        self.assertEqual(photo[12]["hidden_by_inserted"], 0)
+        self.assertEqual(photo[12]["bbox"], box_of(mask_b))
+        self.assertEqual(photo[12]["iscrowd"], 1)
+        self.assertEqual(photo[11]["photo_area"], 999.5)
+        rows = parse_kitti(os.path.join(out, "scene_00000000_kitti.txt"))
+        self.assertEqual([r["type"] for r in rows], ["box", "car", "car", "car"])
+        for r, pid, mask in zip(rows[1:], (11, 12, 13), (mask_a, mask_b, mask_c)):
+            vy, vx = np.nonzero(mask.astype(bool) & (inst == 0))
+            self.assertEqual(r["box"], [vx.min(), vy.min(), vx.max(), vy.max()])
+            self.assertEqual(r["occluded"], photo[pid]["kitti_occluded"])
+            self.assertEqual(r["dimensions"], [-1, -1, -1])
+            self.assertEqual(r["location"], [-1000, -1000, -1000])
+            self.assertEqual(r["rotation_y"], -10)
+        with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+            js = json.load(f)
+        self.assertEqual([o["coco_id"] for o in js["background"]["photo_objects"]], [11, 12, 13])
+        # broken files: the COCO file named, exit 2, nothing written
+        path = os.path.join(DB, "backgrounds", "broken.json")
+        good = json.dumps(coco, indent=1)
+        bad_rle = json.loads(good)
+        bad_rle["annotations"][2]["segmentation"]["counts"][-1] += 1
+        bad_poly = json.loads(good)
+        bad_poly["annotations"][0]["segmentation"] = [[1, 2, 3]]
+        half = good[:len(good) // 2]
+        cases = [(half, "broken.json:%d: " % (half.count("\n") + 1), "not valid JSON"),
+                 (json.dumps(bad_rle), "broken.json: ", "the RLE counts cover more than"),
+                 (json.dumps(bad_poly), "broken.json: ", "at least 3 x, y pairs"),
+                 (good.replace('"photo.exr"', '"x.exr"'), "broken.json: ",
+                  'no image has the file_name "photo.exr"'),
+                 (good.replace('"width": %d' % W, '"width": 9'), "broken.json: ", "is 9x%d" % H)]
+        for i, (content, where, msg) in enumerate(cases):
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(content)
+            p, out = render(with_background(BASE, labels="coco", labels_file="backgrounds/broken.json",
+                                            labels_image="photo.exr"), "coco_bad%d" % i)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn(where, p.stderr)
+            self.assertIn(msg, p.stderr)
+            left = [n for n in os.listdir(out) if not n.startswith(".")] if os.path.isdir(out) else []
+            self.assertEqual(left, [], p.stderr)
+
+
+def polygon_mask(polys, h, w):
+    """Pixels whose centre lies inside (even-odd rule) any of the polygons."""
+    px, py = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    out = np.zeros((h, w), bool)
+    for poly in polys:
+        v = np.array(poly, float).reshape(-1, 2)
+        inside = np.zeros((h, w), bool)
+        for (x0, y0), (x1, y1) in zip(v, np.roll(v, -1, axis=0)):
+            if y0 == y1:
+                continue
+            crosses = (y0 > py) != (y1 > py)
+            xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
+            inside ^= crosses & (xc > px)
+        out |= inside
+    return out.astype(np.uint8)
+
+
+def box_of(mask):
+    ys, xs = np.nonzero(mask)
+    return [int(xs.min()), int(ys.min()), int(xs.max() - xs.min() + 1), int(ys.max() - ys.min() + 1)]
+
+
+def rle_counts(mask):
+    flat = mask.T.reshape(-1).astype(np.uint8)
+    counts, val, run = [], 0, 0
+    for v in flat:
+        if v != val:
+            counts.append(run)
+            run, val = 0, v
+        run += 1
+    counts.append(run)
+    return counts
+
+
+def rle_compress(mask):
+    """COCO's compressed counts string (the LEB128-like encoding of pycocotools)."""
+    cnts = rle_counts(mask)
+    s = []
+    for i, c in enumerate(cnts):
+        x = c - cnts[i - 2] if i > 2 else c
+        more = True
+        while more:
+            ch = x & 0x1f
+            x >>= 5
+            more = (x != -1) if ch & 0x10 else (x != 0)
+            if more:
+                ch |= 0x20
+            s.append(chr(ch + 48))
+    return "".join(s)
+
+
+def rle_decompress(s):
+    cnts, p = [], 0
+    while p < len(s):
+        x, k, more = 0, 0, True
+        while more:
+            c = ord(s[p]) - 48
+            x |= (c & 0x1f) << (5 * k)
+            more = c & 0x20
+            p += 1
+            k += 1
+            if not more and c & 0x10:
+                x |= -1 << (5 * k)
+        if len(cnts) > 2:
+            x += cnts[-2]
+        cnts.append(x)
+    return cnts
 
 
 def to_lab(rgb):

@@ -311,7 +311,7 @@ sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t 
     free(data);
     if (!root) {
         *line = je.line > 0 ? je.line : 0;
-        *error = sp__asprintf("column %d: not valid JSON: %s", je.column, je.text);
+        *error = sp__asprintf("not valid JSON (column %d): %s", je.column, je.text);
         return *error ? SP_ERROR_INVALID_INPUT : SP_ERROR_OUT_OF_MEMORY;
     }
     reader r = {width, height, NULL, SP_OK};
