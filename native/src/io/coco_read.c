@@ -55,8 +55,8 @@ static int polygon(reader *r, const json_t *poly, const char *where, uint8_t *ma
     size_t m = json_array_size(poly);
     if (!json_is_array(poly) || m < 6 || m % 2)
         return fail(r, "%s: a polygon is not an array of at least 3 x, y pairs", where);
-    if (m > 2000000)
-        return fail(r, "%s: a polygon of %zu numbers (at most 2000000)", where, m);
+    if (m > 200000)
+        return fail(r, "%s: a polygon of %zu numbers (at most 200000)", where, m);
     size_t nv = m / 2;
     double *v = malloc(m * sizeof *v), *xs = malloc(nv * sizeof *xs);
     if (!v || !xs) {
@@ -68,12 +68,25 @@ static int polygon(reader *r, const json_t *poly, const char *where, uint8_t *ma
     int rc = 0;
     for (size_t i = 0; i < m && rc == 0; i++) {
         const json_t *e = json_array_get(poly, i);
-        if (!json_is_number(e) || !isfinite(json_number_value(e)))
-            rc = fail(r, "%s: a polygon coordinate is not a finite number", where);
+        if (!json_is_number(e) || !(fabs(json_number_value(e)) <= 1e7))
+            rc = fail(r, "%s: a polygon coordinate is not a number within +-1e7", where);
         else
             v[i] = json_number_value(e);
     }
-    for (uint32_t y = 0; y < r->h && rc == 0; y++) {
+    /* only the rows the polygon spans */
+    double ymin = INFINITY, ymax = -INFINITY;
+    for (size_t i = 0; i < nv && rc == 0; i++) {
+        ymin = v[2 * i + 1] < ymin ? v[2 * i + 1] : ymin;
+        ymax = v[2 * i + 1] > ymax ? v[2 * i + 1] : ymax;
+    }
+    uint32_t y0 = 0, y1 = 0;
+    if (rc == 0 && ymax > 0.5 && ymin <= r->h - 0.5) {
+        y0 = ymin > 0.5 ? (uint32_t)floor(ymin - 0.5) : 0;
+        y1 = ymax < r->h - 0.5 ? (uint32_t)ceil(ymax - 0.5) + 1 : r->h;
+        if (y1 > r->h)
+            y1 = r->h;
+    }
+    for (uint32_t y = y0; y < y1 && rc == 0; y++) {
         double yc = y + 0.5;
         size_t nx = 0;
         for (size_t i = 0; i < nv; i++) {

@@ -89,7 +89,9 @@ sp_status sp__composite_write_kitti(const struct sp_frame *f, const char *path);
 struct sp__buf;
 void sp__composite_json(const struct sp_frame *f, struct sp__buf *b);
 /* The photo's KITTI objects as COCO annotations (their boxes; category by
- * class name, case-insensitive; labels without a class are left out), each
+ * class name, case-insensitive; labels without a class are left out), then
+ * its COCO objects (the visible part of their masks, the file's box without
+ * a mask; wholly hidden ones left out), each
  * preceded by sep when *count > 0; ids id_base * 65536 + 32768 + k (id_base
  * 0: counted on from *count). */
 void sp__composite_coco(const struct sp_frame *f, uint64_t image_id, uint64_t id_base,
