@@ -365,12 +365,21 @@ sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t 
              (long long)json_integer_value(iw), (long long)json_integer_value(ih), width, height);
         goto done;
     }
-    size_t mine = 0;
+    size_t mine = 0, masked = 0;
     for (size_t i = 0; i < json_array_size(anns); i++) {
         const json_t *a = json_array_get(anns, i);
         const json_t *aid = json_object_get(a, "image_id");
-        if (json_is_integer(aid) && json_integer_value(aid) == json_integer_value(iid))
+        if (json_is_integer(aid) && json_integer_value(aid) == json_integer_value(iid)) {
+            const json_t *seg = json_object_get(a, "segmentation");
             mine++;
+            masked += seg && !json_is_null(seg) && !(json_is_array(seg) && !json_array_size(seg));
+        }
+    }
+    if ((uint64_t)masked * width * height > SP__COCO_MAX_MASK_BYTES) {
+        fail(&r, "the image \"%s\" has %zu segmented annotations: their %ux%u masks would take "
+                 "more than %llu bytes", file_name, masked, width, height,
+             (unsigned long long)SP__COCO_MAX_MASK_BYTES);
+        goto done;
     }
     if (mine > SP__COCO_MAX_OBJECTS) {
         fail(&r, "the image \"%s\" has %zu annotations (at most %u)", file_name, mine,

@@ -25,6 +25,9 @@
 #define SP__COCO_MAX_BYTES (256u * 1024u * 1024u)
 /* At most this many annotations of the one image are taken; more is an error. */
 #define SP__COCO_MAX_OBJECTS 32767u
+/* The masks of the image's objects (one byte per pixel each) may take at
+ * most this many bytes together. */
+#define SP__COCO_MAX_MASK_BYTES (UINT64_C(1) << 30)
 
 typedef struct sp__coco_object {
     uint64_t id;            /* the annotation's id in the file */
