@@ -29,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "io/coco_read.h"
 #include "synthpipe/kitti.h"
 #include "synthpipe/render.h"
 #include "synthpipe/status.h"
@@ -44,6 +45,8 @@ typedef struct sp__composite {
     float *depth;            /* 1 per pixel, metres (0, NaN, inf: unknown); NULL: none */
     sp_kitti_label *kitti;   /* the photo's KITTI labels (labels="kitti"), or NULL */
     size_t kitti_count;
+    sp__coco_object *coco;   /* the photo's COCO objects with a database class (labels="coco") */
+    size_t coco_count;
     double *bg_sum;          /* 3 per pixel: radiance of the samples that hit no object */
     float *fg;               /* 4 per pixel: the objects over a transparent film */
     /* the result of the last composite (post stage): the layers as they
@@ -86,7 +89,9 @@ sp_status sp__composite_write_kitti(const struct sp_frame *f, const char *path);
 struct sp__buf;
 void sp__composite_json(const struct sp_frame *f, struct sp__buf *b);
 /* The photo's KITTI objects as COCO annotations (their boxes; category by
- * class name, case-insensitive; labels without a class are left out), each
+ * class name, case-insensitive; labels without a class are left out), then
+ * its COCO objects (the visible part of their masks, the file's box without
+ * a mask; wholly hidden ones left out), each
  * preceded by sep when *count > 0; ids id_base * 65536 + 32768 + k (id_base
  * 0: counted on from *count). */
 void sp__composite_coco(const struct sp_frame *f, uint64_t image_id, uint64_t id_base,
