@@ -54,6 +54,12 @@ void sp__buf_puts(sp__buf *b, const char *s);
 void sp__buf_printf(sp__buf *b, const char *fmt, ...) SP__PRINTF(2, 3);
 /* Append s with the five XML special characters escaped (for attributes). */
 void sp__buf_xml_escaped(sp__buf *b, const char *s);
+/* Append the uncompressed COCO RLE of a width x height mask as a JSON
+ * object {"size": [h, w], "counts": [...]}: run lengths in column-major
+ * order, starting with a run of zeros; in(ctx, x, y) says whether pixel
+ * (x, y) is in the mask. */
+void sp__buf_coco_rle(sp__buf *b, uint32_t width, uint32_t height,
+                      int (*in)(const void *ctx, uint32_t x, uint32_t y), const void *ctx);
 void sp__buf_free(sp__buf *b);
 
 /* Generic growth of an array of `size`-byte elements to hold `need`. */

@@ -233,6 +233,26 @@ void sp__buf_puts(sp__buf *b, const char *s)
     sp__buf_append(b, s, strlen(s));
 }
 
+void sp__buf_coco_rle(sp__buf *b, uint32_t width, uint32_t height,
+                      int (*in)(const void *ctx, uint32_t x, uint32_t y), const void *ctx)
+{
+    sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", height, width);
+    int value = 0, first = 1;
+    uint64_t run = 0;
+    for (uint32_t x = 0; x < width; x++)
+        for (uint32_t y = 0; y < height; y++) {
+            int v = in(ctx, x, y) != 0;
+            if (v != value) {
+                sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
+                first = 0;
+                run = 0;
+                value = v;
+            }
+            run++;
+        }
+    sp__buf_printf(b, "%s%llu]}", first ? "" : ", ", (unsigned long long)run);
+}
+
 void sp__buf_printf(sp__buf *b, const char *fmt, ...)
 {
     char small[256];

@@ -848,32 +848,30 @@ void sp_coco_free(sp_coco *c)
     free(c);
 }
 
-/* Uncompressed COCO RLE of one mask over the frame: run lengths in
- * column-major order, starting with a run of zeros.  The mask: the pixels
- * of the instance pass equal to id, or with amodal, the instance-alone mask
- * (its box and bytes). */
+/* The COCO RLE of one mask over the picture: the pixels of the instance
+ * pass equal to id, or with amodal, the instance-alone mask (its box and
+ * bytes). */
+typedef struct rle_mask {
+    const sp_frame *f;
+    const float *inst;
+    uint32_t id;
+    const sp__amodal *amodal;
+} rle_mask;
+
+static int rle_in(const void *ctx, uint32_t x, uint32_t y)
+{
+    const rle_mask *m = ctx;
+    const sp__amodal *a = m->amodal;
+    if (!a)
+        return (uint32_t)m->inst[(size_t)y * m->f->out_width + x] == m->id;
+    return a->mask && x - a->x < a->width && y - a->y < a->height &&
+           a->mask[(size_t)(y - a->y) * a->width + (x - a->x)];
+}
+
 static void rle(sp__buf *b, const sp_frame *f, uint32_t id, const sp__amodal *amodal)
 {
-    const float *inst = sp__frame_label_pass(f, 0);
-    sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->out_height, f->out_width);
-    int value = 0;
-    uint64_t run = 0;
-    int first = 1;
-    for (uint32_t x = 0; x < f->out_width; x++)
-        for (uint32_t y = 0; y < f->out_height; y++) {
-            int v = !amodal ? (uint32_t)inst[(size_t)y * f->out_width + x] == id
-                    : amodal->mask && x - amodal->x < amodal->width &&
-                          y - amodal->y < amodal->height &&
-                          amodal->mask[(size_t)(y - amodal->y) * amodal->width + (x - amodal->x)];
-            if (v != value) {
-                sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
-                first = 0;
-                run = 0;
-                value = v;
-            }
-            run++;
-        }
-    sp__buf_printf(b, "%s%llu]}", first ? "" : ", ", (unsigned long long)run);
+    rle_mask m = {f, sp__frame_label_pass(f, 0), id, amodal};
+    sp__buf_coco_rle(b, f->out_width, f->out_height, rle_in, &m);
 }
 
 /* Append the image entry of f to images and its annotations (visible

@@ -891,25 +891,22 @@ void sp__composite_coco(const sp_frame *f, uint64_t image_id, uint64_t id_base,
 }
 
 /* Uncompressed COCO RLE of what stays visible of a photo object's mask. */
+typedef struct visible_mask {
+    const sp_frame *f;
+    const sp__coco_object *o;
+} visible_mask;
+
+static int visible_in(const void *ctx, uint32_t x, uint32_t y)
+{
+    const visible_mask *m = ctx;
+    size_t p = (size_t)y * m->f->width + x;
+    return m->o->mask[p] && !(m->f->post_ids[0][p] > 0);
+}
+
 static void visible_rle(sp__buf *b, const sp_frame *f, const sp__coco_object *o)
 {
-    const float *inst = f->post_ids[0];
-    sp__buf_printf(b, "{\"size\": [%u, %u], \"counts\": [", f->height, f->width);
-    int value = 0, first = 1;
-    uint64_t run = 0;
-    for (uint32_t x = 0; x < f->width; x++)
-        for (uint32_t y = 0; y < f->height; y++) {
-            size_t p = (size_t)y * f->width + x;
-            int v = o->mask[p] && !(inst[p] > 0);
-            if (v != value) {
-                sp__buf_printf(b, "%s%llu", first ? "" : ", ", (unsigned long long)run);
-                first = 0;
-                run = 0;
-                value = v;
-            }
-            run++;
-        }
-    sp__buf_printf(b, "%s%llu]}", first ? "" : ", ", (unsigned long long)run);
+    visible_mask m = {f, o};
+    sp__buf_coco_rle(b, f->width, f->height, visible_in, &m);
 }
 
 static void sp__composite_coco_photo(const sp_frame *f, uint64_t image_id, uint64_t id_base,

@@ -411,6 +411,19 @@ static int camera_hit(const sp_frame *f, sp__v3 org, sp__v3 dir, sp__hit *hit)
     return 1;
 }
 
+/* Russian roulette from the fourth bounce on: the path survives with
+ * probability min(0.95, max component of beta), its weight divided by it. */
+static int survives(sp__v3 *beta, float rr, uint32_t bounce)
+{
+    if (bounce < 3)
+        return 1;
+    float q = sp__fminf(0.95f, sp__v3_max_component(*beta));
+    if (rr >= q)
+        return 0;
+    *beta = sp__v3_scale(*beta, 1.0f / q);
+    return 1;
+}
+
 /* One path from org along dir, its random numbers from dimension *dimp on
  * (*dimp: the next unused one on return).
  *
@@ -575,12 +588,8 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             mis_t += hit.t;
             dir = next;
             org = offset_point(h.p, h.ng, dir);
-            if (bounce >= 3) {
-                float q = sp__fminf(0.95f, sp__v3_max_component(beta));
-                if (rr >= q)
-                    break;
-                beta = sp__v3_scale(beta, 1.0f / q);
-            }
+            if (!survives(&beta, rr, bounce))
+                break;
             bounce++;
             continue;
         }
@@ -602,12 +611,8 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
         last_pdf = pdf;
         dir = next;
         org = offset_point(h.p, h.ng, dir);
-        if (bounce >= 3) {
-            float q = sp__fminf(0.95f, sp__v3_max_component(beta));
-            if (rr >= q)
-                break;
-            beta = sp__v3_scale(beta, 1.0f / q);
-        }
+        if (!survives(&beta, rr, bounce))
+            break;
         bounce++;
     }
     *dimp = dim;
