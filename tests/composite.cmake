@@ -10,7 +10,9 @@
 #               background's distortion against cv2.projectPoints, bad
 #               backgrounds (file:line, exit 2, nothing written), 1 and 2
 #               threads byte for byte, colour matching, the composite hook
-#               with a real script; needs oiiotool and OpenCV
+#               with a real script, the photo's COCO labels, and the whole
+#               chain scenario <background> -> sample -> render; needs
+#               oiiotool and OpenCV
 find_program(SP_COMPOSITE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(SP_OIIOTOOL oiiotool)
 if(NOT SP_COMPOSITE_PYTHON3 OR NOT SP_OIIOTOOL)

@@ -25,7 +25,9 @@ backgrounds: file:line, exit 2, nothing written; (f) the same bytes with 1
 and 2 threads; the composite hook with a real script, colour matching; (i) the
 photo's COCO labels (a polygon, a compressed and an uncompressed RLE): the
 visible mask, box and occlusion under the inserted cube against numpy, the
-others unchanged, broken COCO files refused.
+others unchanged, broken COCO files refused; (j) the whole chain: a database
+background, a scenario <background>, `synthpipe sample` and `render`, the
+composite against the full render.
 
 usage: test_composite.py SYNTHPIPE WORKDIR SOURCE_DIR [TEST...]
 """
@@ -556,6 +558,63 @@ class Composite(unittest.TestCase):
             self.assertIn(msg, p.stderr)
             left = [n for n in os.listdir(out) if not n.startswith(".")] if os.path.isdir(out) else []
             self.assertEqual(left, [], p.stderr)
+
+    def test_j_scenario_chain(self):
+        """The whole chain: a database background (the photo, its K and pose,
+        lit by the HDRI), a scenario <background> placing the cube on the
+        photo's ground, `synthpipe sample` then `synthpipe render`: the scene
+        carries the photo's camera and a catcher, and the composite equals the
+        full render of the same scene within 3 % on the cube and its shadow."""
+        pose = re.search(r"<matrix>([^<]*)</matrix>", BASE).group(1)
+        with open(os.path.join(DB, "backgrounds", "photo.xml"), "w", encoding="utf-8") as f:
+            f.write('<background id="photo" image="backgrounds/photo.exr" width="%d" height="%d">\n'
+                    '  <camera convention="synthpipe" fx="%g" fy="%g" cx="%g" cy="%g"/>\n'
+                    '  <pose matrix="%s"/>\n  <lighting environment="city"/>\n'
+                    '</background>\n' % (W, H, FX, FY, CX, CY, pose))
+        try:
+            scenario = os.path.join(WORK, "chain.xml")
+            with open(scenario, "w", encoding="utf-8") as f:
+                f.write('<scenario format="1" name="chain">\n'
+                        '  <sampling samples="1" seed="3" sequence="sobol-owen"/>\n'
+                        '  <image spp="64" max_bounces="4"/>\n'
+                        '  <background ids="photo"/>\n'
+                        '  <object name="box"><model ids="box"/><x><fixed value="0.3"/></x>'
+                        '<z><fixed value="0.5"/></z><yaw><fixed value="30"/></yaw></object>\n'
+                        '</scenario>\n')
+            out_s = os.path.join(WORK, "chain_sampled")
+            shutil.rmtree(out_s, ignore_errors=True)
+            p = run(["sample", scenario, "--db", DB, "--out", out_s, "--quiet"], check=False)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            scene = os.path.join(out_s, "scene_00000000.xml")
+            with open(scene, encoding="utf-8") as f:
+                text = f.read()
+            self.assertIn('projection="intrinsics" fx="%g" fy="%g" cx="%g" cy="%g"'
+                          % (FX, FY, CX, CY), text)
+            self.assertRegex(text, r'<ground mode="catcher"')
+            self.assertRegex(text, r'<background id="photo" image="backgrounds/photo.exr"')
+            self.assertRegex(text, r'<environment id="city"')
+            out = os.path.join(WORK, "chain_out")
+            shutil.rmtree(out, ignore_errors=True)
+            p = run(["render", scene, "--db", DB, "--out", out, "--quiet"], check=False)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            rgb, alpha, shadow = self.full()
+            touched = (alpha > 0) | (np.abs(shadow - 1).max(axis=2) > 0.02)
+            got = read_png_linear(os.path.join(out, "scene_00000000.png"))
+            want = read_png_linear(os.path.join(FULL_DIR, "scene_00000000.png"))
+            m = rel_mad(got, want, touched)
+            print("scenario chain: composite vs full render rel_mad %.4f on %d pixels"
+                  % (m, int(touched.sum())))
+            self.assertGreater(touched.sum(), 200)
+            self.assertLessEqual(m, 0.03)
+            objs = parse_kitti(os.path.join(out, "scene_00000000_kitti.txt"))
+            self.assertTrue(objs)
+            inst = ids(os.path.join(out, "scene_00000000_instance.png"))
+            ys, xs = np.nonzero(inst > 0)
+            box = objs[0]["box"]
+            self.assertLessEqual(abs(box[0] - xs.min()), 1.0)
+            self.assertLessEqual(abs(box[2] - (xs.max() + 1)), 1.0)
+        finally:
+            os.remove(os.path.join(DB, "backgrounds", "photo.xml"))
 
 
 def polygon_mask(polys, h, w):
