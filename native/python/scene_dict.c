@@ -162,6 +162,30 @@ static PyObject *desc_dict(const sp_scene_desc *sd, const char *xml, size_t len)
     } else if (sp__py_put(out, "placement", Py_NewRef(Py_None)) < 0) {
         goto fail;
     }
+    const sp_scene_background_info *bg = sp_scene_desc_background(sd);
+    if (bg) {
+        PyObject *bd = PyDict_New();
+        static const char *const labels[] = {NULL, "coco", "kitti"};
+        const char *lab = (unsigned)bg->labels < 3 ? labels[bg->labels] : NULL;
+        if (sp__py_put(out, "background", bd) < 0 || sp__py_put(bd, "id", opt_str(bg->id)) < 0 ||
+            sp__py_put(bd, "image", opt_str(bg->image)) < 0 ||
+            sp__py_put(bd, "width", PyLong_FromUnsignedLong(bg->width)) < 0 ||
+            sp__py_put(bd, "height", PyLong_FromUnsignedLong(bg->height)) < 0 ||
+            sp__py_put(bd, "depth", opt_str(bg->depth)) < 0 ||
+            sp__py_put(bd, "depth_scale", PyFloat_FromDouble(bg->depth_scale)) < 0 ||
+            sp__py_put(bd, "occupancy", opt_str(bg->occupancy)) < 0 ||
+            sp__py_put(bd, "distortion", bg->has_distortion ? sp__py_dtuple(bg->distortion, 5)
+                                                            : Py_NewRef(Py_None)) < 0 ||
+            sp__py_put(bd, "labels", opt_str(lab)) < 0 ||
+            sp__py_put(bd, "labels_file", opt_str(bg->labels_file)) < 0 ||
+            sp__py_put(bd, "labels_image", opt_str(bg->labels_image)) < 0 ||
+            sp__py_put(bd, "colour_match",
+                       PyUnicode_FromString(bg->colour_match == SP_COLOUR_MATCH_STATISTICS
+                                                ? "statistics" : "none")) < 0)
+            goto fail;
+    } else if (sp__py_put(out, "background", Py_NewRef(Py_None)) < 0) {
+        goto fail;
+    }
     PyObject *lights = PyList_New(0);
     if (sp__py_put(out, "lights", lights) < 0)
         goto fail;

@@ -19,6 +19,7 @@ import glob
 import importlib.machinery
 import importlib.util
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -208,6 +209,23 @@ class ModuleTest(unittest.TestCase):
         d3 = self.sampler.scene(0)
         self.assertIsNone(d3["ground"])
         self.assertIsNone(d3["placement"])
+        self.assertIsNone(d["background"])
+        # a scene composited into a photo (docs/format-scene.md#background)
+        im = root.find("image")
+        bg = ('<background id="photo" image="backgrounds/photo.png" width="%s" height="%s" '
+              'depth="backgrounds/photo_depth.exr" depth_scale="0.001" '
+              'distortion="-0.1 0.01 0.001 0 0" labels="coco" labels_file="backgrounds/c.json" '
+              'labels_image="photo.png" colour_match="statistics"/>'
+              % (im.get("width"), im.get("height")))
+        xml4 = re.sub(r"(</ground>)", r"\1" + bg, xml, count=1)
+        self.assertNotEqual(xml4, xml)
+        self.assertEqual(sp.parse_scene(xml4)["background"], {
+            "id": "photo", "image": "backgrounds/photo.png", "width": int(im.get("width")),
+            "height": int(im.get("height")), "depth": "backgrounds/photo_depth.exr",
+            "depth_scale": 0.001, "occupancy": None,
+            "distortion": (-0.1, 0.01, 0.001, 0.0, 0.0), "labels": "coco",
+            "labels_file": "backgrounds/c.json", "labels_image": "photo.png",
+            "colour_match": "statistics"})
 
     # --- rendering -------------------------------------------------------------
 
