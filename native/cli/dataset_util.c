@@ -580,7 +580,8 @@ static const char *role_of(const char *suffix)
     static const char *const map[][2] = {
         {".xml", "scene"},       {".exr", "exr"},          {"_post.exr", "labels_exr"},
         {".png", "image"},       {".jpg", "image"},        {"_instance.png", "instance"},
-        {"_class.png", "class"}, {".json", "meta"},        {"_coco.json", "coco"}};
+        {"_class.png", "class"}, {".json", "meta"},        {"_coco.json", "coco"},
+        {"_composite.exr", "composite_exr"},               {"_kitti.txt", "kitti"}};
     for (size_t i = 0; i < sizeof map / sizeof *map; i++)
         if (!strcmp(suffix, map[i][0]))
             return map[i][1];

@@ -613,6 +613,24 @@ class Composite(unittest.TestCase):
             box = objs[0]["box"]
             self.assertLessEqual(abs(box[0] - xs.min()), 1.0)
             self.assertLessEqual(abs(box[2] - (xs.max() + 1)), 1.0)
+            # `synthpipe run` of the same scenario: the same picture, the
+            # composite's outputs recorded, and a second run keeps them
+            out_r = os.path.join(WORK, "chain_run")
+            shutil.rmtree(out_r, ignore_errors=True)
+            p = run(["run", scenario, "--db", DB, "--out", out_r, "--quiet"], check=False)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            frame = os.path.join(out_r, "all", "all+00000000")
+            for suffix in ("_composite.exr", "_kitti.txt", ".json"):
+                self.assertTrue(os.path.exists(frame + suffix), suffix)
+            with open(frame + ".png", "rb") as a, \
+                    open(os.path.join(out, "scene_00000000.png"), "rb") as b:
+                self.assertEqual(a.read(), b.read())
+            with open(os.path.join(out_r, "dataset.json"), encoding="utf-8") as f:
+                files = json.dumps(json.load(f))
+            self.assertIn("all+00000000_composite.exr", files)
+            p = run(["run", scenario, "--db", DB, "--out", out_r], check=False)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertIn("1 kept from before", p.stdout + p.stderr)
         finally:
             os.remove(os.path.join(DB, "backgrounds", "photo.xml"))
 
