@@ -91,83 +91,28 @@ void __wrap_free(void *p)
 
 /* --- fixtures ----------------------------------------------------------------- */
 
-static void writef(const char *dir, const char *rel, const char *text)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    char *slash = strrchr(path, '/');
-    *slash = '\0';
-    char cmd[1200];
-    snprintf(cmd, sizeof cmd, "mkdir -p '%s'", path);
-    assert_int_equal(system(cmd), 0);
-    *slash = '/';
-    assert_int_equal(tu_write(path, text), 0);
-}
-
-typedef struct ctx {
-    char *dir;
-    sp_database *db;
-    sp_diagnostics *diag;
-} ctx;
+typedef tu_ctx ctx;
 
 static int setup(void **state)
 {
-    ctx *c = calloc(1, sizeof *c);
-    c->dir = tu_mkdtemp();
-    writef(c->dir, "database.xml",
+    char *dir = tu_mkdtemp();
+    tu_put(dir, "database.xml",
            "<database format=\"1\" name=\"overscan-test\">\n"
            "  <class name=\"box\" id=\"9\"/>\n</database>\n");
-    writef(c->dir, "materials/white.xml",
+    tu_put(dir, "materials/white.xml",
            "<material id=\"white\" kind=\"universal\" tags=\"white\">\n"
            "  <base_color value=\"1 1 1\"/><specular value=\"0\"/><roughness value=\"1\"/>\n"
            "</material>\n");
-    writef(c->dir, "models/box.xml",
+    tu_put(dir, "models/box.xml",
            "<model id=\"box\" class=\"box\"><primitive shape=\"cube\" size=\"1\"/>\n"
            "  <slot name=\"surface\" material=\"white\"/></model>\n");
-    sp_diagnostics_new(&c->diag);
-    if (sp_database_open(c->dir, c->diag, &c->db) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        return -1;
-    }
-    *state = c;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    ctx *c = *state;
-    sp_database_free(c->db);
-    sp_diagnostics_free(c->diag);
-    tu_rmtree(c->dir);
-    free(c->dir);
-    free(c);
-    return 0;
+    return tu_ctx_open(state, dir);
 }
 
 /* Sample 0 of a scenario (XML text): the scene XML (owned). */
 static char *scene_of(ctx *c, const char *scenario_xml)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/scenario.xml", c->dir);
-    assert_int_equal(tu_write(path, scenario_xml), 0);
-    sp_scenario *sc;
-    sp_sampler *s;
-    sp_diagnostics_clear(c->diag);
-    if (sp_scenario_load(path, c->diag, &sc) != SP_OK ||
-        sp_sampler_new(sc, c->db, NULL, c->diag, &s) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    sp_scene *scene;
-    assert_int_equal(sp_sampler_resolve(s, 0, &scene), SP_OK);
-    const char *xml;
-    size_t len;
-    assert_int_equal(sp_scene_xml(scene, &xml, &len), SP_OK);
-    char *copy = sp__strdup(xml);
-    sp_scene_free(scene);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
-    return copy;
+    return tu_scene_of(c, scenario_xml, 0);
 }
 
 static sp_frame *load(ctx *c, sp_renderer *r, const char *xml)
@@ -387,5 +332,5 @@ int main(void)
         cmocka_unit_test(test_film_does_not_depend_on_the_overscan),
         cmocka_unit_test(test_memory_estimate_covers_the_allocations),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, setup, tu_ctx_close);
 }
