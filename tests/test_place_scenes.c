@@ -39,12 +39,8 @@ static int setup(void **state)
 {
     (void)state;
     g_dir = tu_src("materials_db");
-    sp_diagnostics *d = NULL;
-    sp_diagnostics_new(&d);
-    sp_status st = sp_database_open(g_dir, d, &g_db);
-    sp_diagnostics_print(d, stderr);
-    sp_diagnostics_free(d);
-    return st == SP_OK ? 0 : -1;
+    g_db = tu_open_db(g_dir);
+    return g_db ? 0 : -1;
 }
 
 static int teardown(void **state)
