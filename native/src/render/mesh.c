@@ -720,21 +720,90 @@ sp__v3 sp__mesh_normal_world(const sp__mesh *mesh, uint32_t prim, float u, float
 
 /* --- tangents (MikkTSpace) ---------------------------------------------- */
 
+/* A corner's welding key: its position, normal and UV (-0 made +0) and the
+ * orientation of its UV triangle.  Corners weld when the 8 floats are the
+ * same bytes and the orientation is the same. */
 typedef struct corner_key {
-    float k[8];     /* position, normal, uv */
-    int orient;     /* 1: the UV triangle is counter-clockwise */
-    uint32_t corner;
+    float k[8];      /* position, normal, uv */
+    uint32_t orient; /* 1: the UV triangle is counter-clockwise */
 } corner_key;
 
-static int cmp_corner(const void *a, const void *b)
+static uint64_t corner_hash(const corner_key *key)
 {
-    const corner_key *x = a, *y = b;
-    int c = memcmp(x->k, y->k, sizeof x->k);
-    if (c)
-        return c;
-    if (x->orient != y->orient)
-        return x->orient < y->orient ? -1 : 1;
-    return x->corner < y->corner ? -1 : x->corner > y->corner;
+    uint64_t w[4];
+    memcpy(w, key->k, sizeof w);
+    uint64_t h = 0x9e3779b97f4a7c15u ^ key->orient;
+    for (int i = 0; i < 4; i++) {
+        h ^= w[i];
+        h *= 0xff51afd7ed558ccdu;
+        h ^= h >> 32;
+    }
+    h *= 0xc4ceb9fe1a85ec53u;
+    return h ^ (h >> 29);
+}
+
+static int same_key(const corner_key *a, const corner_key *b)
+{
+    return a->orient == b->orient && memcmp(a->k, b->k, sizeof a->k) == 0;
+}
+
+/* The corners' groups: the distinct keys in the order of their first corner,
+ * each with the sum of its corners' contributions, found through an open
+ * addressing table of group numbers (UINT32_MAX: empty). */
+typedef struct tan_groups {
+    corner_key *key;
+    sp__v3 *sum;
+    uint32_t count, cap;
+    uint32_t *table;
+    size_t mask;
+} tan_groups;
+
+static int groups_rehash(tan_groups *g, size_t slots)
+{
+    uint32_t *t = malloc(slots * sizeof *t);
+    if (!t)
+        return -1;
+    memset(t, 0xff, slots * sizeof *t);
+    for (uint32_t i = 0; i < g->count; i++) {
+        size_t s = (size_t)corner_hash(&g->key[i]) & (slots - 1);
+        while (t[s] != UINT32_MAX)
+            s = (s + 1) & (slots - 1);
+        t[s] = i;
+    }
+    free(g->table);
+    g->table = t;
+    g->mask = slots - 1;
+    return 0;
+}
+
+/* The group of key, added (with a zero sum) when new; UINT32_MAX when out
+ * of memory.  At most `limit` groups (the corner count) are ever made. */
+static uint32_t groups_find(tan_groups *g, const corner_key *key, uint32_t limit)
+{
+    size_t s = (size_t)corner_hash(key) & g->mask;
+    for (; g->table[s] != UINT32_MAX; s = (s + 1) & g->mask)
+        if (same_key(&g->key[g->table[s]], key))
+            return g->table[s];
+    if (g->count == g->cap) {
+        uint32_t cap = g->cap > limit / 2 ? limit : 2 * g->cap;
+        corner_key *k = realloc(g->key, (size_t)cap * sizeof *k);
+        if (!k)
+            return UINT32_MAX;
+        g->key = k;
+        sp__v3 *sum = realloc(g->sum, (size_t)cap * sizeof *sum);
+        if (!sum)
+            return UINT32_MAX;
+        g->sum = sum;
+        g->cap = cap;
+    }
+    uint32_t i = g->count++;
+    g->key[i] = *key;
+    g->sum[i] = sp__v3_make(0, 0, 0);
+    g->table[s] = i;
+    /* load at most 1/2 */
+    if (2 * (size_t)g->count > g->mask + 1 && groups_rehash(g, 2 * (g->mask + 1)) != 0)
+        return UINT32_MAX;
+    return i;
 }
 
 static sp__v3 project_unit(sp__v3 v, sp__v3 n)
@@ -742,6 +811,11 @@ static sp__v3 project_unit(sp__v3 v, sp__v3 n)
     return sp__v3_normalize(sp__v3_sub(v, sp__v3_scale(n, sp__v3_dot(n, v))));
 }
 
+/* One pass over the corners in order: each corner's contribution is added
+ * to its group's sum as it comes, so every sum adds its corners in
+ * increasing corner order.  The corners of a smooth triangle take their
+ * key from their vertex alone, so a vertex's group is remembered per
+ * orientation (vgroup) and looked up in the table once. */
 sp_status sp__mesh_tangents(sp__mesh *mesh)
 {
     free(mesh->tangents);
@@ -749,15 +823,23 @@ sp_status sp__mesh_tangents(sp__mesh *mesh)
     if (!mesh->uvs || mesh->triangle_count == 0)
         return SP_OK;
     size_t nc = 3 * (size_t)mesh->triangle_count;
-    float *tan = calloc(4 * nc, sizeof(float));
-    corner_key *keys = malloc(nc * sizeof *keys);
-    sp__v3 *contrib = malloc(nc * sizeof *contrib);
-    if (!tan || !keys || !contrib) {
-        free(tan);
-        free(keys);
-        free(contrib);
-        return SP_ERROR_OUT_OF_MEMORY;
-    }
+    uint32_t limit = nc > UINT32_MAX - 1 ? UINT32_MAX - 1 : (uint32_t)nc;
+    float *tan = malloc(4 * nc * sizeof(float));
+    uint32_t *cgroup = malloc(nc * sizeof *cgroup);
+    uint32_t *vgroup = malloc(2 * (size_t)mesh->vertex_count * sizeof *vgroup);
+    tan_groups g;
+    memset(&g, 0, sizeof g);
+    size_t guess = (size_t)mesh->vertex_count + 16;
+    g.cap = guess < limit ? (uint32_t)guess : limit;
+    g.key = malloc((size_t)g.cap * sizeof *g.key);
+    g.sum = malloc((size_t)g.cap * sizeof *g.sum);
+    size_t slots = 16;
+    while (slots < 2 * (size_t)g.cap)
+        slots *= 2;
+    sp_status st = SP_ERROR_OUT_OF_MEMORY;
+    if (!tan || !cgroup || !vgroup || !g.key || !g.sum || groups_rehash(&g, slots) != 0)
+        goto done;
+    memset(vgroup, 0xff, 2 * (size_t)mesh->vertex_count * sizeof *vgroup);
     for (uint32_t t = 0; t < mesh->triangle_count; t++) {
         const uint32_t *tri = mesh->indices + 3 * (size_t)t;
         sp__v3 p[3], n[3];
@@ -776,7 +858,7 @@ sp_status sp__mesh_tangents(sp__mesh *mesh)
         float t21x = uv[1][0] - uv[0][0], t21y = uv[1][1] - uv[0][1];
         float t31x = uv[2][0] - uv[0][0], t31y = uv[2][1] - uv[0][1];
         float area = t21x * t31y - t21y * t31x;
-        int orient = area > 0;
+        uint32_t orient = area > 0;
         sp__v3 os = sp__v3_sub(sp__v3_scale(d1, t31y), sp__v3_scale(d2, t21y));
         float los = sp__v3_length(os);
         int ok = area != 0 && los > 0 && isfinite(los);
@@ -784,48 +866,54 @@ sp_status sp__mesh_tangents(sp__mesh *mesh)
             os = sp__v3_scale(os, (orient ? 1.0f : -1.0f) / los);
         for (int j = 0; j < 3; j++) {
             size_t c = 3 * (size_t)t + j;
-            corner_key *k = &keys[c];
-            memset(k, 0, sizeof *k);
-            k->k[0] = p[j].x, k->k[1] = p[j].y, k->k[2] = p[j].z;
-            k->k[3] = n[j].x, k->k[4] = n[j].y, k->k[5] = n[j].z;
-            k->k[6] = uv[j][0], k->k[7] = uv[j][1];
-            for (int q = 0; q < 8; q++)
-                if (k->k[q] == 0.0f)
-                    k->k[q] = 0.0f; /* -0 and +0 weld */
-            k->orient = orient;
-            k->corner = (uint32_t)c;
-            contrib[c] = sp__v3_make(0, 0, 0);
-            if (!ok)
-                continue;
-            sp__v3 v1 = project_unit(sp__v3_sub(p[(j + 2) % 3], p[j]), n[j]);
-            sp__v3 v2 = project_unit(sp__v3_sub(p[(j + 1) % 3], p[j]), n[j]);
-            float cs = sp__v3_dot(v1, v2);
-            cs = cs > 1.0f ? 1.0f : cs < -1.0f ? -1.0f : cs;
-            contrib[c] = sp__v3_scale(project_unit(os, n[j]), acosf(cs));
+            uint32_t *vg = smooth ? &vgroup[2 * (size_t)tri[j] + orient] : NULL;
+            uint32_t gi = vg ? *vg : UINT32_MAX;
+            if (gi == UINT32_MAX) {
+                corner_key k;
+                k.k[0] = p[j].x, k.k[1] = p[j].y, k.k[2] = p[j].z;
+                k.k[3] = n[j].x, k.k[4] = n[j].y, k.k[5] = n[j].z;
+                k.k[6] = uv[j][0], k.k[7] = uv[j][1];
+                for (int q = 0; q < 8; q++)
+                    if (k.k[q] == 0.0f)
+                        k.k[q] = 0.0f; /* -0 and +0 weld */
+                k.orient = orient;
+                if ((gi = groups_find(&g, &k, limit)) == UINT32_MAX)
+                    goto done;
+                if (vg)
+                    *vg = gi;
+            }
+            cgroup[c] = gi;
+            sp__v3 contrib = sp__v3_make(0, 0, 0);
+            if (ok) {
+                sp__v3 v1 = project_unit(sp__v3_sub(p[(j + 2) % 3], p[j]), n[j]);
+                sp__v3 v2 = project_unit(sp__v3_sub(p[(j + 1) % 3], p[j]), n[j]);
+                float cs = sp__v3_dot(v1, v2);
+                cs = cs > 1.0f ? 1.0f : cs < -1.0f ? -1.0f : cs;
+                contrib = sp__v3_scale(project_unit(os, n[j]), acosf(cs));
+            }
+            g.sum[gi] = sp__v3_add(g.sum[gi], contrib);
         }
     }
-    qsort(keys, nc, sizeof *keys, cmp_corner);
-    for (size_t a = 0; a < nc;) {
-        size_t b = a + 1;
-        while (b < nc && memcmp(keys[a].k, keys[b].k, sizeof keys[a].k) == 0 &&
-               keys[a].orient == keys[b].orient)
-            b++;
-        sp__v3 sum = sp__v3_make(0, 0, 0);
-        for (size_t i = a; i < b; i++)
-            sum = sp__v3_add(sum, contrib[keys[i].corner]);
-        sum = sp__v3_normalize(sum);
-        for (size_t i = a; i < b; i++) {
-            float *o = tan + 4 * (size_t)keys[i].corner;
-            o[0] = sum.x, o[1] = sum.y, o[2] = sum.z;
-            o[3] = keys[i].orient ? 1.0f : -1.0f;
-        }
-        a = b;
+    for (uint32_t i = 0; i < g.count; i++)
+        g.sum[i] = sp__v3_normalize(g.sum[i]);
+    for (size_t c = 0; c < nc; c++) {
+        uint32_t gi = cgroup[c];
+        float *o = tan + 4 * c;
+        o[0] = g.sum[gi].x, o[1] = g.sum[gi].y, o[2] = g.sum[gi].z;
+        o[3] = g.key[gi].orient ? 1.0f : -1.0f;
     }
-    free(keys);
-    free(contrib);
     mesh->tangents = tan;
     mesh->bytes += 4 * nc * sizeof(float);
-    return SP_OK;
+    tan = NULL;
+    st = SP_OK;
+done:
+    free(tan);
+    free(cgroup);
+    free(vgroup);
+    free(g.key);
+    free(g.sum);
+    free(g.table);
+    return st;
 }
 
 sp__v3 sp__mesh_tangent_at(const sp__mesh *mesh, uint32_t prim, float u, float v, float *sign,
