@@ -394,6 +394,9 @@ static char *make_db(void)
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
            "mixed_glossy glow hold clear glass camera_only rnd topo\"/></model>\n");
+    tu_put(dir, "models/box.xml",
+           "<model id=\"box\" class=\"ball\"><primitive shape=\"cube\" size=\"1\"/>\n"
+           "  <slot name=\"surface\" tags=\"red topo\"/></model>\n");
     return dir;
 }
 
@@ -936,6 +939,86 @@ static void test_topology_render(void **state)
     free(x);
 }
 
+/* Load (not render) a scene document on r; the frame. */
+static sp_frame *load_on(ctx *c, sp_renderer *r, const char *xml)
+{
+    sp_frame *f = NULL;
+    sp_diagnostics_clear(c->diag);
+    if (sp_frame_load_memory(r, xml, strlen(xml), "scene.xml", c->diag, &f) != SP_OK) {
+        sp_diagnostics_print(c->diag, stderr);
+        fail();
+    }
+    return f;
+}
+
+/* The topology arrays count in the model's cache entry: the sphere with a
+ * material that reads Pointiness holds 4 bytes per vertex and per triangle
+ * more than with one that does not, and the budget honours them.  Frames:
+ * the sphere (plain), then a cube, then the sphere with the topology
+ * material.  With a budget that fits exactly the sphere and the cube
+ * without topology, the third frame's growth evicts the (unpinned) cube. */
+static void test_topology_cache_bytes(void **state)
+{
+    ctx *c = *state;
+    char *xs = sample_of(c, "  <object name=\"a\"><model ids=\"ball\"/>"
+                            "<material slot=\"*\" ids=\"red\"/></object>\n", 0);
+    char *xb = sample_of(c, "  <object name=\"a\"><model ids=\"box\"/>"
+                            "<material slot=\"*\" ids=\"red\"/></object>\n", 0);
+    char *xt = sample_of(c, "  <object name=\"a\"><model ids=\"ball\"/>"
+                            "<material slot=\"*\" ids=\"topo\"/></object>\n", 0);
+    sp__mesh m;
+    assert_int_equal(sp__mesh_primitive(SP_PRIMITIVE_SPHERE, 2.0f, &m), SP_OK);
+    uint64_t topo = 4 * ((uint64_t)m.vertex_count + m.triangle_count);
+    sp__mesh_free(&m);
+    const char *xml[3] = {xs, xb, xt};
+    uint64_t held[3];
+    sp_cache_stats cs;
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    opt.threads = 1;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    for (int i = 0; i < 3; i++) {
+        sp_frame *f = load_on(c, r, xml[i]);
+        sp_renderer_cache_stats(r, &cs);
+        held[i] = cs.bytes_held;
+        sp_frame_free(f);
+    }
+    assert_int_equal(cs.evictions, 0);
+    assert_int_equal(cs.hits, 1);            /* the sphere, in the third frame */
+    assert_true(held[1] > held[0]);          /* the cube */
+    assert_int_equal(held[2] - held[1], topo); /* the sphere's topology */
+    /* Once computed, the topology stays: a fourth frame adds nothing. */
+    sp_frame *f = load_on(c, r, xt);
+    sp_renderer_cache_stats(r, &cs);
+    assert_int_equal(cs.bytes_held, held[2]);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+
+    opt.cache_bytes = held[1]; /* the sphere and the cube, without topology */
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    for (int i = 0; i < 2; i++)
+        sp_frame_free(load_on(c, r, xml[i]));
+    sp_renderer_cache_stats(r, &cs);
+    assert_int_equal(cs.evictions, 0);
+    assert_int_equal(cs.bytes_held, held[1]);
+    f = load_on(c, r, xt);
+    sp_renderer_cache_stats(r, &cs);
+    assert_int_equal(cs.evictions, 1);       /* the cube */
+    assert_int_equal(cs.bytes_held, held[2] - (held[1] - held[0]));
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK); /* still renders */
+    sp_frame_free(f);
+    /* The cube comes back: a load, and now the sphere (unpinned) goes. */
+    f = load_on(c, r, xb);
+    sp_renderer_cache_stats(r, &cs);
+    assert_int_equal(cs.loads, 3);
+    assert_int_equal(cs.evictions, 2);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+    free(xs);
+    free(xb);
+    free(xt);
+}
+
 /* Cycles' Object Info Random of a named object (the default of a scene
  * without the attribute): hash_uint2(hash_string(name), 0) / 0xFFFFFFFF with
  * hash_string h = 37 h + c (checked against Blender in geom_nodes_blender). */
@@ -999,6 +1082,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_object_random_param, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_object_random_render, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_topology_render, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_topology_cache_bytes, setup, tu_ctx_close),
         cmocka_unit_test(test_object_random_values),
         cmocka_unit_test_setup_teardown(test_object_random_bad, setup, tu_ctx_close),
     };

@@ -143,6 +143,17 @@ sp_status sp__cache_put(sp__cache *c, const char *key, void *value, size_t bytes
     return SP_OK;
 }
 
+sp_status sp__cache_resize(sp__cache *c, const char *key, size_t bytes)
+{
+    entry *e = c && key ? find(c, key) : NULL;
+    if (!e)
+        return SP_ERROR_INVALID_ARGUMENT;
+    c->stats.bytes_held = c->stats.bytes_held - e->bytes + bytes;
+    e->bytes = bytes;
+    evict(c);
+    return SP_OK;
+}
+
 void sp__cache_release(sp__cache *c, const char *key)
 {
     entry *e = c && key ? find(c, key) : NULL;

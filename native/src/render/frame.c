@@ -294,10 +294,10 @@ static sp_status graph_slot(sp_frame *f, const sp__desc_object *o, const sp__des
                       "the mesh '%s' has none", o->name, m->id, s->name, o->mesh_file);
         st = SP_ERROR_INVALID_INPUT;
     }
-    if (p->uses_topology && ro->model && !(ro->model->mesh.pointiness && ro->model->mesh.island_random)) {
+    if (p->uses_topology && ro->model) {
         /* Pointiness, Random Per Island: computed once per model, when a
-         * material needs them (frames are set up one at a time) */
-        sp_status ts = sp__mesh_topology((sp__mesh *)&ro->model->mesh);
+         * material needs them, and counted in the model's cache entry */
+        sp_status ts = sp__frame_model_topology(f, o, ro->model);
         if (ts != SP_OK)
             st = ts;
     }
@@ -658,6 +658,20 @@ void sp_frame_size(const sp_frame *f, uint32_t *w, uint32_t *h)
         *w = f ? f->width : 0;
     if (h)
         *h = f ? f->height : 0;
+}
+
+void sp_frame_picture(const sp_frame *f, uint32_t *w, uint32_t *h, uint32_t margin[4])
+{
+    if (w)
+        *w = f ? f->out_width : 0;
+    if (h)
+        *h = f ? f->out_height : 0;
+    if (margin) {
+        margin[0] = f ? f->os_left : 0;
+        margin[1] = f ? f->os_top : 0;
+        margin[2] = f ? f->width - f->out_width - f->os_left : 0;
+        margin[3] = f ? f->height - f->out_height - f->os_top : 0;
+    }
 }
 
 uint32_t sp_frame_samples(const sp_frame *f) { return f ? f->samples : 0; }

@@ -89,10 +89,12 @@ static char *db_path(sp_frame *f, const char *rel, sp_diagnostics *diag, const c
 }
 
 /* A lower bound of the memory a mesh file needs once loaded, from its
- * header alone: its arrays (about the file's size) and Embree's BVH (at
+ * header alone: its arrays (about the file's size), the UV tangents when it
+ * has UVs (4 floats per corner, sp__mesh_tangents) and Embree's BVH (at
  * least 32 bytes per triangle).  0 when the header is bad (the loader then
  * says what is wrong). */
 #define SP__BVH_BYTES_PER_TRIANGLE 32u
+#define SP__TANGENT_BYTES_PER_TRIANGLE (12u * sizeof(float))
 static uint64_t mesh_memory_bound(const char *path, uint32_t *triangles)
 {
     FILE *fp = fopen(path, "rb");
@@ -106,7 +108,17 @@ static uint64_t mesh_memory_bound(const char *path, uint32_t *triangles)
     if (st != SP_OK)
         return 0;
     *triangles = h.triangle_count;
-    return h.file_bytes + (uint64_t)h.triangle_count * SP__BVH_BYTES_PER_TRIANGLE;
+    uint64_t per_triangle = SP__BVH_BYTES_PER_TRIANGLE +
+                            (h.flags & SP__MESH_FLAG_UVS ? SP__TANGENT_BYTES_PER_TRIANGLE : 0);
+    return h.file_bytes + (uint64_t)h.triangle_count * per_triangle;
+}
+
+/* What a model holds: its mesh's arrays (with the tangents and, once
+ * computed, the topology: sp__mesh counts them in bytes), its BVH and
+ * itself. */
+static size_t model_bytes(const sp__model_res *m)
+{
+    return m->mesh.bytes + sp__blas_bytes(m->blas) + sizeof *m;
 }
 
 /* Cache keys are exact: the whole path (or parameters), never cut, so two
@@ -173,18 +185,23 @@ static const sp__model_res *load_model_key(sp_frame *f, const sp__desc_object *o
         free_model(m);
         return NULL;
     }
-    size_t bytes = m->mesh.bytes + sp__blas_bytes(m->blas) + sizeof *m;
-    if ((*st = sp__cache_put(f->renderer->cache, key, m, bytes, bytes_read, free_model)) != SP_OK)
+    if ((*st = sp__cache_put(f->renderer->cache, key, m, model_bytes(m), bytes_read,
+                             free_model)) != SP_OK)
         return NULL;
     return keep(f, key, m, st);
+}
+
+static char *model_key(const sp__desc_object *o)
+{
+    return o->is_mesh ? sp__asprintf("model:%s", o->mesh_file)
+                      : sp__asprintf("primitive:%d:%.9g", (int)o->primitive,
+                                     (double)o->primitive_size);
 }
 
 const sp__model_res *sp__frame_load_model(sp_frame *f, const sp__desc_object *o,
                                           sp_diagnostics *diag, sp_status *st)
 {
-    char *key = o->is_mesh ? sp__asprintf("model:%s", o->mesh_file)
-                           : sp__asprintf("primitive:%d:%.9g", (int)o->primitive,
-                                          (double)o->primitive_size);
+    char *key = model_key(o);
     if (!key) {
         *st = SP_ERROR_OUT_OF_MEMORY;
         return NULL;
@@ -288,4 +305,22 @@ const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_stat
     const sp__env_res *e = load_env_key(f, key, diag, st);
     free(key);
     return e;
+}
+
+sp_status sp__frame_model_topology(sp_frame *f, const sp__desc_object *o,
+                                   const sp__model_res *m)
+{
+    if (m->mesh.pointiness && m->mesh.island_random)
+        return SP_OK;
+    /* The model is shared through the cache, but frames are set up one at a
+     * time and the render threads only read it after this. */
+    sp_status st = sp__mesh_topology((sp__mesh *)&m->mesh);
+    if (st != SP_OK)
+        return st;
+    char *key = model_key(o);
+    if (!key)
+        return SP_ERROR_OUT_OF_MEMORY;
+    st = sp__cache_resize(f->renderer->cache, key, model_bytes(m));
+    free(key);
+    return st;
 }

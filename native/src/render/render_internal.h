@@ -208,6 +208,12 @@ const sp__model_res *sp__frame_load_model(sp_frame *f, const sp__desc_object *o,
 const sp__texture *sp__frame_load_texture(sp_frame *f, const sp_texture_ref *ref,
                                           sp_diagnostics *diag, sp_status *st);
 const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_status *st);
+/* Compute the Pointiness / Random Per Island of object o's model m (loaded
+ * by sp__frame_load_model for this frame) unless it has them, and count them
+ * in its cache entry (sp__cache_resize: the budget then evicts what it must).
+ * Call while setting up a frame, before any render thread reads the model. */
+sp_status sp__frame_model_topology(sp_frame *f, const sp__desc_object *o,
+                                   const sp__model_res *m);
 /* lights.c: the scene's lights in render form; the emitter entries (every
  * triangle of each object with an emitting slot) for next-event estimation. */
 void sp__frame_build_lights(sp_frame *f);
