@@ -207,6 +207,16 @@ static PyObject *Frame_get(FrameObject *self, void *closure)
         return PyLong_FromUnsignedLong(h);
     if (!strcmp(closure, "size"))
         return Py_BuildValue("(II)", w, h);
+    uint32_t ow, oh, margin[4];
+    sp_frame_picture(self->frame, &ow, &oh, margin);
+    if (!strcmp(closure, "out_width"))
+        return PyLong_FromUnsignedLong(ow);
+    if (!strcmp(closure, "out_height"))
+        return PyLong_FromUnsignedLong(oh);
+    if (!strcmp(closure, "out_size"))
+        return Py_BuildValue("(II)", ow, oh);
+    if (!strcmp(closure, "overscan"))
+        return Py_BuildValue("(IIII)", margin[0], margin[1], margin[2], margin[3]);
     if (!strcmp(closure, "samples"))
         return PyLong_FromUnsignedLong(sp_frame_samples(self->frame));
     if (!strcmp(closure, "target_samples"))
@@ -245,9 +255,19 @@ static PyMethodDef Frame_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 static PyGetSetDef Frame_getset[] = {
-    {"width", (getter)Frame_get, NULL, "image width", "width"},
-    {"height", (getter)Frame_get, NULL, "image height", "height"},
-    {"size", (getter)Frame_get, NULL, "(width, height)", "size"},
+    {"width", (getter)Frame_get, NULL,
+     "width of the passes (the film: the picture and its overscan margins)", "width"},
+    {"height", (getter)Frame_get, NULL,
+     "height of the passes (the film: the picture and its overscan margins)", "height"},
+    {"size", (getter)Frame_get, NULL, "(width, height) of the passes", "size"},
+    {"out_width", (getter)Frame_get, NULL, "the picture's width (width without the margins)",
+     "out_width"},
+    {"out_height", (getter)Frame_get, NULL, "the picture's height (height without the margins)",
+     "out_height"},
+    {"out_size", (getter)Frame_get, NULL, "(out_width, out_height)", "out_size"},
+    {"overscan", (getter)Frame_get, NULL,
+     "(left, top, right, bottom): the overscan margins in pixels of the passes, all 0 without "
+     "overscan; the picture's pixel (x, y) is the passes' (x + left, y + top)", "overscan"},
     {"samples", (getter)Frame_get, NULL, "samples per pixel taken so far", "samples"},
     {"target_samples", (getter)Frame_get, NULL, "the configured spp", "target_samples"},
     {"complete", (getter)Frame_get, NULL, "samples >= target_samples", "complete"},

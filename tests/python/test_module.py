@@ -18,6 +18,7 @@ import gc
 import glob
 import importlib.machinery
 import importlib.util
+import json
 import os
 import re
 import shutil
@@ -328,6 +329,56 @@ class ModuleTest(unittest.TestCase):
             self.assertTrue(np.array_equal(normal[:, :, c].view(np.uint32),
                                            data[:, :, names.index("ViewLayer.Normal." + ch)].view(np.uint32)))
         self.assertGreater(float(beauty[:, :, :3].max()), 0.0)
+
+    def test_picture_size_and_overscan(self):
+        """width/height are the passes' (the film, overscanned when the lens
+        of the scene's <post> sees beyond the pinhole frame); out_width,
+        out_height and overscan are the picture and the margins, as the
+        written EXR's display and data windows (read with OpenImageIO) and
+        the per-frame JSON's image.overscan say."""
+        try:
+            import OpenImageIO as oiio
+        except ImportError:
+            self.fail("OpenImageIO's Python binding is needed to read the EXR: "
+                      "apt-get install python3-openimageio (scripts/install-deps.sh)")
+        # without overscan: the picture is the film
+        f = self.r.render(self.sampler.scene(0), width=40, height=30, spp=1)
+        self.assertEqual((f.out_width, f.out_height, f.out_size, f.overscan),
+                         (40, 30, (40, 30), (0, 0, 0, 0)))
+        self.assertEqual(f.size, (40, 30))
+        # with a barrel distortion: margins on every side
+        lens = sp.Sampler(sp.Scenario(os.path.join(ROOT, "scenarios", "post-ablation.xml")),
+                          self.db)
+        f = self.r.render(lens.scene(0), width=64, height=48, spp=1)
+        left, top, right, bottom = f.overscan
+        self.assertEqual((f.out_width, f.out_height), (64, 48))
+        self.assertEqual(f.out_size, (64, 48))
+        self.assertGreater(min(left, top, right, bottom), 0)
+        self.assertEqual(f.width, f.out_width + left + right)
+        self.assertEqual(f.height, f.out_height + top + bottom)
+        self.assertEqual(len(f.pixels("depth")), f.width * f.height)
+        out = os.path.join(self.tmp, "lens")
+        f.write(out)
+        exr = [p for p in glob.glob(os.path.join(out, "*.exr")) if not p.endswith("_post.exr")]
+        self.assertEqual(len(exr), 1, os.listdir(out))
+        inp = oiio.ImageInput.open(exr[0])
+        self.assertIsNotNone(inp, oiio.geterror())
+        spec = inp.spec()
+        inp.close()
+        self.assertEqual((spec.full_x, spec.full_y, spec.full_width, spec.full_height),
+                         (0, 0, f.out_width, f.out_height))
+        self.assertEqual((spec.x, spec.y, spec.width, spec.height),
+                         (-left, -top, f.width, f.height))
+        js = [p for p in glob.glob(os.path.join(out, "*.json"))]
+        self.assertEqual(len(js), 1, os.listdir(out))
+        with open(js[0], encoding="utf-8") as fh:
+            image = json.load(fh)["image"]
+        self.assertEqual((image["width"], image["height"]), f.out_size)
+        o = image["overscan"]
+        self.assertEqual((o["left"], o["top"], o["right"], o["bottom"]), f.overscan)
+        f.close()
+        with self.assertRaises(ValueError):
+            f.overscan
 
     # --- threads -----------------------------------------------------------------
 

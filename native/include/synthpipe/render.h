@@ -129,6 +129,16 @@ sp_status sp_frame_configure(sp_frame *frame, const sp_frame_settings *settings)
  * frame (docs/post.md#overscan; the picture then sits at the offset the
  * per-frame JSON's image.overscan gives, its size is the JSON's). */
 void sp_frame_size(const sp_frame *frame, uint32_t *width, uint32_t *height);
+/* The picture within the passes: its size (the scene's <image>, or
+ * sp_frame_configure's width and height) and the overscan margins around it
+ * (margin: left, top, right, bottom, in pixels of the passes; all 0 without
+ * overscan), so that the passes are width + margin[0] + margin[2] by
+ * height + margin[1] + margin[3] and the picture's pixel (x, y) is the
+ * passes' (x + margin[0], y + margin[1]).  NULL arguments are skipped; a NULL
+ * frame gives zeros.  The same figures as the per-frame JSON's image.width,
+ * image.height and image.overscan (docs/format-outputs.md). */
+void sp_frame_picture(const sp_frame *frame, uint32_t *width, uint32_t *height,
+                      uint32_t margin[4]);
 uint32_t sp_frame_samples(const sp_frame *frame);   /* taken so far */
 uint32_t sp_frame_target_samples(const sp_frame *frame);
 
