@@ -18,7 +18,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "io/image_io.h"
 #include "synthpipe/database.h"
@@ -26,19 +25,6 @@
 #include "testutil.h"
 
 static char *dir;
-
-static void put(const char *rel, const char *text)
-{
-    char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    for (char *p = path + strlen(dir) + 1; *p; p++)
-        if (*p == '/') {
-            *p = '\0';
-            mkdir(path, 0755);
-            *p = '/';
-        }
-    assert_int_equal(tu_write(path, text), 0);
-}
 
 static const char *CALIB =
     "P0: 7.215377e+02 0 6.095593e+02 0 0 7.215377e+02 1.72854e+02 0 0 0 1 0\n"
@@ -55,19 +41,19 @@ static int setup(void **state)
     dir = tu_mkdtemp();
     if (!dir)
         return -1;
-    put("database.xml", "<?xml version=\"1.0\"?>\n<database format=\"1\" name=\"bg\">\n"
+    tu_put(dir, "database.xml", "<?xml version=\"1.0\"?>\n<database format=\"1\" name=\"bg\">\n"
                         "  <class name=\"car\" id=\"1\"/>\n</database>\n");
-    put("environments/forest.xml",
+    tu_put(dir, "environments/forest.xml",
         "<environment id=\"forest\" file=\"hdri/forest.exr\"/>\n");
-    put("hdri/forest.exr", "not read here");
-    put("photos/000000.png", "not read here");
-    put("photos/000000_depth.png", "not read here");
-    put("photos/000000_free.png", "not read here");
-    put("calib/000000.txt", CALIB);
-    put("label_2/000000.txt",
+    tu_put(dir, "hdri/forest.exr", "not read here");
+    tu_put(dir, "photos/000000.png", "not read here");
+    tu_put(dir, "photos/000000_depth.png", "not read here");
+    tu_put(dir, "photos/000000_free.png", "not read here");
+    tu_put(dir, "calib/000000.txt", CALIB);
+    tu_put(dir, "label_2/000000.txt",
         "Car 0.00 0 -1.57 599.41 156.40 629.75 189.25 2.85 2.63 12.34 0.47 1.49 69.44 -1.56\n"
         "DontCare -1 -1 -10 503.89 169.71 590.61 190.13 -1 -1 -1 -1000 -1000 -1000 -10\n");
-    put("labels/instances.json", "{}");
+    tu_put(dir, "labels/instances.json", "{}");
     return 0;
 }
 
@@ -90,7 +76,7 @@ static void good_backgrounds(void **state)
 {
     (void)state;
     clear_backgrounds();
-    put("backgrounds/street.xml",
+    tu_put(dir, "backgrounds/street.xml",
         "<?xml version=\"1.0\"?>\n"
         "<background id=\"street\" image=\"photos/000000.png\" width=\"1242\" height=\"375\"\n"
         "            tags=\"street day\" pool=\"train\">\n"
@@ -103,7 +89,7 @@ static void good_backgrounds(void **state)
         "  <lighting environment=\"forest\" rotation=\"30\"/>\n"
         "  <labels kitti=\"label_2/000000.txt\"/>\n"
         "</background>\n");
-    put("backgrounds/room.xml",
+    tu_put(dir, "backgrounds/room.xml",
         "<background id=\"room\" image=\"photos/000000.png\" width=\"640\" height=\"480\">\n"
         "  <camera convention=\"opencv\" fx=\"518.86\" fy=\"519.47\" cx=\"325.58\" cy=\"253.74\""
         " skew=\"0.5\"/>\n"
@@ -170,7 +156,7 @@ static void good_backgrounds(void **state)
 static void expect_bad(const char *xml, int line, const char *words)
 {
     clear_backgrounds();
-    put("backgrounds/bad.xml", xml);
+    tu_put(dir, "backgrounds/bad.xml", xml);
     sp_diagnostics *d;
     sp_database *db = NULL;
     assert_int_equal(sp_diagnostics_new(&d), SP_OK);
@@ -215,12 +201,12 @@ static void bad_backgrounds(void **state)
                3, "must be rigid");
     expect_bad(HEAD "  <camera kitti=\"calib/missing.txt\"/>\n" GROUND "</background>\n", 2,
                "does not exist");
-    put("calib/short.txt", "P0: 1 0 0 0 0 1 0 0 0 0 1 0\n");
+    tu_put(dir, "calib/short.txt", "P0: 1 0 0 0 0 1 0 0 0 0 1 0\n");
     expect_bad(HEAD "  <camera kitti=\"calib/short.txt\"/>\n" GROUND "</background>\n", 2,
                "not usable");
     expect_bad(HEAD "  <camera kitti=\"calib/000000.txt\" camera=\"5\"/>\n" GROUND
                "</background>\n", 2, "cameras are 0 to 3");
-    put("label_2/bad.txt", "Car 0 9 0 0 0 1 1 1 1 1 0 0 5 0\n");
+    tu_put(dir, "label_2/bad.txt", "Car 0 9 0 0 0 1 1 1 1 1 0 0 5 0\n");
     expect_bad(HEAD CAM GROUND "  <labels kitti=\"label_2/bad.txt\"/>\n</background>\n", 4,
                "label file is not usable");
     expect_bad(HEAD CAM GROUND "  <depth file=\"../outside.png\"/>\n</background>\n", 4,
@@ -259,7 +245,7 @@ static void image_sizes(void **state)
     png("photos/a.png", 64, 48);
     png("photos/a_depth.png", 64, 48);
     png("photos/a_free.png", 32, 24);
-    put("backgrounds/a.xml", HEAD_A CAM GROUND "  <depth file=\"photos/a_depth.png\"/>\n"
+    tu_put(dir, "backgrounds/a.xml", HEAD_A CAM GROUND "  <depth file=\"photos/a_depth.png\"/>\n"
                              "</background>\n");
     sp_diagnostics *d;
     sp_database *db = NULL;
@@ -281,7 +267,7 @@ static void image_sizes(void **state)
     assert_non_null(strstr(out, "1 backgrounds,"));
     free(out);
     /* the occupancy map is 32x24, the background 64x48 */
-    put("backgrounds/a.xml", HEAD_A CAM GROUND "  <occupancy file=\"photos/a_free.png\"/>\n"
+    tu_put(dir, "backgrounds/a.xml", HEAD_A CAM GROUND "  <occupancy file=\"photos/a_free.png\"/>\n"
                              "</background>\n");
     assert_int_equal(sp_database_open(dir, d, &db), SP_OK);
     assert_int_equal(sp_database_check_backgrounds(db, d), SP_ERROR_INVALID_INPUT);

@@ -56,19 +56,6 @@
 static char *dir;          /* the database copy */
 static sp_database *db;
 
-static void put(const char *rel, const char *text)
-{
-    char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    for (char *p = path + strlen(dir) + 1; *p; p++)
-        if (*p == '/') {
-            *p = '\0';
-            mkdir(path, 0755);
-            *p = '/';
-        }
-    assert_int_equal(tu_write(path, text), 0);
-}
-
 static char *path_in(const char *rel)
 {
     size_t n = strlen(dir) + strlen(rel) + 2;
@@ -153,7 +140,7 @@ static void background(const char *id, const char *pool, const char *extra)
              "<?xml version=\"1.0\"?>\n<background id=\"%s\" image=\"photos/%s.png\" "
              "width=\"1242\" height=\"375\" tags=\"street\" pool=\"%s\">\n%s%s</background>\n",
              id, id, pool, KITTI_K, extra);
-    put(rel, text);
+    tu_put(dir, rel, text);
     snprintf(rel, sizeof rel, "photos/%s.png", id);
     gray_png(rel, RW, RH, 0);
 }
@@ -190,7 +177,7 @@ static int setup(void **state)
                "  <trajectory name=\"lane\" points=\"600 375 610 150\"/>\n");
     if (sp_camera_ground_pose(1.5, 20, 0, room_pose) != SP_OK)
         return -1;
-    put("backgrounds/room.xml",
+    tu_put(dir, "backgrounds/room.xml",
         "<?xml version=\"1.0\"?>\n<background id=\"room\" image=\"photos/room.png\" width=\"320\" "
         "height=\"240\" tags=\"indoor\" pool=\"train\">\n"
         "  <camera convention=\"synthpipe\" fx=\"250\" fy=\"250\" cx=\"160\" cy=\"120\"/>\n"
@@ -200,7 +187,7 @@ static int setup(void **state)
     gray_png("photos/room.png", MW, MH, 0);
     room_depth("photos/room_depth.exr");
     /* a second room whose depth map has another size */
-    put("backgrounds/room_bad.xml",
+    tu_put(dir, "backgrounds/room_bad.xml",
         "<?xml version=\"1.0\"?>\n<background id=\"room_bad\" image=\"photos/room.png\" "
         "width=\"320\" height=\"240\" tags=\"indoor\" pool=\"val\">\n"
         "  <camera convention=\"synthpipe\" fx=\"250\" fy=\"250\" cx=\"160\" cy=\"120\"/>\n"
@@ -236,7 +223,7 @@ static char *scenario_file(const char *name, const char *body)
     char *text = malloc(n);
     snprintf(text, n, "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"%s\">\n%s"
                       "</scenario>\n", name, body);
-    put(rel, text);
+    tu_put(dir, rel, text);
     free(text);
     return path_in(rel);
 }
