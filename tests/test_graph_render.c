@@ -288,6 +288,53 @@ static void test_displacement_as_bump(void **state)
     "<node id=\"d\" type=\"BsdfDiffuse\"><input name=\"Color\" value=\"" color "\"/></node>"  \
     "<output surface=\"d.BSDF\"/></graph></material>\n"
 
+/* A sheet of n x n quads (2 n^2 triangles, (n+1)^2 shared vertices) in
+ * z = 0, 2 m square, with normals and UVs, written as dir/rel (.spm). */
+#define SHEET_N 120
+static void write_sheet(const char *dir, const char *rel, uint32_t n)
+{
+    sp__mesh m;
+    memset(&m, 0, sizeof m);
+    m.vertex_count = (n + 1) * (n + 1);
+    m.triangle_count = 2 * n * n;
+    m.slot_count = 1;
+    m.positions = calloc(3 * (size_t)m.vertex_count + 1, sizeof(float));
+    m.normals = calloc(3 * (size_t)m.vertex_count, sizeof(float));
+    m.uvs = calloc(2 * (size_t)m.vertex_count, sizeof(float));
+    m.indices = calloc(3 * (size_t)m.triangle_count, sizeof(uint32_t));
+    m.slots = calloc(m.triangle_count, sizeof(uint16_t));
+    assert_true(m.positions && m.normals && m.uvs && m.indices && m.slots);
+    for (uint32_t j = 0; j <= n; j++)
+        for (uint32_t i = 0; i <= n; i++) {
+            size_t v = (size_t)j * (n + 1) + i;
+            m.positions[3 * v] = 2.0f * i / n - 1;
+            m.positions[3 * v + 1] = 2.0f * j / n - 1;
+            m.normals[3 * v + 2] = 1;
+            m.uvs[2 * v] = (float)i / n;
+            m.uvs[2 * v + 1] = (float)j / n;
+        }
+    size_t t = 0;
+    for (uint32_t j = 0; j < n; j++)
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+            uint32_t q[6] = {a, b, c, a, c, d};
+            memcpy(m.indices + 3 * t, q, sizeof q);
+            t += 2;
+        }
+    m.bounds_min[0] = m.bounds_min[1] = -1;
+    m.bounds_max[0] = m.bounds_max[1] = 1;
+    char *path = sp__path_join(dir, rel), *err = NULL;
+    assert_non_null(path);
+    char *slash = strrchr(path, '/');
+    *slash = '\0';
+    assert_int_equal(sp__mkdirs(path), SP_OK);
+    *slash = '/';
+    if (sp__mesh_write(path, &m, &err) != SP_OK)
+        fail_msg("%s", err ? err : "sp__mesh_write");
+    free(path);
+    sp__mesh_free(&m);
+}
+
 static char *make_db(void)
 {
     char *dir = tu_mkdtemp();
@@ -396,6 +443,10 @@ static char *make_db(void)
            "mixed_glossy glow hold clear glass camera_only rnd topo\"/></model>\n");
     tu_put(dir, "models/box.xml",
            "<model id=\"box\" class=\"ball\"><primitive shape=\"cube\" size=\"1\"/>\n"
+           "  <slot name=\"surface\" tags=\"red topo\"/></model>\n");
+    write_sheet(dir, "meshes/sheet.spm", SHEET_N);
+    tu_put(dir, "models/sheet.xml",
+           "<model id=\"sheet\" class=\"ball\"><mesh file=\"meshes/sheet.spm\"/>\n"
            "  <slot name=\"surface\" tags=\"red topo\"/></model>\n");
     return dir;
 }
@@ -951,25 +1002,26 @@ static sp_frame *load_on(ctx *c, sp_renderer *r, const char *xml)
     return f;
 }
 
-/* The topology arrays count in the model's cache entry: the sphere with a
- * material that reads Pointiness holds 4 bytes per vertex and per triangle
- * more than with one that does not, and the budget honours them.  Frames:
- * the sphere (plain), then a cube, then the sphere with the topology
- * material.  With a budget that fits exactly the sphere and the cube
- * without topology, the third frame's growth evicts the (unpinned) cube. */
+/* The topology arrays count in the model's cache entry: a sheet of 28 800
+ * triangles with a material that reads Pointiness holds 4 bytes per vertex
+ * and per triangle more than with one that does not, and the budget
+ * honours them.  Frames: the sheet (plain), then a cube, then the sheet
+ * with the topology material.  With a budget between the sheet and the
+ * cube with and without the topology (half the topology's bytes of margin
+ * either way: Embree's memory for a BVH varies by some kilobytes from one
+ * renderer to the next), the third frame's growth evicts the unpinned
+ * cube. */
 static void test_topology_cache_bytes(void **state)
 {
     ctx *c = *state;
-    char *xs = sample_of(c, "  <object name=\"a\"><model ids=\"ball\"/>"
+    char *xs = sample_of(c, "  <object name=\"a\"><model ids=\"sheet\"/>"
                             "<material slot=\"*\" ids=\"red\"/></object>\n", 0);
     char *xb = sample_of(c, "  <object name=\"a\"><model ids=\"box\"/>"
                             "<material slot=\"*\" ids=\"red\"/></object>\n", 0);
-    char *xt = sample_of(c, "  <object name=\"a\"><model ids=\"ball\"/>"
+    char *xt = sample_of(c, "  <object name=\"a\"><model ids=\"sheet\"/>"
                             "<material slot=\"*\" ids=\"topo\"/></object>\n", 0);
-    sp__mesh m;
-    assert_int_equal(sp__mesh_primitive(SP_PRIMITIVE_SPHERE, 2.0f, &m), SP_OK);
-    uint64_t topo = 4 * ((uint64_t)m.vertex_count + m.triangle_count);
-    sp__mesh_free(&m);
+    const uint64_t nv = (SHEET_N + 1) * (SHEET_N + 1), nt = 2 * SHEET_N * SHEET_N;
+    const uint64_t topo = 4 * (nv + nt);
     const char *xml[3] = {xs, xb, xt};
     uint64_t held[3];
     sp_cache_stats cs;
@@ -984,9 +1036,10 @@ static void test_topology_cache_bytes(void **state)
         sp_frame_free(f);
     }
     assert_int_equal(cs.evictions, 0);
-    assert_int_equal(cs.hits, 1);            /* the sphere, in the third frame */
-    assert_true(held[1] > held[0]);          /* the cube */
-    assert_int_equal(held[2] - held[1], topo); /* the sphere's topology */
+    assert_int_equal(cs.loads, 2);
+    assert_int_equal(cs.hits, 1);              /* the sheet, in the third frame */
+    assert_true(held[1] > held[0]);            /* the cube */
+    assert_int_equal(held[2] - held[1], topo); /* the sheet's topology */
     /* Once computed, the topology stays: a fourth frame adds nothing. */
     sp_frame *f = load_on(c, r, xt);
     sp_renderer_cache_stats(r, &cs);
@@ -994,24 +1047,28 @@ static void test_topology_cache_bytes(void **state)
     sp_frame_free(f);
     sp_renderer_free(r);
 
-    opt.cache_bytes = held[1]; /* the sphere and the cube, without topology */
+    opt.cache_bytes = held[1] + topo / 2;
     assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    for (int i = 0; i < 2; i++)
+    uint64_t h[2];
+    for (int i = 0; i < 2; i++) {
         sp_frame_free(load_on(c, r, xml[i]));
-    sp_renderer_cache_stats(r, &cs);
+        sp_renderer_cache_stats(r, &cs);
+        h[i] = cs.bytes_held;
+    }
     assert_int_equal(cs.evictions, 0);
-    assert_int_equal(cs.bytes_held, held[1]);
+    assert_true(h[1] <= opt.cache_bytes);
     f = load_on(c, r, xt);
     sp_renderer_cache_stats(r, &cs);
-    assert_int_equal(cs.evictions, 1);       /* the cube */
-    assert_int_equal(cs.bytes_held, held[2] - (held[1] - held[0]));
+    assert_int_equal(cs.evictions, 1);         /* the cube */
+    assert_int_equal(cs.bytes_held, h[0] + topo);
     assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK); /* still renders */
     sp_frame_free(f);
-    /* The cube comes back: a load, and now the sphere (unpinned) goes. */
+    /* The cube comes back: a load, and now the sheet (unpinned) goes. */
     f = load_on(c, r, xb);
     sp_renderer_cache_stats(r, &cs);
     assert_int_equal(cs.loads, 3);
     assert_int_equal(cs.evictions, 2);
+    assert_true(cs.bytes_held > 0 && cs.bytes_held < h[0]); /* the cube alone */
     sp_frame_free(f);
     sp_renderer_free(r);
     free(xs);
