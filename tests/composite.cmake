@@ -23,3 +23,20 @@ add_test(NAME composite
                  $<TARGET_FILE:synthpipe_cli> ${CMAKE_CURRENT_BINARY_DIR}/composite
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(composite PROPERTIES TIMEOUT 900)
+# composite_post   tests/composite/test_composite_post.py: `synthpipe post` on
+#                  composite frames (the layers of the raw EXR read with
+#                  OpenImageIO, render then post byte for byte with the same
+#                  and with another <post> chain, the hook, refusals);
+#                  composite_post_blender: Blender 3.4 opens that EXR
+add_test(NAME composite_post
+         COMMAND ${SP_COMPOSITE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/composite/test_composite_post.py
+                 $<TARGET_FILE:synthpipe_cli> ${CMAKE_CURRENT_BINARY_DIR}/composite_post
+                 ${PROJECT_SOURCE_DIR} CompositePost)
+set_tests_properties(composite_post PROPERTIES TIMEOUT 900)
+if(SP_BLENDER_TESTS AND BLENDER)
+  add_test(NAME composite_post_blender
+           COMMAND ${SP_COMPOSITE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/composite/test_composite_post.py
+                   $<TARGET_FILE:synthpipe_cli> ${CMAKE_CURRENT_BINARY_DIR}/composite_post_blender
+                   ${PROJECT_SOURCE_DIR} --blender ${BLENDER} Blender)
+  set_tests_properties(composite_post_blender PROPERTIES LABELS blender TIMEOUT 600)
+endif()

@@ -28,9 +28,13 @@ const char cli_usage_post[] =
     "of each scene is the input.  OUT receives exactly what `synthpipe render`\n"
     "would have written for SCENES: the EXR (copied), the picture, the id PNGs, the\n"
     "JSON, _post.exr when the lens moves pixels, and OUT/coco_instances.json.\n"
+    "A scene with a <background> is composited again into its photo (read from\n"
+    "the database), with _composite.exr and _kitti.txt.\n"
     "A scene may differ from the rendered one only in its <post>.\n"
     "\n"
     "options:\n"
+    "  --composite-hook CMD  run CMD IMAGE MASK OUT on the composite of every scene\n"
+    "                  with a <background> (as `synthpipe render`)\n"
     "  --quiet         no progress or summary\n";
 
 static int same_dir(const char *a, const char *b)
@@ -42,14 +46,15 @@ static int same_dir(const char *a, const char *b)
 
 int cli_cmd_post(int argc, char **argv)
 {
-    const char *db_dir = NULL, *in_dir = NULL, *out_dir = NULL;
+    const char *db_dir = NULL, *in_dir = NULL, *out_dir = NULL, *hook = NULL;
     int quiet = 0;
     path_list inputs = {0}, scenes = {0};
     int rc = 0, lock_fd = -1;
     const cli_opt opts[] = {{"--db", CLI_STRING, .dest = &db_dir},
                             {"--in", CLI_STRING, .dest = &in_dir},
                             {"--out", CLI_STRING, .dest = &out_dir},
-                            {"--quiet", CLI_FLAG, .dest = &quiet}};
+                            {"--quiet", CLI_FLAG, .dest = &quiet},
+                            {"--composite-hook", CLI_STRING, .dest = &hook}};
     const cli_command cmd = {"post", cli_usage_post, opts, sizeof opts / sizeof *opts, CLI_ANY};
     if ((rc = cli_parse_into(&cmd, argc, argv, &inputs)) != CLI_GO)
         return rc;
@@ -95,7 +100,9 @@ int cli_cmd_post(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    if ((st = sp_coco_new(db, &coco)) != SP_OK || (st = sp_renderer_new(db, NULL, &r)) != SP_OK) {
+    sp_render_options ro = SP_RENDER_OPTIONS_DEFAULT;
+    ro.composite_hook = hook;
+    if ((st = sp_coco_new(db, &coco)) != SP_OK || (st = sp_renderer_new(db, &ro, &r)) != SP_OK) {
         fprintf(stderr, "synthpipe post: %s\n", sp_status_string(st));
         rc = 1;
         goto done;

@@ -661,7 +661,7 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
     size_t row4 = 4 * fs * f->width;
     /* Blender's multilayer names: VIEWLAYER.PASS.CHANNEL (docs/format-outputs.md) */
 #define VL VIEW_LAYER "."
-    sp__exr_channel ch[17 + CRYPTO_TYPES * CRYPTO_RANKS * 2] = {
+    sp__exr_channel ch[17 + SP__COMPOSITE_EXR_CHANNELS + CRYPTO_TYPES * CRYPTO_RANKS * 2] = {
         {VL "Combined.R", SP__EXR_HALF, f->beauty + 0, 4 * fs, row4},
         {VL "Combined.G", SP__EXR_HALF, f->beauty + 1, 4 * fs, row4},
         {VL "Combined.B", SP__EXR_HALF, f->beauty + 2, 4 * fs, row4},
@@ -685,6 +685,11 @@ static sp_status write_outputs(const sp_frame *f, const char *out_dir, const cha
         for (int k = 0; k < 3; k++)
             ch[nch++] = (sp__exr_channel){sc[k], SP__EXR_FLOAT, f->shadow + k, 3 * fs,
                                           3 * fs * f->width};
+    }
+    if (f->composite) {
+        /* what `synthpipe post` composites again from (composite.h) */
+        sp__composite_exr_channels(f, ch + nch);
+        nch += SP__COMPOSITE_EXR_CHANNELS;
     }
     /* header: Rec.709 primaries and D65 (the beauty is linear Rec.709), the
      * camera, the Cryptomatte metadata */

@@ -630,6 +630,24 @@ done:
     return st;
 }
 
+const char *const sp__composite_exr_names[SP__COMPOSITE_EXR_CHANNELS] = {
+    "ViewLayer.Objects.R", "ViewLayer.Objects.G", "ViewLayer.Objects.B", "ViewLayer.Objects.A"};
+
+void sp__composite_exr_channels(const sp_frame *f, sp__exr_channel *out)
+{
+    const sp__composite *c = f->composite;
+    const size_t fs = sizeof(float);
+    for (int k = 0; k < SP__COMPOSITE_EXR_CHANNELS; k++)
+        out[k] = (sp__exr_channel){sp__composite_exr_names[k], SP__EXR_HALF, c->fg + k, 4 * fs,
+                                   4 * fs * f->width};
+}
+
+float *sp__composite_fg_channel(sp_frame *f, int k, size_t *stride)
+{
+    *stride = 4;
+    return f->composite->fg + k;
+}
+
 sp_status sp__composite_write_exr(const sp_frame *f, const char *path, char **error)
 {
     const sp__composite *c = f->composite;

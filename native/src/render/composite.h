@@ -80,6 +80,26 @@ void sp__composite_normalize_row(struct sp_frame *f, uint32_t y, double inv);
  * passes with the visible labels; the scene's photometric <post> effects are
  * applied by the caller afterwards. */
 sp_status sp__composite_post(struct sp_frame *f);
+/* The layers the composite is redone from that the raw render's EXR (the
+ * frame's scene_NNNNNNNN.exr, outputs.c) holds besides its usual passes, so
+ * that `synthpipe post` (frame_rendered.c) can composite again: the objects
+ * over the transparent film, premultiplied RGBA, as half floats (what
+ * sp__composite_post takes of them), at the film's size (the EXR's data
+ * window).  The shadow ratio is the EXR's Shadow Catcher pass (float; 1
+ * everywhere without a catcher), the label passes are its own; the photo,
+ * its depth map and labels come from the database.  names[k] is channel k's
+ * name (docs/format-outputs.md#compositing-outputs). */
+#define SP__COMPOSITE_EXR_CHANNELS 4
+extern const char *const sp__composite_exr_names[SP__COMPOSITE_EXR_CHANNELS];
+/* The channels in sp__exr_write's terms, into out[0 .. SP__COMPOSITE_EXR_CHANNELS - 1]:
+ * sp__composite_exr_names[k], half, the film's fg. */
+struct sp__exr_channel;
+void sp__composite_exr_channels(const struct sp_frame *f, struct sp__exr_channel *out);
+/* Fill the film's fg from the EXR of a render (sp_frame_load_rendered):
+ * the caller reads the channels sp__composite_exr_names into these
+ * destinations (named channel k: data, stride). */
+float *sp__composite_fg_channel(struct sp_frame *f, int k, size_t *stride);
+
 /* The frame's _composite.exr (docs/format-outputs.md#compositing-outputs). */
 sp_status sp__composite_write_exr(const struct sp_frame *f, const char *path, char **error);
 /* The per-frame KITTI label file (docs/format-outputs.md#kitti-labels):

@@ -8,6 +8,12 @@
  * replaced by the EXR's; it is not path traced.  Its outputs are written
  * from the passes exactly as for a rendered frame, and its EXR is copied
  * byte for byte (sp_frame.source_exr, outputs.c).
+ *
+ * A frame with a <background> (composite.h) is composited again: the photo,
+ * its depth map and labels are loaded as for a render (sp__composite_load,
+ * through sp_frame_load), the objects over the transparent film and the
+ * shadow ratio are the EXR's (the layers outputs.c writes for it), and the
+ * composite runs when the frame is written, as for a render.
  */
 #include <inttypes.h>
 #include <math.h>
@@ -28,7 +34,7 @@ const char sp__exr_attr_overscan[] = "synthpipe/overscan";
 static sp_status read_passes(sp_frame *f, const char *exr, sp_diagnostics *diag)
 {
 #define VL "ViewLayer."
-    const sp__named_channel ch[] = {
+    sp__named_channel ch[14 + 3 + SP__COMPOSITE_EXR_CHANNELS] = {
         {VL "Combined.R", f->beauty + 0, 4}, {VL "Combined.G", f->beauty + 1, 4},
         {VL "Combined.B", f->beauty + 2, 4}, {VL "Combined.A", f->beauty + 3, 4},
         {VL "Depth.Z", f->depth, 1},         {VL "Normal.X", f->normal + 0, 3},
@@ -37,11 +43,40 @@ static sp_status read_passes(sp_frame *f, const char *exr, sp_diagnostics *diag)
         {VL "Albedo.B", f->albedo + 2, 3},   {VL "IndexOB.X", f->instance, 1},
         {VL "IndexClass.X", f->class_id, 1}, {VL "IndexMA.X", f->material, 1},
     };
+    size_t nch = 14;
+    if (f->ground_mode == SP__GROUND_CATCHER) {
+        /* the shadow ratio (1 without a catcher: film_alloc's) */
+        static const char *const sc[3] = {VL "Shadow Catcher.R", VL "Shadow Catcher.G",
+                                          VL "Shadow Catcher.B"};
+        for (int k = 0; k < 3; k++)
+            ch[nch++] = (sp__named_channel){sc[k], f->shadow + k, 3};
+    }
 #undef VL
+    if (f->composite) {
+        /* the objects over the transparent film (composite.h) */
+        for (int k = 0; k < SP__COMPOSITE_EXR_CHANNELS; k++) {
+            size_t stride = 0;
+            float *dst = sp__composite_fg_channel(f, k, &stride);
+            ch[nch++] = (sp__named_channel){sp__composite_exr_names[k], dst, stride};
+        }
+    }
     const char *const names[2] = {sp__exr_attr_render_key, sp__exr_attr_samples};
     char *values[2] = {NULL, NULL}, *err = NULL;
-    sp_status st = sp__image_read_named(exr, ch, sizeof ch / sizeof *ch, (int)f->width,
-                                        (int)f->height, names, 2, values, &err);
+    sp_status st = sp__image_read_named(exr, ch, nch, (int)f->width, (int)f->height, names, 2,
+                                        values, &err);
+    if (st == SP_ERROR_NOT_FOUND && f->composite) {
+        /* an EXR of a composite frame holds the layers the composite is
+         * redone from (renders before they were written do not) */
+        sp__diag_addf(diag, exr, 0,
+                      "%s: a frame with a <background> is composited again from the layers "
+                      "`synthpipe render` keeps in its EXR (the objects over the transparent "
+                      "film, ViewLayer.Objects.R .G .B .A): render the scene again",
+                      err && !strncmp(err, exr, strlen(exr)) && err[strlen(exr)] == ':'
+                          ? err + strlen(exr) + 2
+                          : err ? err : sp_status_string(st));
+        free(err);
+        return SP_ERROR_INVALID_INPUT;
+    }
     if (st != SP_OK) {
         sp__diag_addf(diag, exr, 0, "%s",
                       err && !strncmp(err, exr, strlen(exr)) && err[strlen(exr)] == ':'
@@ -114,11 +149,13 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
     sp_frame *f = NULL;
     if ((st = sp_frame_load(r, scene_path, diag, &f)) != SP_OK)
         return st;
-    if (f->composite) {
-        /* the EXR does not hold the objects over a transparent film */
+    if (f->composite &&
+        ((uint32_t)display[2] != f->out_width || (uint32_t)display[3] != f->out_height)) {
+        /* the photo fixes the image: no rescaled EXR serves it */
         sp__diag_addf(diag, scene_path, f->desc.background.line,
-                      "a scene with a <background> cannot be re-processed from its EXR: "
-                      "render it again");
+                      "<background>: the EXR %s is %dx%d pixels, the photo %ux%u: a frame "
+                      "with a background is re-processed only from an EXR of its photo's size",
+                      exr_path, display[2], display[3], f->out_width, f->out_height);
         sp_frame_free(f);
         return SP_ERROR_INVALID_INPUT;
     }
