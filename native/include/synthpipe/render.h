@@ -104,7 +104,10 @@ void sp_frame_free(sp_frame *frame);
  * (SP_ERROR_INVALID_ARGUMENT); the other
  * calls work as on a rendered frame, and sp_frame_write() writes exactly the
  * files a render of scene_path would have written (the EXR copied byte for
- * byte, the picture, labels and JSON through scene_path's <post>).
+ * byte, the picture, labels and JSON through scene_path's <post>).  A
+ * scene with a <background> is composited again (its photo, depth map and
+ * labels loaded from the database, the objects over the transparent film
+ * and the shadow ratio from the EXR; docs/compositing.md).
  * Problems (a bad scene file, a missing EXR or channel, an EXR of another
  * scene) go to diag and give SP_ERROR_INVALID_INPUT.  The frame keeps no
  * pointer to the arguments; free it with sp_frame_free(). */
