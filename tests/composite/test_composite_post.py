@@ -169,6 +169,15 @@ class CompositePost(unittest.TestCase):
             bg = json.load(f)["background"]
         self.assertGreater(bg["hidden_pixels"], 0)       # the depth map hid part of the cube
         self.assertIn("colour_statistics", bg)
+        # without a catcher (no Shadow Catcher pass: the ratio is 1)
+        text = tc.strip_ground(TEXT)
+        scene = write_scene(text, "no_catcher")
+        p, direct = tc.render(text, "post_no_catcher_render", scene_dir="post_scenes/no_catcher")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertNotIn("Shadow Catcher", exr_info(os.path.join(direct, "scene_00000000.exr")))
+        p, out = post(scene, direct, "post_no_catcher")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assert_same_files(direct, out)
 
     def test_c_other_chain(self):
         scene = write_scene(with_post(TEXT, NOISE_JPEG), "noisy")
