@@ -251,6 +251,16 @@ class CompositePost(unittest.TestCase):
                                 % (tc.W + 6, tc.H, tc.W, tc.H))
         finally:
             os.replace(keep, photo)
+        # an EXR of another size than the photo (the render's, resized)
+        small = os.path.join(WORK, "post_small_exr")
+        shutil.rmtree(small, ignore_errors=True)
+        os.makedirs(small)
+        subprocess.run(["oiiotool", os.path.join(RENDERED, "scene_00000000.exr"), "--resize",
+                        "%dx%d" % (tc.W // 2, tc.H // 2), "-o",
+                        os.path.join(small, "scene_00000000.exr")], check=True)
+        p, out = post(PLAIN, small, "post_small")
+        self.assert_refused(p, out, where, "is %dx%d pixels, the photo %dx%d: it was not rendered "
+                            "from this scene" % (tc.W // 2, tc.H // 2, tc.W, tc.H))
         # an EXR without the objects over the transparent film (as renders
         # before it was written): the EXR named, render again
         old = os.path.join(WORK, "post_old_exr")

@@ -151,10 +151,12 @@ sp_status sp_frame_load_rendered(sp_renderer *r, const char *scene_path, const c
         return st;
     if (f->composite &&
         ((uint32_t)display[2] != f->out_width || (uint32_t)display[3] != f->out_height)) {
-        /* the photo fixes the image: no rescaled EXR serves it */
+        /* the photo fixes the image (render --width/--height refuse such a
+         * frame): an EXR of another size was not rendered from this scene */
         sp__diag_addf(diag, scene_path, f->desc.background.line,
-                      "<background>: the EXR %s is %dx%d pixels, the photo %ux%u: a frame "
-                      "with a background is re-processed only from an EXR of its photo's size",
+                      "<background>: the EXR %s is %dx%d pixels, the photo %ux%u: it was not "
+                      "rendered from this scene (a frame with a background is rendered at its "
+                      "photo's size)",
                       exr_path, display[2], display[3], f->out_width, f->out_height);
         sp_frame_free(f);
         return SP_ERROR_INVALID_INPUT;
