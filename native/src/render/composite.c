@@ -30,10 +30,9 @@ void sp__composite_free(sp__composite *c)
 {
     if (!c)
         return;
-    free(c->photo);
-    free(c->depth);
-    sp_kitti_labels_free(c->kitti);
-    sp__coco_objects_free(c->coco, c->coco_count);
+    /* photo, depth, kitti and the objects' categories and masks are the
+     * cache's (composite.h); the frame's pins of them go with the frame */
+    free(c->coco);
     free(c->bg_sum);
     free(c->fg);
     free(c->out_fg);
@@ -43,7 +42,45 @@ void sp__composite_free(sp__composite *c)
     free(c);
 }
 
-/* --- loading --------------------------------------------------------------- */
+/* --- loading, through the renderer's cache --------------------------------- */
+
+/* Cached values (docs/renderer.md#resource-cache): an image as decoded, a
+ * label file as read.  Immutable once put. */
+typedef struct bg_image_res {
+    uint32_t width, height;
+    float *pixels;
+} bg_image_res;
+
+typedef struct bg_kitti_res {
+    sp_kitti_label *labels;
+    size_t count;
+} bg_kitti_res;
+
+typedef struct bg_coco_res {
+    sp__coco_object *objects;   /* every annotation of the image, class or not */
+    size_t count;
+} bg_coco_res;
+
+static void free_image_res(void *v)
+{
+    bg_image_res *r = v;
+    free(r->pixels);
+    free(r);
+}
+
+static void free_kitti_res(void *v)
+{
+    bg_kitti_res *r = v;
+    sp_kitti_labels_free(r->labels);
+    free(r);
+}
+
+static void free_coco_res(void *v)
+{
+    bg_coco_res *r = v;
+    sp__coco_objects_free(r->objects, r->count);
+    free(r);
+}
 
 /* A file of the background: inside the database folder, existing. */
 static char *bg_file(const sp_frame *f, const char *attr, const char *rel, sp_diagnostics *diag)
@@ -64,36 +101,225 @@ static char *bg_file(const sp_frame *f, const char *attr, const char *rel, sp_di
     return full;
 }
 
-/* Read an image of the background, of the scene's size; NULL after a report. */
-static float *bg_image(const sp_frame *f, const char *attr, const char *rel, sp_colorspace cs,
-                       int channels, sp_diagnostics *diag, sp_status *st)
+/* The cache key of a background file: what it is, how it was decoded
+ * (decoding, length-prefixed: it may hold any character), the file's size
+ * and modification time (a file changed on disk is another resource) and
+ * its whole path (last: never cut).  *size: the file's bytes. */
+static char *bg_key(const char *what, const char *decoding, const char *path, uint64_t *size)
+{
+    struct stat sb;
+    long long bytes = 0, sec = 0;
+    long nsec = 0;
+    if (stat(path, &sb) == 0) {
+        bytes = (long long)sb.st_size;
+        sec = (long long)sb.st_mtim.tv_sec;
+        nsec = (long)sb.st_mtim.tv_nsec;
+    }
+    *size = bytes > 0 ? (uint64_t)bytes : 0;
+    return sp__asprintf("background-%s:%zu:%s:%lld:%lld.%09ld:%s", what, strlen(decoding),
+                        decoding, bytes, sec, nsec, path);
+}
+
+/* The frame takes the pin of key the cache's get or put gave it. */
+static const void *bg_keep(sp_frame *f, const char *key, void *value, sp_status *st)
+{
+    sp_status s = SP_OK;
+    void *v = sp__frame_keep(f, key, value, &s);
+    if (!v)
+        *st = s;
+    return v;
+}
+
+/* An image of the background, of the scene's size, decoded as cs with
+ * channels channels, every value times scale (the depth map's metres per
+ * unit; 1 for the photo): from the cache, or read and put there.  NULL
+ * after a report. */
+static const float *bg_image(sp_frame *f, const char *attr, const char *rel, sp_colorspace cs,
+                             int channels, double scale, sp_diagnostics *diag, sp_status *st)
 {
     char *path = bg_file(f, attr, rel, diag);
     if (!path) {
         *st = SP_ERROR_INVALID_INPUT;
         return NULL;
     }
-    sp__image img = {0};
-    char *err = NULL;
-    sp_status s = sp__image_read_channels(path, cs, channels, &img, &err);
-    float *px = NULL;
-    if (s != SP_OK) {
-        sp__diag_addf(diag, f->desc.path, f->desc.background.line, "<background %s>: %s", attr,
-                      err ? err : sp_status_string(s));
-        *st = s == SP_ERROR_OUT_OF_MEMORY ? s : SP_ERROR_INVALID_INPUT;
-    } else if ((uint32_t)img.width != f->desc.width || (uint32_t)img.height != f->desc.height) {
-        sp__diag_addf(diag, f->desc.path, f->desc.background.line,
-                      "<background %s>: %s is %dx%d pixels, the scene's image is %ux%u", attr,
-                      path, img.width, img.height, f->desc.width, f->desc.height);
-        *st = SP_ERROR_INVALID_INPUT;
-    } else {
-        px = img.pixels;
-        img.pixels = NULL;
+    char decoding[64];
+    snprintf(decoding, sizeof decoding, "%s:%d:%.17g",
+             cs == SP_COLORSPACE_SRGB ? "srgb" : "linear", channels, scale);
+    uint64_t file_bytes = 0;
+    char *key = bg_key(attr, decoding, path, &file_bytes);
+    if (!key) {
+        free(path);
+        *st = SP_ERROR_OUT_OF_MEMORY;
+        return NULL;
     }
-    sp__image_free(&img);
-    free(err);
+    bg_image_res *res = sp__cache_get(f->renderer->cache, key);
+    const bg_image_res *got = NULL;
+    if (res) {
+        got = bg_keep(f, key, res, st);
+    } else {
+        sp__image img = {0};
+        char *err = NULL;
+        sp_status s = sp__image_read_channels(path, cs, channels, &img, &err);
+        if (s != SP_OK) {
+            sp__diag_addf(diag, f->desc.path, f->desc.background.line, "<background %s>: %s",
+                          attr, err ? err : sp_status_string(s));
+            *st = s == SP_ERROR_OUT_OF_MEMORY ? s : SP_ERROR_INVALID_INPUT;
+        } else if (!(res = malloc(sizeof *res))) {
+            *st = SP_ERROR_OUT_OF_MEMORY;
+        } else {
+            res->width = (uint32_t)img.width;
+            res->height = (uint32_t)img.height;
+            res->pixels = img.pixels;
+            img.pixels = NULL;
+            size_t n = (size_t)res->width * res->height * (size_t)channels;
+            for (size_t i = 0; scale != 1.0 && i < n; i++)
+                res->pixels[i] = (float)(res->pixels[i] * scale);
+            sp_status ps = sp__cache_put(f->renderer->cache, key, res,
+                                         n * sizeof *res->pixels + sizeof *res, file_bytes,
+                                         free_image_res);
+            if (ps == SP_OK)
+                got = bg_keep(f, key, res, st);
+            else
+                *st = ps;
+        }
+        sp__image_free(&img);
+        free(err);
+    }
+    const float *px = NULL;
+    if (got && (got->width != f->desc.width || got->height != f->desc.height)) {
+        sp__diag_addf(diag, f->desc.path, f->desc.background.line,
+                      "<background %s>: %s is %ux%u pixels, the scene's image is %ux%u", attr,
+                      path, got->width, got->height, f->desc.width, f->desc.height);
+        *st = SP_ERROR_INVALID_INPUT;
+    } else if (got) {
+        px = got->pixels;
+    }
+    free(key);
     free(path);
     return px;
+}
+
+/* The photo's KITTI label file, from the cache or read (problems as
+ * file:line). */
+static const bg_kitti_res *bg_kitti(sp_frame *f, sp_diagnostics *diag, sp_status *st)
+{
+    const sp__desc_background *b = &f->desc.background;
+    char *path = bg_file(f, "labels_file", b->labels_file, diag);
+    if (!path) {
+        *st = SP_ERROR_INVALID_INPUT;
+        return NULL;
+    }
+    uint64_t file_bytes = 0;
+    char *key = bg_key("kitti", "", path, &file_bytes);
+    const bg_kitti_res *got = NULL;
+    bg_kitti_res *res = key ? sp__cache_get(f->renderer->cache, key) : NULL;
+    if (!key) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+    } else if (res) {
+        got = bg_keep(f, key, res, st);
+    } else if (!(res = calloc(1, sizeof *res))) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+    } else {
+        sp_status s = sp_kitti_labels_read(path, diag, &res->labels, &res->count);
+        if (s != SP_OK) {
+            free_kitti_res(res);
+            *st = s == SP_ERROR_OUT_OF_MEMORY ? s : SP_ERROR_INVALID_INPUT;
+        } else {
+            size_t bytes = sizeof *res + res->count * sizeof *res->labels;
+            if ((s = sp__cache_put(f->renderer->cache, key, res, bytes, file_bytes,
+                                   free_kitti_res)) == SP_OK)
+                got = bg_keep(f, key, res, st);
+            else
+                *st = s;
+        }
+    }
+    free(key);
+    free(path);
+    return got;
+}
+
+/* The annotations of the photo's image in its COCO file, from the cache
+ * or read (problems as file:line).  The key holds the image's file_name
+ * and size: they decide what is read. */
+static const bg_coco_res *bg_coco(sp_frame *f, sp_diagnostics *diag, sp_status *st)
+{
+    const sp__desc_background *b = &f->desc.background;
+    char *path = bg_file(f, "labels_file", b->labels_file, diag);
+    if (!path) {
+        *st = SP_ERROR_INVALID_INPUT;
+        return NULL;
+    }
+    uint64_t file_bytes = 0;
+    char *decoding = sp__asprintf("%ux%u:%s", f->desc.width, f->desc.height, b->labels_image);
+    char *key = decoding ? bg_key("coco", decoding, path, &file_bytes) : NULL;
+    free(decoding);
+    const bg_coco_res *got = NULL;
+    bg_coco_res *res = key ? sp__cache_get(f->renderer->cache, key) : NULL;
+    if (!key) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+    } else if (res) {
+        got = bg_keep(f, key, res, st);
+    } else if (!(res = calloc(1, sizeof *res))) {
+        *st = SP_ERROR_OUT_OF_MEMORY;
+    } else {
+        char *err = NULL;
+        int eline = 0;
+        sp_status s = sp__coco_read_image(path, b->labels_image, f->desc.width, f->desc.height,
+                                          &res->objects, &res->count, &err, &eline);
+        if (s != SP_OK) {
+            sp__diag_addf(diag, path, eline, "%s", err ? err : sp_status_string(s));
+            free_coco_res(res);
+            *st = s == SP_ERROR_OUT_OF_MEMORY ? s : SP_ERROR_INVALID_INPUT;
+        } else {
+            size_t bytes = sizeof *res + res->count * sizeof *res->objects;
+            for (size_t i = 0; i < res->count; i++)
+                bytes += strlen(res->objects[i].category) + 1 +
+                         (res->objects[i].mask ? (size_t)f->desc.width * f->desc.height : 0);
+            if ((s = sp__cache_put(f->renderer->cache, key, res, bytes, file_bytes,
+                                   free_coco_res)) == SP_OK)
+                got = bg_keep(f, key, res, st);
+            else
+                *st = s;
+        }
+        free(err);
+    }
+    free(key);
+    free(path);
+    return got;
+}
+
+/* This frame's copy of the photo's COCO objects whose category is a
+ * database class (by name, case-insensitive, as the KITTI labels' types):
+ * the structs are the frame's, their category and mask the cache's. */
+static sp_status coco_objects_of(sp_frame *f, const bg_coco_res *res)
+{
+    sp__composite *c = f->composite;
+    const sp_database *db = f->renderer->db;
+    c->coco = calloc(res->count ? res->count : 1, sizeof *c->coco);
+    if (!c->coco)
+        return SP_ERROR_OUT_OF_MEMORY;
+    size_t kept = 0;
+    for (size_t i = 0; i < res->count; i++) {
+        sp__coco_object o = res->objects[i];
+        for (size_t k = 0; k < sp_database_class_count(db) && !o.has_class; k++)
+            if (strcasecmp(sp_database_class(db, k)->name, o.category) == 0) {
+                o.has_class = 1;
+                o.class_id = (uint32_t)sp_database_class(db, k)->id;
+                o.class_name = sp_database_class(db, k)->name;
+            }
+        if (o.has_class)
+            c->coco[kept++] = o;
+    }
+    c->coco_count = kept;
+    return SP_OK;
+}
+
+/* The first failure is what the load returns (out of memory or invalid
+ * input; every problem is reported). */
+static void worse(sp_status *worst, sp_status st)
+{
+    if (*worst == SP_OK && st != SP_OK)
+        *worst = st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT;
 }
 
 sp_status sp__composite_load(sp_frame *f, sp_diagnostics *diag)
@@ -115,63 +341,32 @@ sp_status sp__composite_load(sp_frame *f, sp_diagnostics *diag)
     c->width = f->desc.width;
     c->height = f->desc.height;
     sp_status st = SP_OK, worst = SP_OK;
-    c->photo = bg_image(f, "image", b->image, SP_COLORSPACE_SRGB, 3, diag, &st);
+    c->photo = bg_image(f, "image", b->image, SP_COLORSPACE_SRGB, 3, 1.0, diag, &st);
     if (!c->photo)
-        worst = st;
+        worse(&worst, st);
     if (b->depth) {
-        c->depth = bg_image(f, "depth", b->depth, SP_COLORSPACE_LINEAR, 1, diag, &st);
-        if (!c->depth && worst == SP_OK)
-            worst = st;
-        size_t n = (size_t)c->width * c->height;
-        for (size_t i = 0; c->depth && i < n; i++)
-            c->depth[i] = (float)(c->depth[i] * b->depth_scale);
+        st = SP_OK;
+        c->depth = bg_image(f, "depth", b->depth, SP_COLORSPACE_LINEAR, 1, b->depth_scale, diag,
+                            &st);
+        if (!c->depth)
+            worse(&worst, st);
     }
     if (b->labels == SP__LABELS_KITTI) {
-        char *path = bg_file(f, "labels_file", b->labels_file, diag);
-        if (!path)
-            worst = worst == SP_OK ? SP_ERROR_INVALID_INPUT : worst;
-        else if ((st = sp_kitti_labels_read(path, diag, &c->kitti, &c->kitti_count)) != SP_OK)
-            worst = worst == SP_OK ? (st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT)
-                                   : worst;
-        free(path);
-    } else if (b->labels == SP__LABELS_COCO) {
-        char *path = bg_file(f, "labels_file", b->labels_file, diag);
-        if (!path) {
-            worst = worst == SP_OK ? SP_ERROR_INVALID_INPUT : worst;
+        st = SP_OK;
+        const bg_kitti_res *k = bg_kitti(f, diag, &st);
+        if (k) {
+            c->kitti = k->labels;
+            c->kitti_count = k->count;
         } else {
-            char *err = NULL;
-            int eline = 0;
-            st = sp__coco_read_image(path, b->labels_image, c->width, c->height, &c->coco,
-                                     &c->coco_count, &err, &eline);
-            if (st != SP_OK) {
-                sp__diag_addf(diag, path, eline, "%s", err ? err : sp_status_string(st));
-                worst = worst == SP_OK ? (st == SP_ERROR_OUT_OF_MEMORY ? st
-                                                                      : SP_ERROR_INVALID_INPUT)
-                                       : worst;
-            }
-            free(err);
-            free(path);
-            /* keep the objects whose category is a database class (by name,
-             * case-insensitive), as the KITTI labels' types */
-            const sp_database *db = f->renderer->db;
-            size_t kept = 0;
-            for (size_t i = 0; i < c->coco_count; i++) {
-                sp__coco_object *o = &c->coco[i];
-                for (size_t k = 0; k < sp_database_class_count(db) && !o->has_class; k++)
-                    if (strcasecmp(sp_database_class(db, k)->name, o->category) == 0) {
-                        o->has_class = 1;
-                        o->class_id = (uint32_t)sp_database_class(db, k)->id;
-                        o->class_name = sp_database_class(db, k)->name;
-                    }
-                if (o->has_class) {
-                    c->coco[kept++] = *o;
-                } else {
-                    free(o->category);
-                    free(o->mask);
-                }
-            }
-            c->coco_count = kept;
+            worse(&worst, st);
         }
+    } else if (b->labels == SP__LABELS_COCO) {
+        st = SP_OK;
+        const bg_coco_res *o = bg_coco(f, diag, &st);
+        if (!o)
+            worse(&worst, st);
+        else if ((st = coco_objects_of(f, o)) != SP_OK)
+            worse(&worst, st);
     }
     if (worst != SP_OK)
         return worst;

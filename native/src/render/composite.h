@@ -41,11 +41,18 @@
 
 typedef struct sp__composite {
     uint32_t width, height;
-    float *photo;            /* 3 per pixel, linear */
-    float *depth;            /* 1 per pixel, metres (0, NaN, inf: unknown); NULL: none */
-    sp_kitti_label *kitti;   /* the photo's KITTI labels (labels="kitti"), or NULL */
+    /* the background's files, through the renderer's resource cache
+     * (sp__composite_load; docs/renderer.md#resource-cache): the values are
+     * the cache's, shared by every frame on the same photo and pinned while
+     * this frame lives; they are never modified (per-frame work copies) */
+    const float *photo;      /* 3 per pixel, linear */
+    const float *depth;      /* 1 per pixel, metres (0, NaN, inf: unknown); NULL: none */
+    const sp_kitti_label *kitti; /* the photo's KITTI labels (labels="kitti"), or NULL */
     size_t kitti_count;
-    sp__coco_object *coco;   /* the photo's COCO objects with a database class (labels="coco") */
+    /* the photo's COCO objects with a database class (labels="coco"): the
+     * array is the frame's (its visible / hidden fields are this frame's),
+     * each object's category and mask the cache's */
+    sp__coco_object *coco;
     size_t coco_count;
     double *bg_sum;          /* 3 per pixel: radiance of the samples that hit no object */
     float *fg;               /* 4 per pixel: the objects over a transparent film */
@@ -66,9 +73,11 @@ typedef struct sp__composite {
 struct sp_frame;
 struct sp_diagnostics;
 
-/* Load the background of f->desc (photo, depth map, labels), every problem
- * reported as scene:line; injects the background's distortion into the
- * frame's post parameters (so the amodal masks follow it). */
+/* Load the background of f->desc (photo, depth map, labels) through the
+ * renderer's cache (one load per file and decoding while the cache holds
+ * it), every problem reported as scene:line (a label file's as file:line);
+ * injects the background's distortion into the frame's post parameters (so
+ * the amodal masks follow it). */
 sp_status sp__composite_load(struct sp_frame *f, sp_diagnostics *diag);
 void sp__composite_free(sp__composite *c);
 /* (Re)allocate the composite's film for f's size (film_alloc). */

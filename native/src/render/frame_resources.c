@@ -59,6 +59,11 @@ static void *keep(sp_frame *f, const char *key, void *value, sp_status *st)
     return value;
 }
 
+void *sp__frame_keep(sp_frame *f, const char *key, void *value, sp_status *st)
+{
+    return keep(f, key, value, st);
+}
+
 static uint64_t file_size(const char *path)
 {
     FILE *fp = fopen(path, "rb");

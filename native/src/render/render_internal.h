@@ -208,6 +208,12 @@ const sp__model_res *sp__frame_load_model(sp_frame *f, const sp__desc_object *o,
 const sp__texture *sp__frame_load_texture(sp_frame *f, const sp_texture_ref *ref,
                                           sp_diagnostics *diag, sp_status *st);
 const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_status *st);
+/* A value the renderer's cache handed out pinned (sp__cache_get or _put
+ * under key) becomes the frame's: its pin is released by sp_frame_free.
+ * Returns value; NULL with *st = SP_ERROR_OUT_OF_MEMORY (the pin given
+ * back) when it cannot be recorded.  For the other resources of a frame
+ * (composite.c: the background's photo, depth map and labels). */
+void *sp__frame_keep(sp_frame *f, const char *key, void *value, sp_status *st);
 /* lights.c: the scene's lights in render form; the emitter entries (every
  * triangle of each object with an emitting slot) for next-event estimation. */
 void sp__frame_build_lights(sp_frame *f);
