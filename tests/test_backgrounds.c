@@ -300,12 +300,182 @@ static void image_sizes(void **state)
     clear_backgrounds();
 }
 
+/* COCO label files through sp_database_check_backgrounds and `synthpipe
+ * check` (the reader the composite uses, io/coco_read.c): one image per
+ * line, one annotation per line, so each problem's line is known. */
+#define COCO_HEAD                                                                      \
+    "{\"images\": [\n"                                                               \
+    "  {\"id\": 1, \"file_name\": \"a.png\", \"width\": 64, \"height\": 48},\n"           \
+    "  {\"id\": 2, \"file_name\": \"b.png\", \"width\": 64, \"height\": 48}],\n"          \
+    " \"categories\": [{\"id\": 3, \"name\": \"car\"}],\n"                              \
+    " \"annotations\": [\n"
+#define ANN_GOOD                                                                       \
+    "  {\"id\": 10, \"image_id\": 1, \"category_id\": 3, \"bbox\": [4, 5, 10, 8], "       \
+    "\"segmentation\": [[4, 5, 14, 5, 14, 13, 4, 13]]},\n"                              \
+    "  {\"id\": 11, \"image_id\": 1, \"category_id\": 3, \"bbox\": [0, 0, 64, 48], "       \
+    "\"segmentation\": {\"size\": [48, 64], \"counts\": [0, 3072]}},\n"                 \
+    "  {\"id\": 12, \"image_id\": 2, \"category_id\": 3, \"bbox\": [63.5, 47.5, 1, 1]}"
+#define COCO_BG(IMAGE)                                                                 \
+    HEAD_A CAM GROUND "  <labels coco=\"labels/instances.json\" image=\"" IMAGE "\"/>\n" \
+    "</background>\n"
+
+/* The labels file as given; the check refuses it with labels file:line
+ * and words, and names the background at its line 1. */
+static void expect_coco_bad(const char *json, int line, const char *words)
+{
+    put("labels/instances.json", json);
+    sp_database *db = NULL;
+    sp_diagnostics *d;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    assert_int_equal(sp_database_open(dir, d, &db), SP_OK);
+    assert_int_equal(sp_database_check_backgrounds(db, d), SP_ERROR_INVALID_INPUT);
+    char file[4200], bg[4200];
+    snprintf(file, sizeof file, "%s/labels/instances.json", dir);
+    snprintf(bg, sizeof bg, "%s/backgrounds/a.xml", dir);
+    int found = 0, named = 0;
+    for (size_t i = 0; i < sp_diagnostics_count(d); i++) {
+        found |= !strcmp(sp_diagnostics_file(d, i), file) && sp_diagnostics_line(d, i) == line &&
+                 strstr(sp_diagnostics_message(d, i), words) != NULL;
+        named |= !strcmp(sp_diagnostics_file(d, i), bg) && sp_diagnostics_line(d, i) == 1 &&
+                 strstr(sp_diagnostics_message(d, i),
+                        "background 'a': its COCO labels 'labels/instances.json'") != NULL;
+    }
+    if (!found || !named) {
+        fprintf(stderr, "wanted %s:%d: ...%s...; got:\n", file, line, words);
+        sp_diagnostics_print(d, stderr);
+    }
+    assert_true(found && named);
+    sp_database_free(db);
+    sp_diagnostics_free(d);
+    /* synthpipe check: the same line, exit 2 */
+    char *out = NULL;
+    char want[4400];
+    snprintf(want, sizeof want, "%s:%d: ", file, line);
+    assert_int_equal(check_cli(&out), 2);
+    if (!strstr(out, want) || !strstr(out, words))
+        fprintf(stderr, "synthpipe check said:\n%s\n", out);
+    assert_non_null(strstr(out, want));
+    assert_non_null(strstr(out, words));
+    free(out);
+}
+
+static void coco_labels_check(void **state)
+{
+    (void)state;
+    clear_backgrounds();
+    png("photos/a.png", 64, 48);
+    put("backgrounds/a.xml", COCO_BG("a.png"));
+    /* a good file: polygon, RLE, a box on the image's last pixel */
+    put("labels/instances.json", COCO_HEAD ANN_GOOD "]}\n");
+    sp_database *db = NULL;
+    sp_diagnostics *d;
+    assert_int_equal(sp_diagnostics_new(&d), SP_OK);
+    assert_int_equal(sp_database_open(dir, d, &db), SP_OK);
+    assert_int_equal(sp_database_check_backgrounds(db, d), SP_OK);
+    assert_int_equal(sp_diagnostics_count(d), 0);
+    sp_database_free(db);
+    sp_diagnostics_free(d);
+    char *out = NULL;
+    assert_int_equal(check_cli(&out), 0);
+    assert_non_null(strstr(out, "1 backgrounds,"));
+    free(out);
+
+    /* malformed JSON: Jansson's line */
+    expect_coco_bad(COCO_HEAD ANN_GOOD ",\n  {\"id\": 13,, }]}\n", 9, "not valid JSON");
+    /* not a COCO instances file: the root's line */
+    expect_coco_bad("\n\n{\"images\": []}\n", 3, "not a COCO instances file");
+    /* no image of the background's file_name: the "images" key's line */
+    put("backgrounds/a.xml", COCO_BG("c.png"));
+    expect_coco_bad(COCO_HEAD ANN_GOOD "]}\n", 1, "no image has the file_name \"c.png\"");
+    put("backgrounds/a.xml", COCO_BG("a.png"));
+    /* the image entry of another size: its line */
+    expect_coco_bad("{\"images\": [\n  {\"id\": 2, \"file_name\": \"b.png\", \"width\": 64, "
+                    "\"height\": 48},\n  {\"id\": 1, \"file_name\": \"a.png\", \"width\": 32, "
+                    "\"height\": 48}],\n \"categories\": [], \"annotations\": []}\n",
+                    3, "is 32x48 pixels, the photo 64x48");
+    /* a category that is not in the file: the annotation's line */
+    expect_coco_bad(COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 1, \"category_id\": 9, "
+                    "\"bbox\": [1, 1, 2, 2]}]}\n",
+                    9, "category_id 9 is not one of the file's categories");
+    /* a bbox outside the image (more than a pixel) */
+    expect_coco_bad(COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 1, \"category_id\": 3, "
+                    "\"bbox\": [60, 40, 6, 9.5]}]}\n",
+                    9, "bbox [60, 40, 6, 9.5] reaches outside the 64x48 image");
+    expect_coco_bad(COCO_HEAD "  {\"id\": 13, \"image_id\": 1, \"category_id\": 3, "
+                    "\"bbox\": [-1.5, 0, 6, 9]}]}\n",
+                    6, "reaches outside the 64x48 image");
+    /* an RLE of another size; an RLE whose counts do not cover the image */
+    expect_coco_bad(COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 1, \"category_id\": 3, "
+                    "\"bbox\": [0, 0, 1, 1], \"segmentation\": {\"size\": [64, 48], "
+                    "\"counts\": [0, 3072]}}]}\n",
+                    9, "the RLE's size is [64, 48], the image is 64x48");
+    expect_coco_bad(COCO_HEAD "  {\"id\": 13, \"image_id\": 1, \"category_id\": 3, "
+                    "\"bbox\": [0, 0, 1, 1], \"segmentation\": {\"size\": [48, 64], "
+                    "\"counts\": [5, 3000]}}]}\n",
+                    6, "the RLE counts cover 3005 pixels, the image has 3072");
+    /* a polygon drawn on a larger image */
+    expect_coco_bad(COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 1, \"category_id\": 3, "
+                    "\"bbox\": [4, 5, 10, 8], \"segmentation\": [[4, 5, 140, 5, 14, 13]]}]}\n",
+                    9, "the polygon point (140, 5) lies outside the 64x48 image");
+    /* an annotation of another image is not read for this one: b.png's
+     * bad box does not concern background a */
+    put("labels/instances.json", COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 2, "
+                                 "\"category_id\": 9, \"bbox\": [1, 1, 2, 2]}]}\n");
+    assert_int_equal(check_cli(&out), 0);
+    free(out);
+    /* two backgrounds on one file, the second's image has the bad
+     * annotation: only it is named (the file parsed once) */
+    put("backgrounds/b.xml", "<background id=\"b\" image=\"photos/a.png\" width=\"64\" "
+                             "height=\"48\">\n" CAM GROUND
+                             "  <labels coco=\"labels/instances.json\" image=\"b.png\"/>\n"
+                             "</background>\n");
+    assert_int_equal(check_cli(&out), 2);
+    assert_non_null(strstr(out, "instances.json:9: annotations[3] (id 13): category_id 9"));
+    assert_non_null(strstr(out, "b.xml:1: background 'b': its COCO labels"));
+    assert_null(strstr(out, "background 'a'"));
+    free(out);
+    clear_backgrounds();
+}
+
+/* A KITTI label file with a malformed line: sp_database_open reads it
+ * (the composite's reader, sp_kitti_labels_read), so `synthpipe check`
+ * names the label file's line and exits 2. */
+static void kitti_labels_check(void **state)
+{
+    (void)state;
+    clear_backgrounds();
+    png("photos/a.png", 64, 48);
+    put("label_2/a.txt",
+        "Car 0.00 0 -1.57 10.00 20.00 30.00 40.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n"
+        "Car 0.00 0 -1.57 10.00 20.00 30.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n");
+    put("backgrounds/a.xml", HEAD_A CAM GROUND "  <labels kitti=\"label_2/a.txt\"/>\n"
+                             "</background>\n");
+    char *out = NULL;
+    assert_int_equal(check_cli(&out), 2);
+    char want[4400];
+    snprintf(want, sizeof want, "%s/label_2/a.txt:2: ", dir);
+    if (!strstr(out, want))
+        fprintf(stderr, "synthpipe check said:\n%s\n", out);
+    assert_non_null(strstr(out, want));
+    assert_non_null(strstr(out, "a.xml:4: <labels kitti=\"label_2/a.txt\">: the label file is "
+                                "not usable"));
+    free(out);
+    /* the good line alone: ok */
+    put("label_2/a.txt",
+        "Car 0.00 0 -1.57 10.00 20.00 30.00 40.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n");
+    assert_int_equal(check_cli(&out), 0);
+    free(out);
+    clear_backgrounds();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(good_backgrounds),
         cmocka_unit_test(bad_backgrounds),
         cmocka_unit_test(image_sizes),
+        cmocka_unit_test(coco_labels_check),
+        cmocka_unit_test(kitti_labels_check),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

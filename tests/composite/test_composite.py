@@ -542,12 +542,17 @@ class Composite(unittest.TestCase):
         bad_poly = json.loads(good)
         bad_poly["annotations"][0]["segmentation"] = [[1, 2, 3]]
         half = good[:len(good) // 2]
+        # the line of each problem: the "images" key; the photo's image entry
+        images_line = good[:good.index('"images"')].count("\n") + 1
+        entry = good.rindex("{", 0, good.index('"file_name": "photo.exr"'))
+        entry_line = good[:entry].count("\n") + 1
         cases = [(half, "broken.json:%d: " % (half.count("\n") + 1), "not valid JSON"),
-                 (json.dumps(bad_rle), "broken.json: ", "the RLE counts cover more than"),
-                 (json.dumps(bad_poly), "broken.json: ", "at least 3 x, y pairs"),
-                 (good.replace('"photo.exr"', '"x.exr"'), "broken.json: ",
+                 (json.dumps(bad_rle), "broken.json:1: ", "the RLE counts cover more than"),
+                 (json.dumps(bad_poly), "broken.json:1: ", "at least 3 x, y pairs"),
+                 (good.replace('"photo.exr"', '"x.exr"'), "broken.json:%d: " % images_line,
                   'no image has the file_name "photo.exr"'),
-                 (good.replace('"width": %d' % W, '"width": 9'), "broken.json: ", "is 9x%d" % H)]
+                 (good.replace('"width": %d' % W, '"width": 9'), "broken.json:%d: " % entry_line,
+                  "is 9x%d" % H)]
         for i, (content, where, msg) in enumerate(cases):
             with open(path, "w", encoding="utf-8") as f:
                 f.write(content)

@@ -30,9 +30,14 @@ sp_status sp_image_size(const char *path, uint32_t *width, uint32_t *height,
 /*
  * sp_database_check_backgrounds - for every background of db
  * (backgrounds/ *.xml), its photo, depth map and occupancy map are read
- * (headers) and must be the declared width x height.  Every problem is
- * added to diag as the background file's "file:line: ..."; the status is
- * SP_ERROR_INVALID_INPUT when there was one, else SP_OK.
+ * (headers) and must be the declared width x height, and its COCO labels
+ * (<labels coco image>) are read as a render reads them (the image entry,
+ * every annotation of it, their categories, boxes and masks against the
+ * declared size; each COCO file parsed once).  Every problem is added to
+ * diag as the background file's "file:line: ..." (a label file's own
+ * problems first, as that file's "file:line: ..."); the status is
+ * SP_ERROR_INVALID_INPUT when there was one, SP_ERROR_OUT_OF_MEMORY, else
+ * SP_OK.  KITTI label files are read and checked by sp_database_open.
  */
 sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *diag);
 

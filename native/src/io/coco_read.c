@@ -27,7 +27,90 @@ typedef struct reader {
     uint32_t w, h;
     char *error;
     sp_status st;
+    /* where the problem is, for its line: root[at_key][at_index] (at_index
+     * < 0: root[at_key] itself; at_key NULL: the root) */
+    const char *at_key;
+    long at_index;
 } reader;
+
+/* The line (1-based) at which root[key] (index < 0) or root[key][index]
+ * begins in the JSON text s (key NULL: the root value); 0 when it is not
+ * there.  s is valid JSON (Jansson has parsed it), so a small scanner that
+ * skips strings and counts brackets and commas finds it.  Keys are
+ * compared as written (the COCO keys have no escapes). */
+static int json_line(const char *s, size_t n, const char *key, long index)
+{
+    int line = 1, depth = 0, expect_key = 0, elem_start = 0;
+    int state = 0;   /* 1: the key was read, 2: its ':', 3: inside its array */
+    long elem = 0;
+    size_t klen = key ? strlen(key) : 0;
+    for (size_t i = 0; i < n; i++) {
+        char ch = s[i];
+        if (ch == '\n') {
+            line++;
+            continue;
+        }
+        if (ch == ' ' || ch == '\t' || ch == '\r')
+            continue;
+        if (!key)
+            return line;
+        if (state == 2) {   /* the value of root[key] starts here */
+            if (index < 0)
+                return line;
+            if (ch != '[')
+                return 0;
+            state = 3;
+            depth++;
+            elem_start = 1;
+            continue;
+        }
+        if (state == 3 && depth == 2 && elem_start) {
+            if (ch == ']')
+                return 0;
+            if (elem == index)
+                return line;
+            elem_start = 0;
+        }
+        if (ch == '"') {
+            size_t j = i + 1;
+            while (j < n && s[j] != '"')
+                j += s[j] == '\\' ? 2 : 1;
+            if (depth == 1 && expect_key && state == 0 && j - i - 1 == klen &&
+                memcmp(s + i + 1, key, klen) == 0)
+                state = 1;
+            expect_key = 0;
+            i = j;
+            continue;
+        }
+        switch (ch) {
+        case '{':
+        case '[':
+            depth++;
+            expect_key = depth == 1 && ch == '{';
+            break;
+        case '}':
+        case ']':
+            depth--;
+            if (state == 3 && depth < 2)
+                return 0;
+            break;
+        case ',':
+            expect_key = depth == 1;
+            if (state == 3 && depth == 2) {
+                elem++;
+                elem_start = 1;
+            }
+            break;
+        case ':':
+            if (depth == 1 && state == 1)
+                state = 2;
+            break;
+        default:
+            break;
+        }
+    }
+    return 0;
+}
 
 static int fail(reader *r, const char *fmt, ...) SP__PRINTF(2, 3);
 static int fail(reader *r, const char *fmt, ...)
@@ -73,6 +156,14 @@ static int polygon(reader *r, const json_t *poly, const char *where, uint8_t *ma
         else
             v[i] = json_number_value(e);
     }
+    /* every point on the image, within the tolerance (else the polygon
+     * was drawn on an image of another size) */
+    const double tol = SP__COCO_EDGE_TOLERANCE;
+    for (size_t i = 0; i < nv && rc == 0; i++)
+        if (v[2 * i] < -tol || v[2 * i] > r->w + tol || v[2 * i + 1] < -tol ||
+            v[2 * i + 1] > r->h + tol)
+            rc = fail(r, "%s: the polygon point (%.9g, %.9g) lies outside the %ux%u image",
+                      where, v[2 * i], v[2 * i + 1], r->w, r->h);
     /* only the rows the polygon spans */
     double ymin = INFINITY, ymax = -INFINITY;
     for (size_t i = 0; i < nv && rc == 0; i++) {
@@ -261,6 +352,11 @@ static int annotation(reader *r, const json_t *a, size_t index, const json_t *ca
     for (size_t k = 0; k < 4; k++)
         if (number(json_array_get(bb, k), &o->bbox[k]) != 0 || (k >= 2 && o->bbox[k] < 0))
             return fail(r, "%s: bbox is not [x, y, width, height] of finite numbers", where);
+    const double tol = SP__COCO_EDGE_TOLERANCE;
+    if (o->bbox[0] < -tol || o->bbox[1] < -tol || o->bbox[0] + o->bbox[2] > r->w + tol ||
+        o->bbox[1] + o->bbox[3] > r->h + tol)
+        return fail(r, "%s: bbox [%.9g, %.9g, %.9g, %.9g] reaches outside the %ux%u image",
+                    where, o->bbox[0], o->bbox[1], o->bbox[2], o->bbox[3], r->w, r->h);
     const json_t *area = json_object_get(a, "area");
     if (area && number(area, &o->area) != 0)
         return fail(r, "%s: area is not a number", where);
@@ -294,12 +390,24 @@ static int annotation(reader *r, const json_t *a, size_t index, const json_t *ca
     return 0;
 }
 
-sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t width,
-                              uint32_t height, sp__coco_object **objects, size_t *count,
-                              char **error, int *line)
+struct sp__coco_file {
+    char *data;     /* the text (lines of problems) */
+    size_t len;
+    json_t *root;
+};
+
+void sp__coco_file_close(sp__coco_file *f)
 {
-    *objects = NULL;
-    *count = 0;
+    if (!f)
+        return;
+    json_decref(f->root);
+    free(f->data);
+    free(f);
+}
+
+sp_status sp__coco_file_open(const char *path, sp__coco_file **out, char **error, int *line)
+{
+    *out = NULL;
     *error = NULL;
     *line = 0;
     struct stat sb;
@@ -312,22 +420,53 @@ sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t 
                               (long long)sb.st_size, SP__COCO_MAX_BYTES);
         return SP_ERROR_INVALID_INPUT;
     }
-    char *data = NULL;
-    size_t len = 0;
-    sp_status st = sp__read_file(path, &data, &len);
+    sp__coco_file *f = calloc(1, sizeof *f);
+    if (!f)
+        return SP_ERROR_OUT_OF_MEMORY;
+    sp_status st = sp__read_file(path, &f->data, &f->len);
     if (st != SP_OK) {
+        free(f);
         *error = sp__asprintf("cannot read it: %s", sp_status_string(st));
         return st == SP_ERROR_OUT_OF_MEMORY ? st : SP_ERROR_INVALID_INPUT;
     }
     json_error_t je;
-    json_t *root = json_loadb(data, len, JSON_REJECT_DUPLICATES, &je);
-    free(data);
-    if (!root) {
+    f->root = json_loadb(f->data, f->len, JSON_REJECT_DUPLICATES, &je);
+    if (!f->root) {
+        sp__coco_file_close(f);
         *line = je.line > 0 ? je.line : 0;
         *error = sp__asprintf("not valid JSON (column %d): %s", je.column, je.text);
         return *error ? SP_ERROR_INVALID_INPUT : SP_ERROR_OUT_OF_MEMORY;
     }
-    reader r = {width, height, NULL, SP_OK};
+    *out = f;
+    return SP_OK;
+}
+
+sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t width,
+                              uint32_t height, sp__coco_object **objects, size_t *count,
+                              char **error, int *line)
+{
+    *objects = NULL;
+    *count = 0;
+    sp__coco_file *f = NULL;
+    sp_status st = sp__coco_file_open(path, &f, error, line);
+    if (st != SP_OK)
+        return st;
+    st = sp__coco_file_image(f, file_name, width, height, objects, count, error, line);
+    sp__coco_file_close(f);
+    return st;
+}
+
+sp_status sp__coco_file_image(const sp__coco_file *f, const char *file_name, uint32_t width,
+                              uint32_t height, sp__coco_object **objects, size_t *count,
+                              char **error, int *line)
+{
+    *objects = NULL;
+    *count = 0;
+    *error = NULL;
+    *line = 0;
+    const json_t *root = f->root;
+    reader r = {width, height, NULL, SP_OK, NULL, -1};
+    long img_index = -1;
     sp__coco_object *o = NULL;
     size_t n = 0;
     const json_t *images = json_object_get(root, "images"),
@@ -343,13 +482,18 @@ sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t 
         const json_t *e = json_array_get(images, i);
         const char *fn = json_string_value(json_object_get(e, "file_name"));
         if (fn && strcmp(fn, file_name) == 0) {
+            r.at_key = "images";
+            r.at_index = (long)i;
             if (img) {
                 fail(&r, "two images have the file_name \"%s\"", file_name);
                 goto done;
             }
             img = e;
+            img_index = (long)i;
         }
     }
+    r.at_key = "images";
+    r.at_index = img_index;
     if (!img) {
         fail(&r, "no image has the file_name \"%s\"", file_name);
         goto done;
@@ -393,6 +537,8 @@ sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t 
     for (size_t i = 0; i < json_array_size(anns); i++) {
         const json_t *a = json_array_get(anns, i);
         const json_t *aid = json_object_get(a, "image_id");
+        r.at_key = "annotations";
+        r.at_index = (long)i;
         if (!json_is_object(a) || !json_is_integer(aid)) {
             fail(&r, "annotations[%zu]: not an object with an integer image_id", i);
             goto done;
@@ -403,8 +549,9 @@ sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t 
             goto done;
     }
 done:
-    json_decref(root);
     if (r.st != SP_OK) {
+        if (r.error)
+            *line = json_line(f->data, f->len, r.at_key, r.at_index);
         sp__coco_objects_free(o, n);
         *error = r.error;
         return r.st;

@@ -49,13 +49,42 @@ typedef struct sp__coco_object {
     const char *class_name;        /* the database's */
 } sp__coco_object;
 
+/* A bbox or polygon point may reach this many pixels beyond the image's
+ * edges (boxes computed from polygons overshoot by fractions of a pixel);
+ * further out, the annotation is refused (labels of an image of another
+ * size). */
+#define SP__COCO_EDGE_TOLERANCE 1.0
+
 /* Read the annotations of the image whose file_name is file_name from the
  * COCO file path.  The image's width and height must be width x height.
- * On a bad file: SP_ERROR_INVALID_INPUT with *error (owned) "what is wrong"
- * and *line its line in the file (0 when Jansson gives none). */
+ * Refused (SP_ERROR_INVALID_INPUT with *error, owned, "what is wrong" and
+ * *line its line in the file): a file that cannot be read or is larger
+ * than SP__COCO_MAX_BYTES (line 0), invalid JSON (Jansson's line), no
+ * "images" / "annotations" / "categories" arrays (the root's line), no image
+ * or two images of that file_name (the "images" key's line; the second
+ * image's), an image without integer id, width, height or of another size
+ * (the image's line), and for each annotation of the image (its line): no
+ * integer image_id or category_id, a category_id that is not one of the
+ * file's categories, a bbox that is not 4 finite numbers (w, h >= 0) or
+ * reaches more than SP__COCO_EDGE_TOLERANCE outside the image, a bad area
+ * or iscrowd, a polygon of fewer than 3 points or with a point outside the
+ * image (same tolerance), an RLE whose size is not [height, width] or whose
+ * counts do not cover the image exactly.  The composite
+ * (render/composite.c) and `synthpipe check` (sp_database_check_backgrounds)
+ * read with it. */
 sp_status sp__coco_read_image(const char *path, const char *file_name, uint32_t width,
                               uint32_t height, sp__coco_object **objects, size_t *count,
                               char **error, int *line);
 void sp__coco_objects_free(sp__coco_object *objects, size_t count);
+
+/* The same in two steps, to read several images of one file parsing it
+ * once (`synthpipe check`): open (the file-level refusals above), then the
+ * image (the others); close frees it. */
+typedef struct sp__coco_file sp__coco_file;
+sp_status sp__coco_file_open(const char *path, sp__coco_file **out, char **error, int *line);
+sp_status sp__coco_file_image(const sp__coco_file *file, const char *file_name, uint32_t width,
+                              uint32_t height, sp__coco_object **objects, size_t *count,
+                              char **error, int *line);
+void sp__coco_file_close(sp__coco_file *file);
 
 #endif

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "io/coco_read.h"
 #include "io/image_io.h"
 #include "synthpipe/images.h"
 
@@ -35,6 +36,99 @@ sp_status sp_image_size(const char *path, uint32_t *width, uint32_t *height,
     *width = (uint32_t)w;
     *height = (uint32_t)h;
     return SP_OK;
+}
+
+typedef struct coco_bg {
+    const char *file;   /* its labels file */
+    size_t index;       /* the background */
+} coco_bg;
+
+/* COCO backgrounds by labels file, then by index (each file parsed once). */
+static int by_labels_file(const void *a, const void *b)
+{
+    const coco_bg *x = a, *y = b;
+    int c = strcmp(x->file, y->file);
+    return c ? c : (x->index > y->index) - (x->index < y->index);
+}
+
+/* The COCO labels of every background that has them, read as the composite
+ * reads them (io/coco_read.c, the background's size): problems as the
+ * label file's file:line, then the background's file:line naming them.
+ * Returns 1 when there was a problem, -1 out of memory. */
+static int check_coco_labels(const sp_database *db, sp_diagnostics *diag)
+{
+    size_t nb = sp_database_background_count(db), n = 0;
+    coco_bg *idx = malloc((nb ? nb : 1) * sizeof *idx);
+    if (!idx)
+        return -1;
+    for (size_t i = 0; i < nb; i++) {
+        const sp_background_info *b = sp_database_background(db, i);
+        if (b->labels == SP_BACKGROUND_LABELS_COCO && b->labels_file && b->labels_image)
+            idx[n++] = (coco_bg){b->labels_file, i};
+    }
+    qsort(idx, n, sizeof *idx, by_labels_file);
+    int bad = 0;
+    sp__coco_file *file = NULL;
+    const char *open_rel = NULL;   /* the file of `file` (or of its failure) */
+    char *full = NULL, *err = NULL;
+    int line = 0;
+    sp_status open_st = SP_OK;
+    for (size_t k = 0; k < n && bad >= 0; k++) {
+        const sp_background_info *b = sp_database_background(db, idx[k].index);
+        int first = !open_rel || strcmp(open_rel, b->labels_file) != 0;
+        if (first) {
+            sp__coco_file_close(file);
+            file = NULL;
+            free(full);
+            free(err);
+            err = NULL;
+            open_rel = b->labels_file;
+            if (!(full = sp__path_join(sp_database_dir(db), b->labels_file))) {
+                bad = -1;
+                break;
+            }
+            open_st = sp__coco_file_open(full, &file, &err, &line);
+            if (open_st == SP_ERROR_OUT_OF_MEMORY) {
+                bad = -1;
+                break;
+            }
+            if (open_st != SP_OK)
+                sp__diag_addf(diag, full, line, "%s", err ? err : sp_status_string(open_st));
+        }
+        if (open_st != SP_OK) {
+            sp__diag_addf(diag, b->source_file, b->source_line,
+                          "background '%s': its COCO labels '%s' are not usable (see above)",
+                          b->id, b->labels_file);
+            bad = 1;
+            continue;
+        }
+        sp__coco_object *objs = NULL;
+        size_t count = 0;
+        char *why = NULL;
+        int wline = 0;
+        sp_status st = sp__coco_file_image(file, b->labels_image, b->width, b->height, &objs,
+                                           &count, &why, &wline);
+        sp__coco_objects_free(objs, count);
+        if (st == SP_ERROR_OUT_OF_MEMORY) {
+            free(why);
+            bad = -1;
+            break;
+        }
+        if (st != SP_OK) {
+            sp__diag_addf(diag, full, wline, "%s", why ? why : sp_status_string(st));
+            sp__diag_addf(diag, b->source_file, b->source_line,
+                          "background '%s': its COCO labels '%s' (image \"%s\") are not usable "
+                          "(see above)",
+                          b->id, b->labels_file, b->labels_image);
+            bad = 1;
+        }
+        free(why);
+    }
+    sp__coco_file_close(file);
+    free(full);
+    free(err);
+    free(idx);
+    return bad;
 }
 
 sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *diag)
@@ -74,7 +168,10 @@ sp_status sp_database_check_backgrounds(const sp_database *db, sp_diagnostics *d
             free(why);
         }
     }
-    return bad ? SP_ERROR_INVALID_INPUT : SP_OK;
+    int labels = check_coco_labels(db, diag);
+    if (labels < 0)
+        return SP_ERROR_OUT_OF_MEMORY;
+    return bad || labels ? SP_ERROR_INVALID_INPUT : SP_OK;
 }
 
 /* Integer files: the first channel's values as stored (a 16-bit depth PNG in
