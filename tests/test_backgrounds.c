@@ -7,7 +7,13 @@
  * (missing calibration, zero focal length, a trajectory outside the image,
  * no ground, an unknown lighting environment, unusable KITTI files); the
  * images against their declared size (sp_database_check_backgrounds and
- * synthpipe check: exit 2 for a depth map of another size).
+ * synthpipe check: exit 2 for a depth map of another size); the label files
+ * read by the check with the composite's readers: a good COCO file, and
+ * each refusal at its line in the label file (bad JSON, not a COCO file,
+ * no image entry of the name, an entry of another size, an unknown
+ * category, a bbox outside the image, an RLE of another size or coverage,
+ * a polygon point outside the image), a file shared by two backgrounds,
+ * a KITTI file with a malformed line.
  */
 #include <setjmp.h>
 #include <stdarg.h>
