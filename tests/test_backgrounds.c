@@ -315,7 +315,7 @@ static void image_sizes(void **state)
  * and words, and names the background at its line 1. */
 static void expect_coco_bad(const char *json, int line, const char *words)
 {
-    put("labels/instances.json", json);
+    tu_put(dir, "labels/instances.json", json);
     sp_database *db = NULL;
     sp_diagnostics *d;
     assert_int_equal(sp_diagnostics_new(&d), SP_OK);
@@ -356,9 +356,9 @@ static void coco_labels_check(void **state)
     (void)state;
     clear_backgrounds();
     png("photos/a.png", 64, 48);
-    put("backgrounds/a.xml", COCO_BG("a.png"));
+    tu_put(dir, "backgrounds/a.xml", COCO_BG("a.png"));
     /* a good file: polygon, RLE, a box on the image's last pixel */
-    put("labels/instances.json", COCO_HEAD ANN_GOOD "]}\n");
+    tu_put(dir, "labels/instances.json", COCO_HEAD ANN_GOOD "]}\n");
     sp_database *db = NULL;
     sp_diagnostics *d;
     assert_int_equal(sp_diagnostics_new(&d), SP_OK);
@@ -377,9 +377,9 @@ static void coco_labels_check(void **state)
     /* not a COCO instances file: the root's line */
     expect_coco_bad("\n\n{\"images\": []}\n", 3, "not a COCO instances file");
     /* no image of the background's file_name: the "images" key's line */
-    put("backgrounds/a.xml", COCO_BG("c.png"));
+    tu_put(dir, "backgrounds/a.xml", COCO_BG("c.png"));
     expect_coco_bad(COCO_HEAD ANN_GOOD "]}\n", 1, "no image has the file_name \"c.png\"");
-    put("backgrounds/a.xml", COCO_BG("a.png"));
+    tu_put(dir, "backgrounds/a.xml", COCO_BG("a.png"));
     /* the image entry of another size: its line */
     expect_coco_bad("{\"images\": [\n  {\"id\": 2, \"file_name\": \"b.png\", \"width\": 64, "
                     "\"height\": 48},\n  {\"id\": 1, \"file_name\": \"a.png\", \"width\": 32, "
@@ -411,13 +411,13 @@ static void coco_labels_check(void **state)
                     9, "the polygon point (140, 5) lies outside the 64x48 image");
     /* an annotation of another image is not read for this one: b.png's
      * bad box does not concern background a */
-    put("labels/instances.json", COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 2, "
+    tu_put(dir, "labels/instances.json", COCO_HEAD ANN_GOOD ",\n  {\"id\": 13, \"image_id\": 2, "
                                  "\"category_id\": 9, \"bbox\": [1, 1, 2, 2]}]}\n");
     assert_int_equal(check_cli(&out), 0);
     free(out);
     /* two backgrounds on one file, the second's image has the bad
      * annotation: only it is named (the file parsed once) */
-    put("backgrounds/b.xml", "<background id=\"b\" image=\"photos/a.png\" width=\"64\" "
+    tu_put(dir, "backgrounds/b.xml", "<background id=\"b\" image=\"photos/a.png\" width=\"64\" "
                              "height=\"48\">\n" CAM GROUND
                              "  <labels coco=\"labels/instances.json\" image=\"b.png\"/>\n"
                              "</background>\n");
@@ -437,10 +437,10 @@ static void kitti_labels_check(void **state)
     (void)state;
     clear_backgrounds();
     png("photos/a.png", 64, 48);
-    put("label_2/a.txt",
+    tu_put(dir, "label_2/a.txt",
         "Car 0.00 0 -1.57 10.00 20.00 30.00 40.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n"
         "Car 0.00 0 -1.57 10.00 20.00 30.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n");
-    put("backgrounds/a.xml", HEAD_A CAM GROUND "  <labels kitti=\"label_2/a.txt\"/>\n"
+    tu_put(dir, "backgrounds/a.xml", HEAD_A CAM GROUND "  <labels kitti=\"label_2/a.txt\"/>\n"
                              "</background>\n");
     char *out = NULL;
     assert_int_equal(check_cli(&out), 2);
@@ -453,7 +453,7 @@ static void kitti_labels_check(void **state)
                                 "not usable"));
     free(out);
     /* the good line alone: ok */
-    put("label_2/a.txt",
+    tu_put(dir, "label_2/a.txt",
         "Car 0.00 0 -1.57 10.00 20.00 30.00 40.00 1.50 1.60 3.90 -4.00 1.60 12.00 -1.50\n");
     assert_int_equal(check_cli(&out), 0);
     free(out);
