@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "render/shader/closure.h"
+#include "render/shader/microfacet_multi.h"
 
 #define INV_PI 0.31830988618379067f
 
@@ -168,8 +169,40 @@ static float side_eta(const sp__closure *c, int flipped)
     return flipped ? 1.0f / ior : ior;
 }
 
-/* f and pdf of the non-delta part of closure c, local directions. */
-static sp__v3 closure_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *pdf)
+/* The walk's random numbers for closure k of a mixture with seed `seed`
+ * and two more words (wi or the sample's u). */
+static sp__mf_rng walk_rng(uint32_t seed, int k, uint32_t a, uint32_t b)
+{
+    sp__mf_rng r = {sp__mf_seed(seed, (uint32_t)k, a, b)};
+    return r;
+}
+
+/* Multiscatter GGX: f |cos wi| (an estimate) and Cycles' pdf; local, wo.z > 0
+ * (mirrored to the viewer's side), eta seen from wo. */
+static float multi_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float eta, sp__mf_rng *rng,
+                        float *pdf, sp__v3 *fcos)
+{
+    *fcos = sp__v3_make(0, 0, 0);
+    if (c->type == SP__CL_GLOSSY) {
+        if (wi.z <= 0)
+            return *pdf = 0;
+        *pdf = sp__mf_glossy_pdf(wo, wi, c->ax, c->ay);
+        if (!(*pdf > 0))
+            return *pdf = 0;
+        *fcos = sp__mf_glossy_eval(wo, wi, c->ax, c->ay, c->color, NULL, rng);
+    } else {
+        *pdf = sp__mf_glass_pdf(wo, wi, c->ax, eta);
+        if (!(*pdf > 0) || !isfinite(*pdf))
+            return *pdf = 0;
+        *fcos = sp__mf_glass_eval(wo, wi, c->ax, eta, c->color, NULL, rng);
+    }
+    return *pdf;
+}
+
+/* f and pdf of the non-delta part of closure c, local directions; seed:
+ * the walk's for a Multiscatter GGX closure. */
+static sp__v3 closure_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *pdf, uint32_t seed,
+                           int k)
 {
     sp__v3 zero = sp__v3_make(0, 0, 0);
     *pdf = 0;
@@ -222,29 +255,38 @@ static sp__v3 closure_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *pd
         break;
     }
     case SP__CL_GLOSSY:
+    case SP__CL_GLASS:
         if (c->dist == SP__MF_SHARP)
             return zero;
-        f = mf_reflect_eval(c, wo, wi, pdf);
+        if (c->multi) {
+            sp__mf_rng rng =
+                walk_rng(seed, k, sp__mf_float_bits(wi.x) ^ (sp__mf_float_bits(wi.y) * 0x9e3779b1u),
+                         sp__mf_float_bits(wi.z) ^ (sp__mf_float_bits(wo.z) * 0x85ebca77u));
+            sp__v3 fc;
+            multi_eval(c, wo, wi, side_eta(c, flipped), &rng, pdf, &fc);
+            return sp__v3_scale(sp__v3_mul(c->weight, fc), 1.0f / fabsf(wi.z));
+        }
+        if (c->type == SP__CL_GLOSSY) {
+            f = mf_reflect_eval(c, wo, wi, pdf);
+            break;
+        }
+        {
+            /* the glass closure is two closures in Cycles (reflection weight F,
+             * refraction 1 - F), sampled by their weights; together here */
+            float eta = side_eta(c, flipped);
+            float F = sp__fresnel_dielectric(wo.z, eta);
+            float pr, pt;
+            float fr = mf_reflect_eval(c, wo, wi, &pr);
+            float ft = mf_refract_eval(c, wo, wi, eta, &pt);
+            f = F * fr + (1.0f - F) * ft;
+            *pdf = F * pr + (1.0f - F) * pt;
+        }
         break;
     case SP__CL_REFRACTION:
         if (c->dist == SP__MF_SHARP)
             return zero;
         f = mf_refract_eval(c, wo, wi, side_eta(c, flipped), pdf);
         break;
-    case SP__CL_GLASS: {
-        if (c->dist == SP__MF_SHARP)
-            return zero;
-        /* the glass closure is two closures in Cycles (reflection weight F,
-         * refraction 1 - F), sampled by their weights; together here */
-        float eta = side_eta(c, flipped);
-        float F = sp__fresnel_dielectric(wo.z, eta);
-        float pr, pt;
-        float fr = mf_reflect_eval(c, wo, wi, &pr);
-        float ft = mf_refract_eval(c, wo, wi, eta, &pt);
-        f = F * fr + (1.0f - F) * ft;
-        *pdf = F * pr + (1.0f - F) * pt;
-        break;
-    }
     default:
         return zero;
     }
@@ -252,10 +294,12 @@ static sp__v3 closure_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *pd
 }
 
 /* Sample closure c; returns f|cos|/pdf of this closure alone for a delta
- * sample (*delta = 1), else the direction only (value ignored, *delta 0).
- * 0 weight and *ok = 0 on failure. */
+ * sample (*delta = 1), else the direction only (value ignored, *delta 0),
+ * except for a Multiscatter GGX closure: the walk's throughput, and *dpdf
+ * its pdf (Cycles' approximation).  0 weight and *ok = 0 on failure. */
 static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], sp__v3 *wi,
-                             int *delta, unsigned *flags, float *dpdf, int *ok)
+                             int *delta, unsigned *flags, float *dpdf, int *ok, uint32_t seed,
+                             int k)
 {
     sp__v3 zero = sp__v3_make(0, 0, 0);
     *ok = 0;
@@ -282,6 +326,30 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
         return zero;
     sp__v3 w = zero, d;
     *flags = 0;
+    if (c->multi && c->dist != SP__MF_SHARP) {
+        /* Multiscatter GGX: the walk (Cycles ignores randu, randv: the LCG
+         * does everything; here the walk's numbers hash u[1], u[2]) */
+        sp__mf_rng rng = walk_rng(seed, k, sp__mf_float_bits(u[1]) ^ 0x51ed270bu,
+                                  sp__mf_float_bits(u[2]) ^ (sp__mf_float_bits(o.z) * 0x85ebca77u));
+        float eta = side_eta(c, flipped);
+        if (c->type == SP__CL_GLOSSY) {
+            w = sp__mf_glossy_sample(o, c->ax, c->ay, c->color, NULL, &rng, &d);
+            if (!(d.z > 0))
+                return zero;
+            *dpdf = sp__mf_glossy_pdf(o, d, c->ax, c->ay);
+        } else {
+            w = sp__mf_glass_sample(o, c->ax, eta, c->color, NULL, &rng, &d);
+            *dpdf = sp__mf_glass_pdf(o, d, c->ax, eta);
+        }
+        if (!(sp__v3_max_component(w) > 0) || !(*dpdf > 0) || !isfinite(*dpdf) || d.z == 0)
+            return zero;
+        if (flipped)
+            d.z = -d.z;
+        *wi = d;
+        *flags = SP__BSDF_GLOSSY | ((d.z * wo.z > 0) ? SP__BSDF_REFLECT : SP__BSDF_TRANSMIT);
+        *ok = 1;
+        return w;
+    }
     switch (c->type) {
     case SP__CL_DIFFUSE:
     case SP__CL_TRANSLUCENT: {
@@ -425,8 +493,20 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
                 c->ay = a / (1.0f - an);
             }
         }
-        if (c->dist != SP__MF_SHARP && c->ax * c->ay <= SP__BSDF_DELTA_ALPHA2)
+        if (c->dist == SP__MF_MULTI_GGX) {
+            /* bsdf_microfacet_multi_ggx(_glass)_setup: alphas in [1e-4, 1] */
+            c->dist = SP__MF_GGX;
+            if (q->type == SP__CL_GLOSSY || q->type == SP__CL_GLASS) {
+                c->multi = 1;
+                c->ax = sp__mf_clamp_alpha(c->ax);
+                c->ay = q->type == SP__CL_GLASS ? c->ax : sp__mf_clamp_alpha(c->ay);
+                c->color = sp__v3_make(clamp01(q->color.x), clamp01(q->color.y), clamp01(q->color.z));
+            }
+        }
+        if (c->dist != SP__MF_SHARP && c->ax * c->ay <= SP__BSDF_DELTA_ALPHA2) {
             c->dist = SP__MF_SHARP;
+            c->multi = 0;
+        }
         c->ax = sp__fmaxf(c->ax, 1e-4f);
         c->ay = sp__fmaxf(c->ay, 1e-4f);
         float sw = avg3(q->weight);
@@ -454,24 +534,40 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
         m->total += sw;
         m->count++;
     }
-    (void)wo;
+    /* the walks' seed: the shading point as the mixture sees it */
+    m->seed = sp__mf_seed(sp__mf_float_bits(Ng.x) ^ (sp__mf_float_bits(Ng.y) * 0x9e3779b1u) ^
+                              (sp__mf_float_bits(Ng.z) * 0x85ebca77u),
+                          sp__mf_float_bits(wo.x), sp__mf_float_bits(wo.y),
+                          sp__mf_float_bits(wo.z));
     return dropped;
 }
 
-sp__v3 sp__mix_eval(const sp__mix *m, sp__v3 wo, sp__v3 wi, float *pdf)
+/* Sum of f |cos| over the closures but `skip`, and in *p the sum of their
+ * pdfs times their sample weights. */
+static sp__v3 mix_eval_but(const sp__mix *m, sp__v3 wo, sp__v3 wi, int skip, float *psum)
 {
     sp__v3 f = sp__v3_make(0, 0, 0);
     float p = 0;
     for (int i = 0; i < m->count; i++) {
+        if (i == skip)
+            continue;
         const sp__closure *c = &m->c[i];
         sp__v3 lo = sp__frame_to_local(&c->frame, wo), li = sp__frame_to_local(&c->frame, wi);
         float cp;
-        sp__v3 cf = closure_eval(c, lo, li, &cp);
+        sp__v3 cf = closure_eval(c, lo, li, &cp, m->seed, i);
         if (c->type == SP__CL_PRINCIPLED)
             cf = sp__v3_mul(cf, c->weight);
         f = sp__v3_add(f, sp__v3_scale(cf, fabsf(li.z)));
         p += cp * c->sample_weight;
     }
+    *psum = p;
+    return f;
+}
+
+sp__v3 sp__mix_eval(const sp__mix *m, sp__v3 wo, sp__v3 wi, float *pdf)
+{
+    float p;
+    sp__v3 f = mix_eval_but(m, wo, wi, -1, &p);
     if (pdf)
         *pdf = m->total > 0 ? p / m->total : 0;
     return f;
@@ -503,7 +599,7 @@ sp__v3 sp__mix_sample(const sp__mix *m, sp__v3 wo, const float u[3], sp__v3 *wi,
     int delta, ok;
     float dp;
     unsigned fl = 0;
-    sp__v3 w = closure_sample(c, lo, uu, &li, &delta, &fl, &dp, &ok);
+    sp__v3 w = closure_sample(c, lo, uu, &li, &delta, &fl, &dp, &ok, m->seed, k);
     if (!ok)
         return zero;
     sp__v3 d = sp__v3_normalize(sp__frame_to_world(&c->frame, li));
@@ -517,7 +613,17 @@ sp__v3 sp__mix_sample(const sp__mix *m, sp__v3 wo, const float u[3], sp__v3 *wi,
         return sp__v3_scale(w, 1.0f / pk);
     }
     float p;
-    sp__v3 fc = sp__mix_eval(m, wo, d, &p);
+    sp__v3 fc;
+    if (c->multi) {
+        /* the walk's throughput times its pdf stands for its f |cos|
+         * (Cycles), the other closures evaluated (_shader_bsdf_multi_eval) */
+        float po;
+        sp__v3 fo = mix_eval_but(m, wo, d, k, &po);
+        fc = sp__v3_add(sp__v3_scale(sp__v3_mul(c->weight, w), dp), fo);
+        p = (dp * c->sample_weight + po) / m->total;
+    } else {
+        fc = sp__mix_eval(m, wo, d, &p);
+    }
     if (!(p > 0) || !(sp__v3_max_component(fc) > 0))
         return zero;
     *pdf = p;

@@ -9,10 +9,14 @@
  *   PRINCIPLED   the Principled BSDF of bsdf.h (principled v1 subset)
  *   DIFFUSE      Lambert, Oren-Nayar for roughness > 0 [bsdf_oren_nayar]
  *   GLOSSY       microfacet reflection, no Fresnel, GGX or Beckmann, with
- *                anisotropy; roughness 0 or "SHARP": a mirror [bsdf_microfacet_*]
+ *                anisotropy; roughness 0 or "SHARP": a mirror [bsdf_microfacet_*];
+ *                Multiscatter GGX: the random walk of microfacet_multi.h
+ *                [bsdf_microfacet_multi_ggx]
  *   REFRACTION   microfacet refraction only [*_refraction_setup]
  *   GLASS        reflection weighted by F(N.wo), refraction by 1 - F (macro
- *                Fresnel split, as 3.4's svm_node_closure_bsdf glass case)
+ *                Fresnel split, as 3.4's svm_node_closure_bsdf glass case);
+ *                Multiscatter GGX: one closure, the dielectric random walk
+ *                with the Fresnel of each microfacet [bsdf_microfacet_multi_ggx_glass]
  *   TRANSLUCENT  Lambert on the far side [bsdf_translucent]
  *   TRANSPARENT  straight through, a delta lobe [bsdf_transparent]
  *   VELVET       Ashikhmin velvet (Velvet, 3.4's Sheen-like) [bsdf_ashikhmin_velvet]
@@ -23,13 +27,20 @@
  * _shader_bsdf_multi_eval: a closure is picked by its sample weight
  * (the average of its weight colour), a direction sampled from it, and the
  * returned value and density are those of the whole mixture (delta lobes
- * excepted, as in bsdf.h).
+ * excepted, as in bsdf.h).  A Multiscatter GGX closure is stochastic
+ * (Cycles' SD_BSDF_NEEDS_LCG): its eval is an unbiased estimate, its pdf
+ * Cycles' approximation, and when it is the sampled closure its own part of
+ * the value is the walk's throughput times that pdf (Cycles'
+ * bsdf_microfacet_multi_ggx_sample: eval = throughput * pdf), the other
+ * closures' parts their evals.
  *
  * All pure; no allocation.  Directions are world space, unit, pointing away
  * from the surface; wo towards the viewer.
  */
 #ifndef SP_SHADER_CLOSURE_H
 #define SP_SHADER_CLOSURE_H
+
+#include <stdint.h>
 
 #include "render/bsdf.h"
 #include "render/vecmath.h"
@@ -48,9 +59,11 @@ typedef enum sp__closure_type {
 } sp__closure_type;
 
 typedef enum sp__microfacet {
-    SP__MF_GGX = 0,      /* GGX, and MULTI_GGX (rendered as GGX, docs/format-graph.md) */
+    SP__MF_GGX = 0,
     SP__MF_BECKMANN,
-    SP__MF_SHARP         /* delta */
+    SP__MF_SHARP,        /* delta */
+    SP__MF_MULTI_GGX     /* Multiscatter GGX (microfacet_multi.h): Glossy,
+                            Anisotropic, Glass; the Principled BSDF */
 } sp__microfacet;
 
 /* What the VM writes for one closure. */
@@ -64,6 +77,8 @@ typedef struct sp__closure_desc {
     sp__microfacet distribution;
     float anisotropy;        /* GLOSSY: -1..1 */
     sp__v3 T;                /* GLOSSY anisotropic: unit tangent, world */
+    sp__v3 color;            /* GLOSSY, GLASS: the node's Color (Multiscatter GGX
+                                weights each further bounce by it) */
 } sp__closure_desc;
 
 typedef struct sp__closure {
@@ -71,7 +86,9 @@ typedef struct sp__closure {
     sp__v3 weight;
     float sample_weight;     /* average of weight (x Fresnel estimate for glass) */
     sp__frame frame;         /* z = N */
-    sp__microfacet dist;
+    sp__microfacet dist;     /* GGX, BECKMANN or SHARP */
+    int multi;               /* GLOSSY, GLASS: Multiscatter GGX (dist GGX) */
+    sp__v3 color;            /* multi: saturate(Color) */
     float ax, ay;            /* microfacet alphas */
     float ior;
     float sigma;             /* DIFFUSE: Oren-Nayar sigma; VELVET: sigma */
@@ -83,6 +100,9 @@ typedef struct sp__closure {
 
 typedef struct sp__mix {
     int count;
+    uint32_t seed;           /* Multiscatter GGX walks: a hash of the shading
+                                point (Ng, wo); eval and sample hash it with
+                                the closure, wi or u (pure functions) */
     float total;             /* sum of sample weights */
     sp__closure c[SP__MIX_MAX];
 } sp__mix;

@@ -330,8 +330,10 @@ static int parse_bool(const char *v, int *out)
 
 static int parse_dist(const char *v, int *out)
 {
-    if (strcmp(v, "GGX") == 0 || strcmp(v, "MULTI_GGX") == 0)
-        *out = 0; /* Multiscatter GGX is rendered as GGX (docs/format-graph.md) */
+    if (strcmp(v, "GGX") == 0)
+        *out = 0;
+    else if (strcmp(v, "MULTI_GGX") == 0)
+        *out = 3; /* Multiscatter GGX (render/shader/microfacet_multi.h) */
     else if (strcmp(v, "BECKMANN") == 0)
         *out = 1;
     else if (strcmp(v, "SHARP") == 0)

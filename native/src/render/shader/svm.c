@@ -500,6 +500,7 @@ static sp__closure_desc *add_closure(vm *m, sp__closure_type t, sp__v3 color, fl
     memset(d, 0, sizeof *d);
     d->type = t;
     d->weight = sp__v3_scale(color, w);
+    d->color = color;
     sp__v3 n = v3(X(m, normal_op == SP__SVM_NONE ? 0 : normal_op));
     float l2 = sp__v3_dot(n, n);
     /* unit normals (the default, Normal Map, Bump) are kept bit for bit */
@@ -509,7 +510,10 @@ static sp__closure_desc *add_closure(vm *m, sp__closure_type t, sp__v3 color, fl
     return d;
 }
 
-static int dist_of(int ip) { return ip == 1 ? SP__MF_BECKMANN : ip == 2 ? SP__MF_SHARP : SP__MF_GGX; }
+static int dist_of(int ip)
+{
+    return ip == 1 ? SP__MF_BECKMANN : ip == 2 ? SP__MF_SHARP : ip == 3 ? SP__MF_MULTI_GGX : SP__MF_GGX;
+}
 
 static void run_closure(vm *m, const sp__svm_insn *ins)
 {
