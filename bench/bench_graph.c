@@ -17,6 +17,9 @@
  *   graph: wood + bump    Noise -> ColorRamp -> Principled base colour and
  *                         roughness, Noise -> Bump -> Normal (the noise runs
  *                         three times for the bump)
+ *   graph: glossy / glass one Glossy or Glass BSDF (roughness 0.5), GGX
+ *     GGX, MULTI_GGX      against Multiscatter GGX (a random walk in eval and
+ *                         in sample: render/shader/microfacet_multi.h)
  *
  * Usage: bench_graph [--quick]
  */
@@ -83,9 +86,20 @@ static const char *const graphs[] = {
     "<link from=\"r.Color\" to=\"p.Base Color\"/><link from=\"n.Fac\" to=\"p.Roughness\"/>"
     "<link from=\"n.Fac\" to=\"b.Height\"/><link from=\"b.Normal\" to=\"p.Normal\"/>"
     "<output surface=\"p.BSDF\"/></graph>",
+#define ONE(type, dist, extra)                                                                  \
+    "<graph format=\"1\"><node id=\"g\" type=\"" type "\"><prop name=\"distribution\" value=\"" dist \
+    "\"/><input name=\"Roughness\" value=\"0.5\"/>" extra "</node><output surface=\"g.BSDF\"/></graph>"
+    ONE("BsdfGlossy", "GGX", ""),
+    ONE("BsdfGlossy", "MULTI_GGX", ""),
+    ONE("BsdfGlass", "GGX", "<input name=\"IOR\" value=\"1.45\"/>"),
+    ONE("BsdfGlass", "MULTI_GGX", "<input name=\"IOR\" value=\"1.45\"/>"),
+#undef ONE
 };
 static const char *const names[] = {"principled (params)", "graph: principled",
-                                    "graph: mix layer", "graph: wood + bump"};
+                                    "graph: mix layer", "graph: wood + bump",
+                                    "graph: glossy GGX", "graph: glossy MULTI_GGX",
+                                    "graph: glass GGX", "graph: glass MULTI_GGX"};
+#define NGRAPHS ((int)(sizeof graphs / sizeof graphs[0]))
 
 static const sp__xform identity = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}};
 
@@ -104,7 +118,7 @@ int main(int argc, char **argv)
     printf("bench_graph: %d shading points per run, best of 5, 1 thread\n", N);
     double base = 0;
     volatile float sink = 0;
-    for (int gi = 0; gi < 4; gi++) {
+    for (int gi = 0; gi < NGRAPHS; gi++) {
         sp__graph *g = graphs[gi] ? parse(graphs[gi]) : NULL;
         sp__program *p = NULL;
         if (g) {

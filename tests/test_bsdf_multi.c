@@ -316,6 +316,77 @@ static void test_mixture(void **state)
     assert_int_equal(m.c[0].dist, SP__MF_SHARP);
 }
 
+/* The Principled BSDF with distribution Multiscatter GGX (sp__bsdf_set_multiscatter):
+ * a white metal and a white glass keep their energy, the sampled pdf is eval's,
+ * and Cycles' roughness thresholds pick which lobes walk. */
+static double bsdf_furnace(const sp__bsdf *b, sp__v3 wo, int n, double *worst_pdf)
+{
+    double a = 0;
+    *worst_pdf = 0;
+    for (int i = 0; i < n; i++) {
+        float u[3] = {rnd(), rnd(), rnd()}, pdf;
+        unsigned flags;
+        sp__v3 wi;
+        sp__v3 w = sp__bsdf_sample(b, wo, u, &wi, &pdf, &flags);
+        a += w.x;
+        if (w.x > 0 && !(flags & SP__BSDF_SPECULAR)) {
+            float p2;
+            sp__bsdf_eval(b, wo, wi, &p2);
+            *worst_pdf = fmax(*worst_pdf, fabs(p2 - pdf) / p2);
+        }
+    }
+    return a / n;
+}
+
+static void test_principled(void **state)
+{
+    (void)state;
+    sp__bsdf_params p;
+    memset(&p, 0, sizeof p);
+    p.base_color = WHITE;
+    p.metallic = 1;
+    p.roughness = 1;
+    p.specular = 0.5f;
+    p.ior = 1.5f;
+    sp__v3 wo = dir_of(40, 0);
+    sp__bsdf b;
+    double wp;
+    sp__bsdf_init(&b, &p);
+    double single = bsdf_furnace(&b, wo, 200000, &wp);
+    sp__bsdf_set_multiscatter(&b, 1234u);
+    assert_int_equal(b.multi, 1u << SP__LOBE_SPECULAR);
+    double multi = bsdf_furnace(&b, wo, 200000, &wp);
+    fprintf(stderr, "principled white metal r 1: GGX %.4f  Multiscatter %.4f  (pdf mismatch %.2g)\n",
+            single, multi, wp);
+    assert_true(single < 0.75 && multi > 0.99 && multi < 1.001 && wp < 1e-5);
+    /* white glass, from outside and from inside */
+    p.metallic = 0;
+    p.transmission = 1;
+    p.roughness = 0.5f;
+    for (int side = 0; side < 2; side++) {
+        sp__v3 v = side ? sp__v3_make(wo.x, wo.y, -wo.z) : wo;
+        sp__bsdf_init(&b, &p);
+        single = bsdf_furnace(&b, v, 200000, &wp);
+        sp__bsdf_set_multiscatter(&b, 99u);
+        /* (transmission 1: no specular lobe) */
+        assert_int_equal(b.multi, (1u << SP__LOBE_GLASS_REFLECT) | (1u << SP__LOBE_GLASS_REFRACT));
+        multi = bsdf_furnace(&b, v, 200000, &wp);
+        fprintf(stderr, "principled white glass r 0.5 %s: GGX %.4f  Multiscatter %.4f  (pdf mismatch %.2g)\n",
+                side ? "inside" : "outside", single, multi, wp);
+        assert_true(multi > 0.97 && multi < 1.001 && multi > single && wp < 1e-5);
+    }
+    /* Cycles' thresholds: specular walks above roughness 0.075, glass above 0.05 */
+    p.transmission = 0.5f;
+    p.roughness = 0.06f;
+    sp__bsdf_init(&b, &p);
+    sp__bsdf_set_multiscatter(&b, 1u);
+    assert_int_equal(b.multi, (1u << SP__LOBE_GLASS_REFLECT) | (1u << SP__LOBE_GLASS_REFRACT));
+    p.roughness = 0.04f;
+    sp__bsdf_init(&b, &p);
+    sp__bsdf_set_multiscatter(&b, 1u);
+    assert_int_equal(b.multi, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -324,6 +395,7 @@ int main(void)
         cmocka_unit_test(test_eval_matches_sample),
         cmocka_unit_test(test_reciprocity),
         cmocka_unit_test(test_mixture),
+        cmocka_unit_test(test_principled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,6 +21,7 @@
  * mirrored in z when wo.z < 0, so that wo.z > 0 always.
  */
 #include "render/bsdf.h"
+#include "render/shader/microfacet_multi.h"
 
 #include <float.h>
 #include <math.h>
@@ -130,6 +131,8 @@ static sp__v3 ggx_sample_vndf(sp__v3 v, float alpha, float u1, float u2)
 void sp__bsdf_init(sp__bsdf *b, const sp__bsdf_params *p)
 {
     b->bump = 0;
+    b->multi = 0;
+    b->seed = 0;
     b->ng = sp__v3_make(0.0f, 0.0f, 1.0f);
     sp__v3 base = sp__v3_make(sp__fmaxf(p->base_color.x, 0.0f), sp__fmaxf(p->base_color.y, 0.0f),
                               sp__fmaxf(p->base_color.z, 0.0f));
@@ -174,6 +177,18 @@ void sp__bsdf_init(sp__bsdf *b, const sp__bsdf_params *p)
         b->delta |= (1u << SP__LOBE_SPECULAR) | (1u << SP__LOBE_GLASS_REFLECT) |
                     (1u << SP__LOBE_GLASS_REFRACT);
     b->delta &= b->lobes;
+}
+
+void sp__bsdf_set_multiscatter(sp__bsdf *b, uint32_t seed)
+{
+    b->seed = seed;
+    b->multi = 0;
+    float r = b->diffuse_roughness; /* the roughness */
+    if ((b->lobes & (1u << SP__LOBE_SPECULAR)) && r > 0.075f)
+        b->multi |= 1u << SP__LOBE_SPECULAR;
+    if ((b->lobes & (1u << SP__LOBE_GLASS_REFLECT)) && r > 5e-2f)
+        b->multi |= (1u << SP__LOBE_GLASS_REFLECT) | (1u << SP__LOBE_GLASS_REFRACT);
+    b->delta &= ~b->multi;
 }
 
 void sp__bsdf_blur(sp__bsdf *b, float alpha_min)
@@ -264,6 +279,15 @@ static int side_setup(const sp__bsdf *b, sp__v3 wo, side *s)
         sp__v3 wt = sp__v3_scale(b->glass_color, b->glass_weight * sp__fmaxf(1e-4f, 1.0f - s->glass_F));
         s->w[SP__LOBE_GLASS_REFRACT] = wt;
         s->sw[SP__LOBE_GLASS_REFRACT] = fabsf(average3(wt));
+        if (b->multi & (1u << SP__LOBE_GLASS_REFLECT)) {
+            /* Multiscatter GGX glass: one closure (reflection and
+             * refraction by the walk), weight and sample weight the glass
+             * weight (its white cspec0 makes Cycles' Fresnel adjustment 1) */
+            s->w[SP__LOBE_GLASS_REFLECT] = splat(b->glass_weight);
+            s->sw[SP__LOBE_GLASS_REFLECT] = b->glass_weight;
+            s->w[SP__LOBE_GLASS_REFRACT] = splat(0.0f);
+            s->sw[SP__LOBE_GLASS_REFRACT] = 0.0f;
+        }
     }
     float sum = 0.0f;
     for (int k = 0; k < SP__LOBE_COUNT; k++) {
@@ -372,13 +396,69 @@ static float bump_term(const sp__bsdf *b, float flip, sp__v3 wi)
     return -g2 * g + g2 + g;
 }
 
+/* Multiscatter GGX lobe k (SPECULAR, or GLASS_REFLECT for the whole glass):
+ * the walks' settings. */
+static float multi_alpha(const sp__bsdf *b) { return sp__mf_clamp_alpha(b->alpha); }
+
+static sp__mf_fresnel multi_fresnel(const sp__bsdf *b, const side *s, int k)
+{
+    sp__mf_fresnel fr;
+    if (k == SP__LOBE_SPECULAR) {
+        fr.eta = b->specular_eta;
+        fr.F0 = b->specular_f0;
+        fr.cspec0 = b->cspec0;
+    } else {
+        fr.eta = s->eta;
+        fr.F0 = sp__fresnel_dielectric(1.0f, s->eta);
+        fr.cspec0 = splat(1.0f); /* specular tint 0 */
+    }
+    return fr;
+}
+
+/* f (no cosine) and pdf of Multiscatter lobe k, viewer-side frame. */
+static sp__v3 multi_eval(const sp__bsdf *b, const side *s, int k, sp__v3 wi, float *pdf)
+{
+    *pdf = 0.0f;
+    if (k == SP__LOBE_SPECULAR ? !(wi.z >= EPS_COS) : !(fabsf(wi.z) >= EPS_COS))
+        return splat(0.0f);
+    sp__mf_rng r = {sp__mf_seed(b->seed, (uint32_t)k,
+                                sp__mf_float_bits(wi.x) ^ (sp__mf_float_bits(wi.y) * 0x9e3779b1u),
+                                sp__mf_float_bits(wi.z) ^ (sp__mf_float_bits(s->wo.z) * 0x85ebca77u))};
+    float a = multi_alpha(b);
+    sp__mf_fresnel fr = multi_fresnel(b, s, k);
+    sp__v3 base = saturate3(b->glass_color), fc;
+    float p;
+    if (k == SP__LOBE_SPECULAR) {
+        p = sp__mf_glossy_pdf(s->wo, wi, a, a);
+        if (!(p > 0.0f))
+            return splat(0.0f);
+        fc = sp__mf_glossy_eval(s->wo, wi, a, a, base, &fr, &r);
+    } else {
+        p = sp__mf_glass_pdf(s->wo, wi, a, s->eta);
+        if (!(p > 0.0f) || !isfinite(p))
+            return splat(0.0f);
+        fc = sp__mf_glass_eval(s->wo, wi, a, s->eta, base, &fr, &r);
+    }
+    *pdf = p;
+    return sp__v3_scale(sp__v3_mul(s->w[k], fc), 1.0f / fabsf(wi.z));
+}
+
 /* Sum over the non-delta lobes in `mask` (viewer-side frame). */
 static sp__v3 eval_lobes(const sp__bsdf *b, const side *s, unsigned mask, sp__v3 wi, float *pdf)
 {
     sp__v3 f = splat(0.0f);
     float p = 0.0f;
     unsigned use = mask & s->lobes & ~s->delta;
+    unsigned mu = use & b->multi;
+    use &= ~b->multi;
     const sp__v3 wo = s->wo;
+    for (int k = SP__LOBE_SPECULAR; mu && k <= SP__LOBE_GLASS_REFLECT; k++) {
+        if (!(mu & (1u << k)))
+            continue;
+        float pm;
+        f = sp__v3_add(f, multi_eval(b, s, k, wi, &pm));
+        p += s->p[k] * pm;
+    }
     if (wi.z >= EPS_COS) {
         if (use & (1u << SP__LOBE_DIFFUSE)) {
             float fd = diffuse_f(b->diffuse_roughness, wo, wi) * bump_term(b, s->flip, wi);
@@ -526,6 +606,31 @@ sp__v3 sp__bsdf_sample(const sp__bsdf *b, sp__v3 wo, const float u[3], sp__v3 *w
                                       bump_term(b, s.flip, d));
         pk = d.z * SP__INV_PI;
         *flags = SP__BSDF_REFLECT | SP__BSDF_DIFFUSE;
+    } else if (b->multi & bit) {
+        /* Multiscatter GGX: the walk; its throughput times Cycles' pdf
+         * stands for f |cos| (bsdf_microfacet_multi_ggx(_glass)_sample) */
+        sp__mf_rng r = {sp__mf_seed(b->seed, (uint32_t)k + 8u,
+                                    sp__mf_float_bits(u1) ^ 0x51ed270bu,
+                                    sp__mf_float_bits(u2) ^ (sp__mf_float_bits(o.z) * 0x85ebca77u))};
+        float a = multi_alpha(b);
+        sp__mf_fresnel fr = multi_fresnel(b, &s, k);
+        sp__v3 base = saturate3(b->glass_color), T;
+        if (k == SP__LOBE_SPECULAR) {
+            T = sp__mf_glossy_sample(o, a, a, base, &fr, &r, &d);
+            if (!(d.z >= EPS_COS))
+                return sample_fail(&s, ok, wi, pdf, flags);
+            pk = sp__mf_glossy_pdf(o, d, a, a);
+            *flags = SP__BSDF_REFLECT | SP__BSDF_GLOSSY;
+        } else {
+            T = sp__mf_glass_sample(o, a, s.eta, base, &fr, &r, &d);
+            if (!(fabsf(d.z) >= EPS_COS))
+                return sample_fail(&s, ok, wi, pdf, flags);
+            pk = sp__mf_glass_pdf(o, d, a, s.eta);
+            *flags = (d.z > 0.0f ? SP__BSDF_REFLECT : SP__BSDF_TRANSMIT) | SP__BSDF_GLOSSY;
+        }
+        if (!(sp__v3_max_component(T) > 0.0f) || !(pk > 0.0f) || !isfinite(pk))
+            return sample_fail(&s, ok, wi, pdf, flags);
+        fc = sp__v3_scale(sp__v3_mul(s.w[k], T), pk);
     } else {
         sp__v3 m = ggx_sample_vndf(o, b->alpha, u1, u2);
         float cos_mo = sp__v3_dot(m, o);

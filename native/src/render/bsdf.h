@@ -39,6 +39,8 @@
 #ifndef SP_BSDF_H
 #define SP_BSDF_H
 
+#include <stdint.h>
+
 #include "render/vecmath.h"
 
 /* Flags of a sample. */
@@ -89,9 +91,22 @@ typedef struct sp__bsdf {
     float alpha;             /* saturate(roughness^2) */
     int bump;                /* set by sp__bsdf_set_geometric_normal */
     sp__v3 ng;               /* the true normal in the shading frame */
+    unsigned multi;          /* lobes that are Multiscatter GGX (sp__bsdf_set_multiscatter) */
+    uint32_t seed;           /* their random walks' seed */
 } sp__bsdf;
 
 void sp__bsdf_init(sp__bsdf *b, const sp__bsdf_params *p);
+
+/* The Principled BSDF's distribution Multiscatter GGX (Cycles 3.4's
+ * svm_node_closure_bsdf): the specular lobe becomes the conductor random
+ * walk with the Principled Fresnel at every microfacet (colour base_color,
+ * cspec0) when roughness > 0.075, and the two glass lobes one dielectric
+ * random walk (colour base_color, white cspec0, sample weight the glass
+ * weight) when roughness > 0.05 (render/shader/microfacet_multi.h).  Their
+ * eval is then an unbiased estimate and their pdf Cycles' approximation;
+ * `seed` seeds the walks (eval hashes it with wi, sample with u).  Call
+ * after sp__bsdf_init(), before sp__bsdf_blur(). */
+void sp__bsdf_set_multiscatter(sp__bsdf *b, uint32_t seed);
 
 /* For a normal-mapped (or bumped) shading normal: the true geometric
  * normal, unit, in the shading frame (on the side of +z).  The diffuse lobe

@@ -239,7 +239,7 @@ int sp__graph_material(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const
         graph_effects(h, &r, back);
     const sp__closure_desc *d0 = &r.closures[0];
     if (r.closure_count == 1 && d0->type == SP__CL_PRINCIPLED && d0->weight.x == 1.0f &&
-        d0->weight.y == 1.0f && d0->weight.z == 1.0f) {
+        d0->weight.y == 1.0f && d0->weight.z == 1.0f && d0->distribution != SP__MF_MULTI_GGX) {
         *bp = d0->p;
         *ns = back ? sp__v3_neg(d0->N) : d0->N;
         *mapped = d0->mapped;

@@ -448,6 +448,12 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
     m->count = 0;
     m->total = 0;
     int dropped = 0;
+    /* the walks' seed: the shading point as the mixture sees it */
+    m->seed = sp__mf_seed(sp__mf_float_bits(Ng.x) ^ (sp__mf_float_bits(Ng.y) * 0x9e3779b1u) ^
+                              (sp__mf_float_bits(Ng.z) * 0x85ebca77u),
+                          sp__mf_float_bits(wo.x), sp__mf_float_bits(wo.y),
+                          sp__mf_float_bits(wo.z));
+
     for (int i = 0; i < n; i++) {
         const sp__closure_desc *q = &d[i];
         if (!(sp__v3_max_component(q->weight) > 1e-6f))
@@ -515,6 +521,8 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
             sp__bsdf_init(&c->bsdf, &q->p);
             if (q->mapped)
                 sp__bsdf_set_geometric_normal(&c->bsdf, c->ng);
+            if (q->distribution == SP__MF_MULTI_GGX)
+                sp__bsdf_set_multiscatter(&c->bsdf, sp__mf_seed(m->seed, (uint32_t)m->count, 0x243f6a88u, 0));
             break;
         case SP__CL_DIFFUSE:
             c->sigma = r;
@@ -534,11 +542,6 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
         m->total += sw;
         m->count++;
     }
-    /* the walks' seed: the shading point as the mixture sees it */
-    m->seed = sp__mf_seed(sp__mf_float_bits(Ng.x) ^ (sp__mf_float_bits(Ng.y) * 0x9e3779b1u) ^
-                              (sp__mf_float_bits(Ng.z) * 0x85ebca77u),
-                          sp__mf_float_bits(wo.x), sp__mf_float_bits(wo.y),
-                          sp__mf_float_bits(wo.z));
     return dropped;
 }
 

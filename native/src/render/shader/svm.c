@@ -547,6 +547,7 @@ static void run_closure(vm *m, const sp__svm_insn *ins)
         d->p.roughness = F(9);
         d->p.ior = F(16);
         d->p.transmission = F(17);
+        d->distribution = (sp__microfacet)dist_of(ins->ip[0]);
         return;
     }
     case SP__OP_DIFFUSE:
