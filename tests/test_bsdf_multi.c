@@ -359,6 +359,28 @@ static void test_principled(void **state)
     fprintf(stderr, "principled white metal r 1: GGX %.4f  Multiscatter %.4f  (pdf mismatch %.2g)\n",
             single, multi, wp);
     assert_true(single < 0.75 && multi > 0.99 && multi < 1.001 && wp < 1e-5);
+    /* the same as a closure of a mixture (a graph's Principled BSDF node): the
+     * sampled value is the walk's, not eval's (eval over Cycles' approximate pdf
+     * would be biased) */
+    sp__closure_desc pd;
+    memset(&pd, 0, sizeof pd);
+    pd.type = SP__CL_PRINCIPLED;
+    pd.weight = pd.color = WHITE;
+    pd.N = sp__v3_make(0, 0, 1);
+    pd.p = p;
+    pd.distribution = SP__MF_MULTI_GGX;
+    sp__mix pm;
+    sp__mix_build(&pm, &pd, 1, sp__v3_make(0, 0, 1), wo);
+    double mixed = 0;
+    for (int i = 0; i < 200000; i++) {
+        float u[3] = {rnd(), rnd(), rnd()}, pdf;
+        unsigned flags;
+        sp__v3 wi;
+        mixed += sp__mix_sample(&pm, wo, u, &wi, &pdf, &flags).x;
+    }
+    mixed /= 200000;
+    fprintf(stderr, "principled white metal r 1 in a mixture: %.4f\n", mixed);
+    assert_true(mixed > 0.99 && mixed < 1.001);
     /* white glass, from outside and from inside */
     p.metallic = 0;
     p.transmission = 1;

@@ -311,11 +311,9 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
         if (!(sp__v3_max_component(w) > 0))
             return zero;
         *ok = 1;
-        if (*flags & SP__BSDF_SPECULAR) {
+        *dpdf = pdf;
+        if (*flags & SP__BSDF_SPECULAR)
             *delta = 1;
-            *dpdf = pdf;
-            return w;
-        }
         return w;
     }
     int flipped = wo.z < 0;
@@ -617,9 +615,11 @@ sp__v3 sp__mix_sample(const sp__mix *m, sp__v3 wo, const float u[3], sp__v3 *wi,
     }
     float p;
     sp__v3 fc;
-    if (c->multi) {
+    if (c->multi || (c->type == SP__CL_PRINCIPLED && c->bsdf.multi)) {
         /* the walk's throughput times its pdf stands for its f |cos|
-         * (Cycles), the other closures evaluated (_shader_bsdf_multi_eval) */
+         * (Cycles), the other closures evaluated (_shader_bsdf_multi_eval);
+         * a Principled BSDF with walking lobes: its sample's weight times its
+         * pdf, which is the same combination inside it */
         float po;
         sp__v3 fo = mix_eval_but(m, wo, d, k, &po);
         fc = sp__v3_add(sp__v3_scale(sp__v3_mul(c->weight, w), dp), fo);
