@@ -61,6 +61,7 @@ if(SP_CYCLES_TESTS)
   endforeach()
 
   # shader-graph materials (docs/format-graph.md): tests/cycles/graph/*.xml
+  # (ms_*: Multiscatter GGX, docs/cycles-agreement.md; 512 spp, under a minute each)
   # over the graph database tests/fixtures/graph_db
   file(GLOB SP_CYCLES_GRAPH_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cycles/graph/*.xml)
   list(SORT SP_CYCLES_GRAPH_SCENES)

@@ -2,7 +2,8 @@
 <!-- Cycles agreement of Multiscatter GGX (docs/cycles-agreement.md): a ball
      of ms_principled_glass on a checker floor under the gradient sky HDRI of
      tests/fixtures/graph_db (no sun: a rough glass would focus it into a
-     caustic whose noise swamps the comparison), 48 x 36. -->
+     caustic whose noise swamps the comparison), 48 x 36.  Not a ctest test: it
+     needs 2048 spp (bench/cycles/multiscatter.sh). -->
 <scenario format="1" name="cycles-graph-ms_principled_glass"
           description="Cycles agreement: Multiscatter GGX, ms_principled_glass">
   <sampling samples="1" seed="0" sequence="sobol"/>
