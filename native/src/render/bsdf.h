@@ -3,9 +3,10 @@
  * Principled BSDF (v1) restricted to base color, metallic, roughness,
  * specular, IOR and transmission, with the node's defaults for everything
  * else (distribution GGX, specular tint 0, anisotropic 0, sheen 0,
- * clearcoat 0, subsurface 0, transmission roughness 0).  Internal (sp__).
- * The model, its formulas and the Cycles functions it follows are in
- * docs/bsdf.md.
+ * clearcoat 0, subsurface 0, transmission roughness 0); a graph's Principled
+ * node may switch the microfacet lobes to Multiscatter GGX
+ * (sp__bsdf_set_multiscatter).  Internal (sp__).  The model, its formulas and
+ * the Cycles functions it follows are in docs/bsdf.md.
  *
  * Lobes (Cycles closures), with w = weight, m = metallic, t = transmission:
  *
