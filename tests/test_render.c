@@ -325,7 +325,8 @@ static void test_furnace_diffuse(void **state)
 }
 
 /* The same scene, 1 or 2 threads, 8 samples at once or 3 + 5: the same
- * bytes. */
+ * bytes; a sampler seed other than 0: other numbers, the same bytes for 1 and
+ * 2 threads. */
 static void test_determinism(void **state)
 {
     ctx *c = *state;
@@ -354,6 +355,36 @@ static void test_determinism(void **state)
     const float *pc;
     sp_frame_pass(c2, SP_PASS_BEAUTY, &pc, NULL);
     assert_memory_equal(pa, pc, 40 * 30 * 4 * sizeof(float));
+    /* the sampler's seed (sp_frame_settings.seed): 0 the default numbers;
+     * another seed other numbers, the same for 1 and 2 threads, and an image
+     * of the same expectation */
+    sp_frame *s[3];
+    sp_renderer *sr[3] = {r1, r1, r2};
+    const uint64_t seeds[3] = {0, 5, 5};
+    const float *ps[3];
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(sp_frame_load_memory(sr[k], xml, strlen(xml), "s.xml", c->diag, &s[k]),
+                         SP_OK);
+        sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
+        fs.seed = seeds[k];
+        assert_int_equal(sp_frame_configure(s[k], &fs), SP_OK);
+        assert_int_equal(sp_frame_render(s[k], 0, NULL, NULL), SP_OK);
+        sp_frame_pass(s[k], SP_PASS_BEAUTY, &ps[k], NULL);
+    }
+    assert_memory_equal(pa, ps[0], 40 * 30 * 4 * sizeof(float));
+    assert_memory_equal(ps[1], ps[2], 40 * 30 * 4 * sizeof(float));
+    double ma = 0, m5 = 0;
+    size_t differ = 0;
+    for (size_t i = 0; i < 40 * 30 * 4; i++) {
+        ma += pa[i];
+        m5 += ps[1][i];
+        differ += pa[i] != ps[1][i];
+    }
+    assert_true(differ > 40 * 30); /* other numbers: most pixels differ */
+    if (!(fabs(m5 / ma - 1) < 0.02))
+        fail_msg("seed 5: mean %g against %g with the default seed", m5, ma);
+    for (int k = 0; k < 3; k++)
+        sp_frame_free(s[k]);
     /* the cache served the second load */
     sp_cache_stats cs;
     sp_renderer_cache_stats(r2, &cs);

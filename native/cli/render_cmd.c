@@ -30,6 +30,8 @@ const char cli_usage_render[] =
     "\n"
     "options:\n"
     "  --spp N         samples per pixel (default: the scene's)\n"
+    "  --seed N        the sampler's seed: 0 (default) the usual numbers, another\n"
+    "                  value an independent render of the same scenes\n"
     "  --threads N     worker threads (default: one per core)\n"
     "  --cache-mb N    resource cache budget in MiB (default 2048)\n"
     "  --quiet         no progress or summary\n"
@@ -214,12 +216,14 @@ int cli_cmd_render(int argc, char **argv)
 {
     const char *db_dir = NULL, *out_dir = NULL, *hook = NULL;
     uint32_t spp = 0, threads = 0, cache_mb = 0;
+    uint64_t seed = 0;
     int quiet = 0;
     path_list inputs = {0}, scenes = {0};
     int rc = 0, lock_fd = -1;
     const cli_opt opts[] = {{"--db", CLI_STRING, .dest = &db_dir},
                             {"--out", CLI_STRING, .dest = &out_dir},
                             {"--spp", CLI_POSITIVE_U32, .dest = &spp},
+                            {"--seed", CLI_U64, .dest = &seed},
                             {"--threads", CLI_POSITIVE_U32, .dest = &threads},
                             {"--cache-mb", CLI_POSITIVE_U32, .dest = &cache_mb},
                             {"--quiet", CLI_FLAG, .dest = &quiet},
@@ -275,9 +279,10 @@ int cli_cmd_render(int argc, char **argv)
         sp_frame *f = NULL;
         sp_diagnostics_clear(diag);
         st = sp_frame_load(r, scenes.items[i], diag, &f);
-        if (st == SP_OK && spp) {
+        if (st == SP_OK && (spp || seed)) {
             sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
             fs.spp = spp;
+            fs.seed = seed;
             st = sp_frame_configure(f, &fs);
         }
         if (st == SP_OK)

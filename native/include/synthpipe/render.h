@@ -117,9 +117,15 @@ typedef struct sp_frame_settings {
     uint32_t width, height;  /* 0: the scene's <image> */
     uint32_t spp;            /* 0: the scene's */
     uint32_t max_bounces;    /* 0: the scene's */
+    /* Version 2: the seed of the pixel sampler's random numbers, for
+     * independent renders of one scene (e.g. to estimate their noise): 0
+     * the default numbers (those of every earlier version), any other value
+     * other numbers, the image again a pure function of the scene and the
+     * seed (whatever the thread count). */
+    uint64_t seed;
 } sp_frame_settings;
 
-#define SP_FRAME_SETTINGS_DEFAULT { sizeof(sp_frame_settings), 0, 0, 0, 0 }
+#define SP_FRAME_SETTINGS_DEFAULT { sizeof(sp_frame_settings), 0, 0, 0, 0, 0 }
 
 /* Override the scene's image settings (width and height: the picture's);
  * resets the film.  Call before the first sp_frame_render(). */

@@ -54,6 +54,15 @@ typedef struct sp__frame_settings_v1 {
     uint32_t max_bounces;
 } sp__frame_settings_v1;
 
+/* version 2: the sampler's seed */
+typedef struct sp__frame_settings_v2 {
+    size_t struct_size;
+    uint32_t width, height;
+    uint32_t spp;
+    uint32_t max_bounces;
+    uint64_t seed;
+} sp__frame_settings_v2;
+
 typedef struct sp__plane_options_v1 {
     size_t struct_size;
     double depth_scale, voxel;
@@ -69,14 +78,14 @@ typedef struct sp__plane_options_v1 {
  * fails to compile). */
 #define SP__SAMPLER_OPTIONS_SIZES {sizeof(sp__sampler_options_v1), sizeof(sp__sampler_options_v2)}
 #define SP__RENDER_OPTIONS_SIZES {sizeof(sp__render_options_v1), sizeof(sp__render_options_v2)}
-#define SP__FRAME_SETTINGS_SIZES {sizeof(sp__frame_settings_v1)}
+#define SP__FRAME_SETTINGS_SIZES {sizeof(sp__frame_settings_v1), sizeof(sp__frame_settings_v2)}
 #define SP__PLANE_OPTIONS_SIZES {sizeof(sp__plane_options_v1)}
 
 _Static_assert(sizeof(sp__sampler_options_v2) == sizeof(sp_sampler_options),
                "sp_sampler_options changed: freeze the old layout and add its size");
 _Static_assert(sizeof(sp__render_options_v2) == sizeof(sp_render_options),
                "sp_render_options changed: freeze the old layout and add its size");
-_Static_assert(sizeof(sp__frame_settings_v1) == sizeof(sp_frame_settings),
+_Static_assert(sizeof(sp__frame_settings_v2) == sizeof(sp_frame_settings),
                "sp_frame_settings changed: freeze the old layout and add its size");
 _Static_assert(sizeof(sp__plane_options_v1) == sizeof(sp_plane_options),
                "sp_plane_options changed: freeze the old layout and add its size");

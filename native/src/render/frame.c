@@ -376,6 +376,14 @@ static sp_status build_ground(sp_frame *f, sp_diagnostics *diag)
     return SP_OK;
 }
 
+/* The pixel sampler's seed of the scene of sample index `index` with the
+ * frame settings' seed (0: the default numbers). */
+static uint64_t sampler_seed(uint64_t index, uint64_t seed)
+{
+    uint64_t k = sp__hash64(index + 0x5eed);
+    return seed ? sp__hash64(k ^ sp__hash64(seed ^ 0x73705f7365656400ull)) : k;
+}
+
 static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
 {
     sp_renderer *r = f->renderer;
@@ -533,7 +541,7 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
     xform_from(d->cam_matrix, &f->cam_to_world);
     if (!sp__xform_inverse(&f->cam_to_world, &f->world_to_cam))
         memset(&f->world_to_cam, 0, sizeof f->world_to_cam);
-    if ((st = sp__pixel_sampler_init(&f->sampler, sp__hash64(d->index + 0x5eed))) != SP_OK)
+    if ((st = sp__pixel_sampler_init(&f->sampler, sampler_seed(d->index, 0))) != SP_OK)
         return st;
     return film_alloc(f);
 }
@@ -618,6 +626,8 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
         f->target_spp = s->spp;
     if (s->max_bounces)
         f->max_bounces = s->max_bounces;
+    uint64_t old_seed = f->sampler.seed;
+    f->sampler.seed = sampler_seed(f->desc.index, s->seed); /* the tables do not depend on it */
     uint32_t margin[4];
     sp__frame_needed_overscan(f, margin);
     film_size(f, margin);
@@ -636,6 +646,7 @@ sp_status sp_frame_configure(sp_frame *f, const sp_frame_settings *s)
         f->skew = old.skew;
         f->target_spp = old.target_spp;
         f->max_bounces = old.max_bounces;
+        f->sampler.seed = old_seed;
         return SP_ERROR_OUT_OF_MEMORY;
     }
     return film_alloc(f);

@@ -161,6 +161,49 @@ static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax)
     return L;
 }
 
+/* The solid-angle density with which direct_light samples the point of area
+ * light l at distance t along a direction meeting its front at cosine cl:
+ * a uniform point of its square. */
+static float area_light_pdf(const sp__rlight *l, float t, float cl)
+{
+    float area = 4 * l->half_size * l->half_size;
+    return t * t / (cl * area); /* cl > 0 */
+}
+
+/* The area lights a ray from org along the unit dir meets before tmax, as a
+ * ray that scattered sees them (Cycles 3.4 intersects its area lights with
+ * BSDF rays; camera rays never see a light here): one-sided (the front, the
+ * side l->direction points to), of radiance l->radiance l->color, and the
+ * ray goes on past them (Cycles counts a light hit as a transparent bounce:
+ * a light is not a surface).  After a specular (delta) bounce with the full
+ * weight (light sampling cannot reach such paths), after any other with the
+ * power heuristic against direct_light's sampling of the same point: bsdf_pdf
+ * the density of the last scattering's direction, t0 the length of the path
+ * from that scattering to org (straight through Transparent surfaces). */
+static sp__v3 area_lights(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, float t0,
+                          float bsdf_pdf, int specular)
+{
+    sp__v3 L = sp__v3_make(0, 0, 0);
+    for (size_t i = 0; i < f->light_count; i++) {
+        const sp__rlight *l = &f->lights[i];
+        if (l->type != SP__DESC_AREA || !(l->radiance > 0))
+            continue;
+        float cl = -sp__v3_dot(dir, l->direction);
+        if (!(cl > 0)) /* the back or edge on: dark */
+            continue;
+        float t = sp__v3_dot(sp__v3_sub(org, l->position), l->direction) / cl;
+        if (!(t > 0) || !(t < tmax))
+            continue;
+        sp__v3 q = sp__v3_sub(sp__v3_add(org, sp__v3_scale(dir, t)), l->position);
+        if (fabsf(sp__v3_dot(q, l->frame.t)) > l->half_size ||
+            fabsf(sp__v3_dot(q, l->frame.b)) > l->half_size)
+            continue;
+        float w = specular ? 1.0f : power_heuristic(bsdf_pdf, area_light_pdf(l, t0 + t, cl));
+        L = sp__v3_add(L, sp__v3_scale(l->color, l->radiance * w));
+    }
+    return L;
+}
+
 /* A direction in the cone around axis with cos(half angle) = cmax. */
 static sp__v3 sample_cone(sp__v3 axis, float cmax, float u1, float u2)
 {
@@ -334,12 +377,10 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             float cl = -sp__v3_dot(dir, l->direction);
             if (cl <= 0)
                 continue;
-            float area = 4 * l->half_size * l->half_size;
-            /* solid-angle pdf of uniform area sampling; no MIS: BSDF rays
-             * do not hit lights */
-            pdf = d2 / (cl * area);
+            /* solid-angle pdf of uniform area sampling, MIS against the
+             * BSDF rays that hit the light (area_lights) */
+            pdf = area_light_pdf(l, dist, cl);
             Li = sp__v3_scale(l->color, l->radiance);
-            delta = 1; /* weight 1 */
         }
         sp__v3 wi = sp__frame_to_local(sf, dir);
         if (!same_side(h, dir, wi, wo_world, wo_local))
@@ -464,12 +505,19 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
     *item = 0;
     for (uint32_t bounce = 0;;) {
         sp__hit hit;
-        if (without && bounce == 1) /* the objects absent: the first bounce escapes */
+        if (without && bounce == 1) { /* the objects absent: the first bounce escapes */
             Lw = sp__v3_add(Lw, sp__v3_mul(beta, escaped(f, dir, 0, last_pdf, specular)));
+            if (f->area_count)
+                Lw = sp__v3_add(Lw, sp__v3_mul(beta, area_lights(f, org, dir, INFINITY, mis_t,
+                                                                 last_pdf, specular)));
+        }
         int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
         if (!camera && specular && f->point_disc_count)
             L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir,
                                                            seen ? hit.t : INFINITY)));
+        if (!camera && f->area_count)
+            L = sp__v3_add(L, sp__v3_mul(beta, area_lights(f, org, dir, seen ? hit.t : INFINITY,
+                                                           mis_t, last_pdf, specular)));
         if (!seen) {
             L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, camera, last_pdf, specular)));
             break;

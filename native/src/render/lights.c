@@ -94,6 +94,8 @@ void sp__frame_build_lights(sp_frame *f)
             l->radiance = area > 0 ? (float)(d->power / (4.0 * area)) : 0;
             l->half_size = (float)(0.5 * d->size);
             l->frame = sp__frame_from_normal(l->direction);
+            if (l->radiance > 0)
+                f->area_count++;
             break;
         }
         }

@@ -116,6 +116,7 @@ struct sp_frame {
     sp__rlight *lights;
     size_t light_count;
     size_t point_disc_count; /* point lights with a radius (integrator.c point_discs) */
+    size_t area_count;       /* area lights of radiance > 0 (integrator.c area_lights) */
     /* the ground (desc.ground_mode, docs/renderer.md#ground): objects[object_count]
      * is its object (instance and class 0, no Cryptomatte item) and TLAS
      * instance object_count; its square and BLAS, and its slot, are the frame's */
