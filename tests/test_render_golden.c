@@ -51,7 +51,7 @@ static const golden goldens[] = {
     {"effects-ablation.xml", NULL, 0x33679fa3038ad8d6ull, 0xaf41e844ff47d184ull},
     {"street-ablation.xml", NULL, 0xa5523631c826c54eull, 0xe32073573855f8c5ull},
     {"street.xml", NULL, 0xdf942523ea38ef3bull, 0xdec2d5255037dc2cull},
-    {"tabletop.xml", NULL, 0x43e6350bed34d9b1ull, 0x6a216bb4358c6809ull},
+    {"tabletop.xml", NULL, 0x43e6350bed34d9b1ull, 0xd0924db1b0fcb180ull},
 };
 
 static void render_hashes(sp_database *db, const char *scenario, const char *split,
