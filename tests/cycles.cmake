@@ -11,6 +11,8 @@
 #                      <= 3 % (bench/cycles/compare.py).  Label `cycles`;
 #                      each takes up to a minute on 2 cores and uses both
 #                      (PROCESSORS 2), so `ctest -LE cycles` skips them.
+#   cycles_estimator   compare.py --self-check: the noise-free estimate of
+#                      the expected images' difference on known answers
 #
 # Needs Debian's blender (scripts/install-deps.sh), oiiotool
 # (openimageio-tools) and /usr/bin/python3 with numpy.  SP_CYCLES_TESTS
@@ -59,6 +61,20 @@ if(SP_CYCLES_TESTS)
     set_tests_properties(cycles_${spcy_name} PROPERTIES
       LABELS cycles TIMEOUT 900 PROCESSORS 2)
   endforeach()
+
+  # the noise-free estimator of compare.py on known answers (synthpipe
+  # alone, four seeds: the same renderer against itself gives 0, a 5 %
+  # scaled image its scale)
+  add_test(NAME cycles_estimator
+           COMMAND ${SP_CYCLES_PYTHON} ${CMAKE_SOURCE_DIR}/bench/cycles/compare.py --self-check
+                   --scene ${CMAKE_CURRENT_SOURCE_DIR}/cycles/area_light.xml
+                   --db ${CMAKE_SOURCE_DIR}/materials_db
+                   --synthpipe $<TARGET_FILE:synthpipe_cli>
+                   --prim-dump $<TARGET_FILE:prim_dump>
+                   --oiiotool ${SP_CYCLES_OIIOTOOL}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/cycles
+                   --threads 2 --spp 64)
+  set_tests_properties(cycles_estimator PROPERTIES LABELS cycles TIMEOUT 300 PROCESSORS 2)
 
   # shader-graph materials (docs/format-graph.md): tests/cycles/graph/*.xml
   # over the graph database tests/fixtures/graph_db

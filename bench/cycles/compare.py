@@ -124,6 +124,44 @@ def metrics(sp, cy):
     }
 
 
+def expected_difference(sa, sb, c0, c1):
+    """The noise-free comparison (docs/cycles-agreement.md#the-noise-free-estimate)
+    from two independent renders of each side: sa, sb (synthpipe, two seeds)
+    and c0, c1 (Cycles, two seeds), arrays (H, W, 3).
+
+    With s, c the expected images, E[(sa - c0)(sb - c1)] = (s - c)^2 at every
+    pixel and channel (the four renders independent), so the mean of the
+    products m is an unbiased estimate of the mean squared difference of the
+    expected images, and rel_rms = sqrt(m) / mean(c) their relative RMS
+    difference, an upper bound of their relative MAD (MAD <= RMS).  The
+    standard errors are those of means over pixels (independent noise from
+    pixel to pixel; a pixel's three channels together): m_se the sample
+    standard deviation of the per-pixel products over sqrt(pixels); the bias
+    of the means of both pairs, with its standard error likewise."""
+    if not (sa.shape == sb.shape == c0.shape == c1.shape):
+        raise ToolError("image sizes differ")
+    mean_c = 0.5 * (c0.mean() + c1.mean())
+    if not mean_c > 0:
+        raise ToolError("the Cycles images are black: nothing to compare")
+    n = sa.shape[0] * sa.shape[1]
+    prod = ((sa - c0) * (sb - c1)).reshape(n, -1).mean(axis=1)
+    m = float(prod.mean())
+    m_se = float(prod.std(ddof=1) / np.sqrt(n))
+    d = (0.5 * (sa + sb) - 0.5 * (c0 + c1)).reshape(n, -1).mean(axis=1)
+    rel = lambda v: float(np.sqrt(max(v, 0.0)) / mean_c)
+    return {
+        "ms": m, "ms_se": m_se,
+        "rel_rms": rel(m),
+        # one standard error either side of m, as a relative RMS
+        "rel_rms_lo": rel(m - m_se), "rel_rms_hi": rel(m + m_se),
+        # m + 2 standard errors: an upper bound at about 97.5 % confidence
+        "rel_rms_bound": rel(m + 2 * m_se),
+        "bias2": float(d.mean() / mean_c),
+        "bias2_se": float(d.std(ddof=1) / np.sqrt(n) / mean_c),
+        "mean_c2": float(mean_c),
+    }
+
+
 def srgb8(x):
     x = np.clip(np.nan_to_num(x), 0.0, 1.0)
     y = np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
@@ -176,14 +214,16 @@ def sample_scene(a, scenario, work, size=None):
     return scene
 
 
-def render_synthpipe(a, scene, work, spp):
-    out = os.path.join(work, "synthpipe")
+def render_synthpipe(a, scene, work, spp, seed=0, name="synthpipe"):
+    out = os.path.join(work, name)
     shutil.rmtree(out, ignore_errors=True)
     cmd = [a.synthpipe, "render", scene, "--db", a.db, "--out", out, "--spp", str(spp),
            "--quiet"]
+    if seed:
+        cmd += ["--seed", str(seed)]
     if a.threads:
         cmd += ["--threads", str(a.threads)]
-    t = run(cmd, "synthpipe render", os.path.join(work, "synthpipe.log"))
+    t = run(cmd, "synthpipe render", os.path.join(work, name + ".log"))
     exr = os.path.join(out, os.path.basename(scene)[:-4] + ".exr")
     if not os.path.isfile(exr):
         raise ToolError("synthpipe render wrote no %s" % exr)
@@ -224,28 +264,79 @@ def compare_scene(a, scenario, size=None, pictures=None):
     m = metrics(sp, cy)
     m.update(name=name, spp=spp, size="%dx%d" % (sp.shape[1], sp.shape[0]),
              t_synthpipe=t_sp, t_cycles=t_cy)
-    if a.noise_floor:
+    if a.noise_floor or a.expected:
         cy2_exr, _ = render_cycles(a, scene, work, spp, seed=1, name="cycles-seed1")
         cy2 = read_rgb(a.oiiotool, cy2_exr, work,
                        "ViewLayer.Shadow Catcher." if catcher else "")
         m["noise_floor"] = float(np.abs(cy2 - cy).mean() / cy.mean())
+    if a.expected:
+        sp2_exr, t_sp2 = render_synthpipe(a, scene, work, spp, seed=1, name="synthpipe-seed1")
+        m["t_synthpipe"] += t_sp2
+        sp2 = read_rgb(a.oiiotool, sp2_exr, work,
+                       "ViewLayer.Shadow Catcher." if catcher else "ViewLayer.Combined.")
+        m["expected"] = expected_difference(sp, sp2, cy, cy2)
     if pictures:
         side_by_side(sp, cy, os.path.join(pictures, "cycles-%s.png" % name))
     return m
 
 
 def report(m, threshold):
-    ok = m["rel_mad"] <= threshold
+    # with the noise-free estimate, a scene also passes when the bound of
+    # its expected images' relative RMS difference is within the threshold
+    ok = m["rel_mad"] <= threshold or ("expected" in m and
+                                       m["expected"]["rel_rms_bound"] <= threshold)
     line = ("%-12s %s %4d spp  rel_mad %.2f%%  bias %+.2f%% (R %+.2f%% G %+.2f%% B %+.2f%%)  "
             "mean %.4f vs %.4f" % (m["name"], m["size"], m["spp"], 100 * m["rel_mad"],
                                    100 * m["bias"], *[100 * b for b in m["bias_rgb"]],
                                    m["mean_synthpipe"], m["mean_cycles"]))
     if "noise_floor" in m:
         line += "  noise floor %.2f%%" % (100 * m["noise_floor"])
+    if "expected" in m:
+        e = m["expected"]
+        line += ("\n    expected images: rel_rms %.2f%% (-1 se %.2f%%, +1 se %.2f%%; bound "
+                 "%.2f%%)  bias %+.2f%% +- %.2f%%  [m %.3g +- %.2g]" %
+                 (100 * e["rel_rms"], 100 * e["rel_rms_lo"], 100 * e["rel_rms_hi"],
+                  100 * e["rel_rms_bound"], 100 * e["bias2"], 100 * e["bias2_se"], e["ms"],
+                  e["ms_se"]))
     line += "  [synthpipe %.1f s, blender %.1f s]  %s" % (m["t_synthpipe"], m["t_cycles"],
                                                        "ok" if ok else "FAIL (> %.1f%%)" %
                                                        (100 * threshold))
     print(line, flush=True)
+    return ok
+
+
+def self_check(a, scenario, spp):
+    """The estimator on cases with a known answer, with synthpipe alone:
+    four renders of the scene (seeds 0-3); (0, 1) against (2, 3), the same
+    renderer: expected difference 0; 1.05 x (0, 1) against (2, 3): the
+    expected images differ by 5 % of c everywhere, so rel_rms must be
+    0.05 sqrt(mean c^2) / mean c (mean c^2 estimated without bias by the
+    product of renders 2 and 3) and the bias +5 %.  Passes when every figure
+    is within 3 standard errors of its answer."""
+    name = os.path.splitext(os.path.basename(scenario))[0]
+    work = os.path.join(a.work, name + "-selfcheck")
+    os.makedirs(work, exist_ok=True)
+    scene = sample_scene(a, scenario, work)
+    img = []
+    for seed in range(4):
+        exr, _ = render_synthpipe(a, scene, work, spp, seed=seed, name="synthpipe-seed%d" % seed)
+        img.append(read_rgb(a.oiiotool, exr, work, "ViewLayer.Combined."))
+    ok = True
+    n = img[0].shape[0] * img[0].shape[1]
+    for k, label in ((1.0, "same renderer"), (1.05, "x 1.05")):
+        e = expected_difference(k * img[0], k * img[1], img[2], img[3])
+        msq = (img[2] * img[3]).reshape(n, -1).mean(axis=1)
+        want_ms = (k - 1) ** 2 * float(msq.mean())
+        want = abs(k - 1) * np.sqrt(max(float(msq.mean()), 0.0)) / e["mean_c2"]
+        good_m = abs(e["ms"] - want_ms) <= 3 * e["ms_se"]
+        good_b = abs(e["bias2"] - (k - 1)) <= 3 * e["bias2_se"] + 1e-12
+        naive = float(np.abs(k * img[0] - img[2]).mean() / img[2].mean())
+        print("%-12s self-check %-13s %4d spp  rel_rms %.2f%% (want %.2f%%; m %.3g +- %.2g, "
+              "want %.3g) %s  bias %+.2f%% +- %.2f%% (want %+.2f%%) %s  [rel_mad %.2f%%]" %
+              (name, label, spp, 100 * e["rel_rms"], 100 * want, e["ms"], e["ms_se"], want_ms,
+               "ok" if good_m else "FAIL", 100 * e["bias2"], 100 * e["bias2_se"], 100 * (k - 1),
+               "ok" if good_b else "FAIL", 100 * naive), flush=True)
+        ok &= good_m and good_b
     return ok
 
 
@@ -267,13 +358,21 @@ def main():
                    help="largest rel_mad that passes (default 0.03)")
     p.add_argument("--noise-floor", action="store_true",
                    help="also render Cycles with another seed and report their rel_mad")
+    p.add_argument("--expected", action="store_true",
+                   help="also render synthpipe with seed 1 and Cycles with seed 1 and report the "
+                   "noise-free estimate of the difference of the expected images")
     p.add_argument("--pictures", metavar="DIR",
                    help="write side-by-side pictures DIR/cycles-NAME.png at --picture-size")
     p.add_argument("--picture-size", default="256x192", help="WxH of the pictures (256x192)")
+    p.add_argument("--self-check", action="store_true",
+                   help="check the noise-free estimator on known answers with synthpipe alone "
+                   "(four seeds; no Blender)")
     a = p.parse_args()
     if a.spp is not None and a.spp < 1:
         p.error("--spp must be >= 1")
-    for tool in ("synthpipe", "prim_dump", "blender", "oiiotool"):
+    tools = ("synthpipe", "oiiotool") if a.self_check else ("synthpipe", "prim_dump", "blender",
+                                                            "oiiotool")
+    for tool in tools:
         v = getattr(a, tool)
         if not shutil.which(v):
             p.error("--%s %s: not an executable program" % (tool.replace("_", "-"), v))
@@ -291,6 +390,9 @@ def main():
     all_ok = True
     for s in a.scene:
         try:
+            if a.self_check:
+                all_ok &= self_check(a, s, a.spp or 64)
+                continue
             m = compare_scene(a, s, size, a.pictures)
         except ToolError as e:
             print("%s: error: %s" % (os.path.basename(s), e), file=sys.stderr, flush=True)
