@@ -61,6 +61,15 @@ class ToolError(Exception):
     pass
 
 
+def reusable(a, cmd, log, out):
+    """--reuse: the render `out` of an earlier run with the same command
+    (the first line of its log) is kept instead of rendering again."""
+    if not (a.reuse and log and os.path.exists(out) and os.path.isfile(log)):
+        return False
+    with open(log, encoding="utf-8", errors="replace") as f:
+        return f.readline().rstrip("\n") == " ".join(cmd)
+
+
 def run(cmd, what, log=None):
     t0 = time.time()
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -130,8 +139,9 @@ def expected_difference(sa, sb, c0, c1):
     and c0, c1 (Cycles, two seeds), arrays (H, W, 3).
 
     With s, c the expected images, E[(sa - c0)(sb - c1)] = (s - c)^2 at every
-    pixel and channel (the four renders independent), so the mean of the
-    products m is an unbiased estimate of the mean squared difference of the
+    pixel and channel (the four renders independent), and so for the other
+    pairing (sa - c1)(sb - c0); the mean m of the two pairings' products
+    over pixels and channels is an unbiased estimate of the mean squared difference of the
     expected images, and rel_rms = sqrt(m) / mean(c) their relative RMS
     difference, an upper bound of their relative MAD (MAD <= RMS).  The
     standard errors are those of means over pixels (independent noise from
@@ -144,7 +154,8 @@ def expected_difference(sa, sb, c0, c1):
     if not mean_c > 0:
         raise ToolError("the Cycles images are black: nothing to compare")
     n = sa.shape[0] * sa.shape[1]
-    prod = ((sa - c0) * (sb - c1)).reshape(n, -1).mean(axis=1)
+    # both pairings, each unbiased, averaged (a U-statistic: less variance)
+    prod = (0.5 * ((sa - c0) * (sb - c1) + (sa - c1) * (sb - c0))).reshape(n, -1).mean(axis=1)
     m = float(prod.mean())
     m_se = float(prod.std(ddof=1) / np.sqrt(n))
     d = (0.5 * (sa + sb) - 0.5 * (c0 + c1)).reshape(n, -1).mean(axis=1)
@@ -216,15 +227,18 @@ def sample_scene(a, scenario, work, size=None):
 
 def render_synthpipe(a, scene, work, spp, seed=0, name="synthpipe"):
     out = os.path.join(work, name)
-    shutil.rmtree(out, ignore_errors=True)
     cmd = [a.synthpipe, "render", scene, "--db", a.db, "--out", out, "--spp", str(spp),
            "--quiet"]
     if seed:
         cmd += ["--seed", str(seed)]
     if a.threads:
         cmd += ["--threads", str(a.threads)]
-    t = run(cmd, "synthpipe render", os.path.join(work, name + ".log"))
     exr = os.path.join(out, os.path.basename(scene)[:-4] + ".exr")
+    log = os.path.join(work, name + ".log")
+    if reusable(a, cmd, log, exr):
+        return exr, 0.0
+    shutil.rmtree(out, ignore_errors=True)
+    t = run(cmd, "synthpipe render", log)
     if not os.path.isfile(exr):
         raise ToolError("synthpipe render wrote no %s" % exr)
     return exr, t
@@ -237,7 +251,10 @@ def render_cycles(a, scene, work, spp, seed=0, name="cycles"):
            "--seed", str(seed), "--prim-dump", a.prim_dump]
     if a.threads:
         cmd += ["--threads", str(a.threads)]
-    t = run(cmd, "blender (scene_to_blender.py)", os.path.join(work, name + ".log"))
+    log = os.path.join(work, name + ".log")
+    if reusable(a, cmd, log, exr):
+        return exr, 0.0
+    t = run(cmd, "blender (scene_to_blender.py)", log)
     if not os.path.isfile(exr):
         raise ToolError("blender wrote no %s" % exr)
     return exr, t
@@ -364,6 +381,9 @@ def main():
     p.add_argument("--pictures", metavar="DIR",
                    help="write side-by-side pictures DIR/cycles-NAME.png at --picture-size")
     p.add_argument("--picture-size", default="256x192", help="WxH of the pictures (256x192)")
+    p.add_argument("--reuse", action="store_true",
+                   help="keep the renders in WORK that an earlier run made with the same "
+                   "commands instead of rendering again (to analyse them anew)")
     p.add_argument("--self-check", action="store_true",
                    help="check the noise-free estimator on known answers with synthpipe alone "
                    "(four seeds; no Blender)")
