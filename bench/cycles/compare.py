@@ -155,13 +155,18 @@ def expected_difference(sa, sb, c0, c1):
         raise ToolError("the Cycles images are black: nothing to compare")
     n = sa.shape[0] * sa.shape[1]
     # both pairings, each unbiased, averaged (a U-statistic: less variance)
-    prod = (0.5 * ((sa - c0) * (sb - c1) + (sa - c1) * (sb - c0))).reshape(n, -1).mean(axis=1)
+    p1 = ((sa - c0) * (sb - c1)).reshape(n, -1).mean(axis=1)
+    p2 = ((sa - c1) * (sb - c0)).reshape(n, -1).mean(axis=1)
+    prod = 0.5 * (p1 + p2)
     m = float(prod.mean())
     m_se = float(prod.std(ddof=1) / np.sqrt(n))
     d = (0.5 * (sa + sb) - 0.5 * (c0 + c1)).reshape(n, -1).mean(axis=1)
     rel = lambda v: float(np.sqrt(max(v, 0.0)) / mean_c)
     return {
         "ms": m, "ms_se": m_se,
+        # each pairing alone, with its standard error: their spread shows
+        # how much single pixels (fireflies) weigh
+        "ms_pairings": [(float(q.mean()), float(q.std(ddof=1) / np.sqrt(n))) for q in (p1, p2)],
         "rel_rms": rel(m),
         # one standard error either side of m, as a relative RMS
         "rel_rms_lo": rel(m - m_se), "rel_rms_hi": rel(m + m_se),
@@ -311,10 +316,11 @@ def report(m, threshold):
     if "expected" in m:
         e = m["expected"]
         line += ("\n    expected images: rel_rms %.2f%% (-1 se %.2f%%, +1 se %.2f%%; bound "
-                 "%.2f%%)  bias %+.2f%% +- %.2f%%  [m %.3g +- %.2g]" %
+                 "%.2f%%)  bias %+.2f%% +- %.2f%%  [m %.3g +- %.2g; pairings %.3g +- %.2g, "
+                 "%.3g +- %.2g]" %
                  (100 * e["rel_rms"], 100 * e["rel_rms_lo"], 100 * e["rel_rms_hi"],
                   100 * e["rel_rms_bound"], 100 * e["bias2"], 100 * e["bias2_se"], e["ms"],
-                  e["ms_se"]))
+                  e["ms_se"], *e["ms_pairings"][0], *e["ms_pairings"][1]))
     line += "  [synthpipe %.1f s, blender %.1f s]  %s" % (m["t_synthpipe"], m["t_cycles"],
                                                        "ok" if ok else "FAIL (> %.1f%%)" %
                                                        (100 * threshold))
