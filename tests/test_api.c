@@ -159,10 +159,17 @@ static void test_public_options(void **state)
     fbig.o.struct_size = sizeof fbig;
     fbig.o.width = 8;
     assert_int_equal(sp_frame_configure(f, &fbig.o), SP_ERROR_INVALID_ARGUMENT);
+    /* version 1 (before the seed): accepted, the seed its default */
+    struct {
+        size_t struct_size;
+        uint32_t width, height, spp, max_bounces;
+    } fv1 = {sizeof fv1, 8, 6, 1, 0};
+    assert_int_equal(sp_frame_configure(f, (const sp_frame_settings *)(const void *)&fv1), SP_OK);
     sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
     fs.width = 8;
     fs.height = 6;
     fs.spp = 1;
+    fs.seed = 3;
     assert_int_equal(sp_frame_configure(f, &fs), SP_OK);
     uint32_t w, h;
     sp_frame_size(f, &w, &h);
