@@ -89,7 +89,9 @@ configure_file(native/include/synthpipe/version.h.in
 
 # The libraries, one per side of the architecture (docs/architecture.md):
 #   synthpipe_dataset  native/src/base + native/src/dataset: database, scenario,
-#                      sequences, sampler, scene writer (needs only libxml2)
+#                      sequences, sampler, scene writer (needs only libxml2);
+#                      also native/src/post/lens.c, the lens model the
+#                      sampler projects through for a background's distortion
 #   synthpipe_render   native/src/render + native/src/io + native/src/post: the
 #                      renderer, its outputs and the image processing stage
 #                      (Embree, OpenImageIO, OpenEXRCore); uses the first
@@ -100,7 +102,8 @@ configure_file(native/include/synthpipe/version.h.in
 # of whatever uses them: $<LINK_ONLY:...> in the exported targets).
 file(GLOB SP_DATASET_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/native/src/base/*.c
-  ${PROJECT_SOURCE_DIR}/native/src/dataset/*.c)
+  ${PROJECT_SOURCE_DIR}/native/src/dataset/*.c
+  ${PROJECT_SOURCE_DIR}/native/src/post/lens.c)
 add_library(synthpipe_dataset STATIC ${SP_DATASET_SOURCES} ${SP_SCHEMA_C})
 target_include_directories(synthpipe_dataset
   PUBLIC $<BUILD_INTERFACE:${SP_PUBLIC_INCLUDE}> $<BUILD_INTERFACE:${SP_GENERATED_INCLUDE}>
@@ -126,6 +129,8 @@ file(GLOB SP_RENDER_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/native/src/io/*.c
   ${PROJECT_SOURCE_DIR}/native/src/io/*.cpp
   ${PROJECT_SOURCE_DIR}/native/src/post/*.c)
+# the lens model is the dataset library's (above)
+list(REMOVE_ITEM SP_RENDER_SOURCES ${PROJECT_SOURCE_DIR}/native/src/post/lens.c)
 add_library(synthpipe_render STATIC ${SP_RENDER_SOURCES})
 target_include_directories(synthpipe_render
   PUBLIC $<BUILD_INTERFACE:${SP_PUBLIC_INCLUDE}> $<BUILD_INTERFACE:${SP_GENERATED_INCLUDE}>

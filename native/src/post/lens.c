@@ -4,6 +4,7 @@
 #include "post/lens.h"
 
 #include <math.h>
+#include <string.h>
 
 static void brown(const sp__lens *l, double x, double y, double *xd, double *yd, double jac[4])
 {
@@ -33,6 +34,17 @@ static double fisheye_theta(const double *k, double t, double *dt)
     if (dt)
         *dt = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
     return t * poly;
+}
+
+void sp__lens_brown5(const double c[5], sp__lens *lens)
+{
+    memset(lens, 0, sizeof *lens);
+    lens->model = SP__LENS_BROWN;
+    lens->k[0] = c[0];
+    lens->k[1] = c[1];
+    lens->p[0] = c[2];
+    lens->p[1] = c[3];
+    lens->k[2] = c[4];
 }
 
 void sp__lens_distort(const sp__lens *lens, double x, double y, double *xd, double *yd)

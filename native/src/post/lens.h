@@ -48,6 +48,10 @@ typedef struct sp__pinhole {
     double fx, fy, cx, cy, skew;   /* synthpipe convention (see above) */
 } sp__pinhole;
 
+/* The Brown-Conrady lens of OpenCV's five coefficients, in OpenCV's order
+ * k1 k2 p1 p2 k3 (a background's distortion, docs/format-database.md). */
+void sp__lens_brown5(const double coefficients[5], sp__lens *lens);
+
 /* Normalised undistorted (x, y) -> normalised distorted (xd, yd). */
 void sp__lens_distort(const sp__lens *lens, double x, double y, double *xd, double *yd);
 

@@ -194,8 +194,8 @@ sp_status sp__composite_load(sp_frame *f, sp_diagnostics *diag)
 sp_status sp__composite_film(sp_frame *f)
 {
     sp__composite *c = f->composite;
-    if (f->width != c->width || f->height != c->height)
-        return SP_ERROR_INVALID_ARGUMENT;   /* the photo fixes the size */
+    if (f->out_width != c->width || f->out_height != c->height)
+        return SP_ERROR_INVALID_ARGUMENT;   /* the photo fixes the picture's size */
     size_t n = (size_t)f->width * f->height;
     free(c->bg_sum);
     free(c->fg);
@@ -217,23 +217,15 @@ void sp__composite_normalize_row(sp_frame *f, uint32_t y, double inv)
 
 /* --- the composite --------------------------------------------------------- */
 
-static float *dup_floats(const float *src, size_t n)
-{
-    float *d = malloc(n * sizeof *d);
-    if (d)
-        memcpy(d, src, n * sizeof *d);
-    return d;
-}
-
 /* Depth along the view axis of the ground z = 0 (within the catcher's
- * square) seen through pinhole position (u, v); INFINITY when the ray
- * misses it. */
+ * square) seen through pinhole position (u, v) of the picture's grid;
+ * INFINITY when the ray misses it. */
 static float ground_depth(const sp_frame *f, double u, double v)
 {
     if (f->ground_mode != SP__GROUND_CATCHER || !isfinite(u) || !isfinite(v))
         return INFINITY;
     sp__v3 org, dir;
-    sp__camera_ray(f, u, v, &org, &dir);
+    sp__camera_ray(f, u + f->os_left, v + f->os_top, &org, &dir);   /* film coordinates */
     if (!(dir.z < 0) || !(org.z > 0))
         return INFINITY;
     float t = -org.z / dir.z;
@@ -280,7 +272,7 @@ static void from_lab(const double lab[3], float *rgb)
 static void colour_match(sp_frame *f, float *fg, const float *inst)
 {
     sp__composite *c = f->composite;
-    uint32_t w = f->width, h = f->height;
+    uint32_t w = f->out_width, h = f->out_height;
     uint32_t x0 = w, y0 = h, x1 = 0, y1 = 0;
     for (uint32_t y = 0; y < h; y++)
         for (uint32_t x = 0; x < w; x++) {
@@ -371,7 +363,7 @@ static sp_status run_hook(sp_frame *f, float *rgba)
         free(dir);
         return SP_ERROR_IO;
     }
-    size_t n = (size_t)f->width * f->height;
+    size_t n = (size_t)f->out_width * f->out_height;
     char *image = sp__asprintf("%s/image.png", dir), *mask = sp__asprintf("%s/mask.png", dir);
     char *out = sp__asprintf("%s/out.png", dir);
     float *rgb = malloc(3 * n * sizeof *rgb), *m = malloc(n * sizeof *m);
@@ -387,8 +379,10 @@ static sp_status run_hook(sp_frame *f, float *rgba)
             rgb[3 * p + (size_t)k] = rgba[4 * p + (size_t)k];
         m[p] = inst[p] > 0 ? 1.0f : 0.0f;
     }
-    if ((st = sp__png_write(image, rgb, (int)f->width, (int)f->height, 3, 8, 1, &err)) != SP_OK ||
-        (st = sp__png_write(mask, m, (int)f->width, (int)f->height, 1, 8, 0, &err)) != SP_OK) {
+    if ((st = sp__png_write(image, rgb, (int)f->out_width, (int)f->out_height, 3, 8, 1,
+                            &err)) != SP_OK ||
+        (st = sp__png_write(mask, m, (int)f->out_width, (int)f->out_height, 1, 8, 0, &err)) !=
+            SP_OK) {
         c->error = sp__asprintf("composite hook: %s", err ? err : sp_status_string(st));
         goto done;
     }
@@ -422,9 +416,10 @@ static sp_status run_hook(sp_frame *f, float *rgba)
         c->error = sp__asprintf("composite hook '%s': its output: %s", cmd,
                                 err ? err : sp_status_string(st));
         st = SP_ERROR_INVALID_INPUT;
-    } else if ((uint32_t)img.width != f->width || (uint32_t)img.height != f->height) {
+    } else if ((uint32_t)img.width != f->out_width || (uint32_t)img.height != f->out_height) {
         c->error = sp__asprintf("composite hook '%s': its output is %dx%d pixels, the image "
-                                "%ux%u", cmd, img.width, img.height, f->width, f->height);
+                                "%ux%u", cmd, img.width, img.height, f->out_width,
+                                f->out_height);
         st = SP_ERROR_INVALID_INPUT;
     } else {
         for (size_t p = 0; p < n; p++)
@@ -456,7 +451,7 @@ static void photo_occlusion(sp_frame *f)
 {
     sp__composite *c = f->composite;
     const float *inst = f->post_ids[0];
-    uint32_t w = f->width, h = f->height;
+    uint32_t w = f->out_width, h = f->out_height;
     for (size_t i = 0; i < c->coco_count; i++) {
         sp__coco_object *o = &c->coco[i];
         o->visible = o->hidden = 0;
@@ -489,26 +484,79 @@ static void photo_occlusion(sp_frame *f)
     }
 }
 
+/* The lens step of the composite (docs/compositing.md, step 1): the film's
+ * layers into the picture, as the post stage's distortion does with a
+ * <post type="distortion"> frame (frame_post.c, docs/post.md#overscan): the
+ * objects over the transparent film (as the EXR would hold them: half
+ * floats) bilinearly into fg, the label passes nearest-neighbour into the
+ * frame's post_* passes, the shadow ratio through the same map into shadow
+ * (1 where the lens sees beyond the film), each from the film with its
+ * overscan margins.  Without a lens the picture region is cut from the
+ * film.  *map: the lens map of the picture (sp__lens_map; owned by the
+ * caller), NULL without a lens.  fg, shadow and the post_* passes are
+ * caller-allocated, picture-sized. */
+static sp_status composite_lens(sp_frame *f, float *fg, float *shadow, float **map)
+{
+    sp__composite *c = f->composite;
+    size_t nf = (size_t)f->width * f->height, n = (size_t)f->out_width * f->out_height;
+    const sp__post_params *pp = &f->desc.post;
+    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
+    int lens = (pp->enabled >> SP__POST_DISTORTION) & 1u;
+    int32_t x0 = -(int32_t)f->os_left, y0 = -(int32_t)f->os_top;
+    *map = NULL;
+    float *film_fg = malloc(4 * nf * sizeof *film_fg);
+    if (!film_fg)
+        return SP_ERROR_OUT_OF_MEMORY;
+    for (size_t i = 0; i < 4 * nf; i++)
+        film_fg[i] = sp__frame_picture_value(c->fg[i]);
+    sp__post_params g;
+    sp__post_params_default(&g);
+    g.enabled = lens ? 1u << SP__POST_DISTORTION : 0;
+    g.lens = pp->lens;
+    sp__post_source src = {f->width, f->height, x0, y0, film_fg, f->depth, f->normal, f->albedo,
+                           {f->instance, f->class_id, f->material}};
+    sp__post_layers l = {f->out_width, f->out_height, fg, f->post_depth, f->post_normal,
+                         f->post_albedo, {f->post_ids[0], f->post_ids[1], f->post_ids[2]}, k, 0};
+    sp_status st = sp__post_apply_from(&g, &src, &l);
+    free(film_fg);
+    if (st != SP_OK)
+        return st;
+    if (!lens) {
+        for (uint32_t y = 0; y < f->out_height; y++)
+            memcpy(shadow + 3 * (size_t)y * f->out_width,
+                   f->shadow + 3 * ((size_t)(y + f->os_top) * f->width + f->os_left),
+                   3 * (size_t)f->out_width * sizeof *shadow);
+        return SP_OK;
+    }
+    if (!(*map = malloc(2 * n * sizeof **map)))
+        return SP_ERROR_OUT_OF_MEMORY;
+    sp__lens_map(&pp->lens, &k, 1.0, f->out_width, f->out_height, *map);
+    sp__warp_region(f->shadow, f->width, f->height, x0, y0, shadow, f->out_width, f->out_height,
+                    3, 0, 0, *map, SP__WARP_BILINEAR, 1.0f);
+    return SP_OK;
+}
+
 sp_status sp__composite_post(sp_frame *f)
 {
     sp__composite *c = f->composite;
-    size_t n = (size_t)f->width * f->height;
+    /* the picture (the photo's size); the film is larger with overscan */
+    const uint32_t w = f->out_width, h = f->out_height;
+    size_t n = (size_t)w * h;
     free(c->error);
     c->error = NULL;
     c->hidden_pixels = 0;
     c->matched = c->hooked = 0;
-    /* the layers: the objects over a transparent film (as the EXR would
-     * hold them: half floats), the shadow ratio, the label passes */
+    /* the layers in the picture: the objects over a transparent film, the
+     * shadow ratio, the label passes */
     float *fg = malloc(4 * n * sizeof *fg);
-    float *shadow = dup_floats(f->shadow, 3 * n);
+    float *shadow = malloc(3 * n * sizeof *shadow);
     float *gdepth = malloc(n * sizeof *gdepth);
     float *map = NULL;
-    f->post_depth = dup_floats(f->depth, n);
-    f->post_normal = dup_floats(f->normal, 3 * n);
-    f->post_albedo = dup_floats(f->albedo, 3 * n);
-    f->post_ids[0] = dup_floats(f->instance, n);
-    f->post_ids[1] = dup_floats(f->class_id, n);
-    f->post_ids[2] = dup_floats(f->material, n);
+    f->post_depth = malloc(n * sizeof(float));
+    f->post_normal = malloc(3 * n * sizeof(float));
+    f->post_albedo = malloc(3 * n * sizeof(float));
+    for (int i = 0; i < 3; i++)
+        f->post_ids[i] = malloc(n * sizeof(float));
     f->post_geometric = 1;
     sp_status st = SP_OK;
     if (!fg || !shadow || !gdepth || !f->post_depth || !f->post_normal || !f->post_albedo ||
@@ -516,35 +564,11 @@ sp_status sp__composite_post(sp_frame *f)
         st = SP_ERROR_OUT_OF_MEMORY;
         goto done;
     }
-    for (size_t i = 0; i < 4 * n; i++)
-        fg[i] = sp__frame_picture_value(c->fg[i]);
-    const sp__post_params *pp = &f->desc.post;
-    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
-    int lens = (pp->enabled >> SP__POST_DISTORTION) & 1u;
-    if (lens) {
-        /* the background's distortion: the post stage's warp of every
-         * rendered layer (ids nearest-neighbour), the shadow ratio with the
-         * same map (1 where the lens sees outside the pinhole frame) */
-        sp__post_params g;
-        sp__post_params_default(&g);
-        g.enabled = 1u << SP__POST_DISTORTION;
-        g.lens = pp->lens;
-        sp__post_layers l = {f->width, f->height, fg, f->post_depth, f->post_normal,
-                             f->post_albedo, {f->post_ids[0], f->post_ids[1], f->post_ids[2]},
-                             k, 0};
-        if ((st = sp__post_apply(&g, &l)) != SP_OK)
-            goto done;
-        map = malloc(2 * n * sizeof *map);
-        if (!map) {
-            st = SP_ERROR_OUT_OF_MEMORY;
-            goto done;
-        }
-        sp__lens_map(&pp->lens, &k, 1.0, f->width, f->height, map);
-        sp__warp(f->shadow, shadow, f->width, f->height, 3, 0, 0, map, SP__WARP_BILINEAR, 1.0f);
-    }
-    for (uint32_t y = 0; y < f->height; y++)
-        for (uint32_t x = 0; x < f->width; x++) {
-            size_t p = (size_t)y * f->width + x;
+    if ((st = composite_lens(f, fg, shadow, &map)) != SP_OK)
+        goto done;
+    for (uint32_t y = 0; y < h; y++)
+        for (uint32_t x = 0; x < w; x++) {
+            size_t p = (size_t)y * w + x;
             gdepth[p] = map ? ground_depth(f, map[2 * p], map[2 * p + 1])
                             : ground_depth(f, x + 0.5, y + 0.5);
         }
@@ -553,9 +577,9 @@ sp_status sp__composite_post(sp_frame *f)
          * hides it (its pixel shows the photo, its labels are removed); a
          * real surface nearer than the catcher takes no shadow */
         const double tol = 1.0 - SP__COMPOSITE_DEPTH_TOLERANCE;
-        for (uint32_t y = 0; y < f->height; y++)
-            for (uint32_t x = 0; x < f->width; x++) {
-                size_t p = (size_t)y * f->width + x;
+        for (uint32_t y = 0; y < h; y++)
+            for (uint32_t x = 0; x < w; x++) {
+                size_t p = (size_t)y * w + x;
                 float real = c->depth[p];
                 if (!(real > 0) || !isfinite(real))
                     continue;
@@ -567,10 +591,9 @@ sp_status sp__composite_post(sp_frame *f)
                 if (!(f->post_ids[0][p] > 0) && fg[4 * p + 3] > 0) {
                     for (long yy = (long)y - 1; yy <= (long)y + 1; yy++)
                         for (long xx = (long)x - 1; xx <= (long)x + 1; xx++) {
-                            if (xx < 0 || yy < 0 || xx >= (long)f->width ||
-                                yy >= (long)f->height)
+                            if (xx < 0 || yy < 0 || xx >= (long)w || yy >= (long)h)
                                 continue;
-                            size_t pq = (size_t)yy * f->width + (size_t)xx;
+                            size_t pq = (size_t)yy * w + (size_t)xx;
                             if (f->post_ids[0][pq] > 0 && f->post_depth[pq] < od)
                                 od = f->post_depth[pq];
                         }
@@ -634,7 +657,7 @@ sp_status sp__composite_write_exr(const sp_frame *f, const char *path, char **er
 {
     const sp__composite *c = f->composite;
     const size_t fs = sizeof(float);
-    size_t r3 = 3 * fs * f->width, r4 = 4 * fs * f->width;
+    size_t r3 = 3 * fs * f->out_width, r4 = 4 * fs * f->out_width;   /* the picture's */
     sp__exr_channel ch[10] = {
         {"ViewLayer.Composite.R", SP__EXR_FLOAT, c->out_rgb + 0, 3 * fs, r3},
         {"ViewLayer.Composite.G", SP__EXR_FLOAT, c->out_rgb + 1, 3 * fs, r3},
@@ -652,7 +675,7 @@ sp_status sp__composite_write_exr(const sp_frame *f, const char *path, char **er
     sp__exr_options opt = SP__EXR_OPTIONS_DEFAULT;
     opt.attributes = &attr;
     opt.attribute_count = 1;
-    return sp__exr_write(path, (int)f->width, (int)f->height, ch, 10, &opt, error);
+    return sp__exr_write(path, (int)f->out_width, (int)f->out_height, ch, 10, &opt, error);
 }
 
 /* --- labels ---------------------------------------------------------------- */
@@ -899,14 +922,14 @@ typedef struct visible_mask {
 static int visible_in(const void *ctx, uint32_t x, uint32_t y)
 {
     const visible_mask *m = ctx;
-    size_t p = (size_t)y * m->f->width + x;
+    size_t p = (size_t)y * m->f->out_width + x;
     return m->o->mask[p] && !(m->f->post_ids[0][p] > 0);
 }
 
 static void visible_rle(sp__buf *b, const sp_frame *f, const sp__coco_object *o)
 {
     visible_mask m = {f, o};
-    sp__buf_coco_rle(b, f->width, f->height, visible_in, &m);
+    sp__buf_coco_rle(b, f->out_width, f->out_height, visible_in, &m);
 }
 
 static void sp__composite_coco_photo(const sp_frame *f, uint64_t image_id, uint64_t id_base,

@@ -53,6 +53,9 @@ static void film_free(sp_frame *f)
  * 16-bit ids written from it, and the source index and lens map of the
  * instance-alone labels under a geometric <post> (4 + 8). */
 #define SP__FRAME_OUT_BYTES_PER_PIXEL (14 * 4 + 3 * 4 + 2 + 4 + 8)
+/* What a frame with a <background> adds (sp__frame_memory_estimate). */
+#define SP__FRAME_COMPOSITE_FILM_BYTES (3 * 8 + 2 * 4 * 4)
+#define SP__FRAME_COMPOSITE_OUT_BYTES ((4 + 4 + 3 + 3 + 3 + 7) * 4)
 
 uint64_t sp__frame_memory_estimate(const sp__scene_desc *d, uint32_t fw, uint32_t fh,
                                    uint32_t ow, uint32_t oh)
@@ -64,10 +67,27 @@ uint64_t sp__frame_memory_estimate(const sp__scene_desc *d, uint32_t fw, uint32_
     /* the stage's working buffers */
     need += sp__post_scratch_bytes(&d->post, (size_t)out);
     /* the instance-alone masks under a geometric <post>: at most the film
-     * per annotated object */
-    if (sp__post_is_geometric(&d->post))
+     * per annotated object (a background's lens is one) */
+    if (sp__post_is_geometric(&d->post) || (d->has_background && d->background.has_distortion))
         for (size_t i = 0; i < d->object_count; i++)
             need += d->objects[i].class_id >= 1 && d->objects[i].annotated ? film : 0;
+    if (d->has_background) {
+        /* a composite (composite.c): per film pixel the samples that hit no
+         * object (3 doubles), the objects over the transparent film and
+         * their half-float copy the lens step reads (2 x 4 floats); per
+         * output pixel the photo and its depth (4 floats), the composited
+         * layers (objects 4, shadow ratio 3, composite 3), the ground's
+         * depth and the lens map (3), the lens step's working buffers, the
+         * hook's picture, mask and output (7) */
+        need += film * SP__FRAME_COMPOSITE_FILM_BYTES + out * SP__FRAME_COMPOSITE_OUT_BYTES;
+        if (d->background.has_distortion) {
+            sp__post_params lens;
+            sp__post_params_default(&lens);
+            lens.enabled = 1u << SP__POST_DISTORTION;
+            lens.lens.model = SP__LENS_BROWN;
+            need += sp__post_scratch_bytes(&lens, (size_t)out);
+        }
+    }
     /* the EXR writer's block: 16 rows of every channel (at most 4 bytes each,
      * 14 + 36 + 3 of them) */
     need += (uint64_t)fw * 16 * 53 * 4;
@@ -96,14 +116,22 @@ static sp_status film_check(const sp_frame *f, const char *path, sp_diagnostics 
 
 void sp__frame_needed_overscan(const sp_frame *f, uint32_t margin[4])
 {
-    if (f->composite) {
-        /* the photo fixes the film: a background's lens is applied without
-         * overscan (docs/compositing.md) */
+    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
+    const sp__scene_desc *d = &f->desc;
+    if (d->has_background) {
+        /* a composite frame: the background's lens, as a <post
+         * type="distortion"> (docs/compositing.md; the scene's own
+         * geometric <post> is refused, composite.c) */
         memset(margin, 0, 4 * sizeof *margin);
+        if (d->background.has_distortion) {
+            sp__lens lens;
+            sp__lens_brown5(d->background.distortion, &lens);
+            sp__lens_overscan(&lens, &k, NULL, 0, f->out_width, f->out_height, f->out_width,
+                              f->out_height, margin);
+        }
         return;
     }
-    sp__pinhole k = {f->fx, f->fy, f->cx, f->cy, f->skew};
-    sp__post_overscan(&f->desc.post, &k, f->out_width, f->out_height, margin);
+    sp__post_overscan(&d->post, &k, f->out_width, f->out_height, margin);
 }
 
 /* The film size of margins m around the output (no allocation). */

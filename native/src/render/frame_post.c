@@ -65,15 +65,14 @@ sp_status sp__frame_post(sp_frame *f)
     for (size_t i = 0; i < 4 * nf; i++)
         film[i] = sp__frame_picture_value(f->beauty[i]);
     if (f->composite) {
-        /* the composite (composite.c: the background's lens, occlusion by
-         * its depth), then the scene's photometric effects on it; a
-         * composite frame has no overscan (sp__frame_needed_overscan) */
-        memcpy(f->post_rgba, film, 4 * n * sizeof *film);
+        /* the composite (composite.c: the background's lens from the film
+         * with its overscan into the picture, occlusion by its depth), then
+         * the scene's photometric effects on it, in the picture */
         free(film);
         sp_status cst = sp__composite_post(f);
         sp__post_params q = *pp;
         q.enabled &= ~((1u << SP__POST_DISTORTION) | (1u << SP__POST_CHROMATIC_ABERRATION));
-        sp__post_layers l = {f->width, f->height, f->post_rgba, f->post_depth,
+        sp__post_layers l = {f->out_width, f->out_height, f->post_rgba, f->post_depth,
                              f->post_normal, f->post_albedo,
                              {f->post_ids[0], f->post_ids[1], f->post_ids[2]},
                              {f->fx, f->fy, f->cx, f->cy, f->skew}, 0};
