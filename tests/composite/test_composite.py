@@ -27,7 +27,11 @@ photo's COCO labels (a polygon, a compressed and an uncompressed RLE): the
 visible mask, box and occlusion under the inserted cube against numpy, the
 others unchanged, broken COCO files refused; (j) the whole chain: a database
 background, a scenario <background>, `synthpipe sample` and `render`, the
-composite against the full render.
+composite against the full render; (k) the lens's overscan: a box outside the
+pinhole frame that a barrel lens brings into the picture is composited and
+labelled (mask, box, centre, pixels, COCO, KITTI) where cv2.projectPoints puts
+it, every picture pixel's source (cv2.undistortPoints) on the film, no pixel
+unfilled; (l) distortion k = 0: no overscan, the same bytes as without a lens.
 
 usage: test_composite.py SYNTHPIPE WORKDIR SOURCE_DIR [TEST...]
 """
@@ -343,6 +347,127 @@ class Composite(unittest.TestCase):
         self.assertLess(abs(wx.mean() - cx_cv), 0.5)
         self.assertLess(abs(wy.mean() - cy_cv), 0.5)
         self.assertLess(abs(int(warped.sum()) - len(xs) * self.area_scale(proj, pin)), 0.08 * len(xs))
+
+    def test_k_lens_overscan(self):
+        # a thin box just outside the pinhole frame's top-left corner, which
+        # the barrel lens brings into the picture: the composite frame is
+        # rendered with the overscan of the lens (docs/post.md#overscan)
+        dist = (-0.3, 0.05, 0.001, -0.001, 0.0)
+        cam = np.array([float(v) for v in re.search(r"<matrix>(.*?)</matrix>", BASE).group(1)
+                        .split()]).reshape(4, 4)
+        u0, v0, d, s, sz = -6.0, -5.0, 5.0, 0.25, 0.05   # pinhole pixel of its centre, depth
+        centre = np.array([(u0 - CX) * d / FX, -(v0 - CY) * d / FY, -d])   # camera space
+        xf = cam @ np.array([[1, 0, 0, centre[0]], [0, 1, 0, centre[1]], [0, 0, 1, centre[2]],
+                             [0, 0, 0, 1]]) @ np.diag([s, s, sz, 1])
+        text = re.sub(r"<transform>.*?</transform>",
+                      "<transform>%s</transform>" % " ".join(repr(float(v)) for v in xf.ravel()),
+                      BASE, count=1)
+        text = with_background(text, distortion=" ".join(map(str, dist)), labels="kitti",
+                               labels_file="backgrounds/photo.txt")
+        p, out = render(text, "lens_overscan")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        # OpenCV's camera (y down, z forward; pixel centres at integers)
+        corners = np.array([[a * 0.5, b * 0.5, c * 0.5, 1] for a in (-1, 1) for b in (-1, 1)
+                            for c in (-1, 1)])
+        cam_pts = (np.linalg.inv(cam) @ xf @ corners.T).T[:, :3]
+        cv_pts = np.stack([cam_pts[:, 0], -cam_pts[:, 1], -cam_pts[:, 2]], 1)
+        K = np.array([[FX, 0, CX - 0.5], [0, FY, CY - 0.5], [0, 0, 1]])
+
+        def project(pts, coeffs):
+            q, _ = cv2.projectPoints(pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K,
+                                     np.array(coeffs, float))
+            return q.reshape(-1, 2) + 0.5   # synthpipe's pixel convention
+
+        pin = project(cv_pts, (0, 0, 0, 0, 0))
+        lens = project(cv_pts, dist)
+        mid = project(np.array([[centre[0], -centre[1], -centre[2]]]), dist)[0]
+        # wholly outside the pinhole frame, wholly inside the distorted picture
+        self.assertTrue((pin.max(axis=0) < 0).all(), pin)
+        self.assertTrue((lens.min(axis=0) > 0).all() and (lens.max(axis=0) < [W, H]).all(), lens)
+        with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+            js = json.load(f)
+        os_ = js["image"]["overscan"]
+        margins = [os_[k] for k in ("left", "top", "right", "bottom")]
+        self.assertEqual(os_["needed"], margins)
+        self.assertEqual([os_["render_width"], os_["render_height"]],
+                         [W + margins[0] + margins[2], H + margins[1] + margins[3]])
+        # every picture pixel's source (cv2.undistortPoints) lies on the film
+        gx, gy = np.meshgrid(np.arange(W, dtype=float), np.arange(H, dtype=float))
+        src = cv2.undistortPointsIter(np.stack([gx.ravel(), gy.ravel()], 1).reshape(-1, 1, 2),
+                                      K, np.array(dist), None, K,
+                                      (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100,
+                                       1e-12)).reshape(-1, 2) + 0.5
+        self.assertGreaterEqual(src[:, 0].min(), -margins[0])
+        self.assertGreaterEqual(src[:, 1].min(), -margins[1])
+        self.assertLessEqual(src[:, 0].max(), W + margins[2])
+        self.assertLessEqual(src[:, 1].max(), H + margins[3])
+        self.assertLess(src[:, 0].min(), 0)   # the lens does need the margins
+        # ... and no pixel of the picture is unfilled: the warped depth pass
+        # is inf where nothing was hit, 0 only where the warp found no source
+        depth = exr_channels(os.path.join(out, "scene_00000000_post.exr"), ["ViewLayer.Depth.Z"])
+        self.assertEqual(int((depth == 0).sum()), 0)
+        # the box where OpenCV puts it: its mask against the convex hull of
+        # its projected corners (the lens bends its edges by < 0.05 px here)
+        inst = ids(os.path.join(out, "scene_00000000_instance.png"))
+        mask = inst == 1
+        ys, xs = np.nonzero(mask)
+        self.assertGreater(len(xs), 20)
+        hull = cv2.convexHull(lens.astype(np.float32))
+        sd = np.array([[cv2.pointPolygonTest(hull, (x + 0.5, y + 0.5), True) for x in range(W)]
+                       for y in range(H)])
+        self.assertTrue((sd[mask] > -1).all(), sd[mask].min())    # within a pixel of the hull
+        self.assertTrue(mask[sd > 1].all())                       # the hull's inside: covered
+        box = [int(xs.min()), int(ys.min()), int(xs.max() - xs.min() + 1),
+               int(ys.max() - ys.min() + 1)]
+        lo, hi = lens.min(axis=0), lens.max(axis=0)
+        for got, want in zip((box[0], box[1], box[0] + box[2], box[1] + box[3]),
+                             (lo[0], lo[1], hi[0], hi[1])):
+            self.assertLessEqual(abs(got - want), 1.0, (box, lo, hi))
+        print("lens overscan: margins %s; box mask %s, OpenCV corners %s .. %s; centroid "
+              "%.2f %.2f, OpenCV centre %.2f %.2f; %d pixels"
+              % (margins, box, np.round(lo, 2), np.round(hi, 2), xs.mean() + 0.5,
+                 ys.mean() + 0.5, mid[0], mid[1], len(xs)))
+        self.assertLess(abs(xs.mean() + 0.5 - mid[0]), 1.0)
+        self.assertLess(abs(ys.mean() + 0.5 - mid[1]), 1.0)
+        # its labels: the JSON, COCO and KITTI describe that mask
+        o = js["objects"][0]
+        self.assertEqual(o["pixels"], len(xs))
+        self.assertEqual(o["bbox"], box)
+        self.assertEqual(o["truncation"], 0)   # whole inside the picture through the lens
+        with open(os.path.join(out, "coco_instances.json"), encoding="utf-8") as f:
+            ann = [a for a in json.load(f)["annotations"] if a.get("source") != "photo"]
+        self.assertEqual(len(ann), 1)
+        np.testing.assert_array_equal(rle_decode(ann[0]["segmentation"]).astype(bool), mask)
+        self.assertEqual(ann[0]["bbox"], box)
+        self.assertEqual(ann[0]["area"], len(xs))
+        rows = parse_kitti(os.path.join(out, "scene_00000000_kitti.txt"))
+        self.assertEqual(rows[0]["type"], "box")
+        self.assertEqual(rows[0]["box"], [xs.min(), ys.min(), xs.max(), ys.max()])
+        # the composite's layers are the picture's size
+        comp = exr_channels(os.path.join(out, "scene_00000000_composite.exr"),
+                            ["ViewLayer.Objects.A"])
+        self.assertEqual(comp.shape, (H, W))
+        self.assertGreater(comp[mask].min(), 0)
+
+    def test_l_lens_zero(self):
+        # k = 0: no overscan, the same picture and labels as without a lens
+        depth = np.zeros((H, W), np.float32)
+        depth[:, :W // 2 + 4] = 3.0
+        cv2.imwrite(os.path.join(DB, "backgrounds", "depth_l.exr"), depth)
+        outs = []
+        for name, dist in (("lens0", "0 0 0 0 0"), ("lens_none", None)):
+            p, out = render(with_background(BASE, distortion=dist, depth="backgrounds/depth_l.exr"),
+                            name)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            outs.append(out)
+            with open(os.path.join(out, "scene_00000000.json"), encoding="utf-8") as f:
+                self.assertNotIn("overscan", json.load(f)["image"])
+        for n in ("scene_00000000.png", "scene_00000000_instance.png", "scene_00000000_class.png",
+                  "scene_00000000_composite.exr", "scene_00000000_post.exr",
+                  "scene_00000000_kitti.txt", "coco_instances.json"):
+            # (the render EXR differs only in the scene's render key: another scene file)
+            with open(os.path.join(outs[0], n), "rb") as a, open(os.path.join(outs[1], n), "rb") as b:
+                self.assertEqual(a.read(), b.read(), n)
 
     def area_scale(self, proj, pin):
         # the lens changes the area; compare against the projected points'
