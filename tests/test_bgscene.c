@@ -606,6 +606,19 @@ static void corners(const sp__place_item *it, const double m[16], double c[8][3]
     }
 }
 
+/* A pinhole pixel of background g through its distortion k1 k2 p1 p2 k3
+ * (OpenCV's projectPoints formula; the skew is 0 here). */
+static void brown_pixel(const sp_background_info *g, double px[2])
+{
+    const double *d = g->distortion;
+    double x = (px[0] - g->camera.cx) / g->camera.fx, y = (px[1] - g->camera.cy) / g->camera.fy;
+    double r2 = x * x + y * y, rad = 1 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+    double xd = x * rad + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
+    double yd = y * rad + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
+    px[0] = g->camera.fx * xd + g->camera.cx;
+    px[1] = g->camera.fy * yd + g->camera.cy;
+}
+
 static double seg_dist(const double p[2], const double *a, const double *b)
 {
     double dx = b[0] - a[0], dy = b[1] - a[1];
@@ -642,9 +655,12 @@ static void along_the_lane(void **state)
             for (int k = 0; k < 8; k++) {
                 lowest = fmin(lowest, c[k][2]);
                 double px[2];
-                /* inside the photo */
+                /* inside the photo, through its lens (OpenCV's Brown-Conrady
+                 * formula, written out here) */
                 assert_int_equal(sp_camera_world_to_pixel(&g->camera, g->cam_to_world, c[k], px),
                                  SP_OK);
+                assert_true(g->has_distortion);
+                brown_pixel(g, px);
                 assert_true(px[0] >= 0 && px[0] <= RW && px[1] >= 0 && px[1] <= RH);
             }
             assert_true(fabs(lowest) < 1e-9);   /* on the ground */

@@ -14,7 +14,12 @@ as the camera oracle (docs/format-scenario.md#background):
   (the pixel polyline) within 1e-6 px, and its +X axis points along the
   lane's ground direction (the lane's pixels back-projected onto z = 0 with
   numpy) within 1e-9 rad;
-- two runs give byte-identical scenes.
+- two runs give byte-identical scenes;
+- through a background's lens (a barrel and a pincushion distortion): every
+  block placed is inside the distorted picture (cv2.projectPoints with the
+  lens, corners and points along its edges), barrel lets blocks in that the
+  pinhole frame would cut, and footprints with occupancy="true" land on
+  free floor.
 
     test_bgscene_opencv.py SYNTHPIPE SOURCE_DIR WORKDIR
 """
@@ -147,6 +152,112 @@ print("cars placed: %d, farthest from the lane %.3g px, worst heading %.3g rad"
 check(placed >= 24, "cars placed along the lane")
 check(worst_px < 1e-6, "every car's ground point projects onto the marked lane (cv2.projectPoints)")
 check(worst_angle < 1e-9, "every car's +X axis is along the lane")
+
+
+# --- the lens: placement checks through the background's distortion -------
+# Blocks (a unit cube scaled 0.6: its box is known exactly) on the ground of
+# a 640 x 360 photo seen through a barrel lens (k1 < 0: the picture sees
+# beyond the pinhole frame) and a pincushion one (k1 > 0: it sees less), the
+# right half of the photo taken in the occupancy map.  Every block placed
+# (`inside`, the default) is inside the distorted picture by
+# cv2.projectPoints with the lens: its corners and 16 points along each of
+# its 12 edges; with occupancy="true", an 11 x 11 grid of its footprint
+# projects onto free floor.
+LW, LH = 640, 360
+LK = np.array([[600.0, 0, 320 - 0.5], [0, 600.0, 180 - 0.5], [0, 0, 1]])
+LENSES = {"barrel": (-0.3, 0.05, 0.001, -0.001, 0.0), "pincushion": (0.2, 0.0, 0.0, 0.0, 0.0)}
+cv2.imwrite(os.path.join(DB, "photos", "wide.png"), np.zeros((LH, LW, 3), np.uint8))
+free = np.zeros((LH, LW), np.uint8)
+free[:, :LW // 2] = 255
+cv2.imwrite(os.path.join(DB, "photos", "wide_free.png"), free)
+os.makedirs(os.path.join(DB, "models"), exist_ok=True)
+with open(os.path.join(DB, "models", "test_block.xml"), "w") as f:
+    f.write('<model id="test_block" class="crate"><primitive shape="cube" size="1"/>'
+            '<slot name="surface" tags="wood"/></model>\n')
+for name, k in LENSES.items():
+    with open(os.path.join(DB, "backgrounds", "wide_%s.xml" % name), "w") as f:
+        f.write('<?xml version="1.0"?>\n'
+                '<background id="wide_%s" image="photos/wide.png" width="%d" height="%d">\n'
+                '  <camera convention="opencv" fx="600" fy="600" cx="319.5" cy="179.5"/>\n'
+                '  <ground height="1.65" pitch="8" roll="0"/>\n'
+                '  <distortion k1="%r" k2="%r" p1="%r" p2="%r" k3="%r"/>\n'
+                '  <occupancy file="photos/wide_free.png"/>\n'
+                '</background>\n' % ((name, LW, LH) + k))
+
+
+def lens_project(pts, rvec, tvec, k):
+    q, _ = cv2.projectPoints(np.asarray(pts, float).reshape(-1, 1, 3), rvec, tvec, LK,
+                             np.array(k, float))
+    return q.reshape(-1, 2) + 0.5   # synthpipe's pixel convention
+
+
+t = np.linspace(0, 1, 17)
+EDGES = np.array([[a, b, c] for a in (-0.5, 0.5) for b in (-0.5, 0.5) for c in t - 0.5] +
+                 [[a, c, b] for a in (-0.5, 0.5) for b in (-0.5, 0.5) for c in t - 0.5] +
+                 [[c, a, b] for a in (-0.5, 0.5) for b in (-0.5, 0.5) for c in t - 0.5])
+g11 = np.linspace(-0.5, 0.5, 11)
+FOOT = np.array([[x, y, -0.5] for x in g11 for y in g11])
+for name, k in LENSES.items():
+    for occupancy in ("false", "true"):
+        scen = os.path.join(WORK, "lens_%s_%s.xml" % (name, occupancy))
+        with open(scen, "w") as f:
+            f.write('<?xml version="1.0"?>\n<scenario format="1" name="lens">\n'
+                    '  <sampling samples="40" seed="5"/>\n  <image spp="1"/>\n'
+                    '  <background ids="wide_%s"/>\n'
+                    '  <object name="block" max="4"><model ids="test_block"/>'
+                    '<scale><fixed value="0.6"/></scale>'
+                    '<yaw><uniform min="0" max="360"/></yaw>\n'
+                    '    <place attempts="64" occupancy="%s"><rect min="-9 2.5" max="9 14"/>'
+                    '</place><material slot="*"/>\n'
+                    '  </object>\n</scenario>\n' % (name, occupancy))
+        out = os.path.join(WORK, "lens_%s_%s" % (name, occupancy))
+        r = subprocess.run([CLI, "sample", scen, "--db", DB, "--out", out], capture_output=True,
+                           text=True)
+        check(r.returncode == 0, "%s lens, occupancy %s: synthpipe sample (%s)"
+              % (name, occupancy, r.stderr.strip()))
+        placed = beyond = 0
+        worst_in = np.inf      # the smallest margin of a block's image inside the picture
+        worst_free = True
+        for n in sorted(x for x in os.listdir(out) if x.startswith("scene_")):
+            root = ET.parse(os.path.join(out, n)).getroot()
+            cam = root.find("camera")
+            bg = root.find("background")
+            m = np.array([float(v) for v in cam.find("matrix").text.split()]).reshape(4, 4)
+            rvec, tvec = to_opencv(m)
+            if n.endswith("00000000.xml"):
+                check(bg.get("distortion") == " ".join("%.17g" % v for v in k) or
+                      np.allclose([float(v) for v in bg.get("distortion").split()], k),
+                      "%s: the scene's background has the lens" % name)
+            for obj in root.findall("object"):
+                T = np.array([float(v) for v in obj.find("transform").text.split()]).reshape(4, 4)
+                world = (T @ np.c_[EDGES, np.ones(len(EDGES))].T).T[:, :3]
+                px = lens_project(world, rvec, tvec, k)
+                margin = min(px[:, 0].min(), px[:, 1].min(), LW - px[:, 0].max(),
+                             LH - px[:, 1].max())
+                worst_in = min(worst_in, margin)
+                pin = lens_project(world, rvec, tvec, (0, 0, 0, 0, 0))
+                beyond += bool((pin < 0).any() or (pin[:, 0] > LW).any() or (pin[:, 1] > LH).any())
+                if occupancy == "true":
+                    foot = (T @ np.c_[FOOT, np.ones(len(FOOT))].T).T[:, :3]
+                    foot[:, 2] = 0
+                    q = lens_project(foot, rvec, tvec, k)
+                    i = np.floor(q).astype(int)
+                    ok = ((i[:, 0] >= 0) & (i[:, 0] < LW) & (i[:, 1] >= 0) & (i[:, 1] < LH)).all()
+                    worst_free &= bool(ok and (free[i[:, 1], i[:, 0]] > 0).all())
+                placed += 1
+        print("%s lens, occupancy %s: %d blocks placed, %d of them reaching beyond the pinhole "
+              "frame; smallest margin inside the distorted picture %.4f px"
+              % (name, occupancy, placed, beyond, worst_in))
+        check(placed >= 60, "%s lens, occupancy %s: blocks placed" % (name, occupancy))
+        # the points the sampler checks (corners, every 8th of an edge)
+        # exactly; between them the lens bends an edge by well under 0.01 px
+        check(worst_in > -0.01, "%s lens, occupancy %s: every block inside the distorted "
+              "picture (cv2.projectPoints with the lens)" % (name, occupancy))
+        if name == "barrel" and occupancy == "false":
+            check(beyond > 0, "barrel lens: blocks the pinhole frame would cut are inside the "
+                  "picture through the lens, and placed")
+        if occupancy == "true":
+            check(worst_free, "%s lens: every footprint on free floor through the lens" % name)
 
 if fails:
     print("%d check(s) failed" % len(fails))

@@ -16,6 +16,7 @@
 
 #include "dataset/sampler_geometry.h"
 #include "dataset/sampler_internal.h"
+#include "post/lens.h"
 #include "synthpipe/planes.h"
 #include "synthpipe/trajectory.h"
 
@@ -329,11 +330,75 @@ static int where_plane(const void *ctx, double s, double t, double r, sp__place_
     return 1;
 }
 
-static void corner(const double lo[3], const double hi[3], const double m[16], int k, double out[3])
+/* The point of the box [lo, hi] at fractions f[0..2] of its sides, through
+ * m (corner k is fractions k & 1, k & 2, k & 4). */
+static void box_point(const double lo[3], const double hi[3], const double m[16],
+                      const double f[3], double out[3])
 {
-    double q[3] = {k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]};
+    double q[3];
+    for (int i = 0; i < 3; i++)   /* the corners exactly */
+        q[i] = f[i] == 0 ? lo[i] : f[i] == 1 ? hi[i] : lo[i] + f[i] * (hi[i] - lo[i]);
     for (int i = 0; i < 3; i++)
         out[i] = m[i * 4] * q[0] + m[i * 4 + 1] * q[1] + m[i * 4 + 2] * q[2] + m[i * 4 + 3];
+}
+
+/*
+ * The pixel of the photo where world point p is seen: the pinhole
+ * projection through the background's K (sp_camera_world_to_pixel), then,
+ * when the background has a distortion, its Brown-Conrady lens (the model
+ * of post/lens.c that the composite warps the rendered layers through).
+ * 0, or -1 behind the camera, and -1 where the lens does not see the point
+ * one-to-one: beyond the fold of a strong barrel, where the model maps rays
+ * back towards the centre that the lens does not record (undistorting the
+ * distorted pixel does not give the pinhole pixel back).
+ */
+static int photo_pixel(const sp_background_info *g, const double p[3], double px[2])
+{
+    if (sp_camera_world_to_pixel(&g->camera, g->cam_to_world, p, px) != SP_OK)
+        return -1;
+    if (!g->has_distortion)
+        return 0;
+    sp__lens lens;
+    sp__lens_brown5(g->distortion, &lens);
+    const sp__pinhole k = {g->camera.fx, g->camera.fy, g->camera.cx, g->camera.cy,
+                           g->camera.skew};
+    double ud, vd, u, v;
+    sp__lens_distort_pixel(&lens, &k, px[0], px[1], &ud, &vd);
+    if (sp__lens_undistort_pixel(&lens, &k, ud, vd, &u, &v) != 0 ||
+        !(fabs(u - px[0]) <= 1e-6 * (1 + fabs(px[0])) &&
+          fabs(v - px[1]) <= 1e-6 * (1 + fabs(px[1]))))
+        return -1;
+    px[0] = ud;
+    px[1] = vd;
+    return 0;
+}
+
+/* Points per box edge (and footprint cells per side) checked through a
+ * lens: its image of a straight edge is curved. */
+#define SP__LENS_EDGE_STEPS 8
+
+/* 1 when the whole box of the try is inside the photo: every corner (a
+ * pinhole maps the box's edges to segments, so its image lies inside the
+ * hull of the corners'); through a lens every corner and SP__LENS_EDGE_STEPS
+ * - 1 points inside each of the 12 edges. */
+static int box_inside(const sp_background_info *g, const sp__place_item *it)
+{
+    int steps = g->has_distortion ? SP__LENS_EDGE_STEPS : 1;
+    for (int a = 0; a < 3; a++)          /* the edges along axis a */
+        for (int e = 0; e < 4; e++)      /* the other two sides at 0 or 1 */
+            for (int j = 0; j <= steps; j++) {
+                if (a > 0 && (j == 0 || j == steps))
+                    continue;            /* each corner once (along axis 0) */
+                double f[3], p[3], px[2];
+                f[a] = (double)j / steps;
+                f[(a + 1) % 3] = e & 1;
+                f[(a + 2) % 3] = (e >> 1) & 1;
+                box_point(it->lo, it->hi, it->matrix, f, p);
+                if (photo_pixel(g, p, px) != 0 ||
+                    !(px[0] >= 0 && px[0] <= g->width && px[1] >= 0 && px[1] <= g->height))
+                    return 0;
+            }
+    return 1;
 }
 
 /* 1 when the convex quad q (4 pixel positions, in order) and the square of
@@ -394,28 +459,28 @@ static sp__place_fail accept_pose(const void *ctx, const sp__place_item *it)
 {
     const sp__geom_ctx *c = ctx;
     const sp_background_info *g = c->g;
-    if (c->inside) {
-        for (int k = 0; k < 8; k++) {
-            double p[3], px[2];
-            corner(it->lo, it->hi, it->matrix, k, p);
-            if (sp_camera_world_to_pixel(&g->camera, g->cam_to_world, p, px) != SP_OK ||
-                !(px[0] >= 0 && px[0] <= g->width && px[1] >= 0 && px[1] <= g->height))
-                return SP__PLACE_OUTSIDE;
-        }
-    }
+    if (c->inside && !box_inside(g, it))
+        return SP__PLACE_OUTSIDE;
     if (c->occupancy && c->geo->occupancy) {
-        /* the footprint: the bottom face of the model's box, on the ground */
-        static const int bottom[4] = {0, 1, 3, 2};
-        double q[4][2];
-        for (int k = 0; k < 4; k++) {
-            double p[3];
-            corner(it->lo, it->hi, it->matrix, bottom[k], p);
-            p[2] = 0;
-            if (sp_camera_world_to_pixel(&g->camera, g->cam_to_world, p, q[k]) != SP_OK)
-                return SP__PLACE_OCCUPIED;
-        }
-        if (!footprint_free(c->geo->occupancy, g->width, g->height, (const double(*)[2])q))
-            return SP__PLACE_OCCUPIED;
+        /* the footprint: the bottom face of the model's box, on the ground;
+         * through a lens, as n x n cells (the lens bends its edges) */
+        int n = g->has_distortion ? SP__LENS_EDGE_STEPS : 1;
+        for (int cj = 0; cj < n; cj++)
+            for (int ci = 0; ci < n; ci++) {
+                static const int order[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+                double q[4][2];
+                for (int k = 0; k < 4; k++) {
+                    double f[3] = {(double)(ci + order[k][0]) / n,
+                                   (double)(cj + order[k][1]) / n, 0}, p[3];
+                    box_point(it->lo, it->hi, it->matrix, f, p);
+                    p[2] = 0;
+                    if (photo_pixel(g, p, q[k]) != 0)
+                        return SP__PLACE_OCCUPIED;
+                }
+                if (!footprint_free(c->geo->occupancy, g->width, g->height,
+                                    (const double(*)[2])q))
+                    return SP__PLACE_OCCUPIED;
+            }
     }
     return SP__PLACE_OK;
 }
