@@ -10,6 +10,8 @@
  *   of the library is counted (the linker's --wrap, tests/overscan.cmake)
  *   from before the frame is loaded until after its outputs are written and
  *   it is freed, and the peak compared with sp__frame_memory_estimate();
+ *   the same for a composite frame (a photo, its depth map, colour
+ *   matching, its barrel lens's overscan);
  * - the film's pixels do not depend on the overscan: the display window of
  *   an overscanned render is the pinhole render, pass for pass.
  */
@@ -27,6 +29,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "io/image_io.h"
 #include "render/render_internal.h"
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
@@ -325,12 +328,79 @@ static void test_memory_estimate_covers_the_allocations(void **state)
     free(xml);
 }
 
+/* The same for a composite frame (docs/compositing.md): a photo, its depth
+ * map and colour matching, its barrel lens giving the film an overscan. */
+static void test_memory_estimate_covers_a_composite(void **state)
+{
+    ctx *c = *state;
+    const uint32_t W = 240, H = 180;
+    const char *scenario =
+        HEAD
+        "  <image width=\"240\" height=\"180\" spp=\"2\"/>\n"
+        "  <ground mode=\"catcher\" size=\"20\"/>\n"
+        "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
+        "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength>"
+        "</light>\n"
+        "</scenario>\n";
+    char *xml = scene_of(c, scenario);
+    /* the photo and its depth map, written into the database folder */
+    float *px = malloc((size_t)W * H * 3 * sizeof *px);
+    assert_non_null(px);
+    for (size_t i = 0; i < (size_t)W * H * 3; i++)
+        px[i] = (float)(i % 7) / 7.0f;
+    char *photo = sp__asprintf("%s/photo.png", c->dir), *depth = sp__asprintf("%s/depth.png",
+                                                                              c->dir);
+    char *err = NULL;
+    assert_int_equal(sp__png_write(photo, px, (int)W, (int)H, 3, 8, 1, &err), SP_OK);
+    assert_int_equal(sp__png_write(depth, px, (int)W, (int)H, 1, 8, 0, &err), SP_OK);
+    free(px);
+    const char *ground = strstr(xml, "<ground ");
+    assert_non_null(ground);
+    const char *end = strstr(ground, "/>") + 2;
+    char *scene = sp__asprintf("%.*s\n  <background id=\"photo\" image=\"photo.png\" width=\"240\" "
+                               "height=\"180\" depth=\"depth.png\" depth_scale=\"20\" "
+                               "distortion=\"-0.3 0.02 0 0 0\" colour_match=\"statistics\"/>%s",
+                               (int)(end - xml), xml, end);
+    char *out = tu_mkdtemp();
+    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+    opt.threads = 2;
+    sp_renderer *r;
+    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    long long before = atomic_load(&heap_now);
+    atomic_store(&heap_peak, before);
+    sp_frame *f = load(c, r, scene);
+    assert_non_null(f->composite);
+    assert_true(f->width > f->out_width && f->height > f->out_height);   /* the lens's overscan */
+    uint64_t estimate = sp__frame_memory_estimate(&f->desc, f->width, f->height,
+                                                  f->out_width, f->out_height);
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
+    uint32_t fw = f->width, fh = f->height, ow = f->out_width, oh = f->out_height;
+    sp_frame_free(f);
+    long long peak = atomic_load(&heap_peak) - before;
+    printf("composite %ux%u rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB "
+           "(%.2f of it)\n", ow, oh, fw, fh, peak / 1048576.0, estimate / 1048576.0,
+           (double)peak / (double)estimate);
+    assert_true(peak > (long long)fw * fh * (4 * 8 + 17 * 4));
+    assert_true((uint64_t)peak <= estimate);
+    sp_renderer_free(r);
+    tu_rmtree(out);
+    free(out);
+    free(scene);
+    free(photo);
+    free(depth);
+    free(err);
+    free(xml);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_object_in_the_margin_is_labelled),
         cmocka_unit_test(test_film_does_not_depend_on_the_overscan),
         cmocka_unit_test(test_memory_estimate_covers_the_allocations),
+        cmocka_unit_test(test_memory_estimate_covers_a_composite),
     };
     return cmocka_run_group_tests(tests, setup, tu_ctx_close);
 }
