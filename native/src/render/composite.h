@@ -16,8 +16,9 @@
  *
  * with S the Shadow Catcher pass (1 without a catcher) and the photo read
  * linear (sRGB files decoded; EXR as stored), after the background's lens
- * distortion has warped fg, S and the label passes (the post stage's warp,
- * docs/post.md) and the photo's depth map has hidden what lies behind real
+ * distortion has warped fg, S and the label passes from the film (rendered
+ * with the overscan the lens needs) into the photo-sized picture (the post
+ * stage's warp, docs/post.md#overscan) and the photo's depth map has hidden what lies behind real
  * surfaces (render_internal.h's post_* passes then hold the visible labels).
  *
  * Ownership: the frame owns its sp__composite (sp_frame.composite, NULL
@@ -47,12 +48,15 @@ typedef struct sp__composite {
     size_t kitti_count;
     sp__coco_object *coco;   /* the photo's COCO objects with a database class (labels="coco") */
     size_t coco_count;
+    /* film-sized (the frame's width x height: with the overscan that the
+     * background's lens needs, docs/post.md#overscan) */
     double *bg_sum;          /* 3 per pixel: radiance of the samples that hit no object */
     float *fg;               /* 4 per pixel: the objects over a transparent film */
     /* the result of the last composite (post stage): the layers as they
      * were composited (after the lens, the depth occlusion and colour
      * matching) and the composite, linear, before the scene's photometric
-     * <post> effects (written as _composite.exr) */
+     * <post> effects (written as _composite.exr); picture-sized (the
+     * photo's width x height, the frame's out_width x out_height) */
     float *out_fg;           /* 4 per pixel */
     float *out_shadow;       /* 3 per pixel */
     float *out_rgb;          /* 3 per pixel */
@@ -71,7 +75,8 @@ struct sp_diagnostics;
  * frame's post parameters (so the amodal masks follow it). */
 sp_status sp__composite_load(struct sp_frame *f, sp_diagnostics *diag);
 void sp__composite_free(sp__composite *c);
-/* (Re)allocate the composite's film for f's size (film_alloc). */
+/* (Re)allocate the composite's film for f's film size (film_alloc); the
+ * picture must be the photo's size. */
 sp_status sp__composite_film(struct sp_frame *f);
 /* The foreground of row y (normalize of frame_render.c); inv = 1 / samples. */
 void sp__composite_normalize_row(struct sp_frame *f, uint32_t y, double inv);
