@@ -59,15 +59,21 @@ def files_of(d):
     return sorted(n for n in os.listdir(d) if not n.startswith(".")) if os.path.isdir(d) else []
 
 
-def read_channels(path, names):
-    """Channels of an EXR by name through OpenImageIO: (H, W, len(names)) float."""
+def read_channels(path, names, picture=False):
+    """Channels of an EXR by name through OpenImageIO: (H, W, len(names)) float;
+    picture: only the display window (an overscanned film has margins around it)."""
     inp = oiio.ImageInput.open(path)
     assert inp is not None, oiio.geterror()
     spec = inp.spec()
     idx = [spec.channelnames.index(n) for n in names]
     px = np.asarray(inp.read_image(0, 0, 0, spec.nchannels, oiio.FLOAT), np.float64)
     inp.close()
-    return px.reshape(spec.height, spec.width, spec.nchannels)[:, :, idx]
+    px = px.reshape(spec.height, spec.width, spec.nchannels)[:, :, idx]
+    if picture:
+        # the display window (the photo's pixels) of an overscanned film
+        x0, y0 = spec.full_x - spec.x, spec.full_y - spec.y
+        px = px[y0:y0 + spec.full_height, x0:x0 + spec.full_width]
+    return px
 
 
 def exr_info(path):
@@ -128,9 +134,16 @@ class CompositePost(unittest.TestCase):
                    "ViewLayer.Objects.A", "ViewLayer.Combined.R", "ViewLayer.Shadow Catcher.R"):
             self.assertIn(ch, info)
         rgb = ["ViewLayer.Combined.%s" % c for c in "RGB"]
-        obj = read_channels(exr, ["ViewLayer.Objects.%s" % c for c in "RGBA"])
-        comb = read_channels(exr, rgb + ["ViewLayer.Combined.A"])
-        shadow = read_channels(exr, ["ViewLayer.Shadow Catcher.%s" % c for c in "RGB"])
+        # the background's lens gives the film an overscan: the photo covers
+        # the display window (the relation below is checked there)
+        inp = oiio.ImageInput.open(exr)
+        spec = inp.spec()
+        inp.close()
+        self.assertGreater(spec.width, spec.full_width)    # post redoes an overscanned composite
+        self.assertGreater(spec.height, spec.full_height)
+        obj = read_channels(exr, ["ViewLayer.Objects.%s" % c for c in "RGBA"], True)
+        comb = read_channels(exr, rgb + ["ViewLayer.Combined.A"], True)
+        shadow = read_channels(exr, ["ViewLayer.Shadow Catcher.%s" % c for c in "RGB"], True)
         alpha = comb[:, :, 3]
         np.testing.assert_array_equal(obj[:, :, 3], alpha)
         self.assertGreater((alpha > 0).sum(), 400)
