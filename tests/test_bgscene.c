@@ -94,13 +94,36 @@ static int room_inside(int s, const double p[3])
                     : p[1] <= 5 && p[2] >= 0;
 }
 
-static void room_depth(const char *rel)
+/* A pixel of a photo taken through the Brown-Conrady lens d (k1 k2 p1 p2
+ * k3) of camera k, back into the pinhole image, by OpenCV's fixed-point
+ * iteration of cv::undistortPoints (an independent method: post/lens.c uses
+ * Newton's method); converged to 1e-14 for the mild lenses here. */
+static void lens_unpixel(const sp_intrinsics *k, const double *d, double px[2])
+{
+    double xd = (px[0] - k->cx) / k->fx, yd = (px[1] - k->cy) / k->fy;
+    double x = xd, y = yd;
+    for (int it = 0; it < 200; it++) {
+        double r2 = x * x + y * y, rad = 1 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+        double dx = 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
+        double dy = d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
+        x = (xd - dx) / rad;
+        y = (yd - dy) / rad;
+    }
+    px[0] = k->fx * x + k->cx;
+    px[1] = k->fy * y + k->cy;
+}
+
+/* The room's depth map as the photo records it: through the lens d (NULL:
+ * a pinhole), each pixel the depth along the view axis of its ray. */
+static void room_depth(const char *rel, const double *lens)
 {
     float *depth = malloc(MW * MH * sizeof *depth);
     const double *m = room_pose;
     for (int j = 0; j < MH; j++)
         for (int i = 0; i < MW; i++) {
             double px[2] = {i + 0.5, j + 0.5}, dc[3], d[3], o[3] = {m[3], m[7], m[11]};
+            if (lens)
+                lens_unpixel(&room_k, lens, px);
             sp_camera_ray(&room_k, px, dc);
             for (int r = 0; r < 3; r++)
                 d[r] = m[4 * r] * dc[0] + m[4 * r + 1] * dc[1] + m[4 * r + 2] * dc[2];
@@ -185,7 +208,19 @@ static int setup(void **state)
         "  <depth file=\"photos/room_depth.exr\"/>\n"
         "</background>\n");
     gray_png("photos/room.png", MW, MH, 0);
-    room_depth("photos/room_depth.exr");
+    room_depth("photos/room_depth.exr", NULL);
+    /* the same room through a barrel lens: its depth map is the distorted
+     * photo's (the planes are found through the lens) */
+    static const double room_lens[5] = {-0.25, 0.05, 0, 0, 0};
+    tu_put(dir, "backgrounds/room_lens.xml",
+        "<?xml version=\"1.0\"?>\n<background id=\"room_lens\" image=\"photos/room.png\" "
+        "width=\"320\" height=\"240\" tags=\"indoor\" pool=\"val\">\n"
+        "  <camera convention=\"synthpipe\" fx=\"250\" fy=\"250\" cx=\"160\" cy=\"120\"/>\n"
+        "  <ground height=\"1.5\" pitch=\"20\"/>\n"
+        "  <depth file=\"photos/room_lens_depth.exr\"/>\n"
+        "  <distortion k1=\"-0.25\" k2=\"0.05\"/>\n"
+        "</background>\n");
+    room_depth("photos/room_lens_depth.exr", room_lens);
     /* a second room whose depth map has another size */
     tu_put(dir, "backgrounds/room_bad.xml",
         "<?xml version=\"1.0\"?>\n<background id=\"room_bad\" image=\"photos/room.png\" "
@@ -606,6 +641,12 @@ static void brown_pixel(const sp_background_info *g, double px[2])
     px[1] = g->camera.fy * yd + g->camera.cy;
 }
 
+/* The inverse of brown_pixel (lens_unpixel). */
+static void brown_unpixel(const sp_background_info *g, double px[2])
+{
+    lens_unpixel(&g->camera, g->distortion, px);
+}
+
 static double seg_dist(const double p[2], const double *a, const double *b)
 {
     double dx = b[0] - a[0], dy = b[1] - a[1];
@@ -625,7 +666,20 @@ static void along_the_lane(void **state)
                 "<material slot=\"*\"/></object>\n");
     sp_sampler *s = bind_ok(sc, NULL, NULL);
     const sp_background_info *g = bg_by_id("road_a");
-    const double *lane = g->trajectories[0].points;
+    /* the lane is marked on the photo, through its lens: on the ground it
+     * runs between the rays of its vertices undistorted */
+    const double *marked = g->trajectories[0].points;
+    assert_true(g->has_distortion && g->trajectories[0].point_count == 2);
+    double lane[4] = {marked[0], marked[1], marked[2], marked[3]};
+    brown_unpixel(g, lane);
+    brown_unpixel(g, lane + 2);
+    for (int k = 0; k < 2; k++) {   /* the inverse is one */
+        double back[2] = {lane[2 * k], lane[2 * k + 1]};
+        brown_pixel(g, back);
+        assert_true(hypot(back[0] - marked[2 * k], back[1] - marked[2 * k + 1]) < 1e-9);
+    }
+    assert_true(hypot(lane[0] - marked[0], lane[1] - marked[1]) > 0.5 ||
+                hypot(lane[2] - marked[2], lane[3] - marked[3]) > 0.5); /* the lens matters */
     size_t placed = 0, outside_tries = 0;
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
         sp_scene *scene = NULL;
@@ -651,7 +705,7 @@ static void along_the_lane(void **state)
                 assert_true(px[0] >= 0 && px[0] <= RW && px[1] >= 0 && px[1] <= RH);
             }
             assert_true(fabs(lowest) < 1e-9);   /* on the ground */
-            /* the model's origin on the marked lane, in pixels */
+            /* the model's origin on the marked lane (undistorted), in pixels */
             double o[3] = {m[3], m[7], 0}, px[2];
             assert_int_equal(sp_camera_world_to_pixel(&g->camera, g->cam_to_world, o, px), SP_OK);
             assert_true(seg_dist(px, lane, lane + 2) < 1e-6);
@@ -673,17 +727,21 @@ static void along_the_lane(void **state)
     sp_scenario_free(sc);
 }
 
-static void on_depth_planes(void **state)
+static void depth_planes_of(const char *bg)
 {
-    (void)state;
-    sp_scenario *sc = load_ok(
-        "planes", "  <sampling samples=\"150\" seed=\"6\"/>\n"
-                  "  <background ids=\"room\"/>\n"
+    char head[256];
+    snprintf(head, sizeof head, "  <sampling samples=\"150\" seed=\"6\"/>\n"
+                                "  <background ids=\"%s\"/>\n", bg);
+    char text[4096];
+    snprintf(text, sizeof text, "%s%s", head,
                   "  <object name=\"crate\"><model ids=\"crate\"/><scale><fixed value=\"0.3\"/></scale>"
                   "<yaw><uniform min=\"0\" max=\"360\"/></yaw>"
                   "<place attempts=\"64\"><plane kind=\"horizontal\"/></place><material slot=\"*\"/></object>\n"
                   "  <object name=\"tv\"><model ids=\"tv\"/>"
                   "<place attempts=\"64\"><plane kind=\"vertical\"/></place><material slot=\"*\"/></object>\n");
+    char name[64];
+    snprintf(name, sizeof name, "planes_%s", bg);
+    sp_scenario *sc = load_ok(name, text);
     sp_sampler *s = bind_ok(sc, NULL, NULL);
     size_t on_floor = 0, on_table = 0, on_back = 0, on_side = 0;
     double worst = 0;
@@ -731,12 +789,22 @@ static void on_depth_planes(void **state)
         }
         sp_scene_free(scene);
     }
-    printf("planes: crates %zu on the floor, %zu on the table; tvs %zu on the back wall, %zu on "
-           "the side wall; worst contact %.2f mm\n", on_floor, on_table, on_back, on_side,
-           worst * 1000);
+    printf("planes of %s: crates %zu on the floor, %zu on the table; tvs %zu on the back wall, "
+           "%zu on the side wall; worst contact %.2f mm\n", bg, on_floor, on_table, on_back,
+           on_side, worst * 1000);
     assert_true(on_floor > 0 && on_table > 0 && on_back > 0 && on_side > 0);
     sp_sampler_free(s);
     sp_scenario_free(sc);
+}
+
+static void on_depth_planes(void **state)
+{
+    (void)state;
+    depth_planes_of("room");
+    /* the depth map of a photo taken through a barrel lens: undistorted
+     * before its planes are taken, so objects touch the real walls and
+     * floor as without a lens */
+    depth_planes_of("room_lens");
 }
 
 static void occupancy_respected(void **state)

@@ -25,12 +25,86 @@ void sp__bg_geom_free(sp__bg_geom *g, size_t n)
     if (!g)
         return;
     for (size_t i = 0; i < n; i++) {
+        if (g[i].traj_points)
+            for (size_t k = 0; k < g[i].traj_count; k++)
+                free(g[i].traj_points[k]);
+        free(g[i].traj_points);
+        free(g[i].traj_unseen);
         free(g[i].traj_length);
         free(g[i].traj_bad);
         sp_planes_free(g[i].planes, g[i].plane_count);
         free(g[i].occupancy);
     }
     free(g);
+}
+
+/* Does the background have a lens (a distortion not all zero)? */
+static int has_lens(const sp_background_info *g)
+{
+    if (!g->has_distortion)
+        return 0;
+    for (int i = 0; i < 5; i++)
+        if (g->distortion[i] != 0)
+            return 1;
+    return 0;
+}
+
+static void bg_lens(const sp_background_info *g, sp__lens *lens, sp__pinhole *k)
+{
+    sp__lens_brown5(g->distortion, lens);
+    *k = (sp__pinhole){g->camera.fx, g->camera.fy, g->camera.cx, g->camera.cy, g->camera.skew};
+}
+
+/* The n points (u v pairs) of the distorted photo, undistorted into the
+ * pinhole image of K.  *out owned; 0, -1 out of memory, or 1 + the index of
+ * the first point the lens does not record (beyond its fold). */
+static size_t undistort_points(const sp_background_info *g, const double *pts, size_t n,
+                               double **out, int *oom)
+{
+    sp__lens lens;
+    sp__pinhole k;
+    bg_lens(g, &lens, &k);
+    *out = malloc(2 * n * sizeof **out);
+    if (!*out) {
+        *oom = 1;
+        return 0;
+    }
+    for (size_t i = 0; i < n; i++)
+        if (sp__lens_undistort_pixel(&lens, &k, pts[2 * i], pts[2 * i + 1], &(*out)[2 * i],
+                                     &(*out)[2 * i + 1]) != 0) {
+            free(*out);
+            *out = NULL;
+            return i + 1;
+        }
+    return 0;
+}
+
+/* A depth map of the distorted photo resampled into the pinhole image of K
+ * (each pinhole pixel takes the depth of the photo's pixel where the lens
+ * records its ray; NaN where the lens does not see it): the view-axis depth
+ * of a ray does not depend on where the lens puts it.  NULL: out of memory. */
+static float *undistort_depth(const sp_background_info *g, const float *depth)
+{
+    uint32_t w = g->width, h = g->height;
+    float *out = malloc((size_t)w * h * sizeof *out);
+    if (!out)
+        return NULL;
+    sp__lens lens;
+    sp__pinhole k;
+    bg_lens(g, &lens, &k);
+    for (uint32_t y = 0; y < h; y++)
+        for (uint32_t x = 0; x < w; x++) {
+            double u = x + 0.5, v = y + 0.5, ud, vd, ub, vb;
+            sp__lens_distort_pixel(&lens, &k, u, v, &ud, &vd);
+            float d = NAN;
+            /* the fold: a ray the lens maps back towards the centre is not recorded */
+            if (ud >= 0 && vd >= 0 && ud < w && vd < h &&
+                sp__lens_undistort_pixel(&lens, &k, ud, vd, &ub, &vb) == 0 &&
+                fabs(ub - u) <= 1e-6 * (1 + fabs(u)) && fabs(vb - v) <= 1e-6 * (1 + fabs(v)))
+                d = depth[(size_t)floor(vd) * w + (size_t)floor(ud)];
+            out[(size_t)y * w + x] = d;
+        }
+    return out;
 }
 
 static int traj_matches(const sp__place_decl *d, const sp_background_trajectory *t)
@@ -133,10 +207,29 @@ int sp__sampler_bind_geometry(sp_sampler *s, sp__place_bind *pb, sp_diagnostics 
                 geo->traj_bad = NULL;
                 return -1;
             }
+            geo->traj_count = g->trajectory_count;
+            if (has_lens(g)) {
+                geo->traj_points = calloc(g->trajectory_count, sizeof *geo->traj_points);
+                geo->traj_unseen = calloc(g->trajectory_count, sizeof *geo->traj_unseen);
+                if (!geo->traj_points || !geo->traj_unseen)
+                    return -1;
+            }
             for (size_t k = 0; k < g->trajectory_count; k++) {
                 const sp_background_trajectory *t = &g->trajectories[k];
+                const double *pts = t->points;
+                if (geo->traj_points) {
+                    geo->traj_unseen[k] = undistort_points(g, t->points, t->point_count,
+                                                           &geo->traj_points[k], &oom);
+                    if (oom)
+                        return -1;
+                    if (geo->traj_unseen[k]) {
+                        geo->traj_length[k] = -1;
+                        continue;
+                    }
+                    pts = geo->traj_points[k];
+                }
                 size_t bad = 0;
-                sp_status st = sp_trajectory_ground_length(&g->camera, g->cam_to_world, t->points,
+                sp_status st = sp_trajectory_ground_length(&g->camera, g->cam_to_world, pts,
                                                            t->point_count, 0, &geo->traj_length[k],
                                                            &bad);
                 if (st != SP_OK) {
@@ -148,6 +241,13 @@ int sp__sampler_bind_geometry(sp_sampler *s, sp__place_bind *pb, sp_diagnostics 
         if (need_planes && g->depth) {
             float *depth = read_map(s, g, g->depth, "depth map", sc->background_line, diag, path,
                                     &errors, &oom);
+            if (depth && has_lens(g)) {
+                float *pinhole = undistort_depth(g, depth);
+                free(depth);
+                depth = pinhole;
+                if (!depth)
+                    oom = 1;
+            }
             if (depth) {
                 sp_plane_options po = SP_PLANE_OPTIONS_DEFAULT;
                 po.depth_scale = g->depth_scale;
@@ -184,7 +284,16 @@ int sp__sampler_bind_geometry(sp_sampler *s, sp__place_bind *pb, sp_diagnostics 
                     matched++;
                     if (geo->traj_length[k] >= 0)
                         continue;
-                    if (geo->traj_bad[k]) {
+                    if (geo->traj_unseen && geo->traj_unseen[k]) {
+                        size_t b = geo->traj_unseen[k] - 1;
+                        sp__diag_addf(diag, g->source_file, t->source_line,
+                                      "background '%s': trajectory '%s': point %zu (%g %g) is "
+                                      "where the background's lens records nothing (beyond the "
+                                      "fold of its distortion) (object '%s' is placed along it, "
+                                      "%s:%d)", g->id, t->name ? t->name : "", b + 1,
+                                      t->points[2 * b], t->points[2 * b + 1], o->name, path,
+                                      d->geometry_line);
+                    } else if (geo->traj_bad[k]) {
                         size_t b = geo->traj_bad[k] - 1;
                         sp__diag_addf(diag, g->source_file, t->source_line,
                                       "background '%s': trajectory '%s': point %zu (%g %g) is "
@@ -278,7 +387,8 @@ static int where_trajectory(const void *ctx, double s, double t, double r, sp__p
     u = u < 0 ? 0 : (u >= 1 ? nextafter(1.0, 0.0) : u);
     const sp_background_trajectory *tr = &g->trajectories[pick];
     double heading = 0;
-    if (sp_trajectory_ground_point(&g->camera, g->cam_to_world, tr->points, tr->point_count, 0, u,
+    const double *pts = c->geo->traj_points ? c->geo->traj_points[pick] : tr->points;
+    if (sp_trajectory_ground_point(&g->camera, g->cam_to_world, pts, tr->point_count, 0, u,
                                    w->p, &heading, NULL) != SP_OK)
         return 0;
     double h = heading * (SP__PI_D / 180.0), off = (t - 0.5) * c->d->width;

@@ -17,6 +17,12 @@
 typedef struct sp__bg_geom {
     double *traj_length;     /* per trajectory: its ground length, -1: none */
     size_t *traj_bad;        /* per trajectory: 1 + the point above the horizon, 0 */
+    /* per trajectory, when the background has a lens: its points undistorted
+     * into the pinhole image (the photo's marks are in the distorted one;
+     * the ground is reached through K), NULL without a lens */
+    double **traj_points;
+    size_t traj_count;       /* the trajectories of the arrays above */
+    size_t *traj_unseen;     /* per trajectory: 1 + the point the lens does not record, 0 */
     int planes_ok;           /* the depth map was read and its planes taken */
     sp_plane *planes;        /* the depth map's planes (owned) */
     size_t plane_count;
