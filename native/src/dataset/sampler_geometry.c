@@ -55,6 +55,21 @@ static void bg_lens(const sp_background_info *g, sp__lens *lens, sp__pinhole *k)
     *k = (sp__pinhole){g->camera.fx, g->camera.fy, g->camera.cx, g->camera.cy, g->camera.skew};
 }
 
+/* Pinhole pixel (u, v) -> the pixel (*ud, *vd) where the lens records its
+ * ray; -1 where it records none: beyond the fold of a strong barrel, where
+ * the model maps rays back towards the centre (undistorting the distorted
+ * pixel does not give (u, v) back). */
+static int lens_pixel(const sp__lens *lens, const sp__pinhole *k, double u, double v, double *ud,
+                      double *vd)
+{
+    double ub, vb;
+    sp__lens_distort_pixel(lens, k, u, v, ud, vd);
+    return sp__lens_undistort_pixel(lens, k, *ud, *vd, &ub, &vb) == 0 &&
+                   fabs(ub - u) <= 1e-6 * (1 + fabs(u)) && fabs(vb - v) <= 1e-6 * (1 + fabs(v))
+               ? 0
+               : -1;
+}
+
 /* The n points (u v pairs) of the distorted photo, undistorted into the
  * pinhole image of K.  *out owned; 0, -1 out of memory, or 1 + the index of
  * the first point the lens does not record (beyond its fold). */
@@ -94,13 +109,10 @@ static float *undistort_depth(const sp_background_info *g, const float *depth)
     bg_lens(g, &lens, &k);
     for (uint32_t y = 0; y < h; y++)
         for (uint32_t x = 0; x < w; x++) {
-            double u = x + 0.5, v = y + 0.5, ud, vd, ub, vb;
-            sp__lens_distort_pixel(&lens, &k, u, v, &ud, &vd);
+            double ud, vd;
             float d = NAN;
-            /* the fold: a ray the lens maps back towards the centre is not recorded */
-            if (ud >= 0 && vd >= 0 && ud < w && vd < h &&
-                sp__lens_undistort_pixel(&lens, &k, ud, vd, &ub, &vb) == 0 &&
-                fabs(ub - u) <= 1e-6 * (1 + fabs(u)) && fabs(vb - v) <= 1e-6 * (1 + fabs(v)))
+            if (lens_pixel(&lens, &k, x + 0.5, y + 0.5, &ud, &vd) == 0 && ud >= 0 && vd >= 0 &&
+                ud < w && vd < h)
                 d = depth[(size_t)floor(vd) * w + (size_t)floor(ud)];
             out[(size_t)y * w + x] = d;
         }
@@ -469,14 +481,10 @@ static int photo_pixel(const sp_background_info *g, const double p[3], double px
     if (!g->has_distortion)
         return 0;
     sp__lens lens;
-    sp__lens_brown5(g->distortion, &lens);
-    const sp__pinhole k = {g->camera.fx, g->camera.fy, g->camera.cx, g->camera.cy,
-                           g->camera.skew};
-    double ud, vd, u, v;
-    sp__lens_distort_pixel(&lens, &k, px[0], px[1], &ud, &vd);
-    if (sp__lens_undistort_pixel(&lens, &k, ud, vd, &u, &v) != 0 ||
-        !(fabs(u - px[0]) <= 1e-6 * (1 + fabs(px[0])) &&
-          fabs(v - px[1]) <= 1e-6 * (1 + fabs(px[1]))))
+    sp__pinhole k;
+    bg_lens(g, &lens, &k);
+    double ud, vd;
+    if (lens_pixel(&lens, &k, px[0], px[1], &ud, &vd) != 0)
         return -1;
     px[0] = ud;
     px[1] = vd;

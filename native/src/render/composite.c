@@ -373,14 +373,7 @@ sp_status sp__composite_load(sp_frame *f, sp_diagnostics *diag)
     if (b->has_distortion) {
         /* the post stage's Brown-Conrady lens: the rendered layers and the
          * amodal masks go through it as through a <post type="distortion"> */
-        sp__lens *l = &pp->lens;
-        memset(l, 0, sizeof *l);
-        l->model = SP__LENS_BROWN;
-        l->k[0] = b->distortion[0];
-        l->k[1] = b->distortion[1];
-        l->p[0] = b->distortion[2];
-        l->p[1] = b->distortion[3];
-        l->k[2] = b->distortion[4];
+        sp__lens_brown5(b->distortion, &pp->lens);
         pp->enabled |= 1u << SP__POST_DISTORTION;
     }
     return SP_OK;
