@@ -77,12 +77,20 @@ if(SP_CYCLES_TESTS)
   set_tests_properties(cycles_estimator PROPERTIES LABELS cycles TIMEOUT 300 PROCESSORS 2)
 
   # shader-graph materials (docs/format-graph.md): tests/cycles/graph/*.xml
-  # (ms_*: Multiscatter GGX, docs/cycles-agreement.md; 512 spp, under a minute each)
+  # (ms_*: Multiscatter GGX, beckmann_aniso: anisotropic Beckmann,
+  # docs/cycles-agreement.md; 512 spp, under a minute each)
   # over the graph database tests/fixtures/graph_db
   file(GLOB SP_CYCLES_GRAPH_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cycles/graph/*.xml)
   list(SORT SP_CYCLES_GRAPH_SCENES)
   foreach(spcy_scene IN LISTS SP_CYCLES_GRAPH_SCENES)
     get_filename_component(spcy_name ${spcy_scene} NAME_WE)
+    # beckmann_aniso: Cycles 3.4's sampling of the anisotropic Beckmann lobe
+    # (docs/bsdf.md); 3.4 % when sampled as the true lobe, 0.5 % as Cycles
+    # does, so the threshold is 1.5 %
+    set(spcy_extra)
+    if(spcy_name STREQUAL "beckmann_aniso")
+      set(spcy_extra --threshold 0.015)
+    endif()
     add_test(NAME cycles_${spcy_name}
              COMMAND ${SP_CYCLES_PYTHON} ${CMAKE_SOURCE_DIR}/bench/cycles/compare.py
                      --scene ${spcy_scene}
@@ -92,7 +100,7 @@ if(SP_CYCLES_TESTS)
                      --blender ${SP_BLENDER}
                      --oiiotool ${SP_CYCLES_OIIOTOOL}
                      --work ${CMAKE_CURRENT_BINARY_DIR}/cycles
-                     --threads 2)
+                     --threads 2 ${spcy_extra})
     set_tests_properties(cycles_${spcy_name} PROPERTIES
       LABELS cycles TIMEOUT 900 PROCESSORS 2)
   endforeach()

@@ -6,6 +6,7 @@
  * Cycles' "improved" form, Ashikhmin et al. 2000 velvet).
  */
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
 
 #include "render/shader/closure.h"
@@ -85,6 +86,154 @@ static float mf_pdf_m(sp__microfacet d, sp__v3 wo, sp__v3 m, float ax, float ay)
     return D * dot / (wo.z * (1.0f + mf_lambda(d, wo, ax, ay)));
 }
 
+/* --- Cycles 3.4's anisotropic Beckmann sampling ------------------------------
+ *
+ * bsdf_microfacet_beckmann_sample (3.x, up to its 4.0 rewrite) samples the
+ * visible normals of an ISOTROPIC Beckmann surface of roughness alpha_x (it
+ * passes alpha_x as both alphas to the stretched sampler), then weighs the
+ * direction with eval / pdf of the anisotropic lobe, G1(wi), and reports the
+ * pdf G1(wo) D(m) / (4 cos wo) with the anisotropic D and the sampler's G1.
+ * The weight assumes the direction came from the anisotropic lobe, so
+ * Cycles' BSDF-sampled paths (all indirect light: here the floor seen in the
+ * ball) see a lobe as narrow as alpha_x along both axes, with the energy of
+ * the anisotropic one, while light sampling sees the true lobe.  The
+ * expected image is that mixture; matching it means sampling the same way.
+ *
+ * The slopes: on the CPU Cycles inverts the visible-slope CDF through a
+ * 256 x 256 table (rows: cos theta of the stretched incident direction in
+ * [0, 1], columns: u in [0, 1]) built once from 512 slopes in [-6, 6]
+ * (scene/shader.cpp beckmann_table_rows), read bilinearly; the other slope
+ * is an inverse error function of 2v - 1.  Rebuilt here the same way. */
+
+#define BECK_TABLE_N 256
+#define BECK_SLOPES 512
+#define BECK_SLOPE_MAX 6.0f
+
+static float beck_table[BECK_TABLE_N * BECK_TABLE_N];
+static pthread_once_t beck_table_once = PTHREAD_ONCE_INIT;
+
+static void beck_table_build(void)
+{
+    static double x[BECK_SLOPES], cdf[BECK_SLOPES];
+    /* the marginal over the other slope: 100 samples of exp(-y^2) in
+     * [-6, 6] (a common factor of every slope_x, summed once) */
+    float ysum = 0;
+    for (int j = 0; j < 100; j++) {
+        float y = -BECK_SLOPE_MAX + 2.0f * BECK_SLOPE_MAX * (float)j * (1.0f / 99.0f);
+        ysum += expf(-y * y);
+    }
+    for (int row = 0; row < BECK_TABLE_N; row++) {
+        float ct = (float)row / (BECK_TABLE_N - 1.0f);
+        float st = sqrtf(sp__fmaxf(0.0f, 1.0f - ct * ct));
+        x[0] = -BECK_SLOPE_MAX;
+        cdf[0] = 0;
+        for (int k = 1; k < BECK_SLOPES; k++) {
+            float sx = -BECK_SLOPE_MAX + 2.0f * BECK_SLOPE_MAX * (float)k / (BECK_SLOPES - 1.0f);
+            x[k] = sx;
+            float vis = sp__fmaxf(0.0f, ct - sx * st);
+            cdf[k] = cdf[k - 1] + (double)(vis * expf(-sx * sx) * ysum);
+        }
+        for (int k = 1; k < BECK_SLOPES; k++)
+            cdf[k] /= cdf[BECK_SLOPES - 1];
+        int k = 0;
+        for (int i = 0; i < BECK_TABLE_N; i++) {
+            double u = 1e-7 + 0.9999998 * i / (double)(BECK_TABLE_N - 1);
+            while (cdf[k] <= u)
+                k++;
+            double t = (cdf[k] - u) / (cdf[k] - cdf[k - 1]);
+            beck_table[row * BECK_TABLE_N + i] = (float)(t * x[k - 1] + (1.0 - t) * x[k]);
+        }
+    }
+}
+
+/* linear interpolation in row `row` at u in [0, 1] (lookup_table_read) */
+static float beck_table_row(int row, float u)
+{
+    float x = clamp01(u) * (BECK_TABLE_N - 1);
+    int i = (int)x;
+    if (i > BECK_TABLE_N - 1)
+        i = BECK_TABLE_N - 1;
+    int j = i + 1 < BECK_TABLE_N ? i + 1 : BECK_TABLE_N - 1;
+    float t = x - (float)i;
+    const float *r = beck_table + row * BECK_TABLE_N;
+    if (t == 0.0f)
+        return r[i];
+    return (1.0f - t) * r[i] + t * r[j];
+}
+
+/* slope_x of the visible slopes at cos theta ct, unit roughness (the
+ * bilinear read of the table, lookup_table_read_2D) */
+static float beck_slope_x(float u, float ct)
+{
+    pthread_once(&beck_table_once, beck_table_build);
+    float y = clamp01(ct) * (BECK_TABLE_N - 1);
+    int i = (int)y;
+    if (i > BECK_TABLE_N - 1)
+        i = BECK_TABLE_N - 1;
+    int j = i + 1 < BECK_TABLE_N ? i + 1 : BECK_TABLE_N - 1;
+    float t = y - (float)i;
+    float a = beck_table_row(i, u);
+    if (t == 0.0f)
+        return a;
+    return (1.0f - t) * a + t * beck_table_row(j, u);
+}
+
+/* The inverse error function (double precision: Newton from Winitzki's
+ * approximation); |y| < 1. */
+static double erfinv_d(double y)
+{
+    if (y <= -1.0 || y >= 1.0)
+        return y < 0 ? -6.0 : 6.0;
+    const double a = 0.147, two_pi_a = 2.0 / (SP__PI * a);
+    double l = log((1.0 - y) * (1.0 + y));
+    double h = two_pi_a + 0.5 * l;
+    double x = sqrt(sqrt(h * h - l / a) - h);
+    if (y < 0)
+        x = -x;
+    for (int it = 0; it < 4; it++) {
+        double d = 1.1283791670955126 * exp(-x * x);
+        if (!(d > 0))
+            break;
+        x -= (erf(x) - y) / d;
+    }
+    return x;
+}
+
+/* Cycles' microfacet_sample_stretched with beckmann = true and alpha_x for
+ * both alphas: a microfacet normal from the visible normals of an isotropic
+ * Beckmann surface of roughness `a`, seen from wo (local, wo.z > 0); *g1o
+ * the masking of wo there (microfacet_beckmann_sample_slopes' G1). */
+static sp__v3 beck_iso_sample_visible(sp__v3 wo, float a, float u1, float u2, float *g1o)
+{
+    sp__v3 s = sp__v3_normalize(sp__v3_make(a * wo.x, a * wo.y, wo.z));
+    float ct = 1.0f, st = 0.0f, cp = 1.0f, sp = 0.0f;
+    if (s.z < 0.99999f) {
+        ct = s.z;
+        st = sqrtf(sp__fmaxf(0.0f, 1.0f - ct * ct));
+        cp = s.x / st;
+        sp = s.y / st;
+    }
+    float sx, sy;
+    if (ct >= 0.99999f) {
+        /* normal incidence: the slopes' Gaussian directly */
+        float r = sqrtf(-logf(sp__fmaxf(u1, 1e-30f)));
+        float phi = 2.0f * SP__PI * u2;
+        sx = r * cosf(phi);
+        sy = r * sinf(phi);
+        *g1o = 1.0f;
+    } else {
+        float tan_t = st / ct, cot_t = 1.0f / tan_t;
+        float lambda = 0.5f * (erff(cot_t) - 1.0f) +
+                       (0.5f * 0.56418958354f) * expf(-cot_t * cot_t) * tan_t;
+        *g1o = 1.0f / (1.0f + lambda);
+        sx = beck_slope_x(u1, ct);
+        sy = (float)erfinv_d(2.0 * (double)u2 - 1.0);
+    }
+    /* rotate to wo's azimuth, unstretch, the normal of the slopes */
+    float rx = cp * sx - sp * sy, ry = sp * sx + cp * sy;
+    return sp__v3_normalize(sp__v3_make(-a * rx, -a * ry, 1.0f));
+}
+
 static sp__v3 reflect_dir(sp__v3 w, sp__v3 m)
 {
     return sp__v3_sub(sp__v3_scale(m, 2.0f * sp__v3_dot(w, m)), w);
@@ -117,7 +266,10 @@ static float mf_reflect_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *
     float dwm = sp__v3_dot(wo, m);
     if (dwm <= 0)
         return 0;
-    *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) / (4.0f * dwm);
+    if (c->beck_aniso) /* Cycles' eval pdf: visible normals, G1(wo) D / (4 cos wo) */
+        *pdf = D / ((1.0f + lo) * 4.0f * wo.z);
+    else
+        *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) / (4.0f * dwm);
     /* Cycles 3.4's separable Smith G1(wo) G1(wi) (bsdf_microfacet.h), not the
      * height-correlated 1 / (1 + lo + li) */
     return D / ((1.0f + lo) * (1.0f + li) * 4.0f * wo.z * wi.z);
@@ -376,6 +528,24 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
             *delta = 1;
             *flags = SP__BSDF_SPECULAR;
             w = c->weight;
+        } else if (c->beck_aniso) {
+            /* Cycles 3.4: isotropic visible normals of alpha_x, the weight
+             * G1(wi) of the anisotropic lobe, its pdf G1(wo) D / (4 cos wo)
+             * (see beck_iso_sample_visible) */
+            float g1o;
+            sp__v3 m = beck_iso_sample_visible(o, c->ax, u[1], u[2], &g1o);
+            if (!(sp__v3_dot(o, m) > 0))
+                return zero;
+            d = reflect_dir(o, m);
+            if (!(d.z > 0))
+                return zero;
+            float D = mf_D(c->dist, m, c->ax, c->ay);
+            float g1i = 1.0f / (1.0f + mf_lambda(c->dist, d, c->ax, c->ay));
+            *dpdf = g1o * D / (4.0f * o.z);
+            if (!(*dpdf > 0) || !isfinite(*dpdf))
+                return zero;
+            w = sp__v3_make(g1i, g1i, g1i);
+            *flags = SP__BSDF_GLOSSY;
         } else {
             sp__v3 m = mf_sample(c->dist, o, c->ax, c->ay, u[1], u[2]);
             d = reflect_dir(o, m);
@@ -507,12 +677,20 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
                 c->color = sp__v3_make(clamp01(q->color.x), clamp01(q->color.y), clamp01(q->color.z));
             }
         }
+        if (q->type == SP__CL_GLOSSY && !c->multi) {
+            /* bsdf_microfacet_{ggx,beckmann}_setup: saturatef(alpha) (an
+             * anisotropic lobe's r^2 / (1 - |anisotropy|) may exceed 1) */
+            c->ax = sp__fminf(c->ax, 1.0f);
+            c->ay = sp__fminf(c->ay, 1.0f);
+        }
         if (c->dist != SP__MF_SHARP && c->ax * c->ay <= SP__BSDF_DELTA_ALPHA2) {
             c->dist = SP__MF_SHARP;
             c->multi = 0;
         }
         c->ax = sp__fmaxf(c->ax, 1e-4f);
         c->ay = sp__fmaxf(c->ay, 1e-4f);
+        /* Cycles' anisotropic branch is taken when alpha_x != alpha_y */
+        c->beck_aniso = q->type == SP__CL_GLOSSY && c->dist == SP__MF_BECKMANN && c->ax != c->ay;
         float sw = avg3(q->weight);
         switch (q->type) {
         case SP__CL_PRINCIPLED:
@@ -615,9 +793,10 @@ sp__v3 sp__mix_sample(const sp__mix *m, sp__v3 wo, const float u[3], sp__v3 *wi,
     }
     float p;
     sp__v3 fc;
-    if (c->multi || (c->type == SP__CL_PRINCIPLED && c->bsdf.multi)) {
+    if (c->multi || c->beck_aniso || (c->type == SP__CL_PRINCIPLED && c->bsdf.multi)) {
         /* the walk's throughput times its pdf stands for its f |cos|
          * (Cycles), the other closures evaluated (_shader_bsdf_multi_eval);
+         * likewise an anisotropic Beckmann sample's G1(wi) times its pdf;
          * a Principled BSDF with walking lobes: its sample's weight times its
          * pdf, which is the same combination inside it */
         float po;

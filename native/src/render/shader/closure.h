@@ -32,10 +32,14 @@
  * Cycles' approximation, and when it is the sampled closure its own part of
  * the value is the walk's throughput times that pdf (Cycles'
  * bsdf_microfacet_multi_ggx_sample: eval = throughput * pdf), the other
- * closures' parts their evals.
+ * closures' parts their evals.  An anisotropic Beckmann closure is sampled as
+ * in Cycles 3.4 (an isotropic lobe of alpha_x, weighted by the anisotropic
+ * G1(wi); its sampled part of the value likewise that weight times its pdf),
+ * so the expected image is Cycles' (docs/bsdf.md).
  *
- * All pure; no allocation.  Directions are world space, unit, pointing away
- * from the surface; wo towards the viewer.
+ * Pure but for one table built once on first use (Cycles 3.4's Beckmann
+ * slope table, thread-safe); no allocation.  Directions are world space,
+ * unit, pointing away from the surface; wo towards the viewer.
  */
 #ifndef SP_SHADER_CLOSURE_H
 #define SP_SHADER_CLOSURE_H
@@ -90,6 +94,9 @@ typedef struct sp__closure {
     int multi;               /* GLOSSY, GLASS: Multiscatter GGX (dist GGX) */
     sp__v3 color;            /* multi: saturate(Color) */
     float ax, ay;            /* microfacet alphas */
+    int beck_aniso;          /* GLOSSY Beckmann with ax != ay: sampled as
+                                Cycles 3.4 does, as an isotropic lobe of ax
+                                weighted by the anisotropic G1(wi) (closure.c) */
     float ior;
     float sigma;             /* DIFFUSE: Oren-Nayar sigma; VELVET: sigma */
     float on_a, on_b;        /* Oren-Nayar A, B (divided by pi) */
