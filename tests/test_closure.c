@@ -3,9 +3,10 @@
  * (render/shader/closure.c): for every closure type, sampling agrees with
  * evaluation (the sample's weight is the mixture's f |cos| / pdf for the
  * direction drawn, the density integrates to the sampler's success rate
- * over the sphere) and the white furnace gives the energy the model
- * conserves (Lambert and translucent 1, Oren-Nayar and single-scatter
- * microfacets a little less, a mixture the weighted sum).
+ * over the sphere; rough refraction's Cycles pdf a little more) and the
+ * white furnace gives the energy the model conserves (Lambert and
+ * translucent 1, Oren-Nayar and single-scatter microfacets a little less, a
+ * mixture the weighted sum).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <setjmp.h>
@@ -83,8 +84,11 @@ static stats measure(const sp__mix *m, sp__v3 wo, int n)
     return s;
 }
 
-static void check(sp__closure_desc *d, int nd, sp__v3 wo, double albedo_lo, double albedo_hi,
-                  const char *what)
+/* pdf_hi: the bound of the pdf's integral (1 + the Monte Carlo error; more
+ * for rough refraction, whose Cycles pdf is not 0 on pairs the sampler never
+ * draws: test_refraction_cycles_eval) */
+static void check_pdf(sp__closure_desc *d, int nd, sp__v3 wo, double albedo_lo, double albedo_hi,
+                      double pdf_hi, const char *what)
 {
     sp__mix m;
     sp__mix_build(&m, d, nd, sp__v3_make(0, 0, 1), wo);
@@ -97,8 +101,14 @@ static void check(sp__closure_desc *d, int nd, sp__v3 wo, double albedo_lo, doub
      * samples that came back with a value (directions where f is 0, e.g.
      * below the horizon of a microfacet, count as failures there), within
      * the Monte Carlo error */
-    assert_true(s.pdf_integral < 1.03);
+    assert_true(s.pdf_integral < pdf_hi);
     assert_true(s.pdf_integral > s.success - 0.03);
+}
+
+static void check(sp__closure_desc *d, int nd, sp__v3 wo, double albedo_lo, double albedo_hi,
+                  const char *what)
+{
+    check_pdf(d, nd, wo, albedo_lo, albedo_hi, 1.03, what);
 }
 
 static void test_lobes(void **state)
@@ -126,9 +136,9 @@ static void test_lobes(void **state)
     d[0].anisotropy = 0.7f;
     check(d, 1, wo, 0.75, 1.01, "Anisotropic GGX 0.4/0.7");
     d[0] = desc(SP__CL_REFRACTION, 0.5f);
-    check(d, 1, wo, 0.85, 1.01, "Refraction GGX 0.5");
+    check_pdf(d, 1, wo, 0.85, 1.01, 1.06, "Refraction GGX 0.5");
     d[0] = desc(SP__CL_GLASS, 0.5f);
-    check(d, 1, wo, 0.85, 1.01, "Glass GGX 0.5");
+    check_pdf(d, 1, wo, 0.85, 1.01, 1.06, "Glass GGX 0.5");
     d[0] = desc(SP__CL_GLASS, 0.0f);
     check(d, 1, wo, 0.999, 1.001, "Glass sharp");
     d[0] = desc(SP__CL_TRANSPARENT, 0);
@@ -161,10 +171,71 @@ static void test_lobes(void **state)
     check(d, 1, sp__v3_make(wo.x, wo.y, -wo.z), 0.99, 1.01, "Lambert from behind");
 }
 
+/* Cycles 3.4's bsdf_microfacet_ggx_eval_transmit, written out in double for
+ * the test: f |cos wi| and the pdf of a GGX refraction of alpha a (no side
+ * tests: any wo above, wi below). */
+static double cycles_ggx_transmit(const double wo[3], const double wi[3], double a, double eta,
+                                  double *pdf)
+{
+    double ht[3] = {-(eta * wi[0] + wo[0]), -(eta * wi[1] + wo[1]), -(eta * wi[2] + wo[2])};
+    double ht2 = ht[0] * ht[0] + ht[1] * ht[1] + ht[2] * ht[2], l = sqrt(ht2);
+    double m[3] = {ht[0] / l, ht[1] / l, ht[2] / l};
+    double cho = m[0] * wo[0] + m[1] * wo[1] + m[2] * wo[2];
+    double chi = m[0] * wi[0] + m[1] * wi[1] + m[2] * wi[2];
+    double a2 = a * a, c2 = m[2] * m[2], t2 = (1 - c2) / c2;
+    double D = a2 / (3.14159265358979 * c2 * c2 * (a2 + t2) * (a2 + t2));
+    double no = wo[2], ni = wi[2];
+    double G1o = 2 / (1 + sqrt(1 + a2 * (1 - no * no) / (no * no)));
+    double G1i = 2 / (1 + sqrt(1 + a2 * (1 - ni * ni) / (ni * ni)));
+    double common = D * eta * eta / (no * ht2);
+    *pdf = G1o * fabs(cho * chi) * common;
+    return G1o * G1i * fabs(cho * chi) * common;
+}
+
+/* The graph's rough refraction follows Cycles 3.4's transmission eval,
+ * including the pairs no refraction produces (Walter's chi+ factors are not
+ * tested there): value and pdf against the formula, for a valid pair and for
+ * pairs where wi lies on wo's side of the half vector; the sampler's own
+ * weights stay physical (test_lobes). */
+static void test_refraction_cycles_eval(void **state)
+{
+    (void)state;
+    const float rough = 0.6f, eta = 1.5f;
+    sp__closure_desc d = desc(SP__CL_REFRACTION, rough);
+    d.p.ior = eta;
+    const double deg = 3.14159265358979 / 180;
+    /* (theta_o, theta_i, phi_i): a valid pair, then two without chi+ */
+    const double pairs[][3] = {{30, 150, 180}, {80, 95, 0}, {70, 100, 20}};
+    for (int k = 0; k < 3; k++) {
+        double to = pairs[k][0] * deg, ti = pairs[k][1] * deg, pi = pairs[k][2] * deg;
+        double wo[3] = {sin(to), 0, cos(to)};
+        double wi[3] = {sin(ti) * cos(pi), sin(ti) * sin(pi), cos(ti)};
+        sp__v3 wof = sp__v3_make((float)wo[0], (float)wo[1], (float)wo[2]);
+        sp__v3 wif = sp__v3_make((float)wi[0], (float)wi[1], (float)wi[2]);
+        sp__mix m;
+        sp__mix_build(&m, &d, 1, sp__v3_make(0, 0, 1), wof);
+        float pdf;
+        sp__v3 f = sp__mix_eval(&m, wof, wif, &pdf);
+        double want_pdf, want = cycles_ggx_transmit(wo, wi, (double)rough * rough, eta, &want_pdf);
+        /* the half vector's side: chi+ holds for the first pair only */
+        double ht[3] = {-(eta * wi[0] + wo[0]), -(eta * wi[1] + wo[1]), -(eta * wi[2] + wo[2])};
+        double s = ht[2] < 0 ? -1 : 1;
+        int chi = s * (ht[0] * wo[0] + ht[1] * wo[1] + ht[2] * wo[2]) > 0 &&
+                  s * (ht[0] * wi[0] + ht[1] * wi[1] + ht[2] * wi[2]) < 0;
+        fprintf(stderr, "refraction pair %d (chi+ %d): f|cos| %.6g (Cycles %.6g), pdf %.6g (%.6g)\n",
+                k, chi, f.x, want, pdf, want_pdf);
+        assert_int_equal(chi, k == 0);
+        assert_true(want > 1e-4);
+        assert_true(fabs(f.x - want) <= 1e-3 * want);
+        assert_true(fabs(pdf - want_pdf) <= 1e-3 * want_pdf);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lobes),
+        cmocka_unit_test(test_refraction_cycles_eval),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

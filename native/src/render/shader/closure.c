@@ -123,26 +123,43 @@ static float mf_reflect_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float *
     return D / ((1.0f + lo) * (1.0f + li) * 4.0f * wo.z * wi.z);
 }
 
-/* Refraction lobe, local, wo.z > 0, eta = inside over outside. */
+/* Refraction lobe, local, wo.z > 0, eta = inside over outside.
+ *
+ * As Cycles 3.4's bsdf_microfacet_{ggx,beckmann}_eval_transmit: the half
+ * vector -(wo + eta wi) of any pair with wo above and wi below, D of it by
+ * cos^2 (its sign ignored), |wo.m| |wi.m| in the value and the pdf, and no
+ * test that wo and wi lie on the sides of m a refraction needs (Walter's
+ * chi+ factors): pairs no refraction produces get a value and a pdf too.
+ * The sampler never produces them, so in a render they only add through
+ * light sampling, weighted by MIS against that pdf, which is what Cycles
+ * renders.  (The sample's own weight, evaluated here for the sampled
+ * direction, is the physical one: the sampled pairs pass the tests.) */
 static float mf_refract_eval(const sp__closure *c, sp__v3 wo, sp__v3 wi, float eta, float *pdf)
 {
     *pdf = 0;
     if (wi.z >= 0 || fabsf(eta - 1.0f) < 1e-4f)
         return 0;
-    sp__v3 m = sp__v3_normalize(sp__v3_neg(sp__v3_add(wo, sp__v3_scale(wi, eta))));
-    if (m.z < 0)
-        m = sp__v3_neg(m);
-    float dwo = sp__v3_dot(wo, m), dwi = sp__v3_dot(wi, m);
-    if (dwo <= 0 || dwi >= 0)
+    sp__v3 ht = sp__v3_neg(sp__v3_add(wo, sp__v3_scale(wi, eta)));
+    float ht2 = sp__v3_dot(ht, ht);
+    if (!(ht2 > 0))
         return 0;
+    sp__v3 m = sp__v3_scale(ht, 1.0f / sqrtf(ht2));
+    float dwo = fabsf(sp__v3_dot(wo, m)), dwi = fabsf(sp__v3_dot(wi, m));
+    if (m.z < 0)
+        m = sp__v3_neg(m); /* D depends on cos^2 only */
     float D = mf_D(c->dist, m, c->ax, c->ay);
     if (!(D > 0))
         return 0;
     float lo = mf_lambda(c->dist, wo, c->ax, c->ay), li = mf_lambda(c->dist, wi, c->ax, c->ay);
-    float den = dwo + eta * dwi;
-    float jac = eta * eta * fabsf(dwi) / (den * den);
-    *pdf = mf_pdf_m(c->dist, wo, m, c->ax, c->ay) * jac;
-    return fabsf(dwo) * jac * D / ((1.0f + lo) * (1.0f + li) * wo.z * fabsf(wi.z));
+    float jac = eta * eta * dwi / ht2;
+    if (c->dist == SP__MF_BECKMANN) {
+        /* the density of this renderer's Beckmann sampler (D cos) */
+        *pdf = D * m.z * jac;
+    } else {
+        /* the visible-normal density, |wo.m| as Cycles' G1o |cosHO| D / cosNO */
+        *pdf = D * dwo / (wo.z * (1.0f + lo)) * jac;
+    }
+    return dwo * jac * D / ((1.0f + lo) * (1.0f + li) * wo.z * fabsf(wi.z));
 }
 
 /* --- one closure ------------------------------------------------------------ */
