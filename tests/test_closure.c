@@ -231,11 +231,62 @@ static void test_refraction_cycles_eval(void **state)
     }
 }
 
+/* As Cycles 3.4, a Glass closure's sampled reflection that leaves below the
+ * geometric normal (turned to the viewer) is dropped; its refractions are
+ * not tested against Ng.  A shading normal tilted 25 degrees from Ng and a
+ * grazing view make such reflections common; from both sides. */
+static void test_glass_reflection_ng(void **state)
+{
+    (void)state;
+    sp__v3 ng = sp__v3_make(0, 0, 1);
+    for (int side = 0; side < 2; side++) {
+        for (int sharp = 0; sharp < 2; sharp++) {
+            sp__closure_desc d = desc(SP__CL_GLASS, sharp ? 0.0f : 0.5f);
+            float t = 25.0f * 3.14159265f / 180.0f;
+            d.N = sp__v3_make(sinf(t), 0, cosf(t));
+            sp__v3 wo = sp__v3_normalize(sp__v3_make(-0.8f, 0.05f, 0.6f));
+            if (side) { /* the viewer inside: both normals as the renderer gives them */
+                wo = sp__v3_neg(wo);
+            }
+            sp__mix m;
+            sp__mix_build(&m, &d, 1, ng, wo);
+            int refl = 0, below = 0, trans = 0, none = 0;
+            for (int i = 0; i < 20000; i++) {
+                float u[3] = {rnd(), rnd(), rnd()}, pdf;
+                unsigned flags;
+                sp__v3 wi;
+                sp__v3 w = sp__mix_sample(&m, wo, u, &wi, &pdf, &flags);
+                if (!(w.x > 0)) {
+                    none++;
+                    continue;
+                }
+                if (flags & SP__BSDF_REFLECT) {
+                    refl++;
+                    if (sp__v3_dot(ng, wi) * sp__v3_dot(ng, wo) <= 0)
+                        below++;
+                } else {
+                    trans++;
+                }
+            }
+            fprintf(stderr, "glass %s, viewer %s: reflections %d (below Ng %d), refractions %d, "
+                    "dropped %d\n", sharp ? "sharp" : "GGX 0.5", side ? "inside" : "outside",
+                    refl, below, trans, none);
+            assert_int_equal(below, 0);
+            if (!side) /* (inside, this view is beyond the critical angle) */
+                assert_true(trans > 0);
+            if (!sharp) /* the sharp mirror direction is below Ng here: all dropped */
+                assert_true(refl > 0);
+            assert_true(none > 0); /* the reflections below Ng, dropped */
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lobes),
         cmocka_unit_test(test_refraction_cycles_eval),
+        cmocka_unit_test(test_glass_reflection_ng),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -340,6 +340,7 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
     if (o.z < 1e-7f)
         return zero;
     sp__v3 w = zero, d;
+    int glass_reflect = 0; /* a Glass closure's reflection (tested against Ng below) */
     *flags = 0;
     if (c->multi && c->dist != SP__MF_SHARP) {
         /* Multiscatter GGX: the walk (Cycles ignores randu, randv: the LCG
@@ -418,6 +419,7 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
             }
             v1 = sp__fminf(v1, 0.99999994f);
         }
+        glass_reflect = reflect;
         if (c->dist == SP__MF_SHARP) {
             *delta = 1;
             *flags = SP__BSDF_SPECULAR;
@@ -450,6 +452,11 @@ static sp__v3 closure_sample(const sp__closure *c, sp__v3 wo, const float u[3], 
         return zero;
     if (flipped)
         d.z = -d.z;
+    /* Cycles 3.4 (bsdf_reflection_sample, bsdf_microfacet_ggx_sample) drops a
+     * sampled reflection that leaves below the geometric normal (turned to
+     * the viewer); its refraction and the Multiscatter walk are not tested */
+    if (glass_reflect && sp__v3_dot(c->ng, d) * sp__v3_dot(c->ng, wo) <= 0)
+        return zero;
     *wi = d;
     *flags |= (d.z * wo.z > 0) ? SP__BSDF_REFLECT : SP__BSDF_TRANSMIT;
     *ok = 1;
