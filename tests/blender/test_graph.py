@@ -629,6 +629,27 @@ class TestAgreementKit(TempDirTest):
         LIB.write_agreement_scenarios(mats, folder)
         names = sorted(os.listdir(folder))
         self.assertEqual(len(names), len(mats))
+        # the soft-light variant: the same scenes (only the lights and the image size
+        # differ), <id>-soft.xml beside the default ones
+        soft = LIB.write_agreement_scenarios(mats, folder, "soft", (48, 36))
+        self.assertEqual(len(soft), len(mats))
+        for path in soft:
+            base = path[:-len("-soft.xml")] + ".xml"
+            a, b = ET.parse(base).getroot(), ET.parse(path).getroot()
+            self.assertEqual(b.get("name"), a.get("name") + "_soft")
+            self.assertEqual((b.find("image").get("width"), b.find("image").get("height")),
+                             ("48", "36"))
+            for tag in ("sampling", "object", "camera"):
+                self.assertEqual([ET.tostring(e) for e in a.findall(tag)],
+                                 [ET.tostring(e) for e in b.findall(tag)], tag)
+            lights = {l.get("name"): l for l in b.findall("light")}
+            self.assertEqual(sorted(lights), ["fill", "sun"])
+            self.assertEqual(lights["sun"].find("angle/fixed").get("value"), "20")
+            self.assertEqual(lights["fill"].get("type"), "area")
+            self.assertEqual(lights["fill"].find("size/fixed").get("value"), "1.5")
+        self.assertRaises(ValueError, LIB.write_agreement_scenarios, mats, folder, "dim")
+        names = sorted(os.listdir(folder))
+        self.assertEqual(len(names), 2 * len(mats))
         ball = ET.parse(os.path.join(db, "models", "graph_ball.xml")).getroot()
         self.assertEqual(ball.find("slot").get("tags"), "graph")
         cli = os.environ.get("SYNTHPIPE_CLI")
