@@ -8,7 +8,11 @@
  * 11 (the Shadow Catcher pass joined the hashed passes, the ground
  * materials shifted the database's material ids, the default scenario was
  * reworked, street.xml and tabletop.xml were added; the beauty of the other
- * scenarios was checked unchanged byte for byte).  A change of the
+ * scenarios was checked unchanged byte for byte); the image hashes of the
+ * three scenarios with a sun (default, street, street-ablation) again when
+ * the sun took Cycles' distant-light sampling (uniform over a disc of radius
+ * tan(angle/2), docs/renderer.md: other random directions within the same
+ * disc, the expected image changed by 1.6e-5 at their 0.53 degrees).  A change of the
  * parameter-material path, the sampler or the scene writer shows up here.
  *
  * To record new hashes after an intended change of the images:
@@ -46,11 +50,11 @@ typedef struct golden {
 } golden;
 
 static const golden goldens[] = {
-    {"default.xml", NULL, 0x0d87bbd8a9f88e2eull, 0xac0ab70a82aae190ull},
+    {"default.xml", NULL, 0x0d87bbd8a9f88e2eull, 0x1d80833da0187661ull},
     {"car-hdri.xml", "train", 0x4d7aaedea377a552ull, 0xc62004a6112fa073ull},
     {"effects-ablation.xml", NULL, 0x33679fa3038ad8d6ull, 0xaf41e844ff47d184ull},
-    {"street-ablation.xml", NULL, 0xa5523631c826c54eull, 0xe32073573855f8c5ull},
-    {"street.xml", NULL, 0xdf942523ea38ef3bull, 0xdec2d5255037dc2cull},
+    {"street-ablation.xml", NULL, 0xa5523631c826c54eull, 0x43b9bea2694974b1ull},
+    {"street.xml", NULL, 0xdf942523ea38ef3bull, 0xef556ca78815fa50ull},
     {"tabletop.xml", NULL, 0x43e6350bed34d9b1ull, 0xd0924db1b0fcb180ull},
 };
 

@@ -103,6 +103,31 @@ static int lit(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, int unoccl
     return shadow(f, org, dir, tmax, T);
 }
 
+/* The solid-angle density of sample_sun's directions at cosine c from the
+ * sun's centre, which is also the sun's radiance per unit strength there:
+ * Cycles 3.4's distant light, a disc of radius tan(angle/2) one unit away
+ * sampled uniformly by area (pdf invarea / cos^3, its eval_fac the same),
+ * so a direction towards its rim is brighter than one at its centre
+ * (1/cos^3 of the half angle: 1.6e-5 more at 0.53 degrees, 4.7 % at 20). */
+static float sun_pdf(const sp__rlight *l, float c)
+{
+    return l->inv_disc_area / (c * c * c);
+}
+
+/* A direction towards the sun l, uniform over its disc of radius
+ * tan(angle/2) one unit away (Cycles' distant_light_sample; polar mapping of
+ * (u1, u2) onto the unit disc); *pdf = sun_pdf of it. */
+static sp__v3 sample_sun(const sp__rlight *l, float u1, float u2, float *pdf)
+{
+    float r = l->tan_half_angle * sqrtf(u1);
+    float phi = 2.0f * SP__PI * u2;
+    sp__frame fr = sp__frame_from_normal(l->direction);
+    sp__v3 d = sp__frame_to_world(&fr, sp__v3_make(r * cosf(phi), r * sinf(phi), 1.0f));
+    float c = 1.0f / sqrtf(1.0f + r * r);  /* the cosine to the centre, exactly */
+    *pdf = sun_pdf(l, c);
+    return sp__v3_scale(d, c);
+}
+
 /* Radiance of directions that escape: the environment, plus the sun discs
  * for rays that are not camera rays (a sun is not seen directly). */
 static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float bsdf_pdf, int specular)
@@ -120,11 +145,13 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
     if (!sp__camera_ray)
         for (size_t i = 0; i < f->light_count; i++) {
             const sp__rlight *l = &f->lights[i];
-            if (l->type != SP__DESC_SUN || sp__v3_dot(dir, l->direction) < l->cos_half_angle)
+            float c = sp__v3_dot(dir, l->direction);
+            if (l->type != SP__DESC_SUN || c < l->cos_half_angle)
                 continue;
-            float lp = 1.0f / l->solid_angle;
+            float lp = sun_pdf(l, c);
             float w = specular ? 1.0f : power_heuristic(bsdf_pdf, lp);
-            L = sp__v3_add(L, sp__v3_scale(l->color, l->strength / l->solid_angle * w));
+            /* the radiance strength * pdf: Cycles' eval_fac = pdf */
+            L = sp__v3_add(L, sp__v3_scale(l->color, l->strength * lp * w));
         }
     return L;
 }
@@ -202,16 +229,6 @@ static sp__v3 area_lights(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax,
         L = sp__v3_add(L, sp__v3_scale(l->color, l->radiance * w));
     }
     return L;
-}
-
-/* A direction in the cone around axis with cos(half angle) = cmax. */
-static sp__v3 sample_cone(sp__v3 axis, float cmax, float u1, float u2)
-{
-    float c = 1.0f - u1 * (1.0f - cmax);
-    float s = sqrtf(sp__fmaxf(0.0f, 1.0f - c * c));
-    float phi = 2.0f * SP__PI * u2;
-    sp__frame fr = sp__frame_from_normal(axis);
-    return sp__frame_to_world(&fr, sp__v3_make(cosf(phi) * s, sinf(phi) * s, c));
 }
 
 /* Next-event estimation from one surface point: every light once, and the
@@ -349,9 +366,8 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
         if (l->type == SP__DESC_SUN) {
             if (l->strength <= 0)
                 continue;
-            dir = sample_cone(l->direction, l->cos_half_angle, u1, u2);
-            pdf = 1.0f / l->solid_angle;
-            Li = sp__v3_scale(l->color, l->strength / l->solid_angle);
+            dir = sample_sun(l, u1, u2, &pdf);
+            Li = sp__v3_scale(l->color, l->strength * pdf);
             dist = INFINITY;
         } else if (l->type == SP__DESC_POINT) {
             sp__v3 d = sp__v3_sub(l->position, h->p);

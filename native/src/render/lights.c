@@ -68,13 +68,19 @@ void sp__frame_build_lights(sp_frame *f)
         switch (d->type) {
         case SP__DESC_SUN: {
             /* Blender's sun: strength = irradiance (W/m^2) on a surface
-             * facing it, spread uniformly over a disc of angular diameter
-             * `angle`. */
+             * facing it, from the directions within angle/2 of its own.
+             * Cycles 3.4's distant light spreads it uniformly over a disc
+             * of radius tan(angle/2) one unit away (light.cpp: radius,
+             * invarea, cosangle), i.e. the radiance strength * invarea /
+             * cos^3 of the angle from the centre (sun_pdf in
+             * integrator.c). */
             double half = 0.5 * d->angle * (SP__PI_D / 180.0);
             if (half < 1e-4)
                 half = 1e-4;
+            double t = tan(half);
             l->cos_half_angle = (float)cos(half);
-            l->solid_angle = (float)(2.0 * SP__PI_D * (1.0 - cos(half)));
+            l->tan_half_angle = (float)t;
+            l->inv_disc_area = (float)(1.0 / (SP__PI_D * t * t));
             l->strength = (float)d->strength;
             break;
         }

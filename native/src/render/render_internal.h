@@ -84,7 +84,8 @@ typedef struct sp__rlight {
     sp__v3 direction;        /* sun: towards the sun; area: emitting normal */
     sp__v3 position;
     float cos_half_angle;    /* sun: cone of the sun disc */
-    float solid_angle;       /* sun */
+    float tan_half_angle;    /* sun: radius of its disc one unit away */
+    float inv_disc_area;     /* sun: 1 / (pi tan^2(half angle)) */
     float strength;          /* sun: irradiance W/m^2 */
     float intensity;         /* point: W/sr */
     float radius;            /* point: Cycles' sphere radius (0: a true point) */
