@@ -21,6 +21,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <dirent.h>
 #include <malloc.h>
 #include <math.h>
 #include <stdatomic.h>
@@ -137,6 +138,69 @@ static sp_frame *load(ctx *c, sp_renderer *r, const char *xml)
 #define LENS                                                                        \
     "  <post name=\"lens\" type=\"distortion\" model=\"brown\">"                     \
     "<k1><fixed value=\"-0.25\"/></k1></post>\n"
+
+/* The channel names of an EXR's header (the OpenEXR file layout: magic and
+ * version, then attributes name\0 type\0 size value up to an empty name;
+ * the "channels" chlist holds name\0 and 16 bytes per channel up to an
+ * empty name): their count, or -1 when the file is not such an EXR.  With
+ * `want`, 1 when a channel of that name is there is added to *found. */
+static int exr_channel_count(const char *path, const char *want, int *found)
+{
+    size_t n;
+    unsigned char *b = (unsigned char *)tu_read(path, &n);
+    int count = -1;
+    if (!b || n < 8 || b[0] != 0x76 || b[1] != 0x2f || b[2] != 0x31 || b[3] != 0x01)
+        goto done;
+    size_t at = 8;
+    while (at < n && b[at]) {
+        const char *name = (const char *)b + at;
+        at += strnlen(name, n - at) + 1;
+        if (at >= n)
+            goto done;
+        const char *type = (const char *)b + at;
+        at += strnlen(type, n - at) + 1;
+        if (at + 4 > n)
+            goto done;
+        uint32_t size = b[at] | b[at + 1] << 8 | b[at + 2] << 16 | (uint32_t)b[at + 3] << 24;
+        at += 4;
+        if (size > n - at)
+            goto done;
+        if (!strcmp(name, "channels") && !strcmp(type, "chlist")) {
+            size_t c = at, end = at + size;
+            count = 0;
+            while (c < end && b[c]) {
+                const char *ch = (const char *)b + c;
+                if (want && found && !strcmp(ch, want))
+                    ++*found;
+                c += strnlen(ch, end - c) + 1 + 16;
+                count++;
+            }
+        }
+        at += size;
+    }
+done:
+    free(b);
+    return count;
+}
+
+/* The raw EXR a frame wrote into dir (not its _composite.exr or _post.exr). */
+static char *raw_exr(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    char *path = NULL;
+    for (struct dirent *e; (e = readdir(d));) {
+        size_t n = strlen(e->d_name);
+        if (n > 4 && !strcmp(e->d_name + n - 4, ".exr") && !strstr(e->d_name, "_composite.") &&
+            !strstr(e->d_name, "_post.")) {
+            assert_null(path);
+            path = sp__asprintf("%s/%s", dir, e->d_name);
+        }
+    }
+    closedir(d);
+    assert_non_null(path);
+    return path;
+}
 
 /* --- tests --------------------------------------------------------------------- */
 
@@ -314,8 +378,12 @@ static void test_memory_estimate_covers_the_allocations(void **state)
     sp_diagnostics_clear(c->diag);
     assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
     uint32_t fw = f->width, fh = f->height, ow = f->out_width, oh = f->out_height;
+    uint32_t counted = sp__frame_exr_channel_count(&f->desc);
     sp_frame_free(f);
     long long peak = atomic_load(&heap_peak) - before;
+    char *raw = raw_exr(out);
+    assert_int_equal(exr_channel_count(raw, NULL, NULL), (int)counted);   /* the writer's block */
+    free(raw);
     long long film_only = (long long)fw * fh * (4 * 8 + 17 * 4);   /* sums and passes */
     printf("%ux%u picture rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB "
            "(%.2f of it)\n", ow, oh, fw, fh, peak / 1048576.0, estimate / 1048576.0,
@@ -377,8 +445,19 @@ static void test_memory_estimate_covers_a_composite(void **state)
     sp_diagnostics_clear(c->diag);
     assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
     uint32_t fw = f->width, fh = f->height, ow = f->out_width, oh = f->out_height;
+    uint32_t counted = sp__frame_exr_channel_count(&f->desc);
     sp_frame_free(f);
     long long peak = atomic_load(&heap_peak) - before;
+    /* the raw EXR carries the objects over the transparent film (what
+     * `post` composites again from), and the estimate's writer block counts
+     * every channel it has */
+    char *raw = raw_exr(out);
+    int objects = 0, nch = exr_channel_count(raw, "ViewLayer.Objects.A", &objects);
+    printf("raw EXR: %d channels (%d counted), ViewLayer.Objects.A %s\n", nch, (int)counted,
+           objects ? "present" : "missing");
+    assert_int_equal(objects, 1);
+    assert_int_equal(nch, (int)counted);
+    free(raw);
     printf("composite %ux%u rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB "
            "(%.2f of it)\n", ow, oh, fw, fh, peak / 1048576.0, estimate / 1048576.0,
            (double)peak / (double)estimate);

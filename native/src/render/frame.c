@@ -88,10 +88,20 @@ uint64_t sp__frame_memory_estimate(const sp__scene_desc *d, uint32_t fw, uint32_
             need += sp__post_scratch_bytes(&lens, (size_t)out);
         }
     }
-    /* the EXR writer's block: 16 rows of every channel (at most 4 bytes each,
-     * 14 + 36 + 3 of them) */
-    need += (uint64_t)fw * 16 * 53 * 4;
+    /* the EXR writer's block: 16 rows of every channel of the raw EXR, at
+     * most 4 bytes each (the composite's own EXR, written after it, has 10
+     * channels at the picture's width: less) */
+    need += (uint64_t)fw * 16 * sp__frame_exr_channel_count(d) * 4;
     return need;
+}
+
+uint32_t sp__frame_exr_channel_count(const sp__scene_desc *d)
+{
+    /* the passes (Combined 4, Depth, Normal 3, Albedo 3, 3 ids), the
+     * Cryptomatte layers (3 types x 3 layers x RGBA), a catcher's Shadow
+     * Catcher (3), a composite's ViewLayer.Objects RGBA (outputs.c) */
+    return 14 + 36 + (d->ground_mode == SP__GROUND_CATCHER ? 3 : 0) +
+           (d->has_background ? SP__COMPOSITE_EXR_CHANNELS : 0);
 }
 
 /* An image whose buffers cannot be had in this machine's memory is refused

@@ -263,6 +263,10 @@ void sp__frame_needed_overscan(const sp_frame *frame, uint32_t margin[4]);
 uint64_t sp__frame_memory_estimate(const sp__scene_desc *desc, uint32_t film_width,
                                    uint32_t film_height, uint32_t out_width,
                                    uint32_t out_height);
+/* The channels of the raw EXR (sp__frame_write) of a frame of that scene:
+ * the passes, Cryptomatte, a catcher's Shadow Catcher pass and a
+ * composite's ViewLayer.Objects layer (the estimate's writer block). */
+uint32_t sp__frame_exr_channel_count(const sp__scene_desc *desc);
 
 /* outputs.c */
 sp_status sp__frame_write_outputs(const sp_frame *frame, const char *out_dir,
