@@ -170,113 +170,6 @@ static void check_mesh(sp__mesh *m, const char *what)
     free(want);
 }
 
-/* --- meshes -------------------------------------------------------------- */
-
-static void alloc_mesh(sp__mesh *m, uint32_t nv, uint32_t nt, int normals, int uvs)
-{
-    memset(m, 0, sizeof *m);
-    m->vertex_count = nv;
-    m->triangle_count = nt;
-    m->slot_count = 1;
-    m->positions = calloc(3 * (size_t)nv + 1, sizeof(float));
-    m->normals = normals ? calloc(3 * (size_t)nv, sizeof(float)) : NULL;
-    m->uvs = uvs ? calloc(2 * (size_t)nv, sizeof(float)) : NULL;
-    m->indices = calloc(3 * (size_t)nt, sizeof(uint32_t));
-    m->slots = calloc(nt, sizeof(uint16_t));
-    assert_non_null(m->positions);
-    assert_true(!normals || m->normals);
-    assert_true(!uvs || m->uvs);
-    assert_non_null(m->indices);
-    assert_non_null(m->slots);
-    m->bytes = 1000; /* what the caller holds already; only the increase is checked */
-}
-
-/* A wavy height field of n x n quads, vertices shared.  mirror: u = |2x - 1|
- * (the left half's UV triangles flipped: the seam's vertices belong to both
- * orientations); split: the middle column's vertices duplicated (a seam of
- * vertices at the same position, as an exporter writes UV seams), the right
- * half naming the copies. */
-static void grid(sp__mesh *m, uint32_t n, int mirror, int split)
-{
-    uint32_t row = n + 1, nv = row * row + (split ? row : 0);
-    alloc_mesh(m, nv, 2 * n * n, 1, 1);
-    for (uint32_t j = 0; j <= n; j++)
-        for (uint32_t i = 0; i <= n; i++) {
-            size_t v = (size_t)j * row + i;
-            float x = (float)i / n, y = (float)j / n;
-            float dzx = 0.6f * cosf(12.0f * x) * cosf(9.0f * y);
-            float dzy = -0.45f * sinf(12.0f * x) * sinf(9.0f * y);
-            float l = sqrtf(1 + dzx * dzx + dzy * dzy);
-            float *p = m->positions + 3 * v, *nn = m->normals + 3 * v, *uv = m->uvs + 2 * v;
-            p[0] = x - 0.5f; /* the middle column is at x = 0: some -0 products */
-            p[1] = y;
-            p[2] = 0.05f * sinf(12.0f * x) * cosf(9.0f * y);
-            nn[0] = -dzx / l;
-            nn[1] = -dzy / l;
-            nn[2] = 1 / l;
-            uv[0] = mirror ? fabsf(2 * x - 1) : 2 * x;
-            uv[1] = 2 * y;
-        }
-    if (split)
-        for (uint32_t j = 0; j <= n; j++) {
-            size_t from = (size_t)j * row + n / 2, to = (size_t)row * row + j;
-            memcpy(m->positions + 3 * to, m->positions + 3 * from, 3 * sizeof(float));
-            memcpy(m->normals + 3 * to, m->normals + 3 * from, 3 * sizeof(float));
-            memcpy(m->uvs + 2 * to, m->uvs + 2 * from, 2 * sizeof(float));
-            m->positions[3 * to] = -0.0f; /* -0 where the original has +0: they weld */
-        }
-    size_t t = 0;
-    for (uint32_t j = 0; j < n; j++)
-        for (uint32_t i = 0; i < n; i++) {
-            uint32_t a = j * row + i, b = a + 1, c = a + row + 1, d = a + row;
-            if (split && i == n / 2) { /* the right half's quads name the copies */
-                a = row * row + j;
-                d = row * row + j + 1;
-            }
-            uint32_t q[6] = {a, b, c, a, c, d};
-            memcpy(m->indices + 3 * t, q, sizeof q);
-            t += 2;
-        }
-}
-
-static uint64_t rng_state;
-static uint32_t rnd(uint32_t n)
-{
-    rng_state = rng_state * 6364136223846793005u + 1442695040888963407u;
-    return (uint32_t)((rng_state >> 33) % n);
-}
-
-/* A soup: vertices with coordinates from a few values (so that unrelated
- * vertices have the same keys and weld, and many triangles are degenerate),
- * random triangles (some naming a vertex twice), some zero normals (flat
- * triangles: the face normal is the key's), -0, NaN and huge values. */
-static void soup(sp__mesh *m, uint32_t nv, uint32_t nt, int normals, uint64_t seed)
-{
-    static const float vals[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 2.0f, 0.25f, 1e-30f};
-    alloc_mesh(m, nv, nt, normals, 1);
-    rng_state = seed;
-    for (uint32_t v = 0; v < nv; v++) {
-        for (int k = 0; k < 3; k++)
-            m->positions[3 * (size_t)v + k] = vals[rnd(8)];
-        for (int k = 0; k < 2; k++)
-            m->uvs[2 * (size_t)v + k] = vals[rnd(6)];
-        if (normals && rnd(5) != 0) {
-            float nx = (float)rnd(3) - 1, ny = (float)rnd(3) - 1, nz = 1;
-            float l = sqrtf(nx * nx + ny * ny + nz * nz);
-            m->normals[3 * (size_t)v] = nx / l;
-            m->normals[3 * (size_t)v + 1] = ny / l;
-            m->normals[3 * (size_t)v + 2] = nz / l;
-        }
-        if (rnd(97) == 0)
-            m->uvs[2 * (size_t)v] = NAN;
-        if (rnd(89) == 0)
-            m->positions[3 * (size_t)v + 2] = 3e38f; /* the UV tangent's length overflows */
-    }
-    for (uint32_t t = 0; t < nt; t++)
-        for (int k = 0; k < 3; k++)
-            m->indices[3 * (size_t)t + k] = rnd(nv);
-}
-
 /* --- tests --------------------------------------------------------------- */
 
 static void test_grids(void **state)
@@ -285,7 +178,7 @@ static void test_grids(void **state)
     for (int mirror = 0; mirror < 2; mirror++)
         for (int split = 0; split < 2; split++) {
             sp__mesh m;
-            grid(&m, 41, mirror, split);
+            tu_mesh_grid(&m, 41, mirror, split);
             char what[64];
             snprintf(what, sizeof what, "grid mirror %d split %d", mirror, split);
             check_mesh(&m, what);
@@ -293,7 +186,7 @@ static void test_grids(void **state)
         }
     /* Larger than the groups' first guess and the table's first size. */
     sp__mesh m;
-    grid(&m, 300, 1, 1);
+    tu_mesh_grid(&m, 300, 1, 1);
     check_mesh(&m, "grid 300");
     sp__mesh_free(&m);
 }
@@ -303,19 +196,19 @@ static void test_flat_and_degenerate(void **state)
     (void)state;
     sp__mesh m;
     /* Flat shading (no normals): keys carry the face normal. */
-    grid(&m, 20, 1, 0);
+    tu_mesh_grid(&m, 20, 1, 0);
     free(m.normals);
     m.normals = NULL;
     check_mesh(&m, "grid without normals");
     sp__mesh_free(&m);
     /* Some zero vertex normals: those triangles are flat, their neighbours not. */
-    grid(&m, 20, 0, 1);
+    tu_mesh_grid(&m, 20, 0, 1);
     for (uint32_t v = 0; v < m.vertex_count; v += 7)
         memset(m.normals + 3 * (size_t)v, 0, 3 * sizeof(float));
     check_mesh(&m, "grid with zero normals");
     sp__mesh_free(&m);
     /* Degenerate triangles: a repeated vertex, collinear points, no UV area. */
-    grid(&m, 10, 0, 0);
+    tu_mesh_grid(&m, 10, 0, 0);
     for (uint32_t t = 0; t < m.triangle_count; t += 5)
         m.indices[3 * (size_t)t + 2] = m.indices[3 * (size_t)t];
     for (uint32_t v = 0; v < m.vertex_count; v += 11)
@@ -323,7 +216,7 @@ static void test_flat_and_degenerate(void **state)
     check_mesh(&m, "grid with degenerate triangles");
     sp__mesh_free(&m);
     /* No UVs: no tangents. */
-    grid(&m, 4, 0, 0);
+    tu_mesh_grid(&m, 4, 0, 0);
     free(m.uvs);
     m.uvs = NULL;
     check_mesh(&m, "grid without UVs");
@@ -339,7 +232,7 @@ static void test_soups(void **state)
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         sp__mesh m;
-        soup(&m, cases[i].nv, cases[i].nt, cases[i].normals, 1000 + i);
+        tu_mesh_soup(&m, cases[i].nv, cases[i].nt, cases[i].normals, 1000 + i);
         char what[64];
         snprintf(what, sizeof what, "soup %zu", i);
         check_mesh(&m, what);

@@ -63,4 +63,19 @@ sp_scenario *tu_load_scenario(const char *rel);
 /* The area of the intersection of two convex polygons, counter-clockwise
  * (x y pairs, at most 64 corners): a clipped by every edge of b. */
 double tu_convex_overlap(const double *a, size_t na, const double *b, size_t nb);
+
+/* ---- meshes (render/mesh.h) for the tests of the mesh steps ---- */
+struct sp__mesh;
+/* Zeroed arrays for nv vertices (normals, uvs when asked) and nt
+ * triangles of slot 0; bytes 1000. */
+void tu_mesh_alloc(struct sp__mesh *m, uint32_t nv, uint32_t nt, int normals, int uvs);
+/* A wavy height field of n x n quads, vertices shared.  mirror: u = |2x - 1|
+ * (the left half's UV triangles flipped); split: the middle column's
+ * vertices duplicated (a seam at the same positions, the copies' x -0),
+ * the right half naming the copies. */
+void tu_mesh_grid(struct sp__mesh *m, uint32_t n, int mirror, int split);
+/* A soup of nv vertices on a few coordinate values (unrelated vertices
+ * share positions, many triangles are degenerate) and nt random triangles;
+ * some zero normals, -0, NaN uvs and huge z (3e38). */
+void tu_mesh_soup(struct sp__mesh *m, uint32_t nv, uint32_t nt, int normals, uint64_t seed);
 #endif

@@ -1,7 +1,9 @@
 /*
  * Geometry Pointiness and Random Per Island (mesh.h, sp__mesh_topology):
  * Cycles 3.4's per-vertex convexity and per-island random value, computed
- * from a mesh's triangles the way Cycles computes them from a Blender mesh.
+ * from a mesh's triangles the way Cycles computes them from a Blender mesh,
+ * with hash tables and adjacency lists where Cycles sorts (the same bits:
+ * tests/test_mesh_topology.c keeps the sorting code as its oracle).
  */
 #include <float.h>
 #include <math.h>
@@ -11,39 +13,42 @@
 #include "render/mesh.h"
 #include "render/shader/hash.h"
 
-typedef struct sortkey {
-    float sum;       /* x + y + z, in that order (Cycles' VertexAverageComparator) */
-    uint32_t index;
-} sortkey;
-
-static int cmp_sum(const void *a, const void *b)
-{
-    const sortkey *x = a, *y = b;
-    if (x->sum != y->sum)
-        return x->sum < y->sum ? -1 : 1;
-    return x->index < y->index ? -1 : x->index > y->index;
-}
-
 static const float *vpos(const sp__mesh *m, uint32_t v) { return m->positions + 3 * (size_t)v; }
 
-typedef struct poskey {
-    float p[3];
-    uint32_t index;
-} poskey;
+#define EMPTY UINT32_MAX
 
-static int cmp_pos(const void *a, const void *b)
+static uint64_t mix64(uint64_t h)
 {
-    const poskey *x = a, *y = b;
-    for (int k = 0; k < 3; k++)
-        if (x->p[k] != y->p[k])
-            return x->p[k] < y->p[k] ? -1 : 1;
-    return x->index < y->index ? -1 : x->index > y->index;
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdu;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53u;
+    return h ^ (h >> 33);
 }
 
-static int cmp_u64(const void *a, const void *b)
+/* An open-addressing table of at least 2 n slots (a power of two), EMPTY. */
+static uint32_t *table_new(size_t n, size_t *mask)
 {
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
+    size_t slots = 16;
+    while (slots < 2 * n)
+        slots *= 2;
+    uint32_t *t = malloc(slots * sizeof *t);
+    if (t)
+        memset(t, 0xff, slots * sizeof *t);
+    *mask = slots - 1;
+    return t;
+}
+
+static uint64_t pos_hash(const float *p)
+{
+    uint64_t h = 0x9e3779b97f4a7c15u;
+    for (int k = 0; k < 3; k++) {
+        float c = p[k] == 0.0f ? 0.0f : p[k];   /* -0 and +0 are one position */
+        uint32_t w;
+        memcpy(&w, &c, sizeof w);
+        h = mix64(h ^ w);
+    }
+    return h;
 }
 
 static int degenerate(const uint32_t *t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }
@@ -124,80 +129,229 @@ static void blender_vertex_normals(const sp__mesh *m, const uint32_t *ex, sp__v3
 }
 
 /* ex[v]: the first vertex at exactly v's position (the export's split
- * vertices of one Blender vertex) */
+ * vertices of one Blender vertex; -0 and +0 are equal), through a table of
+ * the first vertex of each position. */
 static sp_status exact_groups(const sp__mesh *m, uint32_t *ex)
 {
-    uint32_t n = m->vertex_count;
-    poskey *k = malloc((n ? n : 1) * sizeof *k);
-    if (!k)
+    size_t mask;
+    uint32_t *t = table_new(m->vertex_count, &mask);
+    if (!t)
         return SP_ERROR_OUT_OF_MEMORY;
-    for (uint32_t v = 0; v < n; v++) {
-        memcpy(k[v].p, vpos(m, v), sizeof k[v].p);
-        k[v].index = v;
-    }
-    qsort(k, n, sizeof *k, cmp_pos);
-    for (uint32_t i = 0; i < n; i++) {
-        int same = i > 0 && k[i - 1].p[0] == k[i].p[0] && k[i - 1].p[1] == k[i].p[1] &&
-                   k[i - 1].p[2] == k[i].p[2];
-        ex[k[i].index] = same ? ex[k[i - 1].index] : k[i].index;
-    }
-    free(k);
-    return SP_OK;
-}
-
-/* orig[v]: the welded representative of v (attr_create_pointiness step 1) */
-static sp_status weld(const sp__mesh *m, uint32_t *orig)
-{
-    uint32_t n = m->vertex_count;
-    sortkey *k = malloc((n ? n : 1) * sizeof *k);
-    if (!k)
-        return SP_ERROR_OUT_OF_MEMORY;
-    for (uint32_t v = 0; v < n; v++) {
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
         const float *p = vpos(m, v);
-        k[v].sum = p[0] + p[1] + p[2];
-        k[v].index = v;
-    }
-    qsort(k, n, sizeof *k, cmp_sum);
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t v = k[i].index;
-        const float *p = vpos(m, v);
-        orig[v] = v;
-        for (uint32_t j = i + 1; j < n; j++) {
-            if (k[j].sum - k[i].sum > 3 * FLT_EPSILON)
+        size_t s = (size_t)pos_hash(p) & mask;
+        for (;; s = (s + 1) & mask) {
+            if (t[s] == EMPTY) {
+                t[s] = ex[v] = v;
                 break;
-            const float *q = vpos(m, k[j].index);
-            float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-            if (dx * dx + dy * dy + dz * dz < FLT_EPSILON) {
-                orig[v] = k[j].index;
+            }
+            const float *q = vpos(m, t[s]);
+            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
+                ex[v] = t[s];
                 break;
             }
         }
     }
-    free(k);
+    free(t);
+    return SP_OK;
+}
+
+/* The weld's buckets: vertices grouped by floor(sum / (4 FLT_EPSILON)) of
+ * their coordinate sum (clamped far out), each bucket's vertices in
+ * increasing index, found through a table of bucket numbers. */
+#define CELL_LIMIT ((int64_t)1 << 60)
+static int64_t sum_cell(float sum)
+{
+    double c = floor((double)sum * (1.0 / (4.0 * FLT_EPSILON)));   /* exact: a power of 2 */
+    return !(c < (double)CELL_LIMIT) ? CELL_LIMIT : c < -(double)CELL_LIMIT ? -CELL_LIMIT
+                                                                           : (int64_t)c;
+}
+
+typedef struct buckets {
+    int64_t *cell;      /* per bucket */
+    uint32_t *start;    /* per bucket + 1: its vertices in vert[start[b] .. start[b + 1]) */
+    uint32_t *vert;
+    uint32_t *table;
+    size_t mask;
+} buckets;
+
+static uint32_t bucket_of(const buckets *b, int64_t cell)
+{
+    size_t s = (size_t)mix64((uint64_t)cell) & b->mask;
+    for (; b->table[s] != EMPTY; s = (s + 1) & b->mask)
+        if (b->cell[b->table[s]] == cell)
+            return b->table[s];
+    return EMPTY;
+}
+
+/*
+ * orig[v]: the welded representative of v (attr_create_pointiness step 1).
+ * Cycles sorts the vertices by (x + y + z, index) and welds each vertex to
+ * the first one after it in that order whose sum is within 3 FLT_EPSILON
+ * and whose squared distance is below FLT_EPSILON, then follows the chains.
+ * The same without the sort: a vertex's window lies in its own bucket and
+ * the next (a float difference <= 3 FLT_EPSILON is an exact one below
+ * 4 FLT_EPSILON), so the first such vertex is the least, in (sum, index),
+ * of those candidates that come after it and pass both tests.
+ */
+static sp_status weld(const sp__mesh *m, uint32_t *orig)
+{
+    uint32_t n = m->vertex_count;
+    float *sum = malloc((n ? n : 1) * sizeof *sum);
+    uint32_t *vb = malloc((n ? n : 1) * sizeof *vb);   /* vertex -> bucket */
+    buckets b;
+    b.cell = malloc((n ? n : 1) * sizeof *b.cell);
+    b.start = calloc((size_t)n + 2, sizeof *b.start);
+    b.vert = malloc((n ? n : 1) * sizeof *b.vert);
+    b.table = table_new(n, &b.mask);
+    sp_status st = SP_ERROR_OUT_OF_MEMORY;
+    if (!sum || !vb || !b.cell || !b.start || !b.vert || !b.table)
+        goto done;
+    uint32_t nb = 0;
+    for (uint32_t v = 0; v < n; v++) {
+        const float *p = vpos(m, v);
+        sum[v] = p[0] + p[1] + p[2];
+        int64_t c = sum_cell(sum[v]);
+        size_t s = (size_t)mix64((uint64_t)c) & b.mask;
+        while (b.table[s] != EMPTY && b.cell[b.table[s]] != c)
+            s = (s + 1) & b.mask;
+        if (b.table[s] == EMPTY) {
+            b.cell[nb] = c;
+            b.table[s] = nb++;
+        }
+        vb[v] = b.table[s];
+        b.start[vb[v] + 2]++;
+    }
+    for (uint32_t i = 2; i <= nb; i++)   /* counts -> starts (shifted by one) */
+        b.start[i] += b.start[i - 1];
+    for (uint32_t v = 0; v < n; v++)
+        b.vert[b.start[vb[v] + 1]++] = v;   /* now start[k + 1] ends bucket k */
+    for (uint32_t v = 0; v < n; v++) {
+        const float *p = vpos(m, v);
+        uint32_t best = EMPTY;
+        int64_t c = b.cell[vb[v]];
+        uint32_t list[2] = {vb[v], c < CELL_LIMIT ? bucket_of(&b, c + 1) : EMPTY};
+        for (int l = 0; l < 2; l++) {
+            if (list[l] == EMPTY)
+                continue;
+            for (uint32_t i = b.start[list[l]]; i < b.start[list[l] + 1]; i++) {
+                uint32_t j = b.vert[i];
+                if (!(sum[j] > sum[v] || (sum[j] == sum[v] && j > v)))
+                    continue;   /* not after v in the order */
+                if (sum[j] - sum[v] > 3 * FLT_EPSILON)
+                    continue;   /* beyond the window */
+                if (best != EMPTY && !(sum[j] < sum[best] || (sum[j] == sum[best] && j < best)))
+                    continue;   /* not the first */
+                const float *q = vpos(m, j);
+                float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+                if (dx * dx + dy * dy + dz * dz < FLT_EPSILON)
+                    best = j;
+            }
+        }
+        orig[v] = best == EMPTY ? v : best;
+    }
     for (uint32_t v = 0; v < n; v++) { /* each to the end of its chain */
         uint32_t o = orig[v];
         while (o != orig[o])
             o = orig[o];
         orig[v] = o;
     }
+    st = SP_OK;
+done:
+    free(sum);
+    free(vb);
+    free(b.cell);
+    free(b.start);
+    free(b.vert);
+    free(b.table);
+    return st;
+}
+
+static void sort_u32(uint32_t *a, uint32_t n)
+{
+    for (uint32_t i = 1; i < n; i++) {   /* insertion: a vertex has few neighbours */
+        uint32_t x = a[i], j = i;
+        for (; j > 0 && a[j - 1] > x; j--)
+            a[j] = a[j - 1];
+        a[j] = x;
+    }
+}
+
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/*
+ * The distinct neighbours of every welded vertex, in increasing index
+ * (adjacency lists: nb[start[v] .. start[v] + deg[v])).  Cycles walks the
+ * distinct edges sorted by (min, max) and adds each to both ends: a vertex
+ * sees its neighbours in increasing index, the order of the lists.
+ */
+static sp_status neighbours(const sp__mesh *m, const uint32_t *orig, uint32_t **start_out,
+                            uint32_t **deg_out, uint32_t **nb_out)
+{
+    uint32_t n = m->vertex_count;
+    uint32_t *start = calloc((size_t)n + 1, sizeof *start);
+    uint32_t *deg = calloc(n ? n : 1, sizeof *deg);
+    uint32_t *nb = malloc((6 * (size_t)m->triangle_count + 1) * sizeof *nb);
+    if (!start || !deg || !nb) {
+        free(start);
+        free(deg);
+        free(nb);
+        return SP_ERROR_OUT_OF_MEMORY;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (uint32_t t = 0; t < m->triangle_count; t++) {
+            const uint32_t *ix = m->indices + 3 * (size_t)t;
+            if (degenerate(ix))
+                continue;
+            for (int c = 0; c < 3; c++) {
+                uint32_t a = orig[ix[c]], b = orig[ix[(c + 1) % 3]];
+                if (a == b) /* a zero-length edge (no direction) */
+                    continue;
+                if (pass == 0) {
+                    start[a + 1]++;
+                    start[b + 1]++;
+                } else {
+                    nb[start[a] + deg[a]++] = b;
+                    nb[start[b] + deg[b]++] = a;
+                }
+            }
+        }
+        if (pass == 0)
+            for (uint32_t v = 0; v < n; v++)
+                start[v + 1] += start[v];
+    }
+    for (uint32_t v = 0; v < n; v++) {
+        uint32_t *l = nb + start[v], d = deg[v], u = 0;
+        if (d > 32)
+            qsort(l, d, sizeof *l, cmp_u32);
+        else
+            sort_u32(l, d);
+        for (uint32_t i = 0; i < d; i++)
+            if (u == 0 || l[i] != l[u - 1])
+                l[u++] = l[i];
+        deg[v] = u;
+    }
+    *start_out = start;
+    *deg_out = deg;
+    *nb_out = nb;
     return SP_OK;
 }
 
-static sp_status pointiness(const sp__mesh *m, float *out)
+static sp_status pointiness(const sp__mesh *m, const uint32_t *ex, float *out)
 {
     uint32_t n = m->vertex_count;
-    size_t ne = 3 * (size_t)m->triangle_count;
     uint32_t *orig = malloc((n ? n : 1) * sizeof *orig);
     sp__v3 *vn = malloc((n ? n : 1) * sizeof *vn);
-    sp__v3 *acc = calloc(n ? n : 1, sizeof *acc);
-    uint32_t *count = calloc(n ? n : 1, sizeof *count);
     float *raw = calloc(n ? n : 1, sizeof *raw);
-    uint64_t *edges = malloc((ne ? ne : 1) * sizeof *edges);
-    uint32_t *ex = malloc((n ? n : 1) * sizeof *ex);
     sp__v3 *wn = calloc(n ? n : 1, sizeof *wn);
+    uint32_t *start = NULL, *deg = NULL, *nb = NULL;
     sp_status st = SP_ERROR_OUT_OF_MEMORY;
-    if (!orig || !vn || !acc || !count || !raw || !edges || !ex || !wn ||
-        weld(m, orig) != SP_OK || exact_groups(m, ex) != SP_OK)
+    if (!orig || !vn || !raw || !wn || weld(m, orig) != SP_OK ||
+        neighbours(m, orig, &start, &deg, &nb) != SP_OK)
         goto done;
     /* step 2: the welded normals: the sum of the Blender vertices' normals */
     blender_vertex_normals(m, ex, vn);
@@ -207,125 +361,69 @@ static sp_status pointiness(const sp__mesh *m, float *out)
     for (uint32_t v = 0; v < n; v++)
         if (orig[v] == v)
             vn[v] = sp__v3_normalize(wn[v]);
-    /* the distinct edges between welded vertices */
-    size_t e = 0;
-    for (uint32_t t = 0; t < m->triangle_count; t++) {
-        const uint32_t *ix = m->indices + 3 * (size_t)t;
-        if (degenerate(ix))
+    /* step 3: the single-ring estimate: the mean direction to the distinct
+     * welded neighbours (each edge's direction from its lower end to its
+     * higher, added at the lower and subtracted at the higher) */
+    for (uint32_t v = 0; v < n; v++) {
+        if (orig[v] != v || deg[v] == 0)
             continue;
-        for (int c = 0; c < 3; c++) {
-            uint32_t a = orig[ix[c]], b = orig[ix[(c + 1) % 3]];
-            if (a == b) /* a zero-length edge (no direction) */
-                continue;
-            edges[e++] = a < b ? (uint64_t)a << 32 | b : (uint64_t)b << 32 | a;
+        sp__v3 acc = sp__v3_make(0, 0, 0);
+        for (uint32_t i = start[v]; i < start[v] + deg[v]; i++) {
+            uint32_t w = nb[i];
+            if (w > v)
+                acc = sp__v3_add(acc, sp__v3_normalize(sp__v3_sub(v3_at(vpos(m, w)),
+                                                                  v3_at(vpos(m, v)))));
+            else
+                acc = sp__v3_sub(acc, sp__v3_normalize(sp__v3_sub(v3_at(vpos(m, v)),
+                                                                  v3_at(vpos(m, w)))));
         }
+        raw[v] = safe_acosf(sp__v3_dot(vn[v], sp__v3_scale(acc, 1.0f / (float)deg[v]))) *
+                 (1.0f / SP__PI);
     }
-    qsort(edges, e, sizeof *edges, cmp_u64);
-    size_t u = 0;
-    for (size_t i = 0; i < e; i++)
-        if (u == 0 || edges[i] != edges[u - 1])
-            edges[u++] = edges[i];
-    /* step 3: the single-ring estimate */
-    for (size_t i = 0; i < u; i++) {
-        uint32_t a = (uint32_t)(edges[i] >> 32), b = (uint32_t)edges[i];
-        sp__v3 d = sp__v3_normalize(sp__v3_sub(v3_at(vpos(m, b)), v3_at(vpos(m, a))));
-        acc[a] = sp__v3_add(acc[a], d);
-        acc[b] = sp__v3_sub(acc[b], d);
-        count[a]++;
-        count[b]++;
-    }
-    for (uint32_t v = 0; v < n; v++)
-        if (orig[v] == v && count[v] > 0)
-            raw[v] = safe_acosf(sp__v3_dot(vn[v], sp__v3_scale(acc[v], 1.0f / (float)count[v]))) *
-                     (1.0f / SP__PI);
     /* step 4: blurred over the edges, then copied to the duplicates */
-    memcpy(out, raw, (size_t)n * sizeof *out);
-    memset(count, 0, (size_t)n * sizeof *count);
-    for (size_t i = 0; i < u; i++) {
-        uint32_t a = (uint32_t)(edges[i] >> 32), b = (uint32_t)edges[i];
-        out[a] += raw[b];
-        out[b] += raw[a];
-        count[a]++;
-        count[b]++;
+    for (uint32_t v = 0; v < n; v++) {
+        float o = raw[v];
+        for (uint32_t i = start[v]; i < start[v] + deg[v]; i++)
+            o += raw[nb[i]];
+        out[v] = o / (float)(deg[v] + 1);
     }
-    for (uint32_t v = 0; v < n; v++)
-        out[v] /= (float)(count[v] + 1);
     for (uint32_t v = 0; v < n; v++)
         out[v] = out[orig[v]];
     st = SP_OK;
 done:
     free(orig);
     free(vn);
-    free(acc);
-    free(count);
     free(raw);
-    free(edges);
-    free(ex);
     free(wn);
+    free(start);
+    free(deg);
+    free(nb);
     return st;
 }
 
-/* An edge of a triangle, for the first-use order of the island joins. */
-typedef struct tri_edge {
-    uint64_t key;    /* min << 32 | max */
-    uint32_t a, b;   /* as the triangle names them */
-    size_t order;    /* position in the triangles' edge sequence */
-} tri_edge;
-
-static int cmp_edge_key(const void *x, const void *y)
-{
-    const tri_edge *p = x, *q = y;
-    if (p->key != q->key)
-        return p->key < q->key ? -1 : 1;
-    return p->order < q->order ? -1 : p->order > q->order;
-}
-
-static int cmp_edge_order(const void *x, const void *y)
-{
-    const tri_edge *p = x, *q = y;
-    return p->order < q->order ? -1 : p->order > q->order;
-}
-
-static sp_status islands(const sp__mesh *m, float *out)
+/* Random Per Island: the union of the triangles' edges (Blender's edge
+ * list joins each vertex pair once, at its first use; joining it again is
+ * a no-op of the disjoint set, so every edge is joined as it comes), then
+ * of the vertices at the same position. */
+static sp_status islands(const sp__mesh *m, const uint32_t *ex, float *out)
 {
     uint32_t n = m->vertex_count;
-    size_t ne = 3 * (size_t)m->triangle_count;
     uint32_t *parent = malloc((n ? n : 1) * sizeof *parent);
     uint8_t *rank = calloc(n ? n : 1, 1);
-    uint32_t *ex = malloc((n ? n : 1) * sizeof *ex);
-    tri_edge *e = malloc((ne ? ne : 1) * sizeof *e);
-    if (!parent || !rank || !ex || !e || exact_groups(m, ex) != SP_OK) {
+    if (!parent || !rank) {
         free(parent);
         free(rank);
-        free(ex);
-        free(e);
         return SP_ERROR_OUT_OF_MEMORY;
     }
-    size_t k = 0;
+    for (uint32_t v = 0; v < n; v++)
+        parent[v] = v;
     for (uint32_t t = 0; t < m->triangle_count; t++) {
         const uint32_t *ix = m->indices + 3 * (size_t)t;
         if (degenerate(ix))
             continue;
-        for (int c = 0; c < 3; c++) {
-            uint32_t a = ix[c], b = ix[(c + 1) % 3];
-            e[k].key = a < b ? (uint64_t)a << 32 | b : (uint64_t)b << 32 | a;
-            e[k].a = a;
-            e[k].b = b;
-            e[k].order = k;
-            k++;
-        }
+        for (int c = 0; c < 3; c++)
+            ds_join(parent, rank, ix[c], ix[(c + 1) % 3]);
     }
-    /* one edge per vertex pair, at its first use, as Blender's edge list */
-    qsort(e, k, sizeof *e, cmp_edge_key);
-    size_t u = 0;
-    for (size_t i = 0; i < k; i++)
-        if (u == 0 || e[i].key != e[u - 1].key)
-            e[u++] = e[i];
-    qsort(e, u, sizeof *e, cmp_edge_order);
-    for (uint32_t v = 0; v < n; v++)
-        parent[v] = v;
-    for (size_t i = 0; i < u; i++)
-        ds_join(parent, rank, e[i].a, e[i].b);
     /* the exporter's split vertices (seams, sharp edges) are one vertex in
      * the artist's mesh: join vertices at exactly the same position */
     for (uint32_t v = 0; v < n; v++)
@@ -335,8 +433,6 @@ static sp_status islands(const sp__mesh *m, float *out)
         out[t] = sp__hash_uint_to_float(ds_find(parent, m->indices[3 * (size_t)t]));
     free(parent);
     free(rank);
-    free(ex);
-    free(e);
     return SP_OK;
 }
 
@@ -347,11 +443,15 @@ sp_status sp__mesh_topology(sp__mesh *mesh)
     size_t pb = (size_t)mesh->vertex_count * sizeof(float);
     size_t ib = (size_t)mesh->triangle_count * sizeof(float);
     float *p = malloc(pb ? pb : 1), *r = malloc(ib ? ib : 1);
-    if (!p || !r || pointiness(mesh, p) != SP_OK || islands(mesh, r) != SP_OK) {
+    uint32_t *ex = malloc(mesh->vertex_count ? mesh->vertex_count * sizeof *ex : 1);
+    if (!p || !r || !ex || exact_groups(mesh, ex) != SP_OK ||
+        pointiness(mesh, ex, p) != SP_OK || islands(mesh, ex, r) != SP_OK) {
         free(p);
         free(r);
+        free(ex);
         return SP_ERROR_OUT_OF_MEMORY;
     }
+    free(ex);
     free(mesh->pointiness);
     free(mesh->island_random);
     mesh->pointiness = p;
