@@ -8,6 +8,8 @@
  *     with lanes marked in pixels; road_a lit by a sun, road_b by the
  *     environment 'city', road_b with an occupancy map whose right half is
  *     not free;
+ *   road_fold (pool val): road_a's camera through a lens that folds, with
+ *     a lane ending just inside what the lens records and one beyond it;
  *   room: a 320 x 240 RGB-D photo of a room (camera 1.5 m up, pitched down
  *     20 degrees) whose depth map is computed analytically here: a floor
  *     z = 0, a back wall y = 5, a side wall x = -2 and a table top z = 0.75.
@@ -198,6 +200,18 @@ static int setup(void **state)
     background("road_c", "test", "  <trajectory name=\"lane\" points=\"600 375 615 195\"/>\n");
     background("road_high", "val",
                "  <trajectory name=\"lane\" points=\"600 375 610 150\"/>\n");
+    /* a lens that folds (k1 = -0.5: r_d = r - r^3 / 2 turns back at
+     * r = sqrt(2/3), where r_d = 0.5443): 'near' ends at r_d = 0.54, just
+     * inside what the lens records; 'wide' at r_d = 0.56, beyond it */
+    tu_put(dir, "backgrounds/road_fold.xml",
+           "<?xml version=\"1.0\"?>\n<background id=\"road_fold\" image=\"photos/road_a.png\" "
+           "width=\"1242\" height=\"375\" tags=\"folded\" pool=\"val\">\n"
+           "  <camera convention=\"opencv\" fx=\"721.5377\" fy=\"721.5377\" cx=\"609.5593\" "
+           "cy=\"172.854\"/>\n  <ground height=\"1.65\"/>\n"
+           "  <distortion k1=\"-0.5\"/>\n"
+           "  <trajectory name=\"near\" points=\"640 200 955.4 353.7\"/>\n"
+           "  <trajectory name=\"wide\" points=\"640 200 971.6 353.7\"/>\n"
+           "</background>\n");
     if (sp_camera_ground_pose(1.5, 20, 0, room_pose) != SP_OK)
         return -1;
     tu_put(dir, "backgrounds/room.xml",
@@ -918,6 +932,52 @@ static void bad_input(void **state)
     assert_non_null(strstr(m, "noocc.xml:6: object 'crate': <place occupancy=\"true\">: "
                               "background 'road_a'"));
     free(m);
+    /* through a lens that folds: a marked point beyond what the lens
+     * records is refused; one just inside it is kept (and placed on) */
+    m = problem("foldlane", "  <sampling samples=\"2\"/>\n  <background ids=\"road_fold\"/>\n"
+                            "  <object name=\"car\"><model classes=\"car\"/>\n"
+                            "    <place><trajectory names=\"wide\"/></place><material slot=\"*\"/>"
+                            "</object>\n", 0);
+    assert_non_null(strstr(m, "backgrounds/road_fold.xml:7: background 'road_fold': trajectory "
+                              "'wide': point 2 (971.6 353.7) is where the background's lens "
+                              "records nothing (beyond the fold of its distortion)"));
+    free(m);
+    {
+        sp_scenario *fs = load_ok("foldnear", "  <sampling samples=\"40\"/>\n"
+                                              "  <background ids=\"road_fold\"/>\n"
+                                              "  <object name=\"car\"><model classes=\"car\"/>"
+                                              "<scale><fixed value=\"0.3\"/></scale>\n"
+                                              "    <place attempts=\"64\"><trajectory "
+                                              "names=\"near\"/></place><material slot=\"*\"/>"
+                                              "</object>\n");
+        sp_sampler *fsm = bind_ok(fs, NULL, NULL);
+        const sp_background_info *g = bg_by_id("road_fold");
+        size_t placed = 0;
+        double widest = 0;   /* the largest pinhole radius of a placed car's origin */
+        for (uint64_t i = 0; i < sp_sampler_count(fsm); i++) {
+            sp_scene *scene = NULL;
+            assert_int_equal(sp_sampler_resolve(fsm, i, &scene), SP_OK);
+            const sp__place_item *it = &scene->place->items[0];
+            if (it->placed) {
+                const double *mm = scene->objects[0].matrix;
+                double o[3] = {mm[3], mm[7], 0}, px[2];
+                assert_int_equal(sp_camera_world_to_pixel(&g->camera, g->cam_to_world, o, px),
+                                 SP_OK);
+                double r = hypot((px[0] - g->camera.cx) / g->camera.fx,
+                                 (px[1] - g->camera.cy) / g->camera.fy);
+                assert_true(r < sqrt(2.0 / 3.0));   /* before the fold */
+                widest = fmax(widest, r);
+                placed++;
+            }
+            sp_scene_free(scene);
+        }
+        printf("lens folding at r = %.4f: %zu of %llu cars placed along the lane that ends "
+               "just inside what it records, origins up to r = %.4f\n", sqrt(2.0 / 3.0), placed,
+               (unsigned long long)sp_sampler_count(fsm), widest);
+        assert_true(placed > 0);
+        sp_sampler_free(fsm);
+        sp_scenario_free(fs);
+    }
     /* the command: exit 2, nothing written */
     char *sc = path_in("../horizon.xml");
     char *out = path_in("../out_horizon");

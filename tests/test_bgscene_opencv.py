@@ -19,7 +19,12 @@ as the camera oracle (docs/format-scenario.md#background):
   block placed is inside the distorted picture (cv2.projectPoints with the
   lens, corners and points along its edges), barrel lets blocks in that the
   pinhole frame would cut, and footprints with occupancy="true" land on
-  free floor.
+  free floor;
+- through lenses that fold (k1 = -0.5; k1 = -0.45 with k2 = 0.06, whose
+  curve turns up again past the fold): no point of a placed block is past
+  the fold (computed with numpy's roots of d r_d / d r), blocks close to it
+  are placed, and the placement rectangle holds points past the fold that
+  cv2.projectPoints maps into the picture (the ones the guard keeps out).
 
     test_bgscene_opencv.py SYNTHPIPE SOURCE_DIR WORKDIR
 """
@@ -165,7 +170,41 @@ check(worst_angle < 1e-9, "every car's +X axis is along the lane")
 # projects onto free floor.
 LW, LH = 640, 360
 LK = np.array([[600.0, 0, 320 - 0.5], [0, 600.0, 180 - 0.5], [0, 0, 1]])
-LENSES = {"barrel": (-0.3, 0.05, 0.001, -0.001, 0.0), "pincushion": (0.2, 0.0, 0.0, 0.0, 0.0)}
+LENSES = {"barrel": (-0.3, 0.05, 0.001, -0.001, 0.0), "pincushion": (0.2, 0.0, 0.0, 0.0, 0.0),
+          # lenses that fold inside the picture's reach (the fold guard): a
+          # strong barrel, and one whose curve turns up again past its fold
+          "fold": (-0.5, 0.0, 0.0, 0.0, 0.0), "farbranch": (-0.45, 0.06, 0.0, 0.0, 0.0)}
+
+
+def fold_radius(k):
+    """Where r_d = r (1 + k1 r^2 + k2 r^4 + k3 r^6) first turns back: the
+    least positive root s = r^2 of d r_d / d r = 1 + 3 k1 s + 5 k2 s^2 + 7 k3 s^3
+    (numpy's polynomial roots; None when it never folds)."""
+    real = fold_roots(k)
+    return real[0] if real else None
+
+
+def fold_roots(k):
+    """The radii where d r_d / d r changes sign, increasing."""
+    roots = np.roots([7 * k[4], 5 * k[1], 3 * k[0], 1.0])
+    return sorted(np.sqrt(r.real) for r in roots if abs(r.imag) < 1e-12 and r.real > 0)
+
+
+def radial(k, r):
+    s = r * r
+    return r * (1 + k[0] * s + k[1] * s * s + k[4] * s ** 3)
+
+
+def side_radius(k, rf):
+    """The pinhole radius, before the fold, that the lens puts at the
+    picture's side edge (320 px from the centre at fx 600): bisection."""
+    lo, hi = 0.0, rf
+    if radial(k, rf) <= 320 / 600.0:
+        return rf
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if radial(k, mid) < 320 / 600.0 else (lo, mid)
+    return lo
 cv2.imwrite(os.path.join(DB, "photos", "wide.png"), np.zeros((LH, LW, 3), np.uint8))
 free = np.zeros((LH, LW), np.uint8)
 free[:, :LW // 2] = 255
@@ -218,6 +257,10 @@ for name, k in LENSES.items():
         placed = beyond = 0
         worst_in = np.inf      # the smallest margin of a block's image inside the picture
         worst_free = True
+        rf = fold_radius(k)
+        worst_r = 0.0          # the largest pinhole radius of a placed block (normalised)
+        folded = None          # ground points past the fold that cv2 puts in the picture
+        far = None             # of them, those where the curve has turned up again
         for n in sorted(x for x in os.listdir(out) if x.startswith("scene_")):
             root = ET.parse(os.path.join(out, n)).getroot()
             cam = root.find("camera")
@@ -228,10 +271,30 @@ for name, k in LENSES.items():
                 check(bg.get("distortion") == " ".join("%.17g" % v for v in k) or
                       np.allclose([float(v) for v in bg.get("distortion").split()], k),
                       "%s: the scene's background has the lens" % name)
+            if rf is not None and folded is None:
+                # a grid over the placement rectangle at a block's centre
+                # height: the points past the fold that the model (cv2,
+                # which knows no fold) maps into the picture are the ones
+                # the guard must keep out
+                gx, gy = np.meshgrid(np.linspace(-9, 9, 181), np.linspace(2.5, 14, 116))
+                g = np.c_[gx.ravel(), gy.ravel(), np.full(gx.size, 0.3)]
+                pin = lens_project(g, rvec, tvec, (0, 0, 0, 0, 0))
+                rn = np.hypot((pin[:, 0] - 320) / 600.0, (pin[:, 1] - 180) / 600.0)
+                q = lens_project(g, rvec, tvec, k)
+                inside = (q[:, 0] > 5) & (q[:, 0] < LW - 5) & (q[:, 1] > 5) & (q[:, 1] < LH - 5)
+                cam = (np.asarray(cv2.Rodrigues(rvec)[0]) @ g.T).T + tvec.reshape(1, 3)
+                folded = int((inside & (rn > 1.02 * rf) & (cam[:, 2] > 0)).sum())
+                turns = fold_roots(k)
+                far = int((inside & (rn > turns[1]) & (cam[:, 2] > 0)).sum()) \
+                    if len(turns) > 1 else None
             for obj in root.findall("object"):
                 T = np.array([float(v) for v in obj.find("transform").text.split()]).reshape(4, 4)
                 world = (T @ np.c_[EDGES, np.ones(len(EDGES))].T).T[:, :3]
                 px = lens_project(world, rvec, tvec, k)
+                if rf is not None:
+                    pin = lens_project(world, rvec, tvec, (0, 0, 0, 0, 0))
+                    worst_r = max(worst_r, float(np.hypot((pin[:, 0] - 320) / 600.0,
+                                                          (pin[:, 1] - 180) / 600.0).max()))
                 margin = min(px[:, 0].min(), px[:, 1].min(), LW - px[:, 0].max(),
                              LH - px[:, 1].max())
                 worst_in = min(worst_in, margin)
@@ -253,6 +316,23 @@ for name, k in LENSES.items():
         # exactly; between them the lens bends an edge by well under 0.01 px
         check(worst_in > -0.01, "%s lens, occupancy %s: every block inside the distorted "
               "picture (cv2.projectPoints with the lens)" % (name, occupancy))
+        if rf is not None:
+            reach = side_radius(k, rf)
+            print("%s lens, occupancy %s: fold at r = %.6f, the picture's side at r = %.6f; "
+                  "placed blocks reach r = %.6f; %s grid points past the fold map into the "
+                  "picture (%s where the curve has turned up again)"
+                  % (name, occupancy, rf, reach, worst_r, folded, far))
+            check(worst_r < rf, "%s lens, occupancy %s: no block placed past the fold "
+                  "(every point of every block before it)" % (name, occupancy))
+            check(worst_r > 0.8 * reach, "%s lens, occupancy %s: blocks close to the fold or "
+                  "the picture's side, before the fold, are kept" % (name, occupancy))
+            if len(fold_roots(k)) > 1:
+                check(far is not None and far > 0, "%s lens: the rectangle holds points where "
+                      "the curve has turned up again that the model maps into the picture"
+                      % name)
+            check(folded is not None and folded > 0, "%s lens: the rectangle holds points past "
+                  "the fold that the model maps into the picture (what the guard keeps out)"
+                  % name)
         if name == "barrel" and occupancy == "false":
             check(beyond > 0, "barrel lens: blocks the pinhole frame would cut are inside the "
                   "picture through the lens, and placed")

@@ -12,6 +12,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -267,6 +268,146 @@ static void lens_models_invert(void **state)
     assert_true(x < sqrt(2.0 / 3.0));
 }
 
+/* The fold of a radial Brown-Conrady lens, computed without the lens code:
+ * r_d(r) = r (1 + k1 r^2 + k2 r^4 + k3 r^6) turns back where
+ * d r_d / d r = 1 + 3 k1 s + 5 k2 s^2 + 7 k3 s^3 (s = r^2) first changes
+ * sign; found by a scan in s and bisection.  0 when it never folds (s < 16). */
+static double fold_radius(const double k[3])
+{
+    const double *c = k;
+    double prev = 0, step = 1e-3;
+#define DRD(s) (1 + 3 * c[0] * (s) + 5 * c[1] * (s) * (s) + 7 * c[2] * (s) * (s) * (s))
+    for (double s = step; s < 16; s += step) {
+        if (DRD(s) <= 0) {
+            double lo = prev, hi = s;
+            for (int i = 0; i < 200; i++) {
+                double mid = 0.5 * (lo + hi);
+                if (DRD(mid) > 0)
+                    lo = mid;
+                else
+                    hi = mid;
+            }
+            return sqrt(lo);
+        }
+        prev = s;
+    }
+#undef DRD
+    return 0;
+}
+
+static double radial(const double k[3], double r)
+{
+    double s = r * r;
+    return r * (1 + k[0] * s + k[1] * s * s + k[2] * s * s * s);
+}
+
+/* The fold guard of the lens model: with strongly folding lenses (a large
+ * negative k1; k1 and k2 of opposite signs, both ways round, the barrel's
+ * curve rising again past its fold; a k3 that folds a pincushion), along
+ * eight directions, points up to just before the fold
+ * invert exactly (distort, then undistort, gives them back), points past it
+ * do not (the round trip that the sampler's checks and the composite rely
+ * on rejects them: the inverse fails or returns the point before the fold
+ * with the same image), distorted radii past the fold's image have no
+ * inverse (NaN), those below it have one before the fold; and the warp's
+ * map of a picture whose corners the lens does not reach is NaN exactly
+ * there and elsewhere reads only points before the fold. */
+static void lens_fold_guard(void **state)
+{
+    (void)state;
+    static const double ks[4][3] = {
+        {-0.5, 0, 0},        /* r_f = sqrt(2/3) */
+        {0.3, -0.3, 0},      /* pincushion that folds */
+        {-0.45, 0.06, 0},    /* barrel that folds, and k2 turns it up again */
+        {0.1, 0.05, -0.08},  /* k3 folds it */
+    };
+    for (int l = 0; l < 4; l++) {
+        sp__lens lens = {0};
+        lens.model = SP__LENS_BROWN;
+        lens.k[0] = ks[l][0];
+        lens.k[1] = ks[l][1];
+        lens.k[2] = ks[l][2];
+        double rf = fold_radius(ks[l]), rdmax = radial(ks[l], rf);
+        assert_true(rf > 0.3 && rf < 3);
+        int kept = 0, rejected = 0, none = 0, before = 0;
+        for (int d = 0; d < 8; d++) {
+            double a = 0.3 + d * 0.785398, ca = cos(a), sa = sin(a);
+            /* before the fold: exact round trips */
+            for (int i = 1; i <= 60; i++) {
+                double r = rf * (0.995 * i / 60), x = r * ca, y = r * sa, xd, yd, u, v;
+                sp__lens_distort(&lens, x, y, &xd, &yd);
+                assert_true(fabs(hypot(xd, yd) - radial(ks[l], r)) < 1e-12);
+                assert_int_equal(sp__lens_undistort(&lens, xd, yd, &u, &v), 0);
+                if (!(fabs(u - x) < 1e-7 && fabs(v - y) < 1e-7))
+                    fail_msg("lens %d: r = %.6f (fold %.6f): undistorted to (%g %g), not "
+                             "(%g %g)", l, r, rf, u, v, x, y);
+                kept++;
+            }
+            /* past the fold, while the image is still on this side (and
+             * where the curve turns up again, a far branch Newton's method
+             * can land on): the round trip does not give the point back */
+            for (int i = 1; i <= 120; i++) {
+                double r = rf * (1.005 + 2.0 * i / 120);
+                if (radial(ks[l], r) <= 0.05 * rdmax)
+                    break;
+                double x = r * ca, y = r * sa, xd, yd, u, v;
+                sp__lens_distort(&lens, x, y, &xd, &yd);
+                int ok = sp__lens_undistort(&lens, xd, yd, &u, &v) == 0;
+                if (ok) {
+                    assert_true(hypot(u, v) < rf);   /* the point before the fold */
+                    assert_true(fabs(u - x) > 1e-3 || fabs(v - y) > 1e-3);
+                } else {
+                    assert_true(isnan(u) && isnan(v));
+                }
+                rejected++;
+            }
+            /* distorted radii past the fold's image: nothing maps there */
+            for (int i = 1; i <= 20; i++) {
+                double rd = rdmax * (1.001 + 0.5 * i / 20), u, v;
+                assert_int_equal(sp__lens_undistort(&lens, rd * ca, rd * sa, &u, &v), -1);
+                assert_true(isnan(u) && isnan(v));
+                none++;
+            }
+            /* below it: the inverse is the point before the fold */
+            for (int i = 1; i <= 20; i++) {
+                double rd = rdmax * (0.999 * i / 20), u, v, xd, yd;
+                assert_int_equal(sp__lens_undistort(&lens, rd * ca, rd * sa, &u, &v), 0);
+                assert_true(hypot(u, v) < rf);
+                sp__lens_distort(&lens, u, v, &xd, &yd);
+                assert_true(fabs(xd - rd * ca) < 1e-10 && fabs(yd - rd * sa) < 1e-10);
+                before++;
+            }
+        }
+        assert_true(rejected >= 8 * 10);
+        printf("lens %d (k %g %g %g): fold at r = %.6f (image radius %.6f): %d points before "
+               "it invert, %d past it are rejected, %d distorted radii past its image have no "
+               "inverse, %d below it invert before the fold\n", l, ks[l][0], ks[l][1], ks[l][2],
+               rf, rdmax, kept, rejected, none, before);
+        /* the warp's map of a picture whose corners are past the fold's image */
+        const uint32_t w = 96, h = 64;
+        double f = 0.95 * hypot(w / 2.0, h / 2.0) / (rdmax * 1.25);   /* corners at 1.25 rdmax */
+        sp__pinhole k = {f, f, w / 2.0, h / 2.0, 0};
+        float *map = malloc((size_t)w * h * 2 * sizeof *map);
+        assert_non_null(map);
+        sp__lens_map(&lens, &k, 1.0, w, h, map);
+        int nan_px = 0;
+        for (uint32_t j = 0; j < h; j++)
+            for (uint32_t i = 0; i < w; i++) {
+                double xd = (i + 0.5 - k.cx) / f, yd = (j + 0.5 - k.cy) / f, rd = hypot(xd, yd);
+                const float *m = map + 2 * ((size_t)j * w + i);
+                if (rd > rdmax * 1.0001) {
+                    assert_true(isnan(m[0]) && isnan(m[1]));
+                    nan_px++;
+                } else if (rd < rdmax * 0.9999) {
+                    assert_true(isfinite(m[0]) && isfinite(m[1]));
+                    assert_true(hypot((m[0] - k.cx) / f, (m[1] - k.cy) / f) < rf * (1 + 1e-6));
+                }
+            }
+        assert_true(nan_px > 0);
+        free(map);
+    }
+}
+
 /* Nearest-neighbour warps copy source values: no id appears that was not
  * in the input; outside the lens' view ids are 0. */
 static void warp_never_invents_labels(void **state)
@@ -382,6 +523,7 @@ int main(void)
         cmocka_unit_test(noise_follows_the_model),
         cmocka_unit_test(noise_is_counter_based),
         cmocka_unit_test(lens_models_invert),
+        cmocka_unit_test(lens_fold_guard),
         cmocka_unit_test(warp_never_invents_labels),
         cmocka_unit_test(photometric_effects_keep_labels),
         cmocka_unit_test(kind_names_round_trip),

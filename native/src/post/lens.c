@@ -73,6 +73,59 @@ void sp__lens_distort(const sp__lens *lens, double x, double y, double *xd, doub
     }
 }
 
+/*
+ * Does the radial part of a Brown lens fold at or before s = r^2 (on the
+ * same ray)?  r_d = r rad(s) turns back where d r_d / d r = rad + 2 s rad'
+ * is not positive (or rad's denominator is not).  Without k4..k6 that is
+ * the cubic 1 + 3 k1 s + 5 k2 s^2 + 7 k3 s^3, whose least value on [0, s]
+ * is at an end or a critical point (exact); with them, 256 steps of s.
+ * Newton's method can converge onto a far branch where the curve has
+ * turned up again (a barrel with a positive k2): such a solution is not
+ * what the lens records.
+ */
+static int radial_fold_within(const sp__lens *l, double s_end)
+{
+    const double *k = l->k;
+    if (!(s_end > 0))
+        return 0;
+    if (k[3] == 0 && k[4] == 0 && k[5] == 0) {
+        double c1 = 3 * k[0], c2 = 5 * k[1], c3 = 7 * k[2];
+#define G(s) (1 + (s) * (c1 + (s) * (c2 + (s) * c3)))
+        if (!(G(s_end) > 0))
+            return 1;
+        /* critical points: c1 + 2 c2 s + 3 c3 s^2 = 0 */
+        double a = 3 * c3, b = 2 * c2, c = c1, crit[2];
+        int nc = 0;
+        if (a == 0) {
+            if (b != 0)
+                crit[nc++] = -c / b;
+        } else {
+            double disc = b * b - 4 * a * c;
+            if (disc >= 0) {
+                double q = -0.5 * (b + (b >= 0 ? sqrt(disc) : -sqrt(disc)));
+                crit[nc++] = q / a;
+                if (q != 0)
+                    crit[nc++] = c / q;
+            }
+        }
+        for (int i = 0; i < nc; i++)
+            if (crit[i] > 0 && crit[i] < s_end && !(G(crit[i]) > 0))
+                return 1;
+#undef G
+        return 0;
+    }
+    for (int i = 1; i <= 256; i++) {
+        double t = s_end * i / 256;
+        double n = 1 + t * (k[0] + t * (k[1] + t * k[2]));
+        double d = 1 + t * (k[3] + t * (k[4] + t * k[5]));
+        double dn = k[0] + t * (2 * k[1] + 3 * t * k[2]);
+        double dd = k[3] + t * (2 * k[4] + 3 * t * k[5]);
+        if (!(d > 0) || !(n * d + 2 * t * (dn * d - n * dd) > 0))
+            return 1;
+    }
+    return 0;
+}
+
 static int fail(double *x, double *y)
 {
     *x = NAN;
@@ -140,7 +193,7 @@ int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, do
     brown(lens, ux, uy, &fx, &fy, jac);
     double det = jac[0] * jac[3] - jac[1] * jac[2];
     if (!(det > 0) || fabs(fx - xd) > 1e-12 * (1 + fabs(xd)) ||
-        fabs(fy - yd) > 1e-12 * (1 + fabs(yd)))
+        fabs(fy - yd) > 1e-12 * (1 + fabs(yd)) || radial_fold_within(lens, ux * ux + uy * uy))
         return fail(x, y);
     *x = ux;
     *y = uy;
