@@ -1,8 +1,8 @@
 /*
  * bench_mesh - what a mesh costs at load: reading the .spm, the UV tangents
- * (MikkTSpace, sp__mesh_tangents, computed for every mesh with UVs) and the
- * topology of Pointiness / Random Per Island (sp__mesh_topology, computed only
- * for models whose material reads them).  bench/README.md; prints figures,
+ * (MikkTSpace, sp__mesh_tangents) and the topology of Pointiness / Random Per
+ * Island (sp__mesh_topology), the last two computed only for models whose
+ * material reads them.  bench/README.md; prints figures,
  * never a test.
  *
  * The mesh: a wavy height field of n x n quads (2 n^2 triangles), vertices

@@ -31,6 +31,7 @@
 #include "io/exr.h"
 #include "render/bsdf.h"
 #include "render/mesh.h"
+#include "render/render_internal.h"
 #include "render/shader/compile.h"
 #include "render/shader/hash.h"
 #include "render/shader/svm.h"
@@ -437,6 +438,48 @@ static char *make_db(void)
            "<link from=\"g.Pointiness\" to=\"c.X\"/><link from=\"g.Random Per Island\" to=\"c.Y\"/>"
            "<link from=\"c.Vector\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
            "</graph></material>\n");
+    /* what reads the UV map's MikkTSpace tangents, and what does not */
+    tu_put(dir, "materials/tanuv.xml",
+           "<material id=\"tanuv\" kind=\"universal\" tags=\"tanuv\"><graph format=\"1\">"
+           "<node id=\"t\" type=\"Tangent\"><prop name=\"direction_type\" value=\"UV_MAP\"/>"
+           "</node><node id=\"e\" type=\"Emission\"><input name=\"Strength\" value=\"1\"/></node>"
+           "<link from=\"t.Tangent\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
+           "</graph></material>\n");
+    tu_put(dir, "materials/aniso_uv.xml",
+           "<material id=\"aniso_uv\" kind=\"universal\" tags=\"aniso_uv\"><graph format=\"1\">"
+           "<node id=\"t\" type=\"Tangent\"><prop name=\"direction_type\" value=\"UV_MAP\"/>"
+           "</node><node id=\"a\" type=\"BsdfAnisotropic\">"
+           "<input name=\"Anisotropy\" value=\"0.7\"/></node>"
+           "<link from=\"t.Tangent\" to=\"a.Tangent\"/><output surface=\"a.BSDF\"/>"
+           "</graph></material>\n");
+    tu_put(dir, "materials/aniso.xml",
+           "<material id=\"aniso\" kind=\"universal\" tags=\"aniso\"><graph format=\"1\">"
+           "<node id=\"a\" type=\"BsdfAnisotropic\"><input name=\"Anisotropy\" value=\"0.7\"/>"
+           "</node><output surface=\"a.BSDF\"/></graph></material>\n");
+    tu_put(dir, "materials/tanradial.xml",
+           "<material id=\"tanradial\" kind=\"universal\" tags=\"tanradial\"><graph format=\"1\">"
+           "<node id=\"t\" type=\"Tangent\"/><node id=\"e\" type=\"Emission\">"
+           "<input name=\"Strength\" value=\"1\"/></node>"
+           "<link from=\"t.Tangent\" to=\"e.Color\"/><output surface=\"e.Emission\"/>"
+           "</graph></material>\n");
+    tu_put(dir, "materials/nm_object.xml",
+           "<material id=\"nm_object\" kind=\"universal\" tags=\"nm_object\"><graph format=\"1\">\n"
+           "  <node id=\"n\" type=\"TexImage\"><image file=\"textures/normal.exr\" colorspace=\"non-color\"/></node>\n"
+           "  <node id=\"nm\" type=\"NormalMap\"><prop name=\"space\" value=\"OBJECT\"/></node>\n"
+           "  <node id=\"d\" type=\"BsdfDiffuse\"/>\n"
+           "  <link from=\"n.Color\" to=\"nm.Color\"/><link from=\"nm.Normal\" to=\"d.Normal\"/>\n"
+           "  <output surface=\"d.BSDF\"/></graph></material>\n");
+    tu_put(dir, "materials/nm_unused.xml",
+           "<material id=\"nm_unused\" kind=\"universal\" tags=\"nm_unused\"><graph format=\"1\">\n"
+           "  <node id=\"n\" type=\"TexImage\"><image file=\"textures/normal.exr\" colorspace=\"non-color\"/></node>\n"
+           "  <node id=\"nm\" type=\"NormalMap\"/><node id=\"d\" type=\"BsdfDiffuse\"/>\n"
+           "  <link from=\"n.Color\" to=\"nm.Color\"/>\n"
+           "  <output surface=\"d.BSDF\"/></graph></material>\n");
+    tu_put(dir, "materials/param_flat.xml",
+           "<material id=\"param_flat\" kind=\"universal\" tags=\"param_flat\">\n"
+           "  <base_color><texture file=\"textures/albedo.exr\" colorspace=\"linear\"/></base_color>\n"
+           "  <normal strength=\"0\"><texture file=\"textures/normal.exr\" colorspace=\"linear\"/></normal>\n"
+           "</material>\n");
     tu_put(dir, "models/ball.xml",
            "<model id=\"ball\" class=\"ball\"><primitive shape=\"sphere\" size=\"2\"/>\n"
            "  <slot name=\"surface\" tags=\"twin_param twin_graph red green glossy mixed "
@@ -447,7 +490,8 @@ static char *make_db(void)
     write_sheet(dir, "meshes/sheet.spm", SHEET_N);
     tu_put(dir, "models/sheet.xml",
            "<model id=\"sheet\" class=\"ball\"><mesh file=\"meshes/sheet.spm\"/>\n"
-           "  <slot name=\"surface\" tags=\"red topo\"/></model>\n");
+           "  <slot name=\"surface\" tags=\"red topo twin_param twin_graph glossy tanuv "
+           "aniso_uv aniso tanradial nm_object nm_unused param_flat\"/></model>\n");
     return dir;
 }
 
@@ -1076,6 +1120,85 @@ static void test_topology_cache_bytes(void **state)
     free(xt);
 }
 
+/* The UV map's tangents are computed only for models a material reads them
+ * on: a tangent-space Normal Map (graph), a Tangent node on the UV map
+ * (alone or as an anisotropic closure's tangent), a parameter material's
+ * normal map; not for a plain graph, an anisotropic closure on its default
+ * (radial) tangent, a radial Tangent node, an object-space Normal Map, a
+ * Normal Map whose output goes nowhere, a normal texture of strength 0.
+ * Each on a fresh renderer with the 28 800-triangle sheet: the model has
+ * tangents or none, and its cache entry is 48 bytes per triangle larger
+ * with them.  A frame whose material reads no tangents renders the same
+ * bytes with or without them on its (shared) model. */
+static void test_tangents_only_where_read(void **state)
+{
+    ctx *c = *state;
+    static const struct { const char *id; int reads; } cases[] = {
+        {"red", 0}, {"glossy", 0}, {"aniso", 0}, {"tanradial", 0}, {"nm_object", 0},
+        {"nm_unused", 0}, {"param_flat", 0}, {"twin_graph", 1}, {"tanuv", 1},
+        {"aniso_uv", 1}, {"twin_param", 1},
+    };
+    const uint64_t nt = 2 * SHEET_N * SHEET_N;
+    uint64_t plain = 0;
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        char obj[256];
+        snprintf(obj, sizeof obj, "  <object name=\"a\"><model ids=\"sheet\"/>"
+                                  "<material slot=\"*\" ids=\"%s\"/></object>\n", cases[i].id);
+        char *x = sample_of(c, obj, 0);
+        sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+        opt.threads = 1;
+        sp_renderer *r;
+        assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+        sp_frame *f = load_on(c, r, x);
+        const sp__mesh *m = &f->objects[0].model->mesh;
+        sp_cache_stats cs;
+        sp_renderer_cache_stats(r, &cs);
+        printf("%-10s: tangents %s, model and textures %llu bytes\n", cases[i].id,
+               m->tangents ? "computed" : "none", (unsigned long long)cs.bytes_held);
+        if (cases[i].reads != (m->tangents != NULL))
+            fail_msg("material '%s': tangents %s", cases[i].id,
+                     m->tangents ? "computed, but nothing reads them" : "missing");
+        if (!strcmp(cases[i].id, "red"))
+            plain = cs.bytes_held;
+        if (!strcmp(cases[i].id, "tanuv") || !strcmp(cases[i].id, "glossy"))
+            /* the same model, textures and programs aside (neither has a texture) */
+            assert_int_equal(cs.bytes_held - plain, cases[i].reads ? 48 * nt : 0);
+        sp_frame_free(f);
+        sp_renderer_free(r);
+        free(x);
+    }
+    /* a plain frame, alone and after a frame that computed the shared
+     * model's tangents: the same picture */
+    char *xp = sample_of(c, "  <object name=\"a\"><model ids=\"sheet\"/>"
+                            "<material slot=\"*\" ids=\"glossy\"/></object>\n", 0);
+    char *xt = sample_of(c, "  <object name=\"a\"><model ids=\"sheet\"/>"
+                            "<material slot=\"*\" ids=\"tanuv\"/></object>\n", 0);
+    float *img[2];
+    size_t bytes = 0;
+    for (int k = 0; k < 2; k++) {
+        sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
+        opt.threads = 2;
+        sp_renderer *r;
+        assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+        if (k == 1)
+            sp_frame_free(load_on(c, r, xt));
+        sp_frame *f = load_on(c, r, xp);
+        assert_true((f->objects[0].model->mesh.tangents != NULL) == (k == 1));
+        assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+        bytes = (size_t)f->width * f->height * 4 * sizeof(float);
+        img[k] = malloc(bytes);
+        assert_non_null(img[k]);
+        memcpy(img[k], f->beauty, bytes);
+        sp_frame_free(f);
+        sp_renderer_free(r);
+    }
+    assert_memory_equal(img[0], img[1], bytes);
+    free(img[0]);
+    free(img[1]);
+    free(xp);
+    free(xt);
+}
+
 /* Cycles' Object Info Random of a named object (the default of a scene
  * without the attribute): hash_uint2(hash_string(name), 0) / 0xFFFFFFFF with
  * hash_string h = 37 h + c (checked against Blender in geom_nodes_blender). */
@@ -1140,6 +1263,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_object_random_render, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_topology_render, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_topology_cache_bytes, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_tangents_only_where_read, setup, tu_ctx_close),
         cmocka_unit_test(test_object_random_values),
         cmocka_unit_test_setup_teardown(test_object_random_bad, setup, tu_ctx_close),
     };

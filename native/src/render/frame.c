@@ -502,6 +502,11 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
                 if (worst == SP_OK)
                     worst = st;
             }
+            /* the UV map's tangents: once per model, when a material reads
+             * them, and counted in the model's cache entry */
+            if (ro->model && sp__rslot_needs_tangents(rs) &&
+                (st = sp__frame_model_tangents(f, o, ro->model)) != SP_OK)
+                return st;
         }
         /* Cryptomatte items: every slot (the stand-in slot of an object
          * without slots too), objects in order */

@@ -94,12 +94,11 @@ static char *db_path(sp_frame *f, const char *rel, sp_diagnostics *diag, const c
 }
 
 /* A lower bound of the memory a mesh file needs once loaded, from its
- * header alone: its arrays (about the file's size), the UV tangents when it
- * has UVs (4 floats per corner, sp__mesh_tangents) and Embree's BVH (at
- * least 32 bytes per triangle).  0 when the header is bad (the loader then
- * says what is wrong). */
+ * header alone: its arrays (about the file's size) and Embree's BVH (at
+ * least 32 bytes per triangle; the UV tangents and the topology come later,
+ * only for materials that read them).  0 when the header is bad (the loader
+ * then says what is wrong). */
 #define SP__BVH_BYTES_PER_TRIANGLE 32u
-#define SP__TANGENT_BYTES_PER_TRIANGLE (12u * sizeof(float))
 static uint64_t mesh_memory_bound(const char *path, uint32_t *triangles)
 {
     FILE *fp = fopen(path, "rb");
@@ -113,9 +112,7 @@ static uint64_t mesh_memory_bound(const char *path, uint32_t *triangles)
     if (st != SP_OK)
         return 0;
     *triangles = h.triangle_count;
-    uint64_t per_triangle = SP__BVH_BYTES_PER_TRIANGLE +
-                            (h.flags & SP__MESH_FLAG_UVS ? SP__TANGENT_BYTES_PER_TRIANGLE : 0);
-    return h.file_bytes + (uint64_t)h.triangle_count * per_triangle;
+    return h.file_bytes + (uint64_t)h.triangle_count * SP__BVH_BYTES_PER_TRIANGLE;
 }
 
 /* What a model holds: its mesh's arrays (with the tangents and, once
@@ -177,8 +174,8 @@ static const sp__model_res *load_model_key(sp_frame *f, const sp__desc_object *o
     }
     free(err);
     err = NULL;
-    if (*st == SP_OK) /* the UV map's tangents (MikkTSpace), for graph materials */
-        *st = sp__mesh_tangents(&m->mesh);
+    /* the UV map's tangents are computed when a material needs them
+     * (sp__frame_model_tangents), as the topology is */
     if (*st == SP_OK) {
         *st = sp__blas_new(f->renderer->device, &m->mesh, &m->blas, &err);
         if (*st != SP_OK)
@@ -310,6 +307,31 @@ const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_stat
     const sp__env_res *e = load_env_key(f, key, diag, st);
     free(key);
     return e;
+}
+
+int sp__rslot_needs_tangents(const sp__rslot *rs)
+{
+    /* sp__material_textured's normal map, the graph VM's tangent readers */
+    return (rs->texture[SP_PARAM_NORMAL] && rs->params.normal_strength > 0) ||
+           (rs->prog && rs->prog->uses_tangent);
+}
+
+sp_status sp__frame_model_tangents(sp_frame *f, const sp__desc_object *o,
+                                   const sp__model_res *m)
+{
+    if (m->mesh.tangents || !m->mesh.uvs || m->mesh.triangle_count == 0)
+        return SP_OK;
+    /* shared through the cache; frames are set up one at a time and the
+     * render threads only read the model after this */
+    sp_status st = sp__mesh_tangents((sp__mesh *)&m->mesh);
+    if (st != SP_OK)
+        return st;
+    char *key = model_key(o);
+    if (!key)
+        return SP_ERROR_OUT_OF_MEMORY;
+    st = sp__cache_resize(f->renderer->cache, key, model_bytes(m));
+    free(key);
+    return st;
 }
 
 sp_status sp__frame_model_topology(sp_frame *f, const sp__desc_object *o,

@@ -215,6 +215,15 @@ const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_stat
  * Call while setting up a frame, before any render thread reads the model. */
 sp_status sp__frame_model_topology(sp_frame *f, const sp__desc_object *o,
                                    const sp__model_res *m);
+/* The same for the UV map's MikkTSpace tangents (sp__mesh_tangents): only
+ * for models a material of the frame reads them on (sp__rslot_needs_tangents);
+ * nothing for a mesh without UVs. */
+sp_status sp__frame_model_tangents(sp_frame *f, const sp__desc_object *o,
+                                   const sp__model_res *m);
+/* Does the slot's material read the MikkTSpace tangents: a parameter
+ * material's normal map (a normal texture with strength > 0), a graph that
+ * reads them (sp__program.uses_tangent)? */
+int sp__rslot_needs_tangents(const sp__rslot *rs);
 /* A value the renderer's cache handed out pinned (sp__cache_get or _put
  * under key) becomes the frame's: its pin is released by sp_frame_free.
  * Returns value; NULL with *st = SP_ERROR_OUT_OF_MEMORY (the pin given

@@ -425,7 +425,7 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
         in->ip[0] = strcmp(dt, "UV_MAP") == 0;
         parse_prop(C, n, "axis", parse_xyz, &in->ip[1]);
         if (in->ip[0])
-            p->uses_uv = 1;
+            p->uses_uv = p->uses_tangent = 1;
         break;
     }
     case SP__OP_UVMAP:
@@ -623,7 +623,7 @@ static void node_props(comp *C, const sp__graph_node *n, sp__svm_insn *in, int *
     case SP__OP_NORMAL_MAP:
         parse_prop(C, n, "space", parse_normal_space, &in->ip[0]);
         if (in->ip[0] == 0)
-            p->uses_uv = 1;
+            p->uses_uv = p->uses_tangent = 1;
         break;
     case SP__OP_DISPLACEMENT:
         in->ip[0] = strcmp(prop(n, "space"), "WORLD") == 0;

@@ -82,6 +82,9 @@ typedef struct sp__program {
     int uses_color;              /* some Attribute node reads the colour attribute */
     int uses_topology;           /* Geometry Pointiness or Random Per Island is read
                                     (sp__mesh_topology) */
+    int uses_tangent;            /* the UV map's MikkTSpace tangents are read: a Normal
+                                    Map in tangent space, a Tangent node of UV-map
+                                    direction (sp__mesh_tangents) */
     int has_emission;            /* some closure may emit */
     float emission_rgb[3];       /* the sum of the constant emissions (colour x
                                     strength x weight), for emitter sampling */
