@@ -277,16 +277,26 @@ static char *scenario_file(const char *name, const char *body)
     return path_in(rel);
 }
 
-static sp_scenario *load_ok(const char *name, const char *body)
+/* Load scenario `name` (body: its elements); the status, *sc, the
+ * problems in d. */
+static sp_status load_into(const char *name, const char *body, sp_diagnostics *d,
+                           sp_scenario **sc)
 {
     char *p = scenario_file(name, body);
+    *sc = NULL;
+    sp_status st = sp_scenario_load(p, d, sc);
+    free(p);
+    return st;
+}
+
+static sp_scenario *load_ok(const char *name, const char *body)
+{
     sp_diagnostics *d = NULL;
     sp_diagnostics_new(&d);
     sp_scenario *sc = NULL;
-    sp_status st = sp_scenario_load(p, d, &sc);
+    sp_status st = load_into(name, body, d, &sc);
     sp_diagnostics_print(d, stderr);
     sp_diagnostics_free(d);
-    free(p);
     assert_int_equal(st, SP_OK);
     return sc;
 }
@@ -307,15 +317,26 @@ static sp_sampler *bind_ok(const sp_scenario *sc, const char *split, const char 
     return s;
 }
 
+/* Scenario `name` loaded (*sc) and bound for the whole sample set. */
+static sp_sampler *sampled(const char *name, const char *body, sp_scenario **sc)
+{
+    *sc = load_ok(name, body);
+    return bind_ok(*sc, NULL, NULL);
+}
+
+static void done(sp_sampler *s, sp_scenario *sc)
+{
+    sp_sampler_free(s);
+    sp_scenario_free(sc);
+}
+
 /* The first "file:line: ..." problem of binding (or loading), owned. */
 static char *problem(const char *name, const char *body, int at_load)
 {
-    char *p = scenario_file(name, body);
     sp_diagnostics *d = NULL;
     sp_diagnostics_new(&d);
     sp_scenario *sc = NULL;
-    sp_status st = sp_scenario_load(p, d, &sc);
-    free(p);
+    sp_status st = load_into(name, body, d, &sc);
     if (at_load) {
         assert_int_equal(st, SP_ERROR_INVALID_INPUT);
     } else {
@@ -335,6 +356,26 @@ static char *problem(const char *name, const char *body, int at_load)
     sp_diagnostics_free(d);
     sp_scenario_free(sc);
     return strdup(buf);
+}
+
+/* problem() holds `want` (and `also`, when not NULL). */
+static void expect_problem(const char *name, const char *body, int at_load, const char *want,
+                           const char *also)
+{
+    char *m = problem(name, body, at_load);
+    if (!strstr(m, want) || (also && !strstr(m, also)))
+        fail_msg("%s: the problem is not '%s'%s%s", m, want, also ? " ... " : "",
+                 also ? also : "");
+    free(m);
+}
+
+/* The background a scene took: its id, and its position among the
+ * candidates in *pos (when pos is not NULL). */
+static const char *bg_of(const sp_scene *scene, double *pos)
+{
+    const char *id = NULL;
+    assert_int_equal(sp_scene_param(scene, "background", pos, &id), SP_OK);
+    return id;
 }
 
 static __attribute__((noinline)) const char *scene_xml(sp_scene *scene)
@@ -380,16 +421,14 @@ static const sp_background_info *bg_by_id(const char *id)
 static void selection_follows_coordinate(void **state)
 {
     (void)state;
-    sp_scenario *sc = load_ok("select", "  <sampling samples=\"64\" seed=\"3\"/>\n"
-                                        "  <background tags=\"street\"/>\n");
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+    sp_scenario *sc;
+    sp_sampler *s = sampled("select", "  <sampling samples=\"64\" seed=\"3\"/>\n"
+                                        "  <background tags=\"street\"/>\n", &sc);
     size_t hist[4] = {0};
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
+        sp_scene *scene = tu_resolve(s, i);
         double pos;
-        const char *id;
-        assert_int_equal(sp_scene_param(scene, "background", &pos, &id), SP_OK);
+        const char *id = bg_of(scene, &pos);
         /* the coordinate's candidate, uniformly over the 4 street photos */
         long q = sp__scenario_find_param(sc, "background");
         double u = scene->u[sc->params[q].coord];
@@ -403,8 +442,7 @@ static void selection_follows_coordinate(void **state)
     }
     for (int k = 0; k < 4; k++)
         assert_int_equal(hist[k], 16);   /* Sobol: stratified */
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 static void splits_keep_photos_apart(void **state)
@@ -420,10 +458,8 @@ static void splits_keep_photos_apart(void **state)
     for (int k = 0; k < 2; k++) {
         sp_sampler *s = bind_ok(sc, names[k], NULL);
         for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-            sp_scene *scene = NULL;
-            assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
-            const char *id;
-            assert_int_equal(sp_scene_param(scene, "background", NULL, &id), SP_OK);
+            sp_scene *scene = tu_resolve(s, i);
+            const char *id = bg_of(scene, NULL);
             int which = id[5] - 'a';
             assert_true(which >= 0 && which < 3);
             seen[k][which]++;
@@ -442,21 +478,19 @@ static void splits_keep_photos_apart(void **state)
 static void restart_and_order_by_background(void **state)
 {
     (void)state;
-    sp_scenario *sc = load_ok("frames", "  <sampling samples=\"5\" restart=\"background\"/>\n"
+    sp_scenario *sc;
+    sp_sampler *s = sampled("frames", "  <sampling samples=\"5\" restart=\"background\"/>\n"
                                         "  <background tags=\"street\"/>\n"
-                                        "  <order by=\"background\"/>\n");
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+                                        "  <order by=\"background\"/>\n", &sc);
     assert_int_equal(sp_sampler_count(s), 20);   /* 5 frames for each of 4 photos */
     for (uint64_t i = 0; i < 20; i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
+        sp_scene *scene = tu_resolve(s, i);
         double pos;
-        assert_int_equal(sp_scene_param(scene, "background", &pos, NULL), SP_OK);
+        bg_of(scene, &pos);
         assert_int_equal((uint64_t)pos, i / 5);
         sp_scene_free(scene);
     }
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
     /* without restart, the render order groups the frames of a photo */
     sc = load_ok("order", "  <sampling samples=\"100\"/>\n  <background tags=\"street\"/>\n"
                           "  <order by=\"background\"/>\n");
@@ -466,10 +500,9 @@ static void restart_and_order_by_background(void **state)
     int runs = 0;
     double prev = -1;
     for (int i = 0; i < 100; i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, order[i], &scene), SP_OK);
+        sp_scene *scene = tu_resolve(s, order[i]);
         double pos;
-        sp_scene_param(scene, "background", &pos, NULL);
+        bg_of(scene, &pos);
         if (pos != prev)
             runs++;
         assert_true(pos >= prev);
@@ -477,8 +510,7 @@ static void restart_and_order_by_background(void **state)
         sp_scene_free(scene);
     }
     assert_int_equal(runs, 4);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 /* --- the scene ---------------------------------------------------------------- */
@@ -486,16 +518,14 @@ static void restart_and_order_by_background(void **state)
 static void camera_reproduces_photo(void **state)
 {
     (void)state;
-    sp_scenario *sc = load_ok("camera", "  <sampling samples=\"4\"/>\n"
+    sp_scenario *sc;
+    sp_sampler *s = sampled("camera", "  <sampling samples=\"4\"/>\n"
                                         "  <image spp=\"4\"/>\n"
-                                        "  <background ids=\"road_a road_b\" colour_match=\"statistics\"/>\n");
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+                                        "  <background ids=\"road_a road_b\" colour_match=\"statistics\"/>\n", &sc);
     int seen_a = 0, seen_b = 0;
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
-        const char *id;
-        sp_scene_param(scene, "background", NULL, &id);
+        sp_scene *scene = tu_resolve(s, i);
+        const char *id = bg_of(scene, NULL);
         const sp_background_info *g = bg_by_id(id);
         const char *xml = scene_xml(scene);
         assert_non_null(strstr(xml, "<camera projection=\"intrinsics\""));
@@ -539,34 +569,30 @@ static void camera_reproduces_photo(void **state)
         sp_scene_free(scene);
     }
     assert_true(seen_a && seen_b);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 static void environment_loses_to_background(void **state)
 {
     (void)state;
-    sp_scenario *sc = load_ok("envwins", "  <sampling samples=\"8\"/>\n"
+    sp_scenario *sc;
+    sp_sampler *s = sampled("envwins", "  <sampling samples=\"8\"/>\n"
                                          "  <environment ids=\"forest\"/>\n"
-                                         "  <background ids=\"road_b road_c\"/>\n");
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+                                         "  <background ids=\"road_b road_c\"/>\n", &sc);
     const sp_diagnostics *w = sp_sampler_warnings(s);
     assert_int_equal(sp_diagnostics_count(w), 1);
     assert_int_equal(sp_diagnostics_line(w, 0), 4);
     assert_non_null(strstr(sp_diagnostics_message(w, 0), "background's own lighting"));
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
-        const char *id;
-        sp_scene_param(scene, "background", NULL, &id);
+        sp_scene *scene = tu_resolve(s, i);
+        const char *id = bg_of(scene, NULL);
         const char *xml = scene_xml(scene);
         /* road_b has its own environment; road_c none: the scenario's */
         assert_non_null(strstr(xml, strcmp(id, "road_b") == 0 ? "<environment id=\"city\""
                                                               : "<environment id=\"forest\""));
         sp_scene_free(scene);
     }
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 static void same_sample_same_bytes(void **state)
@@ -579,9 +605,7 @@ static void same_sample_same_bytes(void **state)
     sp_scenario *sc = load_ok("bytes", body);
     sp_sampler *s1 = bind_ok(sc, NULL, NULL), *s2 = bind_ok(sc, NULL, NULL);
     for (uint64_t i = 0; i < 12; i++) {
-        sp_scene *a = NULL, *b = NULL;
-        assert_int_equal(sp_sampler_resolve(s1, i, &a), SP_OK);
-        assert_int_equal(sp_sampler_resolve(s2, i, &b), SP_OK);
+        sp_scene *a = tu_resolve(s1, i), *b = tu_resolve(s2, i);
         size_t la, lb;
         const char *xa, *xb;
         sp_scene_xml(a, &xa, &la);
@@ -608,9 +632,7 @@ static void variant_changes_only_background(void **state)
                    "  <variant name=\"other\"><override param=\"background\" ids=\"road_c\"/></variant>\n");
     sp_sampler *base = bind_ok(sc, NULL, NULL), *var = bind_ok(sc, NULL, "other");
     for (uint64_t i = 0; i < 16; i++) {
-        sp_scene *a = NULL, *b = NULL;
-        assert_int_equal(sp_sampler_resolve(base, i, &a), SP_OK);
-        assert_int_equal(sp_sampler_resolve(var, i, &b), SP_OK);
+        sp_scene *a = tu_resolve(base, i), *b = tu_resolve(var, i);
         assert_memory_equal(a->u, b->u, sc->dims * sizeof *a->u);
         for (size_t q = 0; q < sc->param_count; q++) {
             if ((long)q == sp__scenario_find_param(sc, "background")) {
@@ -672,13 +694,13 @@ static double seg_dist(const double p[2], const double *a, const double *b)
 static void along_the_lane(void **state)
 {
     (void)state;
-    sp_scenario *sc = load_ok(
+    sp_scenario *sc;
+    sp_sampler *s = sampled(
         "lane", "  <sampling samples=\"200\" seed=\"4\"/>\n"
                 "  <background ids=\"road_a\"/>\n"
                 "  <object name=\"car\" max=\"2\"><model classes=\"car\"/>"
                 "<place spacing=\"1\" attempts=\"64\"><trajectory names=\"lane\"/></place>"
-                "<material slot=\"*\"/></object>\n");
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+                "<material slot=\"*\"/></object>\n", &sc);
     const sp_background_info *g = bg_by_id("road_a");
     /* the lane is marked on the photo, through its lens: on the ground it
      * runs between the rays of its vertices undistorted */
@@ -696,8 +718,7 @@ static void along_the_lane(void **state)
                 hypot(lane[2] - marked[2], lane[3] - marked[3]) > 0.5); /* the lens matters */
     size_t placed = 0, outside_tries = 0;
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
+        sp_scene *scene = tu_resolve(s, i);
         for (size_t oi = 0; oi < 2; oi++) {
             const sp__place_item *it = &scene->place->items[oi];
             outside_tries += it->attempts > 1;
@@ -737,8 +758,7 @@ static void along_the_lane(void **state)
            outside_tries);
     assert_true(placed > 200);
     assert_true(outside_tries > 0);   /* near the camera a car leaves the photo */
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 static void depth_planes_of(const char *bg)
@@ -755,13 +775,12 @@ static void depth_planes_of(const char *bg)
                   "<place attempts=\"64\"><plane kind=\"vertical\"/></place><material slot=\"*\"/></object>\n");
     char name[64];
     snprintf(name, sizeof name, "planes_%s", bg);
-    sp_scenario *sc = load_ok(name, text);
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+    sp_scenario *sc;
+    sp_sampler *s = sampled(name, text, &sc);
     size_t on_floor = 0, on_table = 0, on_back = 0, on_side = 0;
     double worst = 0;
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
+        sp_scene *scene = tu_resolve(s, i);
         const sp__place_item *crate = &scene->place->items[0], *tv = &scene->place->items[1];
         double c[8][3];
         if (crate->placed) {
@@ -807,8 +826,7 @@ static void depth_planes_of(const char *bg)
            "%zu on the side wall; worst contact %.2f mm\n", bg, on_floor, on_table, on_back,
            on_side, worst * 1000);
     assert_true(on_floor > 0 && on_table > 0 && on_back > 0 && on_side > 0);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 static void on_depth_planes(void **state)
@@ -824,19 +842,18 @@ static void on_depth_planes(void **state)
 static void occupancy_respected(void **state)
 {
     (void)state;
-    sp_scenario *sc = load_ok(
+    sp_scenario *sc;
+    sp_sampler *s = sampled(
         "occupancy", "  <sampling samples=\"300\" seed=\"8\"/>\n"
                      "  <background ids=\"road_b\"/>\n"
                      "  <object name=\"crate\" max=\"3\"><model ids=\"crate\"/>"
                      "<yaw><uniform min=\"0\" max=\"360\"/></yaw>"
                      "<place occupancy=\"true\" attempts=\"40\" spacing=\"0.2\"><rect min=\"-8 6\" max=\"8 30\"/></place>"
-                     "<material slot=\"*\"/></object>\n");
-    sp_sampler *s = bind_ok(sc, NULL, NULL);
+                     "<material slot=\"*\"/></object>\n", &sc);
     const sp_background_info *g = bg_by_id("road_b");
     size_t placed = 0, rejected = 0, failed = 0;
     for (uint64_t i = 0; i < sp_sampler_count(s); i++) {
-        sp_scene *scene = NULL;
-        assert_int_equal(sp_sampler_resolve(s, i, &scene), SP_OK);
+        sp_scene *scene = tu_resolve(s, i);
         for (size_t oi = 0; oi < 3; oi++) {
             const sp__place_item *it = &scene->place->items[oi];
             rejected += it->attempts > 1;
@@ -870,8 +887,7 @@ static void occupancy_respected(void **state)
     printf("occupancy: %zu crates placed, %zu needed more tries, %zu not placed\n", placed,
            rejected, failed);
     assert_true(placed > 300 && rejected > 100);
-    sp_sampler_free(s);
-    sp_scenario_free(sc);
+    done(s, sc);
 }
 
 /* --- bad input ---------------------------------------------------------------- */
@@ -879,69 +895,67 @@ static void occupancy_respected(void **state)
 static void bad_input(void **state)
 {
     (void)state;
-    char *m;
-    m = problem("missing", "  <sampling samples=\"2\"/>\n  <background ids=\"nowhere\"/>\n", 0);
-    assert_non_null(strstr(m, "missing.xml:4: background: unknown background id 'nowhere'"));
-    free(m);
-    m = problem("orbit", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
-                         "  <camera>\n    <azimuth><uniform min=\"0\" max=\"90\"/></azimuth>\n"
-                         "  </camera>\n", 1);
-    assert_non_null(strstr(m, "orbit.xml:6: camera.azimuth: the camera is the background's"));
-    free(m);
-    m = problem("size", "  <sampling samples=\"2\"/>\n  <image width=\"64\"/>\n"
-                        "  <background ids=\"road_a\"/>\n", 1);
-    assert_non_null(strstr(m, "size.xml:4: <image width height>"));
-    free(m);
-    m = problem("surface", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
-                           "  <ground mode=\"surface\"><material tags=\"asphalt\"/></ground>\n", 1);
-    assert_non_null(strstr(m, "surface.xml:5: <ground mode=\"surface\">"));
-    free(m);
-    m = problem("nobg", "  <sampling samples=\"2\"/>\n  <object name=\"car\"><model classes=\"car\"/>\n"
-                        "    <place><trajectory/></place><material slot=\"*\"/></object>\n", 1);
-    assert_non_null(strstr(m, "nobg.xml:5: object 'car': <trajectory>"));
-    free(m);
+    expect_problem("missing", "  <sampling samples=\"2\"/>\n  <background ids=\"nowhere\"/>\n", 0,
+                   "missing.xml:4: background: unknown background id 'nowhere'",
+                   NULL);
+    expect_problem("orbit", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
+                   "  <camera>\n    <azimuth><uniform min=\"0\" max=\"90\"/></azimuth>\n"
+                   "  </camera>\n", 1,
+                   "orbit.xml:6: camera.azimuth: the camera is the background's",
+                   NULL);
+    expect_problem("size", "  <sampling samples=\"2\"/>\n  <image width=\"64\"/>\n"
+                   "  <background ids=\"road_a\"/>\n", 1,
+                   "size.xml:4: <image width height>",
+                   NULL);
+    expect_problem("surface", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
+                   "  <ground mode=\"surface\"><material tags=\"asphalt\"/></ground>\n", 1,
+                   "surface.xml:5: <ground mode=\"surface\">",
+                   NULL);
+    expect_problem("nobg", "  <sampling samples=\"2\"/>\n  <object name=\"car\"><model classes=\"car\"/>\n"
+                   "    <place><trajectory/></place><material slot=\"*\"/></object>\n", 1,
+                   "nobg.xml:5: object 'car': <trajectory>",
+                   NULL);
     /* a lane that goes above the horizon: the background's file and line */
-    m = problem("horizon", "  <sampling samples=\"2\"/>\n  <background ids=\"road_high\"/>\n"
-                           "  <object name=\"car\"><model classes=\"car\"/>\n"
-                           "    <place><trajectory/></place><material slot=\"*\"/></object>\n", 0);
-    assert_non_null(strstr(m, "backgrounds/road_high.xml:5: background 'road_high': trajectory "
-                              "'lane': point 2 (610 150) is above the horizon"));
-    free(m);
-    m = problem("noname", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
-                          "  <object name=\"car\"><model classes=\"car\"/>\n"
-                          "    <place><trajectory names=\"bus tram\"/></place><material slot=\"*\"/></object>\n", 0);
-    assert_non_null(strstr(m, "noname.xml:6: object 'car': <trajectory>: background 'road_a'"));
-    assert_non_null(strstr(m, "has no trajectory named bus or tram"));
-    free(m);
-    m = problem("depthsize", "  <sampling samples=\"2\"/>\n  <background ids=\"room_bad\"/>\n"
-                             "  <object name=\"crate\"><model ids=\"crate\"/>\n"
-                             "    <place><plane/></place><material slot=\"*\"/></object>\n", 0);
-    assert_non_null(strstr(m, "backgrounds/room_bad.xml:2: background 'room_bad': the depth map "
-                              "'photos/small_depth.png' is 32x24, but the background is declared "
-                              "320x240"));
-    free(m);
-    m = problem("nodepth", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
-                           "  <object name=\"crate\"><model ids=\"crate\"/>\n"
-                           "    <place><plane/></place><material slot=\"*\"/></object>\n", 0);
-    assert_non_null(strstr(m, "nodepth.xml:6: object 'crate': <plane>: background 'road_a'"));
-    free(m);
-    m = problem("noocc", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
-                         "  <object name=\"crate\"><model ids=\"crate\"/>\n"
-                         "    <place occupancy=\"true\"><rect min=\"0 5\" max=\"1 6\"/></place>"
-                         "<material slot=\"*\"/></object>\n", 0);
-    assert_non_null(strstr(m, "noocc.xml:6: object 'crate': <place occupancy=\"true\">: "
-                              "background 'road_a'"));
-    free(m);
+    expect_problem("horizon", "  <sampling samples=\"2\"/>\n  <background ids=\"road_high\"/>\n"
+                   "  <object name=\"car\"><model classes=\"car\"/>\n"
+                   "    <place><trajectory/></place><material slot=\"*\"/></object>\n", 0,
+                   "backgrounds/road_high.xml:5: background 'road_high': trajectory "
+                   "'lane': point 2 (610 150) is above the horizon",
+                   NULL);
+    expect_problem("noname", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
+                   "  <object name=\"car\"><model classes=\"car\"/>\n"
+                   "    <place><trajectory names=\"bus tram\"/></place><material slot=\"*\"/></object>\n", 0,
+                   "noname.xml:6: object 'car': <trajectory>: background 'road_a'",
+                   "has no trajectory named bus or tram");
+    expect_problem("depthsize", "  <sampling samples=\"2\"/>\n  <background ids=\"room_bad\"/>\n"
+                   "  <object name=\"crate\"><model ids=\"crate\"/>\n"
+                   "    <place><plane/></place><material slot=\"*\"/></object>\n", 0,
+                   "backgrounds/room_bad.xml:2: background 'room_bad': the depth map "
+                   "'photos/small_depth.png' is 32x24, but the background is declared "
+                   "320x240",
+                   NULL);
+    expect_problem("nodepth", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
+                   "  <object name=\"crate\"><model ids=\"crate\"/>\n"
+                   "    <place><plane/></place><material slot=\"*\"/></object>\n", 0,
+                   "nodepth.xml:6: object 'crate': <plane>: background 'road_a'",
+                   NULL);
+    expect_problem("noocc", "  <sampling samples=\"2\"/>\n  <background ids=\"road_a\"/>\n"
+                   "  <object name=\"crate\"><model ids=\"crate\"/>\n"
+                   "    <place occupancy=\"true\"><rect min=\"0 5\" max=\"1 6\"/></place>"
+                   "<material slot=\"*\"/></object>\n", 0,
+                   "noocc.xml:6: object 'crate': <place occupancy=\"true\">: "
+                   "background 'road_a'",
+                   NULL);
     /* through a lens that folds: a marked point beyond what the lens
      * records is refused; one just inside it is kept (and placed on) */
-    m = problem("foldlane", "  <sampling samples=\"2\"/>\n  <background ids=\"road_fold\"/>\n"
-                            "  <object name=\"car\"><model classes=\"car\"/>\n"
-                            "    <place><trajectory names=\"wide\"/></place><material slot=\"*\"/>"
-                            "</object>\n", 0);
-    assert_non_null(strstr(m, "backgrounds/road_fold.xml:7: background 'road_fold': trajectory "
-                              "'wide': point 2 (971.6 353.7) is where the background's lens "
-                              "records nothing (beyond the fold of its distortion)"));
-    free(m);
+    expect_problem("foldlane", "  <sampling samples=\"2\"/>\n  <background ids=\"road_fold\"/>\n"
+                   "  <object name=\"car\"><model classes=\"car\"/>\n"
+                   "    <place><trajectory names=\"wide\"/></place><material slot=\"*\"/>"
+                   "</object>\n", 0,
+                   "backgrounds/road_fold.xml:7: background 'road_fold': trajectory "
+                   "'wide': point 2 (971.6 353.7) is where the background's lens "
+                   "records nothing (beyond the fold of its distortion)",
+                   NULL);
     {
         sp_scenario *fs = load_ok("foldnear", "  <sampling samples=\"40\"/>\n"
                                               "  <background ids=\"road_fold\"/>\n"
@@ -955,8 +969,7 @@ static void bad_input(void **state)
         size_t placed = 0;
         double widest = 0;   /* the largest pinhole radius of a placed car's origin */
         for (uint64_t i = 0; i < sp_sampler_count(fsm); i++) {
-            sp_scene *scene = NULL;
-            assert_int_equal(sp_sampler_resolve(fsm, i, &scene), SP_OK);
+            sp_scene *scene = tu_resolve(fsm, i);
             const sp__place_item *it = &scene->place->items[0];
             if (it->placed) {
                 const double *mm = scene->objects[0].matrix;

@@ -119,22 +119,16 @@ static char *scene_of(ctx *c, const char *scenario_xml)
     return tu_scene_of(c, scenario_xml, 0);
 }
 
-static sp_frame *load(ctx *c, sp_renderer *r, const char *xml)
-{
-    sp_frame *f;
-    sp_diagnostics_clear(c->diag);
-    if (sp_frame_load_memory(r, xml, strlen(xml), "scene.xml", c->diag, &f) != SP_OK) {
-        sp_diagnostics_print(c->diag, stderr);
-        fail();
-    }
-    return f;
-}
-
 #define HEAD                                                                        \
     "<?xml version=\"1.0\"?>\n<scenario format=\"1\" name=\"t\">\n"                 \
     "  <sampling samples=\"1\"/>\n"                                                  \
     "  <camera><elevation><fixed value=\"90\"/></elevation>"                         \
     "<distance><fixed value=\"6\"/></distance><fov><fixed value=\"60\"/></fov></camera>\n"
+#define BOX_A "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
+#define BOXES                                                                       \
+    BOX_A "  <object name=\"b\"><model ids=\"box\"/><y><fixed value=\"-1.1\"/></y></object>\n"
+#define SUN                                                                         \
+    "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength></light>\n"
 #define LENS                                                                        \
     "  <post name=\"lens\" type=\"distortion\" model=\"brown\">"                     \
     "<k1><fixed value=\"-0.25\"/></k1></post>\n"
@@ -202,6 +196,23 @@ static char *raw_exr(const char *dir)
     return path;
 }
 
+/* The scenario elements `body` (after HEAD) without and with the barrel
+ * LENS: sample 0 of each loaded on r and rendered (*pinhole, *lens owned). */
+static void pinhole_and_lens(ctx *c, sp_renderer *r, const char *body, sp_frame **pinhole,
+                             sp_frame **lens)
+{
+    for (int k = 0; k < 2; k++) {
+        char *scenario = sp__asprintf(HEAD "%s%s</scenario>\n", body, k ? LENS : "");
+        assert_non_null(scenario);
+        char *xml = scene_of(c, scenario);
+        sp_frame *f = tu_load(c, r, xml);
+        assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+        *(k ? lens : pinhole) = f;
+        free(xml);
+        free(scenario);
+    }
+}
+
 /* --- tests --------------------------------------------------------------------- */
 
 /* A small box moved out of the pinhole frame step by step: where the pinhole
@@ -210,24 +221,17 @@ static char *raw_exr(const char *dir)
 static void test_object_in_the_margin_is_labelled(void **state)
 {
     ctx *c = *state;
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = 2;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    sp_renderer *r = tu_renderer(c->db, 2);
     int found = 0;
     for (int step = 0; step < 40 && found < 2; step++) {
-        char obj[512], xml_a[2048], xml_b[2048];
+        char obj[512];
         double x = -3.3 - 0.025 * step;
         snprintf(obj, sizeof obj,
                  "  <image width=\"96\" height=\"72\" spp=\"1\"/>\n"
                  "  <object name=\"m\"><model ids=\"box\"/><x><fixed value=\"%.4f\"/></x>"
                  "<scale><fixed value=\"0.25\"/></scale></object>\n", x);
-        snprintf(xml_a, sizeof xml_a, HEAD "%s</scenario>\n", obj);
-        snprintf(xml_b, sizeof xml_b, HEAD "%s" LENS "</scenario>\n", obj);
-        char *pin = scene_of(c, xml_a), *len = scene_of(c, xml_b);
-        sp_frame *fp = load(c, r, pin), *fl = load(c, r, len);
-        assert_int_equal(sp_frame_render(fp, 0, NULL, NULL), SP_OK);
-        assert_int_equal(sp_frame_render(fl, 0, NULL, NULL), SP_OK);
+        sp_frame *fp, *fl;
+        pinhole_and_lens(c, r, obj, &fp, &fl);
         assert_true(fl->os_left > 0 && fl->width > fl->out_width);
         sp_object_annotation *a, *b;
         size_t na, nb;
@@ -289,8 +293,6 @@ static void test_object_in_the_margin_is_labelled(void **state)
         sp_object_annotations_free(b);
         sp_frame_free(fp);
         sp_frame_free(fl);
-        free(pin);
-        free(len);
     }
     assert_true(found > 0);
     sp_renderer_free(r);
@@ -301,23 +303,10 @@ static void test_object_in_the_margin_is_labelled(void **state)
 static void test_film_does_not_depend_on_the_overscan(void **state)
 {
     ctx *c = *state;
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = 2;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    const char *body =
-        "  <image width=\"80\" height=\"60\" spp=\"4\"/>\n"
-        "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
-        "  <object name=\"b\"><model ids=\"box\"/><y><fixed value=\"-1.1\"/></y></object>\n"
-        "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength>"
-        "</light>\n";
-    char xa[2048], xb[2048];
-    snprintf(xa, sizeof xa, HEAD "%s</scenario>\n", body);
-    snprintf(xb, sizeof xb, HEAD "%s" LENS "</scenario>\n", body);
-    char *pa = scene_of(c, xa), *pb = scene_of(c, xb);
-    sp_frame *fa = load(c, r, pa), *fb = load(c, r, pb);
-    assert_int_equal(sp_frame_render(fa, 0, NULL, NULL), SP_OK);
-    assert_int_equal(sp_frame_render(fb, 0, NULL, NULL), SP_OK);
+    sp_renderer *r = tu_renderer(c->db, 2);
+    const char *body = "  <image width=\"80\" height=\"60\" spp=\"4\"/>\n" BOXES SUN;
+    sp_frame *fa, *fb;
+    pinhole_and_lens(c, r, body, &fa, &fb);
     assert_int_equal(fa->width, 80);
     assert_true(fb->width > 80 && fb->height > 60 && fb->os_left > 0 && fb->os_top > 0);
     for (int p = 0; p < SP_PASS_COUNT; p++) {
@@ -332,9 +321,55 @@ static void test_film_does_not_depend_on_the_overscan(void **state)
     }
     sp_frame_free(fa);
     sp_frame_free(fb);
-    free(pa);
-    free(pb);
     sp_renderer_free(r);
+}
+
+/* What a frame allocated and what its estimate said (measure). */
+typedef struct measured {
+    long long peak;              /* the allocation peak, load to free */
+    uint64_t estimate;           /* sp__frame_memory_estimate */
+    uint32_t fw, fh, ow, oh;     /* the film (overscanned) and the picture */
+    uint32_t counted;            /* the raw EXR's channels the estimate counts */
+    int exr_channels;            /* the channels in the raw EXR's header */
+    int objects;                 /* 1 when the raw EXR has ViewLayer.Objects.A */
+} measured;
+
+/* Load the frame of scene xml, render it, write its outputs and free it,
+ * counting every allocation from before the load to after the free: the
+ * peak against the frame's estimate, and the channels of the raw EXR
+ * written.  The frame must be overscanned; composite: it has a
+ * <background>. */
+static measured measure(ctx *c, const char *xml, int composite, const char *what)
+{
+    char *out = tu_mkdtemp();
+    sp_renderer *r = tu_renderer(c->db, 2);
+    measured m;
+    long long before = atomic_load(&heap_now);
+    atomic_store(&heap_peak, before);
+    sp_frame *f = tu_load(c, r, xml);
+    assert_true((f->composite != NULL) == (composite != 0));
+    assert_true(f->width > f->out_width && f->height > f->out_height);   /* the lens's overscan */
+    m.estimate = sp__frame_memory_estimate(&f->desc, f->width, f->height, f->out_width,
+                                           f->out_height);
+    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
+    sp_diagnostics_clear(c->diag);
+    assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
+    m.fw = f->width, m.fh = f->height, m.ow = f->out_width, m.oh = f->out_height;
+    m.counted = sp__frame_exr_channel_count(&f->desc);
+    sp_frame_free(f);
+    m.peak = atomic_load(&heap_peak) - before;
+    char *raw = raw_exr(out);
+    m.objects = 0;
+    m.exr_channels = exr_channel_count(raw, "ViewLayer.Objects.A", &m.objects);
+    free(raw);
+    printf("%s %ux%u rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB (%.2f of it); "
+           "raw EXR %d channels (%u counted), ViewLayer.Objects %s\n", what, m.ow, m.oh, m.fw,
+           m.fh, m.peak / 1048576.0, m.estimate / 1048576.0, (double)m.peak / (double)m.estimate,
+           m.exr_channels, m.counted, m.objects ? "present" : "absent");
+    sp_renderer_free(r);
+    tu_rmtree(out);
+    free(out);
+    return m;
 }
 
 /* The estimate of a frame with every buffer-hungry effect and an overscan
@@ -346,10 +381,7 @@ static void test_memory_estimate_covers_the_allocations(void **state)
     const char *scenario =
         HEAD
         "  <image width=\"240\" height=\"180\" spp=\"2\"/>\n"
-        "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
-        "  <object name=\"b\"><model ids=\"box\"/><y><fixed value=\"-1.1\"/></y></object>\n"
-        "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength>"
-        "</light>\n"
+        BOXES SUN
         "  <post name=\"lens\" type=\"distortion\" model=\"brown\">"
         "<k1><fixed value=\"-0.3\"/></k1><k2><fixed value=\"0.02\"/></k2></post>\n"
         "  <post name=\"ca\" type=\"chromatic-aberration\"><red-scale><fixed value=\"0.99\"/>"
@@ -363,36 +395,11 @@ static void test_memory_estimate_covers_the_allocations(void **state)
         "  <post name=\"curve\" type=\"tone\"/>\n"
         "</scenario>\n";
     char *xml = scene_of(c, scenario);
-    char *out = tu_mkdtemp();
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = 2;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    long long before = atomic_load(&heap_now);
-    atomic_store(&heap_peak, before);
-    sp_frame *f = load(c, r, xml);
-    assert_true(f->width > f->out_width && f->height > f->out_height);
-    uint64_t estimate = sp__frame_memory_estimate(&f->desc, f->width, f->height,
-                                                  f->out_width, f->out_height);
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
-    sp_diagnostics_clear(c->diag);
-    assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
-    uint32_t fw = f->width, fh = f->height, ow = f->out_width, oh = f->out_height;
-    uint32_t counted = sp__frame_exr_channel_count(&f->desc);
-    sp_frame_free(f);
-    long long peak = atomic_load(&heap_peak) - before;
-    char *raw = raw_exr(out);
-    assert_int_equal(exr_channel_count(raw, NULL, NULL), (int)counted);   /* the writer's block */
-    free(raw);
-    long long film_only = (long long)fw * fh * (4 * 8 + 17 * 4);   /* sums and passes */
-    printf("%ux%u picture rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB "
-           "(%.2f of it)\n", ow, oh, fw, fh, peak / 1048576.0, estimate / 1048576.0,
-           (double)peak / (double)estimate);
-    assert_true(peak > film_only);          /* the counting sees the buffers */
-    assert_true((uint64_t)peak <= estimate);
-    sp_renderer_free(r);
-    tu_rmtree(out);
-    free(out);
+    measured m = measure(c, xml, 0, "picture");
+    long long film_only = (long long)m.fw * m.fh * (4 * 8 + 17 * 4);   /* sums and passes */
+    assert_true(m.peak > film_only);          /* the counting sees the buffers */
+    assert_true((uint64_t)m.peak <= m.estimate);
+    assert_int_equal(m.exr_channels, (int)m.counted);   /* the writer's block */
     free(xml);
 }
 
@@ -406,9 +413,7 @@ static void test_memory_estimate_covers_a_composite(void **state)
         HEAD
         "  <image width=\"240\" height=\"180\" spp=\"2\"/>\n"
         "  <ground mode=\"catcher\" size=\"20\"/>\n"
-        "  <object name=\"a\"><model ids=\"box\"/><x><fixed value=\"1.3\"/></x></object>\n"
-        "  <light name=\"sun\" type=\"sun\"><strength><fixed value=\"3\"/></strength>"
-        "</light>\n"
+        BOX_A SUN
         "</scenario>\n";
     char *xml = scene_of(c, scenario);
     /* the photo and its depth map, written into the database folder */
@@ -429,43 +434,14 @@ static void test_memory_estimate_covers_a_composite(void **state)
                                "height=\"180\" depth=\"depth.png\" depth_scale=\"20\" "
                                "distortion=\"-0.3 0.02 0 0 0\" colour_match=\"statistics\"/>%s",
                                (int)(end - xml), xml, end);
-    char *out = tu_mkdtemp();
-    sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
-    opt.threads = 2;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
-    long long before = atomic_load(&heap_now);
-    atomic_store(&heap_peak, before);
-    sp_frame *f = load(c, r, scene);
-    assert_non_null(f->composite);
-    assert_true(f->width > f->out_width && f->height > f->out_height);   /* the lens's overscan */
-    uint64_t estimate = sp__frame_memory_estimate(&f->desc, f->width, f->height,
-                                                  f->out_width, f->out_height);
-    assert_int_equal(sp_frame_render(f, 0, NULL, NULL), SP_OK);
-    sp_diagnostics_clear(c->diag);
-    assert_int_equal(sp_frame_write(f, out, c->diag), SP_OK);
-    uint32_t fw = f->width, fh = f->height, ow = f->out_width, oh = f->out_height;
-    uint32_t counted = sp__frame_exr_channel_count(&f->desc);
-    sp_frame_free(f);
-    long long peak = atomic_load(&heap_peak) - before;
+    measured m = measure(c, scene, 1, "composite");
+    assert_true(m.peak > (long long)m.fw * m.fh * (4 * 8 + 17 * 4));
+    assert_true((uint64_t)m.peak <= m.estimate);
     /* the raw EXR carries the objects over the transparent film (what
      * `post` composites again from), and the estimate's writer block counts
      * every channel it has */
-    char *raw = raw_exr(out);
-    int objects = 0, nch = exr_channel_count(raw, "ViewLayer.Objects.A", &objects);
-    printf("raw EXR: %d channels (%d counted), ViewLayer.Objects.A %s\n", nch, (int)counted,
-           objects ? "present" : "missing");
-    assert_int_equal(objects, 1);
-    assert_int_equal(nch, (int)counted);
-    free(raw);
-    printf("composite %ux%u rendered %ux%u: peak allocations %.2f MiB, estimate %.2f MiB "
-           "(%.2f of it)\n", ow, oh, fw, fh, peak / 1048576.0, estimate / 1048576.0,
-           (double)peak / (double)estimate);
-    assert_true(peak > (long long)fw * fh * (4 * 8 + 17 * 4));
-    assert_true((uint64_t)peak <= estimate);
-    sp_renderer_free(r);
-    tu_rmtree(out);
-    free(out);
+    assert_int_equal(m.objects, 1);
+    assert_int_equal(m.exr_channels, (int)m.counted);
     free(scene);
     free(photo);
     free(depth);

@@ -258,13 +258,24 @@ char *tu_scene_of(tu_ctx *c, const char *scenario_xml, uint64_t index)
     return copy;
 }
 
-sp_frame *tu_render(tu_ctx *c, const char *scene_xml, uint32_t threads, uint32_t spp,
-                    sp_renderer **r_out)
+sp_scene *tu_resolve(const sp_sampler *s, uint64_t index)
+{
+    sp_scene *scene = NULL;
+    assert_int_equal(sp_sampler_resolve(s, index, &scene), SP_OK);
+    return scene;
+}
+
+sp_renderer *tu_renderer(sp_database *db, uint32_t threads)
 {
     sp_render_options opt = SP_RENDER_OPTIONS_DEFAULT;
     opt.threads = threads;
-    sp_renderer *r;
-    assert_int_equal(sp_renderer_new(c->db, &opt, &r), SP_OK);
+    sp_renderer *r = NULL;
+    assert_int_equal(sp_renderer_new(db, &opt, &r), SP_OK);
+    return r;
+}
+
+sp_frame *tu_load(tu_ctx *c, sp_renderer *r, const char *scene_xml)
+{
     sp_frame *f = NULL;
     sp_diagnostics_clear(c->diag);
     if (sp_frame_load_memory(r, scene_xml, strlen(scene_xml), "scene.xml", c->diag, &f) !=
@@ -272,6 +283,14 @@ sp_frame *tu_render(tu_ctx *c, const char *scene_xml, uint32_t threads, uint32_t
         sp_diagnostics_print(c->diag, stderr);
         fail();
     }
+    return f;
+}
+
+sp_frame *tu_render(tu_ctx *c, const char *scene_xml, uint32_t threads, uint32_t spp,
+                    sp_renderer **r_out)
+{
+    sp_renderer *r = tu_renderer(c->db, threads);
+    sp_frame *f = tu_load(c, r, scene_xml);
     if (spp) {
         sp_frame_settings fs = SP_FRAME_SETTINGS_DEFAULT;
         fs.spp = spp;

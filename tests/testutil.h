@@ -6,6 +6,7 @@
 
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
+#include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
 
 /* A fresh empty directory under /tmp (owned string); removed by tu_rmtree. */
@@ -49,6 +50,15 @@ int tu_ctx_close(void **state);
 /* Sample `index` of a scenario given as XML text (written to
  * DIR/scenario.xml): the scene description XML (owned). */
 char *tu_scene_of(tu_ctx *c, const char *scenario_xml, uint64_t index);
+/* A renderer on db with `threads` threads and the default options
+ * otherwise (the test fails when it cannot be made).  Owned. */
+sp_renderer *tu_renderer(sp_database *db, uint32_t threads);
+/* Scene `index` of a sampler (the test fails when it does not resolve).
+ * Owned (sp_scene_free). */
+sp_scene *tu_resolve(const sp_sampler *s, uint64_t index);
+/* Load a scene description (named scene.xml) on r; the test fails (its
+ * diagnostics printed) when it does not load.  The frame, owned. */
+sp_frame *tu_load(tu_ctx *c, sp_renderer *r, const char *scene_xml);
 /* Load and render a scene description: the frame (*r_out its renderer,
  * both owned); spp 0 keeps the scene's own. */
 sp_frame *tu_render(tu_ctx *c, const char *scene_xml, uint32_t threads, uint32_t spp,
