@@ -255,39 +255,13 @@ static void test_primitives(void **state)
     }
 }
 
-/* Every .spm of the bundled database and of the test fixtures. */
-static int check_folder(const char *rel)
-{
-    char *dir = tu_src(rel);
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    int count = 0;
-    struct dirent *e;
-    while ((e = readdir(d))) {
-        size_t len = strlen(e->d_name);
-        if (len < 5 || strcmp(e->d_name + len - 4, ".spm") != 0)
-            continue;
-        char *path = sp__path_join(dir, e->d_name);
-        assert_non_null(path);
-        sp__mesh m;
-        char *err = NULL;
-        assert_int_equal(sp__mesh_load(path, UINT32_MAX, &m, &err), SP_OK);
-        check_mesh(&m, path);
-        sp__mesh_free(&m);
-        free(path);
-        count++;
-    }
-    closedir(d);
-    free(dir);
-    return count;
-}
-
 static void test_bundled_meshes(void **state)
 {
     (void)state;
-    assert_true(check_folder("materials_db/meshes") >= 15);
-    assert_true(check_folder("tests/fixtures/meshes") >= 2);
-    assert_true(check_folder("tests/fixtures/physics_db/meshes") >= 3);
+    /* every .spm of the bundled database and of the test fixtures */
+    assert_true(tu_each_spm("materials_db/meshes", check_mesh) >= 15);
+    assert_true(tu_each_spm("tests/fixtures/meshes", check_mesh) >= 2);
+    assert_true(tu_each_spm("tests/fixtures/physics_db/meshes", check_mesh) >= 3);
 }
 
 int main(void)

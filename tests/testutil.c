@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include <math.h>
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -477,4 +478,30 @@ void tu_mesh_soup(sp__mesh *m, uint32_t nv, uint32_t nt, int normals, uint64_t s
     for (uint32_t t = 0; t < nt; t++)
         for (int k = 0; k < 3; k++)
             m->indices[3 * (size_t)t + k] = mesh_rnd(nv);
+}
+
+int tu_each_spm(const char *rel, void (*fn)(sp__mesh *m, const char *what))
+{
+    char *dir = tu_src(rel);
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int count = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        size_t len = strlen(e->d_name);
+        if (len < 5 || strcmp(e->d_name + len - 4, ".spm") != 0)
+            continue;
+        char *path = sp__path_join(dir, e->d_name);
+        assert_non_null(path);
+        sp__mesh m;
+        char *err = NULL;
+        assert_int_equal(sp__mesh_load(path, UINT32_MAX, &m, &err), SP_OK);
+        fn(&m, path);
+        sp__mesh_free(&m);
+        free(path);
+        count++;
+    }
+    closedir(d);
+    free(dir);
+    return count;
 }

@@ -88,4 +88,7 @@ void tu_mesh_grid(struct sp__mesh *m, uint32_t n, int mirror, int split);
  * share positions, many triangles are degenerate) and nt random triangles;
  * some zero normals, -0, NaN uvs and huge z (3e38). */
 void tu_mesh_soup(struct sp__mesh *m, uint32_t nv, uint32_t nt, int normals, uint64_t seed);
+/* fn on every .spm of the folder SP_SOURCE_DIR/rel, loaded (what: its
+ * path; the mesh is freed after); the count of meshes. */
+int tu_each_spm(const char *rel, void (*fn)(struct sp__mesh *m, const char *what));
 #endif

@@ -309,6 +309,17 @@ const sp__env_res *sp__frame_load_env(sp_frame *f, sp_diagnostics *diag, sp_stat
     return e;
 }
 
+/* A model's cache entry counted again after its mesh grew. */
+static sp_status recount_model(sp_frame *f, const sp__desc_object *o, const sp__model_res *m)
+{
+    char *key = model_key(o);
+    if (!key)
+        return SP_ERROR_OUT_OF_MEMORY;
+    sp_status st = sp__cache_resize(f->renderer->cache, key, model_bytes(m));
+    free(key);
+    return st;
+}
+
 int sp__rslot_needs_tangents(const sp__rslot *rs)
 {
     /* sp__material_textured's normal map, the graph VM's tangent readers */
@@ -324,14 +335,7 @@ sp_status sp__frame_model_tangents(sp_frame *f, const sp__desc_object *o,
     /* shared through the cache; frames are set up one at a time and the
      * render threads only read the model after this */
     sp_status st = sp__mesh_tangents((sp__mesh *)&m->mesh);
-    if (st != SP_OK)
-        return st;
-    char *key = model_key(o);
-    if (!key)
-        return SP_ERROR_OUT_OF_MEMORY;
-    st = sp__cache_resize(f->renderer->cache, key, model_bytes(m));
-    free(key);
-    return st;
+    return st == SP_OK ? recount_model(f, o, m) : st;
 }
 
 sp_status sp__frame_model_topology(sp_frame *f, const sp__desc_object *o,
@@ -342,12 +346,5 @@ sp_status sp__frame_model_topology(sp_frame *f, const sp__desc_object *o,
     /* The model is shared through the cache, but frames are set up one at a
      * time and the render threads only read it after this. */
     sp_status st = sp__mesh_topology((sp__mesh *)&m->mesh);
-    if (st != SP_OK)
-        return st;
-    char *key = model_key(o);
-    if (!key)
-        return SP_ERROR_OUT_OF_MEMORY;
-    st = sp__cache_resize(f->renderer->cache, key, model_bytes(m));
-    free(key);
-    return st;
+    return st == SP_OK ? recount_model(f, o, m) : st;
 }
