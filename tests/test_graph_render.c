@@ -1167,6 +1167,25 @@ static void test_tangents_only_where_read(void **state)
         sp_renderer_free(r);
         free(x);
     }
+    /* the ground's plane: tangents with a normal-mapped (parameter)
+     * material, none with a plain one */
+    for (int k = 0; k < 2; k++) {
+        char obj[512];
+        snprintf(obj, sizeof obj, "  <ground mode=\"surface\" size=\"6\"><material ids=\"%s\"/>"
+                                  "</ground>\n  <object name=\"a\"><model ids=\"box\"/>"
+                                  "<material slot=\"*\" ids=\"red\"/></object>\n",
+                 k ? "twin_param" : "param_flat");
+        char *x = sample_of(c, obj, 0);
+        sp_renderer *r = tu_renderer(c->db, 1);
+        sp_frame *f = load_on(c, r, x);
+        assert_true(f->ground_mode == SP__GROUND_SURFACE);
+        printf("ground with %s: tangents %s\n", k ? "twin_param" : "param_flat",
+               f->ground_model.mesh.tangents ? "computed" : "none");
+        assert_true((f->ground_model.mesh.tangents != NULL) == (k == 1));
+        sp_frame_free(f);
+        sp_renderer_free(r);
+        free(x);
+    }
     /* a plain frame, alone and after a frame that computed the shared
      * model's tangents: the same picture */
     char *xp = sample_of(c, "  <object name=\"a\"><model ids=\"sheet\"/>"

@@ -395,6 +395,9 @@ static sp_status build_ground(sp_frame *f, sp_diagnostics *diag)
             m->uvs[2 * (size_t)v] = m->positions[3 * (size_t)v];
             m->uvs[2 * (size_t)v + 1] = m->positions[3 * (size_t)v + 1];
         }
+    /* a normal map on the ground reads the UV map's tangents */
+    if (sp__rslot_needs_tangents(rs) && (st = sp__mesh_tangents(m)) != SP_OK)
+        return st;
     char *err = NULL;
     st = sp__blas_new(r->device, m, &f->ground_model.blas, &err);
     if (st != SP_OK) {
