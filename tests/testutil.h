@@ -6,6 +6,7 @@
 
 #include "synthpipe/database.h"
 #include "synthpipe/render.h"
+#include "synthpipe/sampler.h"
 #include "synthpipe/scenario.h"
 
 /* A fresh empty directory under /tmp (owned string); removed by tu_rmtree. */
@@ -49,6 +50,15 @@ int tu_ctx_close(void **state);
 /* Sample `index` of a scenario given as XML text (written to
  * DIR/scenario.xml): the scene description XML (owned). */
 char *tu_scene_of(tu_ctx *c, const char *scenario_xml, uint64_t index);
+/* A renderer on db with `threads` threads and the default options
+ * otherwise (the test fails when it cannot be made).  Owned. */
+sp_renderer *tu_renderer(sp_database *db, uint32_t threads);
+/* Scene `index` of a sampler (the test fails when it does not resolve).
+ * Owned (sp_scene_free). */
+sp_scene *tu_resolve(const sp_sampler *s, uint64_t index);
+/* Load a scene description (named scene.xml) on r; the test fails (its
+ * diagnostics printed) when it does not load.  The frame, owned. */
+sp_frame *tu_load(tu_ctx *c, sp_renderer *r, const char *scene_xml);
 /* Load and render a scene description: the frame (*r_out its renderer,
  * both owned); spp 0 keeps the scene's own. */
 sp_frame *tu_render(tu_ctx *c, const char *scene_xml, uint32_t threads, uint32_t spp,
@@ -63,4 +73,22 @@ sp_scenario *tu_load_scenario(const char *rel);
 /* The area of the intersection of two convex polygons, counter-clockwise
  * (x y pairs, at most 64 corners): a clipped by every edge of b. */
 double tu_convex_overlap(const double *a, size_t na, const double *b, size_t nb);
+
+/* ---- meshes (render/mesh.h) for the tests of the mesh steps ---- */
+struct sp__mesh;
+/* Zeroed arrays for nv vertices (normals, uvs when asked) and nt
+ * triangles of slot 0; bytes 1000. */
+void tu_mesh_alloc(struct sp__mesh *m, uint32_t nv, uint32_t nt, int normals, int uvs);
+/* A wavy height field of n x n quads, vertices shared.  mirror: u = |2x - 1|
+ * (the left half's UV triangles flipped); split: the middle column's
+ * vertices duplicated (a seam at the same positions, the copies' x -0),
+ * the right half naming the copies. */
+void tu_mesh_grid(struct sp__mesh *m, uint32_t n, int mirror, int split);
+/* A soup of nv vertices on a few coordinate values (unrelated vertices
+ * share positions, many triangles are degenerate) and nt random triangles;
+ * some zero normals, -0, NaN uvs and huge z (3e38). */
+void tu_mesh_soup(struct sp__mesh *m, uint32_t nv, uint32_t nt, int normals, uint64_t seed);
+/* fn on every .spm of the folder SP_SOURCE_DIR/rel, loaded (what: its
+ * path; the mesh is freed after); the count of meshes. */
+int tu_each_spm(const char *rel, void (*fn)(struct sp__mesh *m, const char *what));
 #endif
