@@ -146,15 +146,24 @@ static void beck_table_build(void)
     }
 }
 
+/* the two table indices around u in [0, 1] and the fraction between them
+ * (lookup_table_read's index arithmetic) */
+static void beck_table_index(float u, int *i, int *j, float *t)
+{
+    float x = clamp01(u) * (BECK_TABLE_N - 1);
+    *i = (int)x;
+    if (*i > BECK_TABLE_N - 1)
+        *i = BECK_TABLE_N - 1;
+    *j = *i + 1 < BECK_TABLE_N ? *i + 1 : BECK_TABLE_N - 1;
+    *t = x - (float)*i;
+}
+
 /* linear interpolation in row `row` at u in [0, 1] (lookup_table_read) */
 static float beck_table_row(int row, float u)
 {
-    float x = clamp01(u) * (BECK_TABLE_N - 1);
-    int i = (int)x;
-    if (i > BECK_TABLE_N - 1)
-        i = BECK_TABLE_N - 1;
-    int j = i + 1 < BECK_TABLE_N ? i + 1 : BECK_TABLE_N - 1;
-    float t = x - (float)i;
+    int i, j;
+    float t;
+    beck_table_index(u, &i, &j, &t);
     const float *r = beck_table + row * BECK_TABLE_N;
     if (t == 0.0f)
         return r[i];
@@ -166,12 +175,9 @@ static float beck_table_row(int row, float u)
 static float beck_slope_x(float u, float ct)
 {
     pthread_once(&beck_table_once, beck_table_build);
-    float y = clamp01(ct) * (BECK_TABLE_N - 1);
-    int i = (int)y;
-    if (i > BECK_TABLE_N - 1)
-        i = BECK_TABLE_N - 1;
-    int j = i + 1 < BECK_TABLE_N ? i + 1 : BECK_TABLE_N - 1;
-    float t = y - (float)i;
+    int i, j;
+    float t;
+    beck_table_index(ct, &i, &j, &t);
     float a = beck_table_row(i, u);
     if (t == 0.0f)
         return a;
