@@ -12,7 +12,12 @@
  * three scenarios with a sun (default, street, street-ablation) again when
  * the sun took Cycles' distant-light sampling (uniform over a disc of radius
  * tan(angle/2), docs/renderer.md: other random directions within the same
- * disc, the expected image changed by 1.6e-5 at their 0.53 degrees).  A change of the
+ * disc, the expected image changed by 1.6e-5 at their 0.53 degrees); and
+ * those of the four scenarios with more than one light (default, street,
+ * street-ablation, tabletop) when the MIS weights took Cycles 3.4's light
+ * pick probabilities (sp__frame_light_picks: other weights of the same
+ * unbiased estimators, so other noise, the same expected image; car-hdri and
+ * effects-ablation, one light each, unchanged).  A change of the
  * parameter-material path, the sampler or the scene writer shows up here.
  *
  * To record new hashes after an intended change of the images:
@@ -50,12 +55,12 @@ typedef struct golden {
 } golden;
 
 static const golden goldens[] = {
-    {"default.xml", NULL, 0x0d87bbd8a9f88e2eull, 0x1d80833da0187661ull},
+    {"default.xml", NULL, 0x0d87bbd8a9f88e2eull, 0x7f1b0845b46aa6edull},
     {"car-hdri.xml", "train", 0x4d7aaedea377a552ull, 0xc62004a6112fa073ull},
     {"effects-ablation.xml", NULL, 0x33679fa3038ad8d6ull, 0xaf41e844ff47d184ull},
-    {"street-ablation.xml", NULL, 0xa5523631c826c54eull, 0x43b9bea2694974b1ull},
-    {"street.xml", NULL, 0xdf942523ea38ef3bull, 0xef556ca78815fa50ull},
-    {"tabletop.xml", NULL, 0x43e6350bed34d9b1ull, 0xd0924db1b0fcb180ull},
+    {"street-ablation.xml", NULL, 0xa5523631c826c54eull, 0xdde1fafb3854c266ull},
+    {"street.xml", NULL, 0xdf942523ea38ef3bull, 0x363f4d76b5141841ull},
+    {"tabletop.xml", NULL, 0x43e6350bed34d9b1ull, 0xb97e6b2ad4e8fef4ull},
 };
 
 static void render_hashes(sp_database *db, const char *scenario, const char *split,

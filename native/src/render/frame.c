@@ -559,6 +559,7 @@ static sp_status frame_build(sp_frame *f, sp_diagnostics *diag)
         return worst;
     if ((st = sp__frame_build_emitters(f)) != SP_OK)
         return st;
+    sp__frame_light_picks(f);
 
     size_t ninst = f->object_count + (f->ground_mode != SP__GROUND_NONE);
     const sp__blas **blas = calloc(ninst ? ninst : 1, sizeof *blas);

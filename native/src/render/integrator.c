@@ -139,7 +139,7 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
         sp__v3 e = sp__envmap_eval_pdf(f->env->envmap, dir, &f->env_rot, f->env_intensity,
                                        mis ? &lp : NULL);
         if (mis)
-            e = sp__v3_scale(e, power_heuristic(bsdf_pdf, lp));
+            e = sp__v3_scale(e, power_heuristic(bsdf_pdf, f->pick_lamp * lp));
         L = sp__v3_add(L, e);
     }
     if (!sp__camera_ray)
@@ -149,7 +149,7 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
             if (l->type != SP__DESC_SUN || c < l->cos_half_angle)
                 continue;
             float lp = sun_pdf(l, c);
-            float w = specular ? 1.0f : power_heuristic(bsdf_pdf, lp);
+            float w = specular ? 1.0f : power_heuristic(bsdf_pdf, f->pick_lamp * lp);
             /* the radiance strength * pdf: Cycles' eval_fac = pdf */
             L = sp__v3_add(L, sp__v3_scale(l->color, l->strength * lp * w));
         }
@@ -225,14 +225,19 @@ static sp__v3 area_lights(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax,
         if (fabsf(sp__v3_dot(q, l->frame.t)) > l->half_size ||
             fabsf(sp__v3_dot(q, l->frame.b)) > l->half_size)
             continue;
-        float w = specular ? 1.0f : power_heuristic(bsdf_pdf, area_light_pdf(l, t0 + t, cl));
+        float w = specular ? 1.0f
+                           : power_heuristic(bsdf_pdf,
+                                             f->pick_lamp * area_light_pdf(l, t0 + t, cl));
         L = sp__v3_add(L, sp__v3_scale(l->color, l->radiance * w));
     }
     return L;
 }
 
 /* Next-event estimation from one surface point: every light once, and the
- * environment by importance sampling, with MIS against the BSDF. */
+ * environment by importance sampling, with MIS against the BSDF; the light
+ * densities of the weights (here and where BSDF rays find the lights) are
+ * times Cycles 3.4's pick probability of the light (sp__frame_light_picks),
+ * so that the weights are Cycles', which picks one light per bounce. */
 /* A direction is reflected or transmitted by the geometric surface, as in
  * Cycles (which picks reflection or transmission by the side of the true
  * normal): with a shading (interpolated or normal-mapped) normal the two
@@ -246,10 +251,21 @@ static int same_side(const sp__hitinfo *h, sp__v3 dir, sp__v3 wi_local, sp__v3 w
     return (geo > 0) == (shading > 0);
 }
 
-/* The solid-angle density with which emitter_light samples the point of
- * hit (a hit of an emitting triangle at distance hit->t along the unit dir,
- * geometric normal ng), for the MIS weight of a BSDF ray that found it. */
-/* t: the distance from the last scattering (through Transparent surfaces) */
+/* The light-strategy density of the MIS weights of emitting triangles at a
+ * point at distance t from the shading point, seen at |cos| cl there: Cycles
+ * 3.4's (a triangle by area, within the triangle group's pick,
+ * sp__frame_light_picks) in solid angle, for the BSDF ray that hits the
+ * point and for emitter_light's sample of it alike, so that the two weights
+ * still add up to 1 (emitter_light's estimate divides by its own density). */
+static float emitter_mis_pdf(const sp_frame *f, float t2, float cl)
+{
+    return f->pick_emitter_area * t2 / cl; /* cl = 0: infinite, weight 0 */
+}
+
+/* The MIS density of hit (a hit of an emitting triangle at distance hit->t
+ * along the unit dir, geometric normal ng), for the weight of a BSDF ray
+ * that found it; 0 for triangles emitter_light never samples.
+ * t: the distance from the last scattering (through Transparent surfaces) */
 static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v3 dir, float t)
 {
     size_t base = f->emit_base[hit->instance];
@@ -257,10 +273,9 @@ static float emitter_pdf(const sp_frame *f, const sp__hit *hit, sp__v3 ng, sp__v
         return 0;
     size_t e = base + hit->prim;
     float prob = sp__distribution1d_bin_probability(&f->emit_dist, (int)e);
-    float cl = fabsf(sp__v3_dot(ng, dir));
     if (!(prob > 0) || !(f->emit_area[e] > 0))
         return 0;
-    return prob / f->emit_area[e] * t * t / cl; /* cl = 0: infinite, weight 0 */
+    return emitter_mis_pdf(f, t * t, fabsf(sp__v3_dot(ng, dir)));
 }
 
 /* One light sample of the emitting triangles: a triangle by its weight
@@ -326,7 +341,7 @@ static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__s
     if (!(odist > 0) ||
         !shadow(f, o, sp__v3_scale(od, 1.0f / odist), odist * (1.0f - 1e-4f), &T))
         return zero;
-    float w = power_heuristic(pdf, bpdf);
+    float w = power_heuristic(emitter_mis_pdf(f, d2, cl), bpdf);
     return sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf));
 }
 
@@ -350,7 +365,7 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             sp__v3 T;
             if (sp__v3_max_component(fv) > 0 &&
                 lit(f, offset_point(h->p, h->ng, dir), dir, INFINITY, unoccluded, &T)) {
-                float w = power_heuristic(pdf, bpdf);
+                float w = power_heuristic(f->pick_lamp * pdf, bpdf);
                 L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, e),
                                                              fabsf(wi.z) * w / pdf)));
             }
@@ -409,7 +424,7 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
         sp__v3 T;
         if (!lit(f, offset_point(h->p, h->ng, dir), dir, tmax, unoccluded, &T))
             continue;
-        float w = delta ? 1.0f : power_heuristic(pdf, bpdf);
+        float w = delta ? 1.0f : power_heuristic(f->pick_lamp * pdf, bpdf);
         float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
         L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Li), scale)));
     }

@@ -192,3 +192,31 @@ sp_status sp__frame_build_emitters(sp_frame *f)
         f->emit_count = n;
     return SP_OK;
 }
+
+/* Cycles 3.4's light selection (scene/light.cpp, before the 3.5 light tree):
+ * one light per bounce from a distribution over the enabled lamps and the
+ * emitting triangles.  A lamp counts when it contributes (a sun, point or
+ * area light of strength > 0; the world's background light when it is
+ * importance sampled, here an environment map of intensity > 0); each of
+ * the n is picked with probability 1/n.  A triangle of an emitting shader
+ * is picked by its area, each point of the triangles with density
+ * 1/(their total area).  When both groups exist each is halved.  The MIS
+ * weights use these picks times the direction densities (docs/renderer.md),
+ * while this renderer samples every lamp each bounce. */
+void sp__frame_light_picks(sp_frame *f)
+{
+    size_t lamps = f->env && f->env_intensity > 0 ? 1 : 0;
+    for (size_t i = 0; i < f->light_count; i++) {
+        const sp__rlight *l = &f->lights[i];
+        lamps += l->type == SP__DESC_SUN     ? l->strength > 0
+                 : l->type == SP__DESC_POINT ? l->intensity > 0
+                                             : l->radiance > 0;
+    }
+    double area = 0;
+    for (size_t e = 0; e < f->emit_count; e++)
+        if (sp__distribution1d_bin_probability(&f->emit_dist, (int)e) > 0)
+            area += f->emit_area[e];
+    double group = lamps && area > 0 ? 0.5 : 1.0;
+    f->pick_lamp = lamps ? (float)(group / (double)lamps) : 0.0f;
+    f->pick_emitter_area = area > 0 ? (float)(group / area) : 0.0f;
+}

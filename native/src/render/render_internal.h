@@ -136,6 +136,13 @@ struct sp_frame {
     uint32_t *emit_object;   /* per entry: the object */
     float *emit_area;        /* per entry: the triangle's world-space area */
     size_t *emit_base;       /* per object: its first entry, SIZE_MAX: none */
+    /* Cycles 3.4's light selection (sp__frame_light_picks), for the MIS
+     * weights: the probability with which it picks each lamp (sun, point,
+     * area light, the environment), and its density per unit area of
+     * picking a point of the emitting triangles (pick probability of the
+     * triangle group / their total area); 0: no such light */
+    float pick_lamp;
+    float pick_emitter_area;
     /* some slot's graph has a Transparent closure (or Principled alpha):
      * shadow rays pass through such surfaces (integrator.c) */
     int transparent_shadows;
@@ -235,6 +242,9 @@ void *sp__frame_keep(sp_frame *f, const char *key, void *value, sp_status *st);
  * triangle of each object with an emitting slot) for next-event estimation. */
 void sp__frame_build_lights(sp_frame *f);
 sp_status sp__frame_build_emitters(sp_frame *f);
+/* Sets f->pick_lamp and f->pick_emitter_area from the frame's lights,
+ * environment and emitter entries (after the two above). */
+void sp__frame_light_picks(sp_frame *f);
 
 /* frame_post.c: run the scene's image processing on the frame's film; frees
  * any earlier result.  Run when the frame is written (sp_frame_write,
