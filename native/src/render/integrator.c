@@ -233,11 +233,6 @@ static sp__v3 area_lights(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax,
     return L;
 }
 
-/* Next-event estimation from one surface point: every light once, and the
- * environment by importance sampling, with MIS against the BSDF; the light
- * densities of the weights (here and where BSDF rays find the lights) are
- * times Cycles 3.4's pick probability of the light (sp__frame_light_picks),
- * so that the weights are Cycles', which picks one light per bounce. */
 /* A direction is reflected or transmitted by the geometric surface, as in
  * Cycles (which picks reflection or transmission by the side of the true
  * normal): with a shading (interpolated or normal-mapped) normal the two
@@ -345,6 +340,11 @@ static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__s
     return sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Le), fabsf(wi.z) * w / pdf));
 }
 
+/* Next-event estimation from one surface point: every light once, and the
+ * environment by importance sampling, with MIS against the BSDF; the light
+ * densities of the weights (here and where BSDF rays find the lights) are
+ * times Cycles 3.4's pick probability of the light (sp__frame_light_picks),
+ * so that the weights are Cycles', which picks one light per bounce. */
 static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__surf *b,
                            const sp__frame *sf, sp__v3 wo_local, sp__v3 wo_world,
                            const float *u, int *ucount, int unoccluded)
