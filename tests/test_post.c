@@ -301,6 +301,34 @@ static double radial(const double k[3], double r)
     return r * (1 + k[0] * s + k[1] * s * s + k[2] * s * s * s);
 }
 
+/* The warp's map of a picture whose corners are past the fold's image
+ * (distorted radius rdmax, undistorted radius rf): NaN exactly past that
+ * image, and elsewhere only points before the fold. */
+static void check_map_past_fold(const sp__lens *lens, double rdmax, double rf)
+{
+    const uint32_t w = 96, h = 64;
+    double f = 0.95 * hypot(w / 2.0, h / 2.0) / (rdmax * 1.25);   /* corners at 1.25 rdmax */
+    sp__pinhole k = {f, f, w / 2.0, h / 2.0, 0};
+    float *map = malloc((size_t)w * h * 2 * sizeof *map);
+    assert_non_null(map);
+    sp__lens_map(lens, &k, 1.0, w, h, map);
+    int nan_px = 0;
+    for (uint32_t j = 0; j < h; j++)
+        for (uint32_t i = 0; i < w; i++) {
+            double xd = (i + 0.5 - k.cx) / f, yd = (j + 0.5 - k.cy) / f, rd = hypot(xd, yd);
+            const float *m = map + 2 * ((size_t)j * w + i);
+            if (rd > rdmax * 1.0001) {
+                assert_true(isnan(m[0]) && isnan(m[1]));
+                nan_px++;
+            } else if (rd < rdmax * 0.9999) {
+                assert_true(isfinite(m[0]) && isfinite(m[1]));
+                assert_true(hypot((m[0] - k.cx) / f, (m[1] - k.cy) / f) < rf * (1 + 1e-6));
+            }
+        }
+    assert_true(nan_px > 0);
+    free(map);
+}
+
 /* The fold guard of the lens model: with strongly folding lenses (a large
  * negative k1; k1 and k2 of opposite signs, both ways round, the barrel's
  * curve rising again past its fold; a k3 that folds a pincushion), along
@@ -383,28 +411,135 @@ static void lens_fold_guard(void **state)
                "it invert, %d past it are rejected, %d distorted radii past its image have no "
                "inverse, %d below it invert before the fold\n", l, ks[l][0], ks[l][1], ks[l][2],
                rf, rdmax, kept, rejected, none, before);
-        /* the warp's map of a picture whose corners are past the fold's image */
-        const uint32_t w = 96, h = 64;
-        double f = 0.95 * hypot(w / 2.0, h / 2.0) / (rdmax * 1.25);   /* corners at 1.25 rdmax */
-        sp__pinhole k = {f, f, w / 2.0, h / 2.0, 0};
-        float *map = malloc((size_t)w * h * 2 * sizeof *map);
-        assert_non_null(map);
-        sp__lens_map(&lens, &k, 1.0, w, h, map);
-        int nan_px = 0;
-        for (uint32_t j = 0; j < h; j++)
-            for (uint32_t i = 0; i < w; i++) {
-                double xd = (i + 0.5 - k.cx) / f, yd = (j + 0.5 - k.cy) / f, rd = hypot(xd, yd);
-                const float *m = map + 2 * ((size_t)j * w + i);
-                if (rd > rdmax * 1.0001) {
-                    assert_true(isnan(m[0]) && isnan(m[1]));
-                    nan_px++;
-                } else if (rd < rdmax * 0.9999) {
-                    assert_true(isfinite(m[0]) && isfinite(m[1]));
-                    assert_true(hypot((m[0] - k.cx) / f, (m[1] - k.cy) / f) < rf * (1 + 1e-6));
-                }
+        check_map_past_fold(&lens, rdmax, rf);
+    }
+}
+
+/* The fisheye's theta_d(theta) = theta (1 + k1 t^2 + k2 t^4 + k3 t^6 + k4 t^8),
+ * and its fold computed without the lens code: the least theta where
+ * d theta_d / d theta = 1 + 3 k1 t^2 + 5 k2 t^4 + 7 k3 t^6 + 9 k4 t^8 stops
+ * being positive (a scan of 1e-4 rad, then bisection); 0 if none below pi/2. */
+static double fisheye_td(const double k[4], double t)
+{
+    double u = t * t;
+    return t * (1 + u * (k[0] + u * (k[1] + u * (k[2] + u * k[3]))));
+}
+
+static double fisheye_fold_theta(const double k[4])
+{
+#define DTD(t) (1 + 3 * k[0] * (t) * (t) + 5 * k[1] * pow(t, 4) + 7 * k[2] * pow(t, 6) + \
+                9 * k[3] * pow(t, 8))
+    double prev = 0;
+    for (double t = 1e-4; t < 1.5707963; t += 1e-4) {
+        if (DTD(t) <= 0) {
+            double lo = prev, hi = t;
+            for (int i = 0; i < 200; i++) {
+                double mid = 0.5 * (lo + hi);
+                if (DTD(mid) > 0)
+                    lo = mid;
+                else
+                    hi = mid;
             }
-        assert_true(nan_px > 0);
-        free(map);
+            return lo;
+        }
+        prev = t;
+    }
+#undef DTD
+    return 0;
+}
+
+/* The fisheye model's fold guard, as lens_fold_guard for Brown: folding
+ * fisheye lenses (k1 -0.3; k1 0.1 / k2 -0.2; k1 -0.45 / k2 0.09, whose curve
+ * turns up again before 90 degrees, a far branch Newton's method can land
+ * on; a k4 that folds it), along eight directions: points before the fold
+ * invert exactly, points past it never come back (the inverse fails or is
+ * the point before the fold with the same image), distorted radii past the
+ * fold's image have no inverse, those below it have one before the fold,
+ * and the warp's map is NaN exactly past that image.  A lens that does not
+ * fold inverts up to near 90 degrees. */
+static void fisheye_fold_guard(void **state)
+{
+    (void)state;
+    static const double ks[4][4] = {
+        {-0.3, 0, 0, 0},
+        {0.1, -0.2, 0, 0},
+        {-0.45, 0.09, 0, 0},
+        {0.05, 0, 0, -0.05},
+    };
+    for (int l = 0; l < 4; l++) {
+        sp__lens lens = {0};
+        lens.model = SP__LENS_FISHEYE;
+        for (int i = 0; i < 4; i++)
+            lens.k[i] = ks[l][i];
+        double tf = fisheye_fold_theta(ks[l]), rdmax = fisheye_td(ks[l], tf);
+        assert_true(tf > 0.5 && tf < 1.5);
+        int kept = 0, rejected = 0, none = 0, before = 0, rising = 0;
+        for (int d = 0; d < 8; d++) {
+            double a = 0.3 + d * 0.785398, ca = cos(a), sa = sin(a);
+            for (int i = 1; i <= 60; i++) {
+                double r = tan(tf * (0.995 * i / 60)), x = r * ca, y = r * sa, xd, yd, u, v;
+                sp__lens_distort(&lens, x, y, &xd, &yd);
+                assert_int_equal(sp__lens_undistort(&lens, xd, yd, &u, &v), 0);
+                if (!(fabs(u - x) < 1e-7 * (1 + r) && fabs(v - y) < 1e-7 * (1 + r)))
+                    fail_msg("fisheye %d: r = %.6f (fold at theta %.6f): undistorted to "
+                             "(%g %g), not (%g %g)", l, r, tf, u, v, x, y);
+                kept++;
+            }
+            for (int i = 1; i <= 60; i++) {
+                double t = tf * 1.005 + (1.5707 - tf * 1.005) * i / 60;
+                double r = tan(t), x = r * ca, y = r * sa, xd, yd, u, v;
+                if (fisheye_td(ks[l], t) <= 0.05 * rdmax)
+                    break;
+                double h = 1e-6;   /* past the fold where theta_d rises again */
+                if (fisheye_td(ks[l], t + h) > fisheye_td(ks[l], t - h))
+                    rising++;
+                sp__lens_distort(&lens, x, y, &xd, &yd);
+                if (sp__lens_undistort(&lens, xd, yd, &u, &v) == 0) {
+                    assert_true(atan(hypot(u, v)) < tf);
+                    assert_true(fabs(u - x) > 1e-3 || fabs(v - y) > 1e-3);
+                } else {
+                    assert_true(isnan(u) && isnan(v));
+                }
+                rejected++;
+            }
+            for (int i = 1; i <= 20; i++) {
+                double rd = rdmax * (1.001 + 0.5 * i / 20), u, v;
+                assert_int_equal(sp__lens_undistort(&lens, rd * ca, rd * sa, &u, &v), -1);
+                assert_true(isnan(u) && isnan(v));
+                none++;
+            }
+            for (int i = 1; i <= 20; i++) {
+                double rd = rdmax * (0.999 * i / 20), u, v, xd, yd;
+                assert_int_equal(sp__lens_undistort(&lens, rd * ca, rd * sa, &u, &v), 0);
+                assert_true(atan(hypot(u, v)) < tf);
+                sp__lens_distort(&lens, u, v, &xd, &yd);
+                assert_true(fabs(xd - rd * ca) < 1e-10 && fabs(yd - rd * sa) < 1e-10);
+                before++;
+            }
+        }
+        assert_true(rejected >= 8 * 10);
+        if (l == 2)
+            assert_true(rising > 0);   /* the far branch is really there */
+        printf("fisheye %d (k %g %g %g %g): fold at theta = %.6f (image radius %.6f): %d points "
+               "before it invert, %d past it are rejected (%d where the curve rises again), %d distorted "
+               "radii past its image have no inverse, %d below it invert before the fold\n", l,
+               ks[l][0], ks[l][1], ks[l][2], ks[l][3], tf, rdmax, kept, rejected, rising, none,
+               before);
+        check_map_past_fold(&lens, rdmax, tan(tf));
+    }
+    /* a lens that does not fold (OpenCV-calibrated-like): up to 89.9 degrees */
+    sp__lens mild = {0};
+    mild.model = SP__LENS_FISHEYE;
+    mild.k[0] = -0.013;
+    mild.k[1] = -0.0045;
+    mild.k[2] = 0.0011;
+    mild.k[3] = -0.0002;
+    assert_true(fisheye_fold_theta(mild.k) == 0);
+    for (int i = 1; i <= 100; i++) {
+        double r = tan(1.5690 * i / 100), xd, yd, u, v;
+        sp__lens_distort(&mild, r * 0.6, r * 0.8, &xd, &yd);
+        assert_int_equal(sp__lens_undistort(&mild, xd, yd, &u, &v), 0);
+        assert_true(fabs(u - r * 0.6) < 1e-9 * (1 + r * r) && fabs(v - r * 0.8) < 1e-9 * (1 + r * r));
     }
 }
 
@@ -524,6 +659,7 @@ int main(void)
         cmocka_unit_test(noise_is_counter_based),
         cmocka_unit_test(lens_models_invert),
         cmocka_unit_test(lens_fold_guard),
+        cmocka_unit_test(fisheye_fold_guard),
         cmocka_unit_test(warp_never_invents_labels),
         cmocka_unit_test(photometric_effects_keep_labels),
         cmocka_unit_test(kind_names_round_trip),

@@ -36,6 +36,87 @@ static double fisheye_theta(const double *k, double t, double *dt)
     return t * poly;
 }
 
+/*
+ * The fisheye's fold: the least theta in (0, tmax] where d theta_d / d theta
+ * = p(u) = 1 + 3 k1 u + 5 k2 u^2 + 7 k3 u^3 + 9 k4 u^4 (u = theta^2) stops
+ * being positive, or tmax when it never does.  Exact up to rounding: p's
+ * second derivative is a quadratic, whose roots split [0, U] into pieces
+ * where p' is monotonic; p' has at most one root in each (bisection), and
+ * those roots split it into pieces where p is monotonic, the first of which
+ * to end at p <= 0 holds the fold (bisection again).
+ */
+static double fe_p(const double *k, double u)
+{
+    return 1 + u * (3 * k[0] + u * (5 * k[1] + u * (7 * k[2] + u * 9 * k[3])));
+}
+
+static double fe_dp(const double *k, double u)
+{
+    return 3 * k[0] + u * (10 * k[1] + u * (21 * k[2] + u * 36 * k[3]));
+}
+
+/* a root of g in [a, b] where g(a), g(b) differ in sign (bisection to the
+ * last bit) */
+static double bisect(double (*g)(const double *, double), const double *k, double a, double b)
+{
+    int neg_a = g(k, a) < 0;
+    for (int i = 0; i < 200; i++) {
+        double m = 0.5 * (a + b);
+        if (!(m > a && m < b))
+            break;
+        if ((g(k, m) < 0) == neg_a)
+            a = m;
+        else
+            b = m;
+    }
+    return a;
+}
+
+static double fisheye_fold(const double *k, double tmax)
+{
+    double U = tmax * tmax;
+    /* p'' = 10 k2 + 42 k3 u + 108 k4 u^2: its roots in (0, U), sorted */
+    double cut[8];
+    int n = 0;
+    cut[n++] = 0;
+    double A = 108 * k[3], B = 42 * k[2], C = 10 * k[1];
+    if (A == 0) {
+        if (B != 0 && -C / B > 0 && -C / B < U)
+            cut[n++] = -C / B;
+    } else {
+        double disc = B * B - 4 * A * C;
+        if (disc > 0) {
+            double q = -0.5 * (B + (B >= 0 ? sqrt(disc) : -sqrt(disc)));
+            double r1 = q / A, r2 = q != 0 ? C / q : r1;
+            if (r1 > r2) {
+                double tmp = r1;
+                r1 = r2;
+                r2 = tmp;
+            }
+            if (r1 > 0 && r1 < U)
+                cut[n++] = r1;
+            if (r2 > 0 && r2 < U && r2 != r1)
+                cut[n++] = r2;
+        }
+    }
+    cut[n++] = U;
+    /* p' monotonic on each piece: its roots split them further */
+    double piece[8];
+    int m = 0;
+    for (int i = 0; i + 1 < n; i++) {
+        piece[m++] = cut[i];
+        double ga = fe_dp(k, cut[i]), gb = fe_dp(k, cut[i + 1]);
+        if ((ga < 0) != (gb < 0))
+            piece[m++] = bisect(fe_dp, k, cut[i], cut[i + 1]);
+    }
+    piece[m++] = U;
+    /* p monotonic on each piece, p(0) = 1: the first to end at p <= 0 */
+    for (int i = 0; i + 1 < m; i++)
+        if (!(fe_p(k, piece[i + 1]) > 0))
+            return sqrt(bisect(fe_p, k, piece[i], piece[i + 1]));
+    return tmax;
+}
+
 void sp__lens_brown5(const double c[5], sp__lens *lens)
 {
     memset(lens, 0, sizeof *lens);
@@ -138,7 +219,9 @@ int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, do
     if (!isfinite(xd) || !isfinite(yd))
         return fail(x, y);
     if (lens->model == SP__LENS_FISHEYE) {
-        /* radial: solve theta_d(t) = rd for t in [0, pi/2) by Newton */
+        /* radial: theta_d(t) = rd for t in [0, pi/2), on the branch before
+         * the fold, where theta_d rises monotonically: Newton's method kept
+         * inside a bracket (bisection when a step would leave it) */
         double rd = sqrt(xd * xd + yd * yd);
         if (rd == 0) {
             *x = xd;
@@ -146,16 +229,24 @@ int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, do
             return 0;
         }
         const double tmax = 1.5707963267948966 - 1e-9;   /* just under pi/2 */
-        double t = rd < 1.5 ? rd : 1.5, dt = 1;
-        for (int it = 0; it < 50; it++) {
+        double hi = fisheye_fold(lens->k, tmax), lo = 0;
+        if (!(fisheye_theta(lens->k, hi, NULL) > rd))
+            return fail(x, y);                  /* past the fold's image, or the horizon */
+        double t = rd < hi ? rd : 0.5 * hi, dt;
+        for (int it = 0; it < 200; it++) {
             double f = fisheye_theta(lens->k, t, &dt) - rd;
-            if (!(dt > 0))
-                return fail(x, y);
-            double step = f / dt;
-            t -= step;
-            t = t < 0 ? 0 : t > tmax ? tmax : t;
-            if (fabs(step) < 1e-15)
+            if (f < 0)
+                lo = t;
+            else
+                hi = t;
+            double next = dt > 0 ? t - f / dt : lo - 1;
+            if (!(next > lo && next < hi))
+                next = 0.5 * (lo + hi);
+            if (fabs(next - t) < 1e-16 * (1 + t) || !(hi > lo)) {
+                t = next;
                 break;
+            }
+            t = next;
         }
         double f = fisheye_theta(lens->k, t, &dt) - rd;
         if (!(dt > 0) || fabs(f) > 1e-12 * (1 + rd) || t >= tmax)
