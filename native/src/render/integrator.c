@@ -156,34 +156,36 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
     return L;
 }
 
-/* Point lights with a radius, as rays after a specular (delta) bounce see
- * them: Cycles 3.4 intersects a point light of radius r as a disc of radius r
- * facing the ray's origin, of radiance intensity / (pi r^2) (its eval_fac
- * (1/4pi) (1/(pi r^2)) times the power).  Light sampling cannot reach such
- * paths, so they take the full weight (Cycles' PATH_RAY_MIS_SKIP); after any
- * other bounce the light stays a point, sampled only. */
-static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax)
+/* Point lights with a radius, as rays that scattered see them: Cycles 3.4
+ * intersects a point light of radius r as a disc of radius r facing the
+ * ray's origin (sp__point_disc_hit), of radiance intensity / (pi r^2) (its
+ * eval_fac (1/4pi) (1/(pi r^2)) times the power), and the ray goes on past
+ * it (a light is not a surface).  After a specular (delta) bounce with the
+ * full weight (light sampling cannot reach such paths, Cycles'
+ * PATH_RAY_MIS_SKIP), after any other with the power heuristic against
+ * direct_light's sampling of the disc: bsdf_pdf the density of the last
+ * scattering's direction, t0 the length of the path from that scattering
+ * to org (straight through Transparent surfaces); the light's density is
+ * taken from the scattering point, as Cycles does (it moves the ray's
+ * origin back by mis_ray_t for the light's pdf), of the disc facing it. */
+static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, float t0,
+                          float bsdf_pdf, int specular)
 {
     sp__v3 L = sp__v3_make(0, 0, 0);
     for (size_t i = 0; i < f->light_count; i++) {
         const sp__rlight *l = &f->lights[i];
         if (l->type != SP__DESC_POINT || !(l->radius > 0) || !(l->intensity > 0))
             continue;
-        sp__v3 d = sp__v3_sub(l->position, org);
-        float t = sp__v3_dot(d, dir);          /* the disc's plane along the ray */
-        float d2 = sp__v3_dot(d, d);
-        if (!(t > 0) || d2 <= l->radius * l->radius)
+        float t;
+        if (!sp__point_disc_hit(l, org, dir, tmax, &t))
             continue;
-        /* the disc faces org: its plane holds the centre, normal d; the ray
-         * meets it at distance d2 / t */
-        float th = d2 / t;
-        if (!(th < tmax))
-            continue;
-        sp__v3 q = sp__v3_sub(sp__v3_add(org, sp__v3_scale(dir, th)), l->position);
-        if (sp__v3_dot(q, q) > l->radius * l->radius)
-            continue;
-        L = sp__v3_add(L, sp__v3_scale(l->color,
-                                       l->intensity / (SP__PI * l->radius * l->radius)));
+        float w = 1.0f;
+        if (!specular) {
+            sp__v3 from = sp__v3_sub(org, sp__v3_scale(dir, t0));
+            w = power_heuristic(bsdf_pdf,
+                                f->pick_lamp * sp__point_disc_pdf(l, from, dir, t0 + t));
+        }
+        L = sp__v3_add(L, sp__v3_scale(l->color, l->intensity * l->inv_disc_area * w));
     }
     return L;
 }
@@ -384,6 +386,13 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             dir = sample_sun(l, u1, u2, &pdf);
             Li = sp__v3_scale(l->color, l->strength * pdf);
             dist = INFINITY;
+        } else if (l->type == SP__DESC_POINT && l->radius > 0) {
+            /* Cycles 3.4's disc facing the shading point (lights.c), MIS
+             * against the BSDF rays that hit it (point_discs) */
+            if (l->intensity <= 0 ||
+                !sp__point_disc_sample(l, h->p, u1, u2, &dir, &dist, &pdf))
+                continue;
+            Li = sp__v3_scale(l->color, l->intensity * l->inv_disc_area);
         } else if (l->type == SP__DESC_POINT) {
             sp__v3 d = sp__v3_sub(l->position, h->p);
             float d2 = sp__v3_dot(d, d);
@@ -425,7 +434,7 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
         if (!lit(f, offset_point(h->p, h->ng, dir), dir, tmax, unoccluded, &T))
             continue;
         float w = delta ? 1.0f : power_heuristic(f->pick_lamp * pdf, bpdf);
-        float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
+        float scale = fabsf(wi.z) * w / (delta ? 1.0f : pdf);
         L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Li), scale)));
     }
     if (f->emit_count) {
@@ -541,11 +550,14 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             if (f->area_count)
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, area_lights(f, org, dir, INFINITY, mis_t,
                                                                  last_pdf, specular)));
+            if (f->point_disc_count)
+                Lw = sp__v3_add(Lw, sp__v3_mul(beta, point_discs(f, org, dir, INFINITY, mis_t,
+                                                                 last_pdf, specular)));
         }
         int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
-        if (!camera && specular && f->point_disc_count)
-            L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir,
-                                                           seen ? hit.t : INFINITY)));
+        if (!camera && f->point_disc_count)
+            L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir, seen ? hit.t : INFINITY,
+                                                           mis_t, last_pdf, specular)));
         if (!camera && f->area_count)
             L = sp__v3_add(L, sp__v3_mul(beta, area_lights(f, org, dir, seen ? hit.t : INFINITY,
                                                            mis_t, last_pdf, specular)));

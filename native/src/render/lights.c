@@ -90,8 +90,12 @@ void sp__frame_build_lights(sp_frame *f)
              * P / (4 pi) W/sr. */
             l->intensity = (float)(d->power / (4.0 * SP__PI_D));
             l->radius = d->radius > 0 ? (float)d->radius : 0.0f;
-            if (l->radius > 0)
-                f->point_disc_count++;
+            if (l->radius > 0) {
+                /* Cycles 3.4's invarea of the disc (sp__point_disc_sample) */
+                l->inv_disc_area = (float)(1.0 / (SP__PI_D * d->radius * d->radius));
+                if (l->intensity > 0)
+                    f->point_disc_count++;
+            }
             break;
         case SP__DESC_AREA: {
             /* Blender's area light (Cycles 3.4, measured against it): power
@@ -106,6 +110,83 @@ void sp__frame_build_lights(sp_frame *f)
         }
         }
     }
+}
+
+/* --- point lights with a radius ------------------------------------------------
+ *
+ * Cycles 3.4 (kernel/light/light.h, before the 3.5 light tree) makes a point
+ * light of radius r > 0 a disc of radius r centred on the light and facing
+ * the point it is seen from: its normal is the unit vector from the centre
+ * to that point, whichever side of the sphere the point is on (no case for
+ * points within r of the centre).  The light's power P is spread uniformly
+ * over the disc: the radiance intensity / (pi r^2) (its eval_fac
+ * (1/4pi) invarea times the power, invarea = 1/(pi r^2)), the same for every
+ * direction that meets the disc.  Light sampling takes a uniform point of
+ * the disc; its solid-angle density is invarea t^2 / cos, t the distance
+ * to the point and cos the cosine between the disc's normal and the
+ * direction back from the point (lamp_light_pdf), which for a disc facing
+ * the shading point p is |p - centre| / t, so the density is
+ * t^3 / (pi r^2 |p - centre|).  A point at the centre sees no disc. */
+
+int sp__point_disc_sample(const sp__rlight *l, sp__v3 p, float u1, float u2, sp__v3 *dir,
+                          float *dist, float *pdf)
+{
+    sp__v3 c = sp__v3_sub(p, l->position);
+    float d2 = sp__v3_dot(c, c);
+    if (!(d2 > 0) || !(l->radius > 0))
+        return 0;
+    float d = sqrtf(d2);
+    sp__frame fr = sp__frame_from_normal(sp__v3_scale(c, 1.0f / d));
+    /* a uniform point of the disc: polar mapping of (u1, u2), as the sun's */
+    float s = l->radius * sqrtf(u1);
+    float phi = 2.0f * SP__PI * u2;
+    sp__v3 q = sp__v3_add(l->position,
+                          sp__v3_add(sp__v3_scale(fr.t, s * cosf(phi)),
+                                     sp__v3_scale(fr.b, s * sinf(phi))));
+    sp__v3 v = sp__v3_sub(q, p);
+    float t2 = sp__v3_dot(v, v);
+    if (!(t2 > 0))
+        return 0;
+    float t = sqrtf(t2);
+    *dir = sp__v3_scale(v, 1.0f / t);
+    *dist = t;
+    /* cos = d / t: the disc is perpendicular to p - centre */
+    *pdf = l->inv_disc_area * t2 * t / d;
+    return isfinite(*pdf) && *pdf > 0;
+}
+
+float sp__point_disc_pdf(const sp__rlight *l, sp__v3 p, sp__v3 dir, float t)
+{
+    sp__v3 c = sp__v3_sub(p, l->position);
+    float d2 = sp__v3_dot(c, c);
+    if (!(d2 > 0) || !(t > 0))
+        return 0;
+    /* the cosine at the disc, between its normal (c / |c|) and -dir */
+    float cl = -sp__v3_dot(c, dir) / sqrtf(d2);
+    if (!(cl > 0))
+        return 0;
+    return l->inv_disc_area * t * t / cl;
+}
+
+int sp__point_disc_hit(const sp__rlight *l, sp__v3 org, sp__v3 dir, float tmax, float *t)
+{
+    sp__v3 c = sp__v3_sub(org, l->position);
+    float d2 = sp__v3_dot(c, c);
+    if (!(d2 > 0) || !(l->radius > 0))
+        return 0;
+    float d = sqrtf(d2);
+    /* the disc faces org: its plane holds the centre, normal c / d */
+    float ca = -sp__v3_dot(c, dir) / d;
+    if (!(ca > 0))
+        return 0;
+    float th = d / ca;
+    if (!(th > 0) || !(th < tmax))
+        return 0;
+    sp__v3 q = sp__v3_add(c, sp__v3_scale(dir, th)); /* from the centre */
+    if (!(sp__v3_dot(q, q) < l->radius * l->radius))
+        return 0;
+    *t = th;
+    return 1;
 }
 
 /* The emission of a slot before its texture: what its triangles weigh. */

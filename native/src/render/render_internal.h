@@ -85,7 +85,7 @@ typedef struct sp__rlight {
     sp__v3 position;
     float cos_half_angle;    /* sun: cone of the sun disc */
     float tan_half_angle;    /* sun: radius of its disc one unit away */
-    float inv_disc_area;     /* sun: 1 / (pi tan^2(half angle)) */
+    float inv_disc_area;     /* sun: 1 / (pi tan^2(half angle)); point: 1 / (pi radius^2) */
     float strength;          /* sun: irradiance W/m^2 */
     float intensity;         /* point: W/sr */
     float radius;            /* point: Cycles' sphere radius (0: a true point) */
@@ -242,6 +242,18 @@ void *sp__frame_keep(sp_frame *f, const char *key, void *value, sp_status *st);
  * triangle of each object with an emitting slot) for next-event estimation. */
 void sp__frame_build_lights(sp_frame *f);
 sp_status sp__frame_build_emitters(sp_frame *f);
+/* lights.c: a point light l of radius > 0 as Cycles 3.4's disc facing the
+ * point it is seen from (lights.c explains).  _sample: a uniform point of
+ * the disc l shows to p from (u1, u2) in [0, 1)^2, as *dir (unit, from p),
+ * *dist and *pdf, its solid-angle density; returns 0 (outputs undefined)
+ * when p is the light's centre.  _pdf: that density for the direction dir
+ * (unit) from p that meets the disc at distance t; 0 when it cannot.
+ * _hit: does the ray from org along dir (unit) meet the disc l shows to
+ * org before tmax (*t its distance)? */
+int sp__point_disc_sample(const sp__rlight *l, sp__v3 p, float u1, float u2, sp__v3 *dir,
+                          float *dist, float *pdf);
+float sp__point_disc_pdf(const sp__rlight *l, sp__v3 p, sp__v3 dir, float t);
+int sp__point_disc_hit(const sp__rlight *l, sp__v3 org, sp__v3 dir, float tmax, float *t);
 /* Sets f->pick_lamp and f->pick_emitter_area from the frame's lights,
  * environment and emitter entries (after the two above). */
 void sp__frame_light_picks(sp_frame *f);
