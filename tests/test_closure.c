@@ -281,12 +281,100 @@ static void test_glass_reflection_ng(void **state)
     }
 }
 
+/* The eval and pdf of two mixtures agree at a spread of directions on both
+ * sides (to within rel of the larger), and their samples are the same. */
+static void same_lobe(const sp__closure_desc *a, const sp__closure_desc *b, double rel)
+{
+    sp__v3 ng = sp__v3_make(0, 0, 1);
+    sp__v3 wo = sp__v3_normalize(sp__v3_make(0.4f, -0.2f, 0.8f));
+    sp__mix ma, mb;
+    sp__mix_build(&ma, a, 1, ng, wo);
+    sp__mix_build(&mb, b, 1, ng, wo);
+    for (int k = 0; k < 24; k++) {
+        float th = 0.05f + 2.9f * (float)k / 24, ph = 0.7f * (float)k;
+        sp__v3 wi = sp__v3_make(sinf(th) * cosf(ph), sinf(th) * sinf(ph), cosf(th));
+        float pa, pb;
+        sp__v3 fa = sp__mix_eval(&ma, wo, wi, &pa), fb = sp__mix_eval(&mb, wo, wi, &pb);
+        double big = fmax(fabs(fa.x), fabs(fb.x)), bigp = fmax(pa, pb);
+        assert_true(fabs(fa.x - fb.x) <= rel * big);
+        assert_true(fabs(pa - pb) <= rel * bigp);
+    }
+    for (int i = 0; i < 64; i++) {
+        float u[3] = {rnd(), rnd(), rnd()}, pa, pb;
+        unsigned flags_a, flags_b;
+        sp__v3 wa, wb;
+        sp__v3 sa = sp__mix_sample(&ma, wo, u, &wa, &pa, &flags_a);
+        sp__v3 sb = sp__mix_sample(&mb, wo, u, &wb, &pb, &flags_b);
+        assert_true(flags_a == flags_b);
+        assert_true(fabs(sa.x - sb.x) <= rel * fmax(fabs(sa.x), fabs(sb.x)) + 1e-7);
+        assert_true(sp__v3_length(sp__v3_sub(wa, wb)) <= 1e-5f);
+    }
+}
+
+/* Cycles 3.4 squares a microfacet closure's roughness input as it is and
+ * saturates the alphas after the anisotropy (checked with Blender 3.4:
+ * Glossy, Glass and Refraction, GGX / Beckmann / Multiscatter GGX, render
+ * the same at roughness -0.5 and 0.5 and at 1.5 and 1.0; an Anisotropic at
+ * roughness 1.2 does not render as at 1.0): a negative roughness is not
+ * clamped to a sharp lobe, a roughness above 1 is the lobe of alpha 1, and
+ * an anisotropic lobe of roughness 1.2, anisotropy 0.5 has the alphas
+ * (0.72, 1), checked against the GGX formulas of those alphas. */
+static void test_roughness_as_cycles(void **state)
+{
+    (void)state;
+    const sp__closure_type types[3] = {SP__CL_GLOSSY, SP__CL_GLASS, SP__CL_REFRACTION};
+    const sp__microfacet dists[2] = {SP__MF_GGX, SP__MF_BECKMANN};
+    for (int t = 0; t < 3; t++)
+        for (int k = 0; k < 2; k++) {
+            sp__closure_desc neg = desc(types[t], -0.5f), pos = desc(types[t], 0.5f);
+            sp__closure_desc over = desc(types[t], 1.5f), one = desc(types[t], 1.0f);
+            neg.distribution = pos.distribution = over.distribution = one.distribution = dists[k];
+            same_lobe(&neg, &pos, 0);
+            same_lobe(&over, &one, 0);
+        }
+    /* not a sharp mirror: a negative roughness spreads the reflection */
+    sp__closure_desc neg = desc(SP__CL_GLOSSY, -0.5f);
+    neg.distribution = SP__MF_GGX;
+    sp__v3 wo = sp__v3_normalize(sp__v3_make(0.4f, -0.2f, 0.8f));
+    sp__mix m;
+    sp__mix_build(&m, &neg, 1, sp__v3_make(0, 0, 1), wo);
+    float pdf;
+    sp__v3 f = sp__mix_eval(&m, wo, sp__v3_make(0, 0, 1), &pdf);
+    assert_true(f.x > 0 && pdf > 0);
+    /* the anisotropic lobe: alphas (1.44 * 0.5, min(1.44 / 0.5, 1)) */
+    sp__closure_desc an = desc(SP__CL_GLOSSY, 1.2f);
+    an.distribution = SP__MF_GGX;
+    an.anisotropy = 0.5f;
+    sp__mix_build(&m, &an, 1, sp__v3_make(0, 0, 1), wo);
+    double ax = 0.72, ay = 1.0, o[3] = {wo.x, wo.y, wo.z};
+    for (int k = 0; k < 5; k++) {
+        sp__v3 wi = sp__v3_normalize(sp__v3_make(-0.2f, 0.6f - 0.3f * k, 0.5f));
+        sp__v3 fa = sp__mix_eval(&m, wo, wi, &pdf);
+        double i[3] = {wi.x, wi.y, wi.z};
+        double h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
+        double hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+        for (int c = 0; c < 3; c++)
+            h[c] /= hl;
+        double q = (h[0] / ax) * (h[0] / ax) + (h[1] / ay) * (h[1] / ay) + h[2] * h[2];
+        double D = 1.0 / (3.14159265358979 * ax * ay * q * q), G1[2];
+        const double *w[2] = {o, i};
+        for (int s2 = 0; s2 < 2; s2++) {
+            double a2t2 = (ax * ax * w[s2][0] * w[s2][0] + ay * ay * w[s2][1] * w[s2][1]) /
+                          (w[s2][2] * w[s2][2]);
+            G1[s2] = 2.0 / (1.0 + sqrt(1.0 + a2t2));
+        }
+        double want = D * G1[0] * G1[1] / (4 * o[2]);
+        assert_true(fabs(fa.x - want) < 1e-4 * want);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lobes),
         cmocka_unit_test(test_refraction_cycles_eval),
         cmocka_unit_test(test_glass_reflection_ng),
+        cmocka_unit_test(test_roughness_as_cycles),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

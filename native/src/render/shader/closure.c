@@ -682,10 +682,18 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
         }
         c->bump = q->mapped;
         c->ng = sp__frame_to_local(&c->frame, Ng);
+        /* Cycles 3.4: a diffuse closure's roughness is saturated (Oren-Nayar);
+         * a microfacet closure squares its roughness input as it is (a
+         * negative roughness acts as its absolute value), applies the
+         * anisotropy, and only then saturates the alphas in its setup */
         float r = clamp01(q->p.roughness);
         c->ior = q->p.ior;
         c->dist = q->distribution;
-        float a = r * r;
+        int micro = q->type == SP__CL_GLOSSY || q->type == SP__CL_GLASS ||
+                    q->type == SP__CL_REFRACTION;
+        float a = micro ? q->p.roughness * q->p.roughness : r * r;
+        if (!(a <= 1.0f))
+            a = isnan(a) ? 0.0f : sp__fminf(a, 1e6f); /* saturated below */
         c->ax = c->ay = a;
         if (q->type == SP__CL_GLOSSY && q->anisotropy != 0) {
             float an = q->anisotropy < -0.99f ? -0.99f : q->anisotropy > 0.99f ? 0.99f : q->anisotropy;
@@ -707,9 +715,9 @@ int sp__mix_build(sp__mix *m, const sp__closure_desc *d, int n, sp__v3 Ng, sp__v
                 c->color = sp__v3_make(clamp01(q->color.x), clamp01(q->color.y), clamp01(q->color.z));
             }
         }
-        if (q->type == SP__CL_GLOSSY && !c->multi) {
-            /* bsdf_microfacet_{ggx,beckmann}_setup: saturatef(alpha) (an
-             * anisotropic lobe's r^2 / (1 - |anisotropy|) may exceed 1) */
+        if (!c->multi) {
+            /* bsdf_microfacet_{ggx,beckmann}(_refraction)_setup: saturatef(alpha)
+             * (r^2 above 1, or an anisotropic lobe's r^2 / (1 - |anisotropy|)) */
             c->ax = sp__fminf(c->ax, 1.0f);
             c->ay = sp__fminf(c->ay, 1.0f);
         }
