@@ -87,8 +87,11 @@ if(SP_CYCLES_TESTS)
     # beckmann_aniso: Cycles 3.4's sampling of the anisotropic Beckmann lobe
     # (docs/bsdf.md); 3.4 % when sampled as the true lobe, 0.5 % as Cycles
     # does, so the threshold is 1.5 %
+    # rough_out_of_range: roughness -0.3 and 1.2 from Math nodes, 0.84 %
+    # against a 0.72 % floor; 2.26 % with the roughness clamped to [0, 1]
+    # before it was squared, so the threshold is 1.5 % too
     set(spcy_extra)
-    if(spcy_name STREQUAL "beckmann_aniso")
+    if(spcy_name STREQUAL "beckmann_aniso" OR spcy_name STREQUAL "rough_out_of_range")
       set(spcy_extra --threshold 0.015)
     endif()
     add_test(NAME cycles_${spcy_name}
