@@ -62,7 +62,7 @@ makes a choice that a Blender scene has to copy, the choice is named here.
                   represented: error.
 - Render: Cycles CPU, samples = spp, no adaptive sampling, no denoising, box
   pixel filter of width 1, max/diffuse/glossy/transmission/volume bounces =
-  max_bounces, caustics on, Filter Glossy 0, no clamping, light threshold 0,
+  max_bounces - 1 (Cycles' N bounces are N + 1 scatterings, ours N), caustics on, Filter Glossy 0, no clamping, light threshold 0,
   film not transparent, view transform Standard, OpenEXR float RGBA (ZIP),
   resolution from the scene (or --width/--height, which rescale intrinsics as
   sp_frame_configure does), 100 %, fixed seed, --threads threads.
@@ -898,7 +898,10 @@ def setup_render(scene, sc, a, width, height):
     cy.use_animated_seed = False
     cy.pixel_filter_type = "BOX"
     cy.filter_width = 1.0
-    mb = sc["max_bounces"]
+    # our max_bounces N allows N scatterings (renderer.md, "Termination"); Cycles' N allows
+    # N + 1 (its kernel gets max_bounce = N + 1 and stops a path when a scattering makes
+    # the count reach it: 0 is direct light), so Cycles gets N - 1
+    mb = max(sc["max_bounces"] - 1, 0)
     cy.max_bounces = mb
     cy.diffuse_bounces = mb
     cy.glossy_bounces = mb
