@@ -78,7 +78,7 @@ static int shadow(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, sp__v3 
         sp__surface_at(f, &hit, &h);
         if (!h.slot->prog || !h.slot->prog->has_transparency)
             return 0;
-        sp__pathinfo pi = {SP__PATH_SHADOW, hit.t, 0, 0, 0, 0, 0, 0};
+        sp__pathinfo pi = {SP__PATH_SHADOW, hit.t, 0, 0, 0, 0, 0, 0, 0};
         sp__v3 t = sp__graph_transparency(f, &h, sp__v3_neg(dir), &pi);
         *T = sp__v3_mul(*T, t);
         if (!(sp__v3_max_component(*T) > 0))
@@ -300,7 +300,7 @@ static sp__v3 emitter_light(const sp_frame *f, const sp__hitinfo *h, const sp__s
     sp__v3 Le, lns;
     int lmapped;
     if (l.slot->prog) { /* a graph: its emission towards the shading point */
-        static const sp__pathinfo lp = {0, 0, 0, 0, 0, 0, 0, 0};
+        static const sp__pathinfo lp = {0, 0, 0, 0, 0, 0, 0, 0, 0};
         sp__mix lmix;
         float lhold;
         sp__v3 to = sp__v3_normalize(sp__v3_sub(h->p, l.p));
@@ -483,6 +483,23 @@ static int camera_hit(const sp_frame *f, sp__v3 org, sp__v3 dir, sp__hit *hit)
     return 1;
 }
 
+/* The transparent passes of one path (Cycles' transparent_max_bounces, which
+ * the comparison scenes set to this; Blender's UI default is 8): after this
+ * many, the next surface only adds its emission. */
+#define MAX_TRANSPARENT 1024u
+
+/* The summed weight of a mixture's Transparent closures: what goes on
+ * through a surface reached after the last bounce (Cycles keeps only its
+ * transparent closure there). */
+static sp__v3 transparent_weight(const sp__mix *m)
+{
+    sp__v3 t = sp__v3_make(0, 0, 0);
+    for (int i = 0; i < m->count; i++)
+        if (m->c[i].type == SP__CL_TRANSPARENT)
+            t = sp__v3_add(t, m->c[i].weight);
+    return t;
+}
+
 /* Russian roulette from the fourth bounce on: the path survives with
  * probability min(0.95, max component of beta), its weight divided by it. */
 static int survives(sp__v3 *beta, float rr, uint32_t bounce)
@@ -498,6 +515,15 @@ static int survives(sp__v3 *beta, float rr, uint32_t bounce)
 
 /* One path from org along dir, its random numbers from dimension *dimp on
  * (*dimp: the next unused one on return).
+ *
+ * Passes through Transparent closures are not bounces (Cycles 3.4's
+ * path_state_next): they count in their own transparent_bounce, limited by
+ * MAX_TRANSPARENT, keep the ray's Light Path flags and the MIS state of the
+ * last scattering, and a path that has made max_bounces bounces still goes on
+ * through the transparent part of the surfaces it reaches (Cycles'
+ * PATH_RAY_TERMINATE_AFTER_TRANSPARENT), adding their emission.  The camera
+ * ray's coverage and crypto item are those of its first hit, and the shadow
+ * catcher splits only at the first hit, as before.
  *
  * A camera path (without == NULL) returns its radiance; *alpha: the camera
  * ray's coverage (0 missed, 1 hit, 1 - holdout for a holdout); *item: 0
@@ -525,7 +551,7 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
     uint32_t dim = *dimp, group = UINT32_MAX;
     float cache[4];
     size_t nlights = f->light_count + (f->env ? 1 : 0);
-    sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, sp__camera_spread(f, dir), 0};
+    sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, sp__camera_spread(f, dir), 0, 0};
     float alpha0;
     uint32_t item0;
     if (!alpha)
@@ -534,9 +560,11 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
         item = &item0;
     *alpha = 0;
     *item = 0;
-    for (uint32_t bounce = 0;;) {
+    uint32_t bounce = 0;         /* scatterings (Light Path's Ray Depth) */
+    uint32_t tbounce = 0;        /* Transparent passes (Transparent Depth) */
+    for (uint32_t hits = 0;; hits++) { /* path vertices */
         sp__hit hit;
-        if (without && bounce == 1) { /* the objects absent: the first bounce escapes */
+        if (without && hits == 1) { /* the objects absent: the first bounce escapes */
             Lw = sp__v3_add(Lw, sp__v3_mul(beta, escaped(f, dir, 0, last_pdf, specular)));
             if (f->area_count)
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, area_lights(f, org, dir, INFINITY, mis_t,
@@ -553,7 +581,7 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             L = sp__v3_add(L, sp__v3_mul(beta, escaped(f, dir, camera, last_pdf, specular)));
             break;
         }
-        if (bounce == 0 && cs && !cs->hit && is_catcher(f, &hit)) {
+        if (hits == 0 && cs && !cs->hit && is_catcher(f, &hit)) {
             /* the catcher's two estimates, then on through it */
             cs->hit = 1;
             cs->with = trace(f, seeds, index, org, dir, &dim, NULL, NULL, NULL, &cs->without);
@@ -568,11 +596,12 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             }
             org = offset_point(sp__v3_add(org, sp__v3_scale(dir, hit.t)), sp__v3_make(0, 0, 1),
                                dir);
+            hits--; /* the catcher is not a vertex of the camera path */
             continue;
         }
         sp__hitinfo h;
         sp__surface_at(f, &hit, &h);
-        if (bounce == 0) {
+        if (hits == 0) {
             *alpha = 1;
             *item = h.slot->crypto_item;
         }
@@ -586,9 +615,10 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             float holdout;
             pi.length = hit.t;
             pi.depth = (int)bounce;
+            pi.transparent = (int)tbounce;
             pi.distance += hit.t;
             use_mix = sp__graph_material(f, &h, wo, &pi, &bp, &emission, &ns, &mapped, &mix, &holdout);
-            if (bounce == 0 && holdout > 0) /* a holdout: transparent in alpha, black */
+            if (hits == 0 && holdout > 0) /* a holdout: transparent in alpha, black */
                 *alpha = sp__fmaxf(0.0f, 1.0f - holdout);
         } else {
             sp__material_at(&h, &bp, &emission, &ns, &mapped);
@@ -602,11 +632,22 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
                     emission, power_heuristic(last_pdf, emitter_pdf(f, &hit, h.ng, dir,
                                                                     mis_t + hit.t)));
             L = sp__v3_add(L, sp__v3_mul(beta, emission));
-            if (without && bounce == 0)
+            if (without && hits == 0)
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, emission));
         }
-        if (bounce >= f->max_bounces)
+        if (tbounce >= MAX_TRANSPARENT)
             break;
+        if (bounce >= f->max_bounces) {
+            /* past the last bounce: on through the transparent part only */
+            sp__v3 t = use_mix ? transparent_weight(&mix) : sp__v3_make(0, 0, 0);
+            if (!(sp__v3_max_component(t) > 0))
+                break;
+            beta = sp__v3_mul(beta, t);
+            mis_t += hit.t;
+            org = offset_point(h.p, h.ng, dir);
+            tbounce++;
+            continue;
+        }
         /* shading normal on the side of the geometric normal */
         if (sp__v3_dot(ns, h.ng) < 0)
             ns = sp__v3_neg(ns);
@@ -637,7 +678,7 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
         sp__v3 Ld = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used, 0);
         if (sp__finite3(Ld))
             L = sp__v3_add(L, sp__v3_mul(beta, Ld));
-        if (without && bounce == 0) {
+        if (without && hits == 0) {
             sp__v3 Ld0 = direct_light(f, &h, &sb, &sf, wo_local, wo, lu, &used, 1);
             if (sp__finite3(Ld0))
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, Ld0));
@@ -667,9 +708,9 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             mis_t += hit.t;
             dir = next;
             org = offset_point(h.p, h.ng, dir);
-            if (!survives(&beta, rr, bounce))
+            if (!survives(&beta, rr, tbounce))
                 break;
-            bounce++;
+            tbounce++;
             continue;
         }
         camera = 0;
@@ -725,7 +766,7 @@ void sp__pixel_aovs(sp_frame *f, uint32_t x, uint32_t y)
     int mapped, use_mix = 0;
     sp__mix mix;
     if (h.slot->prog) {
-        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, 0, 0};
+        static const sp__pathinfo pi = {SP__PATH_CAMERA, 0, 0, 0, 0, 0, 0, 0, 0};
         sp__pathinfo p = pi;
         float holdout;
         p.length = p.distance = hit.t;
@@ -773,7 +814,7 @@ float sp__frame_effect_coverage(const sp_frame *f, double px, double py)
     sp__v3 emission, ns;
     int mapped;
     if (h.slot->prog) { /* a graph: the coverage over its first closure */
-        sp__pathinfo pi = {SP__PATH_CAMERA, hit.t, 0, 0, 0, 0, sp__camera_spread(f, dir), hit.t};
+        sp__pathinfo pi = {SP__PATH_CAMERA, hit.t, 0, 0, 0, 0, sp__camera_spread(f, dir), hit.t, 0};
         sp__mix mix;
         float holdout;
         sp__rslot tmp = *h.slot;

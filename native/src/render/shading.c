@@ -205,7 +205,7 @@ static void graph_ctx(const sp_frame *f, const sp__hitinfo *h, sp__v3 wo, const 
     sp__svm_camera cam = {&f->world_to_cam, f->fx, f->fy, f->cx, f->cy, f->out_width,
                            f->out_height};
     sp__svm_path path = {pi->flags, pi->length, pi->depth, pi->diffuse, pi->glossy,
-                         pi->transmission, 0, pi->spread, pi->distance};
+                         pi->transmission, pi->transparent, pi->spread, pi->distance};
     sp__svm_ctx_for_hit(&sh, wo, &cam, &path, s->consts, s->images, c);
 }
 

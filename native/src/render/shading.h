@@ -38,6 +38,7 @@ typedef struct sp__pathinfo {
      * sp__svm_camera_spread) x distance (the path's length from the camera);
      * 0: unknown (light samples) */
     float spread, distance;
+    int transparent;         /* Transparent passes (Light Path's Transparent Depth) */
 } sp__pathinfo;
 
 /* The surface's scattering: the plain Principled BSDF (b) or a graph's
