@@ -62,7 +62,8 @@ makes a choice that a Blender scene has to copy, the choice is named here.
                   represented: error.
 - Render: Cycles CPU, samples = spp, no adaptive sampling, no denoising, box
   pixel filter of width 1, max/diffuse/glossy/transmission/volume bounces =
-  max_bounces, caustics on, Filter Glossy 0, no clamping, light threshold 0,
+  max_bounces - 1 (Cycles counts the bounces after the first scattering,
+  ours the scatterings), caustics on, Filter Glossy 0, no clamping, light threshold 0,
   film not transparent, view transform Standard, OpenEXR float RGBA (ZIP),
   resolution from the scene (or --width/--height, which rescale intrinsics as
   sp_frame_configure does), 100 %, fixed seed, --threads threads.
@@ -898,7 +899,12 @@ def setup_render(scene, sc, a, width, height):
     cy.use_animated_seed = False
     cy.pixel_filter_type = "BOX"
     cy.filter_width = 1.0
-    mb = sc["max_bounces"]
+    # our max_bounces counts the path's scattering vertices (at most that
+    # many take direct light and scatter); Cycles' counts the indirect
+    # bounces after the first vertex (its kernel limit is max_bounces + 1,
+    # scene/integrator.cpp), so ours is Cycles' plus one.  0 (emission
+    # only) has no Cycles equivalent and becomes 0 (direct light).
+    mb = max(sc["max_bounces"] - 1, 0)
     cy.max_bounces = mb
     cy.diffuse_bounces = mb
     cy.glossy_bounces = mb

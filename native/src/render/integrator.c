@@ -156,13 +156,24 @@ static sp__v3 escaped(const sp_frame *f, sp__v3 dir, int sp__camera_ray, float b
     return L;
 }
 
-/* Point lights with a radius, as rays after a specular (delta) bounce see
- * them: Cycles 3.4 intersects a point light of radius r as a disc of radius r
- * facing the ray's origin, of radiance intensity / (pi r^2) (its eval_fac
- * (1/4pi) (1/(pi r^2)) times the power).  Light sampling cannot reach such
- * paths, so they take the full weight (Cycles' PATH_RAY_MIS_SKIP); after any
- * other bounce the light stays a point, sampled only. */
-static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax)
+/* The solid-angle density with which direct_light samples a point light
+ * of radius r as Cycles 3.4 does: uniformly by area over the disc of radius r
+ * facing the shading point, seen at distance t and cosine cl there. */
+static float point_disc_pdf(float r, float t, float cl)
+{
+    return t * t / (cl * SP__PI * r * r); /* cl > 0 */
+}
+
+/* Point lights with a radius as rays that scattered see them: Cycles 3.4
+ * intersects a point light of radius r as a disc of radius r facing the
+ * ray's origin, of radiance intensity / (pi r^2) (its eval_fac (1/4pi)
+ * (1/(pi r^2)) times the power).  After a specular (delta) bounce with the
+ * full weight (light sampling cannot reach such paths, Cycles'
+ * PATH_RAY_MIS_SKIP), after any other with the power heuristic against
+ * direct_light's sampling of the disc (bsdf_pdf: the density of the last
+ * scattering's direction).  Camera rays do not see them. */
+static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax, float bsdf_pdf,
+                          int specular)
 {
     sp__v3 L = sp__v3_make(0, 0, 0);
     for (size_t i = 0; i < f->light_count; i++) {
@@ -182,8 +193,13 @@ static sp__v3 point_discs(const sp_frame *f, sp__v3 org, sp__v3 dir, float tmax)
         sp__v3 q = sp__v3_sub(sp__v3_add(org, sp__v3_scale(dir, th)), l->position);
         if (sp__v3_dot(q, q) > l->radius * l->radius)
             continue;
-        L = sp__v3_add(L, sp__v3_scale(l->color,
-                                       l->intensity / (SP__PI * l->radius * l->radius)));
+        float w = 1.0f;
+        if (!specular) {
+            float cl = t / sqrtf(d2); /* the disc's normal is d / |d| */
+            w = power_heuristic(bsdf_pdf, f->pick_lamp * point_disc_pdf(l->radius, th, cl));
+        }
+        L = sp__v3_add(L, sp__v3_scale(l->color, w * l->intensity /
+                                                     (SP__PI * l->radius * l->radius)));
     }
     return L;
 }
@@ -384,6 +400,31 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
             dir = sample_sun(l, u1, u2, &pdf);
             Li = sp__v3_scale(l->color, l->strength * pdf);
             dist = INFINITY;
+        } else if (l->type == SP__DESC_POINT && l->radius > 0) {
+            /* Cycles 3.4: a uniform point of the disc of the light's radius
+             * facing the shading point, MIS against the BSDF rays that hit
+             * the disc (point_discs) */
+            sp__v3 d = sp__v3_sub(h->p, l->position);
+            float d2 = sp__v3_dot(d, d);
+            if (!(d2 > l->radius * l->radius) || l->intensity <= 0)
+                continue;
+            sp__v3 n = sp__v3_scale(d, 1.0f / sqrtf(d2));
+            sp__frame df = sp__frame_from_normal(n);
+            float rr = l->radius * sqrtf(u1), phi = 2.0f * SP__PI * u2;
+            sp__v3 q = sp__v3_add(l->position,
+                                  sp__v3_add(sp__v3_scale(df.t, rr * cosf(phi)),
+                                             sp__v3_scale(df.b, rr * sinf(phi))));
+            sp__v3 e = sp__v3_sub(q, h->p);
+            float e2 = sp__v3_dot(e, e);
+            if (!(e2 > 0))
+                continue;
+            dist = sqrtf(e2);
+            dir = sp__v3_scale(e, 1.0f / dist);
+            float cl = -sp__v3_dot(dir, n);
+            if (!(cl > 0))
+                continue;
+            pdf = point_disc_pdf(l->radius, dist, cl);
+            Li = sp__v3_scale(l->color, l->intensity / (SP__PI * l->radius * l->radius));
         } else if (l->type == SP__DESC_POINT) {
             sp__v3 d = sp__v3_sub(l->position, h->p);
             float d2 = sp__v3_dot(d, d);
@@ -425,7 +466,7 @@ static sp__v3 direct_light(const sp_frame *f, const sp__hitinfo *h, const sp__su
         if (!lit(f, offset_point(h->p, h->ng, dir), dir, tmax, unoccluded, &T))
             continue;
         float w = delta ? 1.0f : power_heuristic(f->pick_lamp * pdf, bpdf);
-        float scale = fabsf(wi.z) * w / (l->type == SP__DESC_POINT ? 1.0f : pdf);
+        float scale = fabsf(wi.z) * w / (delta ? 1.0f : pdf);
         L = sp__v3_add(L, sp__v3_mul(T, sp__v3_scale(sp__v3_mul(fv, Li), scale)));
     }
     if (f->emit_count) {
@@ -571,9 +612,9 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
                                                                  last_pdf, specular)));
         }
         int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
-        if (!camera && specular && f->point_disc_count)
-            L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir,
-                                                           seen ? hit.t : INFINITY)));
+        if (!camera && f->point_disc_count)
+            L = sp__v3_add(L, sp__v3_mul(beta, point_discs(f, org, dir, seen ? hit.t : INFINITY,
+                                                           last_pdf, specular)));
         if (!camera && f->area_count)
             L = sp__v3_add(L, sp__v3_mul(beta, area_lights(f, org, dir, seen ? hit.t : INFINITY,
                                                            mis_t, last_pdf, specular)));
