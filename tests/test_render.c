@@ -814,6 +814,46 @@ static void test_point_units(void **state)
     sp_renderer_free(r);
 }
 
+/* A point light of radius r = 3 at height h = 4 above the panel's centre is
+ * a disc of radiance P / (4 pi) / (pi r^2) facing the shading point (Cycles
+ * 3.4's point light with a radius), found by light sampling and BSDF rays
+ * combined by MIS.  The oracle integrates f(n, w) L cos over that disc by
+ * quadrature; a point light of the same power gives 1.56 times as much here
+ * (P / (4 pi h^2) against P / (4 pi (h^2 + r^2)) for a Lambertian panel). */
+static void test_point_radius_disc(void **state)
+{
+    ctx *c = *state;
+    sp_renderer *r;
+    sp_frame *f = panel(c, "white",
+                        "<light name=\"bulb\" type=\"point\"><z><fixed value=\"4\"/></z>"
+                        "<power><fixed value=\"100\"/></power><radius><fixed value=\"3\"/></radius>"
+                        "</light>",
+                        1024, &r);
+    const float *px;
+    sp_frame_pass(f, SP_PASS_BEAUTY, &px, NULL);
+    sp__bsdf_params bp = {sp__v3_make(1, 1, 1), 0, 1, 0, 1.45f, 0};
+    sp__bsdf b;
+    sp__bsdf_init(&b, &bp);
+    const double h = 4, rad = 3, P = 100, pi = 3.14159265358979;
+    const double L = P / (4 * pi) / (pi * rad * rad);
+    double want = 0;
+    const int n = 4000;
+    for (int i = 0; i < n; i++) { /* rings of the disc (f is isotropic about n) */
+        double rho = (i + 0.5) * rad / n, d2 = h * h + rho * rho, d = sqrt(d2);
+        float pdf;
+        sp__v3 fv = sp__bsdf_eval(&b, sp__v3_make(0, 0, 1),
+                                  sp__v3_make((float)(rho / d), 0, (float)(h / d)), &pdf);
+        /* dw = dA cos_l / d^2, cos_l = cos theta = h / d */
+        want += fv.x * L * (h / d) * (h / d) / d2 * 2 * pi * rho * (rad / n);
+    }
+    double got = centre_red(px);
+    if (fabs(got - want) / want >= 0.02)
+        fprintf(stderr, "point light of radius 3: rendered %.5f, disc oracle %.5f\n", got, want);
+    assert_true(fabs(got - want) / want < 0.02);
+    sp_frame_free(f);
+    sp_renderer_free(r);
+}
+
 /* Intrinsics: moving the principal point moves the image of the origin. */
 static void test_intrinsics(void **state)
 {
@@ -989,6 +1029,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_flat_normal_map, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_sun_units, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_point_units, setup, tu_ctx_close),
+        cmocka_unit_test_setup_teardown(test_point_radius_disc, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_intrinsics, setup, tu_ctx_close),
         cmocka_unit_test_setup_teardown(test_bad_mesh_and_texture, setup, tu_ctx_close),
     };
