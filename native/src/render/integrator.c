@@ -610,6 +610,9 @@ static sp__v3 trace(const sp_frame *f, sp__pixel_seeds *seeds, uint32_t index, s
             if (f->area_count)
                 Lw = sp__v3_add(Lw, sp__v3_mul(beta, area_lights(f, org, dir, INFINITY, mis_t,
                                                                  last_pdf, specular)));
+            if (f->point_disc_count)
+                Lw = sp__v3_add(Lw, sp__v3_mul(beta, point_discs(f, org, dir, INFINITY, last_pdf,
+                                                                 specular)));
         }
         int seen = sp__tlas_intersect(f->tlas, org, dir, 0, INFINITY, &hit);
         if (!camera && f->point_disc_count)
