@@ -90,9 +90,14 @@ if(SP_CYCLES_TESTS)
     # rough_out_of_range: roughness -0.3 and 1.2 from Math nodes, 0.84 %
     # against a 0.72 % floor; 2.26 % with the roughness clamped to [0, 1]
     # before it was squared, so the threshold is 1.5 % too
+    # transparent_rough_glass: a Transparent sample combined with the rough
+    # Refraction as Cycles 3.4 does, 1.06 % against a 1.17 % floor; 3.24 %
+    # before (R +4 %, B -4 %), so the threshold is 2 %
     set(spcy_extra)
     if(spcy_name STREQUAL "beckmann_aniso" OR spcy_name STREQUAL "rough_out_of_range")
       set(spcy_extra --threshold 0.015)
+    elseif(spcy_name STREQUAL "transparent_rough_glass")
+      set(spcy_extra --threshold 0.02)
     endif()
     add_test(NAME cycles_${spcy_name}
              COMMAND ${SP_CYCLES_PYTHON} ${CMAKE_SOURCE_DIR}/bench/cycles/compare.py

@@ -368,6 +368,58 @@ static void test_roughness_as_cycles(void **state)
     }
 }
 
+/* Cycles 3.4 treats a Transparent sample as one of pdf 1 and value 1 and
+ * combines it, like any sample, with the other closures' values and pdfs in
+ * its direction (shader_bsdf_sample_closure, _shader_bsdf_multi_eval; later
+ * Cycles versions give it pdf 1e6, which removes that): the weight of a
+ * straight sample of a mixture is (w_t + f_others(-wo)) / (sw_t / total +
+ * pdf_others(-wo)), checked against the mixture's own eval, for a rough
+ * Refraction (whose lobe holds -wo) and a Diffuse (which gives nothing
+ * there: the weight stays w_t / pick probability). */
+static void test_transparent_sample_as_cycles(void **state)
+{
+    (void)state;
+    for (int other = 0; other < 2; other++) {
+        sp__closure_desc d[2];
+        d[0] = desc(SP__CL_TRANSPARENT, 0);
+        d[0].weight = sp__v3_make(0.5f, 0.45f, 0.4f);
+        d[1] = desc(other ? SP__CL_DIFFUSE : SP__CL_REFRACTION, 0.3f);
+        d[1].p.ior = 1.1f;
+        d[1].distribution = SP__MF_GGX;
+        d[1].weight = sp__v3_make(0.45f, 0.475f, 0.5f);
+        sp__v3 wo = sp__v3_normalize(sp__v3_make(0.2f, -0.1f, 0.9f));
+        sp__mix m;
+        sp__mix_build(&m, d, 2, sp__v3_make(0, 0, 1), wo);
+        float pe;
+        sp__v3 fe = sp__mix_eval(&m, wo, sp__v3_neg(wo), &pe);
+        double sw_t = (0.5 + 0.45 + 0.4) / 3, sw_o = (0.45 + 0.475 + 0.5) / 3;
+        double p = sw_t / (sw_t + sw_o) + pe;
+        if (other)
+            assert_true(fe.x == 0 && pe == 0);
+        else
+            assert_true(fe.x > 0 && pe > 1);   /* the straight direction is in the lobe */
+        int straight = 0;
+        for (int i = 0; i < 4000; i++) {
+            float u[3] = {rnd(), rnd(), rnd()}, pdf;
+            unsigned flags;
+            sp__v3 wi;
+            sp__v3 w = sp__mix_sample(&m, wo, u, &wi, &pdf, &flags);
+            if (!(flags & SP__BSDF_STRAIGHT))
+                continue;
+            straight++;
+            assert_true(sp__v3_length(sp__v3_add(wi, wo)) < 1e-6f);
+            double want[3] = {(0.5 + fe.x) / p, (0.45 + fe.y) / p, (0.4 + fe.z) / p};
+            assert_true(fabs(w.x - want[0]) < 1e-4 * want[0]);
+            assert_true(fabs(w.y - want[1]) < 1e-4 * want[1]);
+            assert_true(fabs(w.z - want[2]) < 1e-4 * want[2]);
+        }
+        fprintf(stderr, "transparent + %s: %d straight samples, f_other(-wo) %.4f, pdf_other %.4f, "
+                "weight %.4f (%.4f without the other closure)\n", other ? "diffuse" : "refraction",
+                straight, fe.x, pe, (0.5 + fe.x) / p, 0.5 * (sw_t + sw_o) / sw_t);
+        assert_true(straight > 1000);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -375,6 +427,7 @@ int main(void)
         cmocka_unit_test(test_refraction_cycles_eval),
         cmocka_unit_test(test_glass_reflection_ng),
         cmocka_unit_test(test_roughness_as_cycles),
+        cmocka_unit_test(test_transparent_sample_as_cycles),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -827,6 +827,16 @@ sp__v3 sp__mix_sample(const sp__mix *m, sp__v3 wo, const float u[3], sp__v3 *wi,
             w = sp__v3_mul(w, c->weight);
         *flags = fl;
         *pdf = pk * dp;
+        if (c->type == SP__CL_TRANSPARENT && m->count > 1) {
+            /* Cycles 3.4: a Transparent sample is one of pdf 1 and value 1
+             * (bsdf_transparent_sample), combined like any other sample
+             * with the other closures' values and pdfs in its direction
+             * (shader_bsdf_sample_closure, _shader_bsdf_multi_eval) */
+            float po;
+            sp__v3 fo = mix_eval_but(m, wo, d, k, &po);
+            float p = (c->sample_weight + po) / m->total;
+            return sp__v3_scale(sp__v3_add(w, fo), 1.0f / p);
+        }
         return sp__v3_scale(w, 1.0f / pk);
     }
     float p;
