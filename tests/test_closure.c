@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "render/shader/closure.h"
+#include "testutil.h"
 
 static uint64_t rng = 88172645463325252ull;
 static float rnd(void)
@@ -351,19 +352,7 @@ static void test_roughness_as_cycles(void **state)
         sp__v3 wi = sp__v3_normalize(sp__v3_make(-0.2f, 0.6f - 0.3f * k, 0.5f));
         sp__v3 fa = sp__mix_eval(&m, wo, wi, &pdf);
         double i[3] = {wi.x, wi.y, wi.z};
-        double h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
-        double hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-        for (int c = 0; c < 3; c++)
-            h[c] /= hl;
-        double q = (h[0] / ax) * (h[0] / ax) + (h[1] / ay) * (h[1] / ay) + h[2] * h[2];
-        double D = 1.0 / (3.14159265358979 * ax * ay * q * q), G1[2];
-        const double *w[2] = {o, i};
-        for (int s2 = 0; s2 < 2; s2++) {
-            double a2t2 = (ax * ax * w[s2][0] * w[s2][0] + ay * ay * w[s2][1] * w[s2][1]) /
-                          (w[s2][2] * w[s2][2]);
-            G1[s2] = 2.0 / (1.0 + sqrt(1.0 + a2t2));
-        }
-        double want = D * G1[0] * G1[1] / (4 * o[2]);
+        double want = tu_ggx_aniso_reflect(o, i, ax, ay);
         assert_true(fabs(fa.x - want) < 1e-4 * want);
     }
 }

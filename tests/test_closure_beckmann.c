@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "render/shader/closure.h"
+#include "testutil.h"
 
 #define PI_D 3.14159265358979323846
 
@@ -261,20 +262,7 @@ static void test_alpha_clamped(void **state)
         float pdf;
         sp__v3 f = sp__mix_eval(&m, wo, wi, &pdf);
         double i[3] = {wi.x, wi.y, wi.z};
-        double h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
-        double hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-        for (int c = 0; c < 3; c++)
-            h[c] /= hl;
-        double t = (h[0] / ax) * (h[0] / ax) + (h[1] / ay) * (h[1] / ay) + h[2] * h[2];
-        double D = 1.0 / (PI_D * ax * ay * t * t);
-        double G1[2];
-        const double *w[2] = {o, i};
-        for (int s = 0; s < 2; s++) {
-            double a2t2 = (ax * ax * w[s][0] * w[s][0] + ay * ay * w[s][1] * w[s][1]) /
-                          (w[s][2] * w[s][2]);
-            G1[s] = 2.0 / (1.0 + sqrt(1.0 + a2t2));
-        }
-        double want = D * G1[0] * G1[1] / (4 * o[2]);
+        double want = tu_ggx_aniso_reflect(o, i, ax, ay);
         assert_true(fabs(f.x - want) < 1e-4 * want);
     }
 }

@@ -505,3 +505,20 @@ int tu_each_spm(const char *rel, void (*fn)(sp__mesh *m, const char *what))
     free(dir);
     return count;
 }
+
+double tu_ggx_aniso_reflect(const double wo[3], const double wi[3], double ax, double ay)
+{
+    double h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
+    double hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    for (int c = 0; c < 3; c++)
+        h[c] /= hl;
+    double t = (h[0] / ax) * (h[0] / ax) + (h[1] / ay) * (h[1] / ay) + h[2] * h[2];
+    double D = 1.0 / (3.14159265358979323846 * ax * ay * t * t), G1[2];
+    const double *w[2] = {wo, wi};
+    for (int s = 0; s < 2; s++) {
+        double a2t2 = (ax * ax * w[s][0] * w[s][0] + ay * ay * w[s][1] * w[s][1]) /
+                      (w[s][2] * w[s][2]);
+        G1[s] = 2.0 / (1.0 + sqrt(1.0 + a2t2));
+    }
+    return D * G1[0] * G1[1] / (4 * wo[2]);
+}

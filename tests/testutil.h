@@ -70,6 +70,11 @@ sp_database *tu_open_db(const char *dir);
  * printed) when it does not load.  Owned. */
 sp_scenario *tu_load_scenario(const char *rel);
 
+/* The oracle of an anisotropic GGX reflection without Fresnel (Cycles'
+ * separable Smith G1(wo) G1(wi)): D(h) G1(wo) G1(wi) / (4 wo.z) for local
+ * unit directions wo, wi (z the normal, x the tangent of alpha ax). */
+double tu_ggx_aniso_reflect(const double wo[3], const double wi[3], double ax, double ay);
+
 /* The area of the intersection of two convex polygons, counter-clockwise
  * (x y pairs, at most 64 corners): a clipped by every edge of b. */
 double tu_convex_overlap(const double *a, size_t na, const double *b, size_t nb);
