@@ -270,6 +270,11 @@ def read_scene(path):
             raise SceneError("object %r has neither <mesh> nor <primitive>" % d["name"])
         d["transform"] = matrix_rows(child(o, "transform").text, "object transform")
         d["slots"] = [read_slot(s) for s in o.findall("slot")]
+        # Object Info Random: the sampler's value (docs/format-scene.md); Cycles would hash
+        # the object's name, so the graph materials of this object read it from a Value node
+        rnd = o.get("random")
+        for s in d["slots"]:
+            s["random"] = nums(rnd, 1, "<object random>")[0] if rnd is not None else None
         if not d["slots"]:
             raise SceneError("object %r has no <slot>" % d["name"])
         sc["objects"].append(d)
@@ -591,12 +596,21 @@ def build_graph_material(name, s, db, images):
         if im is not None:
             node.image = graph_image(db, im, images, what + " image")
         nodes[nid] = node
+    random_value = None
     for le in g.findall("link"):
         fn, fs = le.get("from").split(".", 1)
         tn, ts = le.get("to").split(".", 1)
         what = "%s: link %s -> %s" % (path, le.get("from"), le.get("to"))
-        nt.links.new(socket_by_id(nodes[fn].outputs, fs, what),
-                     socket_by_id(nodes[tn].inputs, ts, what))
+        src = socket_by_id(nodes[fn].outputs, fs, what)
+        if (nodes[fn].bl_idname == "ShaderNodeObjectInfo" and fs == "Random"
+                and s.get("random") is not None):
+            # the scene's <object random>, which our renderer reads, instead of Cycles'
+            # hash of the object's name
+            if random_value is None:
+                random_value = nt.nodes.new("ShaderNodeValue")
+                random_value.outputs[0].default_value = s["random"]
+            src = random_value.outputs[0]
+        nt.links.new(src, socket_by_id(nodes[tn].inputs, ts, what))
     oe = g.find("output")
     sn, ss = oe.get("surface").split(".", 1)
     nt.links.new(socket_by_id(nodes[sn].outputs, ss, path), out.inputs["Surface"])
