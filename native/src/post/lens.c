@@ -214,7 +214,19 @@ static int fail(double *x, double *y)
     return -1;
 }
 
-int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, double *y)
+#define FISHEYE_TMAX (1.5707963267948966 - 1e-9) /* just under pi/2 */
+
+/* The fold of a lens as undistort() takes it: the fisheye's (fisheye_fold),
+ * 0 for the other models (the Brown fold is checked per point). */
+static double lens_fold(const sp__lens *lens)
+{
+    return lens->model == SP__LENS_FISHEYE ? fisheye_fold(lens->k, FISHEYE_TMAX) : 0;
+}
+
+/* sp__lens_undistort with the lens' fold already found (lens_fold: it
+ * depends on the coefficients only, so a map finds it once). */
+static int undistort(const sp__lens *lens, double fold, double xd, double yd, double *x,
+                     double *y)
 {
     if (!isfinite(xd) || !isfinite(yd))
         return fail(x, y);
@@ -228,8 +240,8 @@ int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, do
             *y = yd;
             return 0;
         }
-        const double tmax = 1.5707963267948966 - 1e-9;   /* just under pi/2 */
-        double hi = fisheye_fold(lens->k, tmax), lo = 0;
+        const double tmax = FISHEYE_TMAX;
+        double hi = fold, lo = 0;
         if (!(fisheye_theta(lens->k, hi, NULL) > rd))
             return fail(x, y);                  /* past the fold's image, or the horizon */
         double t = rd < hi ? rd : 0.5 * hi, dt;
@@ -291,6 +303,11 @@ int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, do
     return 0;
 }
 
+int sp__lens_undistort(const sp__lens *lens, double xd, double yd, double *x, double *y)
+{
+    return undistort(lens, lens_fold(lens), xd, yd, x, y);
+}
+
 void sp__lens_distort_pixel(const sp__lens *lens, const sp__pinhole *k, double u, double v,
                             double *ud, double *vd)
 {
@@ -302,22 +319,29 @@ void sp__lens_distort_pixel(const sp__lens *lens, const sp__pinhole *k, double u
     *vd = k->fy * yd + k->cy;
 }
 
-int sp__lens_undistort_pixel(const sp__lens *lens, const sp__pinhole *k, double ud, double vd,
-                             double *u, double *v)
+static int undistort_pixel(const sp__lens *lens, double fold, const sp__pinhole *k, double ud,
+                           double vd, double *u, double *v)
 {
     double yd = (vd - k->cy) / k->fy;
     double xd = (ud - k->cx - k->skew * yd) / k->fx;
     double x, y;
-    if (sp__lens_undistort(lens, xd, yd, &x, &y) != 0)
+    if (undistort(lens, fold, xd, yd, &x, &y) != 0)
         return fail(u, v);
     *u = k->fx * x + k->skew * y + k->cx;
     *v = k->fy * y + k->cy;
     return 0;
 }
 
+int sp__lens_undistort_pixel(const sp__lens *lens, const sp__pinhole *k, double ud, double vd,
+                             double *u, double *v)
+{
+    return undistort_pixel(lens, lens_fold(lens), k, ud, vd, u, v);
+}
+
 void sp__lens_map(const sp__lens *lens, const sp__pinhole *k, double scale,
                   uint32_t width, uint32_t height, float *map)
 {
+    double fold = lens_fold(lens);
     for (uint32_t j = 0; j < height; j++)
         for (uint32_t i = 0; i < width; i++) {
             double ud = i + 0.5, vd = j + 0.5, u, v;
@@ -325,7 +349,7 @@ void sp__lens_map(const sp__lens *lens, const sp__pinhole *k, double scale,
                 ud = k->cx + (ud - k->cx) / scale;
                 vd = k->cy + (vd - k->cy) / scale;
             }
-            sp__lens_undistort_pixel(lens, k, ud, vd, &u, &v);
+            undistort_pixel(lens, fold, k, ud, vd, &u, &v);
             float *m = map + 2 * ((size_t)j * width + i);
             m[0] = (float)u;
             m[1] = (float)v;
